@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.16)
+
+# The version lives here only; the config-version file and the header are generated from it.
+project(flatlattice VERSION 0.1.0 LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(FLATLATTICE_TOP_LEVEL ON)
+else()
+  set(FLATLATTICE_TOP_LEVEL OFF)
+endif()
+
+option(FLATLATTICE_BUILD_TESTS "Build the tests" ${FLATLATTICE_TOP_LEVEL})
+option(FLATLATTICE_BUILD_EXAMPLES "Build the examples and command-line tools" ${FLATLATTICE_TOP_LEVEL})
+option(FLATLATTICE_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ${FLATLATTICE_TOP_LEVEL})
+option(FLATLATTICE_WERROR "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+include(FlatlatticeOmpl) # defines ompl::ompl from OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
+
+add_library(flatlattice
+  src/ControlSet.cpp
+  src/FlatStatePropagator.cpp
+  src/FlatStateSpace.cpp
+  src/Flatness.cpp
+  src/Lqmt.cpp
+  src/Polynomial.cpp
+  src/Primitive.cpp
+  src/Trajectory.cpp
+)
+add_library(flatlattice::flatlattice ALIAS flatlattice)
+target_include_directories(flatlattice PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(flatlattice
+  PUBLIC ompl::ompl Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json)
+target_compile_features(flatlattice PUBLIC cxx_std_17)
+set_target_properties(flatlattice PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Strict warnings for our own code only (dependencies' headers are SYSTEM includes).
+add_library(flatlattice_warnings INTERFACE)
+target_compile_options(flatlattice_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+  -Wunused -Woverloaded-virtual -Wdouble-promotion -Wformat=2
+  $<$<BOOL:${FLATLATTICE_WERROR}>:-Werror>)
+target_link_libraries(flatlattice PRIVATE $<BUILD_INTERFACE:flatlattice_warnings>)
+
+install(TARGETS flatlattice EXPORT flatlattice-targets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/flatlattice DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(FLATLATTICE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/flatlattice)
+install(EXPORT flatlattice-targets NAMESPACE flatlattice:: DESTINATION ${FLATLATTICE_CMAKE_DIR})
+configure_package_config_file(cmake/flatlattice-config.cmake.in
+  ${PROJECT_BINARY_DIR}/flatlattice-config.cmake
+  INSTALL_DESTINATION ${FLATLATTICE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/flatlattice-config-version.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${PROJECT_BINARY_DIR}/flatlattice-config.cmake
+  ${PROJECT_BINARY_DIR}/flatlattice-config-version.cmake
+  cmake/FlatlatticeOmpl.cmake
+  DESTINATION ${FLATLATTICE_CMAKE_DIR})
+
+if(FLATLATTICE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(FLATLATTICE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(FLATLATTICE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

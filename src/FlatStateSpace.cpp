@@ -1,0 +1,225 @@
+#include "flatlattice/FlatStateSpace.h"
+
+#include "Validate.h"
+
+#include <string>
+
+namespace flatlattice
+{
+    namespace ob = ompl::base;
+
+    FlatStateSpace::FlatStateSpace(unsigned int dim, unsigned int order, const FlatLimits &limits)
+      : ob::RealVectorStateSpace(detail::requireRange("dim", dim, 2, 3) *
+                                 detail::requireRange("order", order, 1, kMaxOrder))
+      , spatialDim_(dim)
+      , order_(order)
+    {
+        setName("Flat" + getName());
+        static const char *names[kMaxOrder] = {"p", "v", "a", "j"};
+        static const char *axes[3] = {"x", "y", "z"};
+        for (unsigned int m = 0; m < order; ++m)
+            for (unsigned int i = 0; i < dim; ++i)
+                setDimensionName(m * dim + i, std::string(names[m]) + axes[i]);
+        validateLimits(limits);
+        limits_ = limits;
+        applyBounds(Vec3::Zero(), Vec3::Ones());
+    }
+
+    void FlatStateSpace::applyBounds(const Vec3 &low, const Vec3 &high)
+    {
+        ob::RealVectorBounds b(dimension_);
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+        {
+            b.low[i] = low[i];
+            b.high[i] = high[i];
+        }
+        for (unsigned int m = 1; m < order_; ++m)
+            for (unsigned int i = 0; i < spatialDim_; ++i)
+            {
+                b.low[m * spatialDim_ + i] = -getLimit(m);
+                b.high[m * spatialDim_ + i] = getLimit(m);
+            }
+        setBounds(b);
+    }
+
+    void FlatStateSpace::setPositionBounds(const Vec3 &low, const Vec3 &high)
+    {
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+        {
+            detail::requireFinite("position bound low[" + std::to_string(i) + "]", low[i]);
+            detail::requireFinite("position bound high[" + std::to_string(i) + "]", high[i]);
+            if (!(low[i] < high[i]))
+                detail::fail("position bound high[" + std::to_string(i) + "]",
+                             "greater than low[" + std::to_string(i) + "] = " + std::to_string(low[i]), high[i]);
+        }
+        applyBounds(low, high);
+    }
+
+    void FlatStateSpace::setPositionBounds(const ob::RealVectorBounds &bounds)
+    {
+        if (bounds.low.size() != spatialDim_ || bounds.high.size() != spatialDim_)
+            detail::fail("position bounds dimension", "equal to the space's dimension " + std::to_string(spatialDim_),
+                         static_cast<double>(bounds.low.size()));
+        Vec3 lo = Vec3::Zero(), hi = Vec3::Ones();
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+        {
+            lo[i] = bounds.low[i];
+            hi[i] = bounds.high[i];
+        }
+        setPositionBounds(lo, hi);
+    }
+
+    ob::RealVectorBounds FlatStateSpace::getPositionBounds() const
+    {
+        ob::RealVectorBounds b(spatialDim_);
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+        {
+            b.low[i] = bounds_.low[i];
+            b.high[i] = bounds_.high[i];
+        }
+        return b;
+    }
+
+    void FlatStateSpace::validateLimits(const FlatLimits &limits)
+    {
+        detail::requirePositive("velocity limit", limits.velocity);
+        detail::requirePositive("acceleration limit", limits.acceleration);
+        detail::requirePositive("jerk limit", limits.jerk);
+    }
+
+    void FlatStateSpace::setLimits(const FlatLimits &limits)
+    {
+        validateLimits(limits);
+        limits_ = limits;
+        Vec3 lo = Vec3::Zero(), hi = Vec3::Ones();
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+        {
+            lo[i] = bounds_.low[i];
+            hi[i] = bounds_.high[i];
+        }
+        applyBounds(lo, hi);
+    }
+
+    double FlatStateSpace::getLimit(unsigned int m) const
+    {
+        switch (detail::requireRange("derivative order m", m, 1, 3))
+        {
+            case 1:
+                return limits_.velocity;
+            case 2:
+                return limits_.acceleration;
+            default:
+                return limits_.jerk;
+        }
+    }
+
+    Vec3 FlatStateSpace::getDerivative(const ob::State *state, unsigned int m) const
+    {
+        detail::requireRange("derivative order m", m, 0, order_ - 1);
+        const double *values = state->as<StateType>()->values + m * spatialDim_;
+        Vec3 r = Vec3::Zero();
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+            r[i] = values[i];
+        return r;
+    }
+
+    void FlatStateSpace::setDerivative(ob::State *state, unsigned int m, const Vec3 &value) const
+    {
+        detail::requireRange("derivative order m", m, 0, order_ - 1);
+        double *values = state->as<StateType>()->values + m * spatialDim_;
+        for (unsigned int i = 0; i < spatialDim_; ++i)
+            values[i] = value[i];
+    }
+
+    FlatState FlatStateSpace::getFlatState(const ob::State *state) const
+    {
+        FlatState s;
+        for (unsigned int m = 0; m < order_; ++m)
+            s.d[m] = getDerivative(state, m);
+        return s;
+    }
+
+    void FlatStateSpace::setFlatState(ob::State *state, const FlatState &s) const
+    {
+        for (unsigned int m = 0; m < order_; ++m)
+            setDerivative(state, m, s.d[m]);
+    }
+
+    void FlatStateSpace::registerProjections()
+    {
+        auto projection = std::make_shared<PositionProjection>(this, spatialDim_, getPositionBounds());
+        registerDefaultProjection(projection);
+        registerProjection("position", projection);
+    }
+
+    PositionProjection::PositionProjection(const ob::StateSpace *space, unsigned int dim,
+                                           const ob::RealVectorBounds &positionBounds)
+      : ob::ProjectionEvaluator(space), dim_(dim), positionBounds_(positionBounds)
+    {
+        if (positionBounds.low.size() != dim)
+            detail::fail("projection bounds dimension", "equal to " + std::to_string(dim),
+                         static_cast<double>(positionBounds.low.size()));
+    }
+
+    void PositionProjection::defaultCellSizes()
+    {
+        cellSizes_.resize(dim_);
+        for (unsigned int i = 0; i < dim_; ++i)
+            cellSizes_[i] = (positionBounds_.high[i] - positionBounds_.low[i]) / kCellsPerAxis;
+        bounds_ = positionBounds_;
+    }
+
+    void PositionProjection::project(const ob::State *state, Eigen::Ref<Eigen::VectorXd> projection) const
+    {
+        const double *values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (unsigned int i = 0; i < dim_; ++i)
+            projection[i] = values[i];
+    }
+
+    unsigned int flatDimensionOf(const ob::StateSpace *space)
+    {
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
+            return flat->getSpatialDimension();
+        if (const auto *rv = dynamic_cast<const ob::RealVectorStateSpace *>(space))
+            if (rv->getDimension() == 2 || rv->getDimension() == 3)
+                return rv->getDimension();
+        return 0;
+    }
+
+    namespace
+    {
+        unsigned int requireSupported(const ob::StateSpace *space)
+        {
+            const unsigned int dim = flatDimensionOf(space);
+            if (dim == 0)
+                throw std::invalid_argument("flatlattice: state space '" + space->getName() +
+                                            "' is neither a FlatStateSpace nor a 2-D or 3-D RealVectorStateSpace");
+            return dim;
+        }
+    }  // namespace
+
+    FlatState readFlatState(const ob::StateSpace *space, const ob::State *state)
+    {
+        const unsigned int dim = requireSupported(space);
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
+            return flat->getFlatState(state);
+        FlatState s;
+        const double *values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (unsigned int i = 0; i < dim; ++i)
+            s.p()[i] = values[i];
+        return s;
+    }
+
+    void writeFlatState(const ob::StateSpace *space, const FlatState &s, ob::State *state)
+    {
+        const unsigned int dim = requireSupported(space);
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
+        {
+            flat->setFlatState(state, s);
+            return;
+        }
+        double *values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (unsigned int i = 0; i < dim; ++i)
+            values[i] = s.p()[i];
+    }
+}  // namespace flatlattice

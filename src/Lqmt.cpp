@@ -1,0 +1,117 @@
+#include "flatlattice/Lqmt.h"
+
+#include "Validate.h"
+#include "flatlattice/Polynomial.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flatlattice
+{
+    namespace
+    {
+        struct TableRow
+        {
+            int order, fixed, n, i, j, w;
+        };
+        /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
+        constexpr TableRow kTable[] = {
+#include "LqmtTable.inc"
+        };
+    }  // namespace
+
+    Lqmt::Lqmt(unsigned int order, double rho, double vMax) : order_(order), rho_(rho), vMax_(vMax)
+    {
+        detail::requireRange("order", order, 1, kMaxOrder);
+        detail::requireNonNegative("rho", rho);
+        if (std::isnan(vMax) || vMax <= 0.0)
+            detail::fail("v_max", "> 0 (or +infinity for no limit)", vMax);
+        for (const TableRow &r : kTable)
+            if (static_cast<unsigned int>(r.order) == order)
+                terms_[static_cast<std::size_t>(r.fixed)].push_back(
+                    {static_cast<unsigned int>(r.n), static_cast<unsigned int>(r.i), static_cast<unsigned int>(r.j),
+                     static_cast<double>(r.w)});
+    }
+
+    double Lqmt::minimumDuration(const FlatState &from, const FlatState &to) const
+    {
+        if (std::isinf(vMax_))
+            return 0.0;
+        return (to.p() - from.p()).cwiseAbs().maxCoeff() / vMax_;
+    }
+
+    std::array<double, 2 * kMaxOrder> Lqmt::coefficients(const FlatState &from, const FlatState &to,
+                                                         unsigned int fixed) const
+    {
+        detail::requireRange("fixed target derivatives", fixed, 0, order_ - 1);
+        // z = (dp, from.d[1..k-1], to.d[1..fixed])
+        std::array<Vec3, 2 * kMaxOrder> z;
+        z[0] = to.p() - from.p();
+        unsigned int count = 1;
+        for (unsigned int m = 1; m < order_; ++m)
+            z[count++] = from.d[m];
+        for (unsigned int m = 1; m <= fixed; ++m)
+            z[count++] = to.d[m];
+        std::array<double, 2 * kMaxOrder> c{};
+        for (const Term &t : terms_[fixed])
+            c[t.n] += t.w * z[t.i].dot(z[t.j]);
+        return c;
+    }
+
+    double Lqmt::effort(const FlatState &from, const FlatState &to, unsigned int fixed, double T) const
+    {
+        detail::requirePositive("T", T);
+        const auto c = coefficients(from, to, fixed);
+        double J = 0.0;
+        for (unsigned int n = 2 * order_ - 1; n >= 1; --n)
+            J = (J + c[n]) / T;
+        return J;
+    }
+
+    LqmtSolution Lqmt::solve(const FlatState &from, const FlatState &to, unsigned int fixed) const
+    {
+        const auto c = coefficients(from, to, fixed);
+        const unsigned int top = 2 * order_ - 1;
+        const double tMin = minimumDuration(from, to);
+        auto costAt = [&](double T)
+        {
+            double J = 0.0;
+            for (unsigned int n = top; n >= 1; --n)
+                J = (J + c[n]) / T;
+            return J + rho_ * T;
+        };
+        bool allZero = true;
+        for (unsigned int n = 1; n <= top; ++n)
+            allZero = allZero && c[n] == 0.0;
+        if (allZero)
+            return {rho_ * tMin, tMin};
+        if (rho_ == 0.0)
+            return {0.0, std::numeric_limits<double>::infinity()};
+
+        // T^{2k} dC/dT = rho T^{2k} - sum_n n c_n T^{2k-1-n}
+        std::vector<double> p(2 * order_ + 1, 0.0);
+        p[2 * order_] = rho_;
+        double bound = 0.0;
+        for (unsigned int n = 1; n <= top; ++n)
+        {
+            p[top - n] = -static_cast<double>(n) * c[n];
+            bound = std::max(bound, std::abs(p[top - n]) / rho_);
+        }
+        // Cauchy's bound: every root lies within 1 + max |p_i / p_top|.
+        const double hi = 1.0 + bound;
+
+        LqmtSolution best{std::numeric_limits<double>::infinity(), tMin};
+        if (tMin > 0.0)
+            best = {costAt(tMin), tMin};
+        if (hi > tMin)
+            for (double T : Polynomial(std::move(p)).realRoots(tMin, hi))
+                if (T > 0.0)
+                {
+                    const double v = costAt(T);
+                    if (v < best.cost)
+                        best = {v, T};
+                }
+        return best;
+    }
+}  // namespace flatlattice

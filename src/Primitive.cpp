@@ -1,0 +1,183 @@
+#include "flatlattice/Primitive.h"
+
+#include "Validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace flatlattice
+{
+    namespace
+    {
+        constexpr std::array<double, kMaxOrder + 1> kFactorial{1.0, 1.0, 2.0, 6.0, 24.0};
+
+        /// i! / (i - m)!
+        double fallingFactorial(unsigned int i, unsigned int m)
+        {
+            double r = 1.0;
+            for (unsigned int q = 0; q < m; ++q)
+                r *= static_cast<double>(i - q);
+            return r;
+        }
+    }  // namespace
+
+    Primitive::Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim)
+      : u_(u), tau_(tau), order_(order), dim_(dim)
+    {
+        detail::requireRange("order", order, 1, kMaxOrder);
+        detail::requireRange("dim", dim, 2, 3);
+        detail::requirePositive("tau", tau);
+        detail::requireFiniteVector("u", u);
+        for (unsigned int m = 0; m < order; ++m)
+        {
+            detail::requireFiniteVector("start derivative " + std::to_string(m), start.d[m]);
+            start_.d[m] = start.d[m];
+        }
+        if (dim == 2)
+        {
+            if (u.z() != 0.0)
+                detail::fail("u[2] of a planar primitive", "0", u.z());
+            for (unsigned int m = 0; m < order; ++m)
+                if (start.d[m].z() != 0.0)
+                    detail::fail("start derivative " + std::to_string(m) + "[2] of a planar primitive", "0",
+                                 start.d[m].z());
+        }
+        for (unsigned int axis = 0; axis < 3; ++axis)
+        {
+            for (unsigned int i = 0; i < order; ++i)
+                c_[axis][i] = start_.d[i][axis] / kFactorial[i];
+            c_[axis][order] = u[axis] / kFactorial[order];
+        }
+    }
+
+    double Primitive::coefficient(unsigned int axis, unsigned int m, unsigned int i) const
+    {
+        const unsigned int power = i + m;
+        if (power > order_)
+            return 0.0;
+        return c_[axis][power] * fallingFactorial(power, m);
+    }
+
+    Vec3 Primitive::derivative(unsigned int m, double t) const
+    {
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);
+        Vec3 r = Vec3::Zero();
+        if (m > order_)
+            return r;
+        if (m == order_)
+            return u_;  // exactly the input, not u / k! * k!
+        for (unsigned int axis = 0; axis < 3; ++axis)
+        {
+            double v = 0.0;
+            for (unsigned int i = order_ - m + 1; i-- > 0;)
+                v = v * t + coefficient(axis, m, i);
+            r[axis] = v;
+        }
+        return r;
+    }
+
+    FlatState Primitive::evaluate(double t) const
+    {
+        FlatState s;
+        for (unsigned int m = 0; m < kMaxOrder; ++m)
+            s.d[m] = derivative(m, t);
+        return s;
+    }
+
+    FlatState Primitive::end() const
+    {
+        FlatState s;
+        for (unsigned int m = 0; m < order_; ++m)
+            s.d[m] = derivative(m, tau_);
+        return s;
+    }
+
+    Polynomial Primitive::axisPolynomial(unsigned int axis, unsigned int m) const
+    {
+        detail::requireRange("axis", axis, 0, 2);
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);
+        if (m > order_)
+            return Polynomial({0.0});
+        std::vector<double> c(order_ - m + 1);
+        for (unsigned int i = 0; i < c.size(); ++i)
+            c[i] = coefficient(axis, m, i);
+        return Polynomial(std::move(c));
+    }
+
+    double Primitive::axisMaxAbs(unsigned int axis, unsigned int m) const
+    {
+        if (m > order_)
+            return 0.0;
+        // q(t) = sum_i q_i t^i of degree order - m <= 4; its extrema on [0, tau] are at the end
+        // points or at roots of q'(t), of degree <= 3.
+        const unsigned int deg = order_ - m;
+        std::array<double, kMaxOrder + 1> q{};
+        for (unsigned int i = 0; i <= deg; ++i)
+            q[i] = coefficient(axis, m, i);
+        auto value = [&](double t)
+        {
+            double v = 0.0;
+            for (unsigned int i = deg + 1; i-- > 0;)
+                v = v * t + q[i];
+            return std::abs(v);
+        };
+        double best = std::max(value(0.0), value(tau_));
+        if (deg >= 2)
+        {
+            // q' has coefficients (i+1) q_{i+1}; degree deg-1 <= 3.
+            std::vector<double> dq(deg);
+            for (unsigned int i = 0; i < deg; ++i)
+                dq[i] = static_cast<double>(i + 1) * q[i + 1];
+            if (deg == 2)
+            {
+                if (dq[1] != 0.0)
+                {
+                    const double t = -dq[0] / dq[1];
+                    if (t > 0.0 && t < tau_)
+                        best = std::max(best, value(t));
+                }
+            }
+            else
+            {
+                for (double t : Polynomial(std::move(dq)).realRoots(0.0, tau_))
+                    best = std::max(best, value(t));
+            }
+        }
+        return best;
+    }
+
+    Vec3 Primitive::maxAbs(unsigned int m) const
+    {
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);
+        Vec3 r = Vec3::Zero();
+        for (unsigned int axis = 0; axis < dim_; ++axis)
+            r[axis] = axisMaxAbs(axis, m);
+        return r;
+    }
+
+    double Primitive::maxNorm(unsigned int m) const
+    {
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);
+        if (m > order_)
+            return 0.0;
+        if (m == order_)
+            return u_.norm();
+        // |q(t)|^2 = sum over axes of q_axis(t)^2, degree <= 2 (order - m) <= 8.
+        Polynomial sq({0.0});
+        for (unsigned int axis = 0; axis < dim_; ++axis)
+        {
+            const Polynomial q = axisPolynomial(axis, m);
+            sq = sq + q * q;
+        }
+        double best = std::max(sq(0.0), sq(tau_));
+        for (double t : sq.derivative().realRoots(0.0, tau_))
+            best = std::max(best, sq(t));
+        return std::sqrt(std::max(best, 0.0));
+    }
+
+    double Primitive::maxMagnitude(unsigned int m, LimitNorm norm) const
+    {
+        return norm == LimitNorm::Infinity ? maxAbs(m).maxCoeff() : maxNorm(m);
+    }
+}  // namespace flatlattice

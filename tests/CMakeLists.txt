@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(FLATLATTICE_UNIT_TESTS
+  test_control_set
+  test_flat_state_space
+  test_flatness
+  test_lqmt
+  test_polynomial
+  test_primitive
+  test_trajectory
+)
+foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE flatlattice::flatlattice GTest::gtest_main flatlattice_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endforeach()
+
+# The committed LQMT table must be what the sympy derivation produces.
+find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FLATLATTICE_DEBIAN_PYTHON)
+  add_test(NAME lqmt_derivation
+    COMMAND ${FLATLATTICE_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/doc/derivations/lqmt.py
+            --check ${PROJECT_SOURCE_DIR}/src/LqmtTable.inc)
+  set_tests_properties(lqmt_derivation PROPERTIES LABELS derivation)
+endif()
+
+# find_package(flatlattice) works from an installed copy.
+add_test(NAME consumer_project
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer_project PROPERTIES LABELS install)

@@ -1,0 +1,280 @@
+#include "flatlattice/ControlSet.h"
+#include "flatlattice/Lqmt.h"
+#include "flatlattice/Primitive.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+#include <stdexcept>
+
+using flatlattice::FlatState;
+using flatlattice::Lqmt;
+using flatlattice::Vec3;
+
+namespace
+{
+    double factorial(int n)
+    {
+        double f = 1.0;
+        for (int i = 2; i <= n; ++i)
+            f *= i;
+        return f;
+    }
+
+    /// Oracle independent of the sympy table: the minimum-energy control of a chain of k
+    /// integrators, J = e^T (C W C^T)^{-1} e with the controllability Gramian W(T), per axis.
+    double gramianEffort(unsigned int k, unsigned int fixed, const FlatState &from, const FlatState &to, double T)
+    {
+        const int n = static_cast<int>(k);
+        Eigen::MatrixXd Phi = Eigen::MatrixXd::Zero(n, n), W(n, n);
+        for (int i = 0; i < n; ++i)
+            for (int j = i; j < n; ++j)
+                Phi(i, j) = std::pow(T, j - i) / factorial(j - i);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+            {
+                // int_0^T (T-s)^a (T-s)^b / (a! b!) ds, a = k-1-i, b = k-1-j
+                const int a = n - 1 - i, b = n - 1 - j;
+                W(i, j) = std::pow(T, a + b + 1) / ((a + b + 1) * factorial(a) * factorial(b));
+            }
+        const int rows = static_cast<int>(fixed) + 1;
+        double J = 0.0;
+        for (int axis = 0; axis < 3; ++axis)
+        {
+            Eigen::VectorXd x0(n), x1(rows);
+            for (int m = 0; m < n; ++m)
+                x0[m] = from.d[m][axis];
+            for (int m = 0; m < rows; ++m)
+                x1[m] = to.d[m][axis];
+            const Eigen::VectorXd e = x1 - (Phi * x0).head(rows);
+            const Eigen::MatrixXd G = W.topLeftCorner(rows, rows);
+            J += e.dot(G.ldlt().solve(e));
+        }
+        return J;
+    }
+
+    /// Numeric minimisation of J(T) + rho T over T >= T_min: a log-spaced scan, then golden-section
+    /// refinement of every local minimum of the scan (J + rho T may have several).
+    double numericMinimum(const Lqmt &lqmt, const FlatState &from, const FlatState &to, unsigned int fixed)
+    {
+        const double tMin = lqmt.minimumDuration(from, to);
+        auto f = [&](double T) { return lqmt.effort(from, to, fixed, T) + lqmt.rho() * T; };
+        const double lo = std::max(tMin, 1e-4), hi = 1e4;
+        constexpr int kScan = 1500;
+        const double ratio = std::pow(hi / lo, 1.0 / kScan);
+        std::vector<double> Ts(kScan + 1), values(kScan + 1);
+        for (int i = 0; i <= kScan; ++i)
+        {
+            Ts[i] = lo * std::pow(ratio, i);
+            values[i] = f(Ts[i]);
+        }
+        double best = *std::min_element(values.begin(), values.end());
+        const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+        for (int i = 0; i <= kScan; ++i)
+        {
+            const bool localMin = (i == 0 || values[i] <= values[i - 1]) && (i == kScan || values[i] <= values[i + 1]);
+            if (!localMin)
+                continue;
+            double a = std::max(lo, Ts[i] / ratio), b = std::min(hi, Ts[i] * ratio);
+            for (int it = 0; it < 100; ++it)
+            {
+                const double c = b - g * (b - a), d = a + g * (b - a);
+                if (f(c) < f(d))
+                    b = d;
+                else
+                    a = c;
+            }
+            best = std::min(best, f(0.5 * (a + b)));
+        }
+        return best;
+    }
+}  // namespace
+
+TEST(Lqmt, EffortMatchesTheGramianOracle)
+{
+    flatlattice::test::Random rng;
+    for (unsigned int k = 1; k <= 4; ++k)
+        for (unsigned int fixed = 0; fixed < k; ++fixed)
+        {
+            const Lqmt lqmt(k, 1.0, 1.0);
+            for (int trial = 0; trial < 500; ++trial)
+            {
+                const FlatState from = rng.state(k, 3), to = rng.state(k, 3);
+                const double T = rng.uniform(0.3, 5.0);
+                const double oracle = gramianEffort(k, fixed, from, to, T);
+                EXPECT_NEAR(lqmt.effort(from, to, fixed, T), oracle, 1e-7 * (1.0 + oracle))
+                    << "k " << k << " fixed " << fixed << " T " << T;
+            }
+        }
+}
+
+TEST(Lqmt, MatchesTheReferenceClosedForms)
+{
+    // formulas.md: velocity control H = 2 sqrt(rho) |dp| when T_min does not bind
+    FlatState from, to;
+    to.p() = Vec3(3.0, -4.0, 0.0);
+    const Lqmt vel(1, 10.0, 1e6);
+    EXPECT_NEAR(vel.cost(from, to, 0), 2.0 * std::sqrt(10.0) * 5.0, 1e-9);
+    EXPECT_NEAR(vel.solve(from, to, 0).duration, 5.0 / std::sqrt(10.0), 1e-9);
+    // ... and with the speed limit binding, T = T_min = |dp|_inf / v_max
+    const Lqmt slow(1, 10.0, 1.0);
+    EXPECT_NEAR(slow.solve(from, to, 0).duration, 4.0, 1e-12);
+    EXPECT_NEAR(slow.cost(from, to, 0), 25.0 / 4.0 + 40.0, 1e-9);
+    // acceleration control, target velocity fixed, at T = 2
+    from.v() = Vec3(1.0, 0.5, -0.25);
+    to.v() = Vec3(-0.5, 1.0, 0.0);
+    const Vec3 dp = to.p() - from.p(), v0 = from.v(), v1 = to.v();
+    const double T = 2.0;
+    const double expected = 12 * dp.squaredNorm() / std::pow(T, 3) - 12 * (v0 + v1).dot(dp) / (T * T) +
+                            4 * (v0.squaredNorm() + v0.dot(v1) + v1.squaredNorm()) / T;
+    EXPECT_NEAR(Lqmt(2, 1.0, 1.0).effort(from, to, 1, T), expected, 1e-12 * expected);
+}
+
+// Oracle: numeric minimisation of the same function over T >= T_min, 10,000 cases per order.
+TEST(Lqmt, ClosedFormMinimumAgreesWithNumericMinimisation)
+{
+    flatlattice::test::Random rng;
+    constexpr int kCasesPerOrder = 10000;
+    for (unsigned int k = 1; k <= 4; ++k)
+    {
+        int failures = 0;
+        for (int trial = 0; trial < kCasesPerOrder && failures < 5; ++trial)
+        {
+            const unsigned int fixed = rng.integer(0, static_cast<int>(k) - 1);
+            const double rho = std::pow(10.0, rng.uniform(-2.0, 4.0));
+            const double vMax =
+                rng.integer(0, 3) == 0 ? std::numeric_limits<double>::infinity() : rng.uniform(0.5, 5.0);
+            const Lqmt lqmt(k, rho, vMax);
+            const unsigned int dim = rng.integer(2, 3);
+            const FlatState from = rng.state(k, dim, 3.0), to = rng.state(k, dim, 3.0);
+            const auto sol = lqmt.solve(from, to, fixed);
+            const double numeric = numericMinimum(lqmt, from, to, fixed);
+            ASSERT_TRUE(std::isfinite(sol.cost));
+            EXPECT_GE(sol.duration, lqmt.minimumDuration(from, to));
+            EXPECT_NEAR(sol.cost, lqmt.effort(from, to, fixed, sol.duration) + rho * sol.duration,
+                        1e-9 * (1.0 + sol.cost));
+            // never above the numeric minimum (beyond rounding), never meaningfully below it
+            if (sol.cost > numeric * (1.0 + 1e-9) + 1e-12 || sol.cost < numeric * (1.0 - 1e-6))
+            {
+                ++failures;
+                ADD_FAILURE() << "k " << k << " fixed " << fixed << " rho " << rho << " closed " << sol.cost
+                              << " numeric " << numeric;
+            }
+        }
+    }
+}
+
+namespace
+{
+    /// Exact key of a lattice state: the values rounded to 1e-9 (the lattice values are sums of
+    /// a few rationals, so distinct states differ by far more).
+    std::vector<long long> key(const FlatState &s, unsigned int order)
+    {
+        std::vector<long long> k;
+        for (unsigned int m = 0; m < order; ++m)
+            for (int i = 0; i < 2; ++i)
+                k.push_back(std::llround(s.d[m][i] * 1e9));
+        return k;
+    }
+}  // namespace
+
+// Admissibility: on small planar lattices with limits enforced, the LQMT cost from the start never
+// exceeds the optimal lattice cost (Dijkstra) to any reached state, with the target's
+// derivatives fixed or free.
+TEST(Lqmt, NeverExceedsTheLatticeCostToGo)
+{
+    struct Case
+    {
+        unsigned int order;
+        double tau, uMax, rho, vMax, aMax;
+        FlatState start;
+    };
+    FlatState moving;
+    moving.v() = Vec3(0.5, -0.5, 0.0);
+    const std::vector<Case> cases = {
+        {1, 0.5, 1.0, 1.0, 1.0, 1.0, FlatState{}}, {1, 0.5, 2.0, 10.0, 2.0, 1.0, FlatState{}},
+        {2, 0.5, 1.0, 1.0, 1.0, 1.0, FlatState{}}, {2, 1.0, 1.0, 10.0, 1.5, 1.0, moving},
+        {3, 0.5, 1.0, 1.0, 1.0, 1.0, FlatState{}}, {3, 0.5, 2.0, 10.0, 2.0, 1.0, moving},
+        {4, 0.5, 2.0, 1.0, 2.0, 2.0, FlatState{}},
+    };
+    for (const Case &c : cases)
+    {
+        const flatlattice::ControlSet U(2, c.uMax, 1);
+        const Lqmt lqmt(c.order, c.rho, c.vMax);
+        std::map<std::vector<long long>, double> best;
+        using Item = std::pair<double, std::vector<long long>>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+        std::map<std::vector<long long>, FlatState> states;
+        best[key(c.start, c.order)] = 0.0;
+        states[key(c.start, c.order)] = c.start;
+        open.push({0.0, key(c.start, c.order)});
+        int expanded = 0, checked = 0;
+        constexpr int kExpansions = 3000;
+        while (!open.empty() && expanded < kExpansions)
+        {
+            const auto [g, k] = open.top();
+            open.pop();
+            if (g > best[k])
+                continue;
+            ++expanded;
+            const FlatState s = states[k];
+            if (expanded > 1)
+            {
+                for (unsigned int fixed = 0; fixed < c.order; ++fixed)
+                {
+                    const double h = lqmt.cost(c.start, s, fixed);
+                    EXPECT_LE(h, g * (1.0 + 1e-9) + 1e-9) << "order " << c.order << " fixed " << fixed;
+                    ++checked;
+                }
+            }
+            for (const Vec3 &u : U.inputs())
+            {
+                const flatlattice::Primitive p(s, u, c.tau, c.order, 2);
+                if (c.order >= 2 && p.maxAbs(1).maxCoeff() > c.vMax)
+                    continue;
+                if (c.order == 1 && u.cwiseAbs().maxCoeff() > c.vMax)
+                    continue;
+                if (c.order >= 3 && p.maxAbs(2).maxCoeff() > c.aMax)
+                    continue;
+                const FlatState e = p.end();
+                const auto ek = key(e, c.order);
+                const double ng = g + p.cost(c.rho);
+                auto it = best.find(ek);
+                if (it == best.end() || ng < it->second)
+                {
+                    best[ek] = ng;
+                    states[ek] = e;
+                    open.push({ng, ek});
+                }
+            }
+        }
+        EXPECT_EQ(expanded, kExpansions);
+        EXPECT_GT(checked, 1000);
+    }
+}
+
+TEST(Lqmt, RejectsBadArguments)
+{
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_THROW(Lqmt(0, 1.0, 1.0), std::invalid_argument);
+    EXPECT_THROW(Lqmt(5, 1.0, 1.0), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, -1.0, 1.0), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, nan, 1.0), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, 1.0, 0.0), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, 1.0, nan), std::invalid_argument);
+    const Lqmt lqmt(2, 1.0, 1.0);
+    EXPECT_THROW(lqmt.cost(FlatState{}, FlatState{}, 2), std::invalid_argument);
+    EXPECT_THROW(lqmt.effort(FlatState{}, FlatState{}, 0, 0.0), std::invalid_argument);
+    // degenerate but valid: same state, zero cost; rho = 0, zero cost in the limit
+    EXPECT_EQ(lqmt.cost(FlatState{}, FlatState{}, 1), 0.0);
+    FlatState to;
+    to.p() = Vec3(1.0, 0.0, 0.0);
+    EXPECT_EQ(Lqmt(3, 0.0, 1.0).cost(FlatState{}, to, 2), 0.0);
+}

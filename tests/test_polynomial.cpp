@@ -1,0 +1,85 @@
+#include "flatlattice/Polynomial.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+using flatlattice::Polynomial;
+
+namespace
+{
+    Polynomial fromRoots(const std::vector<double> &roots, double lead)
+    {
+        Polynomial p({lead});
+        for (double r : roots)
+            p = p * Polynomial({-r, 1.0});
+        return p;
+    }
+}  // namespace
+
+TEST(Polynomial, EvaluatesDerivesAndIntegrates)
+{
+    const Polynomial p({1.0, -2.0, 3.0});  // 1 - 2t + 3t^2
+    EXPECT_DOUBLE_EQ(p(2.0), 9.0);
+    EXPECT_EQ(p.degree(), 2);
+    EXPECT_DOUBLE_EQ(p.derivative()(2.0), 10.0);
+    EXPECT_DOUBLE_EQ(p.integrate(0.0, 2.0), 2.0 - 4.0 + 8.0);
+    EXPECT_EQ(Polynomial({0.0, 0.0}).degree(), -1);
+    EXPECT_TRUE(Polynomial({0.0}).realRoots(-1.0, 1.0).empty());
+}
+
+// Oracle: polynomials built from known roots; every root in the interval must come back, each once.
+TEST(Polynomial, FindsEveryRootOfRandomPolynomials)
+{
+    flatlattice::test::Random rng;
+    for (int trial = 0; trial < 20000; ++trial)
+    {
+        const int degree = rng.integer(1, 8);
+        std::vector<double> roots;
+        for (int i = 0; i < degree; ++i)
+            roots.push_back(rng.uniform(-3.0, 3.0));
+        std::sort(roots.begin(), roots.end());
+        // clustered roots are ill-conditioned (their error grows as eps / separation^(degree-1)):
+        // keep this test about separated roots; touching roots have their own test
+        bool separated = true;
+        for (std::size_t i = 1; i < roots.size(); ++i)
+            separated = separated && roots[i] - roots[i - 1] > 1e-2;
+        if (!separated)
+            continue;
+        const Polynomial p = fromRoots(roots, rng.uniform(0.5, 2.0) * (rng.integer(0, 1) ? 1.0 : -1.0));
+        const auto found = p.realRoots(-2.0, 2.0);
+        std::vector<double> expected;
+        for (double r : roots)
+            if (r >= -2.0 && r <= 2.0)
+                expected.push_back(r);
+        ASSERT_EQ(found.size(), expected.size()) << "trial " << trial << " degree " << degree;
+        for (std::size_t i = 0; i < found.size(); ++i)
+            EXPECT_NEAR(found[i], expected[i], 1e-8) << "trial " << trial;
+    }
+}
+
+TEST(Polynomial, ReportsTouchingDoubleRoots)
+{
+    // (t - 1)^2 (t + 2): the double root at 1 has no sign change
+    const Polynomial p = fromRoots({1.0, 1.0, -2.0}, 1.0);
+    const auto roots = p.realRoots(-3.0, 3.0);
+    ASSERT_EQ(roots.size(), 2u);
+    EXPECT_NEAR(roots[0], -2.0, 1e-12);
+    EXPECT_NEAR(roots[1], 1.0, 1e-7);
+    const auto quad = Polynomial({1.0, -2.0, 1.0}).realRoots(0.0, 2.0);
+    ASSERT_EQ(quad.size(), 1u);
+    EXPECT_DOUBLE_EQ(quad[0], 1.0);
+}
+
+TEST(Polynomial, RootsAtTheInterval)
+{
+    const Polynomial p({0.0, -1.0, 0.0, 1.0});  // t^3 - t: roots -1, 0, 1
+    const auto roots = p.realRoots(0.0, 1.0);
+    ASSERT_EQ(roots.size(), 2u);
+    EXPECT_DOUBLE_EQ(roots[0], 0.0);
+    EXPECT_NEAR(roots[1], 1.0, 1e-15);
+    EXPECT_TRUE(p.realRoots(2.0, 1.0).empty());
+}

@@ -36,6 +36,7 @@ add_library(flatlattice
   src/FlatStatePropagator.cpp
   src/FlatStateSpace.cpp
   src/Flatness.cpp
+  src/LatticePlanner.cpp
   src/Lqmt.cpp
   src/Polynomial.cpp
   src/Primitive.cpp

@@ -5,6 +5,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_control_set
   test_flat_state_space
   test_flatness
+  test_lattice_planner
   test_lqmt
   test_polynomial
   test_primitive

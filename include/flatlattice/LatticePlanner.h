@@ -1,0 +1,170 @@
+/// @file LatticePlanner.h
+/// @brief Motion-primitive A* (Liu et al., IROS 2017 and RA-L 2018) as an OMPL planner.
+#pragma once
+
+#include "flatlattice/ControlSet.h"
+#include "flatlattice/Lqmt.h"
+#include "flatlattice/Trajectory.h"
+
+#include <ompl/base/Planner.h>
+
+#include <atomic>
+#include <memory>
+#include <optional>
+
+namespace flatlattice
+{
+    /// @anchor LatticePlanner
+    /// @brief Search-based planning over a lattice of motion primitives.
+    ///
+    /// Every state of the search holds position and its first k-1 derivatives; its successors apply
+    /// each input of a ControlSet for tau seconds (Primitive). A primitive is kept when it respects
+    /// the dynamic limits exactly (per axis or in the Euclidean norm) and is collision-free: through
+    /// the StateValidityChecker on states sampled along it (how many: the `collision_samples`
+    /// parameter, or derived from the primitive's maximum speed and the SpaceInformation's
+    /// validity-checking resolution), or through PrimitiveValidityChecker when the checker offers it.
+    /// A* with inflation epsilon orders the search by g + epsilon h, h the LQMT cost-to-go
+    /// (epsilon = 0: Dijkstra; epsilon = 1 with an admissible h: resolution-optimal).
+    ///
+    /// State space: a FlatStateSpace of any order (the lattice has the space's order), or a 2-D/3-D
+    /// RealVectorStateSpace (a velocity-control lattice, order 1). With a control::SpaceInformation
+    /// the solution is a control::PathControl whose controls are the lattice inputs (a
+    /// RealVectorControlSpace of the spatial dimension) and whose durations are tau, which must be a
+    /// whole multiple of the propagation step; otherwise a dense geometric::PathGeometric. The exact
+    /// trajectory is getTrajectory().
+    ///
+    /// Duplicate detection: states are keyed by exact integer lattice coordinates. The input grid has
+    /// spacing du per axis, so after any sequence of primitives derivative m equals
+    /// anchor_m(n) + du tau^{k-m}/(k-m)! I_m with integers I_m that follow
+    /// I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (z the input's grid coordinate); see doc/design.md.
+    /// When the start's derivatives are multiples of those spacings (e.g. a start at rest) the anchor
+    /// is the start position and the key is I alone; otherwise the anchor drifts with the number of
+    /// steps n and the key is (n, I). Two states share a key only when they are the same continuous
+    /// state, so the trajectory is exactly C^{k-1} (it is rebuilt from the start by
+    /// Trajectory::append, each primitive from the previous end).
+    ///
+    /// Goals: GoalState (position within the goal's threshold of the goal position; with the
+    /// `goal_velocity_tolerance` parameter, velocity within that distance of the goal's velocity) with
+    /// the LQMT heuristic to the goal region; any other GoalRegion is tested with isSatisfied() and
+    /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
+    ///
+    /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits);
+    /// INVALID_GOAL; UNRECOGNIZED_GOAL_TYPE; APPROXIMATE_SOLUTION (path to the expanded state closest to
+    /// the goal) when the termination condition or max_expansions ends the search after at least one
+    /// expansion, TIMEOUT when it ends it before; ABORT when the graph is exhausted (no solution exists
+    /// on this lattice; logged as such, and the progress property "search exhausted" is 1).
+    ///
+    /// The termination condition is polled for every successor, so solve() returns promptly even in
+    /// the middle of an expansion with a large control set. Calling solve() again after a success
+    /// returns the same solution; clear() forgets everything.
+    ///
+    /// @par External documentation
+    /// S. Liu, N. Atanasov, K. Mohta, V. Kumar, Search-based motion planning for quadrotors using
+    /// linear quadratic minimum time control, IROS 2017. S. Liu, K. Mohta, N. Atanasov, V. Kumar,
+    /// Search-based motion planning for aggressive flight in SE(3), IEEE RA-L 3(3), 2018.
+    class LatticePlanner : public ompl::base::Planner
+    {
+    public:
+        explicit LatticePlanner(const ompl::base::SpaceInformationPtr &si);
+        ~LatticePlanner() override;
+
+        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
+        void clear() override;
+        void setup() override;
+        void getPlannerData(ompl::base::PlannerData &data) const override;
+
+        /// The exact trajectory of the last solution (exact or approximate), if any.
+        const std::optional<Trajectory> &getTrajectory() const { return trajectory_; }
+
+        /// @name Parameters (each also declared with declareParam under the name in brackets)
+        /// @{
+        /// [order] control order; must equal the FlatStateSpace's order (1 for a RealVectorStateSpace)
+        void setOrder(unsigned int order);
+        unsigned int getOrder() const { return order_; }
+        /// [tau] duration of every primitive, s (default 0.2, as in RA-L 2018)
+        void setTau(double tau);
+        double getTau() const { return tau_; }
+        /// [u_max] bound of the input per axis (default: the limit of the input's derivative, or
+        /// j_max / tau for snap)
+        void setUMax(double uMax);
+        double getUMax() const;
+        /// [u_max_z] bound of the z input (default: u_max)
+        void setUMaxZ(double uMaxZ);
+        double getUMaxZ() const;
+        /// [u_samples] n: 2n+1 input values per axis (default 1)
+        void setUSamples(unsigned int n);
+        unsigned int getUSamples() const { return uSamples_; }
+        /// [rho] weight of time in the cost (|u|^2 + rho) tau (default 10)
+        void setRho(double rho);
+        double getRho() const { return rho_; }
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 1)
+        void setEpsilon(double epsilon);
+        double getEpsilon() const { return epsilon_; }
+        /// [v_max], [a_max], [j_max] dynamic limits (default: the FlatStateSpace's limits)
+        void setVMax(double v);
+        double getVMax() const { return limits_[1]; }
+        void setAMax(double a);
+        double getAMax() const { return limits_[2]; }
+        void setJMax(double j);
+        double getJMax() const { return limits_[3]; }
+        /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default 0)
+        void setLimitNorm(int norm);
+        int getLimitNorm() const { return limitNorm_ == LimitNorm::Infinity ? 0 : 2; }
+        /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
+        void setGoalVelocityTolerance(double tolerance);
+        double getGoalVelocityTolerance() const { return goalVelocityTolerance_; }
+        /// [max_expansions] expansions before the search stops with an approximate solution
+        /// (default 1,000,000)
+        void setMaxExpansions(unsigned int n);
+        unsigned int getMaxExpansions() const { return maxExpansions_; }
+        /// [collision_samples] states checked per primitive, end included; 0 derives the number from
+        /// the primitive's maximum speed and the validity-checking resolution (default 0)
+        void setCollisionSamples(unsigned int n);
+        unsigned int getCollisionSamples() const { return collisionSamples_; }
+        /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
+        /// collision samples of each primitive, so PathGeometric::check() sees the checked states
+        /// (default 0)
+        void setPathResolution(double dt);
+        double getPathResolution() const { return pathResolution_; }
+        /// @}
+
+        /// Expansions of the last solve().
+        unsigned long long expansions() const { return expansions_; }
+
+    private:
+        struct Search;
+
+        double defaultUMax() const;
+        unsigned int samplesFor(const Primitive &p) const;
+        bool primitiveValid(const Primitive &p, ompl::base::State *scratch) const;
+        bool withinLimits(const Primitive &p) const;
+        bool startWithinLimits(const FlatState &s) const;
+        ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);
+        Trajectory trajectoryTo(const Search &search, int node) const;
+
+        unsigned int order_{1};
+        double tau_;
+        std::optional<double> uMax_, uMaxZ_;
+        unsigned int uSamples_;
+        double rho_;
+        double epsilon_;
+        std::array<double, kMaxOrder> limits_{};  // index m: limit of derivative m (0 unused)
+        LimitNorm limitNorm_{LimitNorm::Infinity};
+        double goalVelocityTolerance_;
+        unsigned int maxExpansions_;
+        unsigned int collisionSamples_{0};
+        double pathResolution_{0.0};
+        unsigned int dim_{0};
+
+        std::optional<Trajectory> trajectory_;
+        std::unique_ptr<Search> last_;
+        bool solved_{false};
+        std::atomic<unsigned long long> expansions_{0};
+        std::atomic<unsigned long long> openStates_{0};
+        std::atomic<bool> exhausted_{false};
+        std::atomic<double> bestCost_;
+    };
+
+    /// Fits ompl::base::PlannerAllocator.
+    ompl::base::PlannerPtr allocLatticePlanner(const ompl::base::SpaceInformationPtr &si);
+}  // namespace flatlattice

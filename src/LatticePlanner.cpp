@@ -1,0 +1,659 @@
+#include "flatlattice/LatticePlanner.h"
+
+#include "Validate.h"
+#include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/PrimitiveValidityChecker.h"
+
+#include <ompl/base/goals/GoalRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Exception.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <sstream>
+#include <unordered_map>
+
+namespace flatlattice
+{
+    namespace ob = ompl::base;
+    namespace oc = ompl::control;
+
+    namespace
+    {
+        /// Defaults, each in one place with its reason.
+        constexpr double kDefaultTau = 0.2;          // RA-L 2018's primitives last 0.2 s
+        constexpr double kDefaultRho = 10.0;         // the authors' demos weigh time by 10
+        constexpr unsigned int kDefaultSamples = 1;  // {-u_max, 0, u_max} per axis
+        constexpr unsigned int kDefaultMaxExpansions = 1000000;
+        /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
+        constexpr double kLimitSlack = 1e-12;
+        /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
+        constexpr double kOnLatticeTolerance = 1e-9;
+        /// Lattice coordinates beyond this magnitude would lose exactness.
+        constexpr long long kMaxCoordinate = 1LL << 52;
+        /// Integer lattice coordinates: 4 derivatives x 3 axes, then the step count n.
+        constexpr std::size_t kKeySize = kMaxOrder * 3 + 1;
+        using Key = std::array<long long, kKeySize>;
+
+        struct KeyHash
+        {
+            std::size_t operator()(const Key &k) const
+            {
+                std::size_t h = 1469598103934665603ULL;
+                for (long long v : k)
+                {
+                    h ^= static_cast<std::size_t>(v) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+                }
+                return h;
+            }
+        };
+
+        /// kBinomial[n][k] = C(n, k) for n <= 4.
+        constexpr long long kBinomial[kMaxOrder + 1][kMaxOrder + 1] = {
+            {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+    }  // namespace
+
+    struct LatticePlanner::Search
+    {
+        struct Node
+        {
+            FlatState s;
+            Key key;
+            double g;
+            double h;
+            int parent;
+            int control;
+            bool closed;
+        };
+
+        Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
+          : si(spaceInformation), U(std::move(u)), lqmt(std::move(l))
+        {
+        }
+        ~Search()
+        {
+            for (ob::State *s : omplStates)
+                si->freeState(s);
+        }
+        Search(const Search &) = delete;
+        Search &operator=(const Search &) = delete;
+
+        ob::SpaceInformationPtr si;
+        std::vector<ob::State *> omplStates;  // the nodes as OMPL states, for getPlannerData()
+
+        ControlSet U;
+        Lqmt lqmt;
+        std::vector<Node> nodes;
+        std::unordered_map<Key, int, KeyHash> index;
+        bool anchored = true;  // start on the lattice: key without the step count
+        // goal
+        const ob::GoalRegion *region = nullptr;
+        bool hasGoalState = false;
+        FlatState goal;
+        double radius = 0.0;
+        int closest = 0;
+        double closestDistance = std::numeric_limits<double>::infinity();
+    };
+
+    LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
+      : ob::Planner(si, "LatticePlanner")
+      , tau_(kDefaultTau)
+      , uSamples_(kDefaultSamples)
+      , rho_(kDefaultRho)
+      , epsilon_(1.0)
+      , goalVelocityTolerance_(std::numeric_limits<double>::infinity())
+      , maxExpansions_(kDefaultMaxExpansions)
+      , bestCost_(std::numeric_limits<double>::infinity())
+    {
+        specs_.approximateSolutions = true;
+        specs_.optimizingPaths = false;
+        specs_.directed = true;
+        specs_.provingSolutionNonExistence = false;
+
+        const ob::StateSpace *space = si->getStateSpace().get();
+        dim_ = flatDimensionOf(space);
+        if (dim_ == 0)
+            throw ompl::Exception(
+                getName(), "needs a FlatStateSpace or a 2-D/3-D RealVectorStateSpace, got '" + space->getName() + "'");
+        const FlatLimits defaults;
+        limits_ = {0.0, defaults.velocity, defaults.acceleration, defaults.jerk};
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
+        {
+            order_ = flat->getOrder();
+            limits_ = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration, flat->getLimits().jerk};
+        }
+
+        declareParam<unsigned int>("order", this, &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
+        declareParam<double>("tau", this, &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
+        declareParam<double>("u_max", this, &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
+        declareParam<double>("u_max_z", this, &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ, "0.1:0.1:1000.0");
+        declareParam<unsigned int>("u_samples", this, &LatticePlanner::setUSamples, &LatticePlanner::getUSamples,
+                                   "1:10");
+        declareParam<double>("rho", this, &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
+        declareParam<double>("epsilon", this, &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon, "0.0:0.5:10.0");
+        declareParam<double>("v_max", this, &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
+        declareParam<double>("a_max", this, &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
+        declareParam<double>("j_max", this, &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
+        declareParam<int>("limit_norm", this, &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
+        declareParam<double>("goal_velocity_tolerance", this, &LatticePlanner::setGoalVelocityTolerance,
+                             &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
+        declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
+                                   &LatticePlanner::getMaxExpansions, "1:1000:100000000");
+        declareParam<unsigned int>("collision_samples", this, &LatticePlanner::setCollisionSamples,
+                                   &LatticePlanner::getCollisionSamples, "0:1:1000");
+        declareParam<double>("path_resolution", this, &LatticePlanner::setPathResolution,
+                             &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
+
+        addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(expansions_.load()); });
+        addPlannerProgressProperty("open states INTEGER", [this] { return std::to_string(openStates_.load()); });
+        addPlannerProgressProperty("best cost REAL",
+                                   [this]
+                                   {
+                                       std::ostringstream s;
+                                       s.precision(17);
+                                       s << bestCost_.load();
+                                       return s.str();
+                                   });
+        addPlannerProgressProperty("search exhausted BOOLEAN", [this] { return exhausted_.load() ? "1" : "0"; });
+    }
+
+    LatticePlanner::~LatticePlanner() = default;
+
+    void LatticePlanner::setOrder(unsigned int order)
+    {
+        detail::requireRange("order", order, 1, kMaxOrder);
+        const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
+        const unsigned int spaceOrder = flat != nullptr ? flat->getOrder() : 1;
+        if (order != spaceOrder)
+            detail::fail("order", "the state space's order " + std::to_string(spaceOrder), order);
+        order_ = order;
+    }
+    void LatticePlanner::setTau(double tau)
+    {
+        tau_ = detail::requirePositive("tau", tau);
+        clear();
+    }
+    void LatticePlanner::setUMax(double uMax)
+    {
+        uMax_ = detail::requirePositive("u_max", uMax);
+        clear();
+    }
+    double LatticePlanner::getUMax() const
+    {
+        return uMax_ ? *uMax_ : defaultUMax();
+    }
+    void LatticePlanner::setUMaxZ(double uMaxZ)
+    {
+        uMaxZ_ = detail::requirePositive("u_max_z", uMaxZ);
+        clear();
+    }
+    double LatticePlanner::getUMaxZ() const
+    {
+        return uMaxZ_ ? *uMaxZ_ : getUMax();
+    }
+    void LatticePlanner::setUSamples(unsigned int n)
+    {
+        uSamples_ = detail::requireRange("u_samples", n, 1, 50);
+        clear();
+    }
+    void LatticePlanner::setRho(double rho)
+    {
+        rho_ = detail::requireNonNegative("rho", rho);
+        clear();
+    }
+    void LatticePlanner::setEpsilon(double epsilon)
+    {
+        detail::requireFinite("epsilon", epsilon);
+        if (epsilon != 0.0 && epsilon < 1.0)
+            detail::fail("epsilon", ">= 1, or 0 for Dijkstra", epsilon);
+        epsilon_ = epsilon;
+        clear();
+    }
+    void LatticePlanner::setVMax(double v)
+    {
+        limits_[1] = detail::requirePositive("v_max", v);
+        clear();
+    }
+    void LatticePlanner::setAMax(double a)
+    {
+        limits_[2] = detail::requirePositive("a_max", a);
+        clear();
+    }
+    void LatticePlanner::setJMax(double j)
+    {
+        limits_[3] = detail::requirePositive("j_max", j);
+        clear();
+    }
+    void LatticePlanner::setLimitNorm(int norm)
+    {
+        if (norm != 0 && norm != 2)
+            detail::fail("limit_norm", "0 (per axis) or 2 (Euclidean)", norm);
+        limitNorm_ = norm == 0 ? LimitNorm::Infinity : LimitNorm::Euclidean;
+        clear();
+    }
+    void LatticePlanner::setGoalVelocityTolerance(double tolerance)
+    {
+        if (std::isnan(tolerance) || tolerance < 0.0)
+            detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance);
+        goalVelocityTolerance_ = tolerance;
+        clear();
+    }
+    void LatticePlanner::setMaxExpansions(unsigned int n)
+    {
+        if (n == 0)
+            detail::fail("max_expansions", ">= 1", n);
+        maxExpansions_ = n;
+    }
+    void LatticePlanner::setCollisionSamples(unsigned int n)
+    {
+        collisionSamples_ = n;
+        clear();
+    }
+    void LatticePlanner::setPathResolution(double dt)
+    {
+        pathResolution_ = detail::requireNonNegative("path_resolution", dt);
+    }
+
+    double LatticePlanner::defaultUMax() const
+    {
+        // The input is the order-th derivative: bounded by its own limit where there is one.
+        return order_ <= 3 ? limits_[order_] : limits_[3] / tau_;
+    }
+
+    void LatticePlanner::setup()
+    {
+        ob::Planner::setup();
+        if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get()))
+        {
+            const double step = csi->getPropagationStepSize();
+            const double steps = std::round(tau_ / step);
+            if (steps < 1.0 || std::abs(steps * step - tau_) > 1e-9 * tau_)
+                throw ompl::Exception(getName(), "tau = " + std::to_string(tau_) +
+                                                     " s is not a whole multiple of the propagation step size " +
+                                                     std::to_string(step) + " s");
+        }
+    }
+
+    void LatticePlanner::clear()
+    {
+        ob::Planner::clear();
+        trajectory_.reset();
+        last_.reset();
+        solved_ = false;
+        expansions_ = 0;
+        openStates_ = 0;
+        exhausted_ = false;
+        bestCost_ = std::numeric_limits<double>::infinity();
+    }
+
+    bool LatticePlanner::withinLimits(const Primitive &p) const
+    {
+        for (unsigned int m = 1; m <= std::min(order_, 3u); ++m)
+            if (p.maxMagnitude(m, limitNorm_) > limits_[m] * (1.0 + kLimitSlack))
+                return false;
+        return true;
+    }
+
+    bool LatticePlanner::startWithinLimits(const FlatState &s) const
+    {
+        for (unsigned int m = 1; m < order_; ++m)
+        {
+            const double mag = limitNorm_ == LimitNorm::Infinity ? s.d[m].cwiseAbs().maxCoeff() : s.d[m].norm();
+            if (mag > limits_[m] * (1.0 + kLimitSlack))
+                return false;
+        }
+        return true;
+    }
+
+    unsigned int LatticePlanner::samplesFor(const Primitive &p) const
+    {
+        if (collisionSamples_ > 0)
+            return collisionSamples_;
+        const double speed = order_ == 1 ? p.input().norm() : p.maxNorm(1);
+        double extent = 0.0;
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get()))
+        {
+            const auto b = flat->getPositionBounds();
+            for (unsigned int i = 0; i < dim_; ++i)
+                extent += (b.high[i] - b.low[i]) * (b.high[i] - b.low[i]);
+            extent = std::sqrt(extent);
+        }
+        else
+            extent = si_->getMaximumExtent();
+        const double resolution = si_->getStateValidityCheckingResolution() * extent;
+        return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / resolution)));
+    }
+
+    bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch) const
+    {
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        const unsigned int n = samplesFor(p);
+        const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
+        for (unsigned int i = 1; i <= n; ++i)
+        {
+            writeFlatState(space, p.evaluate(p.duration() * i / n), scratch);
+            if (!si_->satisfiesBounds(scratch))
+                return false;
+            if (whole == nullptr && !si_->isValid(scratch))
+                return false;
+        }
+        return whole == nullptr || whole->isPrimitiveValid(p);
+    }
+
+    Trajectory LatticePlanner::trajectoryTo(const Search &search, int node) const
+    {
+        std::vector<int> chain;
+        for (int i = node; search.nodes[i].parent >= 0; i = search.nodes[i].parent)
+            chain.push_back(i);
+        Trajectory traj(dim_, order_, search.nodes[0].s);
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+            traj.append(search.U[static_cast<std::size_t>(search.nodes[*it].control)], tau_);
+        return traj;
+    }
+
+    ob::PlannerStatus LatticePlanner::finish(const Search &search, int node, bool exact)
+    {
+        trajectory_ = trajectoryTo(search, node);
+        bestCost_ = search.nodes[node].g;
+        ob::PathPtr path;
+        if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
+            path = std::make_shared<oc::PathControl>(trajectory_->toPathControl(csi));
+        else
+        {
+            auto geometric = std::make_shared<ompl::geometric::PathGeometric>(si_);
+            ob::State *state = si_->allocState();
+            const ob::StateSpace *space = si_->getStateSpace().get();
+            writeFlatState(space, trajectory_->start(), state);
+            geometric->append(state);
+            for (const Primitive &p : trajectory_->primitives())
+            {
+                const unsigned int n = pathResolution_ > 0.0
+                                           ? static_cast<unsigned int>(std::ceil(p.duration() / pathResolution_))
+                                           : samplesFor(p);
+                for (unsigned int i = 1; i <= n; ++i)
+                {
+                    writeFlatState(space, p.evaluate(p.duration() * i / n), state);
+                    geometric->append(state);
+                }
+            }
+            si_->freeState(state);
+            path = geometric;
+        }
+        const double difference = exact ? 0.0 : search.closestDistance;
+        pdef_->addSolutionPath(path, !exact, difference, getName());
+        return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+
+    ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
+    {
+        checkValidity();
+        if (solved_ && trajectory_)
+        {
+            // the same problem again: return the solution already found
+            return finish(*last_, last_->closest, true);
+        }
+        const ob::Goal *goal = pdef_->getGoal().get();
+        const auto *region = dynamic_cast<const ob::GoalRegion *>(goal);
+        if (region == nullptr)
+        {
+            OMPL_ERROR("%s: unknown goal type (a GoalRegion or GoalState is needed)", getName().c_str());
+            return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+        }
+        const ob::StateSpace *space = si_->getStateSpace().get();
+
+        // the first start state that is valid and within the limits
+        const ob::State *startState = nullptr;
+        while (const ob::State *s = pis_.nextStart())
+        {
+            const FlatState fs = readFlatState(space, s);
+            bool finite = true;
+            for (unsigned int m = 0; m < order_; ++m)
+                finite = finite && fs.d[m].allFinite();
+            if (finite && si_->satisfiesBounds(s) && si_->isValid(s) && startWithinLimits(fs))
+            {
+                startState = s;
+                break;
+            }
+            OMPL_WARN("%s: skipping a start state that is out of bounds, invalid, not finite or beyond the limits",
+                      getName().c_str());
+        }
+        if (startState == nullptr && !last_)
+        {
+            OMPL_ERROR("%s: no valid start state", getName().c_str());
+            return ob::PlannerStatus::INVALID_START;
+        }
+        if (startState == nullptr)
+            return ob::PlannerStatus::INVALID_START;
+
+        auto search = std::make_unique<Search>(si_, ControlSet(dim_, getUMax(), uSamples_, getUMaxZ()),
+                                               Lqmt(order_, rho_, limits_[1]));
+        search->region = region;
+        if (const auto *gs = dynamic_cast<const ob::GoalState *>(goal))
+        {
+            const ob::State *g = gs->getState();
+            search->goal = readFlatState(space, g);
+            search->hasGoalState = true;
+            search->radius = gs->getThreshold();
+            bool finite = true;
+            for (unsigned int m = 0; m < order_; ++m)
+                finite = finite && search->goal.d[m].allFinite();
+            if (!finite || !si_->satisfiesBounds(g) || !si_->isValid(g))
+            {
+                OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
+                return ob::PlannerStatus::INVALID_GOAL;
+            }
+        }
+
+        const FlatState start = readFlatState(space, startState);
+        ob::State *scratch = si_->allocState();
+        auto goalDistance = [&](const FlatState &s)
+        {
+            if (search->hasGoalState)
+                return (s.p() - search->goal.p()).norm();
+            writeFlatState(space, s, scratch);
+            return region->distanceGoal(scratch);
+        };
+        auto isGoal = [&](const FlatState &s)
+        {
+            if (!search->hasGoalState)
+            {
+                writeFlatState(space, s, scratch);
+                return region->isSatisfied(scratch);
+            }
+            if ((s.p() - search->goal.p()).norm() > search->radius)
+                return false;
+            return order_ < 2 || (s.v() - search->goal.v()).norm() <= goalVelocityTolerance_;
+        };
+        auto heuristic = [&](const FlatState &s)
+        {
+            if (!search->hasGoalState || epsilon_ == 0.0)
+                return 0.0;
+            // LQMT to the point of the goal ball nearest to s, target derivatives free.
+            const Vec3 dp = search->goal.p() - s.p();
+            const double d = dp.norm();
+            if (d <= search->radius)
+                return 0.0;
+            FlatState target;
+            target.p() = s.p() + dp * (1.0 - search->radius / d);
+            return search->lqmt.cost(s, target, 0);
+        };
+
+        // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
+        const Vec3 du = search->U.step();
+        std::array<Vec3, kMaxOrder> spacing;
+        double fact = 1.0;
+        for (unsigned int m = order_; m-- > 0;)
+        {
+            fact *= static_cast<double>(order_ - m);
+            spacing[m] = du * std::pow(tau_, order_ - m) / fact;
+        }
+        Key startKey{};
+        for (unsigned int m = 1; m < order_; ++m)
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                const double x = start.d[m][a] / spacing[m][a];
+                if (std::abs(x - std::round(x)) > kOnLatticeTolerance * std::max(1.0, std::abs(x)))
+                    search->anchored = false;
+                else
+                    startKey[m * 3 + a] = std::llround(x);
+            }
+        if (!search->anchored)
+            startKey.fill(0);
+
+        using Entry = std::pair<double, int>;  // (f, node)
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+        search->nodes.push_back({start, startKey, 0.0, heuristic(start), -1, -1, false});
+        search->index.emplace(startKey, 0);
+        open.push({epsilon_ * search->nodes[0].h, 0});
+        search->closestDistance = goalDistance(start);
+        expansions_ = 0;
+        exhausted_ = false;
+
+        int found = -1;
+        bool stopped = false;
+        while (!open.empty())
+        {
+            if (ptc() || expansions_ >= maxExpansions_)
+            {
+                stopped = true;
+                break;
+            }
+            const int current = open.top().second;
+            open.pop();
+            if (search->nodes[current].closed)
+                continue;
+            search->nodes[current].closed = true;
+            const FlatState s = search->nodes[current].s;
+            if (isGoal(s))
+            {
+                found = current;
+                break;
+            }
+            ++expansions_;
+            const double dist = goalDistance(s);
+            if (dist < search->closestDistance)
+            {
+                search->closestDistance = dist;
+                search->closest = current;
+            }
+            const Key key = search->nodes[current].key;
+            const double g = search->nodes[current].g;
+            for (std::size_t c = 0; c < search->U.size(); ++c)
+            {
+                if (ptc())
+                {
+                    stopped = true;
+                    break;
+                }
+                // successor key: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
+                Key next{};
+                const Eigen::Vector3i &z = search->U.gridCoordinates(c);
+                bool overflow = false;
+                for (unsigned int m = 0; m < order_; ++m)
+                    for (unsigned int a = 0; a < dim_; ++a)
+                    {
+                        long long v = z[static_cast<int>(a)];
+                        for (unsigned int j = m; j < order_; ++j)
+                            v += kBinomial[order_ - m][j - m] * key[j * 3 + a];
+                        overflow = overflow || std::llabs(v) > kMaxCoordinate;
+                        next[m * 3 + a] = v;
+                    }
+                next[kKeySize - 1] = search->anchored ? 0 : key[kKeySize - 1] + 1;
+                if (overflow)
+                    continue;
+                const auto it = search->index.find(next);
+                const double cost = search->U[c].squaredNorm() * tau_ + rho_ * tau_;
+                if (it != search->index.end() &&
+                    (search->nodes[it->second].closed || search->nodes[it->second].g <= g + cost))
+                    continue;
+                const Primitive p(s, search->U[c], tau_, order_, dim_);
+                if (!withinLimits(p) || !primitiveValid(p, scratch))
+                    continue;
+                if (it != search->index.end())
+                {
+                    auto &n = search->nodes[it->second];
+                    n.g = g + cost;
+                    n.parent = current;
+                    n.control = static_cast<int>(c);
+                    open.push({n.g + epsilon_ * n.h, it->second});
+                }
+                else
+                {
+                    const FlatState e = p.end();
+                    const int id = static_cast<int>(search->nodes.size());
+                    search->nodes.push_back({e, next, g + cost, heuristic(e), current, static_cast<int>(c), false});
+                    search->index.emplace(next, id);
+                    open.push({g + cost + epsilon_ * search->nodes.back().h, id});
+                }
+            }
+            openStates_ = open.size();
+            if (stopped)
+                break;
+        }
+        si_->freeState(scratch);
+
+        ob::PlannerStatus status;
+        if (found >= 0)
+        {
+            search->closest = found;
+            search->closestDistance = 0.0;
+            status = finish(*search, found, true);
+            solved_ = true;
+            OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)", getName().c_str(),
+                        search->nodes[found].g, expansions_.load(), search->nodes.size());
+        }
+        else if (!stopped)
+        {
+            exhausted_ = true;
+            OMPL_INFORM("%s: the search graph is exhausted after %llu expansions: no solution on this lattice",
+                        getName().c_str(), expansions_.load());
+            status = ob::PlannerStatus::ABORT;
+        }
+        else if (search->closest > 0)
+        {
+            status = finish(*search, search->closest, false);
+            OMPL_INFORM("%s: stopped after %llu expansions; approximate solution %g from the goal", getName().c_str(),
+                        expansions_.load(), search->closestDistance);
+        }
+        else
+            status = ob::PlannerStatus::TIMEOUT;
+        last_ = std::move(search);
+        return status;
+    }
+
+    void LatticePlanner::getPlannerData(ob::PlannerData &data) const
+    {
+        ob::Planner::getPlannerData(data);
+        if (!last_)
+            return;
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        // PlannerData keeps pointers to the states: they live until clear().
+        auto &states = last_->omplStates;
+        for (std::size_t i = states.size(); i < last_->nodes.size(); ++i)
+        {
+            ob::State *s = si_->allocState();
+            writeFlatState(space, last_->nodes[i].s, s);
+            states.push_back(s);
+        }
+        data.addStartVertex(ob::PlannerDataVertex(states[0]));
+        for (std::size_t i = 1; i < last_->nodes.size(); ++i)
+        {
+            const auto &n = last_->nodes[i];
+            if (n.parent < 0)
+                continue;
+            const double cost = (last_->U[static_cast<std::size_t>(n.control)].squaredNorm() + rho_) * tau_;
+            data.addEdge(ob::PlannerDataVertex(states[static_cast<std::size_t>(n.parent)]),
+                         ob::PlannerDataVertex(states[i]), ob::PlannerDataEdge(), ob::Cost(cost));
+        }
+    }
+
+    ob::PlannerPtr allocLatticePlanner(const ob::SpaceInformationPtr &si)
+    {
+        return std::make_shared<LatticePlanner>(si);
+    }
+}  // namespace flatlattice

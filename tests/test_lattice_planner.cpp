@@ -1,0 +1,398 @@
+#include "flatlattice/FlatStatePropagator.h"
+#include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/LatticePlanner.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/control/SimpleSetup.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+namespace oc = ompl::control;
+using flatlattice::FlatLimits;
+using flatlattice::FlatState;
+using flatlattice::FlatStateSpace;
+using flatlattice::LatticePlanner;
+using flatlattice::Vec3;
+
+namespace
+{
+    /// Vertical cylinders (discs in 2-D) as obstacles, a plain function of position.
+    struct Obstacles
+    {
+        std::vector<std::pair<Vec3, double>> balls;
+        bool free(const Vec3 &p) const
+        {
+            for (const auto &[c, r] : balls)
+                if ((p - c).head<2>().norm() <= r)
+                    return false;
+            return true;
+        }
+    };
+
+    /// A budget in expansions, never in seconds.
+    ob::PlannerTerminationCondition neverTerminate()
+    {
+        return ob::plannerNonTerminatingCondition();
+    }
+
+    std::shared_ptr<FlatStateSpace> makeSpace(unsigned int dim, unsigned int order)
+    {
+        auto space = std::make_shared<FlatStateSpace>(dim, order, FlatLimits{2.0, 2.0, 4.0});
+        space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 3));
+        return space;
+    }
+
+    void setStartGoal(const ob::SpaceInformationPtr &si, const ob::ProblemDefinitionPtr &pdef, const Vec3 &start,
+                      const Vec3 &goal, double tolerance)
+    {
+        ob::ScopedState<> s(si->getStateSpace()), g(si->getStateSpace());
+        FlatState fs, fg;
+        fs.p() = start;
+        fg.p() = goal;
+        flatlattice::writeFlatState(si->getStateSpace().get(), fs, s.get());
+        flatlattice::writeFlatState(si->getStateSpace().get(), fg, g.get());
+        pdef->clearStartStates();
+        pdef->addStartState(s);
+        pdef->setGoalState(g, tolerance);
+    }
+
+    /// Independent checks of a returned trajectory: continuity, limits and collisions at 1 ms.
+    void expectSound(const flatlattice::Trajectory &traj, const Obstacles &obstacles, const LatticePlanner &planner,
+                     const Vec3 &goal, double tolerance)
+    {
+        const double dt = 1e-3;
+        for (double t = 0.0; t <= traj.duration(); t += dt)
+        {
+            const FlatState s = traj.evaluate(t);
+            ASSERT_TRUE(obstacles.free(s.p())) << "collision at t = " << t;
+            if (traj.order() >= 2)
+            {
+                ASSERT_LE(s.v().cwiseAbs().maxCoeff(), planner.getVMax() * (1 + 1e-9)) << "t = " << t;
+            }
+            if (traj.order() >= 3)
+            {
+                ASSERT_LE(s.a().cwiseAbs().maxCoeff(), planner.getAMax() * (1 + 1e-9)) << "t = " << t;
+            }
+        }
+        for (std::size_t i = 1; i < traj.size(); ++i)
+            EXPECT_TRUE(traj.primitives()[i].start().equalTo(traj.primitives()[i - 1].end(), traj.order()));
+        EXPECT_LE((traj.end().p() - goal).norm(), tolerance);
+    }
+
+    const Obstacles kPillar{{{Vec3(3.0, 0.0, 0.0), 1.0}}};
+}  // namespace
+
+class LatticePlannerGeometric : public ::testing::TestWithParam<std::tuple<unsigned int, unsigned int>>
+{
+};
+
+// OMPL's PlannerTest sequence (clear, solve, clear, solve, solve twice, always-terminating, tiny
+// time limit) in a SimpleSetup with nothing flatlattice-specific but the planner.
+TEST_P(LatticePlannerGeometric, ConformanceAndSoundSolutions)
+{
+    const auto [dim, order] = GetParam();
+    auto space = makeSpace(dim, order);
+    og::SimpleSetup ss(space);
+    ss.setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+    auto planner = std::make_shared<LatticePlanner>(ss.getSpaceInformation());
+    planner->setTau(order == 1 ? 0.5 : 0.5);
+    planner->setMaxExpansions(200000);
+    ss.setPlanner(planner);
+    const double z = dim == 3 ? 1.0 : 0.0;
+    const Vec3 start(0, 0, z), goal(6, 0, z);
+    setStartGoal(ss.getSpaceInformation(), ss.getProblemDefinition(), start, goal, 0.5);
+    ss.setup();
+
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_TRUE(planner->getTrajectory());
+    const double cost = planner->getTrajectory()->cost(planner->getRho());
+    EXPECT_TRUE(ss.getSolutionPath().check());
+    expectSound(*planner->getTrajectory(), kPillar, *planner, goal, 0.5);
+    EXPECT_GT(planner->expansions(), 0u);
+
+    ss.clear();
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(planner->getTrajectory()->cost(planner->getRho()), cost);
+    // solving again without clear() returns the same solution
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(planner->getTrajectory()->cost(planner->getRho()), cost);
+
+    ss.clear();
+    EXPECT_EQ(ss.solve(ob::plannerAlwaysTerminatingCondition()), ob::PlannerStatus::TIMEOUT);
+    EXPECT_FALSE(planner->getTrajectory());
+    ss.clear();
+    const auto tiny = ss.solve(1e-6);
+    EXPECT_TRUE(tiny == ob::PlannerStatus::TIMEOUT || tiny == ob::PlannerStatus::APPROXIMATE_SOLUTION ||
+                tiny == ob::PlannerStatus::EXACT_SOLUTION);
+
+    // planner data: expanded states and primitives with costs
+    ss.clear();
+    ss.solve(neverTerminate());
+    ob::PlannerData data(ss.getSpaceInformation());
+    planner->getPlannerData(data);
+    EXPECT_GT(data.numVertices(), planner->expansions());
+    EXPECT_EQ(data.numStartVertices(), 1u);
+    std::vector<unsigned int> edges;
+    ASSERT_GT(data.getEdges(0, edges), 0u);
+    ob::Cost c;
+    ASSERT_TRUE(data.getEdgeWeight(0, edges[0], &c));
+    EXPECT_GE(c.value(), planner->getRho() * planner->getTau());
+    // progress properties
+    const auto &props = planner->getPlannerProgressProperties();
+    EXPECT_EQ(props.at("expansions INTEGER")(), std::to_string(planner->expansions()));
+    EXPECT_EQ(props.at("search exhausted BOOLEAN")(), "0");
+}
+
+INSTANTIATE_TEST_SUITE_P(DimsAndOrders, LatticePlannerGeometric,
+                         ::testing::Combine(::testing::Values(2u, 3u), ::testing::Values(1u, 2u, 3u)));
+
+TEST(LatticePlanner, ControlSetupReturnsACheckedPathControl)
+{
+    for (unsigned int dim = 2; dim <= 3; ++dim)
+    {
+        auto space = makeSpace(dim, 2);
+        auto csi = flatlattice::makeFlatControlSpaceInformation(space, 2.0, 2.0, 0.25);
+        oc::SimpleSetup ss(csi);
+        ss.setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+        auto planner = std::make_shared<LatticePlanner>(ss.getSpaceInformation());
+        planner->setTau(0.5);
+        ss.setPlanner(planner);
+        setStartGoal(ss.getSpaceInformation(), ss.getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+        ss.setup();
+        ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        const auto &path = ss.getSolutionPath();
+        EXPECT_TRUE(path.check());
+        ASSERT_EQ(path.getControlCount(), planner->getTrajectory()->size());
+        for (std::size_t i = 0; i < path.getControlCount(); ++i)
+            EXPECT_DOUBLE_EQ(path.getControlDuration(i), 0.5);
+        ss.clear();
+        EXPECT_EQ(ss.solve(ob::plannerAlwaysTerminatingCondition()), ob::PlannerStatus::TIMEOUT);
+        // tau must be a multiple of the propagation step
+        planner->setTau(0.3);
+        EXPECT_THROW(planner->setup(), ompl::Exception);
+    }
+}
+
+// Resolution optimality: A* with epsilon = 1 finds Dijkstra's cost on the same lattice, and
+// epsilon = 2 stays within twice that cost. Goals are lattice states with a tiny tolerance, where
+// the heuristic (LQMT to the nearest point of the goal ball) is admissible.
+TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
+{
+    flatlattice::test::Random rng;
+    int compared = 0;
+    for (int trial = 0; trial < 12; ++trial)
+    {
+        const unsigned int order = 1 + trial % 3;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        Obstacles obstacles;
+        for (int i = 0; i < 3; ++i)
+            obstacles.balls.push_back({rng.vector(2.5, 2) + Vec3(0, 0, 0), rng.uniform(0.3, 0.8)});
+        obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
+                                             [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
+                              obstacles.balls.end());
+        // the goal: the end of a random lattice walk from the start
+        const double tau = 0.5, uMax = order == 1 ? 1.0 : 1.0;
+        flatlattice::Trajectory walk(2, order, FlatState{});
+        for (int i = 0; i < 6; ++i)
+            walk.append(Vec3(uMax * rng.integer(-1, 1), uMax * rng.integer(-1, 1), 0.0), tau);
+        const Vec3 goal = walk.end().p();
+        if (!obstacles.free(goal) || goal.cwiseAbs().maxCoeff() > 3.5)
+            continue;
+        double costs[3];
+        const double eps[3] = {0.0, 1.0, 2.0};
+        bool ok = true;
+        for (int e = 0; e < 3; ++e)
+        {
+            auto si = std::make_shared<ob::SpaceInformation>(space);
+            si->setStateValidityChecker([&](const ob::State *s) { return obstacles.free(space->getPosition(s)); });
+            si->setup();
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            setStartGoal(si, pdef, Vec3::Zero(), goal, 1e-6);
+            LatticePlanner planner(si);
+            planner.setTau(tau);
+            planner.setUMax(uMax);
+            planner.setEpsilon(eps[e]);
+            planner.setMaxExpansions(300000);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            const auto status = planner.solve(neverTerminate());
+            if (status != ob::PlannerStatus::EXACT_SOLUTION)
+            {
+                ok = false;
+                break;
+            }
+            costs[e] = planner.getTrajectory()->cost(planner.getRho());
+        }
+        if (!ok)
+            continue;
+        ++compared;
+        EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "order " << order << " trial " << trial;
+        EXPECT_GE(costs[2], costs[0] * (1 - 1e-12));
+        EXPECT_LE(costs[2], 2.0 * costs[0] * (1 + 1e-12));
+    }
+    EXPECT_GE(compared, 6);
+}
+
+TEST(LatticePlanner, PlansOnAPlainRealVectorStateSpace)
+{
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds b(3);
+    b.setLow(-1);
+    b.setHigh(7);
+    space->setBounds(b);
+    og::SimpleSetup ss(space);
+    ss.setStateValidityChecker(
+        [&](const ob::State *s)
+        {
+            const double *x = s->as<ob::RealVectorStateSpace::StateType>()->values;
+            return kPillar.free(Vec3(x[0], x[1], x[2]));
+        });
+    ss.setPlanner(flatlattice::allocLatticePlanner(ss.getSpaceInformation()));
+    setStartGoal(ss.getSpaceInformation(), ss.getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(ss.getSolutionPath().check());
+    EXPECT_EQ(ss.getPlanner()->as<LatticePlanner>()->getOrder(), 1u);
+}
+
+TEST(LatticePlanner, RunsInsideOmplBenchmarkNextToRRTConnect)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    auto space = makeSpace(3, 2);
+    og::SimpleSetup ss(space);
+    ss.setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+    setStartGoal(ss.getSpaceInformation(), ss.getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+    ompl::tools::Benchmark bench(ss, "flatlattice_test");
+    auto lattice = std::make_shared<LatticePlanner>(ss.getSpaceInformation());
+    lattice->setTau(0.5);
+    bench.addPlanner(lattice);
+    bench.addPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
+    ompl::tools::Benchmark::Request request(5.0, 1000.0, 2, 0.05, false, false, false);
+    bench.benchmark(request);
+    const std::string log = "lattice_benchmark_test.log";
+    ASSERT_TRUE(bench.saveResultsToFile(log.c_str()));
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("geometric_LatticePlanner"), std::string::npos);
+    EXPECT_NE(text.str().find("geometric_RRTConnect"), std::string::npos);
+    EXPECT_NE(text.str().find("tau = 0.5"), std::string::npos);  // declared parameters are logged
+    const auto &exp = bench.getRecordedExperimentData();
+    ASSERT_EQ(exp.planners.size(), 2u);
+    ASSERT_EQ(exp.planners[0].runs.size(), 2u);
+    EXPECT_EQ(exp.planners[0].runs[0].at("solved BOOLEAN"), "1");
+    std::remove(log.c_str());
+}
+
+namespace
+{
+    class NotARegion : public ob::Goal
+    {
+    public:
+        using ob::Goal::Goal;
+        bool isSatisfied(const ob::State *) const override { return false; }
+    };
+}  // namespace
+
+TEST(LatticePlanner, BadInputGetsTheRightStatus)
+{
+    auto space = makeSpace(3, 2);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+    si->setup();
+    auto run = [&](const Vec3 &start, const Vec3 &startVelocity, const Vec3 &goal)
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, start, goal, 0.5);
+        if (startVelocity != Vec3::Zero())
+        {
+            ob::ScopedState<FlatStateSpace> s(space);
+            FlatState fs;
+            fs.p() = start;
+            fs.v() = startVelocity;
+            space->setFlatState(s.get(), fs);
+            pdef->clearStartStates();
+            pdef->addStartState(s);
+        }
+        LatticePlanner planner(si);
+        planner.setProblemDefinition(pdef);
+        return planner.solve(neverTerminate());
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(run(Vec3(-5, 0, 1), Vec3::Zero(), Vec3(6, 0, 1)), ob::PlannerStatus::INVALID_START);   // out of bounds
+    EXPECT_EQ(run(Vec3(3, 0, 0.5), Vec3::Zero(), Vec3(6, 0, 1)), ob::PlannerStatus::INVALID_START);  // in collision
+    EXPECT_EQ(run(Vec3(nan, 0, 1), Vec3::Zero(), Vec3(6, 0, 1)), ob::PlannerStatus::INVALID_START);
+    EXPECT_EQ(run(Vec3(0, 0, 1), Vec3(1.9, 0, 0), Vec3(6, 0, 1)), ob::PlannerStatus::EXACT_SOLUTION);
+    // velocity limit 2 (the FlatStateSpace bounds hold it too)
+    EXPECT_EQ(run(Vec3(0, 0, 1), Vec3(2.5, 0, 0), Vec3(6, 0, 1)), ob::PlannerStatus::INVALID_START);
+    EXPECT_EQ(run(Vec3(0, 0, 1), Vec3::Zero(), Vec3(3, 0, 0.5)), ob::PlannerStatus::INVALID_GOAL);
+    EXPECT_EQ(run(Vec3(0, 0, 1), Vec3::Zero(), Vec3(60, 0, 1)), ob::PlannerStatus::INVALID_GOAL);
+
+    // a goal type it cannot use
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+    pdef->setGoal(std::make_shared<NotARegion>(si));
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE);
+
+    // unsupported state spaces and parameters
+    auto so = std::make_shared<ob::RealVectorStateSpace>(4);
+    so->setBounds(0, 1);
+    EXPECT_THROW(LatticePlanner(std::make_shared<ob::SpaceInformation>(so)), ompl::Exception);
+    LatticePlanner p(si);
+    EXPECT_THROW(p.setTau(0.0), std::invalid_argument);
+    EXPECT_THROW(p.setTau(nan), std::invalid_argument);
+    EXPECT_THROW(p.setEpsilon(0.5), std::invalid_argument);
+    EXPECT_THROW(p.setUMax(-1.0), std::invalid_argument);
+    EXPECT_THROW(p.setUSamples(0), std::invalid_argument);
+    EXPECT_THROW(p.setVMax(0.0), std::invalid_argument);
+    EXPECT_THROW(p.setLimitNorm(1), std::invalid_argument);
+    EXPECT_THROW(p.setOrder(3), std::invalid_argument);
+    EXPECT_THROW(p.setMaxExpansions(0), std::invalid_argument);
+    // parameters by name, as a Benchmark or config file sets them
+    EXPECT_TRUE(p.params().setParam("tau", "0.25"));
+    EXPECT_DOUBLE_EQ(p.getTau(), 0.25);
+    EXPECT_FALSE(p.params().setParam("tau", "-1"));
+}
+
+TEST(LatticePlanner, ReportsAnExhaustedGraphDistinctlyFromATimeout)
+{
+    // the goal sits inside a ring of obstacles: no lattice path reaches it
+    auto space = std::make_shared<FlatStateSpace>(2, 1, FlatLimits{1.0, 1.0, 1.0});
+    space->setPositionBounds(Vec3(-2, -2, 0), Vec3(2, 2, 1));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(
+        [&](const ob::State *s)
+        {
+            const double r = space->getPosition(s).head<2>().norm();
+            return r < 0.5 || r > 0.9;
+        });
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3(1.5, 1.5, 0), Vec3(0, 0, 0), 0.2);
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setTau(0.5);
+    EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT);
+    EXPECT_EQ(planner.getPlannerProgressProperties().at("search exhausted BOOLEAN")(), "1");
+    // a budget in expansions ends it with an approximate solution instead
+    planner.clear();
+    planner.setMaxExpansions(5);
+    EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    EXPECT_TRUE(planner.getTrajectory());
+}

@@ -29,6 +29,7 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 include(FlatlatticeOmpl) # defines ompl::ompl from OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
 
 add_library(flatlattice
@@ -38,6 +39,7 @@ add_library(flatlattice
   src/Flatness.cpp
   src/LatticePlanner.cpp
   src/Lqmt.cpp
+  src/OccupancyGrid.cpp
   src/Polynomial.cpp
   src/Primitive.cpp
   src/Trajectory.cpp
@@ -48,7 +50,7 @@ target_include_directories(flatlattice PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(flatlattice
   PUBLIC ompl::ompl Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_features(flatlattice PUBLIC cxx_std_17)
 set_target_properties(flatlattice PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

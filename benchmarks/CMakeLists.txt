@@ -1,1 +1,2 @@
-# Google Benchmark and OMPL Benchmark programs arrive with the planner and benchmark issues.
+add_executable(flatlattice-corridor corridor.cpp)
+target_link_libraries(flatlattice-corridor PRIVATE flatlattice::flatlattice flatlattice_warnings)

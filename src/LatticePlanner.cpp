@@ -334,9 +334,14 @@ namespace flatlattice
         const ob::StateSpace *space = si_->getStateSpace().get();
         const unsigned int n = samplesFor(p);
         const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
+        const auto *flat = dynamic_cast<const FlatStateSpace *>(space);
         for (unsigned int i = 1; i <= n; ++i)
         {
-            writeFlatState(space, p.evaluate(p.duration() * i / n), scratch);
+            const FlatState s = p.stateAt(p.duration() * i / n);
+            if (flat != nullptr)
+                flat->setFlatState(scratch, s);
+            else
+                writeFlatState(space, s, scratch);
             if (!si_->satisfiesBounds(scratch))
                 return false;
             if (whole == nullptr && !si_->isValid(scratch))

@@ -45,18 +45,19 @@ namespace flatlattice
         }
         for (unsigned int axis = 0; axis < 3; ++axis)
         {
+            auto &c0 = c_[0][axis];
             for (unsigned int i = 0; i < order; ++i)
-                c_[axis][i] = start_.d[i][axis] / kFactorial[i];
-            c_[axis][order] = u[axis] / kFactorial[order];
+                c0[i] = start_.d[i][axis] / kFactorial[i];
+            c0[order] = u[axis] / kFactorial[order];
+            for (unsigned int m = 1; m <= order; ++m)
+                for (unsigned int i = 0; i + m <= order; ++i)
+                    c_[m][axis][i] = c0[i + m] * fallingFactorial(i + m, m);
         }
     }
 
     double Primitive::coefficient(unsigned int axis, unsigned int m, unsigned int i) const
     {
-        const unsigned int power = i + m;
-        if (power > order_)
-            return 0.0;
-        return c_[axis][power] * fallingFactorial(power, m);
+        return i + m > order_ ? 0.0 : c_[m][axis][i];
     }
 
     Vec3 Primitive::derivative(unsigned int m, double t) const
@@ -67,11 +68,12 @@ namespace flatlattice
             return r;
         if (m == order_)
             return u_;  // exactly the input, not u / k! * k!
-        for (unsigned int axis = 0; axis < 3; ++axis)
+        for (unsigned int axis = 0; axis < dim_; ++axis)
         {
+            const auto &c = c_[m][axis];
             double v = 0.0;
             for (unsigned int i = order_ - m + 1; i-- > 0;)
-                v = v * t + coefficient(axis, m, i);
+                v = v * t + c[i];
             r[axis] = v;
         }
         return r;
@@ -81,6 +83,14 @@ namespace flatlattice
     {
         FlatState s;
         for (unsigned int m = 0; m < kMaxOrder; ++m)
+            s.d[m] = derivative(m, t);
+        return s;
+    }
+
+    FlatState Primitive::stateAt(double t) const
+    {
+        FlatState s;
+        for (unsigned int m = 0; m < order_; ++m)
             s.d[m] = derivative(m, t);
         return s;
     }

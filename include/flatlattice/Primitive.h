@@ -46,6 +46,9 @@ namespace flatlattice
         /// Position and derivatives 1..3 at t, including the input itself when order < 4
         /// (e.g. the jerk of an order-3 primitive), unlike end().
         FlatState evaluate(double t) const;
+        /// The state at t truncated to the order (what a state of the lattice holds); cheaper than
+        /// evaluate() for collision sampling.
+        FlatState stateAt(double t) const;
 
         /// Per axis, the exact maximum over [0, tau] of |d^m p/dt^m| (m in 0..4).
         Vec3 maxAbs(unsigned int m) const;
@@ -72,7 +75,7 @@ namespace flatlattice
         double tau_;
         unsigned int order_;
         unsigned int dim_;
-        /// position coefficients per axis: p_axis(t) = sum_i c_[axis][i] t^i
-        std::array<std::array<double, kMaxOrder + 1>, 3> c_{};
+        /// coefficients of every derivative per axis: d^m p_axis / dt^m = sum_i c_[m][axis][i] t^i
+        std::array<std::array<std::array<double, kMaxOrder + 1>, 3>, kMaxOrder + 1> c_{};
     };
 }  // namespace flatlattice

@@ -1,0 +1,93 @@
+// The authors' 2-D corridor demo with their settings, run by LatticePlanner.
+//
+// Acceleration control, U = {-0.5, 0, 0.5}^2, tau = 1, v_max = a_max = 1, rho = 10, position
+// tolerance 0.5, start at rest (motion_primitive_library's test_planner_2d). Prints expansions,
+// cost and time per run for A* (epsilon = 1) and Dijkstra (epsilon = 0).
+//   flatlattice-corridor MAP.yaml [runs]
+#include <flatlattice/FlatStateSpace.h>
+#include <flatlattice/LatticePlanner.h>
+#include <flatlattice/OccupancyGrid.h>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+
+int main(int argc, char **argv)
+{
+    try
+    {
+        if (argc < 2 || argc > 3)
+            throw std::invalid_argument("usage: flatlattice-corridor MAP.yaml [runs]");
+        const int runs = argc == 3 ? std::stoi(argv[2]) : 20;
+        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto grid = flatlattice::OccupancyGrid::load(argv[1]);
+        const double loadTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
+        space->setPositionBounds(grid.origin(), grid.upper());
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([&](const ob::State *s) { return !grid.blocked(space->getPosition(s)); });
+        // check states at most half a cell apart along each primitive
+        si->setStateValidityCheckingResolution(0.5 * grid.resolution() / si->getMaximumExtent());
+        si->setup();
+
+        std::printf("corridor: %d x %d cells at %.2f m, %zu occupied, loaded in %.3f s\n", grid.cells().x(),
+                    grid.cells().y(), grid.resolution(), grid.occupiedCount(), loadTime);
+        for (double epsilon : {1.0, 0.0})
+        {
+            std::vector<double> times;
+            unsigned long long expansions = 0;
+            double cost = 0.0;
+            for (int r = 0; r < runs; ++r)
+            {
+                auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+                ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
+                flatlattice::FlatState s, g;
+                s.p() = grid.start();
+                g.p() = grid.goal();
+                space->setFlatState(start.get(), s);
+                space->setFlatState(goal.get(), g);
+                pdef->addStartState(start);
+                pdef->setGoalState(goal, 0.5);
+                flatlattice::LatticePlanner planner(si);
+                planner.setTau(1.0);
+                planner.setUMax(0.5);
+                planner.setUSamples(1);
+                planner.setRho(10.0);
+                planner.setEpsilon(epsilon);
+                planner.setProblemDefinition(pdef);
+                planner.setup();
+                const auto a = std::chrono::steady_clock::now();
+                const auto status = planner.solve(ob::plannerNonTerminatingCondition());
+                times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+                if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                    throw std::runtime_error("no solution: " + status.asString());
+                expansions = planner.expansions();
+                cost = planner.getTrajectory()->cost(10.0);
+            }
+            std::sort(times.begin(), times.end());
+            std::printf(
+                "epsilon %.0f: expansions %llu, cost %.4f, solve time median %.3f ms (min %.3f, max %.3f) over %d "
+                "runs\n",
+                epsilon, expansions, cost, 1e3 * times[times.size() / 2], 1e3 * times.front(), 1e3 * times.back(),
+                runs);
+        }
+        return 0;
+    }
+    catch (const std::exception &e)
+    {
+        std::cerr << "flatlattice-corridor: " << e.what() << "\n";
+        return 2;
+    }
+}

@@ -1,0 +1,118 @@
+#include "flatlattice/OccupancyGrid.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace flatlattice
+{
+    namespace
+    {
+        [[noreturn]] void fail(const std::string &path, const std::string &what)
+        {
+            throw std::runtime_error("flatlattice: occupancy map " + path + ": " + what);
+        }
+
+        Vec3 readVector(const YAML::Node &n, const std::string &path, const char *key, unsigned int dim)
+        {
+            if (!n.IsSequence() || n.size() != dim)
+                fail(path, std::string("\"") + key + "\" must be a list of " + std::to_string(dim) + " numbers");
+            Vec3 v = Vec3::Zero();
+            for (unsigned int i = 0; i < dim; ++i)
+            {
+                v[i] = n[i].as<double>();
+                if (!std::isfinite(v[i]))
+                    fail(path, std::string("\"") + key + "\" must be finite");
+            }
+            return v;
+        }
+    }  // namespace
+
+    OccupancyGrid OccupancyGrid::load(const std::string &path)
+    {
+        YAML::Node root;
+        try
+        {
+            root = YAML::LoadFile(path);
+        }
+        catch (const YAML::BadFile &)
+        {
+            fail(path, "cannot be read");
+        }
+        catch (const YAML::Exception &e)
+        {
+            fail(path, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                           std::to_string(e.mark.column + 1) + ": " + e.msg);
+        }
+        const char *keys[6] = {"start", "goal", "origin", "dim", "resolution", "data"};
+        if (!root.IsSequence() || root.size() != 6)
+            fail(path, "must be a sequence of six single-key maps (start, goal, origin, dim, resolution, data)");
+        for (int i = 0; i < 6; ++i)
+            if (!root[i].IsMap() || root[i].size() != 1 || !root[i][keys[i]])
+                fail(path, "entry " + std::to_string(i) + " must be the single key \"" + keys[i] + "\"");
+        OccupancyGrid g;
+        try
+        {
+            const YAML::Node dimNode = root[3]["dim"];
+            if (!dimNode.IsSequence() || (dimNode.size() != 2 && dimNode.size() != 3))
+                fail(path, "\"dim\" must list 2 or 3 cell counts");
+            g.dim_ = static_cast<unsigned int>(dimNode.size());
+            for (unsigned int i = 0; i < g.dim_; ++i)
+            {
+                const long long c = dimNode[i].as<long long>();
+                if (c < 1 || c > 100000)
+                    fail(path, "\"dim\" entries must be in 1..100000");
+                g.cells_[static_cast<int>(i)] = static_cast<int>(c);
+            }
+            g.start_ = readVector(root[0]["start"], path, "start", g.dim_);
+            g.goal_ = readVector(root[1]["goal"], path, "goal", g.dim_);
+            g.origin_ = readVector(root[2]["origin"], path, "origin", g.dim_);
+            g.resolution_ = root[4]["resolution"].as<double>();
+            if (!std::isfinite(g.resolution_) || g.resolution_ <= 0.0)
+                fail(path, "\"resolution\" must be finite and > 0");
+            const YAML::Node data = root[5]["data"];
+            const std::size_t n = static_cast<std::size_t>(g.cells_.x()) * g.cells_.y() * g.cells_.z();
+            if (!data.IsSequence() || data.size() != n)
+                fail(path, "\"data\" must list " + std::to_string(n) + " cells");
+            g.occupied_.resize(n);
+            for (std::size_t i = 0; i < n; ++i)
+                g.occupied_[i] = data[i].as<int>() > 0 ? 1 : 0;
+        }
+        catch (const YAML::Exception &e)
+        {
+            fail(path, "wrong type at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+        }
+        return g;
+    }
+
+    Vec3 OccupancyGrid::upper() const
+    {
+        Vec3 u = origin_;
+        for (unsigned int i = 0; i < dim_; ++i)
+            u[i] += cells_[static_cast<int>(i)] * resolution_;
+        return u;
+    }
+
+    std::size_t OccupancyGrid::occupiedCount() const
+    {
+        std::size_t c = 0;
+        for (unsigned char v : occupied_)
+            c += v;
+        return c;
+    }
+
+    bool OccupancyGrid::blocked(const Vec3 &p) const
+    {
+        std::size_t index = 0, stride = 1;
+        for (unsigned int i = 0; i < dim_; ++i)
+        {
+            const double x = std::floor((p[i] - origin_[i]) / resolution_);
+            if (!(x >= 0.0 && x < cells_[static_cast<int>(i)]))
+                return true;
+            index += static_cast<std::size_t>(x) * stride;
+            stride *= static_cast<std::size_t>(cells_[static_cast<int>(i)]);
+        }
+        return occupied_[index] != 0;
+    }
+}  // namespace flatlattice

@@ -411,7 +411,8 @@ namespace flatlattice
         }
         const ob::StateSpace *space = si_->getStateSpace().get();
 
-        // the first start state that is valid and within the limits
+        // the first start state that is valid and within the limits (every solve() starts afresh)
+        pis_.restart();
         const ob::State *startState = nullptr;
         while (const ob::State *s = pis_.nextStart())
         {
@@ -427,13 +428,11 @@ namespace flatlattice
             OMPL_WARN("%s: skipping a start state that is out of bounds, invalid, not finite or beyond the limits",
                       getName().c_str());
         }
-        if (startState == nullptr && !last_)
+        if (startState == nullptr)
         {
             OMPL_ERROR("%s: no valid start state", getName().c_str());
             return ob::PlannerStatus::INVALID_START;
         }
-        if (startState == nullptr)
-            return ob::PlannerStatus::INVALID_START;
 
         auto search = std::make_unique<Search>(si_, ControlSet(dim_, getUMax(), uSamples_, getUMaxZ()),
                                                Lqmt(order_, rho_, limits_[1]));

@@ -134,6 +134,9 @@ TEST_P(LatticePlannerGeometric, ConformanceAndSoundSolutions)
     ss.clear();
     EXPECT_EQ(ss.solve(ob::plannerAlwaysTerminatingCondition()), ob::PlannerStatus::TIMEOUT);
     EXPECT_FALSE(planner->getTrajectory());
+    // solving on after a timeout, without clear(), still finds the start
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(planner->getTrajectory()->cost(planner->getRho()), cost);
     ss.clear();
     const auto tiny = ss.solve(1e-6);
     EXPECT_TRUE(tiny == ob::PlannerStatus::TIMEOUT || tiny == ob::PlannerStatus::APPROXIMATE_SOLUTION ||

@@ -310,44 +310,53 @@ namespace flatlattice
         return true;
     }
 
-    unsigned int LatticePlanner::samplesFor(const Primitive &p) const
+    void LatticePlanner::cacheSpaceInformation()
     {
-        if (collisionSamples_ > 0)
-            return collisionSamples_;
-        const double speed = order_ == 1 ? p.input().norm() : p.maxNorm(1);
+        // Looked up once per solve(), not per primitive: the hot path only reads these.
+        flatSpace_ = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
+        wholeChecker_ = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
         double extent = 0.0;
-        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get()))
+        if (flatSpace_ != nullptr)
         {
-            const auto b = flat->getPositionBounds();
+            const auto b = flatSpace_->getPositionBounds();
             for (unsigned int i = 0; i < dim_; ++i)
                 extent += (b.high[i] - b.low[i]) * (b.high[i] - b.low[i]);
             extent = std::sqrt(extent);
         }
         else
             extent = si_->getMaximumExtent();
-        const double resolution = si_->getStateValidityCheckingResolution() * extent;
-        return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / resolution)));
+        sampleSpacing_ = si_->getStateValidityCheckingResolution() * extent;
+    }
+
+    double LatticePlanner::primitiveCost(const Vec3 &u) const
+    {
+        return (u.squaredNorm() + rho_) * tau_;
+    }
+
+    unsigned int LatticePlanner::samplesFor(const Primitive &p) const
+    {
+        if (collisionSamples_ > 0)
+            return collisionSamples_;
+        const double speed = order_ == 1 ? p.input().norm() : p.maxNorm(1);
+        return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
     bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch) const
     {
-        const ob::StateSpace *space = si_->getStateSpace().get();
         const unsigned int n = samplesFor(p);
-        const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
-        const auto *flat = dynamic_cast<const FlatStateSpace *>(space);
         for (unsigned int i = 1; i <= n; ++i)
         {
             const FlatState s = p.stateAt(p.duration() * i / n);
-            if (flat != nullptr)
-                flat->setFlatState(scratch, s);
+            if (flatSpace_ != nullptr)
+                flatSpace_->setFlatState(scratch, s);
             else
-                writeFlatState(space, s, scratch);
+                writeFlatState(si_->getStateSpace().get(), s, scratch);
             if (!si_->satisfiesBounds(scratch))
                 return false;
-            if (whole == nullptr && !si_->isValid(scratch))
+            if (wholeChecker_ == nullptr && !si_->isValid(scratch))
                 return false;
         }
-        return whole == nullptr || whole->isPrimitiveValid(p);
+        return wholeChecker_ == nullptr || wholeChecker_->isPrimitiveValid(p);
     }
 
     Trajectory LatticePlanner::trajectoryTo(const Search &search, int node) const
@@ -397,6 +406,7 @@ namespace flatlattice
     ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
     {
         checkValidity();
+        cacheSpaceInformation();
         if (solved_ && trajectory_)
         {
             // the same problem again: return the solution already found
@@ -571,7 +581,7 @@ namespace flatlattice
                 if (overflow)
                     continue;
                 const auto it = search->index.find(next);
-                const double cost = search->U[c].squaredNorm() * tau_ + rho_ * tau_;
+                const double cost = primitiveCost(search->U[c]);
                 if (it != search->index.end() &&
                     (search->nodes[it->second].closed || search->nodes[it->second].g <= g + cost))
                     continue;
@@ -650,7 +660,7 @@ namespace flatlattice
             const auto &n = last_->nodes[i];
             if (n.parent < 0)
                 continue;
-            const double cost = (last_->U[static_cast<std::size_t>(n.control)].squaredNorm() + rho_) * tau_;
+            const double cost = primitiveCost(last_->U[static_cast<std::size_t>(n.control)]);
             data.addEdge(ob::PlannerDataVertex(states[static_cast<std::size_t>(n.parent)]),
                          ob::PlannerDataVertex(states[i]), ob::PlannerDataEdge(), ob::Cost(cost));
         }

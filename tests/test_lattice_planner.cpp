@@ -1,6 +1,7 @@
 #include "flatlattice/FlatStatePropagator.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/LatticePlanner.h"
+#include "flatlattice/PrimitiveValidityChecker.h"
 
 #include "TestUtil.h"
 
@@ -109,7 +110,7 @@ TEST_P(LatticePlannerGeometric, ConformanceAndSoundSolutions)
     og::SimpleSetup ss(space);
     ss.setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
     auto planner = std::make_shared<LatticePlanner>(ss.getSpaceInformation());
-    planner->setTau(order == 1 ? 0.5 : 0.5);
+    planner->setTau(0.5);
     planner->setMaxExpansions(200000);
     ss.setPlanner(planner);
     const double z = dim == 3 ? 1.0 : 0.0;
@@ -204,12 +205,12 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
         Obstacles obstacles;
         for (int i = 0; i < 3; ++i)
-            obstacles.balls.push_back({rng.vector(2.5, 2) + Vec3(0, 0, 0), rng.uniform(0.3, 0.8)});
+            obstacles.balls.push_back({rng.vector(2.5, 2), rng.uniform(0.3, 0.8)});
         obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
                                              [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
                               obstacles.balls.end());
         // the goal: the end of a random lattice walk from the start
-        const double tau = 0.5, uMax = order == 1 ? 1.0 : 1.0;
+        const double tau = 0.5, uMax = 1.0;
         flatlattice::Trajectory walk(2, order, FlatState{});
         for (int i = 0; i < 6; ++i)
             walk.append(Vec3(uMax * rng.integer(-1, 1), uMax * rng.integer(-1, 1), 0.0), tau);
@@ -299,6 +300,55 @@ TEST(LatticePlanner, RunsInsideOmplBenchmarkNextToRRTConnect)
     ASSERT_EQ(exp.planners[0].runs.size(), 2u);
     EXPECT_EQ(exp.planners[0].runs[0].at("solved BOOLEAN"), "1");
     std::remove(log.c_str());
+}
+
+namespace
+{
+    /// A checker that validates whole primitives (by dense sampling) and counts how it is called.
+    class WholePrimitiveChecker : public ob::StateValidityChecker, public flatlattice::PrimitiveValidityChecker
+    {
+    public:
+        WholePrimitiveChecker(const ob::SpaceInformationPtr &si, const FlatStateSpace *space)
+          : ob::StateValidityChecker(si), space_(space)
+        {
+        }
+        bool isValid(const ob::State *s) const override
+        {
+            ++stateCalls;
+            return kPillar.free(space_->getPosition(s));
+        }
+        bool isPrimitiveValid(const flatlattice::Primitive &p) const override
+        {
+            ++primitiveCalls;
+            for (int i = 0; i <= 100; ++i)
+                if (!kPillar.free(p.derivative(0, p.duration() * i / 100.0)))
+                    return false;
+            return true;
+        }
+        mutable int stateCalls = 0;
+        mutable int primitiveCalls = 0;
+
+    private:
+        const FlatStateSpace *space_;
+    };
+}  // namespace
+
+TEST(LatticePlanner, UsesAWholePrimitiveCheckerWhenOffered)
+{
+    auto space = makeSpace(3, 2);
+    og::SimpleSetup ss(space);
+    auto checker = std::make_shared<WholePrimitiveChecker>(ss.getSpaceInformation(), space.get());
+    ss.setStateValidityChecker(checker);
+    auto planner = std::make_shared<LatticePlanner>(ss.getSpaceInformation());
+    planner->setTau(0.5);
+    ss.setPlanner(planner);
+    setStartGoal(ss.getSpaceInformation(), ss.getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+    ss.setup();
+    ASSERT_EQ(ss.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    expectSound(*planner->getTrajectory(), kPillar, *planner, Vec3(6, 0, 1), 0.5);
+    EXPECT_GT(checker->primitiveCalls, 0);
+    // states are checked by isValid() only for the start and the goal, never along primitives
+    EXPECT_LE(checker->stateCalls, 4);
 }
 
 namespace

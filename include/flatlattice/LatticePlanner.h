@@ -14,6 +14,9 @@
 
 namespace flatlattice
 {
+    class FlatStateSpace;
+    class PrimitiveValidityChecker;
+
     /// @anchor LatticePlanner
     /// @brief Search-based planning over a lattice of motion primitives.
     ///
@@ -135,6 +138,9 @@ namespace flatlattice
         struct Search;
 
         double defaultUMax() const;
+        void cacheSpaceInformation();
+        /// (|u|^2 + rho) tau, the same as Primitive::cost, before the primitive is built.
+        double primitiveCost(const Vec3 &u) const;
         unsigned int samplesFor(const Primitive &p) const;
         bool primitiveValid(const Primitive &p, ompl::base::State *scratch) const;
         bool withinLimits(const Primitive &p) const;
@@ -155,6 +161,10 @@ namespace flatlattice
         unsigned int collisionSamples_{0};
         double pathResolution_{0.0};
         unsigned int dim_{0};
+        // per solve(): what the hot path needs from the SpaceInformation
+        const FlatStateSpace *flatSpace_{nullptr};
+        const PrimitiveValidityChecker *wholeChecker_{nullptr};
+        double sampleSpacing_{1.0};  ///< metres between collision samples
 
         std::optional<Trajectory> trajectory_;
         std::unique_ptr<Search> last_;

@@ -18,8 +18,8 @@ namespace flatlattice
     /// A value type: cheap to copy, no heap memory, all queries const and thread-safe.
     ///
     /// Extrema are exact: the maximum of |d^m p/dt^m| over [0, tau] is taken over the end points and
-    /// every root of the next derivative inside the interval (closed form up to degree 2, which
-    /// covers every per-axis case; Polynomial::realRoots for the Euclidean norm, degree <= 5).
+    /// every root of the next derivative inside the interval (closed form for a linear derivative,
+    /// Polynomial::realRoots otherwise: per axis degree <= 3, for the Euclidean norm degree <= 7).
     class Primitive
     {
     public:

@@ -30,16 +30,26 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(fcl 0.7 REQUIRED)         # also finds octomap, which Debian's FCL is built with
+find_package(octomap REQUIRED)
+find_package(assimp REQUIRED)
+find_package(nanoflann REQUIRED)
 include(FlatlatticeOmpl) # defines ompl::ompl from OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
 
 add_library(flatlattice
+  src/Body.cpp
   src/ControlSet.cpp
+  src/EllipsoidValidityChecker.cpp
+  src/FclObstacles.cpp
   src/FlatStatePropagator.cpp
   src/FlatStateSpace.cpp
   src/Flatness.cpp
   src/LatticePlanner.cpp
   src/Lqmt.cpp
+  src/Obstacles.cpp
   src/OccupancyGrid.cpp
+  src/PointCloudIO.cpp
+  src/PointCloudObstacles.cpp
   src/Polynomial.cpp
   src/Primitive.cpp
   src/Trajectory.cpp
@@ -50,7 +60,7 @@ target_include_directories(flatlattice PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(flatlattice
   PUBLIC ompl::ompl Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+  PRIVATE nlohmann_json::nlohmann_json yaml-cpp fcl octomap assimp::assimp nanoflann::nanoflann)
 target_compile_features(flatlattice PUBLIC cxx_std_17)
 set_target_properties(flatlattice PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -315,16 +315,16 @@ namespace flatlattice
         // Looked up once per solve(), not per primitive: the hot path only reads these.
         flatSpace_ = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
         wholeChecker_ = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
+        // Both supported spaces are RealVectorStateSpaces whose first dim_ values are position.
+        const auto &bounds = si_->getStateSpace()->as<ob::RealVectorStateSpace>()->getBounds();
         double extent = 0.0;
-        if (flatSpace_ != nullptr)
+        for (unsigned int i = 0; i < dim_; ++i)
         {
-            const auto b = flatSpace_->getPositionBounds();
-            for (unsigned int i = 0; i < dim_; ++i)
-                extent += (b.high[i] - b.low[i]) * (b.high[i] - b.low[i]);
-            extent = std::sqrt(extent);
+            positionLow_[i] = bounds.low[i];
+            positionHigh_[i] = bounds.high[i];
+            extent += (bounds.high[i] - bounds.low[i]) * (bounds.high[i] - bounds.low[i]);
         }
-        else
-            extent = si_->getMaximumExtent();
+        extent = std::sqrt(extent);
         sampleSpacing_ = si_->getStateValidityCheckingResolution() * extent;
     }
 
@@ -343,6 +343,14 @@ namespace flatlattice
 
     bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch) const
     {
+        // Position bounds exactly: the primitive's bounding box (per-axis extrema).
+        Vec3 lo, hi;
+        p.range(0, lo, hi);
+        for (unsigned int i = 0; i < dim_; ++i)
+            if (lo[i] < positionLow_[i] || hi[i] > positionHigh_[i])
+                return false;
+        if (wholeChecker_ != nullptr)
+            return wholeChecker_->isPrimitiveValid(p);
         const unsigned int n = samplesFor(p);
         for (unsigned int i = 1; i <= n; ++i)
         {
@@ -351,12 +359,10 @@ namespace flatlattice
                 flatSpace_->setFlatState(scratch, s);
             else
                 writeFlatState(si_->getStateSpace().get(), s, scratch);
-            if (!si_->satisfiesBounds(scratch))
-                return false;
-            if (wholeChecker_ == nullptr && !si_->isValid(scratch))
+            if (!si_->isValid(scratch))
                 return false;
         }
-        return wholeChecker_ == nullptr || wholeChecker_->isPrimitiveValid(p);
+        return true;
     }
 
     Trajectory LatticePlanner::trajectoryTo(const Search &search, int node) const

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
+#include <utility>
 
 namespace flatlattice
 {
@@ -115,10 +117,10 @@ namespace flatlattice
         return Polynomial(std::move(c));
     }
 
-    double Primitive::axisMaxAbs(unsigned int axis, unsigned int m) const
+    std::pair<double, double> Primitive::axisRange(unsigned int axis, unsigned int m) const
     {
         if (m > order_)
-            return 0.0;
+            return {0.0, 0.0};
         // q(t) = sum_i q_i t^i of degree order - m <= 4; its extrema on [0, tau] are at the end
         // points or at roots of q'(t), of degree <= 3.
         const unsigned int deg = order_ - m;
@@ -130,9 +132,16 @@ namespace flatlattice
             double v = 0.0;
             for (unsigned int i = deg + 1; i-- > 0;)
                 v = v * t + q[i];
-            return std::abs(v);
+            return v;
         };
-        double best = std::max(value(0.0), value(tau_));
+        const double v0 = value(0.0), v1 = value(tau_);
+        std::pair<double, double> range{std::min(v0, v1), std::max(v0, v1)};
+        auto include = [&](double t)
+        {
+            const double v = value(t);
+            range.first = std::min(range.first, v);
+            range.second = std::max(range.second, v);
+        };
         if (deg >= 2)
         {
             // q' has coefficients (i+1) q_{i+1}; degree deg-1 <= 3.
@@ -145,16 +154,31 @@ namespace flatlattice
                 {
                     const double t = -dq[0] / dq[1];
                     if (t > 0.0 && t < tau_)
-                        best = std::max(best, value(t));
+                        include(t);
                 }
             }
             else
             {
                 for (double t : Polynomial(std::move(dq)).realRoots(0.0, tau_))
-                    best = std::max(best, value(t));
+                    include(t);
             }
         }
-        return best;
+        return range;
+    }
+
+    double Primitive::axisMaxAbs(unsigned int axis, unsigned int m) const
+    {
+        const auto [lo, hi] = axisRange(axis, m);
+        return std::max(std::abs(lo), std::abs(hi));
+    }
+
+    void Primitive::range(unsigned int m, Vec3 &lo, Vec3 &hi) const
+    {
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);
+        lo.setZero();
+        hi.setZero();
+        for (unsigned int axis = 0; axis < dim_; ++axis)
+            std::tie(lo[axis], hi[axis]) = axisRange(axis, m);
     }
 
     Vec3 Primitive::maxAbs(unsigned int m) const

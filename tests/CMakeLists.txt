@@ -1,22 +1,32 @@
 find_package(GTest REQUIRED)
+set(FLATLATTICE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared test data (scenes)")
 include(GoogleTest)
 
 set(FLATLATTICE_UNIT_TESTS
+  test_body
   test_control_set
+  test_ellipsoid_checker
+  test_fcl_obstacles
   test_flat_state_space
   test_flatness
   test_lattice_planner
   test_lqmt
+  test_point_cloud
+  test_point_cloud_io
   test_polynomial
   test_primitive
+  test_slot
   test_trajectory
 )
 foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE flatlattice::flatlattice GTest::gtest_main flatlattice_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  # shared test data beside the project (../shared): scenes with their provenance
+  target_compile_definitions(${name} PRIVATE FLATLATTICE_SHARED_DIR="${FLATLATTICE_SHARED_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
+target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

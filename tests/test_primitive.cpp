@@ -178,3 +178,44 @@ TEST(Primitive, RejectsBadArguments)
     const Primitive p(s, Vec3::Zero(), 1.0, 2, 3);
     EXPECT_THROW(p.maxAbs(5), std::invalid_argument);
 }
+
+TEST(Primitive, RangeAgreesWithDenseSampling)
+{
+    // min and max per axis of every derivative: never beyond the samples' hull by more than the
+    // sampling error, never inside it.
+    flatlattice::test::Random rng(31);
+    for (unsigned int order = 1; order <= 4; ++order)
+        for (int trial = 0; trial < 300; ++trial)
+        {
+            const unsigned int dim = trial % 3 == 0 ? 2 : 3;
+            const Primitive p(rng.state(order, dim), rng.vector(5.0, dim), rng.uniform(0.05, 2.0), order, dim);
+            for (unsigned int m = 0; m <= order; ++m)
+            {
+                Vec3 lo, hi;
+                p.range(m, lo, hi);
+                Vec3 slo = p.derivative(m, 0.0), shi = slo;
+                const int n = 4000;
+                for (int i = 0; i <= n; ++i)
+                {
+                    const Vec3 d = p.derivative(m, p.duration() * i / n);
+                    slo = slo.cwiseMin(d);
+                    shi = shi.cwiseMax(d);
+                }
+                const double tol = 1e-9 * (1.0 + shi.cwiseAbs().maxCoeff() + slo.cwiseAbs().maxCoeff());
+                // sampling error: a smooth extremum moves at most |d''| (dt/2)^2 / 2; the scale keeps it loose
+                const double sampling = 1e-5 * (1.0 + p.maxAbs(m).maxCoeff());
+                EXPECT_TRUE(((lo - slo).array() <= tol).all()) << order << " " << m;
+                EXPECT_TRUE(((shi - hi).array() <= tol).all()) << order << " " << m;
+                EXPECT_TRUE(((slo - lo).array() <= sampling).all()) << order << " " << m;
+                EXPECT_TRUE(((hi - shi).array() <= sampling).all()) << order << " " << m;
+                if (dim == 2)
+                {
+                    EXPECT_EQ(lo.z(), 0.0);
+                    EXPECT_EQ(hi.z(), 0.0);
+                }
+            }
+        }
+    const Primitive p(FlatState{}, Vec3(1, 0, 0), 1.0, 1, 3);
+    Vec3 lo, hi;
+    EXPECT_THROW(p.range(5, lo, hi), std::invalid_argument);
+}

@@ -22,7 +22,8 @@ namespace flatlattice
     ///
     /// Every state of the search holds position and its first k-1 derivatives; its successors apply
     /// each input of a ControlSet for tau seconds (Primitive). A primitive is kept when it respects
-    /// the dynamic limits exactly (per axis or in the Euclidean norm) and is collision-free: through
+    /// the dynamic limits exactly (per axis or in the Euclidean norm), stays inside the position
+    /// bounds (exact per-axis extrema, Primitive::range) and is collision-free: through
     /// the StateValidityChecker on states sampled along it (how many: the `collision_samples`
     /// parameter, or derived from the primitive's maximum speed and the SpaceInformation's
     /// validity-checking resolution), or through PrimitiveValidityChecker when the checker offers it.
@@ -165,6 +166,7 @@ namespace flatlattice
         const FlatStateSpace *flatSpace_{nullptr};
         const PrimitiveValidityChecker *wholeChecker_{nullptr};
         double sampleSpacing_{1.0};  ///< metres between collision samples
+        Vec3 positionLow_{Vec3::Zero()}, positionHigh_{Vec3::Zero()};
 
         std::optional<Trajectory> trajectory_;
         std::unique_ptr<Search> last_;

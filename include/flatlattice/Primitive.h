@@ -7,6 +7,7 @@
 #include "flatlattice/Types.h"
 
 #include <array>
+#include <utility>
 
 namespace flatlattice
 {
@@ -52,6 +53,9 @@ namespace flatlattice
 
         /// Per axis, the exact maximum over [0, tau] of |d^m p/dt^m| (m in 0..4).
         Vec3 maxAbs(unsigned int m) const;
+        /// Per axis, the exact minimum and maximum over [0, tau] of d^m p/dt^m (m in 0..4; planar
+        /// primitives give 0 for z). E.g. m = 0 gives the primitive's bounding box.
+        void range(unsigned int m, Vec3 &lo, Vec3 &hi) const;
         /// The exact maximum over [0, tau] of the Euclidean norm of d^m p/dt^m (m in 0..4).
         double maxNorm(unsigned int m) const;
         /// maxAbs(m).maxCoeff() or maxNorm(m), as the norm asks.
@@ -69,6 +73,7 @@ namespace flatlattice
         /// Coefficient of t^i of the m-th derivative on one axis.
         double coefficient(unsigned int axis, unsigned int m, unsigned int i) const;
         double axisMaxAbs(unsigned int axis, unsigned int m) const;
+        std::pair<double, double> axisRange(unsigned int axis, unsigned int m) const;
 
         FlatState start_;
         Vec3 u_;

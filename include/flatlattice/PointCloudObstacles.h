@@ -1,0 +1,75 @@
+/// @file PointCloudObstacles.h
+/// @brief Obstacles given as points: a nanoflann KD-tree for the exact test (as in Liu et al.,
+/// RA-L 2018) behind a Euclidean distance field that answers most queries in one look-up.
+#pragma once
+
+#include "flatlattice/Obstacles.h"
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace flatlattice
+{
+    /// Settings of PointCloudObstacles (each with its unit and default).
+    struct PointCloudSettings
+    {
+        /// Edge of the distance field's cubic voxels, metres; 0 builds no field, so every query
+        /// goes to the KD-tree (the paper's method). Default 0.1.
+        double distanceFieldResolution = 0.1;
+        /// Margin added around the cloud's bounding box by the field, metres (default 1).
+        double distanceFieldPadding = 1.0;
+        /// Most voxels the field may have; a finer field is coarsened to fit, with a log line
+        /// (default 2^26, 256 MiB of floats).
+        std::size_t maxDistanceFieldVoxels = std::size_t{1} << 26;
+    };
+
+    /// @brief A static point cloud (3-D points, metres).
+    ///
+    /// collides(): a point q is an obstacle of the body when q lies within `margin` of the
+    /// ellipsoid (EllipsoidBody::near). The KD-tree finds the points within reach + margin of the
+    /// centre, and each is tested exactly; the search stops at the first hit.
+    ///
+    /// The distance field (optional, on by default) holds, per voxel, the exact Euclidean distance
+    /// D between its centre and the centre of the nearest voxel that contains a point (separable
+    /// squared distance transform, Felzenszwalb and Huttenlocher 2012). For q in voxel c and any
+    /// cloud point x in voxel c', |q - x| >= |c - c'| - |q - c| - |x - c'| >= D - sqrt(3) res, so
+    /// clearanceBound(q) = max(0, D - sqrt(3) res) (stored rounded down) never exceeds the true
+    /// distance; outside the field the bound is the distance to the cloud's bounding box. A
+    /// query whose bound exceeds reach + margin is free without touching the tree; every other one
+    /// gets the exact test, so answers equal the brute force over all points.
+    ///
+    /// Immutable after construction: every const query is thread-safe. Not copyable.
+    class PointCloudObstacles : public Obstacles
+    {
+    public:
+        /// @throws std::invalid_argument when a point is not finite (naming its index) or a
+        /// setting is out of range. An empty cloud is allowed: everything is free (logged).
+        explicit PointCloudObstacles(std::vector<Vec3> points, const PointCloudSettings &settings = {});
+        ~PointCloudObstacles() override;
+        PointCloudObstacles(const PointCloudObstacles &) = delete;
+        PointCloudObstacles &operator=(const PointCloudObstacles &) = delete;
+
+        const std::vector<Vec3> &points() const { return points_; }
+        std::size_t size() const { return points_.size(); }
+        /// Resolution actually used by the distance field (0 when there is none).
+        double distanceFieldResolution() const;
+        /// Voxels of the distance field (0 when there is none).
+        std::size_t distanceFieldVoxels() const;
+
+        bool collides(const EllipsoidBody &body, const BodyPose &pose, double margin = 0.0) const override;
+        /// The distance field's bound, or (without a field) the exact nearest-point distance.
+        double clearanceBound(const Vec3 &q) const override;
+        /// Exact distance from the body to the nearest point.
+        double distance(const EllipsoidBody &body, const BodyPose &pose) const override;
+        std::string describe() const override;
+
+        /// The same answer as collides(), by brute force over every point (a test oracle).
+        bool collidesBruteForce(const EllipsoidBody &body, const BodyPose &pose, double margin = 0.0) const;
+
+    private:
+        struct Impl;
+        std::vector<Vec3> points_;
+        std::unique_ptr<Impl> impl_;
+    };
+}  // namespace flatlattice

@@ -1,0 +1,136 @@
+#include "flatlattice/Body.h"
+
+#include "flatlattice/Flatness.h"
+
+#include "Validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace flatlattice
+{
+    namespace
+    {
+        /// Bisection steps of the ellipse root. The bracket is at most |q| / min(e) wide, so 100
+        /// halvings leave an error below 1e-30 of it: far below rounding for any real scene. (Left to
+        /// run to adjacent doubles, the bisection takes ~1000 steps for points on the surface.)
+        constexpr int kMaxBisections = 100;
+
+        /// Root s of (n0 / (s + r0))^2 + (z1 / (s + 1))^2 = 1 (Eberly's GetRoot), r0 >= 1.
+        double ellipseRoot(double r0, double z0, double z1, double g)
+        {
+            const double n0 = r0 * z0;
+            double s0 = z1 - 1.0;
+            double s1 = g < 0.0 ? 0.0 : std::sqrt(n0 * n0 + z1 * z1) - 1.0;
+            double s = 0.0;
+            for (int i = 0; i < kMaxBisections; ++i)
+            {
+                s = 0.5 * (s0 + s1);
+                if (s == s0 || s == s1)
+                    break;
+                const double ratio0 = n0 / (s + r0);
+                const double ratio1 = z1 / (s + 1.0);
+                const double value = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
+                if (value > 0.0)
+                    s0 = s;
+                else if (value < 0.0)
+                    s1 = s;
+                else
+                    break;
+            }
+            return s;
+        }
+    }  // namespace
+
+    double distanceToEllipse(double e0, double e1, double y0, double y1)
+    {
+        if (e0 < e1)
+        {
+            std::swap(e0, e1);
+            std::swap(y0, y1);
+        }
+        const double z0 = y0 / e0;
+        const double z1 = y1 / e1;
+        const double g = z0 * z0 + z1 * z1 - 1.0;
+        if (g <= 0.0)
+            return 0.0;  // inside or on the ellipse
+        if (y1 > 0.0)
+        {
+            if (y0 > 0.0)
+            {
+                const double r0 = (e0 / e1) * (e0 / e1);
+                const double s = ellipseRoot(r0, z0, z1, g);
+                const double x0 = r0 * y0 / (s + r0);
+                const double x1 = y1 / (s + 1.0);
+                return std::sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1));
+            }
+            return std::abs(y1 - e1);
+        }
+        const double numer0 = e0 * y0;
+        const double denom0 = e0 * e0 - e1 * e1;
+        if (numer0 < denom0)
+        {
+            const double xde0 = numer0 / denom0;
+            return std::hypot(e0 * xde0 - y0, e1 * std::sqrt(std::max(0.0, 1.0 - xde0 * xde0)));
+        }
+        return std::abs(y0 - e0);
+    }
+
+    EllipsoidBody::EllipsoidBody(double radius, double halfHeight)
+      : r_(detail::requirePositive("body radius r", radius))
+      , h_(detail::requirePositive("body half height h", halfHeight))
+    {
+    }
+
+    bool EllipsoidBody::contains(const BodyPose &pose, const Vec3 &q) const
+    {
+        const Vec3 d = q - pose.position;
+        const double axial = d.dot(pose.zAxis);
+        const double radial2 = std::max(0.0, d.squaredNorm() - axial * axial);
+        return radial2 / (r_ * r_) + axial * axial / (h_ * h_) <= 1.0;
+    }
+
+    double EllipsoidBody::distance(const BodyPose &pose, const Vec3 &q) const
+    {
+        const Vec3 d = q - pose.position;
+        const double axial = d.dot(pose.zAxis);
+        const double radial = std::sqrt(std::max(0.0, d.squaredNorm() - axial * axial));
+        // The body is a solid of revolution about z_B: the nearest point lies in the plane that
+        // holds the axis and q, so the distance is the 2-D one to the ellipse of semi-axes r, h.
+        return distanceToEllipse(r_, h_, radial, std::abs(axial));
+    }
+
+    bool EllipsoidBody::near(const BodyPose &pose, const Vec3 &q, double margin) const
+    {
+        const Vec3 d = q - pose.position;
+        const double far = reach() + margin;
+        const double dist2 = d.squaredNorm();
+        if (dist2 > far * far)
+            return false;
+        const double axial = d.dot(pose.zAxis);
+        const double axial2 = axial * axial;
+        const double radial2 = std::max(0.0, dist2 - axial2);
+        // Between the ellipsoid with semi-axes grown by the margin (inside E + B(margin): its support
+        // function is at most E's plus the margin) and E scaled by 1 + margin / min(r, h) (which
+        // holds E + B(margin), as B(margin) lies in (margin / min(r, h)) E), only the exact distance
+        // decides.
+        const double rg = r_ + margin, hg = h_ + margin;
+        if (radial2 / (rg * rg) + axial2 / (hg * hg) <= 1.0)
+            return true;
+        if (margin == 0.0)
+            return false;
+        const double scale = 1.0 + margin / minSemiAxis();
+        if (radial2 / (r_ * r_) + axial2 / (h_ * h_) > scale * scale)
+            return false;
+        return distanceToEllipse(r_, h_, std::sqrt(radial2), std::abs(axial)) <= margin;
+    }
+
+    BodyPose EllipsoidBody::pose(const Vec3 &position, const Vec3 &acceleration, bool hasAcceleration)
+    {
+        BodyPose pose;
+        pose.position = position;
+        pose.zAxis = hasAcceleration ? Flatness::thrustDirection(acceleration) : Vec3::UnitZ();
+        return pose;
+    }
+}  // namespace flatlattice

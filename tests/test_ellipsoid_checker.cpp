@@ -1,0 +1,257 @@
+#include "flatlattice/EllipsoidValidityChecker.h"
+#include "flatlattice/FclObstacles.h"
+#include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/Flatness.h"
+#include "flatlattice/PointCloudObstacles.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace ob = ompl::base;
+using flatlattice::BodyPose;
+using flatlattice::EllipsoidBody;
+using flatlattice::EllipsoidCheckSettings;
+using flatlattice::EllipsoidValidityChecker;
+using flatlattice::FlatLimits;
+using flatlattice::FlatState;
+using flatlattice::FlatStateSpace;
+using flatlattice::PointCloudObstacles;
+using flatlattice::Primitive;
+using flatlattice::PrimitiveCheck;
+using flatlattice::Vec3;
+
+namespace
+{
+    constexpr double kOracleStep = 1e-3;  // seconds: the dense oracle's time step
+
+    ob::SpaceInformationPtr makeSi(unsigned int order, double size = 6.0)
+    {
+        auto space = std::make_shared<FlatStateSpace>(3, order, FlatLimits{10.0, 20.0, 100.0});
+        space->setPositionBounds(Vec3(-size, -size, -size), Vec3(size, size, size));
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        return si;
+    }
+
+    /// Oracle: brute force over every point of the cloud near the primitive, body at 1 ms steps.
+    bool collidesDense(const Primitive &p, const EllipsoidBody &body, const std::vector<Vec3> &cloud)
+    {
+        Vec3 lo, hi;
+        p.range(0, lo, hi);
+        std::vector<Vec3> near;
+        for (const Vec3 &q : cloud)
+            if (((q - lo).array() >= -body.reach()).all() && ((hi - q).array() >= -body.reach()).all())
+                near.push_back(q);
+        if (near.empty())
+            return false;
+        const int steps = static_cast<int>(std::ceil(p.duration() / kOracleStep));
+        for (int i = 0; i <= steps; ++i)
+        {
+            const double t = std::min(p.duration(), i * kOracleStep);
+            const bool tilted = p.order() >= 2;
+            const BodyPose pose = EllipsoidBody::pose(p.derivative(0, t), p.derivative(2, t), tilted);
+            for (const Vec3 &q : near)
+                if (body.contains(pose, q))
+                    return true;
+        }
+        return false;
+    }
+
+    Primitive randomPrimitive(flatlattice::test::Random &rng, unsigned int order)
+    {
+        FlatState s;
+        s.p() = Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4));
+        if (order > 1)
+            s.v() = rng.vector(3.0, 3);
+        if (order > 2)
+            s.a() = rng.vector(6.0, 3);
+        if (order > 3)
+            s.j() = rng.vector(20.0, 3);
+        const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
+        return Primitive(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
+    }
+
+    struct Rates
+    {
+        int colliding = 0, free = 0, missed = 0, rejectedFree = 0;
+    };
+
+    Rates runPrimitives(PrimitiveCheck mode, int count, unsigned int seed)
+    {
+        flatlattice::test::Random rng(seed);
+        Rates rates;
+        const EllipsoidBody body(0.3, 0.1);
+        const int perCloud = 500;
+        for (int c = 0; c < count / perCloud; ++c)
+        {
+            std::vector<Vec3> pts;
+            for (int i = 0; i < 150; ++i)
+                pts.emplace_back(rng.uniform(-1, 5), rng.uniform(-1, 5), rng.uniform(-1, 5));
+            auto cloud = std::make_shared<PointCloudObstacles>(pts);
+            for (unsigned int order = 1; order <= 4; ++order)
+            {
+                EllipsoidCheckSettings settings;
+                settings.mode = mode;
+                EllipsoidValidityChecker checker(makeSi(order), body, cloud, settings);
+                for (int i = 0; i < perCloud / 4; ++i)
+                {
+                    const Primitive p = randomPrimitive(rng, order);
+                    const bool truth = collidesDense(p, body, pts);
+                    const bool valid = checker.isPrimitiveValid(p);
+                    if (truth)
+                    {
+                        ++rates.colliding;
+                        rates.missed += valid;
+                    }
+                    else
+                    {
+                        ++rates.free;
+                        rates.rejectedFree += !valid;
+                    }
+                }
+            }
+        }
+        return rates;
+    }
+}  // namespace
+
+TEST(EllipsoidChecker, CertifiedModeMissesNothingOnTenThousandPrimitives)
+{
+    const Rates r = runPrimitives(PrimitiveCheck::Certified, 10000, 4242);
+    std::printf("certified: %d colliding (dense oracle), %d missed; %d free, %d of them rejected (%.1f %%)\n",
+                r.colliding, r.missed, r.free, r.rejectedFree, 100.0 * r.rejectedFree / std::max(1, r.free));
+    EXPECT_EQ(r.missed, 0);
+    EXPECT_GT(r.colliding, 1000);
+    EXPECT_GT(r.free, 1000);
+    EXPECT_LT(r.rejectedFree, r.free / 4);  // conservative, not useless
+}
+
+TEST(EllipsoidChecker, SampledModeMissRateIsMeasured)
+{
+    // The paper's method on the same primitives: misses are possible; measured, not asserted zero.
+    const Rates r = runPrimitives(PrimitiveCheck::Sampled, 10000, 4242);
+    std::printf("sampled: %d colliding (dense oracle), %d missed (%.2f %%); %d free, %d rejected\n", r.colliding,
+                r.missed, 100.0 * r.missed / std::max(1, r.colliding), r.free, r.rejectedFree);
+    EXPECT_EQ(r.rejectedFree, 0);  // a contact it sees is real (the 1 ms oracle sees it unless it is briefer)
+    EXPECT_LT(r.missed, r.colliding / 5);
+}
+
+TEST(EllipsoidChecker, CertifiedModeAgainstFclSpheresWithAnExactOracle)
+{
+    // FCL spheres: the body at t touches sphere (c, R) exactly when distance(body(t), c) <= R.
+    flatlattice::test::Random rng(77);
+    const EllipsoidBody body(0.35, 0.1);
+    auto fcl = std::make_shared<flatlattice::FclObstacles>();
+    std::vector<std::pair<Vec3, double>> balls;
+    for (int i = 0; i < 25; ++i)
+    {
+        balls.emplace_back(Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4)), rng.uniform(0.05, 0.3));
+        fcl->addSphere(balls.back().first, balls.back().second);
+    }
+    int colliding = 0;
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        EllipsoidValidityChecker checker(makeSi(order), body, fcl);
+        for (int i = 0; i < 150; ++i)
+        {
+            const Primitive p = randomPrimitive(rng, order);
+            bool truth = false;
+            for (double t = 0; t <= p.duration() && !truth; t += kOracleStep)
+            {
+                const BodyPose pose = EllipsoidBody::pose(p.derivative(0, t), p.derivative(2, t), order >= 2);
+                for (const auto &[c, R] : balls)
+                    truth = truth || ((c - pose.position).norm() <= R + body.reach() && body.distance(pose, c) <= R);
+            }
+            colliding += truth;
+            if (truth)
+            {
+                EXPECT_FALSE(checker.isPrimitiveValid(p)) << "order " << order << " case " << i;
+            }
+        }
+    }
+    EXPECT_GT(colliding, 100);
+}
+
+TEST(EllipsoidChecker, SamplingBoundCoversTheMotion)
+{
+    // delta = (v + w reach) T / (2 n): check the rate bound w against finite differences of z_B.
+    flatlattice::test::Random rng(3);
+    for (unsigned int order = 3; order <= 4; ++order)
+        for (int i = 0; i < 300; ++i)
+        {
+            const Primitive p = randomPrimitive(rng, order);
+            const double w = EllipsoidValidityChecker::attitudeRateBound(p);
+            const double dt = 1e-4;
+            for (double t = 0; t + dt <= p.duration(); t += 0.01)
+            {
+                const Vec3 z0 = flatlattice::Flatness::thrustDirection(p.derivative(2, t));
+                const Vec3 z1 = flatlattice::Flatness::thrustDirection(p.derivative(2, t + dt));
+                const double angle = std::acos(std::min(1.0, z0.dot(z1)));
+                ASSERT_LE(angle / dt, w * (1 + 1e-6) + 1e-6) << "order " << order << " t " << t;
+            }
+        }
+    const Primitive hover(FlatState{}, Vec3(1, 0, 0), 1.0, 2, 3);
+    EXPECT_EQ(EllipsoidValidityChecker::attitudeRateBound(hover), 0.0);
+    // through free fall: a + g e3 passes through zero
+    FlatState falling;
+    falling.a() = Vec3(0, 0, -flatlattice::kGravity + 1.0);
+    const Primitive fall(falling, Vec3(0, 0, -2.0), 1.0, 3, 3);
+    EXPECT_TRUE(std::isinf(EllipsoidValidityChecker::attitudeRateBound(fall)));
+    auto cloud = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{Vec3(100, 100, 100)});
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    EllipsoidValidityChecker checker(makeSi(3, 200), EllipsoidBody(0.3, 0.1), cloud);
+    EXPECT_FALSE(checker.isPrimitiveValid(fall));
+}
+
+TEST(EllipsoidChecker, StatesUseTheirAttitudeOrHover)
+{
+    // a wall of points at y = +-0.2: the upright disc (r = 0.35) touches it, rolled 90 degrees it does not
+    std::vector<Vec3> pts;
+    for (double x = -1; x <= 1; x += 0.02)
+        for (double z = -1; z <= 1; z += 0.02)
+        {
+            pts.emplace_back(x, -0.2, z);
+            pts.emplace_back(x, 0.2, z);
+        }
+    auto cloud = std::make_shared<PointCloudObstacles>(pts);
+    const EllipsoidBody disc(0.35, 0.1);
+    for (unsigned int order : {2u, 3u})
+    {
+        auto si = makeSi(order);
+        auto checker = std::make_shared<EllipsoidValidityChecker>(si, disc, cloud);
+        si->setStateValidityChecker(checker);
+        si->setup();
+        auto space = si->getStateSpace()->as<FlatStateSpace>();
+        ob::ScopedState<FlatStateSpace> s(si->getStateSpace());
+        FlatState fs;
+        fs.a() = Vec3(0, 15.0, -flatlattice::kGravity);  // thrust along +y: rolled by 90 degrees
+        space->setFlatState(s.get(), fs);
+        EXPECT_EQ(si->isValid(s.get()), order >= 3) << "order " << order;  // order 2 holds no acceleration
+        EXPECT_NEAR(checker->clearance(s.get()), order >= 3 ? 0.1 : 0.0, 1e-9);
+        fs.p() = Vec3(0, 0, 7);  // out of bounds
+        space->setFlatState(s.get(), fs);
+        EXPECT_FALSE(si->isValid(s.get()));
+    }
+}
+
+TEST(EllipsoidChecker, BadInput)
+{
+    auto si = makeSi(3);
+    auto cloud = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{});
+    const EllipsoidBody body(0.3, 0.1);
+    EXPECT_THROW(EllipsoidValidityChecker(si, body, nullptr), std::invalid_argument);
+    EllipsoidCheckSettings s;
+    s.samples = 1;
+    EXPECT_THROW(EllipsoidValidityChecker(si, body, cloud, s), std::invalid_argument);
+    s = {};
+    s.certifiedMargin = -1;
+    EXPECT_THROW(EllipsoidValidityChecker(si, body, cloud, s), std::invalid_argument);
+    auto so2 = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(5));
+    EXPECT_THROW(EllipsoidValidityChecker(so2, body, cloud), std::invalid_argument);
+}

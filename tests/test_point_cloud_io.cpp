@@ -1,0 +1,172 @@
+#include "flatlattice/PointCloudIO.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+using flatlattice::readPointCloud;
+using flatlattice::Vec3;
+
+namespace
+{
+    std::string tempPath(const std::string &name)
+    {
+        return ::testing::TempDir() + "flatlattice_io_" + name;
+    }
+
+    void writeFile(const std::string &path, const std::string &bytes)
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+
+    template <class T>
+    std::string bytesOf(T value, bool bigEndian = false)
+    {
+        std::string b(sizeof(T), '\0');
+        std::memcpy(b.data(), &value, sizeof(T));
+        if (bigEndian)
+            std::reverse(b.begin(), b.end());
+        return b;
+    }
+
+    /// The error message of readPointCloud, or "" when it succeeds.
+    std::string errorOf(const std::string &path)
+    {
+        try
+        {
+            readPointCloud(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            return e.what();
+        }
+        return "";
+    }
+
+    const std::vector<Vec3> kPoints{Vec3(1.5, -2.25, 3), Vec3(0, 0.125, -7.5), Vec3(1e3, 2e-3, 4)};
+}  // namespace
+
+TEST(PointCloudIO, BinaryPlyRoundTrip)
+{
+    flatlattice::test::Random rng;
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 1000; ++i)
+        pts.push_back(rng.vector(50.0, 3).cast<float>().cast<double>());  // float32 is what the file holds
+    const std::string path = tempPath("round.ply");
+    flatlattice::writePointCloudPly(path, pts);
+    EXPECT_EQ(readPointCloud(path), pts);
+}
+
+TEST(PointCloudIO, AsciiPlyWithOtherPropertiesAndElements)
+{
+    const std::string path = tempPath("ascii.ply");
+    writeFile(path,
+              "ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nelement vertex 3\r\nproperty uchar "
+              "intensity\r\nproperty double z\r\nproperty float x\r\nproperty float y\r\nelement face 1\r\n"
+              "property list uchar int vertex_indices\r\nend_header\r\n"
+              "7 3 1.5 -2.25\r\n0 -7.5 0 0.125\r\n255 4 1000 0.002\r\n3 0 1 2\r\n");
+    EXPECT_EQ(readPointCloud(path), kPoints);
+}
+
+TEST(PointCloudIO, BigEndianDoublePlyWithPadding)
+{
+    std::string data =
+        "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty short "
+        "pad\nproperty double y\nproperty double z\nend_header\n";
+    for (const Vec3 &p : kPoints)
+        data += bytesOf(p.x(), true) + bytesOf(std::int16_t{-3}, true) + bytesOf(p.y(), true) + bytesOf(p.z(), true);
+    const std::string path = tempPath("big.ply");
+    writeFile(path, data);
+    EXPECT_EQ(readPointCloud(path), kPoints);
+}
+
+TEST(PointCloudIO, PcdAsciiAndBinary)
+{
+    const std::string header =
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 8 8 8 4\nTYPE F F F U\nCOUNT 1 1 "
+        "1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n";
+    const std::string ascii = tempPath("a.pcd");
+    writeFile(ascii, header + "DATA ascii\n1.5 -2.25 3 0\n0 0.125 -7.5 1\n1000 0.002 4 2\n");
+    EXPECT_EQ(readPointCloud(ascii), kPoints);
+    std::string bin = header + "DATA binary\n";
+    for (const Vec3 &p : kPoints)
+        bin += bytesOf(p.x()) + bytesOf(p.y()) + bytesOf(p.z()) + bytesOf(std::uint32_t{0xffffff});
+    const std::string binary = tempPath("b.pcd");
+    writeFile(binary, bin);
+    EXPECT_EQ(readPointCloud(binary), kPoints);
+}
+
+TEST(PointCloudIO, XyzTextWithCommentsAndCommas)
+{
+    const std::string path = tempPath("pts.XYZ");
+    writeFile(path, "# x y z\n1.5 -2.25 3\n\n0, 0.125, -7.5  # a comment\n1000 0.002 4 99\n");
+    EXPECT_EQ(readPointCloud(path), kPoints);
+}
+
+TEST(PointCloudIO, SharedSkirCloud)
+{
+    const std::string path = std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/skir_cloud.ply";
+    const auto pts = readPointCloud(path);
+    ASSERT_EQ(pts.size(), 290725u);  // as its README says
+    Vec3 lo = pts.front(), hi = pts.front();
+    for (const Vec3 &p : pts)
+    {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    EXPECT_NEAR(lo.norm(), 0.0, 1e-6);
+    EXPECT_NEAR((hi - Vec3(10, 10, 6)).norm(), 0.0, 1e-5);
+}
+
+TEST(PointCloudIO, BadFilesNameTheFileAndTheProblem)
+{
+    struct Case
+    {
+        std::string name, bytes, expect;
+    };
+    const std::string plyHead =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty "
+        "float y\nproperty float z\nend_header\n";
+    const std::vector<Case> cases{
+        {"trunc.ply", plyHead + std::string(12, '\0'), "truncated: 1 of 2"},
+        {"noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n",
+         "no 'z' property"},
+        {"magic.ply", "plx\n", "no 'ply' magic"},
+        {"noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n", "no end_header"},
+        {"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n",
+         "unknown PLY property type 'float128'"},
+        {"count.ply", "ply\nformat ascii 1.0\nelement vertex -4\nend_header\n", "is not a count"},
+        {"word.ply",
+         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float "
+         "z\nend_header\n1 two 3\n",
+         "line 8: 'two' is not a number"},
+        {"fmt.ply",
+         "ply\nformat binary_middle_endian 1.0\nelement vertex 0\nproperty float x\nproperty float "
+         "y\nproperty float z\nend_header\n",
+         "unknown PLY format"},
+        {"comp.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nDATA binary_compressed\n", "binary_compressed"},
+        {"nodata.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\n", "no DATA line"},
+        {"sizes.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n", "same number"},
+        {"key.pcd", "FIELDS x y z\nCOLOUR red\n", "unknown PCD header key 'COLOUR'"},
+        {"short.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n", "truncated: 1 of 2"},
+        {"few.xyz", "1 2 3\n4 5\n", "line 2: 2 values"},
+        {"bad.txt", "1 2 3\n4 5 x6\n", "line 2: 'x6' is not a number"},
+        {"cloud.obj", "v 1 2 3\n", "unknown extension 'obj'"},
+    };
+    for (const Case &c : cases)
+    {
+        const std::string path = tempPath(c.name);
+        writeFile(path, c.bytes);
+        const std::string err = errorOf(path);
+        EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
+        EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+    }
+    EXPECT_NE(errorOf(tempPath("missing.ply")).find("cannot open"), std::string::npos);
+}

@@ -39,10 +39,12 @@ include(FlatlatticeOmpl) # defines ompl::ompl from OMPL_INCLUDE_DIRS / OMPL_LIBR
 add_library(flatlattice
   src/Body.cpp
   src/ControlSet.cpp
+  src/DistanceTransform.cpp
   src/EllipsoidValidityChecker.cpp
   src/FclObstacles.cpp
   src/FlatStatePropagator.cpp
   src/FlatStateSpace.cpp
+  src/GridValidityChecker.cpp
   src/Flatness.cpp
   src/LatticePlanner.cpp
   src/Lqmt.cpp

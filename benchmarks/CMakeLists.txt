@@ -1,2 +1,10 @@
 add_executable(flatlattice-corridor corridor.cpp)
 target_link_libraries(flatlattice-corridor PRIVATE flatlattice::flatlattice flatlattice_warnings)
+add_executable(flatlattice-skir skir.cpp)
+target_link_libraries(flatlattice-skir PRIVATE flatlattice::flatlattice flatlattice_warnings)
+
+# Google Benchmark micro-benchmarks (Debian's libbenchmark-dev)
+find_package(benchmark REQUIRED)
+add_executable(flatlattice-micro micro.cpp)
+target_link_libraries(flatlattice-micro PRIVATE flatlattice::flatlattice benchmark::benchmark flatlattice_warnings)
+target_compile_definitions(flatlattice-micro PRIVATE FLATLATTICE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -2,9 +2,12 @@
 //
 // Acceleration control, U = {-0.5, 0, 0.5}^2, tau = 1, v_max = a_max = 1, rho = 10, position
 // tolerance 0.5, start at rest (motion_primitive_library's test_planner_2d). Prints expansions,
-// cost and time per run for A* (epsilon = 1) and Dijkstra (epsilon = 0).
-//   flatlattice-corridor MAP.yaml [runs]
+// cost and time per run for A* (epsilon = 1) and Dijkstra (epsilon = 0), with the grid checked per
+// sampled state through a plain StateValidityChecker and with GridValidityChecker's whole-primitive
+// check (the same instants, skipping ahead where the grid's distance bound allows).
+//   flatlattice-corridor MAP.yaml [runs [variant]]   (variant 1-4 runs only that one, e.g. to profile)
 #include <flatlattice/FlatStateSpace.h>
+#include <flatlattice/GridValidityChecker.h>
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/OccupancyGrid.h>
 
@@ -26,63 +29,75 @@ int main(int argc, char **argv)
 {
     try
     {
-        if (argc < 2 || argc > 3)
-            throw std::invalid_argument("usage: flatlattice-corridor MAP.yaml [runs]");
-        const int runs = argc == 3 ? std::stoi(argv[2]) : 20;
+        if (argc < 2 || argc > 4)
+            throw std::invalid_argument("usage: flatlattice-corridor MAP.yaml [runs [variant]]");
+        const int runs = argc >= 3 ? std::stoi(argv[2]) : 20;
+        const int only = argc == 4 ? std::stoi(argv[3]) : 0;
+        if (runs < 1)
+            throw std::invalid_argument("runs must be >= 1");
+        int variant = 0;
         ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
         const auto t0 = std::chrono::steady_clock::now();
-        const auto grid = flatlattice::OccupancyGrid::load(argv[1]);
+        const auto grid = std::make_shared<flatlattice::OccupancyGrid>(flatlattice::OccupancyGrid::load(argv[1]));
         const double loadTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
         auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
-        space->setPositionBounds(grid.origin(), grid.upper());
-        auto si = std::make_shared<ob::SpaceInformation>(space);
-        si->setStateValidityChecker([&](const ob::State *s) { return !grid.blocked(space->getPosition(s)); });
-        // check states at most half a cell apart along each primitive
-        si->setStateValidityCheckingResolution(0.5 * grid.resolution() / si->getMaximumExtent());
-        si->setup();
+        space->setPositionBounds(grid->origin(), grid->upper());
+        // per state: check states at most half a cell apart along each primitive
+        auto perState = std::make_shared<ob::SpaceInformation>(space);
+        perState->setStateValidityChecker([&](const ob::State *s) { return !grid->blocked(space->getPosition(s)); });
+        perState->setStateValidityCheckingResolution(0.5 * grid->resolution() / perState->getMaximumExtent());
+        perState->setup();
+        // whole primitive: the same spacing (GridCheckSettings' default, half a cell)
+        auto whole = std::make_shared<ob::SpaceInformation>(space);
+        whole->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(whole, grid));
+        whole->setup();
 
-        std::printf("corridor: %d x %d cells at %.2f m, %zu occupied, loaded in %.3f s\n", grid.cells().x(),
-                    grid.cells().y(), grid.resolution(), grid.occupiedCount(), loadTime);
-        for (double epsilon : {1.0, 0.0})
-        {
-            std::vector<double> times;
-            unsigned long long expansions = 0;
-            double cost = 0.0;
-            for (int r = 0; r < runs; ++r)
+        std::printf("corridor: %d x %d cells at %.2f m, %zu occupied, loaded in %.3f s\n", grid->cells().x(),
+                    grid->cells().y(), grid->resolution(), grid->occupiedCount(), loadTime);
+        for (const auto &[checkName, si] :
+             {std::make_pair("per-state checker", perState), std::make_pair("GridValidityChecker", whole)})
+            for (double epsilon : {1.0, 0.0})
             {
-                auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-                ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
-                flatlattice::FlatState s, g;
-                s.p() = grid.start();
-                g.p() = grid.goal();
-                space->setFlatState(start.get(), s);
-                space->setFlatState(goal.get(), g);
-                pdef->addStartState(start);
-                pdef->setGoalState(goal, 0.5);
-                flatlattice::LatticePlanner planner(si);
-                planner.setTau(1.0);
-                planner.setUMax(0.5);
-                planner.setUSamples(1);
-                planner.setRho(10.0);
-                planner.setEpsilon(epsilon);
-                planner.setProblemDefinition(pdef);
-                planner.setup();
-                const auto a = std::chrono::steady_clock::now();
-                const auto status = planner.solve(ob::plannerNonTerminatingCondition());
-                times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-                if (status != ob::PlannerStatus::EXACT_SOLUTION)
-                    throw std::runtime_error("no solution: " + status.asString());
-                expansions = planner.expansions();
-                cost = planner.getTrajectory()->cost(10.0);
+                if (++variant != only && only != 0)
+                    continue;
+                std::vector<double> times;
+                unsigned long long expansions = 0;
+                double cost = 0.0;
+                for (int r = 0; r < runs; ++r)
+                {
+                    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+                    ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
+                    flatlattice::FlatState s, g;
+                    s.p() = grid->start();
+                    g.p() = grid->goal();
+                    space->setFlatState(start.get(), s);
+                    space->setFlatState(goal.get(), g);
+                    pdef->addStartState(start);
+                    pdef->setGoalState(goal, 0.5);
+                    flatlattice::LatticePlanner planner(si);
+                    planner.setTau(1.0);
+                    planner.setUMax(0.5);
+                    planner.setUSamples(1);
+                    planner.setRho(10.0);
+                    planner.setEpsilon(epsilon);
+                    planner.setProblemDefinition(pdef);
+                    planner.setup();
+                    const auto a = std::chrono::steady_clock::now();
+                    const auto status = planner.solve(ob::plannerNonTerminatingCondition());
+                    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+                    if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                        throw std::runtime_error("no solution: " + status.asString());
+                    expansions = planner.expansions();
+                    cost = planner.getTrajectory()->cost(10.0);
+                }
+                std::sort(times.begin(), times.end());
+                std::printf(
+                    "%s, epsilon %.0f: expansions %llu, cost %.4f, solve time median %.3f ms (min %.3f, max %.3f) over "
+                    "%d runs\n",
+                    checkName, epsilon, expansions, cost, 1e3 * times[times.size() / 2], 1e3 * times.front(),
+                    1e3 * times.back(), runs);
             }
-            std::sort(times.begin(), times.end());
-            std::printf(
-                "epsilon %.0f: expansions %llu, cost %.4f, solve time median %.3f ms (min %.3f, max %.3f) over %d "
-                "runs\n",
-                epsilon, expansions, cost, 1e3 * times[times.size() / 2], 1e3 * times.front(), 1e3 * times.back(),
-                runs);
-        }
         return 0;
     }
     catch (const std::exception &e)

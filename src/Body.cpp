@@ -83,6 +83,14 @@ namespace flatlattice
     {
     }
 
+    Vec3 EllipsoidBody::halfExtents(const Vec3 &z) const
+    {
+        Vec3 e;
+        for (int i = 0; i < 3; ++i)
+            e[i] = std::sqrt(std::max(0.0, r_ * r_ * (1.0 - z[i] * z[i]) + h_ * h_ * z[i] * z[i]));
+        return e;
+    }
+
     bool EllipsoidBody::contains(const BodyPose &pose, const Vec3 &q) const
     {
         const Vec3 d = q - pose.position;
@@ -103,27 +111,43 @@ namespace flatlattice
 
     bool EllipsoidBody::near(const BodyPose &pose, const Vec3 &q, double margin) const
     {
-        const Vec3 d = q - pose.position;
-        const double far = reach() + margin;
+        return NearTest(*this, pose, margin)(q);
+    }
+
+    NearTest::NearTest(const EllipsoidBody &body, const BodyPose &pose, double margin)
+      : body_(body), pose_(pose), margin_(margin)
+    {
+        const double far = body.reach() + margin;
+        far2_ = far * far;
+        const double rg = body.radius() + margin, hg = body.halfHeight() + margin;
+        grownR2_ = 1.0 / (rg * rg);
+        grownH2_ = 1.0 / (hg * hg);
+        r2_ = 1.0 / (body.radius() * body.radius());
+        h2_ = 1.0 / (body.halfHeight() * body.halfHeight());
+        const double scale = 1.0 + margin / body.minSemiAxis();
+        scale2_ = scale * scale;
+    }
+
+    bool NearTest::operator()(const Vec3 &q) const
+    {
+        const Vec3 d = q - pose_.position;
         const double dist2 = d.squaredNorm();
-        if (dist2 > far * far)
+        if (dist2 > far2_)
             return false;
-        const double axial = d.dot(pose.zAxis);
+        const double axial = d.dot(pose_.zAxis);
         const double axial2 = axial * axial;
         const double radial2 = std::max(0.0, dist2 - axial2);
         // Between the ellipsoid with semi-axes grown by the margin (inside E + B(margin): its support
         // function is at most E's plus the margin) and E scaled by 1 + margin / min(r, h) (which
         // holds E + B(margin), as B(margin) lies in (margin / min(r, h)) E), only the exact distance
         // decides.
-        const double rg = r_ + margin, hg = h_ + margin;
-        if (radial2 / (rg * rg) + axial2 / (hg * hg) <= 1.0)
+        if (radial2 * grownR2_ + axial2 * grownH2_ <= 1.0)
             return true;
-        if (margin == 0.0)
+        if (margin_ == 0.0)
             return false;
-        const double scale = 1.0 + margin / minSemiAxis();
-        if (radial2 / (r_ * r_) + axial2 / (h_ * h_) > scale * scale)
+        if (radial2 * r2_ + axial2 * h2_ > scale2_)
             return false;
-        return distanceToEllipse(r_, h_, std::sqrt(radial2), std::abs(axial)) <= margin;
+        return distanceToEllipse(body_.radius(), body_.halfHeight(), std::sqrt(radial2), std::abs(axial)) <= margin_;
     }
 
     BodyPose EllipsoidBody::pose(const Vec3 &position, const Vec3 &acceleration, bool hasAcceleration)

@@ -9,6 +9,7 @@
 #include <ompl/util/Console.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
@@ -19,6 +20,9 @@ namespace flatlattice
     {
         /// Default certified margin as a fraction of the smallest semi-axis.
         constexpr double kDefaultMarginFraction = 0.25;
+        /// Shrinks a ratio by more than its rounding error, so a skip never reaches an instant
+        /// exactly `clear` away.
+        constexpr double kRoundingGuard = 1.0 - 1e-12;
     }  // namespace
 
     EllipsoidValidityChecker::EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si,
@@ -90,35 +94,48 @@ namespace flatlattice
             return 0.0;
         // |dz_B/dt| = |(I - z z^T) j| / |a + g e3| <= |j| / |a + g e3|; min of |a + g e3|^2 over
         // [0, T] at the end points or a root of its derivative.
-        Polynomial thrust2({0.0});
-        for (unsigned int axis = 0; axis < 3; ++axis)
+        // a(t) + g e3 = c0 + c1 t + c2 t^2 (order <= 4), so |a + g e3|^2 has degree <= 4
+        const unsigned int deg = primitive.order() - 2;
+        const Vec3 c0 = primitive.derivative(2, 0.0) + Vec3(0.0, 0.0, kGravity);
+        const Vec3 c1 = primitive.derivative(3, 0.0);
+        const Vec3 c2 = 0.5 * primitive.derivative(4, 0.0);
+        const std::array<double, 5> thrust2{c0.dot(c0), 2.0 * c0.dot(c1), c1.dot(c1) + 2.0 * c0.dot(c2),
+                                            2.0 * c1.dot(c2), c2.dot(c2)};
+        const int d2 = static_cast<int>(2 * deg);
+        auto value = [&](double t)
         {
-            Polynomial f = axis < primitive.dim() ? primitive.axisPolynomial(axis, 2) : Polynomial({0.0});
-            if (axis == 2)
-                f = f + Polynomial({kGravity});
-            thrust2 = thrust2 + f * f;
-        }
+            double v = 0.0;
+            for (int i = d2; i >= 0; --i)
+                v = v * t + thrust2[static_cast<std::size_t>(i)];
+            return v;
+        };
+        std::array<double, 4> derivative{};
+        for (int i = 1; i <= d2; ++i)
+            derivative[static_cast<std::size_t>(i - 1)] = i * thrust2[static_cast<std::size_t>(i)];
         const double T = primitive.duration();
-        double least = std::min(thrust2(0.0), thrust2(T));
-        for (double t : thrust2.derivative().realRoots(0.0, T))
-            least = std::min(least, thrust2(t));
+        double least = std::min(value(0.0), value(T));
+        std::array<double, 6> roots;
+        const std::size_t n = realRootsOf(derivative.data(), d2 - 1, 0.0, T, roots.data());
+        for (std::size_t i = 0; i < n; ++i)
+            least = std::min(least, value(roots[i]));
         const double minThrust = std::sqrt(std::max(0.0, least));
         if (minThrust <= Flatness::kFreeFallThrust)
             return std::numeric_limits<double>::infinity();
         return primitive.maxNorm(3) / minThrust;
     }
 
-    void EllipsoidValidityChecker::samplingFor(const Primitive &primitive, unsigned int &instants, double &delta) const
+    EllipsoidValidityChecker::Sampling EllipsoidValidityChecker::sampling(const Primitive &primitive) const
     {
+        Sampling out;
         const double T = primitive.duration();
-        const double speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
+        out.speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
         const double rate = attitudeRateBound(primitive);
-        const double motion = (speed + rate * body_.reach()) * T;  // bound on any body point's path length
+        const double motion = (out.speed + rate * body_.reach()) * T;  // bound on any body point's path length
+        const unsigned int tooMany = settings_.maxSamples + 1;
         if (!std::isfinite(motion))
         {
-            instants = settings_.maxSamples + 1;
-            delta = std::numeric_limits<double>::infinity();
-            return;
+            out.instants = tooMany;
+            return out;
         }
         double intervals;
         if (settings_.mode == PrimitiveCheck::Sampled)
@@ -128,44 +145,57 @@ namespace flatlattice
             intervals = std::max(1.0, std::ceil(motion / (2.0 * margin_)));
         if (intervals + 1.0 > settings_.maxSamples)
         {
-            instants = settings_.maxSamples + 1;
-            delta = std::numeric_limits<double>::infinity();
-            return;
+            out.instants = tooMany;
+            return out;
         }
-        instants = static_cast<unsigned int>(intervals) + 1;
-        delta = settings_.mode == PrimitiveCheck::Certified ? motion / (2.0 * intervals) : 0.0;
+        out.instants = static_cast<unsigned int>(intervals) + 1;
+        out.delta = settings_.mode == PrimitiveCheck::Certified ? motion / (2.0 * intervals) : 0.0;
+        return out;
+    }
+
+    void EllipsoidValidityChecker::samplingFor(const Primitive &primitive, unsigned int &instants, double &delta) const
+    {
+        const Sampling s = sampling(primitive);
+        instants = s.instants;
+        delta = s.delta;
     }
 
     bool EllipsoidValidityChecker::isPrimitiveValid(const Primitive &primitive) const
     {
-        unsigned int instants = 0;
-        double delta = 0.0;
-        samplingFor(primitive, instants, delta);
-        if (instants > settings_.maxSamples)
+        const Sampling sampled = sampling(primitive);
+        if (sampled.instants > settings_.maxSamples)
         {
-            static std::atomic<bool> logged{false};
-            if (!logged.exchange(true))
+            if (!warned_.exchange(true))
                 OMPL_WARN(
                     "EllipsoidValidityChecker: a primitive needs more than %u instants (maxSamples) or passes "
                     "through free fall; such primitives are invalid",
                     settings_.maxSamples);
             return false;
         }
-        const double reach = body_.reach() + delta;
+        const double delta = sampled.delta;
         const double T = primitive.duration();
-        // The whole primitive at once: every body point stays within (path length + reach) of the start.
-        const double speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
-        const Vec3 p0 = poseAt(primitive, 0.0).position;
-        if (obstacles_->clearanceBound(p0) > speed * T + reach)
-            return true;
-        const unsigned int n = instants - 1;
-        for (unsigned int i = 0; i <= n; ++i)
+        const unsigned int n = sampled.instants - 1;
+        const double dt = T / n;
+        const double step = sampled.speed * dt;  // the centre moves at most this far between instants
+        const double reach = body_.reach() + delta;
+        for (unsigned int i = 0; i <= n;)
         {
             const BodyPose pose = poseAt(primitive, T * i / n);
-            if (obstacles_->clearanceBound(pose.position) > reach)
+            const double clear = obstacles_->clearanceBound(pose.position) - reach;
+            if (clear > 0.0)
+            {
+                // The distance to the obstacles is 1-Lipschitz and the centre moves at most `step`
+                // per instant, so every later instant j with (j - i) step < clear is free too (at
+                // i = 0 with clear > speed T: the whole primitive at once).
+                if (step <= 0.0)
+                    break;
+                const double ahead = std::ceil(clear / step * kRoundingGuard) - 1.0;
+                i += 1 + static_cast<unsigned int>(std::min(ahead, static_cast<double>(n)));
                 continue;
+            }
             if (obstacles_->collides(body_, pose, delta))
                 return false;
+            ++i;
         }
         return true;
     }

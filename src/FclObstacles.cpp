@@ -50,16 +50,6 @@ namespace flatlattice
                 throw std::runtime_error("flatlattice: cannot open '" + path + "'");
         }
 
-        /// Half extents of the body's axis-aligned bounding box.
-        Vec3 bodyHalfExtents(const EllipsoidBody &body, const Vec3 &z)
-        {
-            const double r2 = body.radius() * body.radius(), h2 = body.halfHeight() * body.halfHeight();
-            Vec3 e;
-            for (int i = 0; i < 3; ++i)
-                e[i] = std::sqrt(std::max(0.0, r2 * (1.0 - z[i] * z[i]) + h2 * z[i] * z[i]));
-            return e;
-        }
-
         fcl::Transform3d bodyTransform(const BodyPose &pose)
         {
             // Any rotation whose third column is z_B: the body is symmetric about that axis.
@@ -217,7 +207,7 @@ namespace flatlattice
 
     bool FclObstacles::collides(const EllipsoidBody &body, const BodyPose &pose, double margin) const
     {
-        const Vec3 half = bodyHalfExtents(body, pose.zAxis).array() + margin;
+        const Vec3 half = body.halfExtents(pose.zAxis).array() + margin;
         const Vec3 lo = pose.position - half, hi = pose.position + half;
         std::shared_ptr<fcl::CollisionObjectd> query;
         for (const auto &o : impl_->objects)

@@ -52,7 +52,10 @@ namespace flatlattice
     Vec3 Flatness::thrustDirection(const Vec3 &a)
     {
         detail::requireFiniteVector("acceleration", a);
-        return frame(a, 0.0).z;
+        // the z of frame(a, yaw), without the heading (hot in collision checking)
+        const Vec3 n = a + Vec3(0.0, 0.0, kGravity);
+        const double f = n.norm();
+        return f < kFreeFallThrust ? Vec3(Vec3::UnitZ()) : Vec3(n / f);
     }
 
     Eigen::Matrix3d Flatness::rotation(const Vec3 &a, double yaw)

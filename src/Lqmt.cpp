@@ -4,6 +4,7 @@
 #include "flatlattice/Polynomial.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -90,7 +91,7 @@ namespace flatlattice
             return {0.0, std::numeric_limits<double>::infinity()};
 
         // T^{2k} dC/dT = rho T^{2k} - sum_n n c_n T^{2k-1-n}
-        std::vector<double> p(2 * order_ + 1, 0.0);
+        std::array<double, 2 * kMaxOrder + 1> p{};
         p[2 * order_] = rho_;
         double bound = 0.0;
         for (unsigned int n = 1; n <= top; ++n)
@@ -105,13 +106,17 @@ namespace flatlattice
         if (tMin > 0.0)
             best = {costAt(tMin), tMin};
         if (hi > tMin)
-            for (double T : Polynomial(std::move(p)).realRoots(tMin, hi))
-                if (T > 0.0)
+        {
+            std::array<double, 2 * kMaxOrder + 2> roots;
+            const std::size_t n = realRootsOf(p.data(), static_cast<int>(2 * order_), tMin, hi, roots.data());
+            for (std::size_t i = 0; i < n; ++i)
+                if (roots[i] > 0.0)
                 {
-                    const double v = costAt(T);
+                    const double v = costAt(roots[i]);
                     if (v < best.cost)
-                        best = {v, T};
+                        best = {v, roots[i]};
                 }
+        }
         return best;
     }
 }  // namespace flatlattice

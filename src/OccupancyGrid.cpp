@@ -1,6 +1,11 @@
 #include "flatlattice/OccupancyGrid.h"
 
+#include "DistanceTransform.h"
+
 #include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
 
 #include <cmath>
 #include <stdexcept>
@@ -83,6 +88,7 @@ namespace flatlattice
         {
             fail(path, "wrong type at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
         }
+        g.buildClearance();
         return g;
     }
 
@@ -102,17 +108,59 @@ namespace flatlattice
         return c;
     }
 
-    bool OccupancyGrid::blocked(const Vec3 &p) const
+    long long OccupancyGrid::cellIndex(const Vec3 &p) const
     {
         std::size_t index = 0, stride = 1;
         for (unsigned int i = 0; i < dim_; ++i)
         {
             const double x = std::floor((p[i] - origin_[i]) / resolution_);
             if (!(x >= 0.0 && x < cells_[static_cast<int>(i)]))
-                return true;
+                return -1;
             index += static_cast<std::size_t>(x) * stride;
             stride *= static_cast<std::size_t>(cells_[static_cast<int>(i)]);
         }
-        return occupied_[index] != 0;
+        return static_cast<long long>(index);
+    }
+
+    bool OccupancyGrid::blocked(const Vec3 &p) const
+    {
+        const long long index = cellIndex(p);
+        return index < 0 || occupied_[static_cast<std::size_t>(index)] != 0;
+    }
+
+    double OccupancyGrid::clearanceBound(const Vec3 &p) const
+    {
+        const long long index = cellIndex(p);
+        return index < 0 ? 0.0 : static_cast<double>(clearance_[static_cast<std::size_t>(index)]);
+    }
+
+    void OccupancyGrid::buildClearance()
+    {
+        const std::array<std::size_t, 3> n{{static_cast<std::size_t>(cells_.x()), static_cast<std::size_t>(cells_.y()),
+                                            static_cast<std::size_t>(cells_.z())}};
+        std::vector<double> d(occupied_.size(), detail::kFarCells);
+        for (std::size_t i = 0; i < d.size(); ++i)
+            if (occupied_[i] != 0)
+                d[i] = 0.0;
+        detail::squaredBoxGapTransform(d, n);
+        clearance_.resize(d.size());
+        for (std::size_t i = 0; i < d.size(); ++i)
+        {
+            // the outside of the grid is blocked too: the gap to the nearest edge, in cells
+            std::size_t rest = i;
+            double edge = detail::kFarCells;
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                const std::size_t c = rest % n[a];
+                rest /= n[a];
+                edge = std::min(edge, static_cast<double>(std::min(c, n[a] - 1 - c)));
+            }
+            const double cells = occupied_[i] != 0 ? 0.0 : std::min(std::sqrt(d[i]), edge);
+            const double metres = cells * resolution_;
+            float f = static_cast<float>(metres);
+            if (static_cast<double>(f) > metres)
+                f = std::nextafter(f, 0.0f);
+            clearance_[i] = f;
+        }
     }
 }  // namespace flatlattice

@@ -1,5 +1,6 @@
 #include "flatlattice/PointCloudObstacles.h"
 
+#include "DistanceTransform.h"
 #include "Validate.h"
 
 #include <ompl/util/Console.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -33,17 +35,13 @@ namespace flatlattice
 
         /// Points per KD-tree leaf (nanoflann's default; measured no better at 5 or 20 here).
         constexpr std::size_t kLeafSize = 10;
-        /// Squared voxel distance standing for "no point in this row yet" in the transform.
-        constexpr double kFar = 1e30;
-        /// Half the diagonal of a unit voxel, doubled: the slack of the field's bound, in voxels.
-        const double kVoxelSlack = std::sqrt(3.0);
 
         /// Stops the radius search at the first point near the body.
         class FirstHit
         {
         public:
             FirstHit(const EllipsoidBody &body, const BodyPose &pose, double margin, const std::vector<Vec3> &points)
-              : body_(body), pose_(pose), margin_(margin), points_(points)
+              : near_(body, pose, margin), points_(points)
             {
                 const double r = body.reach() + margin;
                 radius2_ = r * r;
@@ -55,15 +53,13 @@ namespace flatlattice
             double worstDist() const { return radius2_; }
             bool addPoint(double /*dist2*/, std::size_t index)
             {
-                hit_ = body_.near(pose_, points_[index], margin_);
+                hit_ = near_(points_[index]);
                 return !hit_;
             }
             bool hit() const { return hit_; }
 
         private:
-            const EllipsoidBody &body_;
-            const BodyPose &pose_;
-            double margin_;
+            NearTest near_;
             const std::vector<Vec3> &points_;
             double radius2_;
             bool hit_ = false;
@@ -101,42 +97,6 @@ namespace flatlattice
             double best_;
         };
 
-        /// Squared distance transform of one row (Felzenszwalb and Huttenlocher): out[q] =
-        /// min_p (q - p)^2 + f[p]. v, z are scratch of size n and n + 1.
-        void transformRow(const double *f, std::size_t n, double *out, std::size_t *v, double *z)
-        {
-            std::size_t k = 0;
-            v[0] = 0;
-            z[0] = -std::numeric_limits<double>::infinity();
-            z[1] = std::numeric_limits<double>::infinity();
-            auto intersection = [&](std::size_t q, std::size_t p)
-            {
-                const double dq = static_cast<double>(q), dp = static_cast<double>(p);
-                return ((f[q] + dq * dq) - (f[p] + dp * dp)) / (2.0 * dq - 2.0 * dp);
-            };
-            for (std::size_t q = 1; q < n; ++q)
-            {
-                double s = intersection(q, v[k]);
-                while (s <= z[k])  // z[0] = -infinity ends the loop at k = 0
-                {
-                    --k;
-                    s = intersection(q, v[k]);
-                }
-                ++k;
-                v[k] = q;
-                z[k] = s;
-                z[k + 1] = std::numeric_limits<double>::infinity();
-            }
-            k = 0;
-            for (std::size_t q = 0; q < n; ++q)
-            {
-                while (z[k + 1] < static_cast<double>(q))
-                    ++k;
-                const double d = static_cast<double>(q) - static_cast<double>(v[k]);
-                out[q] = d * d + f[v[k]];
-            }
-        }
-
         /// Largest float not above x (x >= 0).
         float floatBelow(double x)
         {
@@ -156,7 +116,27 @@ namespace flatlattice
         double resolution = 0.0;
         Vec3 origin = Vec3::Zero();
         std::array<std::size_t, 3> n{{0, 0, 0}};
+        Vec3 cells = Vec3::Zero();  // n as doubles
+        double inverseResolution = 0.0;
         std::vector<float> bound;  // clearance lower bound per voxel, metres
+        // points sorted by voxel: those of voxel i are bucketPoints[bucketStart[i] .. bucketStart[i + 1])
+        bool buckets = false;
+        std::vector<std::uint32_t> bucketStart;
+        std::vector<Vec3> bucketPoints;
+
+        std::size_t cellOf(const Vec3 &p) const
+        {
+            std::size_t idx = 0, stride = 1;
+            for (int i = 0; i < 3; ++i)
+            {
+                const auto c = std::min(n[i] - 1, static_cast<std::size_t>((p[i] - origin[i]) / resolution));
+                idx += c * stride;
+                stride *= n[i];
+            }
+            return idx;
+        }
+
+        bool collidesBuckets(const EllipsoidBody &body, const BodyPose &pose, double margin) const;
 
         double boxDistance(const Vec3 &q) const { return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).norm(); }
 
@@ -185,42 +165,33 @@ namespace flatlattice
         }
         origin = lo.array() - settings.distanceFieldPadding;
         for (int i = 0; i < 3; ++i)
+        {
             n[i] = static_cast<std::size_t>(std::max(1.0, std::ceil(extent[i] / resolution)));
+            cells[i] = static_cast<double>(n[i]);
+        }
+        inverseResolution = 1.0 / resolution;
         const std::size_t total = n[0] * n[1] * n[2];
-        std::vector<double> d(total, kFar);
+        std::vector<double> d(total, detail::kFarCells);
         for (const Vec3 &p : points)
+            d[cellOf(p)] = 0.0;
+        buckets = settings.voxelBuckets && points.size() < std::numeric_limits<std::uint32_t>::max();
+        if (buckets)
         {
-            std::size_t idx = 0, stride = 1;
-            for (int i = 0; i < 3; ++i)
-            {
-                const auto c = std::min(n[i] - 1, static_cast<std::size_t>((p[i] - origin[i]) / resolution));
-                idx += c * stride;
-                stride *= n[i];
-            }
-            d[idx] = 0.0;
+            // counting sort of the points by voxel
+            bucketStart.assign(total + 1, 0);
+            for (const Vec3 &p : points)
+                ++bucketStart[cellOf(p) + 1];
+            for (std::size_t i = 0; i < total; ++i)
+                bucketStart[i + 1] += bucketStart[i];
+            std::vector<std::uint32_t> next(bucketStart.begin(), bucketStart.end() - 1);
+            bucketPoints.resize(points.size());
+            for (const Vec3 &p : points)
+                bucketPoints[next[cellOf(p)]++] = p;
         }
-        // Separable transform along x, y, z in turn.
-        const std::size_t longest = std::max({n[0], n[1], n[2]});
-        std::vector<double> f(longest), out(longest), z(longest + 1);
-        std::vector<std::size_t> v(longest);
-        const std::array<std::size_t, 3> stride{{1, n[0], n[0] * n[1]}};
-        for (int axis = 0; axis < 3; ++axis)
-        {
-            const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-            for (std::size_t i1 = 0; i1 < n[a1]; ++i1)
-                for (std::size_t i2 = 0; i2 < n[a2]; ++i2)
-                {
-                    const std::size_t base = i1 * stride[a1] + i2 * stride[a2];
-                    for (std::size_t q = 0; q < n[axis]; ++q)
-                        f[q] = d[base + q * stride[axis]];
-                    transformRow(f.data(), n[axis], out.data(), v.data(), z.data());
-                    for (std::size_t q = 0; q < n[axis]; ++q)
-                        d[base + q * stride[axis]] = out[q];
-                }
-        }
+        detail::squaredBoxGapTransform(d, n);
         bound.resize(total);
         for (std::size_t i = 0; i < total; ++i)
-            bound[i] = floatBelow(std::max(0.0, (std::sqrt(d[i]) - kVoxelSlack) * resolution));
+            bound[i] = floatBelow(std::sqrt(d[i]) * resolution);
     }
 
     PointCloudObstacles::PointCloudObstacles(std::vector<Vec3> points, const PointCloudSettings &settings)
@@ -283,10 +254,10 @@ namespace flatlattice
         std::size_t idx = 0, stride = 1;
         for (int i = 0; i < 3; ++i)
         {
-            const double c = std::floor((q[i] - m.origin[i]) / m.resolution);
-            if (!(c >= 0.0 && c < static_cast<double>(m.n[i])))
-                return m.boxDistance(q);  // outside the field (or NaN: 0 from boxDistance's max)
-            idx += static_cast<std::size_t>(c) * stride;
+            const double c = (q[i] - m.origin[i]) * m.inverseResolution;
+            if (!(c >= 0.0 && c < m.cells[i]))
+                return m.boxDistance(q);                  // outside the field (or NaN: 0 from boxDistance's max)
+            idx += static_cast<std::size_t>(c) * stride;  // truncation is floor for c >= 0
             stride *= m.n[i];
         }
         return static_cast<double>(m.bound[idx]);
@@ -301,9 +272,39 @@ namespace flatlattice
             return false;
         if (impl_->boxDistance(pose.position) > reach)
             return false;
+        if (impl_->buckets)
+            return impl_->collidesBuckets(body, pose, margin);
         FirstHit hit(body, pose, margin, points_);
         impl_->tree->findNeighbors(hit, pose.position.data(), nanoflann::SearchParams());
         return hit.hit();
+    }
+
+    bool PointCloudObstacles::Impl::collidesBuckets(const EllipsoidBody &body, const BodyPose &pose,
+                                                    double margin) const
+    {
+        const Vec3 half = body.halfExtents(pose.zAxis).array() + margin;
+        std::array<std::size_t, 3> from{}, to{};
+        for (int i = 0; i < 3; ++i)
+        {
+            const double a = std::floor((pose.position[i] - half[i] - origin[i]) / resolution);
+            const double b = std::floor((pose.position[i] + half[i] - origin[i]) / resolution);
+            const double last = static_cast<double>(n[i] - 1);
+            if (b < 0.0 || a > last)
+                return false;  // the box misses the field, which holds every point
+            from[i] = static_cast<std::size_t>(std::max(0.0, a));
+            to[i] = static_cast<std::size_t>(std::min(last, b));
+        }
+        const NearTest near(body, pose, margin);
+        for (std::size_t z = from[2]; z <= to[2]; ++z)
+            for (std::size_t y = from[1]; y <= to[1]; ++y)
+            {
+                const std::size_t row = (z * n[1] + y) * n[0];
+                const std::uint32_t begin = bucketStart[row + from[0]], end = bucketStart[row + to[0] + 1];
+                for (std::uint32_t k = begin; k < end; ++k)
+                    if (near(bucketPoints[k]))
+                        return true;
+            }
+        return false;
     }
 
     bool PointCloudObstacles::collidesBruteForce(const EllipsoidBody &body, const BodyPose &pose, double margin) const

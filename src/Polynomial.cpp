@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace flatlattice
@@ -17,19 +19,28 @@ namespace flatlattice
         /// errors of the evaluation.
         constexpr double kTouchTolerance = 64.0;
 
+        /// Value of c[0] + ... + c[deg] t^deg (Horner).
+        double evaluate(const double *c, int deg, double t)
+        {
+            double v = 0.0;
+            for (int i = deg; i >= 0; --i)
+                v = v * t + c[i];
+            return v;
+        }
+
         /// Bound on the rounding error of evaluating the polynomial at t.
-        double evaluationScale(const std::vector<double> &c, double t)
+        double evaluationScale(const double *c, int deg, double t)
         {
             double s = 0.0, x = 1.0;
-            for (double ci : c)
+            for (int i = 0; i <= deg; ++i)
             {
-                s += std::abs(ci) * x;
+                s += std::abs(c[i]) * x;
                 x *= std::abs(t);
             }
             return s;
         }
 
-        double refineRoot(const Polynomial &f, const Polynomial &df, double a, double b, double fa)
+        double refineRoot(const double *f, const double *df, int deg, double a, double b, double fa)
         {
             // Keep f(lo) <= 0 <= f(hi) in orientation.
             bool increasing = fa < 0.0;
@@ -37,7 +48,7 @@ namespace flatlattice
             double x = 0.5 * (lo + hi);
             for (int it = 0; it < kMaxRootIterations; ++it)
             {
-                const double fx = f(x);
+                const double fx = evaluate(f, deg, x);
                 if (fx == 0.0)
                     return x;
                 if ((fx < 0.0) == increasing)
@@ -46,7 +57,7 @@ namespace flatlattice
                     hi = x;
                 if (std::abs(hi - lo) <= 2.0 * kEps * std::max(std::abs(lo), std::abs(hi)) || hi == lo)
                     break;
-                const double dfx = df(x);
+                const double dfx = evaluate(df, deg - 1, x);
                 double next = dfx != 0.0 ? x - fx / dfx : 0.5 * (lo + hi);
                 const double mn = std::min(lo, hi), mx = std::max(lo, hi);
                 if (!(next > mn && next < mx))
@@ -56,6 +67,74 @@ namespace flatlattice
                 x = next;
             }
             return x;
+        }
+
+        /// The roots of c (degree deg >= 1, c[deg] != 0) in [lo, hi], sorted, unique; returns how
+        /// many were written to out (room for deg + 1). Heap-free: recursion on the stack.
+        int rootsCore(const double *c, int deg, double lo, double hi, double *out)
+        {
+            int count = 0;
+            auto keep = [&](double r)
+            {
+                if (r >= lo && r <= hi)
+                    out[count++] = r;
+            };
+            if (deg == 1)
+            {
+                keep(-c[0] / c[1]);
+                return count;
+            }
+            if (deg == 2)
+            {
+                const double a = c[2], b = c[1], cc = c[0];
+                const double disc = b * b - 4.0 * a * cc;
+                const double tol = kTouchTolerance * kEps * (b * b + 4.0 * std::abs(a * cc));
+                if (disc < -tol)
+                    return count;
+                if (disc <= tol)
+                    keep(-b / (2.0 * a));
+                else
+                {
+                    // Stable form: no cancellation between -b and the root of the discriminant.
+                    const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+                    const double r1 = q / a;
+                    const double r2 = q != 0.0 ? cc / q : -r1;
+                    keep(std::min(r1, r2));
+                    keep(std::max(r1, r2));
+                }
+                return count;
+            }
+            double df[kInlineDegree + 4];
+            for (int i = 1; i <= deg; ++i)
+                df[i - 1] = static_cast<double>(i) * c[i];
+            double points[kInlineDegree + 4];
+            int np = 0;
+            points[np++] = lo;
+            double critical[kInlineDegree + 4];
+            const int nc = rootsCore(df, deg - 1, lo, hi, critical);
+            for (int i = 0; i < nc; ++i)
+                if (critical[i] > lo && critical[i] < hi)
+                    points[np++] = critical[i];
+            points[np++] = hi;
+
+            for (int i = 0; i + 1 < np; ++i)
+            {
+                const double a = points[i], b = points[i + 1];
+                const double fa = evaluate(c, deg, a), fb = evaluate(c, deg, b);
+                const bool first = i == 0;
+                if (fa == 0.0 || (!first && std::abs(fa) <= kTouchTolerance * kEps * evaluationScale(c, deg, a)))
+                    out[count++] = a;
+                else if (fb != 0.0 && (fa < 0.0) != (fb < 0.0))
+                    out[count++] = refineRoot(c, df, deg, a, b, fa);
+            }
+            if (evaluate(c, deg, hi) == 0.0)
+                out[count++] = hi;
+
+            std::sort(out, out + count);
+            const auto last = std::unique(
+                out, out + count,
+                [](double x, double y) { return std::abs(x - y) <= 4.0 * kEps * std::max(std::abs(x), std::abs(y)); });
+            return static_cast<int>(last - out);
         }
     }  // namespace
 
@@ -122,68 +201,20 @@ namespace flatlattice
 
     std::vector<double> Polynomial::realRoots(double lo, double hi) const
     {
-        std::vector<double> roots;
-        if (!(lo <= hi))
-            return roots;
-        const int d = degree();
-        if (d <= 0)
-            return roots;
-        auto keep = [&](double r)
-        {
-            if (r >= lo && r <= hi)
-                roots.push_back(r);
-        };
-        if (d == 1)
-        {
-            keep(-c_[0] / c_[1]);
-            return roots;
-        }
-        if (d == 2)
-        {
-            const double a = c_[2], b = c_[1], c = c_[0];
-            const double disc = b * b - 4.0 * a * c;
-            const double tol = kTouchTolerance * kEps * (b * b + 4.0 * std::abs(a * c));
-            if (disc < -tol)
-                return roots;
-            if (disc <= tol)
-                keep(-b / (2.0 * a));
-            else
-            {
-                // Stable form: no cancellation between -b and the root of the discriminant.
-                const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-                const double r1 = q / a;
-                const double r2 = q != 0.0 ? c / q : -r1;
-                keep(std::min(r1, r2));
-                keep(std::max(r1, r2));
-            }
-            return roots;
-        }
-
-        const Polynomial df = derivative();
-        std::vector<double> points{lo};
-        for (double cp : df.realRoots(lo, hi))
-            if (cp > lo && cp < hi)
-                points.push_back(cp);
-        points.push_back(hi);
-
-        for (std::size_t i = 0; i + 1 < points.size(); ++i)
-        {
-            const double a = points[i], b = points[i + 1];
-            const double fa = (*this)(a), fb = (*this)(b);
-            const bool first = i == 0;
-            if (fa == 0.0 || (!first && std::abs(fa) <= kTouchTolerance * kEps * evaluationScale(c_, a)))
-                roots.push_back(a);
-            else if (fb != 0.0 && (fa < 0.0) != (fb < 0.0))
-                roots.push_back(refineRoot(*this, df, a, b, fa));
-        }
-        if ((*this)(hi) == 0.0)
-            roots.push_back(hi);
-
-        std::sort(roots.begin(), roots.end());
-        roots.erase(std::unique(roots.begin(), roots.end(),
-                                [](double x, double y)
-                                { return std::abs(x - y) <= 4.0 * kEps * std::max(std::abs(x), std::abs(y)); }),
-                    roots.end());
+        std::vector<double> roots(static_cast<std::size_t>(std::max(0, degree())) + 2);
+        roots.resize(realRootsOf(c_.data(), degree(), lo, hi, roots.data()));
         return roots;
+    }
+
+    std::size_t realRootsOf(const double *c, int degree, double lo, double hi, double *roots)
+    {
+        while (degree >= 0 && c[degree] == 0.0)
+            --degree;
+        if (!(lo <= hi) || degree <= 0)
+            return 0;
+        if (degree > kInlineDegree)
+            throw std::invalid_argument("flatlattice: realRootsOf handles degree <= " + std::to_string(kInlineDegree) +
+                                        " (got " + std::to_string(degree) + ")");
+        return static_cast<std::size_t>(rootsCore(c, degree, lo, hi, roots));
     }
 }  // namespace flatlattice

@@ -33,7 +33,8 @@ namespace flatlattice
         detail::requireFiniteVector("u", u);
         for (unsigned int m = 0; m < order; ++m)
         {
-            detail::requireFiniteVector("start derivative " + std::to_string(m), start.d[m]);
+            if (!start.d[m].allFinite())  // the name is built only when it is needed
+                detail::requireFiniteVector("start derivative " + std::to_string(m), start.d[m]);
             start_.d[m] = start.d[m];
         }
         if (dim == 2)
@@ -197,16 +198,31 @@ namespace flatlattice
             return 0.0;
         if (m == order_)
             return u_.norm();
+        if (m + 1 == order_)  // linear in t: |q(t)|^2 is a convex quadratic, largest at an end
+            return std::max(derivative(m, 0.0).norm(), derivative(m, tau_).norm());
         // |q(t)|^2 = sum over axes of q_axis(t)^2, degree <= 2 (order - m) <= 8.
-        Polynomial sq({0.0});
+        const unsigned int deg = order_ - m;
+        std::array<double, 2 * kMaxOrder + 1> sq{};
         for (unsigned int axis = 0; axis < dim_; ++axis)
+            for (unsigned int i = 0; i <= deg; ++i)
+                for (unsigned int j = 0; j <= deg; ++j)
+                    sq[i + j] += coefficient(axis, m, i) * coefficient(axis, m, j);
+        const int sqDeg = static_cast<int>(2 * deg);
+        std::array<double, 2 * kMaxOrder> dsq{};
+        for (int i = 1; i <= sqDeg; ++i)
+            dsq[static_cast<std::size_t>(i - 1)] = i * sq[static_cast<std::size_t>(i)];
+        auto value = [&](double t)
         {
-            const Polynomial q = axisPolynomial(axis, m);
-            sq = sq + q * q;
-        }
-        double best = std::max(sq(0.0), sq(tau_));
-        for (double t : sq.derivative().realRoots(0.0, tau_))
-            best = std::max(best, sq(t));
+            double v = 0.0;
+            for (int i = sqDeg; i >= 0; --i)
+                v = v * t + sq[static_cast<std::size_t>(i)];
+            return v;
+        };
+        double best = std::max(value(0.0), value(tau_));
+        std::array<double, 2 * kMaxOrder + 2> roots;
+        const std::size_t n = realRootsOf(dsq.data(), sqDeg - 1, 0.0, tau_, roots.data());
+        for (std::size_t i = 0; i < n; ++i)
+            best = std::max(best, value(roots[i]));
         return std::sqrt(std::max(best, 0.0));
     }
 

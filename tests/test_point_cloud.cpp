@@ -224,8 +224,8 @@ TEST(PointCloud, ConcurrentQueriesGiveTheSerialAnswers)
 
 TEST(PointCloud, DistanceFieldIsTheExactVoxelTransform)
 {
-    // The field's bound at a voxel centre is max(0, D - sqrt(3) res), D the exact distance to the
-    // nearest voxel centre that holds a point: compare with brute force over those voxels.
+    // The field's bound in voxel c is the distance between the box of c and the nearest box of a
+    // voxel that holds a point: compare with brute force over those voxels.
     flatlattice::test::Random rng(99);
     const auto pts = randomCloud(rng, 300, 3.0);
     PointCloudSettings settings;
@@ -237,20 +237,22 @@ TEST(PointCloud, DistanceFieldIsTheExactVoxelTransform)
         lo = lo.cwiseMin(p);
     const Vec3 origin = lo.array() - 1.0;
     const double res = 0.2;
-    std::vector<Vec3> centres;
+    std::vector<Eigen::Vector3d> occupied;
     for (const Vec3 &p : pts)
-        centres.push_back(origin + (((p - origin) / res).array().floor() + 0.5).matrix() * res);
+        occupied.push_back(((p - origin) / res).array().floor());
     int compared = 0;
     for (int i = 0; i < 2000; ++i)
     {
         const Eigen::Vector3d cell(rng.integer(0, 24), rng.integer(0, 24), rng.integer(0, 24));
-        const Vec3 q = origin + (cell.array() + 0.5).matrix() * res;
-        double D = 1e9;
-        for (const Vec3 &c : centres)
-            D = std::min(D, (c - q).norm());
-        const double expected = std::max(0.0, D - std::sqrt(3.0) * res);
-        ASSERT_NEAR(cloud.clearanceBound(q), expected, 1e-5) << q.transpose();
-        compared += expected > 0.0;
+        double gap = 1e9;
+        for (const auto &c : occupied)
+            gap = std::min(gap, ((c - cell).cwiseAbs().array() - 1.0).cwiseMax(0.0).matrix().norm() * res);
+        // anywhere inside the voxel, not only at its centre
+        const Vec3 q =
+            origin +
+            (cell.array() + Eigen::Array3d(rng.uniform(0, 1), rng.uniform(0, 1), rng.uniform(0, 1))).matrix() * res;
+        ASSERT_NEAR(cloud.clearanceBound(q), gap, 1e-5) << q.transpose();
+        compared += gap > 0.0;
     }
     EXPECT_GT(compared, 500);
 }

@@ -36,6 +36,9 @@ namespace flatlattice
         double minSemiAxis() const { return r_ < h_ ? r_ : h_; }
         bool isSphere() const { return r_ == h_; }
 
+        /// Half extents of the body's axis-aligned bounding box at an attitude (z_B unit):
+        /// sqrt(r^2 (1 - z_i^2) + h^2 z_i^2) per axis.
+        Vec3 halfExtents(const Vec3 &zAxis) const;
         /// True when q lies in the closed body at the pose.
         bool contains(const BodyPose &pose, const Vec3 &q) const;
         /// Euclidean distance from q to the body at the pose (0 inside), exact to rounding.
@@ -49,6 +52,21 @@ namespace flatlattice
 
     private:
         double r_, h_;
+    };
+
+    /// @brief EllipsoidBody::near for many points against one body, pose and margin, with the
+    /// constants of the test computed once (the hot loop of point-cloud checks).
+    class NearTest
+    {
+    public:
+        NearTest(const EllipsoidBody &body, const BodyPose &pose, double margin);
+        /// The same answer as body.near(pose, q, margin).
+        bool operator()(const Vec3 &q) const;
+
+    private:
+        const EllipsoidBody &body_;
+        const BodyPose &pose_;
+        double margin_, far2_, grownR2_, grownH2_, r2_, h2_, scale2_;
     };
 
     /// @brief The sphere of the given radius: the body model that the ellipsoid improves on.

@@ -9,6 +9,7 @@
 
 #include <ompl/base/StateValidityChecker.h>
 
+#include <atomic>
 #include <cstddef>
 
 namespace flatlattice
@@ -88,10 +89,19 @@ namespace flatlattice
         static double attitudeRateBound(const Primitive &primitive);
 
     private:
+        struct Sampling
+        {
+            unsigned int instants = 0;  ///< maxSamples + 1 when the primitive cannot be checked
+            double delta = 0.0;
+            double speed = 0.0;  ///< largest speed along the primitive
+        };
+        Sampling sampling(const Primitive &primitive) const;
+
         EllipsoidBody body_;
         ObstaclesPtr obstacles_;
         EllipsoidCheckSettings settings_;
-        double margin_;  // certified margin actually used
+        double margin_;                            // certified margin actually used
+        mutable std::atomic<bool> warned_{false};  // maxSamples exceeded, said once
         unsigned int order_;
     };
 }  // namespace flatlattice

@@ -14,6 +14,7 @@ namespace flatlattice
     /// Reads the authors' YAML: a sequence of single-key maps read by position, `start`, `goal`,
     /// `origin`, `dim`, `resolution`, `data` (x fastest). A value > 0 is occupied; 0 and -1
     /// (unknown) are free, as in their reader. Immutable after loading; queries are thread-safe.
+    /// Points of the plane (2-D grids) use x and y only.
     class OccupancyGrid
     {
     public:
@@ -33,6 +34,10 @@ namespace flatlattice
 
         /// True when p lies in an occupied cell or outside the grid.
         bool blocked(const Vec3 &p) const;
+        /// A lower bound on the distance from p to the blocked region (occupied cells and the
+        /// outside of the grid), 0 when p is blocked: the gap between p's cell and the nearest
+        /// occupied cell or the grid's edge (a box-gap distance transform built by load()).
+        double clearanceBound(const Vec3 &p) const;
 
     private:
         unsigned int dim_ = 2;
@@ -40,5 +45,10 @@ namespace flatlattice
         double resolution_ = 1.0;
         Eigen::Vector3i cells_ = Eigen::Vector3i::Ones();
         std::vector<unsigned char> occupied_;
+        std::vector<float> clearance_;  // per cell, metres, rounded down
+
+        void buildClearance();
+        /// Index of p's cell, or -1 outside the grid.
+        long long cellIndex(const Vec3 &p) const;
     };
 }  // namespace flatlattice

@@ -22,20 +22,27 @@ namespace flatlattice
         /// Most voxels the field may have; a finer field is coarsened to fit, with a log line
         /// (default 2^26, 256 MiB of floats).
         std::size_t maxDistanceFieldVoxels = std::size_t{1} << 26;
+        /// With a field: the exact test visits the points of the field's voxels that the body's
+        /// bounding box overlaps (points sorted by voxel); false uses the KD-tree radius search
+        /// as the paper does. Same answers either way (default true).
+        bool voxelBuckets = true;
     };
 
     /// @brief A static point cloud (3-D points, metres).
     ///
     /// collides(): a point q is an obstacle of the body when q lies within `margin` of the
-    /// ellipsoid (EllipsoidBody::near). The KD-tree finds the points within reach + margin of the
-    /// centre, and each is tested exactly; the search stops at the first hit.
+    /// ellipsoid (EllipsoidBody::near). The candidates, each tested exactly until the first hit, are
+    /// the points in the voxels that the body's bounding box (grown by the margin) overlaps
+    /// (PointCloudSettings::voxelBuckets, with a field), or the points the KD-tree finds within
+    /// reach + margin of the centre.
     ///
-    /// The distance field (optional, on by default) holds, per voxel, the exact Euclidean distance
-    /// D between its centre and the centre of the nearest voxel that contains a point (separable
-    /// squared distance transform, Felzenszwalb and Huttenlocher 2012). For q in voxel c and any
-    /// cloud point x in voxel c', |q - x| >= |c - c'| - |q - c| - |x - c'| >= D - sqrt(3) res, so
-    /// clearanceBound(q) = max(0, D - sqrt(3) res) (stored rounded down) never exceeds the true
-    /// distance; outside the field the bound is the distance to the cloud's bounding box. A
+    /// The distance field (optional, on by default) holds, per voxel c, the exact Euclidean distance
+    /// between the box of c and the nearest box of a voxel that contains a point: the gap
+    /// sqrt(sum_i max(0, |c_i - c'_i| - 1)^2) res, computed as a separable transform (per axis, a
+    /// one-voxel min-dilation, then the squared distance transform of Felzenszwalb and Huttenlocher
+    /// 2012). Every q in voxel c and every cloud point x in voxel c' are at least that far apart,
+    /// so clearanceBound(q) never exceeds the true distance (stored rounded down to a float);
+    /// outside the field the bound is the distance to the cloud's bounding box. A
     /// query whose bound exceeds reach + margin is free without touching the tree; every other one
     /// gets the exact test, so answers equal the brute force over all points.
     ///

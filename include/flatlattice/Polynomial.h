@@ -3,6 +3,7 @@
 /// in an interval.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 namespace flatlattice
@@ -41,4 +42,15 @@ namespace flatlattice
     private:
         std::vector<double> c_;
     };
+
+    /// Highest degree realRootsOf() (and so Polynomial::realRoots()) handles.
+    constexpr int kInlineDegree = 16;
+
+    /// @brief Polynomial::realRoots on raw coefficients c[0..degree], without heap memory (the
+    /// hot paths: primitive extrema and the LQMT heuristic).
+    /// @param roots room for degree + 2 values; receives the roots in [lo, hi], sorted ascending
+    /// @return the number of roots written
+    /// @throws std::invalid_argument when the degree (after dropping zero leading coefficients)
+    /// exceeds kInlineDegree
+    std::size_t realRootsOf(const double *c, int degree, double lo, double hi, double *roots);
 }  // namespace flatlattice

@@ -1,0 +1,80 @@
+#include "flatlattice/GridValidityChecker.h"
+
+#include "flatlattice/FlatStateSpace.h"
+
+#include "Validate.h"
+
+#include <ompl/base/SpaceInformation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace flatlattice
+{
+    namespace
+    {
+        /// Default spacing of checked positions, in cells.
+        constexpr double kDefaultSpacingCells = 0.5;
+        /// Shrinks a ratio by more than its rounding error (see EllipsoidValidityChecker).
+        constexpr double kRoundingGuard = 1.0 - 1e-12;
+    }  // namespace
+
+    GridValidityChecker::GridValidityChecker(const ompl::base::SpaceInformationPtr &si,
+                                             std::shared_ptr<const OccupancyGrid> grid,
+                                             const GridCheckSettings &settings)
+      : ompl::base::StateValidityChecker(si), grid_(std::move(grid))
+    {
+        if (!grid_)
+            throw std::invalid_argument("flatlattice: GridValidityChecker needs a grid (got null)");
+        detail::requireNonNegative("GridCheckSettings::spacing", settings.spacing);
+        const unsigned int dim = flatDimensionOf(si->getStateSpace().get());
+        if (dim != grid_->dim())
+            throw std::invalid_argument(
+                "flatlattice: GridValidityChecker needs a state space of the grid's dimension " +
+                std::to_string(grid_->dim()) + " (got '" + si->getStateSpace()->getName() + "', spatial dimension " +
+                std::to_string(dim) + ")");
+        spacing_ = settings.spacing > 0.0 ? settings.spacing : kDefaultSpacingCells * grid_->resolution();
+        specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
+    }
+
+    bool GridValidityChecker::isValid(const ompl::base::State *state) const
+    {
+        if (!si_->satisfiesBounds(state))
+            return false;
+        const Vec3 p = readFlatState(si_->getStateSpace().get(), state).p();
+        return p.allFinite() && !grid_->blocked(p);
+    }
+
+    double GridValidityChecker::clearance(const ompl::base::State *state) const
+    {
+        return grid_->clearanceBound(readFlatState(si_->getStateSpace().get(), state).p());
+    }
+
+    bool GridValidityChecker::isPrimitiveValid(const Primitive &primitive) const
+    {
+        const double T = primitive.duration();
+        const double speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
+        const unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(speed * T / spacing_)));
+        const double step = speed * T / n;
+        for (unsigned int i = 0; i <= n;)
+        {
+            const Vec3 p = primitive.derivative(0, T * i / n);
+            const double clear = grid_->clearanceBound(p);
+            if (clear <= 0.0)
+            {
+                // blocked, or a free cell that touches an occupied one
+                if (grid_->blocked(p))
+                    return false;
+                ++i;
+                continue;
+            }
+            if (step <= 0.0)
+                break;
+            // later instants j with (j - i) step < clear are free as well
+            const double ahead = std::ceil(clear / step * kRoundingGuard) - 1.0;
+            i += 1 + static_cast<unsigned int>(std::min(std::max(ahead, 0.0), static_cast<double>(n)));
+        }
+        return true;
+    }
+}  // namespace flatlattice

@@ -1,0 +1,176 @@
+#include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/GridValidityChecker.h"
+#include "flatlattice/OccupancyGrid.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+#include <ompl/base/SpaceInformation.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using flatlattice::FlatState;
+using flatlattice::OccupancyGrid;
+using flatlattice::Primitive;
+using flatlattice::Vec3;
+
+namespace
+{
+    std::string writeGrid(const std::string &name, const std::string &text)
+    {
+        const std::string path = ::testing::TempDir() + "flatlattice_grid_" + name + ".yaml";
+        std::ofstream(path) << text;
+        return path;
+    }
+
+    /// A random 3-D grid in the authors' format.
+    std::string randomGrid3d(flatlattice::test::Random &rng, int nx, int ny, int nz, double fill)
+    {
+        std::ostringstream s;
+        s << "- start: [0.25, 0.25, 0.25]\n- goal: [1, 1, 1]\n- origin: [-0.5, 0.25, 0]\n- dim: [" << nx << ", " << ny
+          << ", " << nz << "]\n- resolution: 0.1\n- data: [";
+        for (int i = 0; i < nx * ny * nz; ++i)
+            s << (i ? ", " : "") << (rng.uniform(0, 1) < fill ? 100 : (rng.uniform(0, 1) < 0.5 ? 0 : -1));
+        s << "]\n";
+        return s.str();
+    }
+
+    /// Exact distance from p to the blocked region: occupied cell boxes and the outside of the grid.
+    double blockedDistance(const OccupancyGrid &g, const Vec3 &p)
+    {
+        if (g.blocked(p))
+            return 0.0;
+        double best = 1e18;
+        const Vec3 lo = g.origin(), hi = g.upper();
+        for (unsigned int a = 0; a < g.dim(); ++a)
+            best = std::min({best, p[a] - lo[a], hi[a] - p[a]});
+        const auto &n = g.cells();
+        for (int z = 0; z < n.z(); ++z)
+            for (int y = 0; y < n.y(); ++y)
+                for (int x = 0; x < n.x(); ++x)
+                {
+                    const Vec3 c0 = lo + Vec3(x, y, z) * g.resolution();
+                    const Vec3 centre = c0 + Vec3::Constant(0.5 * g.resolution());
+                    if (!g.blocked(g.dim() == 2 ? Vec3(centre.x(), centre.y(), 0.0) : centre))
+                        continue;
+                    Vec3 c1 = c0 + Vec3::Constant(g.resolution());
+                    Vec3 gap = (c0 - p).cwiseMax(p - c1).cwiseMax(0.0);
+                    if (g.dim() == 2)
+                        gap.z() = 0.0;
+                    best = std::min(best, gap.norm());
+                }
+        return best;
+    }
+}  // namespace
+
+TEST(OccupancyGrid, ReadsTheCorridor)
+{
+    const auto g = OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml");
+    EXPECT_EQ(g.dim(), 2u);
+    EXPECT_EQ(g.cells().x(), 799);
+    EXPECT_EQ(g.cells().y(), 199);
+    EXPECT_EQ(g.occupiedCount(), 35067u);  // as its README says
+    EXPECT_FALSE(g.blocked(g.start()));
+    EXPECT_FALSE(g.blocked(g.goal()));
+    EXPECT_TRUE(g.blocked(Vec3(-0.01, 0, 0)));
+}
+
+TEST(OccupancyGrid, ClearanceBoundIsTheExactCellGap)
+{
+    flatlattice::test::Random rng(12);
+    const auto g = OccupancyGrid::load(writeGrid("rand3", randomGrid3d(rng, 14, 11, 9, 0.01)));
+    int positive = 0;
+    for (int i = 0; i < 1500; ++i)
+    {
+        const Vec3 p(rng.uniform(-0.6, 1.0), rng.uniform(0.2, 1.4), rng.uniform(-0.1, 1.0));
+        const double bound = g.clearanceBound(p);
+        const double exact = blockedDistance(g, p);
+        ASSERT_LE(bound, exact + 1e-12) << p.transpose();
+        // the gap from p's whole cell: within one cell diagonal of the truth
+        ASSERT_GE(bound, exact - std::sqrt(3.0) * g.resolution() - 1e-9) << p.transpose();
+        positive += bound > 0.0;
+    }
+    EXPECT_GT(positive, 150);
+}
+
+TEST(OccupancyGrid, PrimitiveCheckEqualsCheckingEveryInstant)
+{
+    const auto grid = std::make_shared<OccupancyGrid>(
+        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+    space->setPositionBounds(grid->origin(), grid->upper());
+    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+    const flatlattice::GridValidityChecker checker(si, grid);
+    flatlattice::test::Random rng(13);
+    int invalid = 0;
+    for (int i = 0; i < 4000; ++i)
+    {
+        FlatState s;
+        s.p() = Vec3(rng.uniform(1, 39), rng.uniform(-4, 4), 0);
+        s.v() = rng.vector(2.0, 2);
+        const Primitive p(s, rng.vector(1.0, 2), rng.uniform(0.2, 2.0), 2, 2);
+        const double T = p.duration();
+        const auto n = std::max(1u, static_cast<unsigned int>(std::ceil(p.maxNorm(1) * T / checker.spacing())));
+        bool expected = true;
+        for (unsigned int k = 0; k <= n && expected; ++k)
+            expected = !grid->blocked(p.derivative(0, T * k / n));
+        ASSERT_EQ(checker.isPrimitiveValid(p), expected) << i;
+        invalid += !expected;
+    }
+    EXPECT_GT(invalid, 400);
+    EXPECT_LT(invalid, 3600);
+}
+
+TEST(OccupancyGrid, BadFilesNameTheProblem)
+{
+    struct Case
+    {
+        std::string name, text, expect;
+    };
+    const std::vector<Case> cases{
+        {"notseq", "start: [0, 0]\n", "sequence of six"},
+        {"order", "- goal: [0, 0]\n- start: [0, 0]\n- origin: [0, 0]\n- dim: [1, 1]\n- resolution: 1\n- data: [0]\n",
+         "entry 0 must be the single key \"start\""},
+        {"dim", "- start: [0, 0]\n- goal: [0, 0]\n- origin: [0, 0]\n- dim: [1]\n- resolution: 1\n- data: [0]\n",
+         "\"dim\" must list 2 or 3"},
+        {"res", "- start: [0, 0]\n- goal: [0, 0]\n- origin: [0, 0]\n- dim: [1, 1]\n- resolution: -1\n- data: [0]\n",
+         "\"resolution\" must be finite and > 0"},
+        {"count", "- start: [0, 0]\n- goal: [0, 0]\n- origin: [0, 0]\n- dim: [2, 1]\n- resolution: 1\n- data: [0]\n",
+         "\"data\" must list 2 cells"},
+        {"type", "- start: [0, 0]\n- goal: [0, 0]\n- origin: [0, x]\n- dim: [1, 1]\n- resolution: 1\n- data: [0]\n",
+         "wrong type"},
+        {"yaml", "- start: [0, 0\n", "malformed YAML"},
+    };
+    for (const Case &c : cases)
+    {
+        const std::string path = writeGrid(c.name, c.text);
+        try
+        {
+            OccupancyGrid::load(path);
+            ADD_FAILURE() << c.name;
+        }
+        catch (const std::runtime_error &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << c.name << ": " << e.what();
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_THROW(OccupancyGrid::load(::testing::TempDir() + "flatlattice_no_such.yaml"), std::runtime_error);
+}
+
+TEST(OccupancyGrid, CheckerRejectsMisuse)
+{
+    auto grid = std::make_shared<OccupancyGrid>(
+        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+    auto space3 = std::make_shared<flatlattice::FlatStateSpace>(3, 2);
+    auto si3 = std::make_shared<ompl::base::SpaceInformation>(space3);
+    EXPECT_THROW(flatlattice::GridValidityChecker(si3, grid), std::invalid_argument);
+    auto space2 = std::make_shared<flatlattice::FlatStateSpace>(2, 2);
+    auto si2 = std::make_shared<ompl::base::SpaceInformation>(space2);
+    EXPECT_THROW(flatlattice::GridValidityChecker(si2, nullptr), std::invalid_argument);
+    flatlattice::GridCheckSettings bad;
+    bad.spacing = -1;
+    EXPECT_THROW(flatlattice::GridValidityChecker(si2, grid, bad), std::invalid_argument);
+}

@@ -109,6 +109,18 @@ namespace
         ellipsoidChecks(state, true);
     }
 
+    /// The one-off cost of the obstacle structures: KD-tree, distance field and voxel buckets.
+    void BM_BuildPointCloud(benchmark::State &state)
+    {
+        const auto pts = roomCloud(static_cast<std::size_t>(state.range(0)));
+        for (auto _ : state)
+        {
+            flatlattice::PointCloudObstacles obstacles(pts);
+            benchmark::DoNotOptimize(obstacles.distanceFieldVoxels());
+        }
+        state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * state.range(0));
+    }
+
     void primitiveChecks(benchmark::State &state, flatlattice::PrimitiveCheck mode)
     {
         const auto &obstacles = cloud(100000, true);
@@ -213,6 +225,7 @@ namespace
 
 BENCHMARK(BM_EllipsoidCheckKdTree)->RangeMultiplier(10)->Range(10000, 10000000);
 BENCHMARK(BM_EllipsoidCheckField)->RangeMultiplier(10)->Range(10000, 10000000);
+BENCHMARK(BM_BuildPointCloud)->RangeMultiplier(10)->Range(10000, 10000000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PrimitiveCheckSampled);
 BENCHMARK(BM_PrimitiveCheckCertified);
 BENCHMARK(BM_PrimitiveGenerationAndLimits);

@@ -4,8 +4,11 @@
 // tolerance 0.5, start at rest (motion_primitive_library's test_planner_2d). Prints expansions,
 // cost and time per run for A* (epsilon = 1) and Dijkstra (epsilon = 0), with the grid checked per
 // sampled state through a plain StateValidityChecker and with GridValidityChecker's whole-primitive
-// check (the same instants, skipping ahead where the grid's distance bound allows).
-//   flatlattice-corridor MAP.yaml [runs [variant]]   (variant 1-4 runs only that one, e.g. to profile)
+// check (the same instants, skipping ahead where the grid's distance bound allows); the goal as a
+// Euclidean ball and, as the authors' library tests it, per axis.
+//   flatlattice-corridor MAP.yaml [runs [variant [spacing]]]
+// variant 1-4 runs only that one (0: all), e.g. to profile; spacing: metres of path between checked
+// positions (default half a cell).
 #include <flatlattice/FlatStateSpace.h>
 #include <flatlattice/GridValidityChecker.h>
 #include <flatlattice/LatticePlanner.h>
@@ -29,10 +32,10 @@ int main(int argc, char **argv)
 {
     try
     {
-        if (argc < 2 || argc > 4)
-            throw std::invalid_argument("usage: flatlattice-corridor MAP.yaml [runs [variant]]");
+        if (argc < 2 || argc > 5)
+            throw std::invalid_argument("usage: flatlattice-corridor MAP.yaml [runs [variant [spacing]]]");
         const int runs = argc >= 3 ? std::stoi(argv[2]) : 20;
-        const int only = argc == 4 ? std::stoi(argv[3]) : 0;
+        const int only = argc >= 4 ? std::stoi(argv[3]) : 0;
         if (runs < 1)
             throw std::invalid_argument("runs must be >= 1");
         int variant = 0;
@@ -46,19 +49,31 @@ int main(int argc, char **argv)
         // per state: check states at most half a cell apart along each primitive
         auto perState = std::make_shared<ob::SpaceInformation>(space);
         perState->setStateValidityChecker([&](const ob::State *s) { return !grid->blocked(space->getPosition(s)); });
-        perState->setStateValidityCheckingResolution(0.5 * grid->resolution() / perState->getMaximumExtent());
+        flatlattice::GridCheckSettings gridSettings;
+        gridSettings.spacing = argc == 5 ? std::stod(argv[4]) : 0.5 * grid->resolution();
+        perState->setStateValidityCheckingResolution(gridSettings.spacing / perState->getMaximumExtent());
         perState->setup();
         // whole primitive: the same spacing (GridCheckSettings' default, half a cell)
         auto whole = std::make_shared<ob::SpaceInformation>(space);
-        whole->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(whole, grid));
+        whole->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(whole, grid, gridSettings));
         whole->setup();
 
         std::printf("corridor: %d x %d cells at %.2f m, %zu occupied, loaded in %.3f s\n", grid->cells().x(),
                     grid->cells().y(), grid->resolution(), grid->occupiedCount(), loadTime);
-        for (const auto &[checkName, si] :
-             {std::make_pair("per-state checker", perState), std::make_pair("GridValidityChecker", whole)})
+        struct Variant
+        {
+            const char *check;
+            ob::SpaceInformationPtr si;
+            int goalNorm;  // 2: Euclidean goal ball; 0: per axis, as the authors' library tests its goal
+        };
+        const std::vector<Variant> variants{{"per-state checker, goal ball", perState, 2},
+                                            {"GridValidityChecker, goal ball", whole, 2},
+                                            {"GridValidityChecker, per-axis goal", whole, 0}};
+        for (const Variant &variant_ : variants)
             for (double epsilon : {1.0, 0.0})
             {
+                const char *checkName = variant_.check;
+                const auto &si = variant_.si;
                 if (++variant != only && only != 0)
                     continue;
                 std::vector<double> times;
@@ -81,6 +96,7 @@ int main(int argc, char **argv)
                     planner.setUSamples(1);
                     planner.setRho(10.0);
                     planner.setEpsilon(epsilon);
+                    planner.setGoalPositionNorm(variant_.goalNorm);
                     planner.setProblemDefinition(pdef);
                     planner.setup();
                     const auto a = std::chrono::steady_clock::now();

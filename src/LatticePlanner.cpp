@@ -107,6 +107,7 @@ namespace flatlattice
       , rho_(kDefaultRho)
       , epsilon_(1.0)
       , goalVelocityTolerance_(std::numeric_limits<double>::infinity())
+      , goalAccelerationTolerance_(std::numeric_limits<double>::infinity())
       , maxExpansions_(kDefaultMaxExpansions)
       , bestCost_(std::numeric_limits<double>::infinity())
     {
@@ -142,6 +143,10 @@ namespace flatlattice
         declareParam<int>("limit_norm", this, &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
         declareParam<double>("goal_velocity_tolerance", this, &LatticePlanner::setGoalVelocityTolerance,
                              &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
+        declareParam<double>("goal_acceleration_tolerance", this, &LatticePlanner::setGoalAccelerationTolerance,
+                             &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
+        declareParam<int>("goal_position_norm", this, &LatticePlanner::setGoalPositionNorm,
+                          &LatticePlanner::getGoalPositionNorm, "0,2");
         declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
                                    &LatticePlanner::getMaxExpansions, "1:1000:100000000");
         declareParam<unsigned int>("collision_samples", this, &LatticePlanner::setCollisionSamples,
@@ -241,6 +246,20 @@ namespace flatlattice
         if (std::isnan(tolerance) || tolerance < 0.0)
             detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance);
         goalVelocityTolerance_ = tolerance;
+        clear();
+    }
+    void LatticePlanner::setGoalAccelerationTolerance(double tolerance)
+    {
+        if (std::isnan(tolerance) || tolerance < 0.0)
+            detail::fail("goal_acceleration_tolerance", ">= 0 (infinite: free)", tolerance);
+        goalAccelerationTolerance_ = tolerance;
+        clear();
+    }
+    void LatticePlanner::setGoalPositionNorm(int norm)
+    {
+        if (norm != 0 && norm != 2)
+            detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm);
+        goalPerAxis_ = norm == 0;
         clear();
     }
     void LatticePlanner::setMaxExpansions(unsigned int n)
@@ -474,7 +493,10 @@ namespace flatlattice
         auto goalDistance = [&](const FlatState &s)
         {
             if (search->hasGoalState)
-                return (s.p() - search->goal.p()).norm();
+            {
+                const Vec3 d = s.p() - search->goal.p();
+                return goalPerAxis_ ? d.cwiseAbs().maxCoeff() : d.norm();
+            }
             writeFlatState(space, s, scratch);
             return region->distanceGoal(scratch);
         };
@@ -485,22 +507,20 @@ namespace flatlattice
                 writeFlatState(space, s, scratch);
                 return region->isSatisfied(scratch);
             }
-            if ((s.p() - search->goal.p()).norm() > search->radius)
+            if (goalDistance(s) > search->radius)
                 return false;
-            return order_ < 2 || (s.v() - search->goal.v()).norm() <= goalVelocityTolerance_;
+            if (order_ >= 2 && (s.v() - search->goal.v()).norm() > goalVelocityTolerance_)
+                return false;
+            return order_ < 3 || (s.a() - search->goal.a()).norm() <= goalAccelerationTolerance_;
         };
+        // The per-axis goal box lies in the ball of radius sqrt(dim) times its half-width.
+        const double ballRadius = goalPerAxis_ ? search->radius * std::sqrt(static_cast<double>(dim_)) : search->radius;
         auto heuristic = [&](const FlatState &s)
         {
             if (!search->hasGoalState || epsilon_ == 0.0)
                 return 0.0;
-            // LQMT to the point of the goal ball nearest to s, target derivatives free.
-            const Vec3 dp = search->goal.p() - s.p();
-            const double d = dp.norm();
-            if (d <= search->radius)
-                return 0.0;
-            FlatState target;
-            target.p() = s.p() + dp * (1.0 - search->radius / d);
-            return search->lqmt.cost(s, target, 0);
+            // admissible LQMT bound to the goal ball, target derivatives free (Lqmt::costToBall)
+            return search->lqmt.costToBall(s, search->goal.p(), ballRadius);
         };
 
         // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.

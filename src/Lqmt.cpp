@@ -16,6 +16,8 @@ namespace flatlattice
         {
             int order, fixed, n, i, j, w;
         };
+        /// Below this relative change of distance the drift adds nothing to the ball bound's first try.
+        constexpr double kDriftTolerance = 1e-3;
         /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
         constexpr TableRow kTable[] = {
 #include "LqmtTable.inc"
@@ -72,9 +74,60 @@ namespace flatlattice
 
     LqmtSolution Lqmt::solve(const FlatState &from, const FlatState &to, unsigned int fixed) const
     {
-        const auto c = coefficients(from, to, fixed);
+        return minimize(coefficients(from, to, fixed), minimumDuration(from, to));
+    }
+
+    double Lqmt::costToBall(const FlatState &from, const Vec3 &centre, double radius) const
+    {
+        detail::requireNonNegative("goal radius", radius);
+        const Vec3 dp = centre - from.p();
+        const double e0 = dp.norm();
+        if (e0 <= radius)
+            return 0.0;
+        FlatState target;
+        target.p() = centre;
+        const auto c = coefficients(from, target, 0);
+        const double tMin = std::isinf(vMax_) ? 0.0 : std::max(0.0, dp.cwiseAbs().maxCoeff() - radius) / vMax_;
+        if (radius == 0.0)
+            return minimize(c, tMin).cost;
+        double factorial = 1.0;  // (k-1)!
+        for (unsigned int i = 2; i < order_; ++i)
+            factorial *= static_cast<double>(i);
+        const double w = static_cast<double>(2 * order_ - 1) * factorial * factorial;
+        // The bound for one e > 0: c_{2k-1} lowered by (1 + 1/e) w r^2, everything over 1 + e.
+        auto bound = [&](double e)
+        {
+            auto ce = c;
+            ce[2 * order_ - 1] -= (1.0 + 1.0 / e) * w * radius * radius;
+            for (double &cn : ce)
+                cn /= 1.0 + e;
+            return minimize(ce, tMin);
+        };
+        // Every e gives a valid bound; two choices, the better kept: tight at the start's distance
+        // from the centre, then tight at the distance of the drift (the zero-input motion) at the
+        // duration that minimised the first bound.
+        const LqmtSolution first = bound(radius / (e0 - radius));
+        double best = std::max(0.0, first.cost);
+        if (order_ >= 2 && std::isfinite(first.duration) && first.duration > 0.0)
+        {
+            const double T = first.duration;
+            Vec3 drift = from.p();
+            double f = 1.0;
+            for (unsigned int m = 1; m < order_; ++m)
+            {
+                f *= T / static_cast<double>(m);
+                drift += from.d[m] * f;
+            }
+            const double d = (centre - drift).norm();
+            if (d > radius && std::abs(d - e0) > kDriftTolerance * e0)
+                best = std::max(best, bound(radius / (d - radius)).cost);
+        }
+        return best;
+    }
+
+    LqmtSolution Lqmt::minimize(const std::array<double, 2 * kMaxOrder> &c, double tMin) const
+    {
         const unsigned int top = 2 * order_ - 1;
-        const double tMin = minimumDuration(from, to);
         auto costAt = [&](double T)
         {
             double J = 0.0;
@@ -89,6 +142,18 @@ namespace flatlattice
             return {rho_ * tMin, tMin};
         if (rho_ == 0.0)
             return {0.0, std::numeric_limits<double>::infinity()};
+        if (tMin <= 0.0)
+        {
+            // C(T) -> sign(c_n) infinity as T -> 0 for the highest n with c_n != 0; negative only for
+            // the relaxed coefficients of costToBall (an effort is never negative)
+            for (unsigned int n = top; n >= 1; --n)
+                if (c[n] != 0.0)
+                {
+                    if (c[n] < 0.0)
+                        return {-std::numeric_limits<double>::infinity(), 0.0};
+                    break;
+                }
+        }
 
         // T^{2k} dC/dT = rho T^{2k} - sum_n n c_n T^{2k-1-n}
         std::array<double, 2 * kMaxOrder + 1> p{};

@@ -162,7 +162,7 @@ TEST_P(LatticePlannerGeometric, ConformanceAndSoundSolutions)
 }
 
 INSTANTIATE_TEST_SUITE_P(DimsAndOrders, LatticePlannerGeometric,
-                         ::testing::Combine(::testing::Values(2u, 3u), ::testing::Values(1u, 2u, 3u)));
+                         ::testing::Combine(::testing::Values(2u, 3u), ::testing::Values(1u, 2u, 3u, 4u)));
 
 TEST(LatticePlanner, ControlSetupReturnsACheckedPathControl)
 {
@@ -250,6 +250,107 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         EXPECT_LE(costs[2], 2.0 * costs[0] * (1 + 1e-12));
     }
     EXPECT_GE(compared, 6);
+}
+
+// The same with real goal regions: balls (and per-axis boxes) of radius 0.3-0.8 around points off
+// the lattice, with velocity and acceleration tolerances, where the heuristic is Lqmt::costToBall.
+TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
+{
+    flatlattice::test::Random rng(515);
+    int compared = 0;
+    for (int trial = 0; trial < 24; ++trial)
+    {
+        const unsigned int order = 1 + trial % 4;
+        const double jMax = 3.0;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, jMax});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        Obstacles obstacles;
+        for (int i = 0; i < 3; ++i)
+            obstacles.balls.push_back({rng.vector(2.5, 2), rng.uniform(0.3, 0.8)});
+        obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
+                                             [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
+                              obstacles.balls.end());
+        const Vec3 goal = rng.vector(2.5, 2);
+        const double radius = rng.uniform(0.3, 0.8);
+        if (!obstacles.free(goal))
+            continue;
+        const int norm = trial % 3 == 0 ? 0 : 2;
+        const double vTol = trial % 2 == 0 ? 0.6 : std::numeric_limits<double>::infinity();
+        const double aTol = order >= 3 && trial % 4 == 2 ? 1.0 : std::numeric_limits<double>::infinity();
+        double costs[2];
+        bool ok = true;
+        for (int e = 0; e < 2; ++e)
+        {
+            auto si = std::make_shared<ob::SpaceInformation>(space);
+            si->setStateValidityChecker([&](const ob::State *s) { return obstacles.free(space->getPosition(s)); });
+            si->setup();
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            setStartGoal(si, pdef, Vec3::Zero(), goal, radius);
+            LatticePlanner planner(si);
+            planner.setTau(0.5);
+            planner.setUMax(order == 4 ? 6.0 : 1.0);
+            planner.setEpsilon(e == 0 ? 0.0 : 1.0);
+            planner.setGoalPositionNorm(norm);
+            planner.setGoalVelocityTolerance(vTol);
+            planner.setGoalAccelerationTolerance(aTol);
+            planner.setMaxExpansions(order == 4 ? 60000 : 300000);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+            {
+                ok = false;
+                break;
+            }
+            const auto &traj = *planner.getTrajectory();
+            costs[e] = traj.cost(planner.getRho());
+            const Vec3 d = traj.end().p() - goal;
+            EXPECT_LE(norm == 0 ? d.cwiseAbs().maxCoeff() : d.norm(), radius * (1 + 1e-12));
+            if (order >= 2)
+            {
+                EXPECT_LE(traj.end().v().norm(), vTol);
+            }
+            if (order >= 3)
+            {
+                EXPECT_LE(traj.end().a().norm(), aTol);
+            }
+        }
+        if (!ok)
+            continue;
+        ++compared;
+        EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0])
+            << "order " << order << " trial " << trial << " norm " << norm << " radius " << radius;
+    }
+    EXPECT_GE(compared, 12);
+}
+
+TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)
+{
+    // the box |p_i - g_i| <= r holds the ball |p - g| <= r: never a dearer plan
+    auto space = makeSpace(2, 2);
+    double costs[2];
+    for (int norm : {2, 0})
+    {
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0.3, 0), 0.5);
+        LatticePlanner planner(si);
+        planner.setTau(0.5);
+        planner.params().setParam("goal_position_norm", std::to_string(norm));
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        costs[norm == 0] = planner.getTrajectory()->cost(planner.getRho());
+        const Vec3 d = planner.getTrajectory()->end().p() - Vec3(6, 0.3, 0);
+        EXPECT_LE(norm == 0 ? d.cwiseAbs().maxCoeff() : d.norm(), 0.5);
+    }
+    EXPECT_LE(costs[1], costs[0]);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    LatticePlanner planner(si);
+    EXPECT_THROW(planner.setGoalPositionNorm(1), std::invalid_argument);
+    EXPECT_THROW(planner.setGoalAccelerationTolerance(-1.0), std::invalid_argument);
+    EXPECT_THROW(planner.setGoalAccelerationTolerance(std::nan("")), std::invalid_argument);
 }
 
 TEST(LatticePlanner, PlansOnAPlainRealVectorStateSpace)

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <queue>
@@ -277,4 +278,74 @@ TEST(Lqmt, RejectsBadArguments)
     FlatState to;
     to.p() = Vec3(1.0, 0.0, 0.0);
     EXPECT_EQ(Lqmt(3, 0.0, 1.0).cost(FlatState{}, to, 2), 0.0);
+}
+
+TEST(Lqmt, CostToBallIsBelowTheCostToEveryPointOfTheBall)
+{
+    // Oracle: the point-target LQMT cost to many points of the ball (surface and inside); the
+    // ball bound must not exceed any of them, and for velocity control it equals their minimum
+    // without a speed limit (the drift is zero, so Young's inequality is tight; a speed limit's
+    // T_min is relaxed over the ball's bounding box, so it may then lie below).
+    flatlattice::test::Random rng(808);
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        const Lqmt lqmt(order, rng.uniform(1.0, 100.0),
+                        order == 1 ? std::numeric_limits<double>::infinity() : rng.uniform(1.0, 5.0));
+        double ratioSum = 0.0;
+        int ratios = 0;
+        for (int trial = 0; trial < 150; ++trial)
+        {
+            FlatState from = rng.state(order, 3, 1.5);
+            const Vec3 centre = from.p() + rng.vector(4.0, 3);
+            const double r = rng.uniform(0.05, 1.5);
+            const double bound = lqmt.costToBall(from, centre, r);
+            ASSERT_GE(bound, 0.0);
+            double best = std::numeric_limits<double>::infinity();
+            for (int i = 0; i < 600; ++i)
+            {
+                Vec3 dir = rng.vector(1.0, 3);
+                if (dir.norm() < 1e-6)
+                    continue;
+                dir.normalize();
+                FlatState q;
+                q.p() = centre + dir * r * (i % 3 == 0 ? rng.uniform(0.0, 1.0) : 1.0);
+                best = std::min(best, lqmt.cost(from, q, 0));
+            }
+            // the nearest point of the ball, the best target for velocity control
+            const Vec3 dp = centre - from.p();
+            FlatState nearest;
+            nearest.p() = dp.norm() > r ? Vec3(from.p() + dp * (1.0 - r / dp.norm())) : from.p();
+            best = std::min(best, lqmt.cost(from, nearest, 0));
+            ASSERT_LE(bound, best * (1 + 1e-9) + 1e-9) << "order " << order << " trial " << trial;
+            if (order == 1)
+            {
+                EXPECT_NEAR(bound, best, 1e-9 * (1 + best));
+            }
+            if (best > 0.0)
+            {
+                ratioSum += bound / best;
+                ++ratios;
+            }
+        }
+        // how tight it is (reported, not asserted: Young's inequality is loose where the drift moves far)
+        std::printf("order %u: the ball bound is on average %.0f %% of the best sampled target's cost\n", order,
+                    100 * ratioSum / std::max(1, ratios));
+    }
+    EXPECT_EQ(Lqmt(2, 10, 2).costToBall(FlatState{}, Vec3(0.1, 0, 0), 0.5), 0.0);  // inside
+    EXPECT_THROW(Lqmt(2, 10, 2).costToBall(FlatState{}, Vec3::Ones(), -0.1), std::invalid_argument);
+}
+
+TEST(Lqmt, FreeEndEffortWeightIsTheClosedForm)
+{
+    // from rest, free target derivatives: J(T) = (2k-1) ((k-1)!)^2 |dp|^2 / T^{2k-1}
+    const double weights[] = {1.0, 3.0, 20.0, 252.0};
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        const Lqmt lqmt(order, 1.0, std::numeric_limits<double>::infinity());
+        FlatState to;
+        to.p() = Vec3(0.3, -1.2, 2.0);
+        const double T = 1.7;
+        EXPECT_NEAR(lqmt.effort(FlatState{}, to, 0, T) * std::pow(T, 2 * order - 1) / to.p().squaredNorm(),
+                    weights[order - 1], 1e-9);
+    }
 }

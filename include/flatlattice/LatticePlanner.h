@@ -47,9 +47,11 @@ namespace flatlattice
     /// state, so the trajectory is exactly C^{k-1} (it is rebuilt from the start by
     /// Trajectory::append, each primitive from the previous end).
     ///
-    /// Goals: GoalState (position within the goal's threshold of the goal position; with the
-    /// `goal_velocity_tolerance` parameter, velocity within that distance of the goal's velocity) with
-    /// the LQMT heuristic to the goal region; any other GoalRegion is tested with isSatisfied() and
+    /// Goals: GoalState (position within the goal's threshold of the goal position, the closed ball,
+    /// or per axis with `goal_position_norm` 0; with `goal_velocity_tolerance` and
+    /// `goal_acceleration_tolerance`, velocity and acceleration within those distances of the goal's)
+    /// with an admissible LQMT bound to the goal ball as heuristic (Lqmt::costToBall; the per-axis box
+    /// is bounded by its circumscribed ball); any other GoalRegion is tested with isSatisfied() and
     /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
     ///
     /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits);
@@ -117,6 +119,15 @@ namespace flatlattice
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
         void setGoalVelocityTolerance(double tolerance);
         double getGoalVelocityTolerance() const { return goalVelocityTolerance_; }
+        /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2, orders >= 3 (whose
+        /// states hold acceleration; default: infinite, free)
+        void setGoalAccelerationTolerance(double tolerance);
+        double getGoalAccelerationTolerance() const { return goalAccelerationTolerance_; }
+        /// [goal_position_norm] how the GoalState's threshold bounds the position: 2, within that
+        /// Euclidean distance (default); 0, per axis (|p_i - g_i| <= threshold, as the authors'
+        /// library tests its goal)
+        void setGoalPositionNorm(int norm);
+        int getGoalPositionNorm() const { return goalPerAxis_ ? 0 : 2; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n);
@@ -158,6 +169,8 @@ namespace flatlattice
         std::array<double, kMaxOrder> limits_{};  // index m: limit of derivative m (0 unused)
         LimitNorm limitNorm_{LimitNorm::Infinity};
         double goalVelocityTolerance_;
+        double goalAccelerationTolerance_;
+        bool goalPerAxis_{false};
         unsigned int maxExpansions_;
         unsigned int collisionSamples_{0};
         double pathResolution_{0.0};

@@ -57,6 +57,21 @@ namespace flatlattice
         /// |dp|_inf / v_max.
         double minimumDuration(const FlatState &from, const FlatState &to) const;
 
+        /// @brief A lower bound on the LQMT cost from `from` to any position within `radius` of
+        /// `centre` (Euclidean), target derivatives free: admissible for a goal ball.
+        ///
+        /// With free target derivatives the least effort to reach position q in time T is
+        /// w_k |q - d(T)|^2 / T^{2k-1}, where d(T) is where `from` drifts with zero input and
+        /// w_k = (2k-1) ((k-1)!)^2; over the ball it is w_k (|c - d(T)| - r)_+^2 / T^{2k-1}.
+        /// Young's inequality gives (x - r)_+^2 >= (x^2 - (1 + 1/e) r^2) / (1 + e) for every e > 0,
+        /// so the cost to the centre with c_{2k-1} lowered by (1 + 1/e) w_k r^2 and the effort
+        /// scaled by 1 / (1 + e) is below the ball's cost for every T; its minimum over
+        /// T >= (|c - p|_inf - r)_+ / v_max, clamped at 0, is a valid bound. Two values of e are
+        /// tried and the larger bound returned: e = r / (x - r) is tight where |c - d(T)| = x, with x
+        /// the start's distance |c - p|, then the drift's distance |c - d(T1)| at the duration T1
+        /// that minimised the first bound. Returns 0 inside the ball.
+        double costToBall(const FlatState &from, const Vec3 &centre, double radius) const;
+
     private:
         struct Term
         {
@@ -64,6 +79,8 @@ namespace flatlattice
             unsigned int i, j;
             double w;
         };
+        /// min over T >= tMin of sum_n c_n / T^n + rho T.
+        LqmtSolution minimize(const std::array<double, 2 * kMaxOrder> &c, double tMin) const;
         /// c_n for n = 1..2k-1 (index n).
         std::array<double, 2 * kMaxOrder> coefficients(const FlatState &from, const FlatState &to,
                                                        unsigned int fixed) const;

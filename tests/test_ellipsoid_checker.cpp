@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 namespace ob = ompl::base;
 using flatlattice::BodyPose;
@@ -254,4 +255,43 @@ TEST(EllipsoidChecker, BadInput)
     EXPECT_THROW(EllipsoidValidityChecker(si, body, cloud, s), std::invalid_argument);
     auto so2 = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(5));
     EXPECT_THROW(EllipsoidValidityChecker(so2, body, cloud), std::invalid_argument);
+}
+
+TEST(EllipsoidChecker, SharedByThreadsGivesTheSerialAnswers)
+{
+    // one checker over a point cloud and FCL geometry, queried from four threads at once
+    flatlattice::test::Random rng(21);
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 400; ++i)
+        pts.emplace_back(rng.uniform(-1, 5), rng.uniform(-1, 5), rng.uniform(-1, 5));
+    auto fcl = std::make_shared<flatlattice::FclObstacles>();
+    fcl->addBox(Vec3(2, 2, 2), Vec3(0.5, 3, 0.5));
+    fcl->addSphere(Vec3(1, 3, 1), 0.4);
+    fcl->addCylinder(Vec3(3, 1, 2), 0.2, 3.0);
+    auto group = std::make_shared<flatlattice::ObstacleGroup>(
+        std::vector<flatlattice::ObstaclesPtr>{std::make_shared<PointCloudObstacles>(pts), fcl});
+    const EllipsoidValidityChecker checker(makeSi(3), EllipsoidBody(0.3, 0.1), group);
+    std::vector<Primitive> prims;
+    for (int i = 0; i < 600; ++i)
+        prims.push_back(randomPrimitive(rng, 3));
+    std::vector<char> serial(prims.size());
+    for (std::size_t i = 0; i < prims.size(); ++i)
+        serial[i] = checker.isPrimitiveValid(prims[i]);
+    std::vector<std::vector<char>> parallel(4, std::vector<char>(prims.size()));
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back(
+            [&, t]
+            {
+                for (std::size_t i = 0; i < prims.size(); ++i)
+                    parallel[t][i] = checker.isPrimitiveValid(prims[(i + 150 * t) % prims.size()]);
+            });
+    for (auto &th : threads)
+        th.join();
+    for (int t = 0; t < 4; ++t)
+        for (std::size_t i = 0; i < prims.size(); ++i)
+            ASSERT_EQ(parallel[t][i], serial[(i + 150 * t) % prims.size()]) << "thread " << t << " case " << i;
+    const auto valid = std::count(serial.begin(), serial.end(), 1);
+    EXPECT_GT(valid, 50);
+    EXPECT_LT(valid, 550);
 }

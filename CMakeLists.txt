@@ -54,6 +54,7 @@ add_library(flatlattice
   src/PointCloudObstacles.cpp
   src/Polynomial.cpp
   src/Primitive.cpp
+  src/Scene.cpp
   src/Trajectory.cpp
 )
 add_library(flatlattice::flatlattice ALIAS flatlattice)

@@ -16,6 +16,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_point_cloud_io
   test_polynomial
   test_primitive
+  test_scene
   test_slot
   test_trajectory
 )
@@ -24,7 +25,8 @@ foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
   target_link_libraries(${name} PRIVATE flatlattice::flatlattice GTest::gtest_main flatlattice_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   # shared test data beside the project (../shared): scenes with their provenance
-  target_compile_definitions(${name} PRIVATE FLATLATTICE_SHARED_DIR="${FLATLATTICE_SHARED_DIR}")
+  target_compile_definitions(${name} PRIVATE FLATLATTICE_SHARED_DIR="${FLATLATTICE_SHARED_DIR}"
+                                             FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
@@ -47,3 +49,10 @@ add_test(NAME consumer_project
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_project PROPERTIES LABELS install)
+
+# The command end to end on every bundled scene, bad input and a scene without a solution.
+if(FLATLATTICE_BUILD_EXAMPLES)
+  add_test(NAME plan_command
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(plan_command PROPERTIES LABELS command)
+endif()

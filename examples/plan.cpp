@@ -1,0 +1,300 @@
+// flatlattice-plan: plans a scene file and writes the trajectory, a summary and pictures.
+//
+//   flatlattice-plan [SCENE] [--out DIR] [--planner NAME] [--time-limit S] [--set key=value]...
+//                    [--sample-dt S] [--no-plot]
+//
+// Exit status: 0 a solution reaching the goal; 1 no solution (summary.json says why); 2 bad input
+// (one message on stderr, nothing written).
+#include <flatlattice/Flatness.h>
+#include <flatlattice/LatticePlanner.h>
+#include <flatlattice/Scene.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/util/Console.h>
+#include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+namespace ob = ompl::base;
+namespace po = boost::program_options;
+using Clock = std::chrono::steady_clock;
+
+namespace
+{
+    constexpr double kPi = 3.14159265358979323846;
+    /// Most cloud points and mesh triangles written for the pictures (a uniform subsample).
+    constexpr std::size_t kMaxPlotPoints = 20000;
+
+    /// Bad input: exit code 2, one message.
+    struct UsageError : std::runtime_error
+    {
+        using std::runtime_error::runtime_error;
+    };
+
+    double since(Clock::time_point t0)
+    {
+        return std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+
+    /// Finds a file shipped with flatlattice: in the source tree, or installed beside the binary.
+    std::string shipped(const std::string &sourcePath, const std::string &installRelative)
+    {
+        if (fs::exists(sourcePath))
+            return sourcePath;
+        std::error_code ec;
+        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+        if (!ec)
+        {
+            const fs::path candidate = exe.parent_path() / ".." / "share" / "flatlattice" / installRelative;
+            if (fs::exists(candidate))
+                return candidate.lexically_normal().string();
+        }
+        return sourcePath;
+    }
+
+    /// Writes all files under temporary names first, then renames each into place.
+    class AtomicWriter
+    {
+    public:
+        explicit AtomicWriter(fs::path dir) : dir_(std::move(dir)) {}
+        void add(const std::string &name, const std::string &content) { files_.emplace_back(name, content); }
+        void commit()
+        {
+            fs::create_directories(dir_);
+            std::vector<std::pair<fs::path, fs::path>> moves;
+            for (const auto &[name, content] : files_)
+            {
+                const fs::path tmp = dir_ / ("." + name + ".tmp" + std::to_string(::getpid()));
+                std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+                if (!out || !out.write(content.data(), static_cast<std::streamsize>(content.size())) || !out.flush())
+                    throw std::runtime_error("cannot write " + tmp.string());
+                moves.emplace_back(tmp, dir_ / name);
+            }
+            for (const auto &[from, to] : moves)
+                fs::rename(from, to);
+        }
+
+    private:
+        fs::path dir_;
+        std::vector<std::pair<std::string, std::string>> files_;
+    };
+
+    nlohmann::json vec(const flatlattice::Vec3 &v, unsigned int dim)
+    {
+        nlohmann::json a = nlohmann::json::array();
+        for (unsigned int i = 0; i < dim; ++i)
+            a.push_back(v[static_cast<int>(i)]);
+        return a;
+    }
+
+    /// What the plotting script needs: bounds, obstacles, body, start and goal.
+    nlohmann::json sceneForPlots(const flatlattice::Scene &scene)
+    {
+        nlohmann::json j;
+        j["dim"] = scene.dim;
+        j["bounds"] = {{"min", vec(scene.boundsLow, 3)}, {"max", vec(scene.boundsHigh, 3)}};
+        j["start"] = vec(scene.start.p(), 3);
+        j["goal"] = vec(scene.goal, 3);
+        j["goal_tolerance"] = scene.goalTolerance;
+        if (scene.hasBody)
+            j["body"] = {{"radius", scene.bodyRadius}, {"half_height", scene.bodyHalfHeight}};
+        nlohmann::json shapes = nlohmann::json::array();
+        for (const auto &o : scene.obstacleEntries)
+            if (o.kind == "box" || o.kind == "cylinder" || o.kind == "sphere")
+                shapes.push_back({{"kind", o.kind}, {"center", vec(o.center, 3)}, {"size", vec(o.size, 3)}});
+        j["shapes"] = shapes;
+        nlohmann::json points = nlohmann::json::array();
+        const std::size_t stride = scene.cloudPoints.size() / kMaxPlotPoints + 1;
+        for (std::size_t i = 0; i < scene.cloudPoints.size(); i += stride)
+            points.push_back(vec(scene.cloudPoints[i], 3));
+        j["points"] = points;
+        nlohmann::json triangles = nlohmann::json::array();
+        const std::size_t nt = scene.meshTriangles.size() / 3;
+        const std::size_t tstride = nt / kMaxPlotPoints + 1;
+        for (std::size_t t = 0; t < nt; t += tstride)
+            triangles.push_back({vec(scene.meshTriangles[3 * t], 3), vec(scene.meshTriangles[3 * t + 1], 3),
+                                 vec(scene.meshTriangles[3 * t + 2], 3)});
+        j["triangles"] = triangles;
+        nlohmann::json cells = nlohmann::json::array();
+        if (scene.grid)
+        {
+            const auto &g = *scene.grid;
+            for (int y = 0; y < g.cells().y(); ++y)
+                for (int x = 0; x < g.cells().x(); ++x)
+                {
+                    const flatlattice::Vec3 c = g.origin() + flatlattice::Vec3(x + 0.5, y + 0.5, 0.0) * g.resolution();
+                    if (g.blocked(c))
+                        cells.push_back({c.x(), c.y()});
+                }
+            j["grid_resolution"] = g.resolution();
+        }
+        j["cells"] = cells;
+        return j;
+    }
+
+    std::vector<std::pair<std::string, std::string>> parseSets(const std::vector<std::string> &sets)
+    {
+        std::vector<std::pair<std::string, std::string>> out;
+        for (const auto &s : sets)
+        {
+            const auto eq = s.find('=');
+            if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
+                throw UsageError("--set needs key=value (got '" + s + "')");
+            out.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+        }
+        return out;
+    }
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    std::string scenePath, outDir = "out", plannerName;
+    double timeLimit = 0.0, sampleDt = 0.01;
+    std::vector<std::string> sets;
+    bool noPlot = false;
+    try
+    {
+        po::options_description options("flatlattice-plan [SCENE] [options]");
+        options.add_options()("help,h", "this help")("out", po::value(&outDir), "output directory (default out/)")(
+            "planner", po::value(&plannerName), "planner name (default: the scene's)")(
+            "time-limit", po::value(&timeLimit), "seconds (default: the scene's planner.time_limit, or 10)")(
+            "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
+            "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows (default 0.01)")(
+            "no-plot", po::bool_switch(&noPlot), "do not draw the pictures")(
+            "scene", po::value(&scenePath), "scene file (default: the bundled window scene)");
+        po::positional_options_description positional;
+        positional.add("scene", 1);
+        po::variables_map vm;
+        try
+        {
+            po::store(po::command_line_parser(argc, argv).options(options).positional(positional).run(), vm);
+            po::notify(vm);
+        }
+        catch (const po::error &e)
+        {
+            throw UsageError(e.what());
+        }
+        if (vm.count("help"))
+        {
+            std::cout << options << "\n";
+            return 0;
+        }
+        if (!(sampleDt > 0.0) || !std::isfinite(sampleDt))
+            throw UsageError("--sample-dt must be > 0");
+        if (vm.count("time-limit") && (!(timeLimit > 0.0) || !std::isfinite(timeLimit)))
+            throw UsageError("--time-limit must be > 0");
+        if (scenePath.empty())
+            scenePath = shipped(FLATLATTICE_SOURCE_DIR "/examples/scenes/window.yaml", "scenes/window.yaml");
+        const auto overrides = parseSets(sets);
+
+        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        const auto t0 = Clock::now();
+        flatlattice::Scene scene;
+        flatlattice::ScenePlanning planning;
+        try
+        {
+            scene = flatlattice::Scene::load(scenePath);
+            planning = flatlattice::makeScenePlanning(scene, plannerName, overrides);
+            planning.planner->setup();
+        }
+        catch (const std::exception &e)
+        {
+            throw UsageError(e.what());
+        }
+        const double setupTime = since(t0);
+        if (!vm.count("time-limit"))
+            timeLimit = scene.timeLimit;
+        std::fprintf(stderr, "flatlattice-plan: %s ready in %.2f s (%zu obstacle entries); planning for at most %g s\n",
+                     scenePath.c_str(), setupTime, scene.obstacleEntries.size(), timeLimit);
+
+        const auto t1 = Clock::now();
+        const ob::PlannerStatus status = planning.planner->solve(ob::timedPlannerTerminationCondition(timeLimit));
+        const double solveTime = since(t1);
+        auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+
+        nlohmann::json summary;
+        summary["scene"] = scenePath;
+        summary["planner"] = planning.planner->getName();
+        summary["status"] = status.asString();
+        summary["solve_time_s"] = solveTime;
+        summary["setup_time_s"] = setupTime;
+        summary["order"] = scene.order;
+        summary["expansions"] = lattice != nullptr ? lattice->expansions() : 0;
+        AtomicWriter writer(outDir);
+        int exitCode = 0;
+        const auto &trajectory =
+            lattice != nullptr ? lattice->getTrajectory() : std::optional<flatlattice::Trajectory>{};
+        if (trajectory)
+        {
+            const auto &t = *trajectory;
+            summary["cost"] = t.cost(lattice->getRho());
+            summary["control_effort"] = t.controlEffort();
+            summary["duration"] = t.duration();
+            summary["max_speed"] = t.maxMagnitude(1, flatlattice::LimitNorm::Euclidean);
+            summary["max_acceleration"] = t.maxMagnitude(2, flatlattice::LimitNorm::Euclidean);
+            double tilt = 0.0;
+            for (const auto &s : t.sample(1e-3))
+                tilt = std::max(tilt, flatlattice::Flatness::tilt(s.state.a()));
+            summary["max_tilt_deg"] = tilt * 180.0 / kPi;
+            summary["goal_distance"] = (t.end().p() - scene.goal).norm();
+            std::ostringstream csv;
+            t.writeCsv(csv, sampleDt);
+            writer.add("trajectory.csv", csv.str());
+            writer.add("trajectory.json", t.toJson());
+        }
+        if (status != ob::PlannerStatus::EXACT_SOLUTION)
+        {
+            exitCode = 1;
+            std::string why;
+            if (status == ob::PlannerStatus::ABORT)
+                why = "no solution exists on this lattice: the search ran out of states";
+            else if (status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
+                why = "the time limit or max_expansions ended the search; the trajectory ends nearest the goal";
+            else if (status == ob::PlannerStatus::TIMEOUT)
+                why = "the time limit ended the search before any expansion";
+            else
+                why = "the planner reported " + status.asString();
+            summary["reason"] = why;
+            std::fprintf(stderr, "flatlattice-plan: no solution: %s\n", why.c_str());
+        }
+        writer.add("summary.json", summary.dump(2) + "\n");
+        writer.add("scene.json", sceneForPlots(scene).dump() + "\n");
+        writer.commit();
+        std::fprintf(stderr, "flatlattice-plan: %s in %.3f s, %llu expansions; wrote %s/\n", status.asString().c_str(),
+                     solveTime, static_cast<unsigned long long>(summary["expansions"].get<unsigned long long>()),
+                     outDir.c_str());
+
+        if (trajectory && !noPlot)
+        {
+            const std::string script = shipped(FLATLATTICE_SOURCE_DIR "/scripts/plot.py", "plot.py");
+            const std::string command = "/usr/bin/python3 '" + script + "' '" + outDir + "'";
+            if (std::system(command.c_str()) != 0)
+                std::fprintf(stderr, "flatlattice-plan: warning: the pictures could not be drawn (%s)\n",
+                             command.c_str());
+        }
+        return exitCode;
+    }
+    catch (const UsageError &e)
+    {
+        std::fprintf(stderr, "flatlattice-plan: %s\n", e.what());
+        return 2;
+    }
+    catch (const std::exception &e)
+    {
+        std::fprintf(stderr, "flatlattice-plan: %s\n", e.what());
+        return 2;
+    }
+}

@@ -1,0 +1,553 @@
+#include "flatlattice/Scene.h"
+
+#include "flatlattice/EllipsoidValidityChecker.h"
+#include "flatlattice/FclObstacles.h"
+#include "flatlattice/GridValidityChecker.h"
+#include "flatlattice/LatticePlanner.h"
+#include "flatlattice/PointCloudIO.h"
+#include "flatlattice/PointCloudObstacles.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/util/Console.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace flatlattice
+{
+    namespace
+    {
+        constexpr double kPi = 3.14159265358979323846;
+
+        /// Reads one scene file; every error names the file and the node's position.
+        class Reader
+        {
+        public:
+            explicit Reader(std::string path) : path_(std::move(path))
+            {
+                const auto slash = path_.find_last_of('/');
+                dir_ = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+            }
+
+            [[noreturn]] void fail(const YAML::Node &node, const std::string &what) const
+            {
+                std::ostringstream s;
+                s << "flatlattice: scene '" << path_ << "'";
+                if (node.IsDefined() && node.Mark().line >= 0)
+                    s << " line " << node.Mark().line + 1 << ", column " << node.Mark().column + 1;
+                s << ": " << what;
+                throw SceneError(s.str());
+            }
+
+            [[noreturn]] void fail(const std::string &what) const
+            {
+                throw SceneError("flatlattice: scene '" + path_ + "': " + what);
+            }
+
+            /// A map whose keys are all in `allowed`; `what` names it in messages.
+            void requireMap(const YAML::Node &node, const std::string &what, const std::set<std::string> &allowed) const
+            {
+                if (!node.IsMap())
+                    fail(node, what + " must be a map");
+                requireUniqueKeys(node, what);
+                for (const auto &kv : node)
+                {
+                    const std::string key = kv.first.as<std::string>();
+                    if (allowed.count(key) == 0)
+                    {
+                        std::string list;
+                        for (const auto &a : allowed)
+                            list += (list.empty() ? "" : ", ") + a;
+                        fail(kv.first, "unknown key '" + key + "' in " + what + " (known: " + list + ")");
+                    }
+                }
+            }
+
+            /// yaml-cpp keeps the first of two equal keys silently: a scene must not say a thing twice.
+            void requireUniqueKeys(const YAML::Node &node, const std::string &what) const
+            {
+                std::set<std::string> seen;
+                for (const auto &kv : node)
+                    if (!seen.insert(kv.first.as<std::string>()).second)
+                        fail(kv.first, "key '" + kv.first.as<std::string>() + "' appears twice in " + what);
+            }
+
+            YAML::Node required(const YAML::Node &map, const std::string &key, const std::string &what) const
+            {
+                const YAML::Node n = map[key];
+                if (!n)
+                    fail(map, what + " needs '" + key + "'");
+                return n;
+            }
+
+            double number(const YAML::Node &n, const std::string &what) const
+            {
+                if (!n.IsScalar())
+                    fail(n, what + " must be a number");
+                double v = 0.0;
+                try
+                {
+                    v = n.as<double>();
+                }
+                catch (const YAML::Exception &)
+                {
+                    fail(n, what + " must be a number (got '" + n.Scalar() + "')");
+                }
+                if (!std::isfinite(v))
+                    fail(n, what + " must be finite (got '" + n.Scalar() + "')");
+                return v;
+            }
+
+            double positive(const YAML::Node &n, const std::string &what) const
+            {
+                const double v = number(n, what);
+                if (v <= 0.0)
+                    fail(n, what + " must be > 0 (got " + n.Scalar() + ")");
+                return v;
+            }
+
+            Vec3 vector(const YAML::Node &n, const std::string &what, unsigned int size) const
+            {
+                if (!n.IsSequence() || n.size() != size)
+                    fail(n, what + " must be a list of " + std::to_string(size) + " numbers");
+                Vec3 v = Vec3::Zero();
+                for (unsigned int i = 0; i < size; ++i)
+                    v[static_cast<int>(i)] = number(n[i], what + "[" + std::to_string(i) + "]");
+                return v;
+            }
+
+            std::string text(const YAML::Node &n, const std::string &what) const
+            {
+                if (!n.IsScalar())
+                    fail(n, what + " must be a string");
+                return n.Scalar();
+            }
+
+            std::string file(const YAML::Node &n, const std::string &what) const
+            {
+                const std::string f = text(n, what);
+                if (f.empty())
+                    fail(n, what + " must name a file");
+                return f.front() == '/' ? f : dir_ + f;
+            }
+
+            const std::string &path() const { return path_; }
+
+        private:
+            std::string path_;
+            std::string dir_;
+        };
+
+        /// Collects OMPL's log messages while it lives (and restores the previous handler).
+        class CaptureLog : public ompl::msg::OutputHandler
+        {
+        public:
+            CaptureLog() { ompl::msg::useOutputHandler(this); }
+            ~CaptureLog() override { ompl::msg::restorePreviousOutputHandler(); }
+            CaptureLog(const CaptureLog &) = delete;
+            CaptureLog &operator=(const CaptureLog &) = delete;
+            void log(const std::string &message, ompl::msg::LogLevel /*level*/, const char * /*filename*/,
+                     int /*line*/) override
+            {
+                text = message;
+            }
+            std::string text;
+        };
+
+        Eigen::Matrix3d rotationFromDegrees(const Vec3 &rpy)
+        {
+            const Vec3 r = rpy * (kPi / 180.0);
+            return (Eigen::AngleAxisd(r.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(r.y(), Vec3::UnitY()) *
+                    Eigen::AngleAxisd(r.x(), Vec3::UnitX()))
+                .toRotationMatrix();
+        }
+
+        std::string scalarText(const YAML::Node &n)
+        {
+            if (n.IsScalar())
+                return n.Scalar();
+            return YAML::Dump(n);
+        }
+
+        void readObstacles(const Reader &r, const YAML::Node &list, Scene &scene, FclObstacles &fcl)
+        {
+            if (!list.IsSequence())
+                r.fail(list, "'obstacles' must be a list");
+            const unsigned int d = scene.dim;
+            for (std::size_t i = 0; i < list.size(); ++i)
+            {
+                const YAML::Node o = list[i];
+                const std::string what = "obstacle " + std::to_string(i + 1);
+                if (!o.IsMap())
+                    r.fail(o, what + " must be a map");
+                SceneObstacle entry;
+                try
+                {
+                    if (o["point_cloud"])
+                    {
+                        r.requireMap(o, what, {"point_cloud"});
+                        entry.kind = "point_cloud";
+                        entry.file = r.file(o["point_cloud"], what + " point_cloud");
+                        auto pts = readPointCloud(entry.file);
+                        scene.cloudPoints.insert(scene.cloudPoints.end(), pts.begin(), pts.end());
+                        scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
+                    }
+                    else if (o["mesh"])
+                    {
+                        r.requireMap(o, what, {"mesh", "scale", "translation", "rotation"});
+                        entry.kind = "mesh";
+                        entry.file = r.file(o["mesh"], what + " mesh");
+                        ModelPlacement placement;
+                        if (o["scale"])
+                            placement.scale = r.positive(o["scale"], what + " scale");
+                        if (o["translation"])
+                            placement.translation = r.vector(o["translation"], what + " translation", 3);
+                        if (o["rotation"])
+                            placement.rotation = rotationFromDegrees(
+                                r.vector(o["rotation"], what + " rotation (roll, pitch, yaw in degrees)", 3));
+                        const TriangleMesh mesh = loadTriangleMesh(entry.file, placement);
+                        for (const auto &t : mesh.triangles)
+                            for (unsigned int v : t)
+                                scene.meshTriangles.push_back(mesh.vertices[v]);
+                        fcl.addMesh(mesh);
+                    }
+                    else if (o["octomap"])
+                    {
+                        r.requireMap(o, what, {"octomap"});
+                        entry.kind = "octomap";
+                        entry.file = r.file(o["octomap"], what + " octomap");
+                        fcl.addOctomapFile(entry.file);
+                    }
+                    else if (o["occupancy_map"])
+                    {
+                        r.requireMap(o, what, {"occupancy_map"});
+                        entry.kind = "occupancy_map";
+                        entry.file = r.file(o["occupancy_map"], what + " occupancy_map");
+                        if (d != 2)
+                            r.fail(o, what + ": occupancy maps are supported in 2-D scenes only (so far)");
+                        if (scene.grid)
+                            r.fail(o, what + ": a scene holds at most one occupancy map");
+                        auto grid = std::make_shared<OccupancyGrid>(OccupancyGrid::load(entry.file));
+                        if (grid->dim() != 2)
+                            r.fail(o, what + ": the occupancy map is 3-D, the scene 2-D");
+                        scene.grid = grid;
+                    }
+                    else if (o["box"])
+                    {
+                        r.requireMap(o, what, {"box"});
+                        const YAML::Node b = o["box"];
+                        r.requireMap(b, what + " box", {"center", "size"});
+                        entry.kind = "box";
+                        entry.center = r.vector(r.required(b, "center", what + " box"), what + " box center", 3);
+                        entry.size = r.vector(r.required(b, "size", what + " box"), what + " box size", 3);
+                        for (int a = 0; a < 3; ++a)
+                            if (entry.size[a] <= 0.0)
+                                r.fail(b["size"], what + " box size must be > 0 in every axis");
+                        fcl.addBox(entry.center, entry.size);
+                    }
+                    else if (o["cylinder"])
+                    {
+                        r.requireMap(o, what, {"cylinder"});
+                        const YAML::Node c = o["cylinder"];
+                        r.requireMap(c, what + " cylinder", {"center", "radius", "height"});
+                        entry.kind = "cylinder";
+                        entry.center =
+                            r.vector(r.required(c, "center", what + " cylinder"), what + " cylinder center", 3);
+                        const double radius =
+                            r.positive(r.required(c, "radius", what + " cylinder"), what + " cylinder radius");
+                        const double height =
+                            r.positive(r.required(c, "height", what + " cylinder"), what + " cylinder height");
+                        entry.size = Vec3(2 * radius, 2 * radius, height);
+                        fcl.addCylinder(entry.center, radius, height);
+                    }
+                    else if (o["sphere"])
+                    {
+                        r.requireMap(o, what, {"sphere"});
+                        const YAML::Node s = o["sphere"];
+                        r.requireMap(s, what + " sphere", {"center", "radius"});
+                        entry.kind = "sphere";
+                        entry.center = r.vector(r.required(s, "center", what + " sphere"), what + " sphere center", 3);
+                        const double radius =
+                            r.positive(r.required(s, "radius", what + " sphere"), what + " sphere radius");
+                        entry.size = Vec3::Constant(2 * radius);
+                        fcl.addSphere(entry.center, radius);
+                    }
+                    else
+                        r.fail(o, what +
+                                      " must be one of point_cloud, mesh, octomap, occupancy_map, box, cylinder, "
+                                      "sphere");
+                }
+                catch (const SceneError &)
+                {
+                    throw;
+                }
+                catch (const std::exception &e)
+                {
+                    // the readers' messages name the file and what is wrong
+                    r.fail(o, what + ": " + e.what());
+                }
+                scene.obstacleEntries.push_back(entry);
+            }
+        }
+
+        FlatState readState(const Reader &r, const YAML::Node &n, const std::string &what, unsigned int dim)
+        {
+            FlatState s;
+            s.p() = r.vector(r.required(n, "position", what), what + " position", dim);
+            if (n["velocity"])
+                s.v() = r.vector(n["velocity"], what + " velocity", dim);
+            if (n["acceleration"])
+                s.a() = r.vector(n["acceleration"], what + " acceleration", dim);
+            return s;
+        }
+    }  // namespace
+
+    EllipsoidBody Scene::body() const
+    {
+        if (!hasBody)
+            throw std::logic_error("flatlattice: this scene plans a point robot and has no body");
+        return EllipsoidBody(bodyRadius, bodyHalfHeight);
+    }
+
+    Scene Scene::load(const std::string &path)
+    {
+        const Reader r(path);
+        {
+            std::ifstream probe(path);
+            if (!probe)
+                r.fail("cannot be read");
+        }
+        YAML::Node root;
+        try
+        {
+            root = YAML::LoadFile(path);
+        }
+        catch (const YAML::ParserException &e)
+        {
+            r.fail("malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+        }
+        catch (const YAML::Exception &e)
+        {
+            r.fail(std::string("cannot be read: ") + e.what());
+        }
+        if (!root || root.IsNull())
+            r.fail("is empty");
+        r.requireMap(root, "the scene", {"bounds", "obstacles", "body", "limits", "start", "goal", "planner"});
+
+        Scene scene;
+        scene.path = path;
+        scene.obstacles = std::make_shared<ObstacleGroup>();
+        try
+        {
+            // bounds fix the dimension: 2-vectors make a planar scene
+            const YAML::Node bounds = r.required(root, "bounds", "the scene");
+            r.requireMap(bounds, "bounds", {"min", "max"});
+            const YAML::Node lo = r.required(bounds, "min", "bounds");
+            if (!lo.IsSequence() || (lo.size() != 2 && lo.size() != 3))
+                r.fail(lo, "bounds min must be a list of 2 or 3 numbers");
+            scene.dim = static_cast<unsigned int>(lo.size());
+            scene.boundsLow = r.vector(lo, "bounds min", scene.dim);
+            scene.boundsHigh = r.vector(r.required(bounds, "max", "bounds"), "bounds max", scene.dim);
+            for (unsigned int i = 0; i < scene.dim; ++i)
+                if (!(scene.boundsLow[static_cast<int>(i)] < scene.boundsHigh[static_cast<int>(i)]))
+                    r.fail(bounds, "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
+
+            auto fcl = std::make_shared<FclObstacles>();
+            if (root["obstacles"])
+                readObstacles(r, root["obstacles"], scene, *fcl);
+            if (fcl->objectCount() > 0)
+                scene.obstacles->add(fcl);
+            if (scene.grid && !scene.obstacles->members().empty())
+                r.fail(root["obstacles"], "an occupancy map cannot be combined with other obstacles (so far)");
+
+            if (root["body"])
+            {
+                const YAML::Node b = root["body"];
+                r.requireMap(b, "body", {"type", "radius", "half_height"});
+                const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
+                if (type != "ellipsoid" && type != "sphere")
+                    r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + type + "')");
+                scene.hasBody = true;
+                scene.sphereBody = type == "sphere";
+                scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
+                if (scene.sphereBody)
+                {
+                    if (b["half_height"])
+                        r.fail(b["half_height"], "a sphere body has no half_height");
+                    scene.bodyHalfHeight = scene.bodyRadius;
+                }
+                else
+                    scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
+                if (scene.grid)
+                    r.fail(b, "a scene with an occupancy map plans a point robot (inflate the map instead of a body)");
+            }
+            else if (!scene.grid)
+                r.fail(root, "the scene needs 'body' (or a 2-D occupancy map, for a point robot)");
+
+            if (root["limits"])
+            {
+                const YAML::Node l = root["limits"];
+                r.requireMap(l, "limits", {"velocity", "acceleration", "jerk", "norm"});
+                if (l["velocity"])
+                    scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
+                if (l["acceleration"])
+                    scene.limits.acceleration = r.positive(l["acceleration"], "limits acceleration");
+                if (l["jerk"])
+                    scene.limits.jerk = r.positive(l["jerk"], "limits jerk");
+                if (l["norm"])
+                {
+                    const std::string norm = r.text(l["norm"], "limits norm");
+                    if (norm == "inf")
+                        scene.limitNorm = LimitNorm::Infinity;
+                    else if (norm == "2")
+                        scene.limitNorm = LimitNorm::Euclidean;
+                    else
+                        r.fail(l["norm"], "limits norm must be inf or 2 (got '" + norm + "')");
+                }
+            }
+
+            const YAML::Node start = r.required(root, "start", "the scene");
+            r.requireMap(start, "start", {"position", "velocity", "acceleration"});
+            scene.start = readState(r, start, "start", scene.dim);
+
+            const YAML::Node goal = r.required(root, "goal", "the scene");
+            r.requireMap(
+                goal, "goal",
+                {"position", "tolerance", "velocity", "velocity_tolerance", "acceleration", "acceleration_tolerance"});
+            scene.goalState = readState(r, goal, "goal", scene.dim);
+            scene.goal = scene.goalState.p();
+            scene.goalTolerance = r.positive(r.required(goal, "tolerance", "goal"), "goal tolerance");
+            if (goal["velocity_tolerance"])
+            {
+                scene.goalVelocityTolerance = r.number(goal["velocity_tolerance"], "goal velocity_tolerance");
+                if (scene.goalVelocityTolerance < 0.0)
+                    r.fail(goal["velocity_tolerance"], "goal velocity_tolerance must be >= 0");
+            }
+            if (goal["acceleration_tolerance"])
+            {
+                scene.goalAccelerationTolerance =
+                    r.number(goal["acceleration_tolerance"], "goal acceleration_tolerance");
+                if (scene.goalAccelerationTolerance < 0.0)
+                    r.fail(goal["acceleration_tolerance"], "goal acceleration_tolerance must be >= 0");
+            }
+
+            if (root["planner"])
+            {
+                const YAML::Node p = root["planner"];
+                if (!p.IsMap())
+                    r.fail(p, "planner must be a map");
+                r.requireUniqueKeys(p, "planner");
+                for (const auto &kv : p)
+                {
+                    const std::string key = kv.first.as<std::string>();
+                    if (key == "name")
+                        scene.plannerName = r.text(kv.second, "planner name");
+                    else if (key == "time_limit")
+                        scene.timeLimit = r.positive(kv.second, "planner time_limit");
+                    else
+                    {
+                        if (!kv.second.IsScalar())
+                            r.fail(kv.second, "planner " + key + " must be a single value");
+                        if (key == "order")
+                        {
+                            const double o = r.number(kv.second, "planner order");
+                            if (o != std::floor(o) || o < 1 || o > kMaxOrder)
+                                r.fail(kv.second, "planner order must be 1, 2, 3 or 4");
+                            scene.order = static_cast<unsigned int>(o);
+                        }
+                        scene.plannerParams.emplace_back(key, scalarText(kv.second));
+                    }
+                }
+            }
+        }
+        catch (const SceneError &)
+        {
+            throw;
+        }
+        catch (const YAML::Exception &e)
+        {
+            r.fail("line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ": " +
+                   e.msg);
+        }
+        return scene;
+    }
+
+    ScenePlanning makeScenePlanning(const Scene &scene, const std::string &plannerName,
+                                    const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        auto fail = [&](const std::string &what)
+        { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
+        ScenePlanning out;
+        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        out.space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+        out.si = std::make_shared<ompl::base::SpaceInformation>(out.space);
+        if (scene.grid)
+            out.si->setStateValidityChecker(std::make_shared<GridValidityChecker>(out.si, scene.grid));
+        else
+            out.si->setStateValidityChecker(
+                std::make_shared<EllipsoidValidityChecker>(out.si, scene.body(), scene.obstacles));
+        out.si->setup();
+
+        const std::string name = plannerName.empty() ? scene.plannerName : plannerName;
+        if (name != "LatticePlanner")
+            fail("unknown planner '" + name + "' (known: LatticePlanner)");
+        auto planner = std::make_shared<LatticePlanner>(out.si);
+        planner->setLimitNorm(scene.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        planner->setGoalVelocityTolerance(scene.goalVelocityTolerance);
+        planner->setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
+        auto set = [&](const std::string &key, const std::string &value)
+        {
+            if (!planner->params().hasParam(key))
+                fail("the planner " + name + " has no parameter '" + key + "'");
+            // OMPL's ParamSet logs why a value is rejected and returns false: keep that text for
+            // the one error message instead of letting it reach the log
+            CaptureLog capture;
+            bool ok = false;
+            try
+            {
+                ok = planner->params().setParam(key, value);
+            }
+            catch (const std::exception &e)
+            {
+                capture.text = e.what();
+            }
+            if (!ok)
+                fail("planner parameter " + key + " = " + value + " was rejected" +
+                     (capture.text.empty() ? "" : ": " + capture.text));
+        };
+        for (const auto &[key, value] : scene.plannerParams)
+            set(key, value);
+        for (const auto &[key, value] : overrides)
+        {
+            if (key == "order" && value != std::to_string(scene.order))
+                fail("the order is the scene's (" + std::to_string(scene.order) + "); change it in the scene file");
+            set(key, value);
+        }
+        out.planner = planner;
+
+        out.pdef = std::make_shared<ompl::base::ProblemDefinition>(out.si);
+        ompl::base::ScopedState<FlatStateSpace> start(out.space), goal(out.space);
+        out.space->setFlatState(start.get(), scene.start);
+        out.space->setFlatState(goal.get(), scene.goalState);
+        if (!out.si->satisfiesBounds(start.get()))
+            fail("the start is outside the bounds or beyond the limits");
+        if (!out.si->isValid(start.get()))
+            fail("the start is in collision");
+        if (!out.si->satisfiesBounds(goal.get()))
+            fail("the goal is outside the bounds or beyond the limits");
+        if (!out.si->isValid(goal.get()))
+            fail("the goal is in collision");
+        out.pdef->addStartState(start);
+        out.pdef->setGoalState(goal, scene.goalTolerance);
+        planner->setProblemDefinition(out.pdef);
+        return out;
+    }
+}  // namespace flatlattice

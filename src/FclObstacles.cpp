@@ -205,6 +205,43 @@ namespace flatlattice
             "OctoMap of " + std::to_string(leaves) + " leaves at " + std::to_string(tree->getResolution()) + " m");
     }
 
+    void FclObstacles::addOccupancyGrid(const OccupancyGrid &grid)
+    {
+        if (grid.dim() != 3)
+            throw std::invalid_argument("flatlattice: only a 3-D occupancy grid becomes an OctoMap");
+        const double res = grid.resolution();
+        for (int a = 0; a < 3; ++a)
+        {
+            const double k = grid.origin()[a] / res;
+            if (std::abs(k - std::round(k)) > 1e-6)
+                throw std::invalid_argument(
+                    "flatlattice: the occupancy grid's origin must be a whole multiple of its "
+                    "resolution to become an OctoMap (axis " +
+                    std::to_string(a) + ")");
+        }
+        auto tree = std::make_shared<octomap::OcTree>(res);
+        std::size_t occupied = 0;
+        const auto &n = grid.cells();
+        for (int z = 0; z < n.z(); ++z)
+            for (int y = 0; y < n.y(); ++y)
+                for (int x = 0; x < n.x(); ++x)
+                {
+                    const Vec3 c = grid.origin() + (Vec3(x, y, z).array() + 0.5).matrix() * res;
+                    if (!grid.blocked(c))
+                        continue;
+                    tree->updateNode(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
+                                                      static_cast<float>(c.z())),
+                                     true);
+                    ++occupied;
+                }
+        if (occupied == 0)
+            return;  // nothing to hit
+        tree->updateInnerOccupancy();
+        impl_->add(
+            std::make_shared<fcl::OcTreed>(tree), fcl::Transform3d::Identity(),
+            "occupancy grid of " + std::to_string(occupied) + " occupied cells at " + std::to_string(res) + " m");
+    }
+
     bool FclObstacles::collides(const EllipsoidBody &body, const BodyPose &pose, double margin) const
     {
         const Vec3 half = body.halfExtents(pose.zAxis).array() + margin;

@@ -17,6 +17,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -230,14 +232,30 @@ namespace flatlattice
                         r.requireMap(o, what, {"occupancy_map"});
                         entry.kind = "occupancy_map";
                         entry.file = r.file(o["occupancy_map"], what + " occupancy_map");
-                        if (d != 2)
-                            r.fail(o, what + ": occupancy maps are supported in 2-D scenes only (so far)");
-                        if (scene.grid)
-                            r.fail(o, what + ": a scene holds at most one occupancy map");
                         auto grid = std::make_shared<OccupancyGrid>(OccupancyGrid::load(entry.file));
-                        if (grid->dim() != 2)
-                            r.fail(o, what + ": the occupancy map is 3-D, the scene 2-D");
-                        scene.grid = grid;
+                        if (grid->dim() != d)
+                            r.fail(o, what + ": the occupancy map is " + std::to_string(grid->dim()) +
+                                          "-D, the scene " + std::to_string(d) + "-D");
+                        if (d == 3)
+                        {
+                            // the body against the occupied cells (an OctoMap of exact boxes)
+                            fcl.addOccupancyGrid(*grid);
+                            for (int z = 0; z < grid->cells().z(); ++z)
+                                for (int y = 0; y < grid->cells().y(); ++y)
+                                    for (int x = 0; x < grid->cells().x(); ++x)
+                                    {
+                                        const Vec3 c = grid->origin() +
+                                                       (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
+                                        if (grid->blocked(c))
+                                            scene.cloudPoints.push_back(c);  // drawn as points
+                                    }
+                        }
+                        else
+                        {
+                            if (scene.grid)
+                                r.fail(o, what + ": a scene holds at most one occupancy map");
+                            scene.grid = grid;
+                        }
                     }
                     else if (o["box"])
                     {
@@ -297,10 +315,107 @@ namespace flatlattice
             }
         }
 
-        FlatState readState(const Reader &r, const YAML::Node &n, const std::string &what, unsigned int dim)
+        /// An OMPL.app problem file's [problem] section: world mesh, start, goal, volume.
+        struct OmplAppProblem
+        {
+            std::string world;
+            Vec3 start = Vec3::Zero(), goal = Vec3::Zero(), low = Vec3::Zero(), high = Vec3::Zero();
+            bool hasVolume = false;
+        };
+
+        OmplAppProblem readOmplAppProblem(const std::string &path, double scale)
+        {
+            auto bad = [&](const std::string &what)
+            { throw SceneError("flatlattice: OMPL.app problem '" + path + "': " + what); };
+            std::ifstream in(path);
+            if (!in)
+                bad("cannot be read");
+            std::map<std::string, std::string> values;
+            std::string line, section;
+            for (int lineNo = 1; std::getline(in, line); ++lineNo)
+            {
+                const auto comment = line.find_first_of("#;");
+                if (comment != std::string::npos)
+                    line.erase(comment);
+                const auto first = line.find_first_not_of(" \t\r");
+                if (first == std::string::npos)
+                    continue;
+                line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+                if (line.front() == '[')
+                {
+                    if (line.back() != ']')
+                        bad("line " + std::to_string(lineNo) + ": a section needs ']'");
+                    section = line.substr(1, line.size() - 2);
+                    continue;
+                }
+                const auto eq = line.find('=');
+                if (eq == std::string::npos)
+                    bad("line " + std::to_string(lineNo) + ": expected key = value");
+                auto trim = [](std::string t)
+                {
+                    const auto a = t.find_first_not_of(" \t");
+                    const auto b = t.find_last_not_of(" \t");
+                    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+                };
+                if (section == "problem")
+                    values[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
+            }
+            auto number = [&](const std::string &key, bool required, double fallback)
+            {
+                const auto it = values.find(key);
+                if (it == values.end())
+                {
+                    if (required)
+                        bad("[problem] needs '" + key + "'");
+                    return fallback;
+                }
+                std::size_t used = 0;
+                double v = 0.0;
+                try
+                {
+                    v = std::stod(it->second, &used);
+                }
+                catch (const std::exception &)
+                {
+                    used = 0;
+                }
+                if (used != it->second.size() || !std::isfinite(v))
+                    bad("'" + key + "' must be a finite number (got '" + it->second + "')");
+                return v;
+            };
+            OmplAppProblem p;
+            const auto world = values.find("world");
+            if (world == values.end() || world->second.empty())
+                bad("[problem] needs 'world' (the environment mesh)");
+            const auto slash = path.find_last_of('/');
+            p.world = world->second.front() == '/' || slash == std::string::npos
+                          ? world->second
+                          : path.substr(0, slash + 1) + world->second;
+            for (int a = 0; a < 3; ++a)
+            {
+                const std::string axis(1, "xyz"[a]);
+                p.start[a] = scale * number("start." + axis, true, 0.0);
+                p.goal[a] = scale * number("goal." + axis, true, 0.0);
+            }
+            p.hasVolume = values.count("volume.min.x") > 0;
+            if (p.hasVolume)
+                for (int a = 0; a < 3; ++a)
+                {
+                    const std::string axis(1, "xyz"[a]);
+                    p.low[a] = scale * number("volume.min." + axis, true, 0.0);
+                    p.high[a] = scale * number("volume.max." + axis, true, 0.0);
+                }
+            return p;
+        }
+
+        FlatState readState(const Reader &r, const YAML::Node &n, const std::string &what, unsigned int dim,
+                            const Vec3 *defaultPosition = nullptr)
         {
             FlatState s;
-            s.p() = r.vector(r.required(n, "position", what), what + " position", dim);
+            if (defaultPosition != nullptr && !n["position"])
+                s.p() = *defaultPosition;
+            else
+                s.p() = r.vector(r.required(n, "position", what), what + " position", dim);
             if (n["velocity"])
                 s.v() = r.vector(n["velocity"], what + " velocity", dim);
             if (n["acceleration"])
@@ -340,27 +455,86 @@ namespace flatlattice
         }
         if (!root || root.IsNull())
             r.fail("is empty");
-        r.requireMap(root, "the scene", {"bounds", "obstacles", "body", "limits", "start", "goal", "planner"});
+        r.requireMap(root, "the scene",
+                     {"bounds", "ompl_app", "obstacles", "body", "limits", "start", "goal", "planner"});
 
         Scene scene;
         scene.path = path;
         scene.obstacles = std::make_shared<ObstacleGroup>();
         try
         {
+            // An OMPL.app problem gives the environment mesh, the start, the goal and the volume.
+            std::optional<OmplAppProblem> app;
+            auto fcl = std::make_shared<FclObstacles>();
+            if (root["ompl_app"])
+            {
+                const YAML::Node a = root["ompl_app"];
+                r.requireMap(a, "ompl_app", {"problem", "scale"});
+                const double scale = a["scale"] ? r.positive(a["scale"], "ompl_app scale") : 1.0;
+                try
+                {
+                    app = readOmplAppProblem(r.file(r.required(a, "problem", "ompl_app"), "ompl_app problem"), scale);
+                }
+                catch (const SceneError &e)
+                {
+                    if (std::string(e.what()).find(r.path()) != std::string::npos)
+                        throw;
+                    r.fail(a, std::string("ompl_app: ") + e.what());
+                }
+                SceneObstacle entry;
+                entry.kind = "mesh";
+                entry.file = app->world;
+                ModelPlacement placement;
+                placement.scale = scale;
+                try
+                {
+                    const TriangleMesh mesh = loadTriangleMesh(app->world, placement);
+                    for (const auto &t : mesh.triangles)
+                        for (unsigned int v : t)
+                            scene.meshTriangles.push_back(mesh.vertices[v]);
+                    fcl->addMesh(mesh);
+                    if (!app->hasVolume)
+                    {
+                        app->low = app->high = mesh.vertices.front();
+                        for (const Vec3 &v : mesh.vertices)
+                        {
+                            app->low = app->low.cwiseMin(v);
+                            app->high = app->high.cwiseMax(v);
+                        }
+                    }
+                }
+                catch (const std::exception &e)
+                {
+                    r.fail(a, std::string("ompl_app world: ") + e.what());
+                }
+                scene.obstacleEntries.push_back(entry);
+            }
+
             // bounds fix the dimension: 2-vectors make a planar scene
-            const YAML::Node bounds = r.required(root, "bounds", "the scene");
-            r.requireMap(bounds, "bounds", {"min", "max"});
-            const YAML::Node lo = r.required(bounds, "min", "bounds");
-            if (!lo.IsSequence() || (lo.size() != 2 && lo.size() != 3))
-                r.fail(lo, "bounds min must be a list of 2 or 3 numbers");
-            scene.dim = static_cast<unsigned int>(lo.size());
-            scene.boundsLow = r.vector(lo, "bounds min", scene.dim);
-            scene.boundsHigh = r.vector(r.required(bounds, "max", "bounds"), "bounds max", scene.dim);
+            if (root["bounds"] || !app)
+            {
+                const YAML::Node bounds = r.required(root, "bounds", "the scene");
+                r.requireMap(bounds, "bounds", {"min", "max"});
+                const YAML::Node lo = r.required(bounds, "min", "bounds");
+                if (!lo.IsSequence() || (lo.size() != 2 && lo.size() != 3))
+                    r.fail(lo, "bounds min must be a list of 2 or 3 numbers");
+                scene.dim = static_cast<unsigned int>(lo.size());
+                if (app && scene.dim != 3)
+                    r.fail(lo, "a scene with an OMPL.app problem is 3-D");
+                scene.boundsLow = r.vector(lo, "bounds min", scene.dim);
+                scene.boundsHigh = r.vector(r.required(bounds, "max", "bounds"), "bounds max", scene.dim);
+            }
+            else
+            {
+                scene.dim = 3;
+                scene.boundsLow = app->low;
+                scene.boundsHigh = app->high;
+            }
             for (unsigned int i = 0; i < scene.dim; ++i)
                 if (!(scene.boundsLow[static_cast<int>(i)] < scene.boundsHigh[static_cast<int>(i)]))
-                    r.fail(bounds, "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
+                    r.fail(root["bounds"],
+                           "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
 
-            auto fcl = std::make_shared<FclObstacles>();
             if (root["obstacles"])
                 readObstacles(r, root["obstacles"], scene, *fcl);
             if (fcl->objectCount() > 0)
@@ -414,15 +588,16 @@ namespace flatlattice
                 }
             }
 
-            const YAML::Node start = r.required(root, "start", "the scene");
+            const YAML::Node start =
+                app && !root["start"] ? YAML::Node(YAML::NodeType::Map) : r.required(root, "start", "the scene");
             r.requireMap(start, "start", {"position", "velocity", "acceleration"});
-            scene.start = readState(r, start, "start", scene.dim);
+            scene.start = readState(r, start, "start", scene.dim, app ? &app->start : nullptr);
 
             const YAML::Node goal = r.required(root, "goal", "the scene");
             r.requireMap(
                 goal, "goal",
                 {"position", "tolerance", "velocity", "velocity_tolerance", "acceleration", "acceleration_tolerance"});
-            scene.goalState = readState(r, goal, "goal", scene.dim);
+            scene.goalState = readState(r, goal, "goal", scene.dim, app ? &app->goal : nullptr);
             scene.goal = scene.goalState.p();
             scene.goalTolerance = r.positive(r.required(goal, "tolerance", "goal"), "goal tolerance");
             if (goal["velocity_tolerance"])

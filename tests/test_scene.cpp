@@ -1,3 +1,4 @@
+#include "flatlattice/FclObstacles.h"
 #include "flatlattice/LatticePlanner.h"
 #include "flatlattice/PointCloudIO.h"
 #include "flatlattice/Scene.h"
@@ -6,6 +7,7 @@
 #include <ompl/util/Console.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 
 using flatlattice::Scene;
@@ -150,7 +152,8 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"planner", kBase + "planner: {name: RRTstar}\n", "unknown planner 'RRTstar'"},
         {"param", kBase + "planner: {hierarchical: true}\n", "has no parameter 'hierarchical'"},
         {"order", kBase + "planner: {order: 7}\n", "planner order must be 1, 2, 3 or 4"},
-        {"grid3d", kBase + "obstacles:\n  - occupancy_map: whatever.yaml\n", "2-D scenes only"},
+        {"grid3d", kBase + "obstacles:\n  - occupancy_map: whatever.yaml\n", "whatever.yaml"},
+        {"cfg", kBase + "ompl_app: {problem: no_such.cfg}\n", "no_such.cfg"},
     };
     std::ofstream(::testing::TempDir() + "flatlattice_scene_trunc.ply", std::ios::binary)
         << "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty "
@@ -170,4 +173,127 @@ TEST(Scene, BadScenesNameTheCulprit)
                                    "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n");
     EXPECT_NE(errorOf(fast).find("beyond the limits"), std::string::npos) << errorOf(fast);
     EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_none.yaml").find("cannot be read"), std::string::npos);
+}
+
+namespace
+{
+    /// A cube as triangles, in OBJ text, vertices offset by `first`.
+    std::string cubeObj(const flatlattice::Vec3 &lo, const flatlattice::Vec3 &hi, int first)
+    {
+        std::ostringstream s;
+        for (int i = 0; i < 8; ++i)
+            s << "v " << (i & 1 ? hi.x() : lo.x()) << " " << (i & 2 ? hi.y() : lo.y()) << " "
+              << (i & 4 ? hi.z() : lo.z()) << "\n";
+        const int f[12][3] = {{0, 1, 3}, {0, 3, 2}, {4, 6, 7}, {4, 7, 5}, {0, 4, 5}, {0, 5, 1},
+                              {2, 3, 7}, {2, 7, 6}, {0, 2, 6}, {0, 6, 4}, {1, 5, 7}, {1, 7, 3}};
+        for (const auto &t : f)
+            s << "f " << t[0] + first << " " << t[1] + first << " " << t[2] + first << "\n";
+        return s.str();
+    }
+}  // namespace
+
+TEST(Scene, ReadsAnOmplAppProblemInInches)
+{
+    // an environment of our own making in OMPL.app's style: a pillar in inches, a [problem] file
+    write("app_world.obj", cubeObj(flatlattice::Vec3(-10, -10, -60), flatlattice::Vec3(10, 10, 60), 1));
+    write("app.cfg",
+          "# made for this test\n[problem]\nrobot = quadrotor.dae\nworld = flatlattice_scene_app_world.obj\n"
+          "start.x = -60\nstart.y = 0\nstart.z = 0\nstart.theta = 0\n"
+          "goal.x = 60\ngoal.y = 0\ngoal.z = 0\n"
+          "volume.min.x = -80\nvolume.min.y = -40\nvolume.min.z = -20\n"
+          "volume.max.x = 80\nvolume.max.y = 40\nvolume.max.z = 20\n[planner]\nplanner = RRT\n");
+    const std::string path = write("app.yaml",
+                                   "ompl_app: {problem: flatlattice_scene_app.cfg, scale: 0.0254}\n"
+                                   "body: {radius: 0.1, half_height: 0.05}\n"
+                                   "goal: {tolerance: 0.2}\n"
+                                   "planner: {order: 2, tau: 0.3, u_max: 2, rho: 10}\n");
+    const Scene s = Scene::load(path);
+    EXPECT_EQ(s.dim, 3u);
+    EXPECT_NEAR((s.boundsLow - flatlattice::Vec3(-2.032, -1.016, -0.508)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((s.start.p() - flatlattice::Vec3(-1.524, 0, 0)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((s.goal - flatlattice::Vec3(1.524, 0, 0)).norm(), 0.0, 1e-12);
+    ASSERT_EQ(s.meshTriangles.size(), 36u);
+    EXPECT_NEAR(s.meshTriangles.front().cwiseAbs().maxCoeff(), 1.524, 1e-9);  // scaled
+    const auto planning = flatlattice::makeScenePlanning(s);
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ompl::base::plannerNonTerminatingCondition()),
+              ompl::base::PlannerStatus::EXACT_SOLUTION);
+    // around the pillar, not through it
+    const auto &traj = *dynamic_cast<flatlattice::LatticePlanner &>(*planning.planner).getTrajectory();
+    for (const auto &sample : traj.sample(0.01))
+        EXPECT_FALSE(sample.state.p().head<2>().cwiseAbs().maxCoeff() < 0.254 + 0.1 - 1e-9) << sample.t;
+
+    write("app_bad.cfg",
+          "[problem]\nworld = flatlattice_scene_app_world.obj\nstart.x = 1\nstart.y = 2\ngoal.x = 1\n"
+          "goal.y = 2\ngoal.z = 0\n");
+    EXPECT_NE(errorOf(write("app_bad.yaml",
+                            "ompl_app: {problem: flatlattice_scene_app_bad.cfg}\n"
+                            "body: {radius: 0.1, half_height: 0.05}\ngoal: {tolerance: 0.2}\n"))
+                  .find("[problem] needs 'start.z'"),
+              std::string::npos);
+    write("app_num.cfg", "[problem]\nworld = w.obj\nstart.x = one\n");
+    EXPECT_NE(errorOf(write("app_num.yaml",
+                            "ompl_app: {problem: flatlattice_scene_app_num.cfg}\n"
+                            "body: {radius: 0.1, half_height: 0.05}\ngoal: {tolerance: 0.2}\n"))
+                  .find("'start.x' must be a finite number (got 'one')"),
+              std::string::npos);
+}
+
+TEST(Scene, ThreeDimensionalOccupancyMapsAreExactBoxes)
+{
+    // a 3-D grid in the authors' format: a wall of occupied cells at x in [1.0, 1.1) with a hole
+    std::ostringstream g;
+    g << "- start: [0.5, 0.5, 0.5]\n- goal: [1.5, 0.5, 0.5]\n- origin: [0, 0, 0]\n- dim: [20, 10, 10]\n"
+         "- resolution: 0.1\n- data: [";
+    for (int z = 0; z < 10; ++z)
+        for (int y = 0; y < 10; ++y)
+            for (int x = 0; x < 20; ++x)
+            {
+                const bool hole = y >= 3 && y < 7 && z >= 3 && z < 7;
+                g << (x + y + z ? ", " : "") << (x == 10 && !hole ? 100 : 0);
+            }
+    g << "]\n";
+    write("grid3.yaml", g.str());
+    const std::string path = write("grid3scene.yaml",
+                                   "bounds: {min: [0.1, 0.1, 0.1], max: [1.9, 0.9, 0.9]}\n"
+                                   "obstacles:\n  - occupancy_map: flatlattice_scene_grid3.yaml\n"
+                                   "body: {radius: 0.1, half_height: 0.05}\n"
+                                   "start: {position: [0.5, 0.5, 0.5]}\n"
+                                   "goal: {position: [1.5, 0.5, 0.5], tolerance: 0.15}\n"
+                                   "planner: {order: 1, tau: 0.1, u_max: 1, rho: 1}\n");
+    const Scene s = Scene::load(path);
+    // the OctoMap equals the cells as boxes
+    const flatlattice::OccupancyGrid grid =
+        flatlattice::OccupancyGrid::load(::testing::TempDir() + "flatlattice_scene_grid3.yaml");
+    flatlattice::FclObstacles boxes;
+    for (int z = 0; z < 10; ++z)
+        for (int y = 0; y < 10; ++y)
+        {
+            const flatlattice::Vec3 c(1.05, 0.05 + 0.1 * y, 0.05 + 0.1 * z);
+            if (grid.blocked(c))
+                boxes.addBox(c, flatlattice::Vec3::Constant(0.1));
+        }
+    const flatlattice::EllipsoidBody body(0.1, 0.05);
+    int hits = 0;
+    for (int i = 0; i < 400; ++i)
+    {
+        flatlattice::BodyPose pose;
+        pose.position = flatlattice::Vec3(0.8 + 0.0015 * i, 0.1 + 0.002 * i, 0.9 - 0.0017 * i);
+        const bool expected = boxes.collides(body, pose);
+        hits += expected;
+        EXPECT_EQ(s.obstacles->collides(body, pose), expected) << i;
+    }
+    EXPECT_GT(hits, 20);
+    const auto planning = flatlattice::makeScenePlanning(s);
+    planning.planner->setup();
+    EXPECT_EQ(planning.planner->solve(ompl::base::plannerNonTerminatingCondition()),
+              ompl::base::PlannerStatus::EXACT_SOLUTION);  // through the hole
+    // an origin off the resolution's multiples cannot become an OctoMap
+    std::string shifted = g.str();
+    shifted.replace(shifted.find("origin: [0, 0, 0]"), 17, "origin: [0.05, 0, 0]");
+    write("grid3s.yaml", shifted);
+    flatlattice::FclObstacles f;
+    EXPECT_THROW(
+        f.addOccupancyGrid(flatlattice::OccupancyGrid::load(::testing::TempDir() + "flatlattice_scene_grid3s.yaml")),
+        std::invalid_argument);
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "flatlattice/Obstacles.h"
+#include "flatlattice/OccupancyGrid.h"
 
 #include <Eigen/Geometry>
 
@@ -63,6 +64,11 @@ namespace flatlattice
         void addMeshFile(const std::string &path, const ModelPlacement &placement = {});
         /// An OctoMap binary (.bt) or full (.ot) file. @throws std::runtime_error naming the file
         void addOctomapFile(const std::string &path);
+
+        /// The occupied cells of a 3-D OccupancyGrid as an OctoMap of the grid's resolution (exact
+        /// boxes). @throws std::invalid_argument for a 2-D grid, or an origin that is not a whole
+        /// multiple of the resolution (OctoMap's cells are aligned with the world's origin)
+        void addOccupancyGrid(const OccupancyGrid &grid);
 
         std::size_t objectCount() const;
 

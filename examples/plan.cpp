@@ -18,13 +18,16 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -221,7 +224,34 @@ int main(int argc, char **argv)
                      scenePath.c_str(), setupTime, scene.obstacleEntries.size(), timeLimit);
 
         const auto t1 = Clock::now();
+        // progress on stderr every two seconds of a long search (the progress properties are
+        // thread-safe to read while the planner runs)
+        std::mutex mutex;
+        std::condition_variable wake;
+        bool done = false;
+        std::thread reporter(
+            [&]
+            {
+                const auto &props = planning.planner->getPlannerProgressProperties();
+                std::unique_lock<std::mutex> lock(mutex);
+                while (!wake.wait_for(lock, std::chrono::seconds(2), [&] { return done; }))
+                {
+                    std::string line =
+                        "flatlattice-plan: planning for " + std::to_string(since(t1)).substr(0, 4) + " s";
+                    for (const char *key : {"expansions INTEGER", "open states INTEGER"})
+                        if (props.count(key))
+                            line += ", " + std::string(key).substr(0, std::string(key).find(' ', 5)) + " " +
+                                    props.at(key)();
+                    std::fprintf(stderr, "%s\n", line.c_str());
+                }
+            });
         const ob::PlannerStatus status = planning.planner->solve(ob::timedPlannerTerminationCondition(timeLimit));
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            done = true;
+        }
+        wake.notify_all();
+        reporter.join();
         const double solveTime = since(t1);
         auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
 

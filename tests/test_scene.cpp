@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <ompl/util/Console.h>
 
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -139,6 +140,11 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"missing", kBase + "obstacles:\n  - point_cloud: no_such_cloud.ply\n", "no_such_cloud.ply"},
         {"truncated", kBase + "obstacles:\n  - point_cloud: flatlattice_scene_trunc.ply\n", "truncated"},
         {"mesh", kBase + "obstacles:\n  - mesh: no_such_mesh.stl\n", "no_such_mesh.stl"},
+        {"truncmesh", kBase + "obstacles:\n  - mesh: flatlattice_scene_trunc.stl\n", "flatlattice_scene_trunc.stl"},
+        {"goalout",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [7, 0, 1.5], tolerance: 0.5}\n",
+         "the goal is outside the bounds"},
         {"startout",
          "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
          "start: {position: [-1, 0, 1.5]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n",
@@ -158,6 +164,16 @@ TEST(Scene, BadScenesNameTheCulprit)
     std::ofstream(::testing::TempDir() + "flatlattice_scene_trunc.ply", std::ios::binary)
         << "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty "
            "float z\nend_header\n12345678";
+    {
+        // a binary STL that promises 10 triangles and holds one
+        std::ofstream stl(::testing::TempDir() + "flatlattice_scene_trunc.stl", std::ios::binary);
+        const std::string header(80, ' ');
+        const std::uint32_t count = 10;
+        stl.write(header.data(), 80);
+        stl.write(reinterpret_cast<const char *>(&count), 4);
+        const std::string one(50, '\0');
+        stl.write(one.data(), 50);
+    }
     for (const Case &c : cases)
     {
         const std::string path = write(c.name + ".yaml", c.text);

@@ -14,6 +14,8 @@
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/OccupancyGrid.h>
 
+#include "Queries.h"
+
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/util/Console.h>
@@ -81,23 +83,10 @@ int main(int argc, char **argv)
                 double cost = 0.0;
                 for (int r = 0; r < runs; ++r)
                 {
-                    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-                    ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
-                    flatlattice::FlatState s, g;
-                    s.p() = grid->start();
-                    g.p() = grid->goal();
-                    space->setFlatState(start.get(), s);
-                    space->setFlatState(goal.get(), g);
-                    pdef->addStartState(start);
-                    pdef->setGoalState(goal, 0.5);
                     flatlattice::LatticePlanner planner(si);
-                    planner.setTau(1.0);
-                    planner.setUMax(0.5);
-                    planner.setUSamples(1);
-                    planner.setRho(10.0);
+                    const auto pdef = flatlattice::bench::corridorQuery(si, *grid, planner);
                     planner.setEpsilon(epsilon);
                     planner.setGoalPositionNorm(variant_.goalNorm);
-                    planner.setProblemDefinition(pdef);
                     planner.setup();
                     const auto a = std::chrono::steady_clock::now();
                     const auto status = planner.solve(ob::plannerNonTerminatingCondition());

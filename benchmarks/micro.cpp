@@ -9,6 +9,8 @@
 #include <flatlattice/OccupancyGrid.h>
 #include <flatlattice/PointCloudObstacles.h>
 
+#include "Queries.h"
+
 #include <benchmark/benchmark.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
@@ -197,21 +199,8 @@ namespace
         unsigned long long expansions = 0;
         for (auto _ : state)
         {
-            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-            ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
-            flatlattice::FlatState s, g;
-            s.p() = grid->start();
-            g.p() = grid->goal();
-            space->setFlatState(start.get(), s);
-            space->setFlatState(goal.get(), g);
-            pdef->addStartState(start);
-            pdef->setGoalState(goal, 0.5);
             flatlattice::LatticePlanner planner(si);
-            planner.setTau(1.0);
-            planner.setUMax(0.5);
-            planner.setUSamples(1);
-            planner.setRho(10.0);
-            planner.setProblemDefinition(pdef);
+            const auto pdef = flatlattice::bench::corridorQuery(si, *grid, planner);
             planner.setup();
             if (planner.solve(ob::plannerNonTerminatingCondition()) != ob::PlannerStatus::EXACT_SOLUTION)
                 state.SkipWithError("no solution");

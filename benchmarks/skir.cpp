@@ -13,6 +13,8 @@
 #include <flatlattice/PointCloudIO.h>
 #include <flatlattice/PointCloudObstacles.h>
 
+#include "Queries.h"
+
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/util/Console.h>
@@ -110,22 +112,8 @@ int main(int argc, char **argv)
             std::optional<flatlattice::Trajectory> trajectory;
             for (int r = 0; r < runs; ++r)
             {
-                auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-                ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
-                flatlattice::FlatState s, g;
-                s.p() = flatlattice::Vec3(5.5, 5.5, 0.5);
-                s.v() = flatlattice::Vec3(1, 0, 0);
-                g.p() = flatlattice::Vec3(1.5, 1.5, 5.5);
-                space->setFlatState(start.get(), s);
-                space->setFlatState(goal.get(), g);
-                pdef->addStartState(start);
-                pdef->setGoalState(goal, 0.5);
                 flatlattice::LatticePlanner planner(si);
-                planner.setTau(1.0);
-                planner.setUMax(1.0);
-                planner.setUSamples(1);
-                planner.setRho(10.0);
-                planner.setProblemDefinition(pdef);
+                const auto pdef = flatlattice::bench::skirQuery(si, planner);
                 planner.setup();
                 const auto a = Clock::now();
                 const auto status = planner.solve(ob::plannerNonTerminatingCondition());

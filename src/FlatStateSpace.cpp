@@ -2,6 +2,8 @@
 
 #include "Validate.h"
 
+#include <ompl/base/ScopedState.h>
+
 #include <string>
 
 namespace flatlattice
@@ -221,5 +223,19 @@ namespace flatlattice
         double *values = state->as<ob::RealVectorStateSpace::StateType>()->values;
         for (unsigned int i = 0; i < dim; ++i)
             values[i] = s.p()[i];
+    }
+
+    ompl::base::ProblemDefinitionPtr makeProblemDefinition(const ompl::base::SpaceInformationPtr &si,
+                                                           const FlatState &start, const FlatState &goal,
+                                                           double tolerance)
+    {
+        const auto *space = si->getStateSpace().get();
+        ompl::base::ScopedState<> s(si), g(si);
+        writeFlatState(space, start, s.get());
+        writeFlatState(space, goal, g.get());
+        auto pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
+        pdef->addStartState(s);
+        pdef->setGoalState(g, tolerance);
+        return pdef;
     }
 }  // namespace flatlattice

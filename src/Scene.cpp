@@ -708,7 +708,6 @@ namespace flatlattice
         }
         out.planner = planner;
 
-        out.pdef = std::make_shared<ompl::base::ProblemDefinition>(out.si);
         ompl::base::ScopedState<FlatStateSpace> start(out.space), goal(out.space);
         out.space->setFlatState(start.get(), scene.start);
         out.space->setFlatState(goal.get(), scene.goalState);
@@ -720,8 +719,7 @@ namespace flatlattice
             fail("the goal is outside the bounds or beyond the limits");
         if (!out.si->isValid(goal.get()))
             fail("the goal is in collision");
-        out.pdef->addStartState(start);
-        out.pdef->setGoalState(goal, scene.goalTolerance);
+        out.pdef = makeProblemDefinition(out.si, scene.start, scene.goalState, scene.goalTolerance);
         planner->setProblemDefinition(out.pdef);
         return out;
     }

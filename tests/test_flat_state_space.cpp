@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalState.h>
 
 #include <cmath>
 #include <limits>
@@ -139,4 +140,25 @@ TEST(FlatStateSpace, RejectsBadArguments)
         EXPECT_NE(std::string(e.what()).find("acceleration limit"), std::string::npos);
         EXPECT_NE(std::string(e.what()).find("-7"), std::string::npos);
     }
+}
+
+TEST(FlatStateSpace, ProblemDefinitionFromFlatStates)
+{
+    for (unsigned int order : {1u, 3u})
+    {
+        auto space = std::make_shared<FlatStateSpace>(3, order);
+        auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+        FlatState s, g;
+        s.p() = Vec3(1, 2, 3);
+        s.v() = Vec3(0.5, 0, 0);
+        g.p() = Vec3(-1, 0, 2);
+        const auto pdef = flatlattice::makeProblemDefinition(si, s, g, 0.25);
+        ASSERT_EQ(pdef->getStartStateCount(), 1u);
+        EXPECT_TRUE(space->getFlatState(pdef->getStartState(0)).equalTo(s, order));
+        const auto *goal = pdef->getGoal()->as<ompl::base::GoalState>();
+        EXPECT_TRUE(space->getFlatState(goal->getState()).equalTo(g, order));
+        EXPECT_DOUBLE_EQ(goal->getThreshold(), 0.25);
+    }
+    auto plain = std::make_shared<ompl::base::SpaceInformation>(std::make_shared<ompl::base::RealVectorStateSpace>(5));
+    EXPECT_THROW(flatlattice::makeProblemDefinition(plain, FlatState{}, FlatState{}, 0.1), std::invalid_argument);
 }

@@ -59,15 +59,10 @@ namespace
         settings.mode = mode;
         si->setStateValidityChecker(std::make_shared<flatlattice::EllipsoidValidityChecker>(si, body, cloud, settings));
         si->setup();
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        ob::ScopedState<flatlattice::FlatStateSpace> start(space), goal(space);
         flatlattice::FlatState s, g;
         s.p() = Vec3(0.5, 0, 1.5);
         g.p() = Vec3(3.5, 0, 1.5);
-        space->setFlatState(start.get(), s);
-        space->setFlatState(goal.get(), g);
-        pdef->addStartState(start);
-        pdef->setGoalState(goal, 0.3);
+        const auto pdef = flatlattice::makeProblemDefinition(si, s, g, 0.3);
         flatlattice::LatticePlanner planner(si);
         planner.setTau(0.2);
         planner.setUMax(10.0);

@@ -4,6 +4,7 @@
 
 #include "flatlattice/Types.h"
 
+#include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ProjectionEvaluator.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
@@ -90,6 +91,12 @@ namespace flatlattice
     /// Writes the derivatives the space holds.
     /// @throws std::invalid_argument when flatDimensionOf(space) is 0
     void writeFlatState(const ompl::base::StateSpace *space, const FlatState &s, ompl::base::State *state);
+    /// A ProblemDefinition with one start and a GoalState (threshold `tolerance`) from flat states,
+    /// for a FlatStateSpace or a 2-D/3-D RealVectorStateSpace.
+    /// @throws std::invalid_argument when flatDimensionOf(space) is 0
+    ompl::base::ProblemDefinitionPtr makeProblemDefinition(const ompl::base::SpaceInformationPtr &si,
+                                                           const FlatState &start, const FlatState &goal,
+                                                           double tolerance);
     /// @}
 
     /// @brief Projection of a flat state (or a plain RealVectorStateSpace state) onto its position.

@@ -3,6 +3,7 @@
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Flatness.h"
 
+#include "SkipAhead.h"
 #include "Validate.h"
 
 #include <ompl/base/SpaceInformation.h>
@@ -20,9 +21,6 @@ namespace flatlattice
     {
         /// Default certified margin as a fraction of the smallest semi-axis.
         constexpr double kDefaultMarginFraction = 0.25;
-        /// Shrinks a ratio by more than its rounding error, so a skip never reaches an instant
-        /// exactly `clear` away.
-        constexpr double kRoundingGuard = 1.0 - 1e-12;
     }  // namespace
 
     EllipsoidValidityChecker::EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si,
@@ -189,8 +187,7 @@ namespace flatlattice
                 // i = 0 with clear > speed T: the whole primitive at once).
                 if (step <= 0.0)
                     break;
-                const double ahead = std::ceil(clear / step * kRoundingGuard) - 1.0;
-                i += 1 + static_cast<unsigned int>(std::min(ahead, static_cast<double>(n)));
+                i += detail::instantsToAdvance(clear, step, n);
                 continue;
             }
             if (obstacles_->collides(body_, pose, delta))

@@ -2,6 +2,7 @@
 
 #include "flatlattice/FlatStateSpace.h"
 
+#include "SkipAhead.h"
 #include "Validate.h"
 
 #include <ompl/base/SpaceInformation.h>
@@ -16,8 +17,6 @@ namespace flatlattice
     {
         /// Default spacing of checked positions, in cells.
         constexpr double kDefaultSpacingCells = 0.5;
-        /// Shrinks a ratio by more than its rounding error (see EllipsoidValidityChecker).
-        constexpr double kRoundingGuard = 1.0 - 1e-12;
     }  // namespace
 
     GridValidityChecker::GridValidityChecker(const ompl::base::SpaceInformationPtr &si,
@@ -71,9 +70,7 @@ namespace flatlattice
             }
             if (step <= 0.0)
                 break;
-            // later instants j with (j - i) step < clear are free as well
-            const double ahead = std::ceil(clear / step * kRoundingGuard) - 1.0;
-            i += 1 + static_cast<unsigned int>(std::min(std::max(ahead, 0.0), static_cast<double>(n)));
+            i += detail::instantsToAdvance(clear, step, n);  // later instants nearer than clear are free too
         }
         return true;
     }

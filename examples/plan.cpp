@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <sstream>
@@ -148,6 +149,45 @@ namespace
         return j;
     }
 
+    /// Prints `what()` on stderr every two seconds while it lives: progress of long work only
+    /// (a quick run, or bad input, prints nothing).
+    class Ticker
+    {
+    public:
+        explicit Ticker(std::function<std::string()> what) : what_(std::move(what)), thread_([this] { run(); }) {}
+        ~Ticker()
+        {
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                done_ = true;
+            }
+            wake_.notify_all();
+            thread_.join();
+        }
+        Ticker(const Ticker &) = delete;
+        Ticker &operator=(const Ticker &) = delete;
+
+    private:
+        void run()
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            while (!wake_.wait_for(lock, std::chrono::seconds(2), [this] { return done_; }))
+                std::fprintf(stderr, "flatlattice-plan: %s\n", what_().c_str());
+        }
+        std::function<std::string()> what_;
+        std::mutex mutex_;
+        std::condition_variable wake_;
+        bool done_ = false;
+        std::thread thread_;  // last: starts once the rest is ready
+    };
+
+    std::string seconds(double s)
+    {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.0f s", s);
+        return text;
+    }
+
     std::vector<std::pair<std::string, std::string>> parseSets(const std::vector<std::string> &sets)
     {
         std::vector<std::pair<std::string, std::string>> out;
@@ -209,6 +249,7 @@ int main(int argc, char **argv)
         flatlattice::ScenePlanning planning;
         try
         {
+            const Ticker loading([&] { return "loading " + scenePath + " for " + seconds(since(t0)); });
             scene = flatlattice::Scene::load(scenePath);
             planning = flatlattice::makeScenePlanning(scene, plannerName, overrides);
             planning.planner->setup();
@@ -224,34 +265,21 @@ int main(int argc, char **argv)
                      scenePath.c_str(), setupTime, scene.obstacleEntries.size(), timeLimit);
 
         const auto t1 = Clock::now();
-        // progress on stderr every two seconds of a long search (the progress properties are
-        // thread-safe to read while the planner runs)
-        std::mutex mutex;
-        std::condition_variable wake;
-        bool done = false;
-        std::thread reporter(
-            [&]
-            {
-                const auto &props = planning.planner->getPlannerProgressProperties();
-                std::unique_lock<std::mutex> lock(mutex);
-                while (!wake.wait_for(lock, std::chrono::seconds(2), [&] { return done; }))
-                {
-                    std::string line =
-                        "flatlattice-plan: planning for " + std::to_string(since(t1)).substr(0, 4) + " s";
-                    for (const char *key : {"expansions INTEGER", "open states INTEGER"})
-                        if (props.count(key))
-                            line += ", " + std::string(key).substr(0, std::string(key).find(' ', 5)) + " " +
-                                    props.at(key)();
-                    std::fprintf(stderr, "%s\n", line.c_str());
-                }
-            });
-        const ob::PlannerStatus status = planning.planner->solve(ob::timedPlannerTerminationCondition(timeLimit));
+        ob::PlannerStatus status;
         {
-            std::lock_guard<std::mutex> lock(mutex);
-            done = true;
+            // the progress properties are thread-safe to read while the planner runs
+            const auto &props = planning.planner->getPlannerProgressProperties();
+            const Ticker planningTicker(
+                [&]
+                {
+                    std::string line = "planning for " + seconds(since(t1));
+                    for (const std::string key : {"expansions INTEGER", "open states INTEGER"})
+                        if (props.count(key))
+                            line += ", " + key.substr(0, key.rfind(' ')) + " " + props.at(key)();
+                    return line;
+                });
+            status = planning.planner->solve(ob::timedPlannerTerminationCondition(timeLimit));
         }
-        wake.notify_all();
-        reporter.join();
         const double solveTime = since(t1);
         auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
 

@@ -95,6 +95,18 @@ namespace
     }
 
     const Obstacles kPillar{{{Vec3(3.0, 0.0, 0.0), 1.0}}};
+
+    /// Up to three random discs in the 2-D test box, none touching the start at the origin.
+    Obstacles randomDiscs(flatlattice::test::Random &rng)
+    {
+        Obstacles obstacles;
+        for (int i = 0; i < 3; ++i)
+            obstacles.balls.push_back({rng.vector(2.5, 2), rng.uniform(0.3, 0.8)});
+        obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
+                                             [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
+                              obstacles.balls.end());
+        return obstacles;
+    }
 }  // namespace
 
 class LatticePlannerGeometric : public ::testing::TestWithParam<std::tuple<unsigned int, unsigned int>>
@@ -203,12 +215,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         const unsigned int order = 1 + trial % 3;
         auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
         space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
-        Obstacles obstacles;
-        for (int i = 0; i < 3; ++i)
-            obstacles.balls.push_back({rng.vector(2.5, 2), rng.uniform(0.3, 0.8)});
-        obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
-                                             [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
-                              obstacles.balls.end());
+        const Obstacles obstacles = randomDiscs(rng);
         // the goal: the end of a random lattice walk from the start
         const double tau = 0.5, uMax = 1.0;
         flatlattice::Trajectory walk(2, order, FlatState{});
@@ -264,12 +271,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
         const double jMax = 3.0;
         auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, jMax});
         space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
-        Obstacles obstacles;
-        for (int i = 0; i < 3; ++i)
-            obstacles.balls.push_back({rng.vector(2.5, 2), rng.uniform(0.3, 0.8)});
-        obstacles.balls.erase(std::remove_if(obstacles.balls.begin(), obstacles.balls.end(),
-                                             [](const auto &b) { return b.first.norm() < b.second + 0.2; }),
-                              obstacles.balls.end());
+        const Obstacles obstacles = randomDiscs(rng);
         const Vec3 goal = rng.vector(2.5, 2);
         const double radius = rng.uniform(0.3, 0.8);
         if (!obstacles.free(goal))

@@ -291,6 +291,7 @@ int main(int argc, char **argv)
         summary["setup_time_s"] = setupTime;
         summary["order"] = scene.order;
         summary["expansions"] = lattice != nullptr ? lattice->expansions() : 0;
+        summary["prior_expansions"] = lattice != nullptr ? lattice->priorExpansions() : 0;
         AtomicWriter writer(outDir);
         int exitCode = 0;
         const auto &trajectory =

@@ -4,6 +4,7 @@
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
 
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/PathControl.h>
@@ -56,6 +57,46 @@ namespace flatlattice
         /// kBinomial[n][k] = C(n, k) for n <= 4.
         constexpr long long kBinomial[kMaxOrder + 1][kMaxOrder + 1] = {
             {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+
+        /// The validity of a lower-order state (the prior search of hierarchical mode): the state
+        /// padded with zero derivatives, checked by the original SpaceInformation's checker.
+        class LowerOrderChecker : public ob::StateValidityChecker
+        {
+        public:
+            LowerOrderChecker(const ob::SpaceInformationPtr &lower, ob::SpaceInformationPtr original)
+              : ob::StateValidityChecker(lower), original_(std::move(original))
+            {
+            }
+            bool isValid(const ob::State *state) const override
+            {
+                const FlatState s = readFlatState(si_->getStateSpace().get(), state);
+                ob::ScopedState<> padded(original_);
+                writeFlatState(original_->getStateSpace().get(), s, padded.get());
+                return original_->isValid(padded.get());
+            }
+
+        private:
+            ob::SpaceInformationPtr original_;
+        };
+
+        /// The same, for an original checker that validates whole primitives: primitives of any
+        /// order go to it unchanged.
+        class LowerOrderWholeChecker : public LowerOrderChecker, public PrimitiveValidityChecker
+        {
+        public:
+            LowerOrderWholeChecker(const ob::SpaceInformationPtr &lower, ob::SpaceInformationPtr original,
+                                   const PrimitiveValidityChecker *whole)
+              : LowerOrderChecker(lower, std::move(original)), whole_(whole)
+            {
+            }
+            bool isPrimitiveValid(const Primitive &primitive) const override
+            {
+                return whole_->isPrimitiveValid(primitive);
+            }
+
+        private:
+            const PrimitiveValidityChecker *whole_;
+        };
     }  // namespace
 
     struct LatticePlanner::Search
@@ -69,6 +110,7 @@ namespace flatlattice
             int parent;
             int control;
             bool closed;
+            double t;  // time along the best path found so far (the hierarchical heuristic uses it)
         };
 
         Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
@@ -98,6 +140,7 @@ namespace flatlattice
         double radius = 0.0;
         int closest = 0;
         double closestDistance = std::numeric_limits<double>::infinity();
+        std::optional<Trajectory> prior;  // the lower-order plan of hierarchical mode
     };
 
     LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
@@ -147,6 +190,8 @@ namespace flatlattice
                              &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
         declareParam<int>("goal_position_norm", this, &LatticePlanner::setGoalPositionNorm,
                           &LatticePlanner::getGoalPositionNorm, "0,2");
+        declareParam<bool>("hierarchical", this, &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
+                           "0,1");
         declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
                                    &LatticePlanner::getMaxExpansions, "1:1000:100000000");
         declareParam<unsigned int>("collision_samples", this, &LatticePlanner::setCollisionSamples,
@@ -165,6 +210,8 @@ namespace flatlattice
                                        return s.str();
                                    });
         addPlannerProgressProperty("search exhausted BOOLEAN", [this] { return exhausted_.load() ? "1" : "0"; });
+        addPlannerProgressProperty("prior expansions INTEGER",
+                                   [this] { return std::to_string(priorExpansions_.load()); });
     }
 
     LatticePlanner::~LatticePlanner() = default;
@@ -260,6 +307,16 @@ namespace flatlattice
         if (norm != 0 && norm != 2)
             detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm);
         goalPerAxis_ = norm == 0;
+        clear();
+    }
+    void LatticePlanner::setHierarchical(bool on)
+    {
+        hierarchical_ = on;
+        clear();
+    }
+    void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
+    {
+        givenPrior_ = std::move(prior);
         clear();
     }
     void LatticePlanner::setMaxExpansions(unsigned int n)
@@ -428,6 +485,63 @@ namespace flatlattice
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
 
+    std::optional<Trajectory> LatticePlanner::priorFor(const FlatState &start, const FlatState &goal, double radius,
+                                                       const ob::PlannerTerminationCondition &ptc)
+    {
+        if (givenPrior_)
+        {
+            if (givenPrior_->dim() != dim_)
+                throw ompl::Exception(getName(), "the prior trajectory's dimension differs from the space's");
+            return givenPrior_;
+        }
+        if (order_ < 2 || flatSpace_ == nullptr || epsilon_ == 0.0)
+        {
+            OMPL_WARN(
+                "%s: hierarchical planning needs order >= 2 on a FlatStateSpace and epsilon > 0; planning "
+                "with the plain heuristic",
+                getName().c_str());
+            return std::nullopt;
+        }
+        // the same problem one order lower, through the same obstacles and limits
+        auto space = std::make_shared<FlatStateSpace>(dim_, order_ - 1, FlatLimits{limits_[1], limits_[2], limits_[3]});
+        space->setPositionBounds(positionLow_, positionHigh_);
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        if (wholeChecker_ != nullptr)
+            si->setStateValidityChecker(std::make_shared<LowerOrderWholeChecker>(si, si_, wholeChecker_));
+        else
+            si->setStateValidityChecker(std::make_shared<LowerOrderChecker>(si, si_));
+        si->setStateValidityCheckingResolution(si_->getStateValidityCheckingResolution());
+        si->setup();
+        FlatState s = start, g = goal;
+        for (unsigned int m = order_ - 1; m < kMaxOrder; ++m)
+            s.d[m] = g.d[m] = Vec3::Zero();
+        LatticePlanner lower(si);
+        lower.setTau(tau_);
+        lower.setUSamples(uSamples_);
+        lower.setRho(rho_);
+        lower.setEpsilon(epsilon_);
+        lower.setLimitNorm(getLimitNorm());
+        lower.setGoalPositionNorm(getGoalPositionNorm());
+        lower.setGoalVelocityTolerance(goalVelocityTolerance_);
+        lower.setGoalAccelerationTolerance(goalAccelerationTolerance_);
+        lower.setMaxExpansions(maxExpansions_);
+        lower.setCollisionSamples(collisionSamples_);
+        lower.setHierarchical(hierarchical_);  // a chain down to velocity control
+        lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
+        lower.setup();
+        const ob::PlannerStatus status = lower.solve(ptc);
+        priorExpansions_ = lower.expansions() + lower.priorExpansions();
+        if (status != ob::PlannerStatus::EXACT_SOLUTION || !lower.getTrajectory())
+        {
+            OMPL_WARN("%s: the order-%u prior found no solution (%s); planning with the plain heuristic",
+                      getName().c_str(), order_ - 1, status.asString().c_str());
+            return std::nullopt;
+        }
+        OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order_ - 1,
+                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(rho_), priorExpansions_.load());
+        return lower.getTrajectory();
+    }
+
     ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
     {
         checkValidity();
@@ -515,10 +629,20 @@ namespace flatlattice
         };
         // The per-axis goal box lies in the ball of radius sqrt(dim) times its half-width.
         const double ballRadius = goalPerAxis_ ? search->radius * std::sqrt(static_cast<double>(dim_)) : search->radius;
-        auto heuristic = [&](const FlatState &s)
+        priorExpansions_ = 0;
+        if (hierarchical_ && search->hasGoalState)
+            search->prior = priorFor(start, search->goal, search->radius, ptc);
+        auto heuristic = [&](const FlatState &s, double t)
         {
             if (!search->hasGoalState || epsilon_ == 0.0)
                 return 0.0;
+            if (search->prior && t < search->prior->duration())
+            {
+                // RA-L 2018 eq. 23-25: LQMT to the prior's state at t (its continuous derivatives
+                // fixed), plus the prior's remaining time cost
+                return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
+                       rho_ * (search->prior->duration() - t);
+            }
             // admissible LQMT bound to the goal ball, target derivatives free (Lqmt::costToBall)
             return search->lqmt.costToBall(s, search->goal.p(), ballRadius);
         };
@@ -547,7 +671,7 @@ namespace flatlattice
 
         using Entry = std::pair<double, int>;  // (f, node)
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-        search->nodes.push_back({start, startKey, 0.0, heuristic(start), -1, -1, false});
+        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0});
         search->index.emplace(startKey, 0);
         open.push({epsilon_ * search->nodes[0].h, 0});
         search->closestDistance = goalDistance(start);
@@ -620,13 +744,18 @@ namespace flatlattice
                     n.g = g + cost;
                     n.parent = current;
                     n.control = static_cast<int>(c);
+                    n.t = search->nodes[current].t + tau_;
+                    if (search->prior)
+                        n.h = heuristic(n.s, n.t);  // it depends on the time
                     open.push({n.g + epsilon_ * n.h, it->second});
                 }
                 else
                 {
                     const FlatState e = p.end();
                     const int id = static_cast<int>(search->nodes.size());
-                    search->nodes.push_back({e, next, g + cost, heuristic(e), current, static_cast<int>(c), false});
+                    const double te = search->nodes[current].t + tau_;
+                    search->nodes.push_back(
+                        {e, next, g + cost, heuristic(e, te), current, static_cast<int>(c), false, te});
                     search->index.emplace(next, id);
                     open.push({g + cost + epsilon_ * search->nodes.back().h, id});
                 }

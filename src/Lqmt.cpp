@@ -18,6 +18,8 @@ namespace flatlattice
         };
         /// Below this relative change of distance the drift adds nothing to the ball bound's first try.
         constexpr double kDriftTolerance = 1e-3;
+        /// Most choices of Young's parameter tried by costToBall.
+        constexpr int kBallRounds = 2;  // a third changed nothing on the skir query (301 expansions)
         /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
         constexpr TableRow kTable[] = {
 #include "LqmtTable.inc"
@@ -106,11 +108,13 @@ namespace flatlattice
         // Every e gives a valid bound; two choices, the better kept: tight at the start's distance
         // from the centre, then tight at the distance of the drift (the zero-input motion) at the
         // duration that minimised the first bound.
-        const LqmtSolution first = bound(radius / (e0 - radius));
-        double best = std::max(0.0, first.cost);
-        if (order_ >= 2 && std::isfinite(first.duration) && first.duration > 0.0)
+        LqmtSolution current = bound(radius / (e0 - radius));
+        double best = std::max(0.0, current.cost), x = e0;
+        for (int round = 1; round < kBallRounds && order_ >= 2; ++round)
         {
-            const double T = first.duration;
+            if (!std::isfinite(current.duration) || current.duration <= 0.0)
+                break;
+            const double T = current.duration;
             Vec3 drift = from.p();
             double f = 1.0;
             for (unsigned int m = 1; m < order_; ++m)
@@ -119,8 +123,11 @@ namespace flatlattice
                 drift += from.d[m] * f;
             }
             const double d = (centre - drift).norm();
-            if (d > radius && std::abs(d - e0) > kDriftTolerance * e0)
-                best = std::max(best, bound(radius / (d - radius)).cost);
+            if (d <= radius || std::abs(d - x) <= kDriftTolerance * x)
+                break;
+            x = d;
+            current = bound(radius / (d - radius));
+            best = std::max(best, current.cost);
         }
         return best;
     }

@@ -355,6 +355,94 @@ TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)
     EXPECT_THROW(planner.setGoalAccelerationTolerance(std::nan("")), std::invalid_argument);
 }
 
+// Hierarchical planning (RA-L 2018, section V): the order-2 plan guides the order-3 search.
+TEST(LatticePlanner, HierarchicalFollowsAPriorAndStaysSound)
+{
+    auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
+    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
+    unsigned long long expansions[2] = {0, 0};
+    double costs[2] = {0, 0};
+    for (int h = 0; h < 2; ++h)
+    {
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([&](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+        LatticePlanner planner(si);
+        planner.setTau(0.3);
+        planner.setUMax(10.0);
+        planner.setUSamples(2);  // 25 controls: where the plain search grows
+        planner.setRho(20.0);
+        ASSERT_TRUE(planner.params().setParam("hierarchical", h == 1 ? "1" : "0"));
+        EXPECT_EQ(planner.isHierarchical(), h == 1);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        expectSound(*planner.getTrajectory(), kPillar, planner, Vec3(6, 0, 0), 0.5);
+        expansions[h] = planner.expansions();
+        costs[h] = planner.getTrajectory()->cost(planner.getRho());
+        if (h == 1)
+        {
+            EXPECT_GT(planner.priorExpansions(), 0u);
+            EXPECT_EQ(planner.getPlannerProgressProperties().at("prior expansions INTEGER")(),
+                      std::to_string(planner.priorExpansions()));
+        }
+    }
+    std::printf("plain: %llu expansions, cost %.2f; hierarchical: %llu expansions, cost %.2f\n", expansions[0],
+                costs[0], expansions[1], costs[1]);
+    EXPECT_LT(expansions[1], expansions[0]);      // the point of the prior, on this problem
+    EXPECT_GE(costs[1], costs[0] * (1 - 1e-12));  // the plain search is resolution-optimal
+}
+
+TEST(LatticePlanner, HierarchicalTakesAGivenPriorAndFallsBack)
+{
+    auto space = makeSpace(2, 2);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([&](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+    // a prior of our own: velocity control around the pillar
+    flatlattice::Trajectory prior(2, 1, FlatState{});
+    prior.append(Vec3(1.5, 1.5, 0), 1.5);
+    prior.append(Vec3(1.5, -1.5, 0), 1.5);
+    prior.append(Vec3(1.0, 0.0, 0), 1.5);
+    LatticePlanner planner(si);
+    planner.setTau(0.5);
+    planner.setHierarchical(true);
+    planner.setPriorTrajectory(prior);
+    planner.setProblemDefinition(pdef);
+    planner.setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.priorExpansions(), 0u);  // given, not planned
+    expectSound(*planner.getTrajectory(), kPillar, planner, Vec3(6, 0, 0), 0.5);
+
+    // a prior of another dimension is misuse
+    planner.setPriorTrajectory(flatlattice::Trajectory(3, 1, FlatState{}));
+    planner.setup();
+    EXPECT_THROW(planner.solve(neverTerminate()), ompl::Exception);
+
+    // velocity control has no lower order: a warning, and the plain heuristic
+    auto plain = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(2));
+    plain->getStateSpace()->as<ob::RealVectorStateSpace>()->setBounds(-1, 7);
+    plain->setStateValidityChecker(
+        [&](const ob::State *st)
+        {
+            const auto *v = st->as<ob::RealVectorStateSpace::StateType>()->values;
+            return kPillar.free(Vec3(v[0], v[1], 0));
+        });
+    plain->setup();
+    auto pdef2 = std::make_shared<ob::ProblemDefinition>(plain);
+    setStartGoal(plain, pdef2, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+    LatticePlanner velocity(plain);
+    velocity.setHierarchical(true);
+    velocity.setProblemDefinition(pdef2);
+    velocity.setup();
+    EXPECT_EQ(velocity.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(velocity.priorExpansions(), 0u);
+}
+
 TEST(LatticePlanner, PlansOnAPlainRealVectorStateSpace)
 {
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);

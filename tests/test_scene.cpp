@@ -156,7 +156,7 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"goalcoll", kBase + "obstacles:\n  - box: {center: [5.5, 0, 1.5], size: [0.2, 0.2, 0.2]}\n",
          "the goal is in collision"},
         {"planner", kBase + "planner: {name: RRTstar}\n", "unknown planner 'RRTstar'"},
-        {"param", kBase + "planner: {hierarchical: true}\n", "has no parameter 'hierarchical'"},
+        {"param", kBase + "planner: {heuristic_weight: 2}\n", "has no parameter 'heuristic_weight'"},
         {"order", kBase + "planner: {order: 7}\n", "planner order must be 1, 2, 3 or 4"},
         {"grid3d", kBase + "obstacles:\n  - occupancy_map: whatever.yaml\n", "whatever.yaml"},
         {"cfg", kBase + "ompl_app: {problem: no_such.cfg}\n", "no_such.cfg"},

@@ -128,6 +128,20 @@ namespace flatlattice
         /// library tests its goal)
         void setGoalPositionNorm(int norm);
         int getGoalPositionNorm() const { return goalPerAxis_ ? 0 : 2; }
+        /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
+        /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
+        /// LQMT cost to the prior's state at t (position and the derivatives the prior holds
+        /// continuously fixed) plus rho times the prior's remaining duration; past the prior's end,
+        /// the plain heuristic. Not admissible: epsilon's bound and resolution optimality no longer
+        /// hold. The prior shares the termination condition; if it fails, the plain heuristic is
+        /// used (logged). The goal stays the real goal region. (default false)
+        void setHierarchical(bool on);
+        bool isHierarchical() const { return hierarchical_; }
+        /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
+        /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on.
+        void setPriorTrajectory(std::optional<Trajectory> prior);
+        /// Expansions of the prior searches of the last solve() (0 without hierarchical mode).
+        unsigned long long priorExpansions() const { return priorExpansions_; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n);
@@ -158,6 +172,8 @@ namespace flatlattice
         bool withinLimits(const Primitive &p) const;
         bool startWithinLimits(const FlatState &s) const;
         ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);
+        std::optional<Trajectory> priorFor(const FlatState &start, const FlatState &goal, double radius,
+                                           const ompl::base::PlannerTerminationCondition &ptc);
         Trajectory trajectoryTo(const Search &search, int node) const;
 
         unsigned int order_{1};
@@ -171,6 +187,8 @@ namespace flatlattice
         double goalVelocityTolerance_;
         double goalAccelerationTolerance_;
         bool goalPerAxis_{false};
+        bool hierarchical_{false};
+        std::optional<Trajectory> givenPrior_;
         unsigned int maxExpansions_;
         unsigned int collisionSamples_{0};
         double pathResolution_{0.0};
@@ -186,6 +204,7 @@ namespace flatlattice
         bool solved_{false};
         std::atomic<unsigned long long> expansions_{0};
         std::atomic<unsigned long long> openStates_{0};
+        std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};
         std::atomic<double> bestCost_;
     };

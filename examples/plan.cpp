@@ -286,7 +286,8 @@ int main(int argc, char **argv)
         nlohmann::json summary;
         summary["scene"] = scenePath;
         summary["planner"] = planning.planner->getName();
-        summary["status"] = status.asString();
+        // OMPL 1.5.2's asString() has no text for ABORT, the planner's "lattice exhausted"
+        summary["status"] = status == ob::PlannerStatus::ABORT ? "Search exhausted" : status.asString();
         summary["solve_time_s"] = solveTime;
         summary["setup_time_s"] = setupTime;
         summary["order"] = scene.order;
@@ -332,9 +333,9 @@ int main(int argc, char **argv)
         writer.add("summary.json", summary.dump(2) + "\n");
         writer.add("scene.json", sceneForPlots(scene).dump() + "\n");
         writer.commit();
-        std::fprintf(stderr, "flatlattice-plan: %s in %.3f s, %llu expansions; wrote %s/\n", status.asString().c_str(),
-                     solveTime, static_cast<unsigned long long>(summary["expansions"].get<unsigned long long>()),
-                     outDir.c_str());
+        std::fprintf(stderr, "flatlattice-plan: %s in %.3f s, %llu expansions; wrote %s/\n",
+                     summary["status"].get<std::string>().c_str(), solveTime,
+                     static_cast<unsigned long long>(summary["expansions"].get<unsigned long long>()), outDir.c_str());
 
         if (trajectory && !noPlot)
         {

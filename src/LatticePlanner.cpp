@@ -526,15 +526,17 @@ namespace flatlattice
         lower.setGoalAccelerationTolerance(goalAccelerationTolerance_);
         lower.setMaxExpansions(maxExpansions_);
         lower.setCollisionSamples(collisionSamples_);
-        lower.setHierarchical(hierarchical_);  // a chain down to velocity control
+        lower.setHierarchical(order_ - 1 >= 2);  // a chain down to velocity control
         lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
         lower.setup();
         const ob::PlannerStatus status = lower.solve(ptc);
         priorExpansions_ = lower.expansions() + lower.priorExpansions();
         if (status != ob::PlannerStatus::EXACT_SOLUTION || !lower.getTrajectory())
         {
+            // (OMPL 1.5.2's asString() has no text for ABORT, our "lattice exhausted")
             OMPL_WARN("%s: the order-%u prior found no solution (%s); planning with the plain heuristic",
-                      getName().c_str(), order_ - 1, status.asString().c_str());
+                      getName().c_str(), order_ - 1,
+                      status == ob::PlannerStatus::ABORT ? "lattice exhausted" : status.asString().c_str());
             return std::nullopt;
         }
         OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order_ - 1,

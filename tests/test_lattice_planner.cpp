@@ -395,6 +395,64 @@ TEST(LatticePlanner, HierarchicalFollowsAPriorAndStaysSound)
     EXPECT_GE(costs[1], costs[0] * (1 - 1e-12));  // the plain search is resolution-optimal
 }
 
+TEST(LatticePlanner, HierarchicalSolvesWithinABudgetThePlainSearchExceeds)
+{
+    // the problem above: the plain search needs 1,763 expansions; a budget of 1,000 stops it
+    auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
+    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
+    for (int h = 0; h < 2; ++h)
+    {
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([&](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+        LatticePlanner planner(si);
+        planner.setTau(0.3);
+        planner.setUMax(10.0);
+        planner.setUSamples(2);
+        planner.setRho(20.0);
+        planner.setMaxExpansions(1000);
+        planner.setHierarchical(h == 1);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        const auto status = planner.solve(neverTerminate());
+        if (h == 0)
+        {
+            EXPECT_EQ(status, ob::PlannerStatus::APPROXIMATE_SOLUTION);
+        }
+        else
+        {
+            ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+            // the real goal region, whatever the prior's end
+            EXPECT_LE((planner.getTrajectory()->end().p() - Vec3(6, 0, 0)).norm(), 0.5);
+        }
+    }
+}
+
+TEST(LatticePlanner, HierarchicalFallsBackWhenThePriorFails)
+{
+    // velocity control reaches positions on a 1 m grid only (tau 0.5, inputs -2, 0, 2): the goal
+    // ball at (0.5, 0) of radius 0.1 is out of its reach, so the order-1 prior exhausts its
+    // lattice; acceleration control reaches it, with the plain heuristic
+    auto space = std::make_shared<FlatStateSpace>(2, 2, FlatLimits{2.0, 2.0, 4.0});
+    space->setPositionBounds(Vec3(-1, -1, 0), Vec3(2, 1, 0));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3::Zero(), Vec3(0.5, 0, 0), 0.1);
+    LatticePlanner planner(si);
+    planner.setTau(0.5);
+    planner.setUMax(2.0);
+    planner.setHierarchical(true);
+    planner.setProblemDefinition(pdef);
+    planner.setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(planner.priorExpansions(), 0u);  // the prior ran and failed
+    EXPECT_LE((planner.getTrajectory()->end().p() - Vec3(0.5, 0, 0)).norm(), 0.1);
+}
+
 TEST(LatticePlanner, HierarchicalTakesAGivenPriorAndFallsBack)
 {
     auto space = makeSpace(2, 2);

@@ -1,0 +1,183 @@
+// The paper's experiments with this implementation (doc/experiments.md, made by scripts/experiments).
+//
+//   flatlattice-experiments SOURCE_DIR OUT.csv
+//
+// Each order's input bound: its derivative's limit, capped so one step of tau reaches the limit of
+// the derivative below. Runs four experiments on the bundled scenes (and the skir cloud in ../shared) and writes one
+// CSV row per planning run: experiment, scene, variant, order, hierarchical, rho, body, width, status, expansions,
+// prior_expansions, solve_time_s, effort, duration, cost.
+//   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
+//   3. ellipsoid vs sphere through slots of decreasing width;  4. a sweep of rho.
+// Budgets are in expansions (100,000) with a 30 s time limit per run.
+#include <flatlattice/FclObstacles.h>
+#include <flatlattice/LatticePlanner.h>
+#include <flatlattice/Scene.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+
+namespace
+{
+    constexpr double kTimeLimit = 30.0;
+    constexpr const char *kMaxExpansions = "100000";
+
+    struct Run
+    {
+        std::string experiment, scene, variant;
+        double width = 0.0;  // slot width (experiment 3)
+    };
+
+    /// Replaces or adds a planner parameter of the scene.
+    void setParam(flatlattice::Scene &scene, const std::string &key, const std::string &value)
+    {
+        for (auto &kv : scene.plannerParams)
+            if (kv.first == key)
+            {
+                kv.second = value;
+                return;
+            }
+        scene.plannerParams.emplace_back(key, value);
+    }
+
+    /// The input bound for an order: its derivative's limit, but no more than one step of tau takes
+    /// the derivative below to its limit (otherwise every non-zero input breaks a limit at once);
+    /// for snap, also no more than a pulse (+u, -u) takes acceleration to its limit.
+    std::string inputBound(const flatlattice::Scene &scene, unsigned int order, double tau)
+    {
+        const double limit[4] = {0.0, scene.limits.velocity, scene.limits.acceleration, scene.limits.jerk};
+        double u = order == 1 ? limit[1] : order < 4 ? std::min(limit[order], limit[order - 1] / tau) : 0.0;
+        if (order == 4)  // snap: one step to j_max, and a pulse (+u, -u) to a_max
+            u = std::min(limit[3] / tau, limit[2] / (tau * tau));
+        return std::to_string(u);
+    }
+
+    double tauOf(const flatlattice::Scene &scene)
+    {
+        for (const auto &kv : scene.plannerParams)
+            if (kv.first == "tau")
+                return std::stod(kv.second);
+        return 0.2;
+    }
+
+    void plan(std::ofstream &csv, const Run &run, flatlattice::Scene scene)
+    {
+        setParam(scene, "max_expansions", kMaxExpansions);
+        setParam(scene, "order", std::to_string(scene.order));
+        const auto planning = flatlattice::makeScenePlanning(scene);
+        planning.planner->setup();
+        auto &lattice = dynamic_cast<flatlattice::LatticePlanner &>(*planning.planner);
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto status = planning.planner->solve(ob::timedPlannerTerminationCondition(kTimeLimit));
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION;
+        const auto &t = lattice.getTrajectory();
+        std::ostringstream row;
+        row << run.experiment << "," << run.scene << "," << run.variant << "," << scene.order << ","
+            << (lattice.isHierarchical() ? 1 : 0) << "," << lattice.getRho() << ","
+            << (scene.hasBody ? (scene.sphereBody ? "sphere" : "ellipsoid") : "point") << "," << run.width << ","
+            << (exact                                ? "solved"
+                : status == ob::PlannerStatus::ABORT ? "exhausted"
+                                                     : "unsolved")
+            << "," << lattice.expansions() << "," << lattice.priorExpansions() << "," << seconds << ",";
+        if (exact && t)
+            row << t->controlEffort() << "," << t->duration() << "," << t->cost(lattice.getRho());
+        else
+            row << ",,";
+        csv << row.str() << "\n" << std::flush;
+        std::fprintf(stderr, "%s\n", row.str().c_str());
+    }
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    try
+    {
+        if (argc != 3)
+            throw std::invalid_argument("usage: flatlattice-experiments SOURCE_DIR OUT.csv");
+        const std::string src = argv[1];
+        std::ofstream csv(argv[2]);
+        if (!csv)
+            throw std::runtime_error(std::string("cannot write ") + argv[2]);
+        ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+        csv << "experiment,scene,variant,order,hierarchical,rho,body,width,status,expansions,prior_expansions,"
+               "solve_time_s,effort,duration,cost\n";
+
+        const auto forest = flatlattice::Scene::load(src + "/examples/scenes/forest.yaml");
+        auto window = flatlattice::Scene::load(src + "/examples/scenes/window.yaml");
+        window.limits.jerk = 100.0;  // the scene gives none (default 10: too little to roll in time)
+        const auto skir27 = flatlattice::Scene::load(src + "/benchmarks/scenes/skir-jerk-27.yaml");
+
+        // 1. control order 1..4, each with the default input bound (the limit of the input's
+        //    derivative; j_max / tau for snap)
+        for (const flatlattice::Scene *sc : {&forest, static_cast<const flatlattice::Scene *>(&window)})
+            for (unsigned int order = 1; order <= 4; ++order)
+            {
+                flatlattice::Scene s = *sc;
+                s.order = order;
+                setParam(s, "u_max", inputBound(s, order, tauOf(s)));
+                plan(csv, Run{"orders", sc == &forest ? "forest" : "window", "order " + std::to_string(order)}, s);
+            }
+
+        // 2. hierarchical vs plain at order 3
+        for (const flatlattice::Scene *sc : {&forest, static_cast<const flatlattice::Scene *>(&window), &skir27})
+            for (int h = 0; h < 2; ++h)
+            {
+                flatlattice::Scene s = *sc;
+                if (sc != &skir27)
+                {
+                    s.order = 3;
+                    setParam(s, "u_max", inputBound(s, 3, tauOf(s)));
+                    setParam(s, "u_samples", "2");  // 125 controls: where the hierarchy matters
+                }
+                setParam(s, "hierarchical", h ? "1" : "0");
+                const char *name = sc == &forest ? "forest" : sc == &window ? "window" : "skir";
+                plan(csv, {"hierarchy", name, h ? "hierarchical" : "plain"}, s);
+            }
+
+        // 3. ellipsoid vs sphere through a slot of decreasing width (the window scene's wall)
+        for (int w = 100; w >= 40; w -= 5)
+            for (int sphere = 0; sphere < 2; ++sphere)
+            {
+                flatlattice::Scene s = window;
+                const double width = w / 100.0, half = (6.0 - width) / 4.0;  // wall y in [-3, 3]
+                auto fcl = std::make_shared<flatlattice::FclObstacles>();
+                fcl->addBox(flatlattice::Vec3(2.02, -3.0 + half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
+                fcl->addBox(flatlattice::Vec3(2.02, 3.0 - half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
+                s.obstacles = std::make_shared<flatlattice::ObstacleGroup>(std::vector<flatlattice::ObstaclesPtr>{fcl});
+                if (sphere)
+                {
+                    s.sphereBody = true;
+                    s.bodyHalfHeight = s.bodyRadius;
+                }
+                Run run{"gaps", "window", sphere ? "sphere" : "ellipsoid", width};
+                plan(csv, run, s);
+            }
+
+        // 4. the weight of time
+        for (double rho : {0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 10000.0})
+        {
+            flatlattice::Scene s = forest;
+            setParam(s, "rho", std::to_string(rho));
+            std::ostringstream name;
+            name << "rho " << rho;
+            plan(csv, {"rho", "forest", name.str()}, s);
+        }
+        return 0;
+    }
+    catch (const std::exception &e)
+    {
+        std::cerr << "flatlattice-experiments: " << e.what() << "\n";
+        return 2;
+    }
+}

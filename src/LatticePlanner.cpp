@@ -488,12 +488,10 @@ namespace flatlattice
     std::optional<Trajectory> LatticePlanner::priorFor(const FlatState &start, const FlatState &goal, double radius,
                                                        const ob::PlannerTerminationCondition &ptc)
     {
-        if (givenPrior_)
-        {
-            if (givenPrior_->dim() != dim_)
-                throw ompl::Exception(getName(), "the prior trajectory's dimension differs from the space's");
+        if (givenPrior_ && givenPrior_->dim() != dim_)
+            throw ompl::Exception(getName(), "the prior trajectory's dimension differs from the space's");
+        if (givenPrior_ && order_ >= 2)
             return givenPrior_;
-        }
         if (order_ < 2 || flatSpace_ == nullptr || epsilon_ == 0.0)
         {
             OMPL_WARN(

@@ -495,6 +495,7 @@ TEST(LatticePlanner, HierarchicalTakesAGivenPriorAndFallsBack)
     setStartGoal(plain, pdef2, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
     LatticePlanner velocity(plain);
     velocity.setHierarchical(true);
+    velocity.setPriorTrajectory(prior);  // ignored below order 2, like the planned prior
     velocity.setProblemDefinition(pdef2);
     velocity.setup();
     EXPECT_EQ(velocity.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);

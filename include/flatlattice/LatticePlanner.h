@@ -138,7 +138,8 @@ namespace flatlattice
         void setHierarchical(bool on);
         bool isHierarchical() const { return hierarchical_; }
         /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
-        /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on.
+        /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
+        /// order is >= 2 (velocity control has nothing to fix at the prior's states).
         void setPriorTrajectory(std::optional<Trajectory> prior);
         /// Expansions of the prior searches of the last solve() (0 without hierarchical mode).
         unsigned long long priorExpansions() const { return priorExpansions_; }

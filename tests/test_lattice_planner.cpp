@@ -107,6 +107,25 @@ namespace
                               obstacles.balls.end());
         return obstacles;
     }
+
+    /// The pillar problem with jerk control and 25 controls, where the plain search grows.
+    std::shared_ptr<LatticePlanner> jerkPillarPlanner()
+    {
+        auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
+        space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([space](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+        auto planner = std::make_shared<LatticePlanner>(si);
+        planner->setTau(0.3);
+        planner->setUMax(10.0);
+        planner->setUSamples(2);
+        planner->setRho(20.0);
+        planner->setProblemDefinition(pdef);
+        return planner;
+    }
 }  // namespace
 
 class LatticePlannerGeometric : public ::testing::TestWithParam<std::tuple<unsigned int, unsigned int>>
@@ -358,25 +377,14 @@ TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)
 // Hierarchical planning (RA-L 2018, section V): the order-2 plan guides the order-3 search.
 TEST(LatticePlanner, HierarchicalFollowsAPriorAndStaysSound)
 {
-    auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
-    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
     unsigned long long expansions[2] = {0, 0};
     double costs[2] = {0, 0};
     for (int h = 0; h < 2; ++h)
     {
-        auto si = std::make_shared<ob::SpaceInformation>(space);
-        si->setStateValidityChecker([&](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
-        si->setup();
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
-        LatticePlanner planner(si);
-        planner.setTau(0.3);
-        planner.setUMax(10.0);
-        planner.setUSamples(2);  // 25 controls: where the plain search grows
-        planner.setRho(20.0);
+        const auto plannerPtr = jerkPillarPlanner();
+        LatticePlanner &planner = *plannerPtr;
         ASSERT_TRUE(planner.params().setParam("hierarchical", h == 1 ? "1" : "0"));
         EXPECT_EQ(planner.isHierarchical(), h == 1);
-        planner.setProblemDefinition(pdef);
         planner.setup();
         ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
         expectSound(*planner.getTrajectory(), kPillar, planner, Vec3(6, 0, 0), 0.5);
@@ -398,23 +406,12 @@ TEST(LatticePlanner, HierarchicalFollowsAPriorAndStaysSound)
 TEST(LatticePlanner, HierarchicalSolvesWithinABudgetThePlainSearchExceeds)
 {
     // the problem above: the plain search needs 1,763 expansions; a budget of 1,000 stops it
-    auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
-    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
     for (int h = 0; h < 2; ++h)
     {
-        auto si = std::make_shared<ob::SpaceInformation>(space);
-        si->setStateValidityChecker([&](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
-        si->setup();
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
-        LatticePlanner planner(si);
-        planner.setTau(0.3);
-        planner.setUMax(10.0);
-        planner.setUSamples(2);
-        planner.setRho(20.0);
+        const auto plannerPtr = jerkPillarPlanner();
+        LatticePlanner &planner = *plannerPtr;
         planner.setMaxExpansions(1000);
         planner.setHierarchical(h == 1);
-        planner.setProblemDefinition(pdef);
         planner.setup();
         const auto status = planner.solve(neverTerminate());
         if (h == 0)

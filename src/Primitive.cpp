@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -58,28 +59,10 @@ namespace flatlattice
         }
     }
 
-    double Primitive::coefficient(unsigned int axis, unsigned int m, unsigned int i) const
+    void Primitive::badDerivativeOrder(unsigned int m)
     {
-        return i + m > order_ ? 0.0 : c_[m][axis][i];
-    }
-
-    Vec3 Primitive::derivative(unsigned int m, double t) const
-    {
-        detail::requireRange("derivative order m", m, 0, kMaxOrder);
-        Vec3 r = Vec3::Zero();
-        if (m > order_)
-            return r;
-        if (m == order_)
-            return u_;  // exactly the input, not u / k! * k!
-        for (unsigned int axis = 0; axis < dim_; ++axis)
-        {
-            const auto &c = c_[m][axis];
-            double v = 0.0;
-            for (unsigned int i = order_ - m + 1; i-- > 0;)
-                v = v * t + c[i];
-            r[axis] = v;
-        }
-        return r;
+        detail::requireRange("derivative order m", m, 0, kMaxOrder);  // throws: m > kMaxOrder
+        throw std::logic_error("flatlattice: badDerivativeOrder called with a valid order");
     }
 
     FlatState Primitive::evaluate(double t) const

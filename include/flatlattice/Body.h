@@ -5,6 +5,9 @@
 
 #include "flatlattice/Types.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace flatlattice
 {
     /// @brief Where the body is: the centre and the body z axis (thrust direction z_B, unit length).
@@ -79,4 +82,28 @@ namespace flatlattice
     /// Distance from the point (x, y), x, y >= 0, to the ellipse x^2/e0^2 + y^2/e1^2 = 1 (any order
     /// of e0, e1 > 0); 0 inside. Robust bisection (Eberly, "Distance from a point to an ellipse").
     double distanceToEllipse(double e0, double e1, double x, double y);
+
+    // inline: the innermost loop of the point-cloud checks calls it for every candidate point
+    inline bool NearTest::operator()(const Vec3 &q) const
+    {
+        const Vec3 d = q - pose_.position;
+        const double dist2 = d.squaredNorm();
+        if (dist2 > far2_)
+            return false;
+        const double axial = d.dot(pose_.zAxis);
+        const double axial2 = axial * axial;
+        const double radial2 = std::max(0.0, dist2 - axial2);
+        // Between the ellipsoid with semi-axes grown by the margin (inside E + B(margin): its support
+        // function is at most E's plus the margin) and E scaled by 1 + margin / min(r, h) (which
+        // holds E + B(margin), as B(margin) lies in (margin / min(r, h)) E), only the exact distance
+        // decides.
+        if (radial2 * grownR2_ + axial2 * grownH2_ <= 1.0)
+            return true;
+        if (margin_ == 0.0)
+            return false;
+        if (radial2 * r2_ + axial2 * h2_ > scale2_)
+            return false;
+        return distanceToEllipse(body_.radius(), body_.halfHeight(), std::sqrt(radial2), std::abs(axial)) <= margin_;
+    }
+
 }  // namespace flatlattice

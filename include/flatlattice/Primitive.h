@@ -73,6 +73,8 @@ namespace flatlattice
         /// Coefficient of t^i of the m-th derivative on one axis.
         double coefficient(unsigned int axis, unsigned int m, unsigned int i) const;
         double axisMaxAbs(unsigned int axis, unsigned int m) const;
+        /// @throws std::invalid_argument naming the derivative order m (> kMaxOrder)
+        [[noreturn]] static void badDerivativeOrder(unsigned int m);
         std::pair<double, double> axisRange(unsigned int axis, unsigned int m) const;
 
         FlatState start_;
@@ -83,4 +85,30 @@ namespace flatlattice
         /// coefficients of every derivative per axis: d^m p_axis / dt^m = sum_i c_[m][axis][i] t^i
         std::array<std::array<std::array<double, kMaxOrder + 1>, 3>, kMaxOrder + 1> c_{};
     };
+
+    // inline: collision sampling evaluates primitives at every checked instant
+    inline double Primitive::coefficient(unsigned int axis, unsigned int m, unsigned int i) const
+    {
+        return i + m > order_ ? 0.0 : c_[m][axis][i];
+    }
+
+    inline Vec3 Primitive::derivative(unsigned int m, double t) const
+    {
+        if (m > kMaxOrder)
+            badDerivativeOrder(m);
+        Vec3 r = Vec3::Zero();
+        if (m > order_)
+            return r;
+        if (m == order_)
+            return u_;  // exactly the input, not u / k! * k!
+        for (unsigned int axis = 0; axis < dim_; ++axis)
+        {
+            const auto &c = c_[m][axis];
+            double v = 0.0;
+            for (unsigned int i = order_ - m + 1; i-- > 0;)
+                v = v * t + c[i];
+            r[axis] = v;
+        }
+        return r;
+    }
 }  // namespace flatlattice

@@ -108,6 +108,19 @@ namespace
         return obstacles;
     }
 
+    /// A SpaceInformation checking the discs, and a problem from the origin to `goal` within `tolerance`.
+    std::pair<ob::SpaceInformationPtr, ob::ProblemDefinitionPtr> discProblem(
+        const std::shared_ptr<FlatStateSpace> &space, const Obstacles &obstacles, const Vec3 &goal, double tolerance)
+    {
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([space, obstacles](const ob::State *s)
+                                    { return obstacles.free(space->getPosition(s)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), goal, tolerance);
+        return {si, pdef};
+    }
+
     /// The pillar problem with jerk control and 25 controls, where the plain search grows.
     std::shared_ptr<LatticePlanner> jerkPillarPlanner()
     {
@@ -248,11 +261,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         bool ok = true;
         for (int e = 0; e < 3; ++e)
         {
-            auto si = std::make_shared<ob::SpaceInformation>(space);
-            si->setStateValidityChecker([&](const ob::State *s) { return obstacles.free(space->getPosition(s)); });
-            si->setup();
-            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-            setStartGoal(si, pdef, Vec3::Zero(), goal, 1e-6);
+            const auto [si, pdef] = discProblem(space, obstacles, goal, 1e-6);
             LatticePlanner planner(si);
             planner.setTau(tau);
             planner.setUMax(uMax);
@@ -302,11 +311,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
         bool ok = true;
         for (int e = 0; e < 2; ++e)
         {
-            auto si = std::make_shared<ob::SpaceInformation>(space);
-            si->setStateValidityChecker([&](const ob::State *s) { return obstacles.free(space->getPosition(s)); });
-            si->setup();
-            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-            setStartGoal(si, pdef, Vec3::Zero(), goal, radius);
+            const auto [si, pdef] = discProblem(space, obstacles, goal, radius);
             LatticePlanner planner(si);
             planner.setTau(0.5);
             planner.setUMax(order == 4 ? 6.0 : 1.0);

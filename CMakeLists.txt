@@ -46,8 +46,10 @@ add_library(flatlattice
   src/FlatStateSpace.cpp
   src/GridValidityChecker.cpp
   src/Flatness.cpp
+  src/FlatGoal.cpp
   src/LatticePlanner.cpp
   src/Lqmt.cpp
+  src/MotionMetrics.cpp
   src/Obstacles.cpp
   src/OccupancyGrid.cpp
   src/PointCloudIO.cpp

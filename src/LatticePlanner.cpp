@@ -17,6 +17,7 @@
 #include <limits>
 #include <queue>
 #include <sstream>
+#include <typeinfo>
 #include <unordered_map>
 
 namespace flatlattice
@@ -136,6 +137,7 @@ namespace flatlattice
         // goal
         const ob::GoalRegion *region = nullptr;
         bool hasGoalState = false;
+        bool goalSubclass = false;  ///< the GoalState is of a derived type: its isSatisfied() applies too
         FlatState goal;
         double radius = 0.0;
         int closest = 0;
@@ -591,6 +593,7 @@ namespace flatlattice
             const ob::State *g = gs->getState();
             search->goal = readFlatState(space, g);
             search->hasGoalState = true;
+            search->goalSubclass = typeid(*gs) != typeid(ob::GoalState);
             search->radius = gs->getThreshold();
             bool finite = true;
             for (unsigned int m = 0; m < order_; ++m)
@@ -625,7 +628,14 @@ namespace flatlattice
                 return false;
             if (order_ >= 2 && (s.v() - search->goal.v()).norm() > goalVelocityTolerance_)
                 return false;
-            return order_ < 3 || (s.a() - search->goal.a()).norm() <= goalAccelerationTolerance_;
+            if (order_ >= 3 && (s.a() - search->goal.a()).norm() > goalAccelerationTolerance_)
+                return false;
+            if (!search->goalSubclass)
+                return true;
+            // a GoalState subclass (e.g. FlatGoalRegion) has its own test too: both must hold, so
+            // the goal set only shrinks and the heuristic to the ball stays admissible
+            writeFlatState(space, s, scratch);
+            return region->isSatisfied(scratch);
         };
         // The per-axis goal box lies in the ball of radius sqrt(dim) times its half-width.
         const double ballRadius = goalPerAxis_ ? search->radius * std::sqrt(static_cast<double>(dim_)) : search->radius;

@@ -11,6 +11,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_flatness
   test_lattice_planner
   test_lqmt
+  test_motion_metrics
   test_occupancy_grid
   test_point_cloud
   test_point_cloud_io

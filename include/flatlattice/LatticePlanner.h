@@ -51,7 +51,8 @@ namespace flatlattice
     /// or per axis with `goal_position_norm` 0; with `goal_velocity_tolerance` and
     /// `goal_acceleration_tolerance`, velocity and acceleration within those distances of the goal's)
     /// with an admissible LQMT bound to the goal ball as heuristic (Lqmt::costToBall; the per-axis box
-    /// is bounded by its circumscribed ball); any other GoalRegion is tested with isSatisfied() and
+    /// is bounded by its circumscribed ball; a subclass of GoalState, such as FlatGoalRegion, must
+    /// also satisfy its own isSatisfied()); any other GoalRegion is tested with isSatisfied() and
     /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
     ///
     /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits);

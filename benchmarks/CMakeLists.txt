@@ -10,3 +10,7 @@ target_link_libraries(flatlattice-micro PRIVATE flatlattice::flatlattice benchma
 target_compile_definitions(flatlattice-micro PRIVATE FLATLATTICE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_executable(flatlattice-experiments experiments.cpp)
 target_link_libraries(flatlattice-experiments PRIVATE flatlattice::flatlattice flatlattice_warnings)
+# LatticePlanner against OMPL's planners in ompl::tools::Benchmark (doc/benchmarks.md)
+find_package(Boost REQUIRED COMPONENTS program_options)
+add_executable(flatlattice-benchmark benchmark.cpp)
+target_link_libraries(flatlattice-benchmark PRIVATE flatlattice::flatlattice Boost::program_options flatlattice_warnings)

@@ -655,40 +655,33 @@ namespace flatlattice
         return scene;
     }
 
-    ScenePlanning makeScenePlanning(const Scene &scene, const std::string &plannerName,
-                                    const std::vector<std::pair<std::string, std::string>> &overrides)
+    ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
+                                                                 const ompl::base::SpaceInformationPtr &si)
+    {
+        if (scene.grid)
+            return std::make_shared<GridValidityChecker>(si, scene.grid);
+        return std::make_shared<EllipsoidValidityChecker>(si, scene.body(), scene.obstacles);
+    }
+
+    void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,
+                                 const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         auto fail = [&](const std::string &what)
         { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
-        ScenePlanning out;
-        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits);
-        out.space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
-        out.si = std::make_shared<ompl::base::SpaceInformation>(out.space);
-        if (scene.grid)
-            out.si->setStateValidityChecker(std::make_shared<GridValidityChecker>(out.si, scene.grid));
-        else
-            out.si->setStateValidityChecker(
-                std::make_shared<EllipsoidValidityChecker>(out.si, scene.body(), scene.obstacles));
-        out.si->setup();
-
-        const std::string name = plannerName.empty() ? scene.plannerName : plannerName;
-        if (name != "LatticePlanner")
-            fail("unknown planner '" + name + "' (known: LatticePlanner)");
-        auto planner = std::make_shared<LatticePlanner>(out.si);
-        planner->setLimitNorm(scene.limitNorm == LimitNorm::Infinity ? 0 : 2);
-        planner->setGoalVelocityTolerance(scene.goalVelocityTolerance);
-        planner->setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
+        planner.setLimitNorm(scene.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        planner.setGoalVelocityTolerance(scene.goalVelocityTolerance);
+        planner.setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
         auto set = [&](const std::string &key, const std::string &value)
         {
-            if (!planner->params().hasParam(key))
-                fail("the planner " + name + " has no parameter '" + key + "'");
+            if (!planner.params().hasParam(key))
+                fail("the planner " + planner.getName() + " has no parameter '" + key + "'");
             // OMPL's ParamSet logs why a value is rejected and returns false: keep that text for
             // the one error message instead of letting it reach the log
             CaptureLog capture;
             bool ok = false;
             try
             {
-                ok = planner->params().setParam(key, value);
+                ok = planner.params().setParam(key, value);
             }
             catch (const std::exception &e)
             {
@@ -706,6 +699,25 @@ namespace flatlattice
                 fail("the order is the scene's (" + std::to_string(scene.order) + "); change it in the scene file");
             set(key, value);
         }
+    }
+
+    ScenePlanning makeScenePlanning(const Scene &scene, const std::string &plannerName,
+                                    const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        auto fail = [&](const std::string &what)
+        { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
+        ScenePlanning out;
+        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        out.space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+        out.si = std::make_shared<ompl::base::SpaceInformation>(out.space);
+        out.si->setStateValidityChecker(makeSceneValidityChecker(scene, out.si));
+        out.si->setup();
+
+        const std::string name = plannerName.empty() ? scene.plannerName : plannerName;
+        if (name != "LatticePlanner")
+            fail("unknown planner '" + name + "' (known: LatticePlanner)");
+        auto planner = std::make_shared<LatticePlanner>(out.si);
+        configureLatticePlanner(scene, *planner, overrides);
         out.planner = planner;
 
         ompl::base::ScopedState<FlatStateSpace> start(out.space), goal(out.space);

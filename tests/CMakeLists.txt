@@ -57,3 +57,10 @@ if(FLATLATTICE_BUILD_EXAMPLES)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(plan_command PROPERTIES LABELS command)
 endif()
+
+# flatlattice-benchmark: a quick campaign on one scene, its logs through OMPL's statistics script.
+if(FLATLATTICE_BUILD_BENCHMARKS)  # ompl_benchmark_statistics: scripts/install-deps (ompl-demos)
+  add_test(NAME benchmark_command
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/benchmark_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(benchmark_command PROPERTIES LABELS command)
+endif()

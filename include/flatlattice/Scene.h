@@ -9,6 +9,7 @@
 #include "flatlattice/OccupancyGrid.h"
 
 #include <ompl/base/Planner.h>
+#include <ompl/base/StateValidityChecker.h>
 
 #include <limits>
 #include <memory>
@@ -92,6 +93,19 @@ namespace flatlattice
         ompl::base::ProblemDefinitionPtr pdef;
         ompl::base::PlannerPtr planner;
     };
+
+    class LatticePlanner;
+
+    /// The scene's validity checker on `si`: EllipsoidValidityChecker with the scene's body and
+    /// obstacles, or GridValidityChecker for a 2-D occupancy map.
+    ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
+                                                                 const ompl::base::SpaceInformationPtr &si);
+
+    /// @brief Sets a LatticePlanner as the scene asks: its limit norm and goal tolerances, every key
+    /// under `planner:` by name, then `overrides` (which may not change the order).
+    /// @throws SceneError for a parameter the planner does not declare or rejects
+    void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,
+                                 const std::vector<std::pair<std::string, std::string>> &overrides = {});
 
     /// @brief Builds the state space (the scene's order and limits), the validity checker
     /// (EllipsoidValidityChecker, or GridValidityChecker for a 2-D occupancy map), the problem

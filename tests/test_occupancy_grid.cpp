@@ -95,14 +95,16 @@ TEST(OccupancyGrid, ClearanceBoundIsTheExactCellGap)
     EXPECT_GT(positive, 150);
 }
 
-TEST(OccupancyGrid, PrimitiveCheckEqualsCheckingEveryInstant)
+TEST(OccupancyGrid, SampledPrimitiveCheckEqualsCheckingEveryInstant)
 {
     const auto grid = std::make_shared<OccupancyGrid>(
         OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
     auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
     space->setPositionBounds(grid->origin(), grid->upper());
     auto si = std::make_shared<ompl::base::SpaceInformation>(space);
-    const flatlattice::GridValidityChecker checker(si, grid);
+    flatlattice::GridCheckSettings sampledMode;
+    sampledMode.certified = false;
+    const flatlattice::GridValidityChecker checker(si, grid, sampledMode);
     flatlattice::test::Random rng(13);
     int invalid = 0;
     for (int i = 0; i < 4000; ++i)
@@ -121,6 +123,48 @@ TEST(OccupancyGrid, PrimitiveCheckEqualsCheckingEveryInstant)
     }
     EXPECT_GT(invalid, 400);
     EXPECT_LT(invalid, 3600);
+}
+
+TEST(OccupancyGrid, CertifiedPrimitiveCheckMissesNoCellUnderADenseOracle)
+{
+    const auto grid = std::make_shared<OccupancyGrid>(
+        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+    space->setPositionBounds(grid->origin(), grid->upper());
+    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+    flatlattice::GridCheckSettings sampledMode;
+    sampledMode.certified = false;
+    const flatlattice::GridValidityChecker certified(si, grid), sampled(si, grid, sampledMode);
+    flatlattice::test::Random rng(13);
+    int blocked = 0, cornersCut = 0, overCautious = 0;
+    const int count = 4000;
+    for (int i = 0; i < count; ++i)
+    {
+        FlatState s;
+        s.p() = Vec3(rng.uniform(1, 39), rng.uniform(-4, 4), 0);
+        s.v() = rng.vector(2.0, 2);
+        const Primitive p(s, rng.vector(1.0, 2), rng.uniform(0.2, 2.0), 2, 2);
+        // the oracle: every 0.2 mm of path (cells are 5 cm)
+        const double T = p.duration();
+        const auto n = std::max(1u, static_cast<unsigned int>(std::ceil(p.maxNorm(1) * T / 2e-4)));
+        bool free = true;
+        for (unsigned int k = 0; k <= n && free; ++k)
+            free = !grid->blocked(p.derivative(0, T * k / n));
+        const bool ok = certified.isPrimitiveValid(p);
+        if (!free)
+        {
+            ++blocked;
+            EXPECT_FALSE(ok) << "primitive " << i << " enters a blocked cell";
+        }
+        else
+            overCautious += !ok;  // grazes closer than the oracle's step, or rounding
+        cornersCut += !free && sampled.isPrimitiveValid(p);
+    }
+    EXPECT_GT(blocked, 400);
+    EXPECT_LE(overCautious, count / 200) << "certified, but not useless";
+    EXPECT_GT(cornersCut, 0) << "the sampled check cuts corners (why the certified one is the default)";
+    RecordProperty("corners_cut_by_sampled", cornersCut);
+    RecordProperty("over_cautious", overCautious);
 }
 
 TEST(OccupancyGrid, BadFilesNameTheProblem)

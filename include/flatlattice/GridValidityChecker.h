@@ -19,16 +19,26 @@ namespace flatlattice
         /// Largest path length between checked positions along a primitive, metres; 0 means half
         /// a cell (default 0).
         double spacing = 0.0;
+        /// Certified (default): no instant of the primitive is in a blocked cell. Sampled: only the
+        /// checked instants are (the authors' check; a cell corner between two of them can be cut).
+        bool certified = true;
     };
 
     /// @brief Validity of positions and primitives in an OccupancyGrid.
     ///
-    /// isValid(state): inside the space's bounds and in a free cell. isPrimitiveValid(p): every
-    /// instant t_i = i T / n, n = ceil(L / spacing) with L = max speed * T, is in a free cell
-    /// (sampled, as the authors' planner does: a corner of a cell narrower than the spacing can be
-    /// cut). Where the grid's distance bound at a checked instant exceeds the path to the next
-    /// ones, those are known free without a look-up (the bound is 1-Lipschitz, the path is at
-    /// most speed * dt per instant). The answers equal checking every instant.
+    /// isValid(state): inside the space's bounds and in a free cell. isPrimitiveValid(p), with
+    /// n = ceil(L / spacing) pieces of [0, T], L = max speed * T:
+    /// - certified (default): on each piece, every point is within r = L / (2 n) of the piece's
+    ///   middle (along the path, so also in space); the piece is free when the middle is farther
+    ///   than r from every blocked cell and from the grid's outside (the grid's distance bound,
+    ///   else the exact distance to the few cells within r), is in contact when the middle is in
+    ///   or on a blocked cell (cells count as closed here: a path along the face of a blocked
+    ///   cell touches it), and is halved otherwise, down to 1e-6 m: a path closer than 1 um to a
+    ///   blocked cell counts as touching it. So no instant of a valid primitive is in a blocked cell; a bound that
+    ///   clears several pieces at once skips them.
+    /// - sampled: the instants t_i = i T / n are in free cells (the authors' check: a corner of a
+    ///   cell between two instants can be cut); where the grid's distance bound at an instant
+    ///   exceeds the path to the next ones, those are known free without a look-up.
     ///
     /// The grid is shared and const: queries are thread-safe.
     class GridValidityChecker : public ompl::base::StateValidityChecker, public PrimitiveValidityChecker
@@ -48,7 +58,13 @@ namespace flatlattice
         double spacing() const { return spacing_; }
 
     private:
+        bool pieceFree(const Primitive &primitive, double t0, double t1, double speed, int depth) const;
+        /// The exact distance from p to the closed blocked cells and the grid's outside when it is
+        /// at most r (0 on a cell's face); some value above r otherwise.
+        double distanceWithin(const Vec3 &p, double r) const;
+
         std::shared_ptr<const OccupancyGrid> grid_;
         double spacing_;
+        bool certified_;
     };
 }  // namespace flatlattice

@@ -1,5 +1,6 @@
 #include "flatlattice/FclObstacles.h"
 
+#include "Files.h"
 #include "Validate.h"
 
 #include <assimp/postprocess.h>
@@ -45,6 +46,8 @@ namespace flatlattice
 
         void requireReadable(const std::string &path)
         {
+            if (const std::string why = detail::unreadableFile(path); !why.empty())
+                throw std::runtime_error("flatlattice: cannot open '" + path + "': it " + why);
             std::ifstream in(path, std::ios::binary);
             if (!in)
                 throw std::runtime_error("flatlattice: cannot open '" + path + "'");
@@ -244,13 +247,32 @@ namespace flatlattice
 
     bool FclObstacles::collides(const EllipsoidBody &body, const BodyPose &pose, double margin) const
     {
-        const Vec3 half = body.halfExtents(pose.zAxis).array() + margin;
+        const double grow = margin > 0.0 ? margin + kDistanceSlack : 0.0;
+        const Vec3 half = body.halfExtents(pose.zAxis).array() + grow;
         const Vec3 lo = pose.position - half, hi = pose.position + half;
-        std::shared_ptr<fcl::CollisionObjectd> query;
+        std::shared_ptr<fcl::CollisionObjectd> query, outer;
         for (const auto &o : impl_->objects)
         {
             if ((lo.array() > o.hi.array()).any() || (hi.array() < o.lo.array()).any())
                 continue;
+            if (margin > 0.0)
+            {
+                // The body scaled by s = 1 + grow / min(r, h) holds the body grown by `grow` (the
+                // ball of radius grow lies in (grow / min(r, h)) E): when even it misses the object,
+                // the object is farther than the margin and no distance is needed (GJK distances
+                // against a mesh cost far more than a collision test).
+                if (!outer)
+                {
+                    const double s = 1.0 + grow / body.minSemiAxis();
+                    outer = std::make_shared<fcl::CollisionObjectd>(
+                        std::make_shared<fcl::Ellipsoidd>(s * body.radius(), s * body.radius(), s * body.halfHeight()),
+                        bodyTransform(pose));
+                }
+                fcl::CollisionRequestd request;
+                fcl::CollisionResultd result;
+                if (fcl::collide(outer.get(), o.object.get(), request, result) == 0)
+                    continue;
+            }
             if (!query)
                 query = std::make_shared<fcl::CollisionObjectd>(
                     std::make_shared<fcl::Ellipsoidd>(body.radius(), body.radius(), body.halfHeight()),
@@ -264,7 +286,7 @@ namespace flatlattice
                 fcl::DistanceRequestd dreq;
                 fcl::DistanceResultd dres;
                 fcl::distance(query.get(), o.object.get(), dreq, dres);
-                if (dres.min_distance <= margin)
+                if (dres.min_distance <= margin + kDistanceSlack)
                     return true;
             }
         }
@@ -293,7 +315,7 @@ namespace flatlattice
             fcl::DistanceRequestd dreq;
             fcl::DistanceResultd dres;
             fcl::distance(&query, o.object.get(), dreq, dres);
-            best = std::min(best, std::max(0.0, dres.min_distance));
+            best = std::min(best, std::max(0.0, dres.min_distance - kDistanceSlack));
         }
         return best;
     }

@@ -195,7 +195,16 @@ TEST(FclObstacles, SphereAgreesWithTheExactDistance)
         EXPECT_EQ(obstacles.collides(body, pose), gap < 0.0) << i;
         if (gap > 1e-3)
         {
-            EXPECT_NEAR(obstacles.distance(body, pose), gap, 1e-4);
+            // a lower bound within FCL's GJK error plus the slack taken off it
+            const double d = obstacles.distance(body, pose);
+            EXPECT_LE(d, gap) << i;
+            EXPECT_GE(d, gap - 2.0 * FclObstacles::kDistanceSlack) << i;
+            // with a margin below the gap less the slack it is free, above the gap it is not
+            if (gap > 2.0 * FclObstacles::kDistanceSlack)
+            {
+                EXPECT_FALSE(obstacles.collides(body, pose, gap - 2.0 * FclObstacles::kDistanceSlack)) << i;
+            }
+            EXPECT_TRUE(obstacles.collides(body, pose, gap + 1e-6)) << i;
         }
     }
     EXPECT_GT(hits, 50);

@@ -72,10 +72,17 @@ namespace flatlattice
 
         std::size_t objectCount() const;
 
+        /// How far FCL's GJK distance may exceed the true one, metres. Measured: up to 3.7e-4 m for an
+        /// ellipsoid against a sphere (tests/test_fcl_obstacles.cpp); distances are reduced by this
+        /// much so that they stay lower bounds.
+        static constexpr double kDistanceSlack = 1e-3;
+
+        /// Margin 0: FCL's collision test. Margin > 0: also true when FCL's distance is within
+        /// margin + kDistanceSlack (so a certified check never trusts GJK's overestimate).
         bool collides(const EllipsoidBody &body, const BodyPose &pose, double margin = 0.0) const override;
         /// Distance from q to the nearest object's bounding box (a lower bound).
         double clearanceBound(const Vec3 &q) const override;
-        /// FCL's distance (GJK; accurate to its tolerance, not to rounding).
+        /// FCL's distance less kDistanceSlack (at least 0): a lower bound on the true distance.
         double distance(const EllipsoidBody &body, const BodyPose &pose) const override;
         bool hasExactDistance() const override { return false; }
         std::string describe() const override;

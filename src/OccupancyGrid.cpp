@@ -1,6 +1,7 @@
 #include "flatlattice/OccupancyGrid.h"
 
 #include "DistanceTransform.h"
+#include "Files.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -36,6 +37,8 @@ namespace flatlattice
 
     OccupancyGrid OccupancyGrid::load(const std::string &path)
     {
+        if (const std::string why = detail::unreadableFile(path); !why.empty())
+            fail(path, why);
         YAML::Node root;
         try
         {

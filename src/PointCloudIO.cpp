@@ -1,5 +1,7 @@
 #include "flatlattice/PointCloudIO.h"
 
+#include "Files.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cstdint>
@@ -458,6 +460,8 @@ namespace flatlattice
         const std::string ext = extension(path);
         if (ext != "ply" && ext != "pcd" && ext != "xyz" && ext != "txt")
             bad(path, "unknown extension '" + ext + "' (expected .ply, .pcd, .xyz or .txt)");
+        if (const std::string why = detail::unreadableFile(path); !why.empty())
+            bad(path, why);
         std::ifstream in(path, std::ios::binary);
         if (!in)
             bad(path, "cannot open");

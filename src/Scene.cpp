@@ -1,5 +1,7 @@
 #include "flatlattice/Scene.h"
 
+#include "Files.h"
+
 #include "flatlattice/EllipsoidValidityChecker.h"
 #include "flatlattice/FclObstacles.h"
 #include "flatlattice/GridValidityChecker.h"
@@ -327,6 +329,8 @@ namespace flatlattice
         {
             auto bad = [&](const std::string &what)
             { throw SceneError("flatlattice: OMPL.app problem '" + path + "': " + what); };
+            if (const std::string why = detail::unreadableFile(path); !why.empty())
+                bad(why);
             std::ifstream in(path);
             if (!in)
                 bad("cannot be read");
@@ -434,6 +438,8 @@ namespace flatlattice
     Scene Scene::load(const std::string &path)
     {
         const Reader r(path);
+        if (const std::string why = detail::unreadableFile(path); !why.empty())
+            r.fail(why);
         {
             std::ifstream probe(path);
             if (!probe)

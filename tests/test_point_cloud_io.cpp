@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -168,5 +169,13 @@ TEST(PointCloudIO, BadFilesNameTheFileAndTheProblem)
         EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
         EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
     }
-    EXPECT_NE(errorOf(tempPath("missing.ply")).find("cannot open"), std::string::npos);
+    EXPECT_NE(errorOf(tempPath("missing.ply")).find("does not exist"), std::string::npos);
+    // not a regular file: refused before reading, so a device or a pipe never blocks or runs for ever
+    const std::string device = tempPath("zero.ply");
+    std::filesystem::remove(device);
+    std::filesystem::create_symlink("/dev/zero", device);
+    EXPECT_NE(errorOf(device).find("is not a regular file"), std::string::npos) << errorOf(device);
+    const std::string dir = tempPath("dir.xyz");
+    std::filesystem::create_directories(dir);
+    EXPECT_NE(errorOf(dir).find("is a directory"), std::string::npos) << errorOf(dir);
 }

@@ -7,6 +7,7 @@
 #include <ompl/util/Console.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -160,7 +161,14 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"order", kBase + "planner: {order: 7}\n", "planner order must be 1, 2, 3 or 4"},
         {"grid3d", kBase + "obstacles:\n  - occupancy_map: whatever.yaml\n", "whatever.yaml"},
         {"cfg", kBase + "ompl_app: {problem: no_such.cfg}\n", "no_such.cfg"},
+        {"device", kBase + "obstacles:\n  - point_cloud: flatlattice_scene_zero.ply\n", "is not a regular file"},
+        {"devicemap", kBase + "obstacles:\n  - mesh: flatlattice_scene_zero.stl\n", "is not a regular file"},
     };
+    for (const char *link : {"flatlattice_scene_zero.ply", "flatlattice_scene_zero.stl"})
+    {
+        std::filesystem::remove(::testing::TempDir() + link);
+        std::filesystem::create_symlink("/dev/zero", ::testing::TempDir() + link);
+    }
     std::ofstream(::testing::TempDir() + "flatlattice_scene_trunc.ply", std::ios::binary)
         << "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty "
            "float z\nend_header\n12345678";
@@ -188,7 +196,9 @@ TEST(Scene, BadScenesNameTheCulprit)
                                    "start: {position: [0.5, 0, 1.5], velocity: [2, 0, 0]}\n"
                                    "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n");
     EXPECT_NE(errorOf(fast).find("beyond the limits"), std::string::npos) << errorOf(fast);
-    EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_none.yaml").find("cannot be read"), std::string::npos);
+    EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_none.yaml").find("does not exist"), std::string::npos);
+    std::filesystem::create_directories(::testing::TempDir() + "flatlattice_scene_dir.yaml");
+    EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_dir.yaml").find("is a directory"), std::string::npos);
 }
 
 namespace

@@ -14,3 +14,7 @@ target_link_libraries(flatlattice-experiments PRIVATE flatlattice::flatlattice f
 find_package(Boost REQUIRED COMPONENTS program_options)
 add_executable(flatlattice-benchmark benchmark.cpp)
 target_link_libraries(flatlattice-benchmark PRIVATE flatlattice::flatlattice Boost::program_options flatlattice_warnings)
+# The measured figures of doc/reliability.md: safety of returned trajectories, promptness
+add_executable(flatlattice-reliability reliability.cpp)
+target_link_libraries(flatlattice-reliability PRIVATE flatlattice::flatlattice flatlattice_warnings)
+target_compile_definitions(flatlattice-reliability PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

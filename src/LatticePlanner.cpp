@@ -14,7 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <sstream>
 #include <typeinfo>
@@ -32,6 +34,7 @@ namespace flatlattice
         constexpr double kDefaultRho = 10.0;         // the authors' demos weigh time by 10
         constexpr unsigned int kDefaultSamples = 1;  // {-u_max, 0, u_max} per axis
         constexpr unsigned int kDefaultMaxExpansions = 1000000;
+        constexpr unsigned int kDefaultMaxStates = 10000000;
         /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
         constexpr double kLimitSlack = 1e-12;
         /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
@@ -154,6 +157,7 @@ namespace flatlattice
       , goalVelocityTolerance_(std::numeric_limits<double>::infinity())
       , goalAccelerationTolerance_(std::numeric_limits<double>::infinity())
       , maxExpansions_(kDefaultMaxExpansions)
+      , maxStates_(kDefaultMaxStates)
       , bestCost_(std::numeric_limits<double>::infinity())
     {
         specs_.approximateSolutions = true;
@@ -196,6 +200,8 @@ namespace flatlattice
                            "0,1");
         declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
                                    &LatticePlanner::getMaxExpansions, "1:1000:100000000");
+        declareParam<unsigned int>("max_states", this, &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
+                                   "1:1000:1000000000");
         declareParam<unsigned int>("collision_samples", this, &LatticePlanner::setCollisionSamples,
                                    &LatticePlanner::getCollisionSamples, "0:1:1000");
         declareParam<double>("path_resolution", this, &LatticePlanner::setPathResolution,
@@ -203,6 +209,7 @@ namespace flatlattice
 
         addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(expansions_.load()); });
         addPlannerProgressProperty("open states INTEGER", [this] { return std::to_string(openStates_.load()); });
+        addPlannerProgressProperty("states INTEGER", [this] { return std::to_string(states_.load()); });
         addPlannerProgressProperty("best cost REAL",
                                    [this]
                                    {
@@ -327,6 +334,12 @@ namespace flatlattice
             detail::fail("max_expansions", ">= 1", n);
         maxExpansions_ = n;
     }
+    void LatticePlanner::setMaxStates(unsigned int n)
+    {
+        if (n == 0)
+            detail::fail("max_states", ">= 1", n);
+        maxStates_ = n;
+    }
     void LatticePlanner::setCollisionSamples(unsigned int n)
     {
         collisionSamples_ = n;
@@ -365,6 +378,7 @@ namespace flatlattice
         solved_ = false;
         expansions_ = 0;
         openStates_ = 0;
+        states_ = 0;
         exhausted_ = false;
         bestCost_ = std::numeric_limits<double>::infinity();
     }
@@ -525,6 +539,7 @@ namespace flatlattice
         lower.setGoalVelocityTolerance(goalVelocityTolerance_);
         lower.setGoalAccelerationTolerance(goalAccelerationTolerance_);
         lower.setMaxExpansions(maxExpansions_);
+        lower.setMaxStates(maxStates_);
         lower.setCollisionSamples(collisionSamples_);
         lower.setHierarchical(order_ - 1 >= 2);  // a chain down to velocity control
         lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
@@ -606,7 +621,10 @@ namespace flatlattice
         }
 
         const FlatState start = readFlatState(space, startState);
-        ob::State *scratch = si_->allocState();
+        // freed however solve() ends (misuse found below throws)
+        const std::unique_ptr<ob::State, std::function<void(ob::State *)>> scratchOwner(
+            si_->allocState(), [si = si_](ob::State *st) { si->freeState(st); });
+        ob::State *scratch = scratchOwner.get();
         auto goalDistance = [&](const FlatState &s)
         {
             if (search->hasGoalState)
@@ -687,6 +705,8 @@ namespace flatlattice
         search->closestDistance = goalDistance(start);
         expansions_ = 0;
         exhausted_ = false;
+        states_ = 1;
+        bool full = false;  // max_states reached
 
         int found = -1;
         bool stopped = false;
@@ -761,6 +781,11 @@ namespace flatlattice
                 }
                 else
                 {
+                    if (search->nodes.size() >= maxStates_)
+                    {
+                        stopped = full = true;
+                        break;
+                    }
                     const FlatState e = p.end();
                     const int id = static_cast<int>(search->nodes.size());
                     const double te = search->nodes[current].t + tau_;
@@ -771,10 +796,12 @@ namespace flatlattice
                 }
             }
             openStates_ = open.size();
+            states_ = search->nodes.size();
             if (stopped)
                 break;
         }
-        si_->freeState(scratch);
+        if (full)
+            OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), maxStates_);
 
         ob::PlannerStatus status;
         if (found >= 0)

@@ -17,6 +17,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_point_cloud_io
   test_polynomial
   test_primitive
+  test_reliability
   test_scene
   test_slot
   test_trajectory
@@ -31,6 +32,7 @@ foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
+target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

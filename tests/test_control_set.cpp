@@ -45,6 +45,7 @@ TEST(ControlSet, RejectsBadArguments)
     EXPECT_THROW(ControlSet(3, nan, 1), std::invalid_argument);
     EXPECT_THROW(ControlSet(3, inf, 1), std::invalid_argument);
     EXPECT_THROW(ControlSet(3, 1.0, 0), std::invalid_argument);
+    EXPECT_THROW(ControlSet(3, 1.0, 51), std::invalid_argument);  // more than 101^3 inputs
     EXPECT_THROW(ControlSet(3, 1.0, 1, 0.0), std::invalid_argument);
     EXPECT_THROW(ControlSet(3, 1.0, 1, nan), std::invalid_argument);
     try

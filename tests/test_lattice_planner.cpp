@@ -665,6 +665,7 @@ TEST(LatticePlanner, BadInputGetsTheRightStatus)
     EXPECT_THROW(p.setEpsilon(0.5), std::invalid_argument);
     EXPECT_THROW(p.setUMax(-1.0), std::invalid_argument);
     EXPECT_THROW(p.setUSamples(0), std::invalid_argument);
+    EXPECT_THROW(p.setUSamples(51), std::invalid_argument);  // 103^3 inputs: refused
     EXPECT_THROW(p.setVMax(0.0), std::invalid_argument);
     EXPECT_THROW(p.setLimitNorm(1), std::invalid_argument);
     EXPECT_THROW(p.setOrder(3), std::invalid_argument);

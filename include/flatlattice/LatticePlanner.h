@@ -57,7 +57,7 @@ namespace flatlattice
     ///
     /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits);
     /// INVALID_GOAL; UNRECOGNIZED_GOAL_TYPE; APPROXIMATE_SOLUTION (path to the expanded state closest to
-    /// the goal) when the termination condition or max_expansions ends the search after at least one
+    /// the goal) when the termination condition, max_expansions or max_states ends the search after at least one
     /// expansion, TIMEOUT when it ends it before; ABORT when the graph is exhausted (no solution exists
     /// on this lattice; logged as such, and the progress property "search exhausted" is 1).
     ///
@@ -148,6 +148,12 @@ namespace flatlattice
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n);
         unsigned int getMaxExpansions() const { return maxExpansions_; }
+        /// [max_states] states the search may hold (generated, open or closed) before it stops with
+        /// an approximate solution: the bound on its memory, about 0.5 kB per state with its index
+        /// and queue entries (default 10,000,000, about 5 GB). The prior searches of hierarchical
+        /// mode have the same bound, each.
+        void setMaxStates(unsigned int n);
+        unsigned int getMaxStates() const { return maxStates_; }
         /// [collision_samples] states checked per primitive, end included; 0 derives the number from
         /// the primitive's maximum speed and the validity-checking resolution (default 0)
         void setCollisionSamples(unsigned int n);
@@ -192,6 +198,7 @@ namespace flatlattice
         bool hierarchical_{false};
         std::optional<Trajectory> givenPrior_;
         unsigned int maxExpansions_;
+        unsigned int maxStates_;
         unsigned int collisionSamples_{0};
         double pathResolution_{0.0};
         unsigned int dim_{0};
@@ -206,6 +213,7 @@ namespace flatlattice
         bool solved_{false};
         std::atomic<unsigned long long> expansions_{0};
         std::atomic<unsigned long long> openStates_{0};
+        std::atomic<unsigned long long> states_{0};  // states the current search holds
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};
         std::atomic<double> bestCost_;

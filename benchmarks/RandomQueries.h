@@ -1,0 +1,167 @@
+/// @file RandomQueries.h
+/// @brief Random planning queries in random forests and slot scenes, from a seed: the reliability
+/// test runs a fixed-seed subset, flatlattice-reliability the full set (doc/reliability.md).
+#pragma once
+
+#include <flatlattice/Body.h>
+#include <flatlattice/EllipsoidValidityChecker.h>
+#include <flatlattice/FlatStateSpace.h>
+#include <flatlattice/LatticePlanner.h>
+#include <flatlattice/PointCloudObstacles.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/SpaceInformation.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace flatlattice::bench
+{
+    /// One query: obstacles as a point cloud (surfaces sampled densely), the body, the limits, the
+    /// start at rest, the goal ball, and the lattice's settings.
+    struct RandomQuery
+    {
+        std::string kind;  ///< "forest" or "slot"
+        std::vector<Vec3> points;
+        EllipsoidBody body{0.3, 0.1};
+        Vec3 low = Vec3::Zero(), high = Vec3::Zero();
+        FlatLimits limits;
+        unsigned int order = 2;
+        double tau = 0.3, uMax = 6.0, rho = 50.0, epsilon = 1.0;
+        FlatState start;
+        Vec3 goal = Vec3::Zero();
+        double tolerance = 0.5;
+    };
+
+    namespace detail
+    {
+        /// Points on the side of a vertical cylinder, at most `spacing` apart.
+        inline void sampleCylinder(std::vector<Vec3> &out, const Vec3 &centre, double radius, double z0, double z1,
+                                   double spacing)
+        {
+            const int around = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * radius / spacing)));
+            const int up = std::max(1, static_cast<int>(std::ceil((z1 - z0) / spacing)));
+            for (int i = 0; i < around; ++i)
+                for (int k = 0; k <= up; ++k)
+                {
+                    const double a = 2.0 * M_PI * i / around;
+                    out.emplace_back(centre.x() + radius * std::cos(a), centre.y() + radius * std::sin(a),
+                                     z0 + (z1 - z0) * k / up);
+                }
+        }
+
+        /// Points on the plane x = x0 over [y0, y1] x [z0, z1], `spacing` apart.
+        inline void samplePlaneX(std::vector<Vec3> &out, double x0, double y0, double y1, double z0, double z1,
+                                 double spacing)
+        {
+            const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / spacing)));
+            const int nz = std::max(1, static_cast<int>(std::ceil((z1 - z0) / spacing)));
+            for (int i = 0; i <= ny; ++i)
+                for (int k = 0; k <= nz; ++k)
+                    out.emplace_back(x0, y0 + (y1 - y0) * i / ny, z0 + (z1 - z0) * k / nz);
+        }
+    }  // namespace detail
+
+    /// A forest of 10 to 16 trees in [0, 8] x [-2.5, 2.5], flown through at acceleration (order 2)
+    /// or jerk (order 3, epsilon 2) control; the start and goal are kept clear of the trees.
+    inline RandomQuery randomForestQuery(unsigned int seed)
+    {
+        std::mt19937 rng(seed);
+        auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+        RandomQuery q;
+        q.kind = "forest";
+        q.low = Vec3(0, -2.5, 0.5);
+        q.high = Vec3(8, 2.5, 2.5);
+        q.limits = FlatLimits{4.0, 6.0, 40.0};
+        q.order = seed % 3 == 0 ? 3 : 2;
+        q.uMax = q.order == 2 ? 6.0 : 20.0;
+        q.epsilon = q.order == 2 ? 1.0 : 2.0;
+        q.start.p() = Vec3(0.5, uniform(-1.5, 1.5), 1.5);
+        q.goal = Vec3(7.5, uniform(-1.5, 1.5), 1.5);
+        const int trees = 10 + static_cast<int>(rng() % 7);
+        for (int i = 0; i < trees; ++i)
+        {
+            const Vec3 c(uniform(1.5, 6.5), uniform(-2.5, 2.5), 0.0);
+            const double r = uniform(0.1, 0.25);
+            const double keep = r + q.body.reach() + 0.2;
+            if ((c - Vec3(q.start.p().x(), q.start.p().y(), 0)).norm() < keep ||
+                (c - Vec3(q.goal.x(), q.goal.y(), 0)).norm() < keep + q.tolerance)
+                continue;
+            detail::sampleCylinder(q.points, c, r, 0.0, 3.0, 0.05);
+        }
+        return q;
+    }
+
+    /// A wall at x = 2 with a vertical slot of width 0.45 to 0.9 m (the window scene's body: r = 0.35,
+    /// h = 0.1, so the narrower slots need a roll), acceleration control as the window scene.
+    inline RandomQuery randomSlotQuery(unsigned int seed)
+    {
+        std::mt19937 rng(seed * 7919u + 1u);
+        auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+        RandomQuery q;
+        q.kind = "slot";
+        q.body = EllipsoidBody(0.35, 0.1);
+        q.low = Vec3(0, -1.5, 1);
+        q.high = Vec3(4, 1.5, 2);
+        q.limits = FlatLimits{5.0, 10.0, 100.0};
+        q.order = 2;
+        q.tau = 0.2;
+        q.uMax = 10.0;
+        q.rho = 100.0;
+        const double width = uniform(0.45, 0.9), centre = uniform(-0.4, 0.4);
+        q.start.p() = Vec3(0.5, uniform(-0.5, 0.5), 1.5);
+        q.goal = Vec3(3.5, uniform(-0.5, 0.5), 1.5);
+        q.tolerance = 0.3;
+        detail::samplePlaneX(q.points, 2.0, -3.0, centre - width / 2, 0.0, 3.0, 0.02);
+        detail::samplePlaneX(q.points, 2.0, centre + width / 2, 3.0, 0.0, 3.0, 0.02);
+        return q;
+    }
+
+    /// What planning a query gave.
+    struct QueryResult
+    {
+        ompl::base::PlannerStatus status;
+        std::optional<Trajectory> trajectory;
+        unsigned long long expansions = 0;
+    };
+
+    /// Plans a query with LatticePlanner through EllipsoidValidityChecker in the given mode, within
+    /// `maxExpansions` (the budget is in expansions, so the outcome does not depend on the machine).
+    inline QueryResult planQuery(const RandomQuery &q, const std::shared_ptr<const PointCloudObstacles> &cloud,
+                                 PrimitiveCheck mode, unsigned int maxExpansions)
+    {
+        auto space = std::make_shared<FlatStateSpace>(3, q.order, q.limits);
+        space->setPositionBounds(q.low, q.high);
+        auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+        EllipsoidCheckSettings settings;
+        settings.mode = mode;
+        si->setStateValidityChecker(std::make_shared<EllipsoidValidityChecker>(si, q.body, cloud, settings));
+        si->setup();
+        LatticePlanner planner(si);
+        planner.setTau(q.tau);
+        planner.setUMax(q.uMax);
+        planner.setRho(q.rho);
+        planner.setEpsilon(q.epsilon);
+        planner.setHierarchical(q.order >= 3);
+        planner.setMaxExpansions(maxExpansions);
+        FlatState goal;
+        goal.p() = q.goal;
+        planner.setProblemDefinition(makeProblemDefinition(si, q.start, goal, q.tolerance));
+        planner.setup();
+        QueryResult r;
+        r.status = planner.solve(ompl::base::plannerNonTerminatingCondition());
+        r.trajectory = planner.getTrajectory();
+        r.expansions = planner.expansions();
+        return r;
+    }
+
+    /// Query i of the reliability set: even i a forest, odd i a slot.
+    inline RandomQuery reliabilityQuery(unsigned int i)
+    {
+        return i % 2 == 0 ? randomForestQuery(1000u + i) : randomSlotQuery(1000u + i);
+    }
+}  // namespace flatlattice::bench

@@ -1,0 +1,190 @@
+// flatlattice-reliability: the measured figures of doc/reliability.md.
+//
+//   flatlattice-reliability safety [N]      N random queries (forests and slots, RandomQueries.h),
+//                                           each planned in certified and in sampled mode; every
+//                                           exact solution checked by the brute-force oracle
+//   flatlattice-reliability promptness [N]  N solves of the skir query with 125 jerk inputs, the
+//                                           termination condition fired at a random instant; the
+//                                           latency from firing to solve() returning
+//
+// Exit status: 0 done (the figures are printed as Markdown); 1 a certified trajectory was unsafe;
+// 2 bad input.
+#include "RandomQueries.h"
+
+#include <flatlattice/LatticePlanner.h>
+#include <flatlattice/MotionMetrics.h>
+#include <flatlattice/Scene.h>
+
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace ob = ompl::base;
+using Clock = std::chrono::steady_clock;
+
+namespace
+{
+    struct ModeCount
+    {
+        unsigned int exact = 0, unsafe = 0, limits = 0;
+        unsigned long long expansions = 0;
+    };
+
+    int safety(unsigned int n)
+    {
+        ModeCount certified, sampled;
+        unsigned int forests = 0, slots = 0;
+        const auto t0 = Clock::now();
+        for (unsigned int i = 0; i < n; ++i)
+        {
+            const auto q = flatlattice::bench::reliabilityQuery(i);
+            (q.kind == "forest" ? forests : slots)++;
+            auto cloud = std::make_shared<flatlattice::PointCloudObstacles>(q.points);
+            const flatlattice::DenseMotionOracle oracle(q.body, cloud, nullptr);
+            for (auto [mode, count] : {std::pair{flatlattice::PrimitiveCheck::Certified, &certified},
+                                       std::pair{flatlattice::PrimitiveCheck::Sampled, &sampled}})
+            {
+                const auto r = flatlattice::bench::planQuery(q, cloud, mode, 30000);
+                count->expansions += r.expansions;
+                if (r.status != ob::PlannerStatus::EXACT_SOLUTION || !r.trajectory)
+                    continue;
+                ++count->exact;
+                const auto m = flatlattice::measureMotion(*r.trajectory, oracle, q.limits,
+                                                          flatlattice::LimitNorm::Infinity, q.low, q.high);
+                if (!m.collisionFree)
+                {
+                    ++count->unsafe;
+                    std::fprintf(stderr, "%s query %u (%s mode): contact at %.3f s\n", q.kind.c_str(), i,
+                                 mode == flatlattice::PrimitiveCheck::Certified ? "certified" : "sampled",
+                                 oracle.firstContact(*r.trajectory));
+                }
+                if (!m.limitsRespected)
+                    ++count->limits;
+            }
+            if ((i + 1) % 50 == 0)
+                std::fprintf(stderr, "safety: %u/%u queries\n", i + 1, n);
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::printf("%u queries (%u forests, %u slots), 30,000 expansions each at most, %.0f s\n\n", n, forests, slots,
+                    seconds);
+        std::printf("| mode | exact solutions | in contact under the oracle | limits broken | expansions |\n");
+        std::printf("|---|---|---|---|---|\n");
+        for (auto [name, c] : {std::pair{"certified", &certified}, std::pair{"sampled (the paper's)", &sampled}})
+            std::printf("| %s | %u | %u (%.2f %%) | %u | %llu |\n", name, c->exact, c->unsafe,
+                        c->exact ? 100.0 * c->unsafe / c->exact : 0.0, c->limits, c->expansions);
+        return certified.unsafe == 0 && certified.limits == 0 ? 0 : 1;
+    }
+
+    double quantile(std::vector<double> v, double q)
+    {
+        std::sort(v.begin(), v.end());
+        const double pos = q * static_cast<double>(v.size() - 1);
+        const auto lo = static_cast<std::size_t>(pos);
+        const std::size_t hi = std::min(lo + 1, v.size() - 1);
+        return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+    }
+
+    int promptness(unsigned int n, const std::string &scenePath)
+    {
+        const flatlattice::Scene scene = flatlattice::Scene::load(scenePath);
+        std::mt19937 rng(20261213);
+        std::printf(
+            "%s: %u solves per variant, the termination condition fired at a uniform instant in "
+            "[0.02, 1.5] s\n\n",
+            scenePath.c_str(), n);
+        std::printf(
+            "| variant | latency median | 90 %% | max | solves ended by the condition |\n|---|---|---|---|---|\n");
+        for (const bool hierarchical : {false, true})
+        {
+            auto planning = flatlattice::makeScenePlanning(
+                scene, "", {{"hierarchical", hierarchical ? "1" : "0"}, {"epsilon", "1"}});
+            std::vector<double> latency;
+            for (unsigned int i = 0; i < n; ++i)
+            {
+                planning.planner->clear();
+                const double fireAt = std::uniform_real_distribution<double>(0.02, 1.5)(rng);
+                std::atomic<bool> fired{false};
+                Clock::time_point firedAt;
+                std::mutex m;
+                std::condition_variable cv;
+                bool done = false;
+                const auto start = Clock::now();
+                std::thread timer(
+                    [&]
+                    {
+                        std::unique_lock<std::mutex> lock(m);
+                        if (!cv.wait_until(lock, start + std::chrono::duration<double>(fireAt), [&] { return done; }))
+                        {
+                            firedAt = Clock::now();
+                            fired = true;
+                        }
+                    });
+                const ob::PlannerTerminationCondition ptc([&] { return fired.load(); });
+                (void)planning.planner->solve(ptc);
+                const auto returned = Clock::now();
+                {
+                    std::lock_guard<std::mutex> lock(m);
+                    done = true;
+                }
+                cv.notify_all();
+                timer.join();
+                if (fired)
+                    latency.push_back(std::chrono::duration<double>(returned - firedAt).count());
+            }
+            if (latency.empty())
+                std::printf("| %s | - | - | - | 0/%u |\n", hierarchical ? "hierarchical" : "plain", n);
+            else
+                std::printf("| %s | %.3f ms | %.3f ms | %.3f ms | %zu/%u |\n", hierarchical ? "hierarchical" : "plain",
+                            1e3 * quantile(latency, 0.5), 1e3 * quantile(latency, 0.9),
+                            1e3 * *std::max_element(latency.begin(), latency.end()), latency.size(), n);
+        }
+        return 0;
+    }
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const std::string what = argc > 1 ? argv[1] : "";
+    unsigned long n = 0;
+    if (argc > 2)
+    {
+        try
+        {
+            std::size_t used = 0;
+            n = std::stoul(argv[2], &used);
+            if (used != std::string(argv[2]).size() || n == 0 || n > 1000000)
+                throw std::invalid_argument("range");
+        }
+        catch (const std::exception &)
+        {
+            std::cerr << "flatlattice-reliability: N must be a whole number in 1..1000000 (got '" << argv[2] << "')\n";
+            return 2;
+        }
+    }
+    try
+    {
+        if (what == "safety" && argc <= 3)
+            return safety(n ? static_cast<unsigned int>(n) : 1000u);
+        if (what == "promptness" && argc <= 4)
+            return promptness(n ? static_cast<unsigned int>(n) : 100u,
+                              argc > 3 ? argv[3] : FLATLATTICE_SOURCE_DIR "/benchmarks/scenes/skir-jerk-125.yaml");
+    }
+    catch (const std::exception &e)
+    {
+        std::cerr << "flatlattice-reliability: " << e.what() << "\n";
+        return 2;
+    }
+    std::cerr << "usage: flatlattice-reliability safety [N] | promptness [N [SCENE]]\n";
+    return 2;
+}

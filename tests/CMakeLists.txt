@@ -66,3 +66,5 @@ if(FLATLATTICE_BUILD_BENCHMARKS)  # ompl_benchmark_statistics: scripts/install-d
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/benchmark_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(benchmark_command PROPERTIES LABELS command)
 endif()
+
+add_subdirectory(fuzz)

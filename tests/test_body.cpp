@@ -154,7 +154,7 @@ TEST(Body, RejectsBadSemiAxes)
     EXPECT_THROW(EllipsoidBody(0.0, 0.1), std::invalid_argument);
     EXPECT_THROW(EllipsoidBody(0.3, -0.1), std::invalid_argument);
     EXPECT_THROW(EllipsoidBody(std::nan(""), 0.1), std::invalid_argument);
-    EXPECT_THROW(SphereBody(std::numeric_limits<double>::infinity()), std::invalid_argument);
+    EXPECT_THROW(SphereBody{std::numeric_limits<double>::infinity()}, std::invalid_argument);
     try
     {
         EllipsoidBody(0.3, 0.0);

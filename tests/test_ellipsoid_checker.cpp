@@ -81,6 +81,9 @@ namespace
     struct Rates
     {
         int colliding = 0, free = 0, missed = 0, rejectedFree = 0;
+        /// Sampled mode: rejected primitives the 1 ms oracle calls free but whose body touches a point
+        /// at one of the checker's own instants (a contact briefer than the oracle's step)
+        int rejectedBetweenOracleSteps = 0;
     };
 
     Rates runPrimitives(PrimitiveCheck mode, int count, unsigned int seed)
@@ -114,6 +117,20 @@ namespace
                     {
                         ++rates.free;
                         rates.rejectedFree += !valid;
+                        if (!valid && mode == PrimitiveCheck::Sampled)
+                        {
+                            unsigned int instants = 0;
+                            double delta = 0.0;
+                            checker.samplingFor(p, instants, delta);
+                            bool seen = false;
+                            for (unsigned int k = 0; k < instants && !seen; ++k)
+                            {
+                                const BodyPose pose = checker.poseAt(p, p.duration() * k / (instants - 1));
+                                for (const Vec3 &q : pts)
+                                    seen = seen || body.contains(pose, q);
+                            }
+                            rates.rejectedBetweenOracleSteps += seen;
+                        }
                     }
                 }
             }
@@ -139,7 +156,10 @@ TEST(EllipsoidChecker, SampledModeMissRateIsMeasured)
     const Rates r = runPrimitives(PrimitiveCheck::Sampled, 10000, 4242);
     std::printf("sampled: %d colliding (dense oracle), %d missed (%.2f %%); %d free, %d rejected\n", r.colliding,
                 r.missed, 100.0 * r.missed / std::max(1, r.colliding), r.free, r.rejectedFree);
-    EXPECT_EQ(r.rejectedFree, 0);  // a contact it sees is real (the 1 ms oracle sees it unless it is briefer)
+    // a contact it sees is real: the 1 ms oracle sees it too, unless it is briefer than 1 ms and
+    // falls between the oracle's steps (then the body touches a point at the checker's own instant)
+    EXPECT_EQ(r.rejectedFree, r.rejectedBetweenOracleSteps);
+    EXPECT_LE(r.rejectedFree, 10);
     EXPECT_LT(r.missed, r.colliding / 5);
 }
 

@@ -86,5 +86,5 @@ TEST(Flatness, DegenerateCasesStayFinite)
     const auto sideways = Flatness::attitude(Vec3(5.0, 0, -kGravity), Vec3(0, 1, 0));
     EXPECT_TRUE(sideways.R.allFinite());
     EXPECT_NEAR(sideways.R.determinant(), 1.0, 1e-12);
-    EXPECT_THROW(Flatness::rotation(Vec3(NAN, 0, 0)), std::invalid_argument);
+    EXPECT_THROW(Flatness::rotation(Vec3(std::nan(""), 0, 0)), std::invalid_argument);
 }

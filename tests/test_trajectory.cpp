@@ -8,6 +8,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -61,9 +62,9 @@ TEST(Trajectory, AppendRejectsASplice)
     EXPECT_THROW(traj.append(Primitive(traj.end(), Vec3::Zero(), 1.0, 3, 3)), std::invalid_argument);
     EXPECT_NO_THROW(traj.append(Primitive(traj.end(), Vec3::Zero(), 1.0, 2, 3)));
     EXPECT_THROW(traj.append(Vec3::Zero(), 0.0), std::invalid_argument);
-    EXPECT_THROW(traj.append(Vec3(NAN, 0.0, 0.0), 1.0), std::invalid_argument);
+    EXPECT_THROW(traj.append(Vec3(std::nan(""), 0.0, 0.0), 1.0), std::invalid_argument);
     FlatState bad;
-    bad.v() = Vec3(0.0, INFINITY, 0.0);
+    bad.v() = Vec3(0.0, std::numeric_limits<double>::infinity(), 0.0);
     EXPECT_THROW(Trajectory(3, 2, bad), std::invalid_argument);
     EXPECT_NO_THROW(Trajectory(3, 1, bad));  // velocity is not part of an order-1 state
     EXPECT_THROW(Trajectory(1, 2, FlatState{}), std::invalid_argument);

@@ -3,7 +3,7 @@
 //
 //   flatlattice-benchmark SCENE [--runs N] [--time-limit S] [--planners a,b,...] [--seed K]
 //                         [--log FILE] [--experiment kinodynamic|geometric|both] [--memory MB]
-//                         [--optimize] [--quiet]
+//                         [--optimize] [--set key=value]... [--quiet]
 //
 // Two experiments:
 //   kinodynamic  ompl::control::SimpleSetup on the scene's FlatStateSpace (the scene's order, its
@@ -98,7 +98,19 @@ namespace
         double memory = 4096.0;
         bool optimize = false;
         bool quiet = false;
+        /// --set key=value: LatticePlanner parameters over the scene's (kinodynamic experiment)
+        std::vector<std::pair<std::string, std::string>> overrides;
     };
+
+    /// The kinodynamic lattice's settings: the scene's, with the goal tested as the shared
+    /// FlatGoalRegion's ball (a per-axis goal_position_norm would only loosen its heuristic), then
+    /// --set.
+    std::vector<std::pair<std::string, std::string>> latticeOverrides(const Options &o)
+    {
+        std::vector<std::pair<std::string, std::string>> out{{"goal_position_norm", "2"}};
+        out.insert(out.end(), o.overrides.begin(), o.overrides.end());
+        return out;
+    }
 
     std::string text(double x)
     {
@@ -227,6 +239,10 @@ namespace
         bench.addExperimentParameter("experiment", "VARCHAR(32)", experiment);
         bench.addExperimentParameter("control order", "INTEGER", std::to_string(order));
         bench.addExperimentParameter("first solution", "BOOLEAN", o.optimize ? "0" : "1");
+        std::string settings;
+        for (const auto &[key, value] : o.overrides)
+            settings += (settings.empty() ? "" : " ") + key + "=" + value;
+        bench.addExperimentParameter("lattice settings", "VARCHAR(256)", settings.empty() ? "scene" : settings);
     }
 
     void runKinodynamic(const Options &o, const flatlattice::Scene &scene, const flatlattice::DenseMotionOracle &oracle)
@@ -235,7 +251,7 @@ namespace
         auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
         space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
         auto probe = std::make_shared<flatlattice::LatticePlanner>(std::make_shared<ob::SpaceInformation>(space));
-        flatlattice::configureLatticePlanner(scene, *probe);
+        flatlattice::configureLatticePlanner(scene, *probe, latticeOverrides(o));
         const double tau = probe->getTau();
         const double vmax = scene.limits.velocity;
         const auto steps = static_cast<unsigned int>(std::ceil(tau * vmax / checkSpacing(scene) - 1e-9));
@@ -265,7 +281,7 @@ namespace
             if (p == "lattice" || p == "lattice-hierarchical")
             {
                 auto lattice = std::make_shared<flatlattice::LatticePlanner>(csi);
-                flatlattice::configureLatticePlanner(scene, *lattice);
+                flatlattice::configureLatticePlanner(scene, *lattice, latticeOverrides(o));
                 lattice->setHierarchical(p == "lattice-hierarchical");
                 if (p == "lattice-hierarchical")
                     lattice->setName("LatticePlannerHierarchical");
@@ -323,7 +339,9 @@ namespace
             if (p == "lattice")
             {
                 // velocity control on position: the scene's settings, with speeds in place of the
-                // scene's inputs (its order's inputs are accelerations or jerks)
+                // scene's inputs (its order's inputs are accelerations or jerks): 5 speeds per axis
+                // up to v_max, and tau = 2 tolerance / v_max, so that the lattice's positions are at
+                // most the goal tolerance apart per axis and one lies in the goal ball
                 auto lattice = std::make_shared<flatlattice::LatticePlanner>(si);
                 flatlattice::Scene velocity = scene;
                 velocity.order = 1;
@@ -331,9 +349,13 @@ namespace
                     std::remove_if(velocity.plannerParams.begin(), velocity.plannerParams.end(),
                                    [](const auto &kv) { return kv.first == "order" || kv.first == "hierarchical"; }),
                     velocity.plannerParams.end());
-                flatlattice::configureLatticePlanner(
-                    velocity, *lattice,
-                    {{"u_max", text(vmax)}, {"u_max_z", text(vmax)}, {"u_samples", "2"}, {"v_max", text(vmax)}});
+                flatlattice::configureLatticePlanner(velocity, *lattice,
+                                                     {{"u_max", text(vmax)},
+                                                      {"u_max_z", text(vmax)},
+                                                      {"u_samples", "2"},
+                                                      {"v_max", text(vmax)},
+                                                      {"tau", text(2.0 * scene.goalTolerance / vmax)},
+                                                      {"goal_position_norm", "2"}});
                 bench.addPlanner(lattice);
             }
             else if (p == "rrtstar")
@@ -384,7 +406,9 @@ namespace
             "experiment", po::value<std::string>(&experiment), "kinodynamic, geometric or both (default)")(
             "memory", po::value<double>(&o.memory), "memory limit per run, MB (default 4096)")(
             "optimize", "let asymptotically optimal planners run to the time limit (default: first solution)")(
-            "quiet", "no progress bar");
+            "quiet", "no progress bar")(
+            "set", po::value<std::vector<std::string>>(),
+            "key=value: a LatticePlanner parameter of the kinodynamic experiment over the scene's (repeatable)");
         po::options_description hidden;
         hidden.add_options()("scene", po::value<std::string>(&o.scene));
         po::options_description all;
@@ -441,6 +465,14 @@ namespace
         o.geometric = o.geometric && any(kGeometricPlanners);
         if (!o.kinodynamic && !o.geometric)
             throw UsageError("none of the --planners belongs to the --experiment chosen");
+        if (vm.count("set"))
+            for (const std::string &kv : vm["set"].as<std::vector<std::string>>())
+            {
+                const auto eq = kv.find('=');
+                if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
+                    throw UsageError("--set needs key=value (got '" + kv + "')");
+                o.overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+            }
         o.optimize = vm.count("optimize") > 0;
         o.quiet = vm.count("quiet") > 0;
         for (const char *experimentName : {"kinodynamic", "geometric"})
@@ -468,7 +500,7 @@ int main(int argc, char **argv)
         scene = flatlattice::Scene::load(o.scene);
         // the scene must be plannable as such (start, goal, parameters): the same checks as
         // flatlattice-plan, one message for the first problem
-        (void)flatlattice::makeScenePlanning(scene);
+        (void)flatlattice::makeScenePlanning(scene, "", o.overrides);
     }
     catch (const UsageError &e)
     {

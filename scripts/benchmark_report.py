@@ -29,8 +29,10 @@ AUTHORS = [
     ("corridor", "kinodynamic", "LatticePlanner", "corridor, acceleration, A*", 615, 0.003),
     ("skir-jerk-27", "kinodynamic", "LatticePlanner", "skir cloud, jerk, 27 controls, epsilon 2", 44293, 2.1),
     ("skir-jerk-27", "kinodynamic", "LatticePlannerHierarchical", "skir cloud, jerk, 27 controls, epsilon 2", 44293, 2.1),
-    ("skir-jerk-125", "kinodynamic", "LatticePlanner", "skir cloud, jerk, 125 controls", 100000, None),
-    ("skir-jerk-125", "kinodynamic", "LatticePlannerHierarchical", "skir cloud, jerk, 125 controls", 100000, None),
+    ("skir-jerk-125", "kinodynamic", "LatticePlanner", "skir cloud, jerk, 125 controls (ours at epsilon 2)", 100000,
+     None),
+    ("skir-jerk-125", "kinodynamic", "LatticePlannerHierarchical",
+     "skir cloud, jerk, 125 controls (ours at epsilon 2)", 100000, None),
 ]
 
 
@@ -70,7 +72,7 @@ def load(db):
     select = ", ".join(f"r.{c}" if c in cols else f"NULL AS {c}" for c in want)
     rows = con.execute(
         f"SELECT e.name AS experiment_name, e.scene AS scene_file, e.experiment AS kind, e.timelimit AS timelimit, "
-        f"e.controlorder AS control_order, p.name AS planner, {select} "
+        f"e.controlorder AS control_order, e.latticesettings AS lattice_settings, p.name AS planner, {select} "
         f"FROM runs r JOIN experiments e ON r.experimentid = e.id JOIN plannerConfigs p ON r.plannerid = p.id"
     ).fetchall()
     groups = {}
@@ -78,7 +80,8 @@ def load(db):
         scene = os.path.splitext(r["scene_file"])[0]
         planner = r["planner"].split("_", 1)[1] if "_" in r["planner"] else r["planner"]
         key = (r["kind"], scene)
-        groups.setdefault(key, {"order": r["control_order"], "limit": r["timelimit"], "planners": {}})
+        groups.setdefault(key, {"order": r["control_order"], "limit": r["timelimit"],
+                                "settings": r["lattice_settings"], "planners": {}})
         groups[key]["planners"].setdefault(planner, []).append(dict(r))
     return groups
 
@@ -221,7 +224,8 @@ def main():
         for key in keys:
             g = groups[key]
             order = {1: "velocity", 2: "acceleration", 3: "jerk", 4: "snap"}.get(g["order"], str(g["order"]))
-            lines += [f"**{key[1]}** ({order} control, time limit {fmt(g['limit'])} s)", ""]
+            settings = "" if g["settings"] in (None, "scene") or kind != "kinodynamic" else f", lattice {g['settings']}"
+            lines += [f"**{key[1]}** ({order} control, time limit {fmt(g['limit'])} s{settings})", ""]
             lines += table(g) + [""]
         image = boxplots(groups, kind, image_dir, "campaign")
         if image:

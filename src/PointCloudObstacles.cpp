@@ -154,11 +154,22 @@ namespace flatlattice
                 total *= std::max(1.0, std::ceil(extent[i] / res));
             return total;
         };
-        if (voxels(resolution) > static_cast<double>(settings.maxDistanceFieldVoxels))
+        for (int i = 0; i < 3; ++i)
+            if (!std::isfinite(extent[i]))
+            {
+                std::ostringstream msg;
+                msg << "flatlattice: the point cloud's extent along axis " << i << " overflows (from " << lo[i]
+                    << " to " << hi[i] << ")";
+                throw std::invalid_argument(msg.str());
+            }
+        const double maxVoxels = static_cast<double>(settings.maxDistanceFieldVoxels);
+        if (voxels(resolution) > maxVoxels)
         {
-            const double coarser =
-                resolution * std::cbrt(voxels(resolution) / static_cast<double>(settings.maxDistanceFieldVoxels)) *
-                1.01;
+            // no axis may have more voxels than the whole field (a long thin cloud), then shrink
+            // the count by its cube root until it fits: the loop grows the resolution each time
+            double coarser = std::max(resolution, extent.maxCoeff() / maxVoxels);
+            while (voxels(coarser) > maxVoxels)
+                coarser *= 1.01 * std::cbrt(voxels(coarser) / maxVoxels);
             OMPL_INFORM("PointCloudObstacles: distance field coarsened from %g m to %g m to stay within %zu voxels",
                         resolution, coarser, settings.maxDistanceFieldVoxels);
             resolution = coarser;

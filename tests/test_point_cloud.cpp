@@ -193,6 +193,26 @@ TEST(PointCloud, SettingsAreCheckedAndTheFieldIsCoarsenedToFit)
     EXPECT_LE(cloud.distanceFieldVoxels(), 100000u);
     EXPECT_GT(cloud.distanceFieldResolution(), 0.01);
     EXPECT_LE(cloud.clearanceBound(Vec3(5, 5, 5)), std::sqrt(75.0));
+
+    // a long thin cloud (found by fuzz_point_cloud: the per-axis voxel count overflowed): the field
+    // is coarsened per axis too, and the answers stay exact
+    const std::vector<Vec3> thin{Vec3(0, 0, 0), Vec3(1e300, 0, 0), Vec3(0.5, 0, 0)};
+    const PointCloudObstacles far(thin);
+    EXPECT_LE(far.distanceFieldVoxels(), PointCloudSettings{}.maxDistanceFieldVoxels);
+    const EllipsoidBody body(0.3, 0.1);
+    EXPECT_TRUE(far.collides(body, BodyPose{Vec3(0.6, 0, 0), Vec3::UnitZ()}));
+    EXPECT_FALSE(far.collides(body, BodyPose{Vec3(2, 0, 0), Vec3::UnitZ()}));
+    // an extent that overflows a double is refused, naming the axis
+    const std::vector<Vec3> huge{Vec3(-1e308, 0, 0), Vec3(1e308, 0, 0)};
+    try
+    {
+        const PointCloudObstacles overflow(huge);
+        ADD_FAILURE() << "accepted an extent of 2e308";
+    }
+    catch (const std::invalid_argument &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("extent along axis 0 overflows"), std::string::npos) << e.what();
+    }
 }
 
 TEST(PointCloud, ConcurrentQueriesGiveTheSerialAnswers)

@@ -30,7 +30,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
         return 0;  // valid and large: building its structures is not what this target tests
     try
     {
-        const flatlattice::PointCloudObstacles cloud(std::move(points));
+        // a field of at most 2^16 voxels: the default 2^26 is right for a map, but a few points
+        // spread over 1e10 m then cost 0.8 GB and seconds per input, which is not what this tests
+        flatlattice::PointCloudSettings settings;
+        settings.maxDistanceFieldVoxels = std::size_t{1} << 16;
+        const flatlattice::PointCloudObstacles cloud(std::move(points), settings);
         (void)cloud.clearanceBound(flatlattice::Vec3(0, 0, 0));
     }
     catch (const std::invalid_argument &)

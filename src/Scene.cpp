@@ -63,7 +63,7 @@ namespace flatlattice
                 requireUniqueKeys(node, what);
                 for (const auto &kv : node)
                 {
-                    const std::string key = kv.first.as<std::string>();
+                    const std::string key = keyOf(kv.first, what);
                     if (allowed.count(key) == 0)
                     {
                         std::string list;
@@ -74,13 +74,24 @@ namespace flatlattice
                 }
             }
 
+            /// A map's key: a plain name (YAML also allows lists and maps as keys).
+            std::string keyOf(const YAML::Node &key, const std::string &what) const
+            {
+                if (!key.IsScalar())
+                    fail(key, "the keys of " + what + " must be plain names");
+                return key.Scalar();
+            }
+
             /// yaml-cpp keeps the first of two equal keys silently: a scene must not say a thing twice.
             void requireUniqueKeys(const YAML::Node &node, const std::string &what) const
             {
                 std::set<std::string> seen;
                 for (const auto &kv : node)
-                    if (!seen.insert(kv.first.as<std::string>()).second)
-                        fail(kv.first, "key '" + kv.first.as<std::string>() + "' appears twice in " + what);
+                {
+                    const std::string key = keyOf(kv.first, what);
+                    if (!seen.insert(key).second)
+                        fail(kv.first, "key '" + key + "' appears twice in " + what);
+                }
             }
 
             YAML::Node required(const YAML::Node &map, const std::string &key, const std::string &what) const
@@ -628,7 +639,7 @@ namespace flatlattice
                 r.requireUniqueKeys(p, "planner");
                 for (const auto &kv : p)
                 {
-                    const std::string key = kv.first.as<std::string>();
+                    const std::string key = r.keyOf(kv.first, "planner");
                     if (key == "name")
                         scene.plannerName = r.text(kv.second, "planner name");
                     else if (key == "time_limit")

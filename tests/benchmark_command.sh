@@ -4,6 +4,9 @@
 # the measured columns; the lattice solves exactly, collision free under the dense oracle; bad input
 # exits 2 with one message and writes no log.   benchmark_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
+# in the sanitizer build: full stacks for leaks, so that lsan.supp can name OMPL's own (its library
+# has no frame pointers, which the fast unwinder needs)
+[ -n "${ASAN_OPTIONS:-}" ] && export ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0"
 bin="$(cd "$1" && pwd)/flatlattice-benchmark"
 src="$(cd "$2" && pwd)"
 work=$(mktemp -d)
@@ -39,16 +42,27 @@ for name, planners in expected.items():
     got = dict(rows)
     assert set(got) == planners, f"{name}: planners {sorted(got)}"
     assert all(n == 2 for n in got.values()), f"{name}: runs {got}"
-# the kinodynamic lattice rolls through the slot: exact, collision free, within limits, tilted
-for solved, approx, free, limits, tilt in c.execute(
-        "select solved, approximate_solution, dense_collision_free, limits_respected, max_tilt from runs r "
-        "join plannerConfigs p on r.plannerid = p.id where p.name = 'control_LatticePlanner'"):
-    assert solved == 1 and approx == 0 and free == 1 and limits == 1 and tilt > 30, (solved, approx, free, limits, tilt)
 # no geometric planner passes the slot at hover attitude
 for name, solved, approx in c.execute(
         "select p.name, solved, approximate_solution from runs r join plannerConfigs p on r.plannerid = p.id "
         "join experiments e on r.experimentid = e.id where e.name = 'window-geometric'"):
     assert not (solved == 1 and approx == 0), f"{name} passed the slot at hover attitude"
+PY
+
+# the kinodynamic lattice rolls through the slot: exact, collision free, within limits, tilted (a
+# run of its own with room for the sanitizer build's slowness)
+"$bin" "$src/examples/scenes/window.yaml" --runs 1 --time-limit 60 --planners lattice --experiment kinodynamic \
+  --log "$work/l.log" --quiet >/dev/null 2>&1 || fail "window lattice: exit $?"
+/usr/bin/python3 /usr/bin/ompl_benchmark_statistics "$work/l.log" -d "$work/l.db" >/dev/null 2>&1 ||
+  fail "ompl_benchmark_statistics on the lattice log"
+/usr/bin/python3 - "$work/l.db" <<'PY' || fail "lattice through the slot"
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+rows = c.execute("select solved, approximate_solution, dense_collision_free, limits_respected, max_tilt, expansions "
+                 "from runs").fetchall()
+assert len(rows) == 1, rows
+solved, approx, free, limits, tilt, expansions = rows[0]
+assert solved == 1 and approx == 0 and free == 1 and limits == 1 and tilt > 30 and expansions > 0, rows[0]
 PY
 
 # sharding: one planner, another seed, one experiment, the log exactly where --log says

@@ -26,7 +26,7 @@ BEGIN, END = "<!-- campaign:begin -->", "<!-- campaign:end -->"
 # issues give them (measured on this machine by whoever filed them; not re-measured here).
 AUTHORS = [
     # scene, experiment, our planner, what, authors' expansions, authors' seconds (None: fails)
-    ("corridor", "kinodynamic", "LatticePlanner", "corridor, acceleration, A*", 615, 0.003),
+    ("corridor", "kinodynamic", "LatticePlanner", "corridor, acceleration, A* (authors: 2-4 ms)", 615, 0.003),
     ("skir-jerk-27", "kinodynamic", "LatticePlanner", "skir cloud, jerk, 27 controls, epsilon 2", 44293, 2.1),
     ("skir-jerk-27", "kinodynamic", "LatticePlannerHierarchical", "skir cloud, jerk, 27 controls, epsilon 2", 44293, 2.1),
     ("skir-jerk-125", "kinodynamic", "LatticePlanner", "skir cloud, jerk, 125 controls (ours at epsilon 2)", 100000,

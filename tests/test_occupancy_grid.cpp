@@ -95,29 +95,60 @@ TEST(OccupancyGrid, ClearanceBoundIsTheExactCellGap)
     EXPECT_GT(positive, 150);
 }
 
+namespace
+{
+    /// The corridor map (read once) and a 2-D acceleration space over it, for the primitive checks.
+    struct CorridorPrimitives
+    {
+        std::shared_ptr<const OccupancyGrid> grid;
+        std::shared_ptr<ompl::base::SpaceInformation> si;
+        CorridorPrimitives()
+        {
+            static const auto corridor = std::make_shared<const OccupancyGrid>(
+                OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+            grid = corridor;
+            auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+            space->setPositionBounds(grid->origin(), grid->upper());
+            si = std::make_shared<ompl::base::SpaceInformation>(space);
+        }
+        /// A random acceleration primitive somewhere in the corridor.
+        static Primitive random(flatlattice::test::Random &rng)
+        {
+            FlatState s;
+            s.p() = Vec3(rng.uniform(1, 39), rng.uniform(-4, 4), 0);
+            s.v() = rng.vector(2.0, 2);
+            return Primitive(s, rng.vector(1.0, 2), rng.uniform(0.2, 2.0), 2, 2);
+        }
+        /// Every instant t_i = i T / n with n pieces of at most `spacing` of path is in a free cell.
+        bool freeAtInstants(const Primitive &p, double spacing) const
+        {
+            const double T = p.duration();
+            const auto n = std::max(1u, static_cast<unsigned int>(std::ceil(p.maxNorm(1) * T / spacing)));
+            for (unsigned int k = 0; k <= n; ++k)
+                if (grid->blocked(p.derivative(0, T * k / n)))
+                    return false;
+            return true;
+        }
+    };
+
+    flatlattice::GridCheckSettings sampledMode()
+    {
+        flatlattice::GridCheckSettings s;
+        s.certified = false;
+        return s;
+    }
+}  // namespace
+
 TEST(OccupancyGrid, SampledPrimitiveCheckEqualsCheckingEveryInstant)
 {
-    const auto grid = std::make_shared<OccupancyGrid>(
-        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
-    auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
-    space->setPositionBounds(grid->origin(), grid->upper());
-    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
-    flatlattice::GridCheckSettings sampledMode;
-    sampledMode.certified = false;
-    const flatlattice::GridValidityChecker checker(si, grid, sampledMode);
+    const CorridorPrimitives corridor;
+    const flatlattice::GridValidityChecker checker(corridor.si, corridor.grid, sampledMode());
     flatlattice::test::Random rng(13);
     int invalid = 0;
     for (int i = 0; i < 4000; ++i)
     {
-        FlatState s;
-        s.p() = Vec3(rng.uniform(1, 39), rng.uniform(-4, 4), 0);
-        s.v() = rng.vector(2.0, 2);
-        const Primitive p(s, rng.vector(1.0, 2), rng.uniform(0.2, 2.0), 2, 2);
-        const double T = p.duration();
-        const auto n = std::max(1u, static_cast<unsigned int>(std::ceil(p.maxNorm(1) * T / checker.spacing())));
-        bool expected = true;
-        for (unsigned int k = 0; k <= n && expected; ++k)
-            expected = !grid->blocked(p.derivative(0, T * k / n));
+        const Primitive p = CorridorPrimitives::random(rng);
+        const bool expected = corridor.freeAtInstants(p, checker.spacing());
         ASSERT_EQ(checker.isPrimitiveValid(p), expected) << i;
         invalid += !expected;
     }
@@ -127,29 +158,16 @@ TEST(OccupancyGrid, SampledPrimitiveCheckEqualsCheckingEveryInstant)
 
 TEST(OccupancyGrid, CertifiedPrimitiveCheckMissesNoCellUnderADenseOracle)
 {
-    const auto grid = std::make_shared<OccupancyGrid>(
-        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
-    auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
-    space->setPositionBounds(grid->origin(), grid->upper());
-    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
-    flatlattice::GridCheckSettings sampledMode;
-    sampledMode.certified = false;
-    const flatlattice::GridValidityChecker certified(si, grid), sampled(si, grid, sampledMode);
+    const CorridorPrimitives corridor;
+    const flatlattice::GridValidityChecker certified(corridor.si, corridor.grid),
+        sampled(corridor.si, corridor.grid, sampledMode());
     flatlattice::test::Random rng(13);
     int blocked = 0, cornersCut = 0, overCautious = 0;
     const int count = 4000;
     for (int i = 0; i < count; ++i)
     {
-        FlatState s;
-        s.p() = Vec3(rng.uniform(1, 39), rng.uniform(-4, 4), 0);
-        s.v() = rng.vector(2.0, 2);
-        const Primitive p(s, rng.vector(1.0, 2), rng.uniform(0.2, 2.0), 2, 2);
-        // the oracle: every 0.2 mm of path (cells are 5 cm)
-        const double T = p.duration();
-        const auto n = std::max(1u, static_cast<unsigned int>(std::ceil(p.maxNorm(1) * T / 2e-4)));
-        bool free = true;
-        for (unsigned int k = 0; k <= n && free; ++k)
-            free = !grid->blocked(p.derivative(0, T * k / n));
+        const Primitive p = CorridorPrimitives::random(rng);
+        const bool free = corridor.freeAtInstants(p, 2e-4);  // the oracle: every 0.2 mm of path (cells are 5 cm)
         const bool ok = certified.isPrimitiveValid(p);
         if (!free)
         {

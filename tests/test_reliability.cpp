@@ -35,6 +35,13 @@ using flatlattice::bench::RandomQuery;
 
 namespace
 {
+    /// Bytes malloc has handed out: the arena's and the large blocks it maps on its own.
+    std::size_t heapInUse()
+    {
+        const struct mallinfo2 m = mallinfo2();
+        return m.uordblks + m.hblkhd;
+    }
+
     struct Quiet
     {
         Quiet() { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); }
@@ -147,12 +154,12 @@ TEST(Reliability, SolveClearCyclesDoNotGrowTheHeap)
     for (int i = 0; i < 20; ++i)
         cycle();
 #ifndef FLATLATTICE_ASAN
-    const std::size_t before = mallinfo2().uordblks;
+    const std::size_t before = heapInUse();
 #endif
     for (int i = 0; i < 1000; ++i)
         cycle();
 #ifndef FLATLATTICE_ASAN
-    const std::size_t after = mallinfo2().uordblks;
+    const std::size_t after = heapInUse();
     // the last search is kept until the next clear(); allow for allocator noise, not for growth
     RecordProperty("heap_before", std::to_string(before));
     RecordProperty("heap_after", std::to_string(after));

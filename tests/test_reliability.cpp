@@ -35,8 +35,9 @@ using flatlattice::bench::RandomQuery;
 
 namespace
 {
-    /// Bytes malloc has handed out: the arena's and the large blocks it maps on its own.
-    std::size_t heapInUse()
+    /// Bytes malloc has handed out: the arena's and the large blocks it maps on its own (unused
+    /// under AddressSanitizer, whose allocator replaces malloc's).
+    [[maybe_unused]] std::size_t heapInUse()
     {
         const struct mallinfo2 m = mallinfo2();
         return m.uordblks + m.hblkhd;

@@ -106,6 +106,13 @@ namespace flatlattice
         const double r = 0.5 * speed * (t1 - t0);  // every point of the piece is this close to pm
         if (grid_->clearanceBound(pm) > r)
             return true;
+        return pieceFreeNear(primitive, t0, t1, pm, r, speed, depth);
+    }
+
+    bool GridValidityChecker::pieceFreeNear(const Primitive &primitive, double t0, double t1, const Vec3 &pm, double r,
+                                            double speed, int depth) const
+    {
+        const double tm = 0.5 * (t0 + t1);
         const double d = distanceWithin(pm, r);
         if (d > r)
             return true;
@@ -138,7 +145,8 @@ namespace flatlattice
                     i += detail::instantsToAdvance(clear, step, n);
                     continue;
                 }
-                if (!pieceFree(primitive, t0, t1, speed, 0))
+                // the bound at pm did not clear the piece: straight to the exact distance
+                if (!pieceFreeNear(primitive, t0, t1, pm, 0.5 * step, speed, 0))
                     return false;
                 ++i;
             }

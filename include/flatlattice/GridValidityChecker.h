@@ -59,6 +59,9 @@ namespace flatlattice
 
     private:
         bool pieceFree(const Primitive &primitive, double t0, double t1, double speed, int depth) const;
+        /// pieceFree once the grid's bound at the middle pm (radius r) has not cleared the piece.
+        bool pieceFreeNear(const Primitive &primitive, double t0, double t1, const Vec3 &pm, double r, double speed,
+                           int depth) const;
         /// The exact distance from p to the closed blocked cells and the grid's outside when it is
         /// at most r (0 on a cell's face); some value above r otherwise.
         double distanceWithin(const Vec3 &p, double r) const;

@@ -58,6 +58,13 @@ namespace flatlattice
             }
         };
 
+        /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
+        /// checked as if uncached.
+        constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
+        /// Slack of the cached bounding box against the position bounds (relative to the position):
+        /// it covers the rounding of p + (box at p = 0) against the box at p.
+        constexpr double kShapeBoxSlack = 1e-9;
+
         /// kBinomial[n][k] = C(n, k) for n <= 4.
         constexpr long long kBinomial[kMaxOrder + 1][kMaxOrder + 1] = {
             {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
@@ -137,6 +144,18 @@ namespace flatlattice
         std::vector<Node> nodes;
         std::unordered_map<Key, int, KeyHash> index;
         bool anchored = true;  // start on the lattice: key without the step count
+
+        /// What a child primitive's validity owes to the parent's derivatives and the input alone.
+        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
+        /// children of every state with the same coordinates share these (the limits and the shape
+        /// of the bounding box) whatever its position: computed once, looked up per expansion.
+        struct ShapeChild
+        {
+            bool withinLimits;
+            std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
+        };
+        std::unordered_map<Key, std::size_t, KeyHash> shapes;  ///< derivative coordinates -> first child
+        std::vector<ShapeChild> shapeChildren;                 ///< |U| per shape, in the order of U
         // goal
         const ob::GoalRegion *region = nullptr;
         bool hasGoalState = false;
@@ -433,14 +452,17 @@ namespace flatlattice
         return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
-    bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch) const
+    bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch, bool insideBounds) const
     {
         // Position bounds exactly: the primitive's bounding box (per-axis extrema).
-        Vec3 lo, hi;
-        p.range(0, lo, hi);
-        for (unsigned int i = 0; i < dim_; ++i)
-            if (lo[i] < positionLow_[i] || hi[i] > positionHigh_[i])
-                return false;
+        if (!insideBounds)
+        {
+            Vec3 lo, hi;
+            p.range(0, lo, hi);
+            for (unsigned int i = 0; i < dim_; ++i)
+                if (lo[i] < positionLow_[i] || hi[i] > positionHigh_[i])
+                    return false;
+        }
         if (wholeChecker_ != nullptr)
             return wholeChecker_->isPrimitiveValid(p);
         const unsigned int n = samplesFor(p);
@@ -697,6 +719,43 @@ namespace flatlattice
         if (!search->anchored)
             startKey.fill(0);
 
+        // The children's shape of a state (null when the search is not anchored or the cache is full).
+        auto shapeOf = [&](const Key &key, const FlatState &s) -> const Search::ShapeChild *
+        {
+            if (!search->anchored)
+                return nullptr;
+            Key shapeKey = key;
+            for (unsigned int a = 0; a < 3; ++a)
+                shapeKey[a] = 0;  // the position's coordinates (the step count is 0 when anchored)
+            const auto it = search->shapes.find(shapeKey);
+            if (it != search->shapes.end())
+                return &search->shapeChildren[it->second];
+            if ((search->shapeChildren.size() + search->U.size()) * sizeof(Search::ShapeChild) > kMaxShapeCacheBytes)
+                return nullptr;
+            FlatState origin = s;
+            origin.p().setZero();
+            const std::size_t first = search->shapeChildren.size();
+            for (std::size_t c = 0; c < search->U.size(); ++c)
+            {
+                const Primitive q(origin, search->U[c], tau_, order_, dim_);
+                Search::ShapeChild child{withinLimits(q), {}, {}};
+                Vec3 lo, hi;
+                q.range(0, lo, hi);
+                for (unsigned int a = 0; a < 3; ++a)
+                {
+                    child.lo[a] = static_cast<float>(lo[a]);
+                    if (static_cast<double>(child.lo[a]) > lo[a])
+                        child.lo[a] = std::nextafter(child.lo[a], -std::numeric_limits<float>::infinity());
+                    child.hi[a] = static_cast<float>(hi[a]);
+                    if (static_cast<double>(child.hi[a]) < hi[a])
+                        child.hi[a] = std::nextafter(child.hi[a], std::numeric_limits<float>::infinity());
+                }
+                search->shapeChildren.push_back(child);
+            }
+            search->shapes.emplace(shapeKey, first);
+            return &search->shapeChildren[first];
+        };
+
         using Entry = std::pair<double, int>;  // (f, node)
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
         search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0});
@@ -737,6 +796,7 @@ namespace flatlattice
             }
             const Key key = search->nodes[current].key;
             const double g = search->nodes[current].g;
+            const Search::ShapeChild *shape = shapeOf(key, s);
             for (std::size_t c = 0; c < search->U.size(); ++c)
             {
                 if (ptc())
@@ -744,6 +804,8 @@ namespace flatlattice
                     stopped = true;
                     break;
                 }
+                if (shape != nullptr && !shape[c].withinLimits)
+                    continue;
                 // successor key: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
                 Key next{};
                 const Eigen::Vector3i &z = search->U.gridCoordinates(c);
@@ -765,8 +827,15 @@ namespace flatlattice
                 if (it != search->index.end() &&
                     (search->nodes[it->second].closed || search->nodes[it->second].g <= g + cost))
                     continue;
+                bool inside = shape != nullptr;  // the cached box lies within the bounds
+                for (unsigned int a = 0; inside && a < dim_; ++a)
+                {
+                    const double slack = kShapeBoxSlack * (1.0 + std::abs(s.p()[a]));
+                    inside = s.p()[a] + static_cast<double>(shape[c].lo[a]) - slack >= positionLow_[a] &&
+                             s.p()[a] + static_cast<double>(shape[c].hi[a]) + slack <= positionHigh_[a];
+                }
                 const Primitive p(s, search->U[c], tau_, order_, dim_);
-                if (!withinLimits(p) || !primitiveValid(p, scratch))
+                if ((shape == nullptr && !withinLimits(p)) || !primitiveValid(p, scratch, inside))
                     continue;
                 if (it != search->index.end())
                 {

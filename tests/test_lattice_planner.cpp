@@ -18,6 +18,8 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <queue>
 #include <sstream>
 
 namespace ob = ompl::base;
@@ -601,6 +603,179 @@ TEST(LatticePlanner, UsesAWholePrimitiveCheckerWhenOffered)
     EXPECT_GT(checker->primitiveCalls, 0);
     // states are checked by isValid() only for the start and the goal, never along primitives
     EXPECT_LE(checker->stateCalls, 4);
+}
+
+namespace
+{
+    /// Whole primitives against discs at 21 instants: the same answer for the planner and the oracle.
+    class DiscPrimitiveChecker : public ob::StateValidityChecker, public flatlattice::PrimitiveValidityChecker
+    {
+    public:
+        DiscPrimitiveChecker(const ob::SpaceInformationPtr &si, Obstacles obstacles)
+          : ob::StateValidityChecker(si), obstacles_(std::move(obstacles))
+        {
+        }
+        bool isValid(const ob::State *s) const override
+        {
+            return si_->satisfiesBounds(s) &&
+                   obstacles_.free(flatlattice::readFlatState(si_->getStateSpace().get(), s).p());
+        }
+        bool isPrimitiveValid(const flatlattice::Primitive &p) const override
+        {
+            for (int i = 0; i <= 20; ++i)
+                if (!obstacles_.free(p.derivative(0, p.duration() * i / 20.0)))
+                    return false;
+            return true;
+        }
+
+    private:
+        Obstacles obstacles_;
+    };
+
+    /// An independent Dijkstra over the lattice, nothing cached: every child primitive is built from
+    /// its parent's state and checked for the limits (per axis, over the whole primitive), the
+    /// position bounds (its exact bounding box) and the checker. The optimal cost to the goal ball,
+    /// or infinity.
+    double bruteForceLatticeCost(const FlatState &start, unsigned int order, double tau, double uMax,
+                                 const std::array<double, 4> &limits, const Vec3 &low, const Vec3 &high,
+                                 const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius, double rho)
+    {
+        using Key = std::array<long long, 6>;
+        auto keyOf = [order](const FlatState &s)
+        {
+            Key k{};
+            for (unsigned int m = 0; m < order; ++m)
+                for (int a = 0; a < 2; ++a)
+                    k[2 * m + a] = std::llround(s.d[m][a] * 1e6);
+            return k;
+        };
+        std::vector<FlatState> states{start};
+        std::vector<double> g{0.0};
+        std::vector<bool> closed{false};
+        std::map<Key, int> index{{keyOf(start), 0}};
+        using Entry = std::pair<double, int>;
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+        open.push({0.0, 0});
+        while (!open.empty())
+        {
+            const int i = open.top().second;
+            open.pop();
+            if (closed[i])
+                continue;
+            closed[i] = true;
+            const FlatState s = states[i];
+            if ((s.p() - goal).norm() <= radius)
+                return g[i];
+            for (int ux = -1; ux <= 1; ++ux)
+                for (int uy = -1; uy <= 1; ++uy)
+                {
+                    const Vec3 u(ux * uMax, uy * uMax, 0.0);
+                    const flatlattice::Primitive q(s, u, tau, order, 2);
+                    bool ok = true;
+                    for (unsigned int m = 1; m <= std::min(order, 3u); ++m)
+                        ok = ok && q.maxMagnitude(m, flatlattice::LimitNorm::Infinity) <= limits[m] * (1 + 1e-12);
+                    Vec3 lo, hi;
+                    q.range(0, lo, hi);
+                    ok = ok && (lo.head<2>().array() >= low.head<2>().array()).all() &&
+                         (hi.head<2>().array() <= high.head<2>().array()).all();
+                    if (!ok || !checker.isPrimitiveValid(q))
+                        continue;
+                    const FlatState e = q.end();
+                    const double cost = g[i] + (u.squaredNorm() + rho) * tau;
+                    const auto [it, added] = index.emplace(keyOf(e), static_cast<int>(states.size()));
+                    if (added)
+                    {
+                        states.push_back(e);
+                        g.push_back(cost);
+                        closed.push_back(false);
+                    }
+                    else if (closed[it->second] || g[it->second] <= cost)
+                        continue;
+                    g[it->second] = cost;
+                    open.push({cost, it->second});
+                }
+        }
+        return std::numeric_limits<double>::infinity();
+    }
+}  // namespace
+
+// The planner's search (with what it caches per lattice velocity and input: the limits and the
+// primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
+// the limits, the bounds and obstacles all prune children: moving starts, tight boxes.
+TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
+{
+    flatlattice::test::Random rng;
+    int compared = 0, unsolvable = 0;
+    for (int trial = 0; trial < 24; ++trial)
+    {
+        const unsigned int order = trial % 3 == 2 ? 3 : 2;
+        const double tau = 0.5, uMax = 1.0, rho = 3.0;
+        // order 2: v in {-1, -0.5, ..., 1}; order 3: a in {-0.5, 0, 0.5}, |v| <= 0.4
+        const std::array<double, 4> limits =
+            order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
+        const double box = order == 2 ? 2.0 : 0.8;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
+        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        Obstacles obstacles;
+        for (const auto &[c, r] : randomDiscs(rng).balls)
+            obstacles.balls.push_back({c * box / 2.5, r * box / 2.5});
+        // a moving start on the lattice, inside the limits, near a side of the box and often heading
+        // out of it; the goal near the opposite side, so that paths outside the box would be shorter
+        FlatState start;
+        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
+        const double vStep = order == 2 ? uMax * tau : uMax * tau * tau / 2.0;
+        for (int a = 0; a < 2; ++a)
+        {
+            start.v()[a] = vStep * rng.integer(-2, 2);
+            if (order == 3)
+                start.a()[a] = uMax * tau * rng.integer(-1, 1);
+        }
+        const Vec3 goal(rng.uniform(0.5, 0.8) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
+        if (!obstacles.free(goal) || !obstacles.free(start.p()))
+            continue;
+        const double radius = order == 2 ? 0.3 : 0.15;
+
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        auto checker = std::make_shared<DiscPrimitiveChecker>(si, obstacles);
+        si->setStateValidityChecker(checker);
+        si->setup();
+        const double expected = bruteForceLatticeCost(start, order, tau, uMax, limits, Vec3(-box, -box, 0),
+                                                      Vec3(box, box, 0), *checker, goal, radius, rho);
+        for (double epsilon : {0.0, 1.0})
+        {
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            ob::ScopedState<> s(space), g(space);
+            FlatState fg;
+            fg.p() = goal;
+            flatlattice::writeFlatState(space.get(), start, s.get());
+            flatlattice::writeFlatState(space.get(), fg, g.get());
+            pdef->addStartState(s);
+            pdef->setGoalState(g, radius);
+            LatticePlanner planner(si);
+            planner.setTau(tau);
+            planner.setUMax(uMax);
+            planner.setRho(rho);
+            planner.setEpsilon(epsilon);
+            planner.setVMax(limits[1]);
+            planner.setAMax(limits[2]);
+            planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            const auto status = planner.solve(neverTerminate());
+            if (std::isinf(expected))
+            {
+                EXPECT_EQ(status, ob::PlannerStatus::ABORT) << "trial " << trial;  // the graph is exhausted
+                continue;
+            }
+            ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial << " epsilon " << epsilon;
+            EXPECT_NEAR(planner.getTrajectory()->cost(rho), expected, 1e-9 * expected)
+                << "trial " << trial << " order " << order << " epsilon " << epsilon;
+        }
+        ++(std::isinf(expected) ? unsolvable : compared);
+    }
+    EXPECT_GE(compared, 14);
+    std::printf("compared %d problems with the brute-force search, %d unsolvable on the lattice\n", compared,
+                unsolvable);
 }
 
 namespace

@@ -176,7 +176,9 @@ namespace flatlattice
         /// (|u|^2 + rho) tau, the same as Primitive::cost, before the primitive is built.
         double primitiveCost(const Vec3 &u) const;
         unsigned int samplesFor(const Primitive &p) const;
-        bool primitiveValid(const Primitive &p, ompl::base::State *scratch) const;
+        /// Position bounds (exactly, unless `insideBounds` says they are already known to hold), then
+        /// the checker.
+        bool primitiveValid(const Primitive &p, ompl::base::State *scratch, bool insideBounds = false) const;
         bool withinLimits(const Primitive &p) const;
         bool startWithinLimits(const FlatState &s) const;
         ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);

@@ -1,6 +1,7 @@
 #include "flatlattice/GridValidityChecker.h"
 
 #include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/Polynomial.h"
 
 #include "SkipAhead.h"
 #include "Validate.h"
@@ -9,8 +10,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <mutex>
+#include <shared_mutex>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace flatlattice
 {
@@ -22,7 +28,130 @@ namespace flatlattice
         /// blocked cell counts as touching it (finer grazes cost many halvings and matter to nobody).
         constexpr double kSmallestPiece = 1e-6;
         constexpr int kMaxHalvings = 60;
+
+        /// Footprint cache: the key's terms are rounded to displacements of this many metres over the
+        /// primitive, so two primitives with one key differ by at most 5 of them per axis (the start's
+        /// place in its cell and up to four derivative terms).
+        constexpr double kFootprintQuantum = 1e-9;
+        /// A footprint holds the cells within this distance of the path along every axis: the
+        /// certified check's touching tolerance plus the key's rounding.
+        constexpr double kFootprintDilation = kSmallestPiece + 10.0 * kFootprintQuantum;
+        constexpr std::size_t kMaxFootprints = std::size_t{1} << 16;
+        /// Key terms beyond this would not round exactly.
+        constexpr double kMaxKeyTerm = 4.0e18;
+        /// order, duration, the start's place in its cell (3), derivatives 1..k-1 and the input (4 x 3)
+        using FootprintKey = std::array<long long, 2 + 3 + kMaxOrder * 3>;
+
+        struct FootprintKeyHash
+        {
+            std::size_t operator()(const FootprintKey &k) const
+            {
+                std::size_t h = 1469598103934665603ULL;
+                for (long long v : k)
+                    h = (h ^ static_cast<std::size_t>(v)) * 1099511628211ULL;
+                return h;
+            }
+        };
     }  // namespace
+
+    /// The footprints (the cells a primitive meets, as offsets of the linear cell index from its
+    /// start cell's), by shape and start place; and the keys seen once.
+    struct GridValidityChecker::FootprintCache
+    {
+        struct Footprint
+        {
+            std::vector<long long> offsets;  ///< linear index offsets of the cells, from the start cell's
+            Eigen::Vector3i lo, hi;          ///< the cells' bounding box, in cell offsets
+            double reach;                    ///< largest displacement of the path from its start, m
+        };
+
+        /// The footprint of `primitive` whose start lies `place` (per axis, m) above its cell's lower
+        /// corner, in cells of `res` m; `strides` turn cell offsets into linear index offsets.
+        static std::unique_ptr<const Footprint> compute(const Primitive &primitive, unsigned int dim, const Vec3 &place,
+                                                        double res, const Eigen::Vector3i &strides);
+
+        mutable std::shared_mutex mutex;
+        std::unordered_map<FootprintKey, std::unique_ptr<const Footprint>, FootprintKeyHash> footprints;
+        std::unordered_set<FootprintKey, FootprintKeyHash> seen;
+    };
+
+    std::unique_ptr<const GridValidityChecker::FootprintCache::Footprint> GridValidityChecker::FootprintCache::compute(
+        const Primitive &primitive, unsigned int dim, const Vec3 &place, double res, const Eigen::Vector3i &strides)
+    {
+        const double T = primitive.duration(), d = kFootprintDilation;
+        const Vec3 p0 = primitive.start().p();
+        Vec3 lo, hi;
+        primitive.range(0, lo, hi);
+        // per axis: the path's height above the start cell's lower corner, y(t)
+        std::array<Polynomial, 3> y;
+        std::vector<double> times{0.0, T};
+        double reach2 = 0.0;
+        for (unsigned int a = 0; a < dim; ++a)
+        {
+            std::vector<double> c = primitive.axisPolynomial(a, 0).coefficients();
+            c[0] = place[a];
+            y[a] = Polynomial(c);
+            const double ymin = lo[a] - p0[a] + place[a], ymax = hi[a] - p0[a] + place[a];
+            reach2 += std::pow(std::max(p0[a] - lo[a], hi[a] - p0[a]), 2);
+            // the extrema, then every crossing of a dilated cell face m res -/+ d
+            for (double t : y[a].derivative().realRoots(0.0, T))
+                times.push_back(t);
+            const long long first = static_cast<long long>(std::floor((ymin - d) / res));
+            const long long last = static_cast<long long>(std::floor((ymax + d) / res)) + 1;
+            for (long long m = first; m <= last; ++m)
+                for (double b : {static_cast<double>(m) * res - d, static_cast<double>(m) * res + d})
+                {
+                    if (b < ymin || b > ymax)
+                        continue;
+                    std::vector<double> cb = c;
+                    cb[0] -= b;
+                    for (double t : Polynomial(cb).realRoots(0.0, T))
+                        times.push_back(t);
+                }
+        }
+        std::sort(times.begin(), times.end());
+        times.erase(std::unique(times.begin(), times.end()), times.end());
+        // Between consecutive times no axis crosses a dilated face, so the cells met are those at
+        // the times and at the middles between them.
+        std::vector<Eigen::Vector3i> cells;
+        auto addCellsAt = [&](double t)
+        {
+            Eigen::Vector3i from = Eigen::Vector3i::Zero(), to = Eigen::Vector3i::Zero();
+            for (unsigned int a = 0; a < dim; ++a)
+            {
+                const double v = y[a](t);
+                // cell n (dilated) holds v when n res - d <= v <= (n + 1) res + d
+                from[a] = static_cast<int>(std::ceil((v - d) / res - 1.0));
+                to[a] = static_cast<int>(std::floor((v + d) / res));
+            }
+            for (int i = from[0]; i <= to[0]; ++i)
+                for (int j = from[1]; j <= to[1]; ++j)
+                    for (int k = from[2]; k <= to[2]; ++k)
+                        cells.emplace_back(i, j, k);
+        };
+        for (std::size_t i = 0; i < times.size(); ++i)
+        {
+            addCellsAt(times[i]);
+            if (i + 1 < times.size())
+                addCellsAt(0.5 * (times[i] + times[i + 1]));
+        }
+        auto less = [](const Eigen::Vector3i &u, const Eigen::Vector3i &v)
+        { return std::lexicographical_compare(u.data(), u.data() + 3, v.data(), v.data() + 3); };
+        std::sort(cells.begin(), cells.end(), less);
+        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+        auto footprint = std::make_unique<Footprint>();
+        footprint->lo = footprint->hi = cells.front();
+        for (const Eigen::Vector3i &cell : cells)
+        {
+            footprint->lo = footprint->lo.cwiseMin(cell);
+            footprint->hi = footprint->hi.cwiseMax(cell);
+            footprint->offsets.push_back(static_cast<long long>(cell.x()) * strides.x() +
+                                         static_cast<long long>(cell.y()) * strides.y() +
+                                         static_cast<long long>(cell.z()) * strides.z());
+        }
+        footprint->reach = std::sqrt(reach2);
+        return footprint;
+    }
 
     GridValidityChecker::GridValidityChecker(const ompl::base::SpaceInformationPtr &si,
                                              std::shared_ptr<const OccupancyGrid> grid,
@@ -40,7 +169,107 @@ namespace flatlattice
                 std::to_string(dim) + ")");
         spacing_ = settings.spacing > 0.0 ? settings.spacing : kDefaultSpacingCells * grid_->resolution();
         certified_ = settings.certified;
+        if (certified_ && settings.footprintCache)
+            cache_ = std::make_unique<FootprintCache>();
         specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
+    }
+
+    GridValidityChecker::~GridValidityChecker() = default;
+
+    std::size_t GridValidityChecker::footprintCount() const
+    {
+        if (!cache_)
+            return 0;
+        const std::shared_lock<std::shared_mutex> lock(cache_->mutex);
+        return cache_->footprints.size();
+    }
+
+    std::optional<bool> GridValidityChecker::cachedCheck(const Primitive &primitive) const
+    {
+        const OccupancyGrid &g = *grid_;
+        const unsigned int dim = g.dim();
+        const double res = g.resolution();
+        const Vec3 p0 = primitive.start().p();
+        // the start cell and the start's place in it
+        Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+        Vec3 place = Vec3::Zero();
+        std::size_t base = 0, stride = 1;
+        Eigen::Vector3i strides = Eigen::Vector3i::Zero();
+        for (unsigned int a = 0; a < dim; ++a)
+        {
+            const double x = (p0[a] - g.origin()[a]) / res;
+            const double c = std::floor(x);
+            if (!(c >= 0.0 && c < g.cells()[static_cast<int>(a)]))
+                return std::nullopt;  // outside the grid (or not finite): the uncached check says so
+            cell[a] = static_cast<int>(c);
+            place[a] = (x - c) * res;
+            base += static_cast<std::size_t>(cell[a]) * stride;
+            strides[a] = static_cast<int>(stride);
+            stride *= static_cast<std::size_t>(g.cells()[static_cast<int>(a)]);
+        }
+        // the key: each term rounded to kFootprintQuantum of displacement over the primitive
+        const unsigned int order = primitive.order();
+        const double T = primitive.duration();
+        FootprintKey key{};
+        std::size_t k = 0;
+        key[k++] = order;
+        std::memcpy(&key[k++], &T, sizeof T);
+        bool representable = true;
+        auto term = [&](double value, double quantum)
+        {
+            const double x = value / quantum;
+            representable = representable && std::abs(x) < kMaxKeyTerm;
+            return representable ? std::llround(x) : 0LL;
+        };
+        for (unsigned int a = 0; a < 3; ++a)
+            key[k++] = term(place[a], kFootprintQuantum);
+        double factorial = 1.0, power = 1.0;
+        for (unsigned int m = 1; m <= order; ++m)
+        {
+            factorial *= m;
+            power *= T;
+            const Vec3 &value = m < order ? primitive.start().d[m] : primitive.input();
+            for (unsigned int a = 0; a < 3; ++a)
+                key[k++] = term(value[a], kFootprintQuantum * factorial / power);
+        }
+        if (!representable)
+            return std::nullopt;
+
+        const FootprintCache::Footprint *footprint = nullptr;
+        {
+            const std::shared_lock<std::shared_mutex> lock(cache_->mutex);
+            const auto it = cache_->footprints.find(key);
+            if (it != cache_->footprints.end())
+                footprint = it->second.get();
+        }
+        if (footprint == nullptr)
+        {
+            const std::unique_lock<std::shared_mutex> lock(cache_->mutex);
+            const auto it = cache_->footprints.find(key);
+            if (it != cache_->footprints.end())
+                footprint = it->second.get();
+            else
+            {
+                // a shape seen once is checked uncached (lattices repeat theirs; other callers may not)
+                if (cache_->footprints.size() >= kMaxFootprints || cache_->seen.size() >= kMaxFootprints ||
+                    cache_->seen.insert(key).second)
+                    return std::nullopt;
+                cache_->seen.erase(key);
+                auto computed = FootprintCache::compute(primitive, dim, place, res, strides);
+                footprint = computed.get();
+                cache_->footprints.emplace(key, std::move(computed));
+            }
+        }
+        // entries are never removed, so the footprint outlives the lock
+        if (g.clearanceAt(base) > footprint->reach + kFootprintDilation)
+            return true;
+        for (unsigned int a = 0; a < dim; ++a)
+            if (cell[a] + footprint->lo[a] < 0 || cell[a] + footprint->hi[a] >= g.cells()[static_cast<int>(a)])
+                return false;  // a cell of the footprint lies outside the grid
+        for (long long offset : footprint->offsets)
+            if (g.occupiedAt(static_cast<std::size_t>(static_cast<long long>(base) + offset)))
+                return false;
+        return true;
     }
 
     bool GridValidityChecker::isValid(const ompl::base::State *state) const
@@ -104,7 +333,7 @@ namespace flatlattice
         const double tm = 0.5 * (t0 + t1);
         const Vec3 pm = primitive.derivative(0, tm);
         const double r = 0.5 * speed * (t1 - t0);  // every point of the piece is this close to pm
-        if (grid_->clearanceBound(pm) > r)
+        if (grid_->clearanceBound(pm) > r + kSmallestPiece)
             return true;
         return pieceFreeNear(primitive, t0, t1, pm, r, speed, depth);
     }
@@ -113,8 +342,10 @@ namespace flatlattice
                                             double speed, int depth) const
     {
         const double tm = 0.5 * (t0 + t1);
-        const double d = distanceWithin(pm, r);
-        if (d > r)
+        // free when every point is farther than 1 um from the blocked cells (the piece's ends are
+        // exactly r from pm: a piece ending on a cell's face must not pass by rounding)
+        const double d = distanceWithin(pm, r + kSmallestPiece);
+        if (d > r + kSmallestPiece)
             return true;
         // in or on a blocked cell, or grazing one closer than 1 um (rounding puts lattice paths
         // along cell faces a few 1e-16 m off them: those touch)
@@ -125,6 +356,9 @@ namespace flatlattice
 
     bool GridValidityChecker::isPrimitiveValid(const Primitive &primitive) const
     {
+        if (cache_)
+            if (const std::optional<bool> answer = cachedCheck(primitive))
+                return *answer;
         const double T = primitive.duration();
         const double speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
         const unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(speed * T / spacing_)));
@@ -137,7 +371,7 @@ namespace flatlattice
             {
                 const double t0 = T * i / n, t1 = T * (i + 1) / n;
                 const Vec3 pm = primitive.derivative(0, 0.5 * (t0 + t1));
-                const double clear = grid_->clearanceBound(pm) - 0.5 * step;
+                const double clear = grid_->clearanceBound(pm) - 0.5 * step - kSmallestPiece;
                 if (clear > 0.0)
                 {
                     // piece j's points lie within (j - i) step + step / 2 of pm: free while that is

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 using flatlattice::FlatState;
 using flatlattice::OccupancyGrid;
@@ -183,6 +184,150 @@ TEST(OccupancyGrid, CertifiedPrimitiveCheckMissesNoCellUnderADenseOracle)
     EXPECT_GT(cornersCut, 0) << "the sampled check cuts corners (why the certified one is the default)";
     RecordProperty("corners_cut_by_sampled", cornersCut);
     RecordProperty("over_cautious", overCautious);
+}
+
+namespace
+{
+    /// Primitives as a lattice makes them: starts on a few places of a position lattice (some on
+    /// cell faces), velocities and inputs on grids, one duration; so shapes and places repeat.
+    std::vector<Primitive> latticePrimitives(flatlattice::test::Random &rng, const OccupancyGrid &g, unsigned int order,
+                                             int count)
+    {
+        const unsigned int dim = g.dim();
+        // a lattice through a cell corner and one through an arbitrary point
+        const Vec3 offsets[2] = {g.origin(), g.origin() + Vec3(0.0123, 0.0371, dim == 3 ? 0.0297 : 0.0)};
+        const double step = 0.25 * g.resolution() * 4.0;  // lattice positions 1 cell apart
+        std::vector<Primitive> prims;
+        for (int i = 0; i < count; ++i)
+        {
+            FlatState s;
+            for (unsigned int a = 0; a < dim; ++a)
+            {
+                const int n = static_cast<int>(g.cells()[static_cast<int>(a)] * g.resolution() / step);
+                s.p()[a] = offsets[i % 2][a] + step * rng.integer(1, n - 2);
+                s.v()[a] = 0.5 * rng.integer(-2, 2);
+                if (order >= 3)
+                    s.a()[a] = 0.5 * rng.integer(-1, 1);
+            }
+            Vec3 u = Vec3::Zero();
+            for (unsigned int a = 0; a < dim; ++a)
+                u[a] = 0.5 * rng.integer(-1, 1);
+            prims.emplace_back(s, u, 0.5, order, dim);
+        }
+        return prims;
+    }
+
+    flatlattice::GridCheckSettings uncached()
+    {
+        flatlattice::GridCheckSettings s;
+        s.footprintCache = false;
+        return s;
+    }
+
+    /// Each primitive three times through the cached checker (so its footprint is made and used):
+    /// always the uncached certified answer, and never free when a dense look misses a cell.
+    void expectCachedEqualsUncached(const std::shared_ptr<const OccupancyGrid> &grid,
+                                    const ompl::base::SpaceInformationPtr &si, unsigned int order)
+    {
+        const flatlattice::GridValidityChecker cached(si, grid), plain(si, grid, uncached());
+        flatlattice::test::Random rng(21);
+        const auto prims = latticePrimitives(rng, *grid, order, 3000);
+        int blocked = 0, free = 0;
+        for (int round = 0; round < 3; ++round)
+            for (std::size_t i = 0; i < prims.size(); ++i)
+            {
+                const bool expected = plain.isPrimitiveValid(prims[i]);
+                ASSERT_EQ(cached.isPrimitiveValid(prims[i]), expected) << "round " << round << " primitive " << i;
+                if (round > 0)
+                    continue;
+                blocked += !expected;
+                free += expected;
+                const double T = prims[i].duration();
+                bool denseFree = true;
+                for (int k = 0; k <= 4000 && denseFree; ++k)
+                    denseFree = !grid->blocked(prims[i].derivative(0, T * k / 4000));
+                if (!denseFree)
+                {
+                    EXPECT_FALSE(expected) << "primitive " << i << " enters a blocked cell";
+                }
+            }
+        EXPECT_GT(blocked, 300);
+        EXPECT_GT(free, 300);
+        EXPECT_GT(cached.footprintCount(), 100u);
+        EXPECT_EQ(plain.footprintCount(), 0u);
+        ::testing::Test::RecordProperty("footprints", static_cast<int>(cached.footprintCount()));
+    }
+}  // namespace
+
+TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerOnTheCorridor)
+{
+    const CorridorPrimitives corridor;
+    expectCachedEqualsUncached(corridor.grid, corridor.si, 2);
+}
+
+TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerIn3D)
+{
+    flatlattice::test::Random rng(22);
+    const auto grid = std::make_shared<const OccupancyGrid>(
+        OccupancyGrid::load(writeGrid("foot3", randomGrid3d(rng, 40, 36, 30, 0.04))));
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+    space->setPositionBounds(grid->origin(), grid->upper());
+    expectCachedEqualsUncached(grid, std::make_shared<ompl::base::SpaceInformation>(space), 3);
+}
+
+// Found by the cache's test: a primitive leaving the face of a blocked cell touches it (cells are
+// closed), in both modes; the uncached check used to pass it by a rounding of its first piece.
+TEST(OccupancyGrid, PrimitiveLeavingABlockedCellsFaceTouchesIt)
+{
+    const CorridorPrimitives corridor;
+    const flatlattice::GridValidityChecker cached(corridor.si, corridor.grid),
+        plain(corridor.si, corridor.grid, uncached());
+    FlatState s;
+    s.p() = Vec3(15.25, -1.4, 0.0);  // on the lower face of the blocked row y in [-1.4, -1.35]
+    s.v() = Vec3(0.0, -1.0, 0.0);    // moving away from it
+    ASSERT_TRUE(corridor.grid->blocked(Vec3(15.25, -1.375, 0.0)));
+    const Primitive p(s, Vec3::Zero(), 0.5, 2, 2);
+    for (int i = 0; i < 3; ++i)
+    {
+        EXPECT_FALSE(plain.isPrimitiveValid(p));
+        EXPECT_FALSE(cached.isPrimitiveValid(p)) << "look " << i;
+    }
+    // 2 um below the face it is free
+    s.p().y() -= 2e-6;
+    const Primitive q(s, Vec3::Zero(), 0.5, 2, 2);
+    EXPECT_TRUE(plain.isPrimitiveValid(q));
+    EXPECT_TRUE(cached.isPrimitiveValid(q));
+    EXPECT_TRUE(cached.isPrimitiveValid(q));
+}
+
+TEST(OccupancyGrid, FootprintCacheIsSharedSafelyByThreads)
+{
+    const CorridorPrimitives corridor;
+    const flatlattice::GridValidityChecker plain(corridor.si, corridor.grid, uncached());
+    const flatlattice::GridValidityChecker cached(corridor.si, corridor.grid);
+    flatlattice::test::Random rng(23);
+    const auto prims = latticePrimitives(rng, *corridor.grid, 2, 2000);
+    std::vector<char> serial(prims.size());
+    for (std::size_t i = 0; i < prims.size(); ++i)
+        serial[i] = plain.isPrimitiveValid(prims[i]);
+    // four threads fill and read one cache at once, each in its own order
+    const std::size_t kThreads = 4;
+    std::vector<std::vector<char>> parallel(4, std::vector<char>(3 * prims.size()));
+    std::vector<std::thread> threads;
+    for (std::size_t t = 0; t < kThreads; ++t)
+        threads.emplace_back(
+            [&, t]
+            {
+                for (std::size_t i = 0; i < parallel[t].size(); ++i)
+                    parallel[t][i] = cached.isPrimitiveValid(prims[(i * (2 * t + 1) + 97 * t) % prims.size()]);
+            });
+    for (auto &th : threads)
+        th.join();
+    for (std::size_t t = 0; t < kThreads; ++t)
+        for (std::size_t i = 0; i < parallel[t].size(); ++i)
+            ASSERT_EQ(parallel[t][i], serial[(i * (2 * t + 1) + 97 * t) % prims.size()])
+                << "thread " << t << " case " << i;
+    EXPECT_GT(cached.footprintCount(), 100u);
 }
 
 TEST(OccupancyGrid, BadFilesNameTheProblem)

@@ -10,6 +10,7 @@
 #include <ompl/base/StateValidityChecker.h>
 
 #include <memory>
+#include <optional>
 
 namespace flatlattice
 {
@@ -22,6 +23,10 @@ namespace flatlattice
         /// Certified (default): no instant of the primitive is in a blocked cell. Sampled: only the
         /// checked instants are (the authors' check; a cell corner between two of them can be cut).
         bool certified = true;
+        /// Certified mode: remember which cells a primitive meets, per shape (its derivatives,
+        /// input and duration) and start position within its cell, so that the primitives of a
+        /// lattice, which repeat those, are checked by looking their cells up (default true).
+        bool footprintCache = true;
     };
 
     /// @brief Validity of positions and primitives in an OccupancyGrid.
@@ -36,11 +41,22 @@ namespace flatlattice
     ///   cell touches it), and is halved otherwise, down to 1e-6 m: a path closer than 1 um to a
     ///   blocked cell counts as touching it. So no instant of a valid primitive is in a blocked cell; a bound that
     ///   clears several pieces at once skips them.
+    /// - certified, with the footprint cache (default): the second time a primitive of the same
+    ///   shape starts at the same place within a cell (both to 1e-9 m of displacement over the
+    ///   primitive), its footprint is computed: the cells within 1 um (plus the 1e-8 m of the key's
+    ///   rounding) of the path along every axis, found exactly from the times at which the path
+    ///   crosses a cell face (polynomial roots) and its extrema. From then on such primitives are
+    ///   free when their start cell's clearance exceeds the footprint's reach, and otherwise when no
+    ///   footprint cell is occupied or outside the grid. The answer is the uncached check's, but
+    ///   for paths that pass between 1 and 2 um from a blocked cell (either answer is within the
+    ///   1 um tolerance). Up to 65,536 footprints are kept; beyond that, and for a shape seen once,
+    ///   the uncached check runs.
     /// - sampled: the instants t_i = i T / n are in free cells (the authors' check: a corner of a
     ///   cell between two instants can be cut); where the grid's distance bound at an instant
     ///   exceeds the path to the next ones, those are known free without a look-up.
     ///
-    /// The grid is shared and const: queries are thread-safe.
+    /// The grid is shared and const, and the footprint cache is guarded by a reader-writer lock:
+    /// queries are thread-safe.
     class GridValidityChecker : public ompl::base::StateValidityChecker, public PrimitiveValidityChecker
     {
     public:
@@ -48,6 +64,9 @@ namespace flatlattice
         /// FlatStateSpace or 2-D/3-D RealVectorStateSpace of the grid's dimension
         GridValidityChecker(const ompl::base::SpaceInformationPtr &si, std::shared_ptr<const OccupancyGrid> grid,
                             const GridCheckSettings &settings = {});
+        ~GridValidityChecker() override;
+        GridValidityChecker(const GridValidityChecker &) = delete;
+        GridValidityChecker &operator=(const GridValidityChecker &) = delete;
 
         bool isValid(const ompl::base::State *state) const override;
         /// The grid's clearance bound at the state's position (a lower bound on the distance).
@@ -56,8 +75,14 @@ namespace flatlattice
 
         const OccupancyGrid &grid() const { return *grid_; }
         double spacing() const { return spacing_; }
+        /// Footprints computed so far (0 without the cache).
+        std::size_t footprintCount() const;
 
     private:
+        struct FootprintCache;
+        /// The certified answer through the footprint cache, or nothing when it has none (yet).
+        std::optional<bool> cachedCheck(const Primitive &primitive) const;
+
         bool pieceFree(const Primitive &primitive, double t0, double t1, double speed, int depth) const;
         /// pieceFree once the grid's bound at the middle pm (radius r) has not cleared the piece.
         bool pieceFreeNear(const Primitive &primitive, double t0, double t1, const Vec3 &pm, double r, double speed,
@@ -69,5 +94,6 @@ namespace flatlattice
         std::shared_ptr<const OccupancyGrid> grid_;
         double spacing_;
         bool certified_;
+        std::unique_ptr<FootprintCache> cache_;  ///< null without GridCheckSettings::footprintCache
     };
 }  // namespace flatlattice

@@ -38,6 +38,10 @@ namespace flatlattice
         /// outside of the grid), 0 when p is blocked: the gap between p's cell and the nearest
         /// occupied cell or the grid's edge (a box-gap distance transform built by load()).
         double clearanceBound(const Vec3 &p) const;
+        /// By cell: `index` is x + cells.x (y + cells.y z), below cells.prod().
+        bool occupiedAt(std::size_t index) const { return occupied_[index] != 0; }
+        /// clearanceBound() of every point of the cell `index`.
+        double clearanceAt(std::size_t index) const { return static_cast<double>(clearance_[index]); }
 
     private:
         unsigned int dim_ = 2;

@@ -3,11 +3,11 @@
 // Acceleration control, U = {-0.5, 0, 0.5}^2, tau = 1, v_max = a_max = 1, rho = 10, position
 // tolerance 0.5, start at rest (motion_primitive_library's test_planner_2d). Prints expansions,
 // cost and time per run for A* (epsilon = 1) and Dijkstra (epsilon = 0), with the grid checked per
-// sampled state through a plain StateValidityChecker and with GridValidityChecker's whole-primitive
-// check (the same instants, skipping ahead where the grid's distance bound allows); the goal as a
+// sampled state through a plain StateValidityChecker and with GridValidityChecker's certified
+// whole-primitive check (its footprint cache filled by the first solve and reused by the others); the goal as a
 // Euclidean ball and, as the authors' library tests it, per axis.
 //   flatlattice-corridor MAP.yaml [runs [variant [spacing]]]
-// variant 1-4 runs only that one (0: all), e.g. to profile; spacing: metres of path between checked
+// variant 1-6 runs only that one (0: all), e.g. to profile; spacing: metres of path between checked
 // positions (default half a cell).
 #include <flatlattice/FlatStateSpace.h>
 #include <flatlattice/GridValidityChecker.h>
@@ -96,12 +96,15 @@ int main(int argc, char **argv)
                     expansions = planner.expansions();
                     cost = planner.getTrajectory()->cost(10.0);
                 }
+                // the first solve fills the checker's footprint cache, which later ones (the same
+                // checker) reuse: it is reported apart
+                const double first = times.front();
                 std::sort(times.begin(), times.end());
                 std::printf(
                     "%s, epsilon %.0f: expansions %llu, cost %.4f, solve time median %.3f ms (min %.3f, max %.3f) over "
-                    "%d runs\n",
+                    "%d runs; first %.3f ms\n",
                     checkName, epsilon, expansions, cost, 1e3 * times[times.size() / 2], 1e3 * times.front(),
-                    1e3 * times.back(), runs);
+                    1e3 * times.back(), runs, 1e3 * first);
             }
         return 0;
     }

@@ -3,7 +3,8 @@
 //   flatlattice-experiments SOURCE_DIR OUT.csv
 //
 // Each order's input bound: its derivative's limit, capped so one step of tau reaches the limit of
-// the derivative below. Runs four experiments on the bundled scenes (and the skir cloud in ../shared) and writes one
+// the derivative below. Runs four experiments on the bundled forest, window and corridor scenes and the skir cloud
+// (benchmarks/scenes/skir-jerk-27.yaml, which reads ../shared) and writes one
 // CSV row per planning run: experiment, scene, variant, order, hierarchical, rho, body, width, status, expansions,
 // prior_expansions, solve_time_s, effort, duration, cost.
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
@@ -23,6 +24,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ob = ompl::base;
@@ -117,20 +119,25 @@ int main(int argc, char **argv)
         auto window = flatlattice::Scene::load(src + "/examples/scenes/window.yaml");
         window.limits.jerk = 100.0;  // the scene gives none (default 10: too little to roll in time)
         const auto skir27 = flatlattice::Scene::load(src + "/benchmarks/scenes/skir-jerk-27.yaml");
+        auto corridor = flatlattice::Scene::load(src + "/examples/scenes/corridor.yaml");
+        corridor.limits.jerk = 1.0;  // as benchmarks/scenes/corridor-jerk.yaml (the scene gives none)
+        const std::vector<std::pair<const char *, const flatlattice::Scene *>> scenes{
+            {"forest", &forest}, {"window", &window}, {"corridor", &corridor}, {"skir", &skir27}};
 
         // 1. control order 1..4, each with the default input bound (the limit of the input's
-        //    derivative; j_max / tau for snap)
-        for (const flatlattice::Scene *sc : {&forest, static_cast<const flatlattice::Scene *>(&window)})
+        //    derivative; j_max / tau for snap); skir with its 27-control query's settings otherwise
+        //    (u_max_z 10, epsilon 2)
+        for (const auto &[name, sc] : scenes)
             for (unsigned int order = 1; order <= 4; ++order)
             {
                 flatlattice::Scene s = *sc;
                 s.order = order;
                 setParam(s, "u_max", inputBound(s, order, tauOf(s)));
-                plan(csv, Run{"orders", sc == &forest ? "forest" : "window", "order " + std::to_string(order)}, s);
+                plan(csv, Run{"orders", name, "order " + std::to_string(order)}, s);
             }
 
         // 2. hierarchical vs plain at order 3
-        for (const flatlattice::Scene *sc : {&forest, static_cast<const flatlattice::Scene *>(&window), &skir27})
+        for (const auto &[name, sc] : scenes)
             for (int h = 0; h < 2; ++h)
             {
                 flatlattice::Scene s = *sc;
@@ -138,10 +145,9 @@ int main(int argc, char **argv)
                 {
                     s.order = 3;
                     setParam(s, "u_max", inputBound(s, 3, tauOf(s)));
-                    setParam(s, "u_samples", "2");  // 125 controls: where the hierarchy matters
+                    setParam(s, "u_samples", "2");  // 125 controls (25 in 2-D): where the hierarchy matters
                 }
                 setParam(s, "hierarchical", h ? "1" : "0");
-                const char *name = sc == &forest ? "forest" : sc == &window ? "window" : "skir";
                 plan(csv, {"hierarchy", name, h ? "hierarchical" : "plain"}, s);
             }
 
@@ -164,14 +170,19 @@ int main(int argc, char **argv)
                 plan(csv, run, s);
             }
 
-        // 4. the weight of time
-        for (double rho : {0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 10000.0})
+        // 4. the weight of time, at each scene's own order and inputs (acceleration; skir at jerk)
+        for (const auto &[sceneName, sc] : scenes)
         {
-            flatlattice::Scene s = forest;
-            setParam(s, "rho", std::to_string(rho));
-            std::ostringstream name;
-            name << "rho " << rho;
-            plan(csv, {"rho", "forest", name.str()}, s);
+            if (sc == &window)
+                continue;  // its slot admits few plans: the sweep shows little
+            for (double rho : {0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 10000.0})
+            {
+                flatlattice::Scene s = *sc;
+                setParam(s, "rho", std::to_string(rho));
+                std::ostringstream name;
+                name << "rho " << rho;
+                plan(csv, {"rho", sceneName, name.str()}, s);
+            }
         }
         return 0;
     }

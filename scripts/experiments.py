@@ -53,7 +53,7 @@ def main():
     md = ["# Experiments", "",
           "The claims of Liu et al. (IROS 2017, RA-L 2018) rerun with this implementation. Regenerate with",
           "`scripts/experiments` (it builds `flatlattice-experiments`, runs it and writes this page and its",
-          "figures; about two minutes). Budgets: 100,000 expansions and 30 s per run. Each claim is",
+          "figures; about three minutes). Budgets: 100,000 expansions and 30 s per run. Each claim is",
           "marked confirmed or not, with the numbers.", ""]
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
@@ -65,7 +65,8 @@ def main():
     o = by("orders")
     md += ["## 1. Control order 1-4 on the same scenes", "",
            "Each order's input bound is its derivative's limit, capped so that one step reaches the limit of",
-           "the derivative below (snap: a pulse reaches the acceleration limit); 27 controls in 3-D.", ""]
+           "the derivative below (snap: a pulse reaches the acceleration limit); 27 controls in 3-D, 9 in 2-D.",
+           "skir keeps its 27-control query's z bound (10) and epsilon 2.", ""]
     md.append(table(["scene", "order", "status", "expansions", "solve time (s)", "J (effort)", "T (s)"],
                     [[r["scene"], r["order"], r["status"], fmt(num(r, "expansions"), 0), fmt(num(r, "solve_time_s"), 3),
                       fmt(num(r, "effort")), fmt(num(r, "duration"))] for r in o]))
@@ -79,10 +80,16 @@ def main():
            "ran out of states); `unsolved`: the budget ended the search.", ""]
     md += ["Growth of the expansions from one order to the next (solved pairs): " +
            ", ".join(f"{s} {a}->{b}: {g:.0f}x" for s, a, b, g in growth) + ".", ""]
-    in_range = [g for *_, g in growth if 10 <= g <= 60]
-    md += ["**Claim: each extra order costs about 20-30 times more computation.** " +
-           ("Confirmed in order of magnitude" if growth and len(in_range) == len(growth) else "Partly") +
-           ": the factors above (the claim's range is 20-30; unsolved orders are listed in the table).", ""]
+    in_range = [f"{s} {a}->{b}" for s, a, b, g in growth if 10 <= g <= 60]
+    if growth and len(in_range) == len(growth):
+        verdict = "Confirmed in order of magnitude (every factor within 10-60x)"
+    elif in_range:
+        verdict = (f"Confirmed only for {', '.join(in_range)} ({len(in_range)} of {len(growth)} solved pairs within "
+                   "10-60x); the others grow far less")
+    else:
+        verdict = "Not confirmed: no solved pair grows by 10-60x"
+    md += ["**Claim: each extra order costs about 20-30 times more computation.** " + verdict +
+           " (the factors above; orders without a solution are in the table).", ""]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for scene in sorted({r["scene"] for r in o}):
         s = [r for r in o if r["scene"] == scene and r["status"] == "solved"]
@@ -98,23 +105,31 @@ def main():
     # 2. hierarchy
     h = by("hierarchy")
     md += ["## 2. Hierarchical vs plain heuristic at order 3 (jerk)", "",
-           "forest and window with 125 controls; skir with the issue's 27-control query (epsilon 2).", ""]
+           "forest and window with 125 controls, the corridor with 25 (2-D); skir with the issue's 27-control",
+           "query (epsilon 2).", ""]
     md.append(table(["scene", "search", "status", "jerk expansions", "prior expansions", "solve time (s)", "J", "T (s)"],
                     [[r["scene"], r["variant"], r["status"], fmt(num(r, "expansions"), 0),
                       fmt(num(r, "prior_expansions"), 0), fmt(num(r, "solve_time_s"), 3), fmt(num(r, "effort")),
                       fmt(num(r, "duration"))] for r in h]))
-    verdicts = []
+    verdicts, both = [], []
     for scene in sorted({r["scene"] for r in h}):
         p = next((r for r in h if r["scene"] == scene and r["variant"] == "plain"), None)
         q = next((r for r in h if r["scene"] == scene and r["variant"] == "hierarchical"), None)
         if p and q and p["status"] == q["status"] == "solved":
+            both.append((p, q))
             verdicts.append(f"{scene}: {float(p['expansions']) / float(q['expansions']):.1f}x fewer jerk expansions, "
                             f"{float(p['solve_time_s']) / float(q['solve_time_s']):.1f}x faster, J {fmt(num(q, 'effort'))} vs "
                             f"{fmt(num(p, 'effort'))}, T {fmt(num(q, 'duration'))} vs {fmt(num(p, 'duration'))} s")
         elif p and q:
             verdicts.append(f"{scene}: plain {p['status']}, hierarchical {q['status']}")
+    fewer = all(float(q["expansions"]) < float(p["expansions"]) and float(q["solve_time_s"]) < float(p["solve_time_s"])
+                for p, q in both)
+    t_up = sum(num(q, "duration") > num(p, "duration") + 1e-9 for p, q in both)
+    j_up = sum(num(q, "effort") > num(p, "effort") + 1e-9 for p, q in both)
     md += ["", "**Claim: far fewer expansions and less time, at slightly higher J and T.** " + "; ".join(verdicts) +
-           ". Confirmed where both solve: fewer expansions and less time; T is higher, J equal or higher.", ""]
+           ". " + ("Confirmed where both solve" if fewer else "Not confirmed everywhere") +
+           f": {'fewer expansions and less time in every such scene' if fewer else 'see the rows'}; "
+           f"T higher in {t_up} and J higher in {j_up} of {len(both)} (equal otherwise).", ""]
 
     # 3. gaps
     g = by("gaps")
@@ -147,19 +162,44 @@ def main():
 
     # 4. rho
     r4 = [r for r in by("rho") if r["status"] == "solved"]
-    md += ["## 4. The weight of time rho", "", "forest, acceleration control.", ""]
-    md.append(table(["rho", "J (effort)", "T (s)", "expansions"],
-                    [[fmt(num(r, "rho"), 1), fmt(num(r, "effort")), fmt(num(r, "duration")), fmt(num(r, "expansions"), 0)]
-                     for r in r4]))
+    sweep_scenes = list(dict.fromkeys(r["scene"] for r in by("rho")))
+    md += ["## 4. The weight of time rho", "",
+           "Each scene at its own order and inputs (forest and corridor: acceleration; skir: its 27-control jerk",
+           "query at epsilon 2).", ""]
+    md.append(table(["scene", "rho", "J (effort)", "T (s)", "expansions"],
+                    [[r["scene"], fmt(num(r, "rho"), 1), fmt(num(r, "effort")), fmt(num(r, "duration")),
+                      fmt(num(r, "expansions"), 0)] for r in r4]))
+    unsolved = [f"{r['scene']} rho {r['rho']} ({r['status']})" for r in by("rho") if r["status"] != "solved"]
+    if unsolved:
+        md += ["", "Not solved within the budget: " + ", ".join(unsolved) + "."]
+    trends = []
+    for scene in sweep_scenes:
+        s = sorted((r for r in r4 if r["scene"] == scene), key=lambda r: num(r, "rho"))
+        if len(s) >= 2:
+            t_falls = all(num(b, "duration") <= num(a, "duration") + 1e-9 for a, b in zip(s, s[1:]))
+            j_rises = all(num(b, "effort") >= num(a, "effort") - 1e-9 for a, b in zip(s, s[1:]))
+            same = all(num(r, "duration") == num(s[0], "duration") and num(r, "effort") == num(s[0], "effort")
+                       for r in s)
+            if same:
+                trends.append(f"{scene}: no trade-off, the same plan at every rho (T {fmt(num(s[0], 'duration'))} s, "
+                              f"J {fmt(num(s[0], 'effort'))}: the lattice's cheapest path is also its fastest)")
+                continue
+            trends.append(f"{scene}: T {fmt(num(s[0], 'duration'))} -> {fmt(num(s[-1], 'duration'))} s, "
+                          f"J {fmt(num(s[0], 'effort'))} -> {fmt(num(s[-1], 'effort'))}"
+                          + ("" if t_falls and j_rises else " (not monotone at every step)"))
     md += ["", "**Claim: rho trades effort J against duration T.** Confirmed where it bites: as rho grows, T falls and "
-           "J rises until the fastest plan the lattice and the limits allow is reached; beyond that both stay.", ""]
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    ax.plot([num(r, "duration") for r in r4], [num(r, "effort") for r in r4], "o-")
-    for r in r4:
-        ax.annotate(r["rho"], (num(r, "duration"), num(r, "effort")), fontsize=7)
-    ax.set_xlabel("T (s)")
-    ax.set_ylabel("J (effort)")
-    ax.grid(True, lw=0.3)
+           "J rises until the fastest plan the lattice and the limits allow is reached; beyond that both stay. " +
+           "; ".join(trends) + ".", ""]
+    fig, axes = plt.subplots(1, len(sweep_scenes), figsize=(4 * len(sweep_scenes), 3.5), squeeze=False)
+    for ax, scene in zip(axes[0], sweep_scenes):
+        s = [r for r in r4 if r["scene"] == scene]
+        ax.plot([num(r, "duration") for r in s], [num(r, "effort") for r in s], "o-")
+        for r in s:
+            ax.annotate(r["rho"], (num(r, "duration"), num(r, "effort")), fontsize=7)
+        ax.set_title(scene)
+        ax.set_xlabel("T (s)")
+        ax.set_ylabel("J (effort)")
+        ax.grid(True, lw=0.3)
     save(fig, os.path.join(images, "experiment-rho.png"))
     md += [f"![rho sweep]({rel}/experiment-rho.png)", ""]
 

@@ -61,6 +61,39 @@ TEST(Polynomial, FindsEveryRootOfRandomPolynomials)
     }
 }
 
+// The same on [lo, 2], lo >= 0 (as the LQMT minimisations and the primitives' extrema ask), with
+// roots of both signs: intervals that start at or beyond 0 and exclude negative roots.
+TEST(Polynomial, FindsEveryRootOnANonNegativeInterval)
+{
+    flatlattice::test::Random rng(31);
+    int compared = 0;
+    for (int trial = 0; trial < 20000; ++trial)
+    {
+        const int degree = rng.integer(1, 8);
+        std::vector<double> roots;
+        for (int i = 0; i < degree; ++i)
+            roots.push_back(rng.integer(0, 2) == 0 ? rng.uniform(0.05, 3.0) : rng.uniform(-3.0, -0.05));
+        std::sort(roots.begin(), roots.end());
+        bool separated = true;
+        for (std::size_t i = 1; i < roots.size(); ++i)
+            separated = separated && roots[i] - roots[i - 1] > 1e-2;
+        if (!separated)
+            continue;
+        const Polynomial p = fromRoots(roots, rng.uniform(0.5, 2.0) * (rng.integer(0, 1) ? 1.0 : -1.0));
+        ++compared;
+        const double lo = rng.integer(0, 3) == 0 ? 0.0 : rng.uniform(0.0, 1.0);
+        const auto found = p.realRoots(lo, 2.0);
+        std::vector<double> expected;
+        for (double r : roots)
+            if (r >= lo && r <= 2.0)
+                expected.push_back(r);
+        ASSERT_EQ(found.size(), expected.size()) << "trial " << trial << " degree " << degree;
+        for (std::size_t i = 0; i < found.size(); ++i)
+            EXPECT_NEAR(found[i], expected[i], 1e-8) << "trial " << trial;
+    }
+    EXPECT_GT(compared, 5000);
+}
+
 TEST(Polynomial, ReportsTouchingDoubleRoots)
 {
     // (t - 1)^2 (t + 2): the double root at 1 has no sign change

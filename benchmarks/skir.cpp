@@ -4,9 +4,10 @@
 // h = 0.1, bounds (0, 0, 0)-(10, 10, 6), start (5.5, 5.5, 0.5) at velocity (1, 0, 0), goal
 // (1.5, 1.5, 5.5) within 0.5 (mpl_ros test.launch.skir; the numbers for their library).
 // Prints the one-off cost of the obstacle structures, then expansions, cost and solve time for each
-// collision-checking variant.
+// collision-checking variant (the goal as a Euclidean ball; the last two per axis, as the authors'
+// library tests it).
 //   flatlattice-skir CLOUD.ply [runs [variant [resolution]]]
-// variant 1-6 runs only that one (0: all), e.g. to profile; resolution: the distance field's, m (0.1).
+// variant 1-8 runs only that one (0: all), e.g. to profile; resolution: the distance field's, m (0.1).
 #include <flatlattice/EllipsoidValidityChecker.h>
 #include <flatlattice/FlatStateSpace.h>
 #include <flatlattice/LatticePlanner.h>
@@ -43,6 +44,7 @@ namespace
         const char *name;
         flatlattice::PrimitiveCheck mode;
         flatlattice::ObstaclesPtr obstacles;
+        int goalNorm = 2;  ///< 2: the goal as a Euclidean ball; 0: per axis, as the authors' library tests it
     };
 }  // namespace
 
@@ -94,7 +96,9 @@ int main(int argc, char **argv)
             {"sampled, distance field + voxel buckets", PrimitiveCheck::Sampled, fieldCloud},
             {"certified, KD-tree", PrimitiveCheck::Certified, treeCloud},
             {"certified, distance field + KD-tree", PrimitiveCheck::Certified, fieldTreeCloud},
-            {"certified, distance field + voxel buckets", PrimitiveCheck::Certified, fieldCloud}};
+            {"certified, distance field + voxel buckets", PrimitiveCheck::Certified, fieldCloud},
+            {"sampled, field + buckets, per-axis goal", PrimitiveCheck::Sampled, fieldCloud, 0},
+            {"certified, field + buckets, per-axis goal", PrimitiveCheck::Certified, fieldCloud, 0}};
         for (std::size_t vi = 0; vi < variants.size(); ++vi)
         {
             const Variant &v = variants[vi];
@@ -114,6 +118,7 @@ int main(int argc, char **argv)
             {
                 flatlattice::LatticePlanner planner(si);
                 const auto pdef = flatlattice::bench::skirQuery(si, planner);
+                planner.setGoalPositionNorm(v.goalNorm);
                 planner.setup();
                 const auto a = Clock::now();
                 const auto status = planner.solve(ob::plannerNonTerminatingCondition());

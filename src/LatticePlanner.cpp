@@ -35,6 +35,12 @@ namespace flatlattice
         constexpr unsigned int kDefaultSamples = 1;  // {-u_max, 0, u_max} per axis
         constexpr unsigned int kDefaultMaxExpansions = 1000000;
         constexpr unsigned int kDefaultMaxStates = 10000000;
+        /// Hierarchical mode with patience: the guided search keeps the prior while it comes closer
+        /// to the goal at least once in this many expansions (or patience x the priors' expansions).
+        constexpr double kMinGuidedExpansions = 1000.0;
+        /// Off by default: on the skir query with 125 inputs the order-2 level stalls for long but
+        /// then solves guided, and fails within the budget without its prior (doc/design.md).
+        constexpr double kDefaultHierarchicalPatience = 0.0;
         /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
         constexpr double kLimitSlack = 1e-12;
         /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
@@ -177,6 +183,7 @@ namespace flatlattice
       , goalAccelerationTolerance_(std::numeric_limits<double>::infinity())
       , maxExpansions_(kDefaultMaxExpansions)
       , maxStates_(kDefaultMaxStates)
+      , hierarchicalPatience_(kDefaultHierarchicalPatience)
       , bestCost_(std::numeric_limits<double>::infinity())
     {
         specs_.approximateSolutions = true;
@@ -217,6 +224,8 @@ namespace flatlattice
                           &LatticePlanner::getGoalPositionNorm, "0,2");
         declareParam<bool>("hierarchical", this, &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
                            "0,1");
+        declareParam<double>("hierarchical_patience", this, &LatticePlanner::setHierarchicalPatience,
+                             &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
         declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
                                    &LatticePlanner::getMaxExpansions, "1:1000:100000000");
         declareParam<unsigned int>("max_states", this, &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
@@ -341,6 +350,12 @@ namespace flatlattice
     {
         hierarchical_ = on;
         clear();
+    }
+    void LatticePlanner::setHierarchicalPatience(double patience)
+    {
+        if (std::isnan(patience) || patience < 0.0)
+            detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience);
+        hierarchicalPatience_ = patience;
     }
     void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
     {
@@ -769,12 +784,36 @@ namespace flatlattice
 
         int found = -1;
         bool stopped = false;
+        unsigned long long closestAt = 0;  // the expansion that found the state closest to the goal
         while (!open.empty())
         {
             if (ptc() || expansions_ >= maxExpansions_)
             {
                 stopped = true;
                 break;
+            }
+            if (search->prior && hierarchicalPatience_ > 0.0 &&
+                static_cast<double>(expansions_.load() - closestAt) >=
+                    std::max(kMinGuidedExpansions,
+                             hierarchicalPatience_ * static_cast<double>(priorExpansions_.load())))
+            {
+                // The guided search has come no closer to the goal for too long: drop the prior,
+                // keep the graph, and go on with the plain heuristic (every open state re-queued).
+                OMPL_INFORM(
+                    "%s: no state closer to the goal in the last %llu expansions guided by the prior: going on "
+                    "with the plain heuristic",
+                    getName().c_str(), expansions_.load() - closestAt);
+                search->prior.reset();
+                open = decltype(open)();
+                for (std::size_t i = 0; i < search->nodes.size(); ++i)
+                {
+                    auto &n = search->nodes[i];
+                    if (n.closed)
+                        continue;
+                    n.h = heuristic(n.s, n.t);
+                    open.push({n.g + epsilon_ * n.h, static_cast<int>(i)});
+                }
+                continue;
             }
             const int current = open.top().second;
             open.pop();
@@ -793,6 +832,7 @@ namespace flatlattice
             {
                 search->closestDistance = dist;
                 search->closest = current;
+                closestAt = expansions_.load();
             }
             const Key key = search->nodes[current].key;
             const double g = search->nodes[current].g;

@@ -506,6 +506,47 @@ TEST(LatticePlanner, HierarchicalTakesAGivenPriorAndFallsBack)
     EXPECT_EQ(velocity.priorExpansions(), 0u);
 }
 
+// A prior that leads away (hover at the start for 30 s): the guided search follows it and exceeds a
+// budget the plain search meets; with patience it drops the prior once it has come no closer to the
+// goal for 1,000 expansions, keeps its graph and solves within the budget.
+TEST(LatticePlanner, HierarchicalPatienceDropsAMisleadingPrior)
+{
+    flatlattice::Trajectory misleading(2, 1, FlatState{});
+    misleading.append(Vec3::Zero(), 30.0);
+    unsigned long long expansions[3] = {};
+    ob::PlannerStatus status[3];
+    const double patience[3] = {0.0, 20.0, -1.0};  // -1: the plain search
+    for (int i = 0; i < 3; ++i)
+    {
+        auto planner = jerkPillarPlanner();
+        planner->setMaxExpansions(6000);
+        if (patience[i] >= 0.0)
+        {
+            planner->setHierarchical(true);
+            planner->setPriorTrajectory(misleading);
+            planner->setHierarchicalPatience(patience[i]);
+        }
+        planner->setup();
+        status[i] = planner->solve(neverTerminate());
+        expansions[i] = planner->expansions();
+        if (status[i] == ob::PlannerStatus::EXACT_SOLUTION)
+            expectSound(*planner->getTrajectory(), kPillar, *planner, Vec3(6, 0, 0), 0.5);
+    }
+    ASSERT_EQ(status[2], ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_NE(status[0], ob::PlannerStatus::EXACT_SOLUTION) << "patience 0 follows the prior to the budget";
+    EXPECT_EQ(expansions[0], 6000u);
+    ASSERT_EQ(status[1], ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(expansions[1], 1000u);  // it followed the prior first
+    std::printf("expansions: plain %llu, patience 20 %llu, patience 0 %llu (budget)\n", expansions[2], expansions[1],
+                expansions[0]);
+
+    auto planner = jerkPillarPlanner();
+    EXPECT_THROW(planner->setHierarchicalPatience(-1.0), std::invalid_argument);
+    EXPECT_EQ(planner->getHierarchicalPatience(), 0.0);  // off by default
+    planner->params().setParam("hierarchical_patience", "5");
+    EXPECT_EQ(planner->getHierarchicalPatience(), 5.0);
+}
+
 TEST(LatticePlanner, PlansOnAPlainRealVectorStateSpace)
 {
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);

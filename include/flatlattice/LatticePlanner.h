@@ -138,6 +138,15 @@ namespace flatlattice
         /// used (logged). The goal stays the real goal region. (default false)
         void setHierarchical(bool on);
         bool isHierarchical() const { return hierarchical_; }
+        /// [hierarchical_patience] hierarchical mode: when the guided search has come no closer to
+        /// the goal for max(1,000, patience x the priors' expansions) expansions, it drops the prior
+        /// and goes on with the plain heuristic, keeping its graph (every open state re-queued;
+        /// logged). A prior that leads into a dead end (e.g. a bang-bang manoeuvre the higher order
+        /// cannot follow in time) then costs a bounded detour; but a search that must move away from
+        /// the goal for long (around obstacles) may drop a prior it needed (measured in
+        /// doc/design.md). Applies at every level of the chain. (default 0: keep the prior to the end)
+        void setHierarchicalPatience(double patience);
+        double getHierarchicalPatience() const { return hierarchicalPatience_; }
         /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
         /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
         /// order is >= 2 (velocity control has nothing to fix at the prior's states).
@@ -201,6 +210,7 @@ namespace flatlattice
         std::optional<Trajectory> givenPrior_;
         unsigned int maxExpansions_;
         unsigned int maxStates_;
+        double hierarchicalPatience_;
         unsigned int collisionSamples_{0};
         double pathResolution_{0.0};
         unsigned int dim_{0};

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 using flatlattice::Polynomial;
 
@@ -31,34 +33,51 @@ TEST(Polynomial, EvaluatesDerivesAndIntegrates)
     EXPECT_TRUE(Polynomial({0.0}).realRoots(-1.0, 1.0).empty());
 }
 
-// Oracle: polynomials built from known roots; every root in the interval must come back, each once.
+namespace
+{
+    /// Oracle: 20,000 polynomials of degree 1-8 built from random roots (drawn by `root`); every
+    /// root in the interval (drawn by `interval`) must come back, each once. Clustered roots are
+    /// ill-conditioned (their error grows as eps / separation^(degree-1)): only polynomials whose
+    /// roots are 0.01 apart count (`tried`); touching roots have their own test.
+    template <class Root, class Interval>
+    void expectEveryRootFound(flatlattice::test::Random &rng, Root root, Interval interval, int &tried)
+    {
+        tried = 0;
+        for (int trial = 0; trial < 20000; ++trial)
+        {
+            const int degree = rng.integer(1, 8);
+            std::vector<double> roots;
+            for (int i = 0; i < degree; ++i)
+                roots.push_back(root(rng));
+            std::sort(roots.begin(), roots.end());
+            bool separated = true;
+            for (std::size_t i = 1; i < roots.size(); ++i)
+                separated = separated && roots[i] - roots[i - 1] > 1e-2;
+            if (!separated)
+                continue;
+            ++tried;
+            const Polynomial p = fromRoots(roots, rng.uniform(0.5, 2.0) * (rng.integer(0, 1) ? 1.0 : -1.0));
+            const auto [lo, hi] = interval(rng);
+            const auto found = p.realRoots(lo, hi);
+            std::vector<double> expected;
+            for (double r : roots)
+                if (r >= lo && r <= hi)
+                    expected.push_back(r);
+            ASSERT_EQ(found.size(), expected.size()) << "trial " << trial << " degree " << degree;
+            for (std::size_t i = 0; i < found.size(); ++i)
+                EXPECT_NEAR(found[i], expected[i], 1e-8) << "trial " << trial;
+        }
+    }
+}  // namespace
+
 TEST(Polynomial, FindsEveryRootOfRandomPolynomials)
 {
     flatlattice::test::Random rng;
-    for (int trial = 0; trial < 20000; ++trial)
-    {
-        const int degree = rng.integer(1, 8);
-        std::vector<double> roots;
-        for (int i = 0; i < degree; ++i)
-            roots.push_back(rng.uniform(-3.0, 3.0));
-        std::sort(roots.begin(), roots.end());
-        // clustered roots are ill-conditioned (their error grows as eps / separation^(degree-1)):
-        // keep this test about separated roots; touching roots have their own test
-        bool separated = true;
-        for (std::size_t i = 1; i < roots.size(); ++i)
-            separated = separated && roots[i] - roots[i - 1] > 1e-2;
-        if (!separated)
-            continue;
-        const Polynomial p = fromRoots(roots, rng.uniform(0.5, 2.0) * (rng.integer(0, 1) ? 1.0 : -1.0));
-        const auto found = p.realRoots(-2.0, 2.0);
-        std::vector<double> expected;
-        for (double r : roots)
-            if (r >= -2.0 && r <= 2.0)
-                expected.push_back(r);
-        ASSERT_EQ(found.size(), expected.size()) << "trial " << trial << " degree " << degree;
-        for (std::size_t i = 0; i < found.size(); ++i)
-            EXPECT_NEAR(found[i], expected[i], 1e-8) << "trial " << trial;
-    }
+    int tried = 0;
+    expectEveryRootFound(
+        rng, [](flatlattice::test::Random &r) { return r.uniform(-3.0, 3.0); },
+        [](flatlattice::test::Random &) { return std::pair<double, double>(-2.0, 2.0); }, tried);
+    EXPECT_GT(tried, 5000);
 }
 
 // The same on [lo, 2], lo >= 0 (as the LQMT minimisations and the primitives' extrema ask), with
@@ -66,32 +85,15 @@ TEST(Polynomial, FindsEveryRootOfRandomPolynomials)
 TEST(Polynomial, FindsEveryRootOnANonNegativeInterval)
 {
     flatlattice::test::Random rng(31);
-    int compared = 0;
-    for (int trial = 0; trial < 20000; ++trial)
-    {
-        const int degree = rng.integer(1, 8);
-        std::vector<double> roots;
-        for (int i = 0; i < degree; ++i)
-            roots.push_back(rng.integer(0, 2) == 0 ? rng.uniform(0.05, 3.0) : rng.uniform(-3.0, -0.05));
-        std::sort(roots.begin(), roots.end());
-        bool separated = true;
-        for (std::size_t i = 1; i < roots.size(); ++i)
-            separated = separated && roots[i] - roots[i - 1] > 1e-2;
-        if (!separated)
-            continue;
-        const Polynomial p = fromRoots(roots, rng.uniform(0.5, 2.0) * (rng.integer(0, 1) ? 1.0 : -1.0));
-        ++compared;
-        const double lo = rng.integer(0, 3) == 0 ? 0.0 : rng.uniform(0.0, 1.0);
-        const auto found = p.realRoots(lo, 2.0);
-        std::vector<double> expected;
-        for (double r : roots)
-            if (r >= lo && r <= 2.0)
-                expected.push_back(r);
-        ASSERT_EQ(found.size(), expected.size()) << "trial " << trial << " degree " << degree;
-        for (std::size_t i = 0; i < found.size(); ++i)
-            EXPECT_NEAR(found[i], expected[i], 1e-8) << "trial " << trial;
-    }
-    EXPECT_GT(compared, 5000);
+    int tried = 0;
+    expectEveryRootFound(
+        rng,
+        [](flatlattice::test::Random &r)
+        { return r.integer(0, 2) == 0 ? r.uniform(0.05, 3.0) : r.uniform(-3.0, -0.05); },
+        [](flatlattice::test::Random &r)
+        { return std::pair<double, double>(r.integer(0, 3) == 0 ? 0.0 : r.uniform(0.0, 1.0), 2.0); },
+        tried);
+    EXPECT_GT(tried, 5000);
 }
 
 TEST(Polynomial, ReportsTouchingDoubleRoots)

@@ -219,7 +219,9 @@ namespace flatlattice
         {
             const double x = value / quantum;
             representable = representable && std::abs(x) < kMaxKeyTerm;
-            return representable ? std::llround(x) : 0LL;
+            // rounded inline (std::llround is a libm call, 17 per look-up): any deterministic
+            // rounding to the nearest integer makes a key
+            return !representable ? 0LL : x >= 0.0 ? static_cast<long long>(x + 0.5) : -static_cast<long long>(0.5 - x);
         };
         for (unsigned int a = 0; a < 3; ++a)
             key[k++] = term(place[a], kFootprintQuantum);

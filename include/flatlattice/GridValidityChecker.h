@@ -35,8 +35,8 @@ namespace flatlattice
     /// n = ceil(L / spacing) pieces of [0, T], L = max speed * T:
     /// - certified (default): on each piece, every point is within r = L / (2 n) of the piece's
     ///   middle (along the path, so also in space); the piece is free when the middle is farther
-    ///   than r from every blocked cell and from the grid's outside (the grid's distance bound,
-    ///   else the exact distance to the few cells within r), is in contact when the middle is in
+    ///   than r + 1 um from every blocked cell and from the grid's outside (the grid's distance
+    ///   bound, else the exact distance to the few cells that near), is in contact when the middle is in
     ///   or on a blocked cell (cells count as closed here: a path along the face of a blocked
     ///   cell touches it), and is halved otherwise, down to 1e-6 m: a path closer than 1 um to a
     ///   blocked cell counts as touching it. So no instant of a valid primitive is in a blocked cell; a bound that

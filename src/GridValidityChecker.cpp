@@ -65,18 +65,25 @@ namespace flatlattice
             double reach;                    ///< largest displacement of the path from its start, m
         };
 
-        /// The footprint of `primitive` whose start lies `place` (per axis, m) above its cell's lower
-        /// corner, in cells of `res` m; `strides` turn cell offsets into linear index offsets.
-        static std::unique_ptr<const Footprint> compute(const Primitive &primitive, unsigned int dim, const Vec3 &place,
-                                                        double res, const Eigen::Vector3i &strides);
+        explicit FootprintCache(const OccupancyGrid &grid)
+          : strides{1, grid.cells().x(), static_cast<long long>(grid.cells().x()) * grid.cells().y()}
+        {
+        }
 
+        /// The footprint of `primitive` whose start lies `place` (per axis, m) above its cell's lower
+        /// corner, in cells of `res` m.
+        std::unique_ptr<const Footprint> compute(const Primitive &primitive, unsigned int dim, const Vec3 &place,
+                                                 double res) const;
+
+        /// A cell offset (i, j, k) moves the grid's linear index by i + j nx + k nx ny.
+        const std::array<long long, 3> strides;
         mutable std::shared_mutex mutex;
         std::unordered_map<FootprintKey, std::unique_ptr<const Footprint>, FootprintKeyHash> footprints;
         std::unordered_set<FootprintKey, FootprintKeyHash> seen;
     };
 
     std::unique_ptr<const GridValidityChecker::FootprintCache::Footprint> GridValidityChecker::FootprintCache::compute(
-        const Primitive &primitive, unsigned int dim, const Vec3 &place, double res, const Eigen::Vector3i &strides)
+        const Primitive &primitive, unsigned int dim, const Vec3 &place, double res) const
     {
         const double T = primitive.duration(), d = kFootprintDilation;
         const Vec3 p0 = primitive.start().p();
@@ -145,9 +152,7 @@ namespace flatlattice
         {
             footprint->lo = footprint->lo.cwiseMin(cell);
             footprint->hi = footprint->hi.cwiseMax(cell);
-            footprint->offsets.push_back(static_cast<long long>(cell.x()) * strides.x() +
-                                         static_cast<long long>(cell.y()) * strides.y() +
-                                         static_cast<long long>(cell.z()) * strides.z());
+            footprint->offsets.push_back(cell.x() * strides[0] + cell.y() * strides[1] + cell.z() * strides[2]);
         }
         footprint->reach = std::sqrt(reach2);
         return footprint;
@@ -170,7 +175,7 @@ namespace flatlattice
         spacing_ = settings.spacing > 0.0 ? settings.spacing : kDefaultSpacingCells * grid_->resolution();
         certified_ = settings.certified;
         if (certified_ && settings.footprintCache)
-            cache_ = std::make_unique<FootprintCache>();
+            cache_ = std::make_unique<FootprintCache>(*grid_);
         specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
     }
 
@@ -193,8 +198,7 @@ namespace flatlattice
         // the start cell and the start's place in it
         Eigen::Vector3i cell = Eigen::Vector3i::Zero();
         Vec3 place = Vec3::Zero();
-        std::size_t base = 0, stride = 1;
-        Eigen::Vector3i strides = Eigen::Vector3i::Zero();
+        std::size_t base = 0;
         for (unsigned int a = 0; a < dim; ++a)
         {
             const double x = (p0[a] - g.origin()[a]) / res;
@@ -203,9 +207,7 @@ namespace flatlattice
                 return std::nullopt;  // outside the grid (or not finite): the uncached check says so
             cell[a] = static_cast<int>(c);
             place[a] = (x - c) * res;
-            base += static_cast<std::size_t>(cell[a]) * stride;
-            strides[a] = static_cast<int>(stride);
-            stride *= static_cast<std::size_t>(g.cells()[static_cast<int>(a)]);
+            base += static_cast<std::size_t>(cell[a]) * static_cast<std::size_t>(cache_->strides[a]);
         }
         // the key: each term rounded to kFootprintQuantum of displacement over the primitive
         const unsigned int order = primitive.order();
@@ -257,7 +259,7 @@ namespace flatlattice
                     cache_->seen.insert(key).second)
                     return std::nullopt;
                 cache_->seen.erase(key);
-                auto computed = FootprintCache::compute(primitive, dim, place, res, strides);
+                auto computed = cache_->compute(primitive, dim, place, res);
                 footprint = computed.get();
                 cache_->footprints.emplace(key, std::move(computed));
             }

@@ -692,8 +692,6 @@ namespace flatlattice
             writeFlatState(space, s, scratch);
             return region->isSatisfied(scratch);
         };
-        // The per-axis goal box lies in the ball of radius sqrt(dim) times its half-width.
-        const double ballRadius = goalPerAxis_ ? search->radius * std::sqrt(static_cast<double>(dim_)) : search->radius;
         priorExpansions_ = 0;
         if (hierarchical_ && search->hasGoalState)
             search->prior = priorFor(start, search->goal, search->radius, ptc);
@@ -708,8 +706,10 @@ namespace flatlattice
                 return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
                        rho_ * (search->prior->duration() - t);
             }
-            // admissible LQMT bound to the goal ball, target derivatives free (Lqmt::costToBall)
-            return search->lqmt.costToBall(s, search->goal.p(), ballRadius);
+            // admissible LQMT bound to the goal ball or box, target derivatives free
+            if (goalPerAxis_)
+                return search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_);
+            return search->lqmt.costToBall(s, search->goal.p(), search->radius);
         };
 
         // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.

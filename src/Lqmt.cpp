@@ -20,10 +20,56 @@ namespace flatlattice
         constexpr double kDriftTolerance = 1e-3;
         /// Most choices of Young's parameter tried by costToBall.
         constexpr int kBallRounds = 2;  // a third changed nothing on the skir query (301 expansions)
+        /// Most doublings or halvings positiveRootBound tries (2^64 covers any scale of time).
+        constexpr int kRootBoundSteps = 64;
         /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
         constexpr TableRow kTable[] = {
 #include "LqmtTable.inc"
         };
+
+        /// max over the first `dim` coordinates of |v_a|.
+        double maxAbs(const Vec3 &v, unsigned int dim)
+        {
+            double m = 0.0;
+            for (unsigned int a = 0; a < dim; ++a)
+                m = std::max(m, std::abs(v[a]));
+            return m;
+        }
+
+        /// @brief An upper bound on the real roots of p (degree `top`, p[top] > 0), at least `from`
+        /// unless no root exceeds `from`; +infinity when none is found.
+        ///
+        /// No root exceeds an X > 0 with p_top > sum over p_i < 0 of |p_i| / X^{top-i}: each term of
+        /// the sum falls as T grows, so p_top T^top outweighs the negative terms at every T >= X.
+        /// Doubling or halving from max(from, 1) finds such an X within a factor 2 of the least one
+        /// in a few steps. Cauchy's bound 1 + max |p_i / p_top| can be hundreds of times larger
+        /// (e.g. 9 |dp|^2 / rho for the corridor's acceleration heuristic), and Newton's method then
+        /// starts far from the roots.
+        double positiveRootBound(const double *p, unsigned int top, double from)
+        {
+            auto outweighs = [&](double X)
+            {
+                const double inv = 1.0 / X;
+                double negative = 0.0;  // sum_i |p_i^-| / X^{top-i}, by Horner in 1/X from p_0 up
+                for (unsigned int i = 0; i < top; ++i)
+                    negative = (negative + std::max(0.0, -p[i])) * inv;
+                return p[top] > negative;
+            };
+            double X = std::max(from, 1.0);
+            if (outweighs(X))
+            {
+                for (int step = 0; step < kRootBoundSteps && X > from && outweighs(0.5 * X); ++step)
+                    X *= 0.5;
+                return X;
+            }
+            for (int step = 0; step < kRootBoundSteps; ++step)
+            {
+                X *= 2.0;
+                if (outweighs(X))
+                    return X;
+            }
+            return std::numeric_limits<double>::infinity();
+        }
     }  // namespace
 
     Lqmt::Lqmt(unsigned int order, double rho, double vMax) : order_(order), rho_(rho), vMax_(vMax)
@@ -92,10 +138,7 @@ namespace flatlattice
         const double tMin = std::isinf(vMax_) ? 0.0 : std::max(0.0, dp.cwiseAbs().maxCoeff() - radius) / vMax_;
         if (radius == 0.0)
             return minimize(c, tMin).cost;
-        double factorial = 1.0;  // (k-1)!
-        for (unsigned int i = 2; i < order_; ++i)
-            factorial *= static_cast<double>(i);
-        const double w = static_cast<double>(2 * order_ - 1) * factorial * factorial;
+        const double w = freeEndWeight();
         // The bound for one e > 0: c_{2k-1} lowered by (1 + 1/e) w r^2, everything over 1 + e.
         auto bound = [&](double e)
         {
@@ -114,15 +157,7 @@ namespace flatlattice
         {
             if (!std::isfinite(current.duration) || current.duration <= 0.0)
                 break;
-            const double T = current.duration;
-            Vec3 drift = from.p();
-            double f = 1.0;
-            for (unsigned int m = 1; m < order_; ++m)
-            {
-                f *= T / static_cast<double>(m);
-                drift += from.d[m] * f;
-            }
-            const double d = (centre - drift).norm();
+            const double d = (centre - driftAt(from, current.duration)).norm();
             if (d <= radius || std::abs(d - x) <= kDriftTolerance * x)
                 break;
             x = d;
@@ -130,6 +165,99 @@ namespace flatlattice
             best = std::max(best, current.cost);
         }
         return best;
+    }
+
+    double Lqmt::costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const
+    {
+        detail::requireNonNegative("goal half-width", halfWidth);
+        detail::requireRange("dimension", dim, 1, 3);
+        const Vec3 dp = centre - from.p();
+        const double far = maxAbs(dp, dim);
+        if (far <= halfWidth)
+            return 0.0;
+        const double tMin = std::isinf(vMax_) ? 0.0 : (far - halfWidth) / vMax_;
+        FlatState target;
+        target.p() = centre;
+        if (halfWidth == 0.0)
+            return minimize(coefficients(from, target, 0), tMin).cost;
+        // per axis a: c^a_n, the coefficients of |c_a - d_a(T)|^2 (times w) over T^{2k-1}
+        std::array<Vec3, 2 * kMaxOrder> z;
+        z[0] = dp;
+        for (unsigned int m = 1; m < order_; ++m)
+            z[m] = from.d[m];
+        std::array<Vec3, 2 * kMaxOrder> perAxis;
+        perAxis.fill(Vec3::Zero());  // (Eigen's default constructor leaves them uninitialised)
+        for (const Term &t : terms_[0])
+            perAxis[t.n] += t.w * z[t.i].cwiseProduct(z[t.j]);
+        const double w = freeEndWeight();
+        const double r2 = halfWidth * halfWidth;
+        // The bound for one e_a > 0 per axis (e_a = +infinity drops the axis): per axis Young's
+        // inequality, as in costToBall.
+        auto bound = [&](const Vec3 &e, const std::array<bool, 3> &use)
+        {
+            std::array<double, 2 * kMaxOrder> ce{};
+            for (unsigned int a = 0; a < dim; ++a)
+            {
+                if (!use[a])
+                    continue;
+                const double scale = 1.0 / (1.0 + e[a]);
+                for (unsigned int n = 1; n < 2 * order_; ++n)
+                    ce[n] += perAxis[n][a] * scale;
+                ce[2 * order_ - 1] -= (1.0 + 1.0 / e[a]) * w * r2 * scale;
+            }
+            return minimize(ce, tMin);
+        };
+        // first tight at the start's per-axis distances, then at the drift's at the duration that
+        // minimised the first bound (axes within their slab there are dropped)
+        auto choose = [&](const Vec3 &x, Vec3 &e, std::array<bool, 3> &use)
+        {
+            bool any = false;
+            for (unsigned int a = 0; a < dim; ++a)
+            {
+                use[a] = x[a] > halfWidth;
+                e[a] = use[a] ? halfWidth / (x[a] - halfWidth) : 0.0;
+                any = any || use[a];
+            }
+            return any;
+        };
+        Vec3 x = dp.cwiseAbs(), e;
+        std::array<bool, 3> use{};
+        choose(x, e, use);  // some axis is farther than the half-width (tested above)
+        LqmtSolution current = bound(e, use);
+        double best = std::max(0.0, current.cost);
+        for (int round = 1; round < kBallRounds && order_ >= 2; ++round)
+        {
+            if (!std::isfinite(current.duration) || current.duration <= 0.0)
+                break;
+            const Vec3 drift = driftAt(from, current.duration);
+            const Vec3 d = (centre - drift).cwiseAbs();
+            if (maxAbs(d - x, dim) <= kDriftTolerance * maxAbs(x, dim) || !choose(d, e, use))
+                break;
+            x = d;
+            current = bound(e, use);
+            best = std::max(best, current.cost);
+        }
+        return best;
+    }
+
+    double Lqmt::freeEndWeight() const
+    {
+        double factorial = 1.0;  // (k-1)!
+        for (unsigned int i = 2; i < order_; ++i)
+            factorial *= static_cast<double>(i);
+        return static_cast<double>(2 * order_ - 1) * factorial * factorial;
+    }
+
+    Vec3 Lqmt::driftAt(const FlatState &from, double T) const
+    {
+        Vec3 drift = from.p();
+        double f = 1.0;
+        for (unsigned int m = 1; m < order_; ++m)
+        {
+            f *= T / static_cast<double>(m);
+            drift += from.d[m] * f;
+        }
+        return drift;
     }
 
     LqmtSolution Lqmt::minimize(const std::array<double, 2 * kMaxOrder> &c, double tMin) const
@@ -172,7 +300,7 @@ namespace flatlattice
             bound = std::max(bound, std::abs(p[top - n]) / rho_);
         }
         // Cauchy's bound: every root lies within 1 + max |p_i / p_top|.
-        const double hi = 1.0 + bound;
+        const double hi = std::min(1.0 + bound, positiveRootBound(p.data(), 2 * order_, tMin));
 
         LqmtSolution best{std::numeric_limits<double>::infinity(), tMin};
         if (tMin > 0.0)

@@ -18,6 +18,8 @@ namespace flatlattice
         /// A critical point counts as a (touching) root when |f| is below this many rounding
         /// errors of the evaluation.
         constexpr double kTouchTolerance = 64.0;
+        /// Newton's method has converged when its step is below this many units of x's rounding.
+        constexpr double kStepTolerance = 4.0;
 
         /// Value of c[0] + ... + c[deg] t^deg (Horner).
         double evaluate(const double *c, int deg, double t)
@@ -58,7 +60,17 @@ namespace flatlattice
                 if (std::abs(hi - lo) <= 2.0 * kEps * std::max(std::abs(lo), std::abs(hi)) || hi == lo)
                     break;
                 const double dfx = evaluate(df, deg - 1, x);
-                double next = dfx != 0.0 ? x - fx / dfx : 0.5 * (lo + hi);
+                double next = 0.5 * (lo + hi);
+                if (dfx != 0.0)
+                {
+                    const double step = fx / dfx;
+                    // Converged: the step is below x's rounding. (Tested before the bracket: x has
+                    // just become one of its ends, so even a step of rounding size leaves it, and
+                    // bisecting then costs some 50 halvings when Newton approaches from one side.)
+                    if (std::abs(step) <= kStepTolerance * kEps * std::abs(x))
+                        return x;
+                    next = x - step;
+                }
                 const double mn = std::min(lo, hi), mx = std::max(lo, hi);
                 if (!(next > mn && next < mx))
                     next = 0.5 * (lo + hi);

@@ -289,13 +289,14 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
     EXPECT_GE(compared, 6);
 }
 
-// The same with real goal regions: balls (and per-axis boxes) of radius 0.3-0.8 around points off
-// the lattice, with velocity and acceleration tolerances, where the heuristic is Lqmt::costToBall.
+// The same with real goal regions: balls and per-axis boxes of radius 0.3-0.8 around points off
+// the lattice, with velocity and acceleration tolerances, where the heuristic is Lqmt::costToBall
+// or Lqmt::costToBox (each order meets both goal tests, with and without a velocity tolerance).
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
 {
     flatlattice::test::Random rng(515);
     int compared = 0;
-    for (int trial = 0; trial < 24; ++trial)
+    for (int trial = 0; trial < 32; ++trial)
     {
         const unsigned int order = 1 + trial % 4;
         const double jMax = 3.0;
@@ -306,8 +307,8 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
         const double radius = rng.uniform(0.3, 0.8);
         if (!obstacles.free(goal))
             continue;
-        const int norm = trial % 3 == 0 ? 0 : 2;
-        const double vTol = trial % 2 == 0 ? 0.6 : std::numeric_limits<double>::infinity();
+        const int norm = (trial / 4) % 2 == 0 ? 0 : 2;
+        const double vTol = (trial / 8) % 2 == 0 ? 0.6 : std::numeric_limits<double>::infinity();
         const double aTol = order >= 3 && trial % 4 == 2 ? 1.0 : std::numeric_limits<double>::infinity();
         double costs[2];
         bool ok = true;
@@ -348,7 +349,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
         EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0])
             << "order " << order << " trial " << trial << " norm " << norm << " radius " << radius;
     }
-    EXPECT_GE(compared, 12);
+    EXPECT_GE(compared, 16);
 }
 
 TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)

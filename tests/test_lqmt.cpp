@@ -63,10 +63,9 @@ namespace
 
     /// Numeric minimisation of J(T) + rho T over T >= T_min: a log-spaced scan, then golden-section
     /// refinement of every local minimum of the scan (J + rho T may have several).
-    double numericMinimum(const Lqmt &lqmt, const FlatState &from, const FlatState &to, unsigned int fixed)
+    template <typename F>
+    double numericMinimumOf(const F &f, double tMin)
     {
-        const double tMin = lqmt.minimumDuration(from, to);
-        auto f = [&](double T) { return lqmt.effort(from, to, fixed, T) + lqmt.rho() * T; };
         const double lo = std::max(tMin, 1e-4), hi = 1e4;
         constexpr int kScan = 1500;
         const double ratio = std::pow(hi / lo, 1.0 / kScan);
@@ -96,6 +95,12 @@ namespace
         }
         return best;
     }
+    double numericMinimum(const Lqmt &lqmt, const FlatState &from, const FlatState &to, unsigned int fixed)
+    {
+        return numericMinimumOf([&](double T) { return lqmt.effort(from, to, fixed, T) + lqmt.rho() * T; },
+                                lqmt.minimumDuration(from, to));
+    }
+
 }  // namespace
 
 TEST(Lqmt, EffortMatchesTheGramianOracle)
@@ -154,7 +159,9 @@ TEST(Lqmt, ClosedFormMinimumAgreesWithNumericMinimisation)
                 rng.integer(0, 3) == 0 ? std::numeric_limits<double>::infinity() : rng.uniform(0.5, 5.0);
             const Lqmt lqmt(k, rho, vMax);
             const unsigned int dim = rng.integer(2, 3);
-            const FlatState from = rng.state(k, dim, 3.0), to = rng.state(k, dim, 3.0);
+            // scales over three decades: the roots' bound (Lqmt.cpp) doubles or halves its way there
+            const double scale = 3.0 * std::pow(10.0, rng.uniform(-1.5, 1.5));
+            const FlatState from = rng.state(k, dim, scale), to = rng.state(k, dim, scale);
             const auto sol = lqmt.solve(from, to, fixed);
             const double numeric = numericMinimum(lqmt, from, to, fixed);
             ASSERT_TRUE(std::isfinite(sol.cost));
@@ -333,6 +340,73 @@ TEST(Lqmt, CostToBallIsBelowTheCostToEveryPointOfTheBall)
     }
     EXPECT_EQ(Lqmt(2, 10, 2).costToBall(FlatState{}, Vec3(0.1, 0, 0), 0.5), 0.0);  // inside
     EXPECT_THROW(Lqmt(2, 10, 2).costToBall(FlatState{}, Vec3::Ones(), -0.1), std::invalid_argument);
+}
+
+TEST(Lqmt, CostToBoxIsBelowTheExactBoxCost)
+{
+    // Oracle: the exact LQMT cost to the box, numerically minimised over T >= T_min: per axis the
+    // free-end effort to the nearest point of its slab, w_k (|c_a - d_a(T)| - h)_+^2 / T^{2k-1},
+    // d(T) the zero-input drift. The bound must never exceed it, and it must be tighter on average
+    // than the ball circumscribing the box (what the planner used before).
+    flatlattice::test::Random rng(809);
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        const double rho = rng.uniform(1.0, 100.0);
+        const double vMax = order == 1 ? std::numeric_limits<double>::infinity() : rng.uniform(1.0, 5.0);
+        const Lqmt lqmt(order, rho, vMax);
+        const double w =
+            (2.0 * order - 1.0) * factorial(static_cast<int>(order) - 1) * factorial(static_cast<int>(order) - 1);
+        double boxSum = 0.0, ballSum = 0.0;
+        int ratios = 0;
+        for (int trial = 0; trial < 200; ++trial)
+        {
+            const unsigned int dim = rng.integer(2, 3);
+            const FlatState from = rng.state(order, dim, 1.5);
+            Vec3 centre = from.p() + rng.vector(4.0, dim);
+            if (trial % 4 == 0)
+                centre[0] = from.p()[0] + rng.uniform(-0.3, 0.3);  // one axis inside its slab
+            const double h = rng.uniform(0.05, 1.5);
+            const double bound = lqmt.costToBox(from, centre, h, dim);
+            ASSERT_GE(bound, 0.0);
+            auto drift = [&](double T)
+            {
+                Vec3 d = from.p();
+                for (unsigned int m = 1; m < order; ++m)
+                    d += from.d[m] * std::pow(T, m) / factorial(static_cast<int>(m));
+                return d;
+            };
+            auto exact = [&](double T)
+            {
+                const Vec3 d = drift(T);
+                double e = 0.0;
+                for (unsigned int a = 0; a < dim; ++a)
+                    e += std::pow(std::max(0.0, std::abs(centre[a] - d[a]) - h), 2);
+                return w * e / std::pow(T, 2 * order - 1) + rho * T;
+            };
+            double far = 0.0;
+            for (unsigned int a = 0; a < dim; ++a)
+                far = std::max(far, std::abs(centre[a] - from.p()[a]));
+            const double tMin = std::isinf(vMax) ? 0.0 : std::max(0.0, far - h) / vMax;
+            const double oracle = far <= h ? 0.0 : numericMinimumOf(exact, tMin);
+            ASSERT_LE(bound, oracle * (1 + 1e-9) + 1e-9)
+                << "order " << order << " trial " << trial << " from " << from.p().transpose() << " centre "
+                << centre.transpose() << " h " << h << " dim " << dim << " rho " << rho;
+            if (oracle > 0.0)
+            {
+                boxSum += bound / oracle;
+                ballSum += lqmt.costToBall(from, centre, h * std::sqrt(static_cast<double>(dim))) / oracle;
+                ++ratios;
+            }
+        }
+        std::printf(
+            "order %u: on average the box bound is %.0f %% of the exact box cost, the circumscribed "
+            "ball's %.0f %%\n",
+            order, 100 * boxSum / ratios, 100 * ballSum / ratios);
+        EXPECT_GT(boxSum, ballSum) << "order " << order;
+    }
+    EXPECT_EQ(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3(0.4, -0.4, 9.0), 0.5, 2), 0.0);  // inside (z unused)
+    EXPECT_THROW(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3::Ones(), -0.1, 3), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3::Ones(), 0.1, 4), std::invalid_argument);
 }
 
 TEST(Lqmt, FreeEndEffortWeightIsTheClosedForm)

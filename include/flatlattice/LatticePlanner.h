@@ -50,8 +50,8 @@ namespace flatlattice
     /// Goals: GoalState (position within the goal's threshold of the goal position, the closed ball,
     /// or per axis with `goal_position_norm` 0; with `goal_velocity_tolerance` and
     /// `goal_acceleration_tolerance`, velocity and acceleration within those distances of the goal's)
-    /// with an admissible LQMT bound to the goal ball as heuristic (Lqmt::costToBall; the per-axis box
-    /// is bounded by its circumscribed ball; a subclass of GoalState, such as FlatGoalRegion, must
+    /// with an admissible LQMT bound to the goal ball or box as heuristic (Lqmt::costToBall,
+    /// Lqmt::costToBox; a subclass of GoalState, such as FlatGoalRegion, must
     /// also satisfy its own isSatisfied()); any other GoalRegion is tested with isSatisfied() and
     /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
     ///

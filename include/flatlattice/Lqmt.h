@@ -72,6 +72,17 @@ namespace flatlattice
         /// that minimised the first bound. Returns 0 inside the ball.
         double costToBall(const FlatState &from, const Vec3 &centre, double radius) const;
 
+        /// @brief A lower bound on the LQMT cost from `from` to any position whose first `dim`
+        /// coordinates lie within `halfWidth` of `centre`'s (per axis: the box of a per-axis goal
+        /// test), target derivatives free: admissible for that box.
+        ///
+        /// The least effort splits over the axes: w_k sum_a (|c_a - d_a(T)| - h)_+^2 / T^{2k-1}.
+        /// costToBall's inequality is applied per axis with its own e_a (an axis already within its
+        /// slab is dropped: 0 bounds its term), so the bound is as tight per axis as the ball's is
+        /// along its one direction; the ball circumscribing the box (radius h sqrt(dim)) is far
+        /// looser where one axis dominates. T >= (|c - p|_inf - h)_+ / v_max. Returns 0 inside.
+        double costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const;
+
     private:
         struct Term
         {
@@ -79,6 +90,10 @@ namespace flatlattice
             unsigned int i, j;
             double w;
         };
+        /// w_k = (2k-1) ((k-1)!)^2, the free-end effort weight.
+        double freeEndWeight() const;
+        /// Where `from` is after T seconds with zero input.
+        Vec3 driftAt(const FlatState &from, double T) const;
         /// min over T >= tMin of sum_n c_n / T^n + rho T.
         LqmtSolution minimize(const std::array<double, 2 * kMaxOrder> &c, double tMin) const;
         /// c_n for n = 1..2k-1 (index n).

@@ -8,12 +8,15 @@
 // library tests it).
 //   flatlattice-skir CLOUD.ply [runs [variant [resolution]]]
 // variant 1-8 runs only that one (0: all), e.g. to profile; resolution: the distance field's, m (0.1).
+// Variant 9 (also run with 0) is the reference for the cost: the lattice optimum under a replica of the
+// authors' acceptance rule for primitives (AuthorsRuleChecker), which their A* cannot undercut.
 #include <flatlattice/EllipsoidValidityChecker.h>
 #include <flatlattice/FlatStateSpace.h>
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/PointCloudIO.h>
 #include <flatlattice/PointCloudObstacles.h>
 
+#include "AuthorsRule.h"
 #include "Queries.h"
 
 #include <ompl/base/ScopedState.h>
@@ -22,6 +25,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -142,6 +146,40 @@ int main(int argc, char **argv)
                 "runs; dense 1 ms check: %d of %d instants touch\n",
                 v.name, expansions, cost, 1e3 * times[times.size() / 2], 1e3 * times.front(), 1e3 * times.back(), runs,
                 touching, instants);
+        }
+        if (only == 0 || only == 9)
+        {
+            // The least cost the authors' search can return here: the lattice optimum under their
+            // acceptance rule, per-axis goal (A* with our admissible heuristic, and Dijkstra to
+            // confirm it). The planner's bounds are 2 m wider than the scene's, so that the rule's own
+            // bounds test is the one that applies.
+            auto wide = std::make_shared<flatlattice::FlatStateSpace>(3, 2, flatlattice::FlatLimits{2.0, 1.0, 1.0});
+            wide->setPositionBounds(flatlattice::Vec3(-2, -2, -2), flatlattice::Vec3(12, 12, 8));
+            auto si = std::make_shared<ob::SpaceInformation>(wide);
+            si->setStateValidityChecker(std::make_shared<flatlattice::bench::AuthorsRuleChecker>(
+                si, body, fieldCloud, flatlattice::Vec3(0, 0, 0), flatlattice::Vec3(10, 10, 6)));
+            si->setup();
+            for (double epsilon : {1.0, 0.0})
+            {
+                flatlattice::LatticePlanner planner(si);
+                const auto pdef = flatlattice::bench::skirQuery(si, planner);
+                planner.setGoalPositionNorm(0);
+                planner.setEpsilon(epsilon);
+                planner.setup();
+                if (planner.solve(ob::plannerNonTerminatingCondition()) != ob::PlannerStatus::EXACT_SOLUTION)
+                    throw std::runtime_error("the authors' acceptance rule: no solution");
+                const auto &trajectory = *planner.getTrajectory();
+                int touching = 0, instants = 0;
+                for (double t = 0.0; t <= trajectory.duration(); t += 1e-3, ++instants)
+                {
+                    const auto st = trajectory.evaluate(t);
+                    touching += treeCloud->collides(body, flatlattice::EllipsoidBody::pose(st.p(), st.a()));
+                }
+                std::printf("%-42s expansions %llu, cost %.4f; dense 1 ms check: %d of %d instants touch\n",
+                            epsilon == 1.0 ? "the authors' acceptance rule, per-axis, A*"
+                                           : "the authors' acceptance rule, Dijkstra",
+                            planner.expansions(), trajectory.cost(10.0), touching, instants);
+            }
         }
         return 0;
     }

@@ -33,6 +33,7 @@ foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
+target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

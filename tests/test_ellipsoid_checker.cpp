@@ -2,8 +2,12 @@
 #include "flatlattice/FclObstacles.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Flatness.h"
+#include "flatlattice/LatticePlanner.h"
+#include "flatlattice/PointCloudIO.h"
 #include "flatlattice/PointCloudObstacles.h"
 
+#include "AuthorsRule.h"
+#include "Queries.h"
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +17,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 #include <thread>
 
 namespace ob = ompl::base;
@@ -314,4 +320,46 @@ TEST(EllipsoidChecker, SharedByThreadsGivesTheSerialAnswers)
     const auto valid = std::count(serial.begin(), serial.end(), 1);
     EXPECT_GT(valid, 50);
     EXPECT_LT(valid, 550);
+}
+
+// The cost criterion on the authors' skir query: our plan (the default sampled check, the
+// authors' per-axis goal test) costs no more than the least any search can return under a replica of
+// the authors' acceptance rule for primitives (their sampling and bounds test), i.e. the lattice
+// optimum under that rule, found by Dijkstra. Budgets in expansions.
+TEST(EllipsoidValidityChecker, SkirPlanCostsNoMoreThanTheAuthorsRuleAllows)
+{
+    namespace ob = ompl::base;
+    const auto points = flatlattice::readPointCloud(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/skir_cloud.ply");
+    const auto cloud = std::make_shared<PointCloudObstacles>(points);
+    const EllipsoidBody body(0.3, 0.1);
+    auto solve = [&](const ob::SpaceInformationPtr &si, double epsilon)
+    {
+        flatlattice::LatticePlanner planner(si);
+        const auto pdef = flatlattice::bench::skirQuery(si, planner);
+        planner.setGoalPositionNorm(0);
+        planner.setEpsilon(epsilon);
+        planner.setMaxExpansions(50000);
+        planner.setup();
+        EXPECT_EQ(planner.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+        return planner.getTrajectory() ? planner.getTrajectory()->cost(planner.getRho())
+                                       : std::numeric_limits<double>::infinity();
+    };
+    auto space = std::make_shared<FlatStateSpace>(3, 2, FlatLimits{2.0, 1.0, 1.0});
+    space->setPositionBounds(Vec3(0, 0, 0), Vec3(10, 10, 6));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(std::make_shared<EllipsoidValidityChecker>(si, body, cloud));
+    si->setup();
+    const double ours = solve(si, 1.0);
+
+    // the rule tests the bounds itself (at three instants): the planner's are wider
+    auto wide = std::make_shared<FlatStateSpace>(3, 2, FlatLimits{2.0, 1.0, 1.0});
+    wide->setPositionBounds(Vec3(-2, -2, -2), Vec3(12, 12, 8));
+    auto ruleSi = std::make_shared<ob::SpaceInformation>(wide);
+    ruleSi->setStateValidityChecker(
+        std::make_shared<flatlattice::bench::AuthorsRuleChecker>(ruleSi, body, cloud, Vec3(0, 0, 0), Vec3(10, 10, 6)));
+    ruleSi->setup();
+    const double optimumUnderTheirRule = solve(ruleSi, 0.0);
+    std::printf("skir: our cost %.4f, the lattice optimum under the authors' rule %.4f\n", ours, optimumUnderTheirRule);
+    EXPECT_LE(ours, optimumUnderTheirRule * (1 + 1e-12));
+    EXPECT_NEAR(solve(ruleSi, 1.0), optimumUnderTheirRule, 1e-9 * optimumUnderTheirRule);
 }

@@ -4,6 +4,7 @@
 
 #include <ompl/base/ScopedState.h>
 
+#include <new>
 #include <string>
 
 namespace flatlattice
@@ -145,6 +146,28 @@ namespace flatlattice
     {
         for (unsigned int m = 0; m < order_; ++m)
             setDerivative(state, m, s.d[m]);
+    }
+
+    namespace
+    {
+        /// Where a state's values start in its block: after the state, aligned for doubles.
+        constexpr std::size_t kValuesOffset =
+            (sizeof(ob::RealVectorStateSpace::StateType) + alignof(double) - 1) / alignof(double) * alignof(double);
+    }  // namespace
+
+    ob::State *FlatStateSpace::allocState() const
+    {
+        void *block = ::operator new(kValuesOffset + dimension_ * sizeof(double));
+        auto *state = new (block) StateType();
+        state->values = reinterpret_cast<double *>(static_cast<char *>(block) + kValuesOffset);
+        return state;
+    }
+
+    void FlatStateSpace::freeState(ob::State *state) const
+    {
+        auto *s = static_cast<StateType *>(state);
+        s->~StateType();
+        ::operator delete(static_cast<void *>(s));
     }
 
     void FlatStateSpace::registerProjections()

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -60,13 +61,90 @@ namespace flatlattice
                 {
                     h ^= static_cast<std::size_t>(v) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
                 }
+                // a final mix (murmur3's), so that both the low bits (NodeIndex's slot) and the high
+                // ones (its tag) depend on every coordinate
+                h ^= h >> 33;
+                h *= 0xff51afd7ed558ccdULL;
+                h ^= h >> 33;
                 return h;
             }
+        };
+
+        /// @brief The search's states by key: open addressing over node ids (linear probing, a
+        /// power-of-two table grown at half load), the keys kept once, in the nodes.
+        ///
+        /// std::unordered_map allocated a node per state and copied its 13-word key into it (about
+        /// 10 % of a corridor solve's instructions went to it and to malloc).
+        template <class Node>
+        class NodeIndex
+        {
+        public:
+            void reserve(std::size_t states)
+            {
+                std::size_t size = 16;
+                while (size < 2 * states)
+                    size *= 2;
+                if (size > slots_.size())
+                    rebuild(size);
+            }
+            /// The id of the node with this key (hash = KeyHash()(key)), or -1.
+            int find(const Key &key, std::size_t hash) const
+            {
+                if (slots_.empty())
+                    return -1;
+                const auto tag = static_cast<std::uint32_t>(hash >> 32);
+                for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
+                {
+                    const Slot &slot = slots_[i];
+                    if (slot.id < 0)
+                        return -1;
+                    if (slot.tag == tag && (*nodes_)[static_cast<std::size_t>(slot.id)].key == key)
+                        return slot.id;
+                }
+            }
+            /// Adds node `id` (not yet present) whose key hashes to `hash`.
+            void insert(std::size_t hash, int id)
+            {
+                if (2 * (count_ + 1) > slots_.size())
+                    rebuild(std::max<std::size_t>(16, 2 * slots_.size()));
+                place(hash, id);
+                ++count_;
+            }
+            void attach(const std::vector<Node> *nodes) { nodes_ = nodes; }
+
+        private:
+            struct Slot
+            {
+                std::uint32_t tag;
+                int id;  // -1: empty
+            };
+            void place(std::size_t hash, int id)
+            {
+                std::size_t i = hash & mask_;
+                while (slots_[i].id >= 0)
+                    i = (i + 1) & mask_;
+                slots_[i] = {static_cast<std::uint32_t>(hash >> 32), id};
+            }
+            void rebuild(std::size_t size)
+            {
+                std::vector<Slot> old(size, Slot{0, -1});
+                old.swap(slots_);
+                mask_ = size - 1;
+                for (const Slot &slot : old)
+                    if (slot.id >= 0)
+                        place(KeyHash()((*nodes_)[static_cast<std::size_t>(slot.id)].key), slot.id);
+            }
+            const std::vector<Node> *nodes_ = nullptr;
+            std::vector<Slot> slots_;
+            std::size_t mask_ = 0, count_ = 0;
         };
 
         /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
         /// checked as if uncached.
         constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
+        /// States the search reserves room for up front (grown as needed): the corridor query
+        /// keeps about 1,000, and growing from empty cost it some 10 % of its instructions.
+        constexpr std::size_t kReservedStates = 2048;
         /// Slack of the cached bounding box against the position bounds (relative to the position):
         /// it covers the rounding of p + (box at p = 0) against the box at p.
         constexpr double kShapeBoxSlack = 1e-9;
@@ -133,6 +211,7 @@ namespace flatlattice
         Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
           : si(spaceInformation), U(std::move(u)), lqmt(std::move(l))
         {
+            index.attach(&nodes);
         }
         ~Search()
         {
@@ -148,7 +227,7 @@ namespace flatlattice
         ControlSet U;
         Lqmt lqmt;
         std::vector<Node> nodes;
-        std::unordered_map<Key, int, KeyHash> index;
+        NodeIndex<Node> index;
         bool anchored = true;  // start on the lattice: key without the step count
 
         /// What a child primitive's validity owes to the parent's derivatives and the input alone.
@@ -515,22 +594,35 @@ namespace flatlattice
         else
         {
             auto geometric = std::make_shared<ompl::geometric::PathGeometric>(si_);
-            ob::State *state = si_->allocState();
             const ob::StateSpace *space = si_->getStateSpace().get();
-            writeFlatState(space, trajectory_->start(), state);
-            geometric->append(state);
+            // the path owns (and frees) the states handed to it: written in place, not cloned
+            std::vector<ob::State *> &states = geometric->getStates();
+            auto add = [&](const FlatState &f)
+            {
+                states.push_back(si_->allocState());
+                if (flatSpace_ != nullptr)
+                    flatSpace_->setFlatState(states.back(), f);
+                else
+                    writeFlatState(space, f, states.back());
+            };
+            std::vector<unsigned int> counts;
+            counts.reserve(trajectory_->primitives().size());
+            std::size_t total = 1;
             for (const Primitive &p : trajectory_->primitives())
             {
-                const unsigned int n = pathResolution_ > 0.0
-                                           ? static_cast<unsigned int>(std::ceil(p.duration() / pathResolution_))
-                                           : samplesFor(p);
-                for (unsigned int i = 1; i <= n; ++i)
-                {
-                    writeFlatState(space, p.evaluate(p.duration() * i / n), state);
-                    geometric->append(state);
-                }
+                counts.push_back(pathResolution_ > 0.0
+                                     ? static_cast<unsigned int>(std::ceil(p.duration() / pathResolution_))
+                                     : samplesFor(p));
+                total += counts.back();
             }
-            si_->freeState(state);
+            states.reserve(total);
+            add(trajectory_->start());
+            for (std::size_t k = 0; k < counts.size(); ++k)
+            {
+                const Primitive &p = trajectory_->primitives()[k];
+                for (unsigned int i = 1; i <= counts[k]; ++i)
+                    add(p.evaluate(p.duration() * i / counts[k]));
+            }
             path = geometric;
         }
         const double difference = exact ? 0.0 : search.closestDistance;
@@ -773,8 +865,10 @@ namespace flatlattice
 
         using Entry = std::pair<double, int>;  // (f, node)
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+        search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
+        search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0});
-        search->index.emplace(startKey, 0);
+        search->index.insert(KeyHash()(startKey), 0);
         open.push({epsilon_ * search->nodes[0].h, 0});
         search->closestDistance = goalDistance(start);
         expansions_ = 0;
@@ -862,10 +956,10 @@ namespace flatlattice
                 next[kKeySize - 1] = search->anchored ? 0 : key[kKeySize - 1] + 1;
                 if (overflow)
                     continue;
-                const auto it = search->index.find(next);
+                const std::size_t nextHash = KeyHash()(next);
+                const int known = search->index.find(next, nextHash);
                 const double cost = primitiveCost(search->U[c]);
-                if (it != search->index.end() &&
-                    (search->nodes[it->second].closed || search->nodes[it->second].g <= g + cost))
+                if (known >= 0 && (search->nodes[known].closed || search->nodes[known].g <= g + cost))
                     continue;
                 bool inside = shape != nullptr;  // the cached box lies within the bounds
                 for (unsigned int a = 0; inside && a < dim_; ++a)
@@ -877,16 +971,16 @@ namespace flatlattice
                 const Primitive p(s, search->U[c], tau_, order_, dim_);
                 if ((shape == nullptr && !withinLimits(p)) || !primitiveValid(p, scratch, inside))
                     continue;
-                if (it != search->index.end())
+                if (known >= 0)
                 {
-                    auto &n = search->nodes[it->second];
+                    auto &n = search->nodes[known];
                     n.g = g + cost;
                     n.parent = current;
                     n.control = static_cast<int>(c);
                     n.t = search->nodes[current].t + tau_;
                     if (search->prior)
                         n.h = heuristic(n.s, n.t);  // it depends on the time
-                    open.push({n.g + epsilon_ * n.h, it->second});
+                    open.push({n.g + epsilon_ * n.h, known});
                 }
                 else
                 {
@@ -900,7 +994,7 @@ namespace flatlattice
                     const double te = search->nodes[current].t + tau_;
                     search->nodes.push_back(
                         {e, next, g + cost, heuristic(e, te), current, static_cast<int>(c), false, te});
-                    search->index.emplace(next, id);
+                    search->index.insert(nextHash, id);
                     open.push({g + cost + epsilon_ * search->nodes.back().h, id});
                 }
             }

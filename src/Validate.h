@@ -50,11 +50,26 @@ namespace flatlattice::detail
         return static_cast<unsigned int>(value);
     }
 
+    /// Throws for the first coordinate of v that is not finite (the cold half of requireFiniteVector).
     template <class Vector>
-    void requireFiniteVector(std::string_view name, const Vector &v)
+    [[noreturn]] void failFiniteVector(std::string_view name, const Vector &v)
     {
         for (int i = 0; i < v.size(); ++i)
             if (!std::isfinite(v[i]))
                 fail(std::string(name) + "[" + std::to_string(i) + "]", "finite", v[i]);
+        throw std::logic_error("flatlattice: failFiniteVector called with a finite vector");
+    }
+
+    /// The test inline, the message out of line: the check sits on hot paths (a primitive's
+    /// construction, the thrust direction of every sampled pose), where the whole out-of-line
+    /// check cost about 100 instructions per call.
+    template <class Vector>
+    inline void requireFiniteVector(std::string_view name, const Vector &v)
+    {
+        bool finite = true;
+        for (int i = 0; i < v.size(); ++i)
+            finite = finite && std::isfinite(v[i]);
+        if (!finite)
+            failFiniteVector(name, v);
     }
 }  // namespace flatlattice::detail

@@ -184,7 +184,8 @@ namespace
         state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
     }
 
-    /// The corridor of issue 3 (authors' demo settings): reports expansions per second.
+    /// The corridor of issue 3 (authors' demo settings): reports expansions per second. The
+    /// argument is the goal test's norm: 2 the Euclidean ball, 0 per axis (the authors' test).
     void BM_CorridorPlan(benchmark::State &state)
     {
         const char *env = std::getenv("FLATLATTICE_CORRIDOR");
@@ -201,6 +202,7 @@ namespace
         {
             flatlattice::LatticePlanner planner(si);
             const auto pdef = flatlattice::bench::corridorQuery(si, *grid, planner);
+            planner.setGoalPositionNorm(static_cast<int>(state.range(0)));
             planner.setup();
             if (planner.solve(ob::plannerNonTerminatingCondition()) != ob::PlannerStatus::EXACT_SOLUTION)
                 state.SkipWithError("no solution");
@@ -218,7 +220,7 @@ BENCHMARK(BM_BuildPointCloud)->RangeMultiplier(10)->Range(10000, 10000000)->Unit
 BENCHMARK(BM_PrimitiveCheckSampled);
 BENCHMARK(BM_PrimitiveCheckCertified);
 BENCHMARK(BM_PrimitiveGenerationAndLimits);
-BENCHMARK(BM_CorridorPlan)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CorridorPlan)->Arg(2)->Arg(0)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char **argv)
 {

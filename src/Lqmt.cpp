@@ -176,10 +176,6 @@ namespace flatlattice
         if (far <= halfWidth)
             return 0.0;
         const double tMin = std::isinf(vMax_) ? 0.0 : (far - halfWidth) / vMax_;
-        FlatState target;
-        target.p() = centre;
-        if (halfWidth == 0.0)
-            return minimize(coefficients(from, target, 0), tMin).cost;
         // per axis a: c^a_n, the coefficients of |c_a - d_a(T)|^2 (times w) over T^{2k-1}
         std::array<Vec3, 2 * kMaxOrder> z;
         z[0] = dp;
@@ -189,6 +185,15 @@ namespace flatlattice
         perAxis.fill(Vec3::Zero());  // (Eigen's default constructor leaves them uninitialised)
         for (const Term &t : terms_[0])
             perAxis[t.n] += t.w * z[t.i].cwiseProduct(z[t.j]);
+        if (halfWidth == 0.0)
+        {
+            // the point target in the first dim coordinates: the exact free-end LQMT cost
+            std::array<double, 2 * kMaxOrder> c{};
+            for (unsigned int n = 1; n < 2 * order_; ++n)
+                for (unsigned int a = 0; a < dim; ++a)
+                    c[n] += perAxis[n][a];
+            return minimize(c, tMin).cost;
+        }
         const double w = freeEndWeight();
         const double r2 = halfWidth * halfWidth;
         // The bound for one e_a > 0 per axis (e_a = +infinity drops the axis): per axis Young's

@@ -404,6 +404,25 @@ TEST(Lqmt, CostToBoxIsBelowTheExactBoxCost)
             order, 100 * boxSum / ratios, 100 * ballSum / ratios);
         EXPECT_GT(boxSum, ballSum) << "order " << order;
     }
+    // a box of half-width 0 is the point: the free-end LQMT cost to it, over the first dim axes only
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        const Lqmt lqmt(order, 10.0, 3.0);
+        for (int trial = 0; trial < 20; ++trial)
+        {
+            const FlatState from = rng.state(order, 3, 1.5);
+            FlatState to;
+            to.p() = from.p() + rng.vector(4.0, 3);
+            const double point = lqmt.cost(from, to, 0);
+            EXPECT_NEAR(lqmt.costToBox(from, to.p(), 0.0, 3), point, 1e-9 * point);
+            FlatState planar = from, planarTo = to;
+            for (FlatState *s : {&planar, &planarTo})
+                for (Vec3 &d : s->d)
+                    d.z() = 0.0;
+            const double flat = lqmt.cost(planar, planarTo, 0);
+            EXPECT_NEAR(lqmt.costToBox(from, to.p(), 0.0, 2), flat, 1e-9 * flat) << "order " << order;
+        }
+    }
     EXPECT_EQ(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3(0.4, -0.4, 9.0), 0.5, 2), 0.0);  // inside (z unused)
     EXPECT_THROW(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3::Ones(), -0.1, 3), std::invalid_argument);
     EXPECT_THROW(Lqmt(2, 10, 2).costToBox(FlatState{}, Vec3::Ones(), 0.1, 4), std::invalid_argument);

@@ -73,8 +73,8 @@ namespace flatlattice
         /// @brief The search's states by key: open addressing over node ids (linear probing, a
         /// power-of-two table grown at half load), the keys kept once, in the nodes.
         ///
-        /// std::unordered_map allocated a node per state and copied its 13-word key into it (about
-        /// 10 % of a corridor solve's instructions went to it and to malloc).
+        /// std::unordered_map allocated a node per state and copied its 13-word key into it (its
+        /// look-ups and allocations were some 8 % of a corridor solve's instructions).
         template <class Node>
         class NodeIndex
         {
@@ -92,7 +92,7 @@ namespace flatlattice
             {
                 if (slots_.empty())
                     return -1;
-                const auto tag = static_cast<std::uint32_t>(hash >> 32);
+                const std::uint32_t tag = tagOf(hash);
                 for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
                 {
                     const Slot &slot = slots_[i];
@@ -118,12 +118,17 @@ namespace flatlattice
                 std::uint32_t tag;
                 int id;  // -1: empty
             };
+            /// The hash's high half (the slot comes from its low bits); 0 where size_t has 32 bits.
+            static std::uint32_t tagOf(std::size_t hash)
+            {
+                return static_cast<std::uint32_t>(static_cast<std::uint64_t>(hash) >> 32);
+            }
             void place(std::size_t hash, int id)
             {
                 std::size_t i = hash & mask_;
                 while (slots_[i].id >= 0)
                     i = (i + 1) & mask_;
-                slots_[i] = {static_cast<std::uint32_t>(hash >> 32), id};
+                slots_[i] = {tagOf(hash), id};
             }
             void rebuild(std::size_t size)
             {
@@ -142,8 +147,8 @@ namespace flatlattice
         /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
         /// checked as if uncached.
         constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
-        /// States the search reserves room for up front (grown as needed): the corridor query
-        /// keeps about 1,000, and growing from empty cost it some 10 % of its instructions.
+        /// States the search reserves room for up front (grown as needed): the corridor's A* keeps
+        /// about 1,000 (240 bytes each), which growing from empty reallocated some ten times.
         constexpr std::size_t kReservedStates = 2048;
         /// Slack of the cached bounding box against the position bounds (relative to the position):
         /// it covers the rounding of p + (box at p = 0) against the box at p.
@@ -863,6 +868,12 @@ namespace flatlattice
             return &search->shapeChildren[first];
         };
 
+        // A* expands each state once only when the heuristic is consistent. The LQMT bounds are
+        // admissible but, each choosing its relaxation per state, not always consistent (a clang
+        // build found a per-axis goal where A* returned 34 against Dijkstra's 33), so at epsilon <= 1
+        // without a prior a cheaper path to an expanded state re-opens it: the plan is then the
+        // lattice optimum. (Inflated or prior-guided searches claim no optimality: no re-opening.)
+        const bool reopen = epsilon_ <= 1.0 && !search->prior;
         using Entry = std::pair<double, int>;  // (f, node)
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
         search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
@@ -959,7 +970,7 @@ namespace flatlattice
                 const std::size_t nextHash = KeyHash()(next);
                 const int known = search->index.find(next, nextHash);
                 const double cost = primitiveCost(search->U[c]);
-                if (known >= 0 && (search->nodes[known].closed || search->nodes[known].g <= g + cost))
+                if (known >= 0 && ((search->nodes[known].closed && !reopen) || search->nodes[known].g <= g + cost))
                     continue;
                 bool inside = shape != nullptr;  // the cached box lies within the bounds
                 for (unsigned int a = 0; inside && a < dim_; ++a)
@@ -978,6 +989,7 @@ namespace flatlattice
                     n.parent = current;
                     n.control = static_cast<int>(c);
                     n.t = search->nodes[current].t + tau_;
+                    n.closed = false;  // (re-opened, when it was expanded: see `reopen`)
                     if (search->prior)
                         n.h = heuristic(n.s, n.t);  // it depends on the time
                     open.push({n.g + epsilon_ * n.h, known});

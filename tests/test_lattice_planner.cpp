@@ -292,64 +292,70 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
 // The same with real goal regions: balls and per-axis boxes of radius 0.3-0.8 around points off
 // the lattice, with velocity and acceleration tolerances, where the heuristic is Lqmt::costToBall
 // or Lqmt::costToBox (each order meets both goal tests, with and without a velocity tolerance).
+// These bounds are admissible but not always consistent: seed 590 holds a ball goal (order 3, trial
+// 6) where A* without re-opening expanded states returns a dearer plan than Dijkstra (and a clang
+// build found a per-axis one at seed 515).
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
 {
-    flatlattice::test::Random rng(515);
     int compared = 0;
-    for (int trial = 0; trial < 32; ++trial)
+    for (const unsigned int seed : {515u, 590u})
     {
-        const unsigned int order = 1 + trial % 4;
-        const double jMax = 3.0;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, jMax});
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
-        const Obstacles obstacles = randomDiscs(rng);
-        const Vec3 goal = rng.vector(2.5, 2);
-        const double radius = rng.uniform(0.3, 0.8);
-        if (!obstacles.free(goal))
-            continue;
-        const int norm = (trial / 4) % 2 == 0 ? 0 : 2;
-        const double vTol = (trial / 8) % 2 == 0 ? 0.6 : std::numeric_limits<double>::infinity();
-        const double aTol = order >= 3 && trial % 4 == 2 ? 1.0 : std::numeric_limits<double>::infinity();
-        double costs[2];
-        bool ok = true;
-        for (int e = 0; e < 2; ++e)
+        flatlattice::test::Random rng(seed);
+        for (int trial = 0; trial < 32; ++trial)
         {
-            const auto [si, pdef] = discProblem(space, obstacles, goal, radius);
-            LatticePlanner planner(si);
-            planner.setTau(0.5);
-            planner.setUMax(order == 4 ? 6.0 : 1.0);
-            planner.setEpsilon(e == 0 ? 0.0 : 1.0);
-            planner.setGoalPositionNorm(norm);
-            planner.setGoalVelocityTolerance(vTol);
-            planner.setGoalAccelerationTolerance(aTol);
-            planner.setMaxExpansions(order == 4 ? 60000 : 300000);
-            planner.setProblemDefinition(pdef);
-            planner.setup();
-            if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+            const unsigned int order = 1 + trial % 4;
+            const double jMax = 3.0;
+            auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, jMax});
+            space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+            const Obstacles obstacles = randomDiscs(rng);
+            const Vec3 goal = rng.vector(2.5, 2);
+            const double radius = rng.uniform(0.3, 0.8);
+            if (!obstacles.free(goal))
+                continue;
+            const int norm = (trial / 4) % 2 == 0 ? 0 : 2;
+            const double vTol = (trial / 8) % 2 == 0 ? 0.6 : std::numeric_limits<double>::infinity();
+            const double aTol = order >= 3 && trial % 4 == 2 ? 1.0 : std::numeric_limits<double>::infinity();
+            double costs[2];
+            bool ok = true;
+            for (int e = 0; e < 2; ++e)
             {
-                ok = false;
-                break;
+                const auto [si, pdef] = discProblem(space, obstacles, goal, radius);
+                LatticePlanner planner(si);
+                planner.setTau(0.5);
+                planner.setUMax(order == 4 ? 6.0 : 1.0);
+                planner.setEpsilon(e == 0 ? 0.0 : 1.0);
+                planner.setGoalPositionNorm(norm);
+                planner.setGoalVelocityTolerance(vTol);
+                planner.setGoalAccelerationTolerance(aTol);
+                planner.setMaxExpansions(order == 4 ? 60000 : 300000);
+                planner.setProblemDefinition(pdef);
+                planner.setup();
+                if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+                {
+                    ok = false;
+                    break;
+                }
+                const auto &traj = *planner.getTrajectory();
+                costs[e] = traj.cost(planner.getRho());
+                const Vec3 d = traj.end().p() - goal;
+                EXPECT_LE(norm == 0 ? d.cwiseAbs().maxCoeff() : d.norm(), radius * (1 + 1e-12));
+                if (order >= 2)
+                {
+                    EXPECT_LE(traj.end().v().norm(), vTol);
+                }
+                if (order >= 3)
+                {
+                    EXPECT_LE(traj.end().a().norm(), aTol);
+                }
             }
-            const auto &traj = *planner.getTrajectory();
-            costs[e] = traj.cost(planner.getRho());
-            const Vec3 d = traj.end().p() - goal;
-            EXPECT_LE(norm == 0 ? d.cwiseAbs().maxCoeff() : d.norm(), radius * (1 + 1e-12));
-            if (order >= 2)
-            {
-                EXPECT_LE(traj.end().v().norm(), vTol);
-            }
-            if (order >= 3)
-            {
-                EXPECT_LE(traj.end().a().norm(), aTol);
-            }
+            if (!ok)
+                continue;
+            ++compared;
+            EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "seed " << seed << " order " << order << " trial "
+                                                             << trial << " norm " << norm << " radius " << radius;
         }
-        if (!ok)
-            continue;
-        ++compared;
-        EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0])
-            << "order " << order << " trial " << trial << " norm " << norm << " radius " << radius;
     }
-    EXPECT_GE(compared, 16);
+    EXPECT_GE(compared, 32);
 }
 
 TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)

@@ -28,7 +28,10 @@ namespace flatlattice
     /// parameter, or derived from the primitive's maximum speed and the SpaceInformation's
     /// validity-checking resolution), or through PrimitiveValidityChecker when the checker offers it.
     /// A* with inflation epsilon orders the search by g + epsilon h, h the LQMT cost-to-go
-    /// (epsilon = 0: Dijkstra; epsilon = 1 with an admissible h: resolution-optimal).
+    /// (epsilon = 0: Dijkstra; epsilon = 1 with an admissible h: resolution-optimal). The LQMT
+    /// bounds to goal regions are admissible but not always consistent, so at epsilon <= 1 (without
+    /// a hierarchical prior) a cheaper path to an expanded state re-opens it; `expansions` counts
+    /// such re-expansions too.
     ///
     /// State space: a FlatStateSpace of any order (the lattice has the space's order), or a 2-D/3-D
     /// RealVectorStateSpace (a velocity-control lattice, order 1). With a control::SpaceInformation

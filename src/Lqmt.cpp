@@ -42,9 +42,9 @@ namespace flatlattice
         /// No root exceeds an X > 0 with p_top > sum over p_i < 0 of |p_i| / X^{top-i}: each term of
         /// the sum falls as T grows, so p_top T^top outweighs the negative terms at every T >= X.
         /// Doubling or halving from max(from, 1) finds such an X within a factor 2 of the least one
-        /// in a few steps. Cauchy's bound 1 + max |p_i / p_top| can be hundreds of times larger
-        /// (e.g. 9 |dp|^2 / rho for the corridor's acceleration heuristic), and Newton's method then
-        /// starts far from the roots.
+        /// in a few steps. Cauchy's bound 1 + max |p_i / p_top| can be far larger
+        /// (a state at rest 30 m from the goal, acceleration control, rho = 10: 811 against a root
+        /// at 5.3), and Newton's method then starts far from the roots.
         double positiveRootBound(const double *p, unsigned int top, double from)
         {
             auto outweighs = [&](double X)

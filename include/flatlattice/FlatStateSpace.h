@@ -69,7 +69,7 @@ namespace flatlattice
         void registerProjections() override;
 
         /// One allocation per state, the values right after the state (RealVectorStateSpace makes
-        /// two): an OMPL path of a lattice plan holds thousands of states. States of this space must
+        /// two): an OMPL path of a lattice plan holds many (1,476 for the corridor query). States of this space must
         /// be freed by its freeState() (as OMPL always does).
         ompl::base::State *allocState() const override;
         void freeState(ompl::base::State *state) const override;

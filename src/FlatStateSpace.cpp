@@ -4,6 +4,9 @@
 
 #include <ompl/base/ScopedState.h>
 
+#include <atomic>
+#include <cstddef>
+#include <limits>
 #include <new>
 #include <string>
 
@@ -150,24 +153,63 @@ namespace flatlattice
 
     namespace
     {
-        /// Where a state's values start in its block: after the state, aligned for doubles.
+        /// States made together by allocStates(): the block goes when the last of them is freed.
+        struct StatePool
+        {
+            std::atomic<std::size_t> live;
+        };
+        /// A state's slot: the state, then the pool it belongs to (null for one made alone), then
+        /// its values, aligned for doubles.
+        constexpr std::size_t kPoolOffset = (sizeof(ob::RealVectorStateSpace::StateType) + alignof(StatePool *) - 1) /
+                                            alignof(StatePool *) * alignof(StatePool *);
         constexpr std::size_t kValuesOffset =
-            (sizeof(ob::RealVectorStateSpace::StateType) + alignof(double) - 1) / alignof(double) * alignof(double);
+            (kPoolOffset + sizeof(StatePool *) + alignof(double) - 1) / alignof(double) * alignof(double);
+        /// Where the pool is, first in its block, before the slots.
+        constexpr std::size_t kSlotsOffset =
+            (sizeof(StatePool) + alignof(std::max_align_t) - 1) / alignof(std::max_align_t) * alignof(std::max_align_t);
+
+        ob::State *makeState(char *slot, StatePool *pool)
+        {
+            auto *state = new (slot) ob::RealVectorStateSpace::StateType();
+            *reinterpret_cast<StatePool **>(slot + kPoolOffset) = pool;
+            state->values = reinterpret_cast<double *>(slot + kValuesOffset);
+            return state;
+        }
     }  // namespace
 
     ob::State *FlatStateSpace::allocState() const
     {
-        void *block = ::operator new(kValuesOffset + dimension_ * sizeof(double));
-        auto *state = new (block) StateType();
-        state->values = reinterpret_cast<double *>(static_cast<char *>(block) + kValuesOffset);
-        return state;
+        return makeState(static_cast<char *>(::operator new(kValuesOffset + dimension_ * sizeof(double))), nullptr);
+    }
+
+    void FlatStateSpace::allocStates(std::size_t n, std::vector<ob::State *> &out) const
+    {
+        if (n == 0)
+            return;
+        const std::size_t slot = (kValuesOffset + dimension_ * sizeof(double) + alignof(std::max_align_t) - 1) /
+                                 alignof(std::max_align_t) * alignof(std::max_align_t);
+        if (n > (std::numeric_limits<std::size_t>::max() - kSlotsOffset) / slot)
+            throw std::bad_alloc();
+        out.reserve(out.size() + n);
+        auto *block = static_cast<char *>(::operator new(kSlotsOffset + n * slot));
+        auto *pool = new (block) StatePool{{n}};
+        for (std::size_t i = 0; i < n; ++i)
+            out.push_back(makeState(block + kSlotsOffset + i * slot, pool));
     }
 
     void FlatStateSpace::freeState(ob::State *state) const
     {
         auto *s = static_cast<StateType *>(state);
+        char *slot = reinterpret_cast<char *>(s);
+        StatePool *pool = *reinterpret_cast<StatePool **>(slot + kPoolOffset);
         s->~StateType();
-        ::operator delete(static_cast<void *>(s));
+        if (pool == nullptr)
+            ::operator delete(static_cast<void *>(slot));
+        else if (pool->live.fetch_sub(1, std::memory_order_acq_rel) == 1)
+        {
+            pool->~StatePool();
+            ::operator delete(static_cast<void *>(pool));
+        }
     }
 
     void FlatStateSpace::registerProjections()

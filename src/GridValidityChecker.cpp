@@ -3,6 +3,7 @@
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Polynomial.h"
 
+#include "HashIndex.h"
 #include "SkipAhead.h"
 #include "Validate.h"
 
@@ -46,10 +47,7 @@ namespace flatlattice
         {
             std::size_t operator()(const FootprintKey &k) const
             {
-                std::size_t h = 1469598103934665603ULL;
-                for (long long v : k)
-                    h = (h ^ static_cast<std::size_t>(v)) * 1099511628211ULL;
-                return h;
+                return static_cast<std::size_t>(detail::hashWords(k.data(), k.size()));
             }
         };
     }  // namespace
@@ -78,7 +76,21 @@ namespace flatlattice
         /// A cell offset (i, j, k) moves the grid's linear index by i + j nx + k nx ny.
         const std::array<long long, 3> strides;
         mutable std::shared_mutex mutex;
-        std::unordered_map<FootprintKey, std::unique_ptr<const Footprint>, FootprintKeyHash> footprints;
+        /// The footprints and their keys, indexed by the keys' hashes (std::unordered_map's prime
+        /// modulo, chained buckets and 17-word comparisons took about a fifth of a corridor
+        /// solve's look-up instructions)
+        struct Entry
+        {
+            FootprintKey key;
+            std::unique_ptr<const Footprint> footprint;
+        };
+        std::vector<Entry> entries;
+        detail::HashIndex index;
+        const Footprint *find(const FootprintKey &key, std::uint64_t hash) const
+        {
+            const int id = index.find(hash, [&](int i) { return entries[static_cast<std::size_t>(i)].key == key; });
+            return id < 0 ? nullptr : entries[static_cast<std::size_t>(id)].footprint.get();
+        }
         std::unordered_set<FootprintKey, FootprintKeyHash> seen;
     };
 
@@ -186,7 +198,7 @@ namespace flatlattice
         if (!cache_)
             return 0;
         const std::shared_lock<std::shared_mutex> lock(cache_->mutex);
-        return cache_->footprints.size();
+        return cache_->entries.size();
     }
 
     std::optional<bool> GridValidityChecker::cachedCheck(const Primitive &primitive) const
@@ -239,29 +251,27 @@ namespace flatlattice
         if (!representable)
             return std::nullopt;
 
+        const std::uint64_t hash = detail::hashWords(key.data(), key.size());
         const FootprintCache::Footprint *footprint = nullptr;
         {
             const std::shared_lock<std::shared_mutex> lock(cache_->mutex);
-            const auto it = cache_->footprints.find(key);
-            if (it != cache_->footprints.end())
-                footprint = it->second.get();
+            footprint = cache_->find(key, hash);
         }
         if (footprint == nullptr)
         {
             const std::unique_lock<std::shared_mutex> lock(cache_->mutex);
-            const auto it = cache_->footprints.find(key);
-            if (it != cache_->footprints.end())
-                footprint = it->second.get();
-            else
+            footprint = cache_->find(key, hash);
+            if (footprint == nullptr)
             {
                 // a shape seen once is checked uncached (lattices repeat theirs; other callers may not)
-                if (cache_->footprints.size() >= kMaxFootprints || cache_->seen.size() >= kMaxFootprints ||
+                if (cache_->entries.size() >= kMaxFootprints || cache_->seen.size() >= kMaxFootprints ||
                     cache_->seen.insert(key).second)
                     return std::nullopt;
                 cache_->seen.erase(key);
                 auto computed = cache_->compute(primitive, dim, place, res);
                 footprint = computed.get();
-                cache_->footprints.emplace(key, std::move(computed));
+                cache_->entries.push_back({key, std::move(computed)});
+                cache_->index.insert(hash, static_cast<int>(cache_->entries.size() - 1));
             }
         }
         // entries are never removed, so the footprint outlives the lock

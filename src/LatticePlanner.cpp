@@ -1,5 +1,6 @@
 #include "flatlattice/LatticePlanner.h"
 
+#include "HashIndex.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
@@ -56,92 +57,8 @@ namespace flatlattice
         {
             std::size_t operator()(const Key &k) const
             {
-                std::size_t h = 1469598103934665603ULL;
-                for (long long v : k)
-                {
-                    h ^= static_cast<std::size_t>(v) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
-                }
-                // a final mix (murmur3's), so that both the low bits (NodeIndex's slot) and the high
-                // ones (its tag) depend on every coordinate
-                h ^= h >> 33;
-                h *= 0xff51afd7ed558ccdULL;
-                h ^= h >> 33;
-                return h;
+                return static_cast<std::size_t>(detail::hashWords(k.data(), k.size()));
             }
-        };
-
-        /// @brief The search's states by key: open addressing over node ids (linear probing, a
-        /// power-of-two table grown at half load), the keys kept once, in the nodes.
-        ///
-        /// std::unordered_map allocated a node per state and copied its 13-word key into it (its
-        /// look-ups and allocations were some 8 % of a corridor solve's instructions).
-        template <class Node>
-        class NodeIndex
-        {
-        public:
-            void reserve(std::size_t states)
-            {
-                std::size_t size = 16;
-                while (size < 2 * states)
-                    size *= 2;
-                if (size > slots_.size())
-                    rebuild(size);
-            }
-            /// The id of the node with this key (hash = KeyHash()(key)), or -1.
-            int find(const Key &key, std::size_t hash) const
-            {
-                if (slots_.empty())
-                    return -1;
-                const std::uint32_t tag = tagOf(hash);
-                for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
-                {
-                    const Slot &slot = slots_[i];
-                    if (slot.id < 0)
-                        return -1;
-                    if (slot.tag == tag && (*nodes_)[static_cast<std::size_t>(slot.id)].key == key)
-                        return slot.id;
-                }
-            }
-            /// Adds node `id` (not yet present) whose key hashes to `hash`.
-            void insert(std::size_t hash, int id)
-            {
-                if (2 * (count_ + 1) > slots_.size())
-                    rebuild(std::max<std::size_t>(16, 2 * slots_.size()));
-                place(hash, id);
-                ++count_;
-            }
-            void attach(const std::vector<Node> *nodes) { nodes_ = nodes; }
-
-        private:
-            struct Slot
-            {
-                std::uint32_t tag;
-                int id;  // -1: empty
-            };
-            /// The hash's high half (the slot comes from its low bits); 0 where size_t has 32 bits.
-            static std::uint32_t tagOf(std::size_t hash)
-            {
-                return static_cast<std::uint32_t>(static_cast<std::uint64_t>(hash) >> 32);
-            }
-            void place(std::size_t hash, int id)
-            {
-                std::size_t i = hash & mask_;
-                while (slots_[i].id >= 0)
-                    i = (i + 1) & mask_;
-                slots_[i] = {tagOf(hash), id};
-            }
-            void rebuild(std::size_t size)
-            {
-                std::vector<Slot> old(size, Slot{0, -1});
-                old.swap(slots_);
-                mask_ = size - 1;
-                for (const Slot &slot : old)
-                    if (slot.id >= 0)
-                        place(KeyHash()((*nodes_)[static_cast<std::size_t>(slot.id)].key), slot.id);
-            }
-            const std::vector<Node> *nodes_ = nullptr;
-            std::vector<Slot> slots_;
-            std::size_t mask_ = 0, count_ = 0;
         };
 
         /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
@@ -210,13 +127,14 @@ namespace flatlattice
             int parent;
             int control;
             bool closed;
-            double t;  // time along the best path found so far (the hierarchical heuristic uses it)
+            double t;              // time along the best path found so far (the hierarchical heuristic uses it)
+            bool exact;            // h is the heuristic, not yet only its quick lower bound (see `lazy`)
+            unsigned int version;  // of the open list's entry that is current (older ones are stale)
         };
 
         Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
           : si(spaceInformation), U(std::move(u)), lqmt(std::move(l))
         {
-            index.attach(&nodes);
         }
         ~Search()
         {
@@ -232,7 +150,13 @@ namespace flatlattice
         ControlSet U;
         Lqmt lqmt;
         std::vector<Node> nodes;
-        NodeIndex<Node> index;
+        /// The nodes by key (std::unordered_map allocated a node per state and copied its 13-word
+        /// key into it: its look-ups and allocations were some 8 % of a corridor solve's instructions).
+        detail::HashIndex index;
+        int find(const Key &key, std::uint64_t hash) const
+        {
+            return index.find(hash, [&](int id) { return nodes[static_cast<std::size_t>(id)].key == key; });
+        }
         bool anchored = true;  // start on the lattice: key without the step count
 
         /// What a child primitive's validity owes to the parent's derivatives and the input alone.
@@ -600,16 +524,9 @@ namespace flatlattice
         {
             auto geometric = std::make_shared<ompl::geometric::PathGeometric>(si_);
             const ob::StateSpace *space = si_->getStateSpace().get();
-            // the path owns (and frees) the states handed to it: written in place, not cloned
+            // the path owns (and frees) the states handed to it: written in place, not cloned, and
+            // on a FlatStateSpace made in one allocation
             std::vector<ob::State *> &states = geometric->getStates();
-            auto add = [&](const FlatState &f)
-            {
-                states.push_back(si_->allocState());
-                if (flatSpace_ != nullptr)
-                    flatSpace_->setFlatState(states.back(), f);
-                else
-                    writeFlatState(space, f, states.back());
-            };
             std::vector<unsigned int> counts;
             counts.reserve(trajectory_->primitives().size());
             std::size_t total = 1;
@@ -620,13 +537,25 @@ namespace flatlattice
                                      : samplesFor(p));
                 total += counts.back();
             }
-            states.reserve(total);
-            add(trajectory_->start());
+            if (flatSpace_ != nullptr)
+                flatSpace_->allocStates(total, states);
+            else
+                for (std::size_t i = 0; i < total; ++i)
+                    states.push_back(si_->allocState());
+            std::size_t next = 0;
+            auto write = [&](const FlatState &f)
+            {
+                if (flatSpace_ != nullptr)
+                    flatSpace_->setFlatState(states[next++], f);
+                else
+                    writeFlatState(space, f, states[next++]);
+            };
+            write(trajectory_->start());
             for (std::size_t k = 0; k < counts.size(); ++k)
             {
                 const Primitive &p = trajectory_->primitives()[k];
                 for (unsigned int i = 1; i <= counts[k]; ++i)
-                    add(p.evaluate(p.duration() * i / counts[k]));
+                    write(p.stateAt(p.duration() * i / counts[k]));
             }
             path = geometric;
         }
@@ -734,8 +663,14 @@ namespace flatlattice
             return ob::PlannerStatus::INVALID_START;
         }
 
+        // the heuristic's duration bound: per-axis speed and acceleration limits that hold along
+        // every primitive (the limits, and the input's bound for the derivative it sets)
+        const Vec3 inputBound(getUMax(), getUMax(), getUMaxZ());
+        const Vec3 speedBound = order_ == 1 ? Vec3(inputBound.cwiseMin(limits_[1])) : Vec3(Vec3::Constant(limits_[1]));
+        const Vec3 accelerationBound =
+            order_ == 2 ? Vec3(inputBound.cwiseMin(limits_[2])) : Vec3(Vec3::Constant(limits_[2]));
         auto search = std::make_unique<Search>(si_, ControlSet(dim_, getUMax(), uSamples_, getUMaxZ()),
-                                               Lqmt(order_, rho_, limits_[1]));
+                                               Lqmt(order_, rho_, speedBound, accelerationBound));
         search->region = region;
         if (const auto *gs = dynamic_cast<const ob::GoalState *>(goal))
         {
@@ -792,6 +727,10 @@ namespace flatlattice
         priorExpansions_ = 0;
         if (hierarchical_ && search->hasGoalState)
             search->prior = priorFor(start, search->goal, search->radius, ptc);
+        // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
+        // on the plain heuristic below, and about a tenth of its cost
+        auto quickHeuristic = [&](const FlatState &s)
+        { return rho_ * search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
         auto heuristic = [&](const FlatState &s, double t)
         {
             if (!search->hasGoalState || epsilon_ == 0.0)
@@ -803,10 +742,12 @@ namespace flatlattice
                 return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
                        rho_ * (search->prior->duration() - t);
             }
-            // admissible LQMT bound to the goal ball or box, target derivatives free
+            // admissible LQMT bound to the goal ball or box, target derivatives free; never below
+            // the quick bound (the relaxed effort may be negative)
+            const double quick = quickHeuristic(s);
             if (goalPerAxis_)
-                return search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_);
-            return search->lqmt.costToBall(s, search->goal.p(), search->radius);
+                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_));
+            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius));
         };
 
         // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
@@ -874,13 +815,30 @@ namespace flatlattice
         // without a prior a cheaper path to an expanded state re-opens it: the plan is then the
         // lattice optimum. (Inflated or prior-guided searches claim no optimality: no re-opening.)
         const bool reopen = epsilon_ <= 1.0 && !search->prior;
-        using Entry = std::pair<double, int>;  // (f, node)
+        // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
+        // quick bound, and its heuristic is computed when it first reaches the top (then it is
+        // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
+        // would with the heuristic computed at once, but the states never reached (on the corridor
+        // about two in three) cost only the quick bound.
+        const bool lazy = search->hasGoalState && epsilon_ > 0.0;
+        struct Entry
+        {
+            double f;
+            int node;
+            unsigned int version;
+            bool operator>(const Entry &o) const { return f > o.f || (f == o.f && node > o.node); }
+        };
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+        auto queue = [&](int id)
+        {
+            auto &n = search->nodes[static_cast<std::size_t>(id)];
+            open.push({n.g + epsilon_ * n.h, id, ++n.version});
+        };
         search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
-        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0});
-        search->index.insert(KeyHash()(startKey), 0);
-        open.push({epsilon_ * search->nodes[0].h, 0});
+        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0, true, 0});
+        search->index.insert(detail::hashWords(startKey.data(), startKey.size()), 0);
+        queue(0);
         search->closestDistance = goalDistance(start);
         expansions_ = 0;
         exhausted_ = false;
@@ -916,15 +874,29 @@ namespace flatlattice
                     if (n.closed)
                         continue;
                     n.h = heuristic(n.s, n.t);
-                    open.push({n.g + epsilon_ * n.h, static_cast<int>(i)});
+                    n.exact = true;
+                    queue(static_cast<int>(i));
                 }
                 continue;
             }
-            const int current = open.top().second;
+            const Entry top = open.top();
             open.pop();
-            if (search->nodes[current].closed)
-                continue;
-            search->nodes[current].closed = true;
+            const int current = top.node;
+            auto &node = search->nodes[static_cast<std::size_t>(current)];
+            if (node.closed || top.version != node.version)
+                continue;  // expanded, or queued again since
+            if (!node.exact)
+            {
+                const double quick = node.h;
+                node.h = heuristic(node.s, node.t);
+                node.exact = true;
+                if (node.h > quick)
+                {
+                    queue(current);
+                    continue;
+                }
+            }
+            node.closed = true;
             const FlatState s = search->nodes[current].s;
             if (isGoal(s))
             {
@@ -967,8 +939,8 @@ namespace flatlattice
                 next[kKeySize - 1] = search->anchored ? 0 : key[kKeySize - 1] + 1;
                 if (overflow)
                     continue;
-                const std::size_t nextHash = KeyHash()(next);
-                const int known = search->index.find(next, nextHash);
+                const std::uint64_t nextHash = detail::hashWords(next.data(), next.size());
+                const int known = search->find(next, nextHash);
                 const double cost = primitiveCost(search->U[c]);
                 if (known >= 0 && ((search->nodes[known].closed && !reopen) || search->nodes[known].g <= g + cost))
                     continue;
@@ -991,8 +963,11 @@ namespace flatlattice
                     n.t = search->nodes[current].t + tau_;
                     n.closed = false;  // (re-opened, when it was expanded: see `reopen`)
                     if (search->prior)
+                    {
                         n.h = heuristic(n.s, n.t);  // it depends on the time
-                    open.push({n.g + epsilon_ * n.h, known});
+                        n.exact = true;
+                    }
+                    queue(known);
                 }
                 else
                 {
@@ -1004,10 +979,11 @@ namespace flatlattice
                     const FlatState e = p.end();
                     const int id = static_cast<int>(search->nodes.size());
                     const double te = search->nodes[current].t + tau_;
-                    search->nodes.push_back(
-                        {e, next, g + cost, heuristic(e, te), current, static_cast<int>(c), false, te});
+                    const bool quick = lazy && !search->prior;
+                    search->nodes.push_back({e, next, g + cost, quick ? quickHeuristic(e) : heuristic(e, te), current,
+                                             static_cast<int>(c), false, te, !quick, 0});
                     search->index.insert(nextHash, id);
-                    open.push({g + cost + epsilon_ * search->nodes.back().h, id});
+                    queue(id);
                 }
             }
             openStates_ = open.size();

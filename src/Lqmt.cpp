@@ -22,6 +22,8 @@ namespace flatlattice
         constexpr int kBallRounds = 2;  // a third changed nothing on the skir query (301 expansions)
         /// Most doublings or halvings positiveRootBound tries (2^64 covers any scale of time).
         constexpr int kRootBoundSteps = 64;
+        /// timeToBox's relative margin for rounding (as the planner's limit checks allow).
+        constexpr double kTimeMargin = 1e-12;
         /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
         constexpr TableRow kTable[] = {
 #include "LqmtTable.inc"
@@ -70,14 +72,42 @@ namespace flatlattice
             }
             return std::numeric_limits<double>::infinity();
         }
+
+        /// The least time to move d > 0 along one axis from velocity v0 (towards d) with |v| <= V and
+        /// |a| <= A (either may be infinite): accelerate at A until V, then cruise.
+        double leastTime(double d, double v0, double V, double A)
+        {
+            if (std::isinf(V) && std::isinf(A))
+                return 0.0;
+            v0 = std::min(v0, V);  // (a start beyond the limit by rounding)
+            if (std::isinf(A))
+                return d / V;
+            // while accelerating: v0 t + A t^2 / 2 = d, written without cancellation
+            const double accelerating = 2.0 * d / (v0 + std::sqrt(v0 * v0 + 2.0 * A * d));
+            if (std::isinf(V))
+                return accelerating;
+            const double reach = (V * V - v0 * v0) / (2.0 * A);  // covered before V is reached
+            return d <= reach ? accelerating : (V - v0) / A + (d - reach) / V;
+        }
     }  // namespace
 
-    Lqmt::Lqmt(unsigned int order, double rho, double vMax) : order_(order), rho_(rho), vMax_(vMax)
+    Lqmt::Lqmt(unsigned int order, double rho, double vMax)
+      : Lqmt(order, rho, Vec3::Constant(vMax), Vec3::Constant(std::numeric_limits<double>::infinity()))
+    {
+    }
+
+    Lqmt::Lqmt(unsigned int order, double rho, const Vec3 &vMax, const Vec3 &aMax)
+      : order_(order), rho_(rho), vMax_(vMax), aMax_(aMax)
     {
         detail::requireRange("order", order, 1, kMaxOrder);
         detail::requireNonNegative("rho", rho);
-        if (std::isnan(vMax) || vMax <= 0.0)
-            detail::fail("v_max", "> 0 (or +infinity for no limit)", vMax);
+        for (int a = 0; a < 3; ++a)
+        {
+            if (std::isnan(vMax[a]) || vMax[a] <= 0.0)
+                detail::fail("v_max", "> 0 (or +infinity for no limit)", vMax[a]);
+            if (std::isnan(aMax[a]) || aMax[a] <= 0.0)
+                detail::fail("a_max", "> 0 (or +infinity for no limit)", aMax[a]);
+        }
         for (const TableRow &r : kTable)
             if (static_cast<unsigned int>(r.order) == order)
                 terms_[static_cast<std::size_t>(r.fixed)].push_back(
@@ -87,9 +117,26 @@ namespace flatlattice
 
     double Lqmt::minimumDuration(const FlatState &from, const FlatState &to) const
     {
-        if (std::isinf(vMax_))
-            return 0.0;
-        return (to.p() - from.p()).cwiseAbs().maxCoeff() / vMax_;
+        return timeToBox(from, to.p(), 0.0, 3);
+    }
+
+    double Lqmt::timeToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const
+    {
+        double T = 0.0;
+        for (unsigned int a = 0; a < dim; ++a)
+        {
+            const double dp = centre[a] - from.p()[a];
+            const double d = std::abs(dp) - halfWidth;
+            if (d > 0.0)
+            {
+                // (velocity control: the velocity is the input and jumps, so no acceleration bound)
+                const bool smooth = order_ >= 2;
+                const double v0 = smooth ? std::copysign(1.0, dp) * from.d[1][a] : 0.0;
+                T = std::max(T,
+                             leastTime(d, v0, vMax_[a], smooth ? aMax_[a] : std::numeric_limits<double>::infinity()));
+            }
+        }
+        return T * (1.0 - kTimeMargin);
     }
 
     std::array<double, 2 * kMaxOrder> Lqmt::coefficients(const FlatState &from, const FlatState &to,
@@ -135,7 +182,7 @@ namespace flatlattice
         FlatState target;
         target.p() = centre;
         const auto c = coefficients(from, target, 0);
-        const double tMin = std::isinf(vMax_) ? 0.0 : std::max(0.0, dp.cwiseAbs().maxCoeff() - radius) / vMax_;
+        const double tMin = timeToBox(from, centre, radius, 3);
         if (radius == 0.0)
             return minimize(c, tMin).cost;
         const double w = freeEndWeight();
@@ -175,7 +222,7 @@ namespace flatlattice
         const double far = maxAbs(dp, dim);
         if (far <= halfWidth)
             return 0.0;
-        const double tMin = std::isinf(vMax_) ? 0.0 : (far - halfWidth) / vMax_;
+        const double tMin = timeToBox(from, centre, halfWidth, dim);
         // per axis a: c^a_n, the coefficients of |c_a - d_a(T)|^2 (times w) over T^{2k-1}
         std::array<Vec3, 2 * kMaxOrder> z;
         z[0] = dp;

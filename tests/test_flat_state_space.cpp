@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace ob = ompl::base;
 using flatlattice::FlatLimits;
@@ -107,6 +108,47 @@ TEST(FlatStateSpace, ReadsAndWritesPlainRealVectorStates)
     auto so2 = std::make_shared<ob::RealVectorStateSpace>(1);
     ob::ScopedState<> t(so2);
     EXPECT_THROW(flatlattice::readFlatState(so2.get(), t.get()), std::invalid_argument);
+}
+
+TEST(FlatStateSpace, StatesMadeTogetherAreIndependentAndFreedOneByOne)
+{
+    // Oracle: the same values written to states made one by one. Each state of a block holds its
+    // own values (no overlap), copies and distances work as on single states, and freeing them in a
+    // random order, interleaved with single states, releases the block once (the sanitizer build
+    // reports a leak, a double free or a use after free).
+    auto space = makeSpace(3, 3);
+    flatlattice::test::Random rng(77);
+    for (std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{37}, std::size_t{1000}})
+    {
+        std::vector<ob::State *> pooled, single;
+        space->allocStates(n, pooled);
+        ASSERT_EQ(pooled.size(), n);
+        std::vector<FlatState> values(n);
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            values[i] = rng.state(3, 3, 2.0);
+            space->setFlatState(pooled[i], values[i]);
+            single.push_back(space->allocState());
+            space->setFlatState(single.back(), values[i]);
+        }
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            EXPECT_TRUE(space->equalStates(pooled[i], single[i])) << "state " << i << " of " << n;
+            EXPECT_EQ(space->distance(pooled[i], pooled[(i + 1) % n]), space->distance(single[i], single[(i + 1) % n]));
+        }
+        ob::State *copy = space->cloneState(pooled[n / 2]);
+        EXPECT_TRUE(space->equalStates(copy, single[n / 2]));
+        space->freeState(copy);
+        std::vector<ob::State *> all = pooled;
+        all.insert(all.end(), single.begin(), single.end());
+        for (std::size_t i = all.size(); i > 1; --i)
+            std::swap(all[i - 1], all[static_cast<std::size_t>(rng.integer(0, static_cast<int>(i) - 1))]);
+        for (ob::State *st : all)
+            space->freeState(st);
+    }
+    std::vector<ob::State *> none;
+    space->allocStates(0, none);
+    EXPECT_TRUE(none.empty());
 }
 
 TEST(FlatStateSpace, RejectsBadArguments)

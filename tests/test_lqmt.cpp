@@ -129,9 +129,10 @@ TEST(Lqmt, MatchesTheReferenceClosedForms)
     const Lqmt vel(1, 10.0, 1e6);
     EXPECT_NEAR(vel.cost(from, to, 0), 2.0 * std::sqrt(10.0) * 5.0, 1e-9);
     EXPECT_NEAR(vel.solve(from, to, 0).duration, 5.0 / std::sqrt(10.0), 1e-9);
-    // ... and with the speed limit binding, T = T_min = |dp|_inf / v_max
+    // ... and with the speed limit binding, T = T_min = |dp|_inf / v_max (less the 1e-12 relative
+    // margin for rounding)
     const Lqmt slow(1, 10.0, 1.0);
-    EXPECT_NEAR(slow.solve(from, to, 0).duration, 4.0, 1e-12);
+    EXPECT_NEAR(slow.solve(from, to, 0).duration, 4.0, 1e-11);
     EXPECT_NEAR(slow.cost(from, to, 0), 25.0 / 4.0 + 40.0, 1e-9);
     // acceleration control, target velocity fixed, at T = 2
     from.v() = Vec3(1.0, 0.5, -0.25);
@@ -216,6 +217,11 @@ TEST(Lqmt, NeverExceedsTheLatticeCostToGo)
     {
         const flatlattice::ControlSet U(2, c.uMax, 1);
         const Lqmt lqmt(c.order, c.rho, c.vMax);
+        // with the acceleration bound the lattice keeps too: |u| <= u_max for acceleration control,
+        // the a_max check above it (velocity control: none, Lqmt ignores it)
+        const double aBound = c.order == 2 ? c.uMax : c.order >= 3 ? c.aMax : 0.5;
+        const Lqmt limited(c.order, c.rho, Vec3::Constant(c.vMax), Vec3::Constant(aBound));
+        int tighter = 0;
         std::map<std::vector<long long>, double> best;
         using Item = std::pair<double, std::vector<long long>>;
         std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
@@ -239,7 +245,19 @@ TEST(Lqmt, NeverExceedsTheLatticeCostToGo)
                 {
                     const double h = lqmt.cost(c.start, s, fixed);
                     EXPECT_LE(h, g * (1.0 + 1e-9) + 1e-9) << "order " << c.order << " fixed " << fixed;
+                    const double hl = limited.cost(c.start, s, fixed);
+                    EXPECT_LE(hl, g * (1.0 + 1e-9) + 1e-9) << "order " << c.order << " fixed " << fixed;
+                    tighter += hl > h * (1.0 + 1e-6);
                     ++checked;
+                }
+                // the goal-region bounds, and rho times the duration bound, to boxes and balls that
+                // hold s: never above the cost of reaching s
+                for (double h : {0.0, 0.3})
+                {
+                    const double at = g * (1.0 + 1e-9) + 1e-9;
+                    EXPECT_LE(limited.costToBox(c.start, s.p(), h, 2), at) << "order " << c.order;
+                    EXPECT_LE(limited.costToBall(c.start, s.p(), h), at) << "order " << c.order;
+                    EXPECT_LE(c.rho * limited.timeToBox(c.start, s.p(), h, 2), at) << "order " << c.order;
                 }
             }
             for (const Vec3 &u : U.inputs())
@@ -265,7 +283,79 @@ TEST(Lqmt, NeverExceedsTheLatticeCostToGo)
         }
         EXPECT_EQ(expanded, kExpansions);
         EXPECT_GT(checked, 1000);
+        if (c.order == 2)  // (at higher orders the short searches here never reach where it binds)
+        {
+            EXPECT_GT(tighter, 0) << "order " << c.order << ": the acceleration bound never raised the cost";
+        }
     }
+}
+
+TEST(Lqmt, TimeToBoxIsTheLeastDurationWithinTheLimits)
+{
+    // Oracle: simulation. Per axis the trajectory that accelerates at a_max towards the target until
+    // v_max and then cruises, integrated in small steps, arrives when the bound says (tight); random
+    // trajectories within the limits (piecewise-constant accelerations, clipped at the speed limit)
+    // never arrive before it (admissible).
+    flatlattice::test::Random rng(4242);
+    const double dt = 1e-4;
+    for (int trial = 0; trial < 200; ++trial)
+    {
+        const unsigned int order = static_cast<unsigned int>(rng.integer(2, 4));
+        const double V = rng.uniform(0.5, 3.0), A = rng.uniform(0.3, 4.0);
+        const Lqmt lqmt(order, 10.0, Vec3::Constant(V), Vec3::Constant(A));
+        FlatState from;
+        from.p() = rng.vector(3.0, 3);
+        from.v() = rng.vector(V, 3);
+        const Vec3 centre = from.p() + rng.vector(6.0, 3);
+        const double h = rng.uniform(0.0, 0.5);
+        const double bound = lqmt.timeToBox(from, centre, h, 3);
+        ASSERT_GE(bound, 0.0);
+        // the fastest arrival, axis by axis (each axis moves alone)
+        double fastest = 0.0;
+        for (int a = 0; a < 3; ++a)
+        {
+            const double d = std::abs(centre[a] - from.p()[a]) - h;
+            if (d <= 0.0)
+                continue;
+            double x = 0.0, v = std::copysign(1.0, centre[a] - from.p()[a]) * from.v()[a], t = 0.0;
+            while (x < d)
+            {
+                const double vNext = std::min(V, v + A * dt);
+                x += 0.5 * (v + vNext) * dt;
+                v = vNext;
+                t += dt;
+            }
+            fastest = std::max(fastest, t);
+        }
+        EXPECT_NEAR(bound, fastest, 2 * dt) << "trial " << trial;
+        // random trajectories within the limits, in the box only after the bound
+        const double step = 1e-3;
+        for (int k = 0; k < 5; ++k)
+        {
+            Vec3 x = from.p(), v = from.v(), acc = Vec3::Zero();
+            int n = 0;
+            for (double t = 0.0; t < bound - 2 * step; t += step, ++n)
+            {
+                if (n % 50 == 0)  // a new acceleration every 0.05 s, mostly towards the centre
+                    acc = rng.vector(A, 3) + 0.5 * A * (centre - x).cwiseSign();
+                const Vec3 a = acc.cwiseMax(-A).cwiseMin(A);
+                const Vec3 vNext = (v + a * step).cwiseMax(-V).cwiseMin(V);
+                x += 0.5 * (v + vNext) * step;
+                v = vNext;
+                ASSERT_GT((x - centre).cwiseAbs().maxCoeff(), h) << "trial " << trial << " at t = " << t;
+            }
+        }
+    }
+    // velocity control: the velocity jumps, so only the speed bounds the duration
+    const Lqmt velocity(1, 10.0, Vec3::Constant(2.0), Vec3::Constant(0.1));
+    FlatState from;
+    EXPECT_NEAR(velocity.timeToBox(from, Vec3(3.0, -5.0, 0.0), 1.0, 2), 2.0, 1e-8);
+    // inside the box, and no limits at all: 0
+    EXPECT_EQ(velocity.timeToBox(from, Vec3(0.5, -0.5, 0.0), 1.0, 2), 0.0);
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(Lqmt(3, 10.0, Vec3::Constant(inf), Vec3::Constant(inf)).timeToBox(from, Vec3(9, 9, 9), 0.5, 3), 0.0);
+    EXPECT_THROW(Lqmt(2, 1.0, Vec3(1, 1, 0), Vec3::Ones()), std::invalid_argument);
+    EXPECT_THROW(Lqmt(2, 1.0, Vec3::Ones(), Vec3(1, -1, 1)), std::invalid_argument);
 }
 
 TEST(Lqmt, RejectsBadArguments)

@@ -9,6 +9,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <memory>
+#include <vector>
 
 namespace flatlattice
 {
@@ -69,9 +70,13 @@ namespace flatlattice
         void registerProjections() override;
 
         /// One allocation per state, the values right after the state (RealVectorStateSpace makes
-        /// two): an OMPL path of a lattice plan holds many (1,476 for the corridor query). States of this space must
-        /// be freed by its freeState() (as OMPL always does).
+        /// two). States of this space must be freed by its freeState() (as OMPL always does).
         ompl::base::State *allocState() const override;
+        /// @brief Appends n states made in one allocation to `out`: for the many states of a dense
+        /// path (1,476 for the corridor query). Each is freed by freeState() as any other, in any
+        /// order and from any thread; the allocation goes with the last.
+        /// @throws std::bad_alloc
+        void allocStates(std::size_t n, std::vector<ompl::base::State *> &out) const;
         void freeState(ompl::base::State *state) const override;
 
     private:

@@ -26,8 +26,10 @@ namespace flatlattice
     /// taken over T_min and every real root >= T_min of T^{2k} dC/dT, a polynomial of degree 2k
     /// (6 for jerk, 8 for snap; Polynomial::realRoots finds all of them).
     ///
-    /// T_min = |dp|_inf / v_max bounds the duration of any trajectory within a per-axis (and so
-    /// also a Euclidean) speed limit. Since any lattice path of duration T costs at least
+    /// T_min bounds the duration of any trajectory within per-axis speed and acceleration limits
+    /// (a Euclidean limit implies the same per-axis one): per axis a, the least time to move
+    /// |dp_a| towards the target from the start's velocity, accelerating at a_max,a until v_max,a
+    /// and cruising (minimumDuration()). Since any lattice path of duration T costs at least
     /// J_u(T) + rho T, H never exceeds the lattice cost-to-go: it is admissible for every order,
     /// snap included (no fallback is needed).
     ///
@@ -37,13 +39,20 @@ namespace flatlattice
     public:
         /// @param order control order k in 1..4
         /// @param rho   weight of time, finite and >= 0 (rho = 0: the infimum is 0, reached as T -> inf)
-        /// @param vMax  speed limit for T_min, > 0; +infinity means no limit (T_min = 0)
+        /// @param vMax  speed limit for T_min on every axis, > 0; +infinity means no limit; no
+        ///              acceleration limit
         /// @throws std::invalid_argument naming the offending argument
         Lqmt(unsigned int order, double rho, double vMax);
+        /// @param vMax  per-axis speed limits for T_min, each > 0 (+infinity: none on that axis)
+        /// @param aMax  per-axis acceleration limits for T_min, each > 0 (+infinity: none); they
+        ///              must hold along every trajectory the bound is used for (e.g. |u_a| for
+        ///              acceleration control), or the bound is not admissible
+        Lqmt(unsigned int order, double rho, const Vec3 &vMax, const Vec3 &aMax);
 
         unsigned int order() const { return order_; }
         double rho() const { return rho_; }
-        double vMax() const { return vMax_; }
+        const Vec3 &vMax() const { return vMax_; }
+        const Vec3 &aMax() const { return aMax_; }
 
         /// @param fixed number of target derivatives prescribed besides position, 0..order-1
         ///        (0: only position, e.g. a goal with free velocity; order-1: the whole state)
@@ -54,8 +63,18 @@ namespace flatlattice
         }
         /// J_u(T): the minimum effort in exactly T > 0 seconds.
         double effort(const FlatState &from, const FlatState &to, unsigned int fixed, double T) const;
-        /// |dp|_inf / v_max.
+        /// A lower bound on the duration of any trajectory within the limits from `from` to `to`'s
+        /// position: timeToBox() with half-width 0 over all three axes.
         double minimumDuration(const FlatState &from, const FlatState &to) const;
+        /// @brief A lower bound on the duration of any trajectory within the limits from `from` to
+        /// a position whose first `dim` coordinates lie within `halfWidth` of `centre`'s.
+        ///
+        /// Per axis, with d = |c_a - p_a| - halfWidth > 0 to cover and v0 the start's velocity
+        /// towards c_a: no trajectory moves further by time t than the one accelerating at a_max
+        /// from v0 until v_max and cruising, so T >= 2 d / (v0 + sqrt(v0^2 + 2 a_max d)) when
+        /// d <= (v_max^2 - v0^2) / (2 a_max), else (v_max - v0) / a_max + (d - that distance) /
+        /// v_max. The maximum over the axes, lowered by a relative 1e-12 for rounding.
+        double timeToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const;
 
         /// @brief A lower bound on the LQMT cost from `from` to any position within `radius` of
         /// `centre` (Euclidean), target derivatives free: admissible for a goal ball.
@@ -66,10 +85,10 @@ namespace flatlattice
         /// Young's inequality gives (x - r)_+^2 >= (x^2 - (1 + 1/e) r^2) / (1 + e) for every e > 0,
         /// so the cost to the centre with c_{2k-1} lowered by (1 + 1/e) w_k r^2 and the effort
         /// scaled by 1 / (1 + e) is below the ball's cost for every T; its minimum over
-        /// T >= (|c - p|_inf - r)_+ / v_max, clamped at 0, is a valid bound. Two values of e are
-        /// tried and the larger bound returned: e = r / (x - r) is tight where |c - d(T)| = x, with x
-        /// the start's distance |c - p|, then the drift's distance |c - d(T1)| at the duration T1
-        /// that minimised the first bound. Returns 0 inside the ball.
+        /// T >= timeToBox(from, c, r, 3) (the ball lies in that box), clamped at 0, is a valid bound. Two values of e
+        /// are tried and the larger bound returned: e = r / (x - r) is tight where |c - d(T)| = x, with x the start's
+        /// distance |c - p|, then the drift's distance |c - d(T1)| at the duration T1 that minimised the first bound.
+        /// Returns 0 inside the ball.
         double costToBall(const FlatState &from, const Vec3 &centre, double radius) const;
 
         /// @brief A lower bound on the LQMT cost from `from` to any position whose first `dim`
@@ -80,7 +99,7 @@ namespace flatlattice
         /// costToBall's inequality is applied per axis with its own e_a (an axis already within its
         /// slab is dropped: 0 bounds its term), so the bound is as tight per axis as the ball's is
         /// along its one direction; the ball circumscribing the box (radius h sqrt(dim)) is far
-        /// looser where one axis dominates. T >= (|c - p|_inf - h)_+ / v_max. Returns 0 inside.
+        /// looser where one axis dominates. T >= timeToBox(from, c, h, dim). Returns 0 inside.
         double costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const;
 
     private:
@@ -102,7 +121,8 @@ namespace flatlattice
 
         unsigned int order_;
         double rho_;
-        double vMax_;
+        Vec3 vMax_;
+        Vec3 aMax_;
         std::array<std::vector<Term>, kMaxOrder> terms_;  // per number of fixed derivatives
     };
 }  // namespace flatlattice

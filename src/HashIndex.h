@@ -1,0 +1,99 @@
+/// @file HashIndex.h
+/// @brief Integer keys hashed, and an index of ids by hash whose keys the caller keeps (internal).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace flatlattice::detail
+{
+    /// @brief A 64-bit hash of n integer words.
+    ///
+    /// Each word is multiplied by its own odd constant (an arithmetic sequence, so the products do
+    /// not wait on each other as the steps of a chained hash do) and the products summed, then
+    /// murmur3's final mix makes every bit depend on every word. Lattice keys are small integers: two of them collide
+    /// only if the constants weighted by their differences sum to 0 mod 2^64.
+    inline std::uint64_t hashWords(const long long *words, std::size_t n)
+    {
+        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+        std::uint64_t weight = 0xff51afd7ed558ccdULL;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            h += static_cast<std::uint64_t>(words[i]) * weight;
+            weight += 0x9e3779b97f4a7c16ULL;  // even: the weights stay odd
+        }
+        h ^= h >> 33;
+        h *= 0xff51afd7ed558ccdULL;
+        h ^= h >> 33;
+        h *= 0xc4ceb9fe1a85ec53ULL;
+        h ^= h >> 33;
+        return h;
+    }
+
+    /// @brief Ids by the 64-bit hash of their keys, the keys kept by the caller: open addressing
+    /// (linear probing, a power-of-two table grown at half load). find() asks the caller whether
+    /// an id with the same hash has the key. Not thread-safe (guard it as its keys are guarded).
+    class HashIndex
+    {
+    public:
+        void reserve(std::size_t ids)
+        {
+            std::size_t size = 16;
+            while (size < 2 * ids)
+                size *= 2;
+            if (size > slots_.size())
+                rebuild(size);
+        }
+        /// The id with this hash for which matches(id) holds, or -1.
+        template <class Matches>
+        int find(std::uint64_t hash, Matches &&matches) const
+        {
+            if (slots_.empty())
+                return -1;
+            for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
+            {
+                const Slot &slot = slots_[i];
+                if (slot.id < 0)
+                    return -1;
+                if (slot.hash == hash && matches(slot.id))
+                    return slot.id;
+            }
+        }
+        /// Adds `id` (whose key is not present yet) under `hash`.
+        void insert(std::uint64_t hash, int id)
+        {
+            if (2 * (count_ + 1) > slots_.size())
+                rebuild(std::max<std::size_t>(16, 2 * slots_.size()));
+            place(hash, id);
+            ++count_;
+        }
+        std::size_t size() const { return count_; }
+
+    private:
+        struct Slot
+        {
+            std::uint64_t hash;
+            int id;  // -1: empty
+        };
+        void place(std::uint64_t hash, int id)
+        {
+            std::size_t i = hash & mask_;
+            while (slots_[i].id >= 0)
+                i = (i + 1) & mask_;
+            slots_[i] = {hash, id};
+        }
+        void rebuild(std::size_t size)
+        {
+            std::vector<Slot> old(size, Slot{0, -1});
+            old.swap(slots_);
+            mask_ = size - 1;
+            for (const Slot &slot : old)
+                if (slot.id >= 0)
+                    place(slot.hash, slot.id);
+        }
+        std::vector<Slot> slots_;
+        std::size_t mask_ = 0, count_ = 0;
+    };
+}  // namespace flatlattice::detail

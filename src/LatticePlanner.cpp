@@ -129,7 +129,8 @@ namespace flatlattice
             bool closed;
             double t;              // time along the best path found so far (the hierarchical heuristic uses it)
             bool exact;            // h is the heuristic, not yet only its quick lower bound (see `lazy`)
-            unsigned int version;  // of the open list's entry that is current (older ones are stale)
+            unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
+            double quick;          // the quick lower bound of h (with the lazy heuristic)
         };
 
         Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
@@ -167,6 +168,7 @@ namespace flatlattice
         {
             bool withinLimits;
             std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
+            FlatState end;                ///< the end state from position 0
         };
         std::unordered_map<Key, std::size_t, KeyHash> shapes;  ///< derivative coordinates -> first child
         std::vector<ShapeChild> shapeChildren;                 ///< |U| per shape, in the order of U
@@ -791,7 +793,7 @@ namespace flatlattice
             for (std::size_t c = 0; c < search->U.size(); ++c)
             {
                 const Primitive q(origin, search->U[c], tau_, order_, dim_);
-                Search::ShapeChild child{withinLimits(q), {}, {}};
+                Search::ShapeChild child{withinLimits(q), {}, {}, q.end()};
                 Vec3 lo, hi;
                 q.range(0, lo, hi);
                 for (unsigned int a = 0; a < 3; ++a)
@@ -821,22 +823,34 @@ namespace flatlattice
         // would with the heuristic computed at once, but the states never reached (on the corridor
         // about two in three) cost only the quick bound.
         const bool lazy = search->hasGoalState && epsilon_ > 0.0;
+        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
+        // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
+        // state from the cache; its collision check runs when the candidate reaches the top. A
+        // state is expanded through its cheapest candidate that passes, so the expansions are those
+        // of checking every child at once, but the children never reached (on the corridor about
+        // two in three) are never checked. A state's g is that of its best checked path.
+        const bool lazyEdges = !search->prior;
         struct Entry
         {
             double f;
             int node;
-            unsigned int version;
+            unsigned int version;  // checked entries: the node's version when queued
+            int parent;            // an unchecked candidate's parent, or -1 (a checked entry)
+            int control;
+            double g;       // the candidate's cost to come
+            bool exactKey;  // f holds the heuristic, not only its quick bound
+            bool inside;    // the candidate's cached box lies within the position bounds
             bool operator>(const Entry &o) const { return f > o.f || (f == o.f && node > o.node); }
         };
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
         auto queue = [&](int id)
         {
             auto &n = search->nodes[static_cast<std::size_t>(id)];
-            open.push({n.g + epsilon_ * n.h, id, ++n.version});
+            open.push({n.g + epsilon_ * n.h, id, ++n.version, -1, -1, n.g, n.exact, false});
         };
         search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
-        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0, true, 0});
+        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0, true, 0, 0.0});
         search->index.insert(detail::hashWords(startKey.data(), startKey.size()), 0);
         queue(0);
         search->closestDistance = goalDistance(start);
@@ -879,22 +893,44 @@ namespace flatlattice
                 }
                 continue;
             }
-            const Entry top = open.top();
+            Entry top = open.top();
             open.pop();
             const int current = top.node;
             auto &node = search->nodes[static_cast<std::size_t>(current)];
-            if (node.closed || top.version != node.version)
-                continue;  // expanded, or queued again since
-            if (!node.exact)
+            const bool candidate = top.parent >= 0;
+            if (candidate ? top.g >= node.g || (node.closed && !reopen) : node.closed || top.version != node.version)
+                continue;  // a path as cheap is checked, the state is expanded, or it was queued again since
+            if (!top.exactKey)
             {
-                const double quick = node.h;
-                node.h = heuristic(node.s, node.t);
-                node.exact = true;
-                if (node.h > quick)
+                if (!node.exact)
                 {
-                    queue(current);
+                    node.h = heuristic(node.s, node.t);
+                    node.exact = true;
+                }
+                if (node.h > node.quick)
+                {
+                    if (!candidate)
+                        queue(current);
+                    else
+                    {
+                        top.f = top.g + epsilon_ * node.h;
+                        top.exactKey = true;
+                        open.push(top);
+                    }
                     continue;
                 }
+            }
+            if (candidate)
+            {
+                const auto &parent = search->nodes[static_cast<std::size_t>(top.parent)];
+                const Primitive p(parent.s, search->U[static_cast<std::size_t>(top.control)], tau_, order_, dim_);
+                if (!primitiveValid(p, scratch, top.inside))
+                    continue;
+                node.g = top.g;
+                node.parent = top.parent;
+                node.control = top.control;
+                node.t = parent.t + tau_;
+                ++node.version;  // its older checked entries are stale
             }
             node.closed = true;
             const FlatState s = search->nodes[current].s;
@@ -951,6 +987,30 @@ namespace flatlattice
                     inside = s.p()[a] + static_cast<double>(shape[c].lo[a]) - slack >= positionLow_[a] &&
                              s.p()[a] + static_cast<double>(shape[c].hi[a]) + slack <= positionHigh_[a];
                 }
+                if (shape != nullptr && lazyEdges)
+                {
+                    int id = known;
+                    if (id < 0)
+                    {
+                        if (search->nodes.size() >= maxStates_)
+                        {
+                            stopped = full = true;
+                            break;
+                        }
+                        FlatState e = shape[c].end;
+                        e.p() += s.p();
+                        id = static_cast<int>(search->nodes.size());
+                        const double quick = lazy ? quickHeuristic(e) : 0.0;
+                        const double te = search->nodes[current].t + tau_;
+                        search->nodes.push_back({e, next, std::numeric_limits<double>::infinity(),
+                                                 lazy ? quick : heuristic(e, te), -1, -1, false, te, !lazy, 0, quick});
+                        search->index.insert(nextHash, id);
+                    }
+                    const auto &n = search->nodes[static_cast<std::size_t>(id)];
+                    open.push(
+                        {g + cost + epsilon_ * n.h, id, 0, current, static_cast<int>(c), g + cost, n.exact, inside});
+                    continue;
+                }
                 const Primitive p(s, search->U[c], tau_, order_, dim_);
                 if ((shape == nullptr && !withinLimits(p)) || !primitiveValid(p, scratch, inside))
                     continue;
@@ -980,8 +1040,9 @@ namespace flatlattice
                     const int id = static_cast<int>(search->nodes.size());
                     const double te = search->nodes[current].t + tau_;
                     const bool quick = lazy && !search->prior;
-                    search->nodes.push_back({e, next, g + cost, quick ? quickHeuristic(e) : heuristic(e, te), current,
-                                             static_cast<int>(c), false, te, !quick, 0});
+                    const double q = quick ? quickHeuristic(e) : 0.0;
+                    search->nodes.push_back({e, next, g + cost, quick ? q : heuristic(e, te), current,
+                                             static_cast<int>(c), false, te, !quick, 0, q});
                     search->index.insert(nextHash, id);
                     queue(id);
                 }

@@ -19,6 +19,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <queue>
 #include <sstream>
 
@@ -824,6 +825,83 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
     EXPECT_GE(compared, 14);
     std::printf("compared %d problems with the brute-force search, %d unsolvable on the lattice\n", compared,
                 unsolvable);
+}
+
+namespace
+{
+    /// The disc check, counting its calls and remembering the primitives it passed.
+    class CountingDiscChecker : public DiscPrimitiveChecker
+    {
+    public:
+        using DiscPrimitiveChecker::DiscPrimitiveChecker;
+        bool isPrimitiveValid(const flatlattice::Primitive &p) const override
+        {
+            const bool valid = DiscPrimitiveChecker::isPrimitiveValid(p);
+            const std::lock_guard<std::mutex> lock(mutex_);
+            ++checks_;
+            if (valid)
+                passed_.push_back({p.start().p(), p.start().v(), p.input()});
+            return valid;
+        }
+        std::size_t checks() const { return checks_; }
+        bool passed(const flatlattice::Primitive &p) const
+        {
+            for (const auto &q : passed_)
+                if ((q[0] - p.start().p()).norm() < 1e-9 && (q[1] - p.start().v()).norm() < 1e-9 &&
+                    (q[2] - p.input()).norm() < 1e-12)
+                    return true;
+            return false;
+        }
+
+    private:
+        mutable std::mutex mutex_;
+        mutable std::size_t checks_ = 0;
+        mutable std::vector<std::array<Vec3, 3>> passed_;
+    };
+}  // namespace
+
+TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
+{
+    // Lazy edges: on an anchored lattice a child is checked when it reaches the top of the open
+    // list, not when it is made. Every primitive of the plan must have been checked (and passed),
+    // and the checks must be close to one per expansion: checking each new child at once costs
+    // about three per expansion here (the test fails so when the lazy queueing is switched off).
+    flatlattice::test::Random rng(2024);
+    double checksPerExpansion = 0.0;
+    int solved = 0;
+    for (int trial = 0; trial < 12; ++trial)
+    {
+        auto space = std::make_shared<FlatStateSpace>(2, 2, FlatLimits{1.0, 1.0, 1.0});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 0));
+        Obstacles obstacles;
+        for (int i = 0; i < 6; ++i)
+            obstacles.balls.push_back({rng.vector(3.0, 2), rng.uniform(0.3, 0.8)});
+        const Vec3 start(-3.5, rng.uniform(-3.0, 3.0), 0.0), goal(3.5, rng.uniform(-3.0, 3.0), 0.0);
+        if (!obstacles.free(start) || !obstacles.free(goal))
+            continue;
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        auto checker = std::make_shared<CountingDiscChecker>(si, obstacles);
+        si->setStateValidityChecker(checker);
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, start, goal, 0.4);
+        LatticePlanner planner(si);
+        planner.setTau(0.5);
+        planner.setUMax(1.0);
+        planner.setRho(10.0);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+            continue;
+        ++solved;
+        for (const auto &p : planner.getTrajectory()->primitives())
+            EXPECT_TRUE(checker->passed(p)) << "trial " << trial << ": a primitive of the plan was never checked";
+        checksPerExpansion += static_cast<double>(checker->checks()) / static_cast<double>(planner.expansions());
+    }
+    ASSERT_GE(solved, 6);
+    checksPerExpansion /= solved;
+    std::printf("%.2f checks per expansion over %d problems\n", checksPerExpansion, solved);
+    EXPECT_LT(checksPerExpansion, 2.0);
 }
 
 namespace

@@ -730,7 +730,7 @@ namespace flatlattice
         if (hierarchical_ && search->hasGoalState)
             search->prior = priorFor(start, search->goal, search->radius, ptc);
         // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
-        // on the plain heuristic below, and about a tenth of its cost
+        // on the plain heuristic below, at about an eighth of its instructions
         auto quickHeuristic = [&](const FlatState &s)
         { return rho_ * search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
         auto heuristic = [&](const FlatState &s, double t)
@@ -821,14 +821,15 @@ namespace flatlattice
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
         // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
         // would with the heuristic computed at once, but the states never reached (on the corridor
-        // about two in three) cost only the quick bound.
+        // 57 %, by the LQMT bound's instructions) cost only the quick bound.
         const bool lazy = search->hasGoalState && epsilon_ > 0.0;
         // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those
-        // of checking every child at once, but the children never reached (on the corridor about
-        // two in three) are never checked. A state's g is that of its best checked path.
+        // of checking every child at once (up to ties), but the children never reached are never
+        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop: 1.24 checks per expansion,
+        // 3.27 when each child is checked when made). A state's g is that of its best checked path.
         const bool lazyEdges = !search->prior;
         struct Entry
         {

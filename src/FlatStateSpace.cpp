@@ -147,8 +147,11 @@ namespace flatlattice
 
     void FlatStateSpace::setFlatState(ob::State *state, const FlatState &s) const
     {
+        // (every m < order_ is valid: no per-derivative check, as setDerivative makes)
+        double *values = state->as<StateType>()->values;
         for (unsigned int m = 0; m < order_; ++m)
-            setDerivative(state, m, s.d[m]);
+            for (unsigned int i = 0; i < spatialDim_; ++i)
+                values[m * spatialDim_ + i] = s.d[m][static_cast<int>(i)];
     }
 
     namespace

@@ -901,6 +901,20 @@ namespace flatlattice
             const bool candidate = top.parent >= 0;
             if (candidate ? top.g >= node.g || (node.closed && !reopen) : node.closed || top.version != node.version)
                 continue;  // a path as cheap is checked, the state is expanded, or it was queued again since
+            if (candidate)
+            {
+                // checked first: a candidate that fails costs no heuristic
+                const auto &parent = search->nodes[static_cast<std::size_t>(top.parent)];
+                const Primitive p(parent.s, search->U[static_cast<std::size_t>(top.control)], tau_, order_, dim_);
+                if (!primitiveValid(p, scratch, top.inside))
+                    continue;
+                node.g = top.g;
+                node.parent = top.parent;
+                node.control = top.control;
+                node.t = parent.t + tau_;
+                node.closed = false;  // (re-opened, when it was expanded: see `reopen`)
+                ++node.version;       // its older checked entries are stale
+            }
             if (!top.exactKey)
             {
                 if (!node.exact)
@@ -910,28 +924,9 @@ namespace flatlattice
                 }
                 if (node.h > node.quick)
                 {
-                    if (!candidate)
-                        queue(current);
-                    else
-                    {
-                        top.f = top.g + epsilon_ * node.h;
-                        top.exactKey = true;
-                        open.push(top);
-                    }
+                    queue(current);  // (a candidate that passed is now the node's checked entry)
                     continue;
                 }
-            }
-            if (candidate)
-            {
-                const auto &parent = search->nodes[static_cast<std::size_t>(top.parent)];
-                const Primitive p(parent.s, search->U[static_cast<std::size_t>(top.control)], tau_, order_, dim_);
-                if (!primitiveValid(p, scratch, top.inside))
-                    continue;
-                node.g = top.g;
-                node.parent = top.parent;
-                node.control = top.control;
-                node.t = parent.t + tau_;
-                ++node.version;  // its older checked entries are stale
             }
             node.closed = true;
             const FlatState s = search->nodes[current].s;

@@ -830,7 +830,9 @@ namespace flatlattice
         // of checking every child at once (up to ties), but the children never reached are never
         // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop: 1.24 checks per expansion,
         // 3.27 when each child is checked when made). A state's g is that of its best checked path.
-        const bool lazyEdges = !search->prior;
+        // (Dijkstra reaches nearly every state it makes: there lazy edges only queue more, 215.7 M
+        // instructions per corridor solve against 173.4 M checking children when made)
+        const bool lazyEdges = !search->prior && epsilon_ > 0.0;
         struct Entry
         {
             double f;

@@ -733,6 +733,15 @@ namespace flatlattice
         // on the plain heuristic below, at about an eighth of its instructions
         auto quickHeuristic = [&](const FlatState &s)
         { return rho_ * search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
+        // the plain heuristic, given the quick bound of s
+        auto plainHeuristic = [&](const FlatState &s, double quick)
+        {
+            // admissible LQMT bound to the goal ball or box, target derivatives free; never below
+            // the quick bound (the relaxed effort may be negative)
+            if (goalPerAxis_)
+                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_));
+            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius));
+        };
         auto heuristic = [&](const FlatState &s, double t)
         {
             if (!search->hasGoalState || epsilon_ == 0.0)
@@ -744,12 +753,7 @@ namespace flatlattice
                 return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
                        rho_ * (search->prior->duration() - t);
             }
-            // admissible LQMT bound to the goal ball or box, target derivatives free; never below
-            // the quick bound (the relaxed effort may be negative)
-            const double quick = quickHeuristic(s);
-            if (goalPerAxis_)
-                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_));
-            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius));
+            return plainHeuristic(s, quickHeuristic(s));
         };
 
         // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
@@ -851,6 +855,17 @@ namespace flatlattice
             auto &n = search->nodes[static_cast<std::size_t>(id)];
             open.push({n.g + epsilon_ * n.h, id, ++n.version, -1, -1, n.g, n.exact, false});
         };
+        // a new state (not queued): its heuristic at once, or only the quick bound (see `lazy`)
+        auto addNode =
+            [&](const FlatState &e, const Key &key, std::uint64_t hash, double g, int parent, int control, double t)
+        {
+            const bool quick = lazy && !search->prior;
+            const double q = quick ? quickHeuristic(e) : 0.0;
+            const int id = static_cast<int>(search->nodes.size());
+            search->nodes.push_back({e, key, g, quick ? q : heuristic(e, t), parent, control, false, t, !quick, 0, q});
+            search->index.insert(hash, id);
+            return id;
+        };
         search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0, true, 0, 0.0});
@@ -921,7 +936,7 @@ namespace flatlattice
             {
                 if (!node.exact)
                 {
-                    node.h = heuristic(node.s, node.t);
+                    node.h = plainHeuristic(node.s, node.quick);  // (only states made without a prior wait)
                     node.exact = true;
                 }
                 if (node.h > node.quick)
@@ -997,12 +1012,8 @@ namespace flatlattice
                         }
                         FlatState e = shape[c].end;
                         e.p() += s.p();
-                        id = static_cast<int>(search->nodes.size());
-                        const double quick = lazy ? quickHeuristic(e) : 0.0;
-                        const double te = search->nodes[current].t + tau_;
-                        search->nodes.push_back({e, next, std::numeric_limits<double>::infinity(),
-                                                 lazy ? quick : heuristic(e, te), -1, -1, false, te, !lazy, 0, quick});
-                        search->index.insert(nextHash, id);
+                        id = addNode(e, next, nextHash, std::numeric_limits<double>::infinity(), -1, -1,
+                                     search->nodes[current].t + tau_);
                     }
                     const auto &n = search->nodes[static_cast<std::size_t>(id)];
                     open.push(
@@ -1034,15 +1045,8 @@ namespace flatlattice
                         stopped = full = true;
                         break;
                     }
-                    const FlatState e = p.end();
-                    const int id = static_cast<int>(search->nodes.size());
-                    const double te = search->nodes[current].t + tau_;
-                    const bool quick = lazy && !search->prior;
-                    const double q = quick ? quickHeuristic(e) : 0.0;
-                    search->nodes.push_back({e, next, g + cost, quick ? q : heuristic(e, te), current,
-                                             static_cast<int>(c), false, te, !quick, 0, q});
-                    search->index.insert(nextHash, id);
-                    queue(id);
+                    queue(addNode(p.end(), next, nextHash, g + cost, current, static_cast<int>(c),
+                                  search->nodes[current].t + tau_));
                 }
             }
             openStates_ = open.size();

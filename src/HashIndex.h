@@ -69,7 +69,6 @@ namespace flatlattice::detail
             place(hash, id);
             ++count_;
         }
-        std::size_t size() const { return count_; }
 
     private:
         struct Slot

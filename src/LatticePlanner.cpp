@@ -868,9 +868,7 @@ namespace flatlattice
         };
         search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
         search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
-        search->nodes.push_back({start, startKey, 0.0, heuristic(start, 0.0), -1, -1, false, 0.0, true, 0, 0.0});
-        search->index.insert(detail::hashWords(startKey.data(), startKey.size()), 0);
-        queue(0);
+        queue(addNode(start, startKey, detail::hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
         search->closestDistance = goalDistance(start);
         expansions_ = 0;
         exhausted_ = false;

@@ -1,12 +1,16 @@
 #include "flatlattice/FclObstacles.h"
+#include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/LatticePlanner.h"
 #include "flatlattice/PointCloudIO.h"
 #include "flatlattice/Scene.h"
+#include "flatlattice/Trajectory.h"
 
 #include <gtest/gtest.h>
+#include <ompl/base/ScopedState.h>
 #include <ompl/util/Console.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -322,4 +326,46 @@ TEST(Scene, ThreeDimensionalOccupancyMapsAreExactBoxes)
     EXPECT_THROW(
         f.addOccupancyGrid(flatlattice::OccupancyGrid::load(::testing::TempDir() + "flatlattice_scene_grid3s.yaml")),
         std::invalid_argument);
+}
+
+// The hierarchical issue's target on its bundled query: 125 jerk inputs on the skir cloud, where the
+// authors' planner finds nothing within 100,000 expansions. At the scene's settings (the authors'
+// ellipsoid demo, epsilon 2 included) the hierarchy must solve within 5,000 expansions of the jerk
+// search, and the plain search must not.
+TEST(Scene, SkirJerk125SolvesHierarchicallyWithinFiveThousandJerkExpansions)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    const Scene s = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/benchmarks/scenes/skir-jerk-125.yaml");
+    ASSERT_EQ(s.order, 3u);
+    for (const bool hierarchical : {true, false})
+    {
+        const auto planning = flatlattice::makeScenePlanning(
+            s, "", {{"max_expansions", "5000"}, {"hierarchical", hierarchical ? "1" : "0"}});
+        auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+        ASSERT_NE(lattice, nullptr);
+        EXPECT_EQ(lattice->getUSamples(), 2u);  // 5 values per axis: 125 inputs
+        planning.planner->setup();
+        const auto status = planning.planner->solve(ompl::base::plannerNonTerminatingCondition());
+        std::printf("%s: %s after %llu jerk expansions (%llu in the priors)\n", hierarchical ? "hierarchical" : "plain",
+                    status.asString().c_str(), lattice->expansions(), lattice->priorExpansions());
+        if (!hierarchical)
+        {
+            EXPECT_EQ(status, ompl::base::PlannerStatus::APPROXIMATE_SOLUTION);
+            continue;
+        }
+        ASSERT_EQ(status, ompl::base::PlannerStatus::EXACT_SOLUTION);
+        EXPECT_LT(lattice->expansions(), 5000u);
+        // the oracle: the scene's own per-state check and the limits, every millisecond
+        const flatlattice::Trajectory &traj = *lattice->getTrajectory();
+        ompl::base::ScopedState<> state(planning.space);
+        for (double t = 0.0; t <= traj.duration(); t += 1e-3)
+        {
+            const flatlattice::FlatState x = traj.evaluate(t);
+            planning.space->setFlatState(state.get(), x);
+            ASSERT_TRUE(planning.si->isValid(state.get())) << "t = " << t;
+            ASSERT_LE(x.v().cwiseAbs().maxCoeff(), 10.0 * (1 + 1e-9)) << "t = " << t;
+            ASSERT_LE(x.a().cwiseAbs().maxCoeff(), 10.0 * (1 + 1e-9)) << "t = " << t;
+        }
+        EXPECT_LE((traj.end().p() - flatlattice::Vec3(1.5, 1.5, 5.5)).norm(), 0.5);
+    }
 }

@@ -9,6 +9,37 @@
 
 namespace flatlattice::detail
 {
+    /// The weighted sum of n words that hashWords() mixes, without its constant: it is linear, so
+    /// hashSum(a + b) = hashSum(a) + hashDelta(b) (mod 2^64) for keys a, b of n words.
+    inline std::uint64_t hashDelta(const long long *words, std::size_t n)
+    {
+        std::uint64_t h = 0;
+        std::uint64_t weight = 0xff51afd7ed558ccdULL;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            h += static_cast<std::uint64_t>(words[i]) * weight;
+            weight += 0x9e3779b97f4a7c16ULL;  // even: the weights stay odd
+        }
+        return h;
+    }
+
+    /// The weighted sum of n words that hashWords() mixes.
+    inline std::uint64_t hashSum(const long long *words, std::size_t n)
+    {
+        return 0x9e3779b97f4a7c15ULL + hashDelta(words, n);
+    }
+
+    /// murmur3's final mix of a hashSum(): every bit depends on every word.
+    inline std::uint64_t hashMix(std::uint64_t h)
+    {
+        h ^= h >> 33;
+        h *= 0xff51afd7ed558ccdULL;
+        h ^= h >> 33;
+        h *= 0xc4ceb9fe1a85ec53ULL;
+        h ^= h >> 33;
+        return h;
+    }
+
     /// @brief A 64-bit hash of n integer words.
     ///
     /// Each word is multiplied by its own odd constant (an arithmetic sequence, so the products do
@@ -17,19 +48,7 @@ namespace flatlattice::detail
     /// only if the constants weighted by their differences sum to 0 mod 2^64.
     inline std::uint64_t hashWords(const long long *words, std::size_t n)
     {
-        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
-        std::uint64_t weight = 0xff51afd7ed558ccdULL;
-        for (std::size_t i = 0; i < n; ++i)
-        {
-            h += static_cast<std::uint64_t>(words[i]) * weight;
-            weight += 0x9e3779b97f4a7c16ULL;  // even: the weights stay odd
-        }
-        h ^= h >> 33;
-        h *= 0xff51afd7ed558ccdULL;
-        h ^= h >> 33;
-        h *= 0xc4ceb9fe1a85ec53ULL;
-        h ^= h >> 33;
-        return h;
+        return hashMix(hashSum(words, n));
     }
 
     /// @brief Ids by the 64-bit hash of their keys, the keys kept by the caller: open addressing

@@ -777,6 +777,25 @@ namespace flatlattice
             }
         if (!search->anchored)
             startKey.fill(0);
+        // A child's key is the parent's carried forward (I_m -> sum_{j=m}^{k-1} C(k-m, j-m) I_j per
+        // axis, once per expansion) plus an offset of its input alone: z on every derivative, 1 on
+        // the step count when not anchored. The hash's sum is linear, so the offset's share of it
+        // is computed here once per input too.
+        std::vector<Key> childOffsets(search->U.size(), Key{});
+        std::vector<std::uint64_t> childOffsetHashes(search->U.size());
+        long long maxOffset = 0;
+        for (std::size_t c = 0; c < search->U.size(); ++c)
+        {
+            const Eigen::Vector3i &z = search->U.gridCoordinates(c);
+            for (unsigned int m = 0; m < order_; ++m)
+                for (unsigned int a = 0; a < dim_; ++a)
+                {
+                    childOffsets[c][m * 3 + a] = z[static_cast<int>(a)];
+                    maxOffset = std::max(maxOffset, std::llabs(z[static_cast<int>(a)]));
+                }
+            childOffsets[c][kKeySize - 1] = search->anchored ? 0 : 1;
+            childOffsetHashes[c] = detail::hashDelta(childOffsets[c].data(), kKeySize);
+        }
 
         // The children's shape of a state (null when the search is not anchored or the cache is full).
         auto shapeOf = [&](const Key &key, const FlatState &s) -> const Search::ShapeChild *
@@ -961,6 +980,21 @@ namespace flatlattice
             const Key key = search->nodes[current].key;
             const double g = search->nodes[current].g;
             const Search::ShapeChild *shape = shapeOf(key, s);
+            // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
+            Key carried{};
+            long long maxCarried = 0;
+            for (unsigned int m = 0; m < order_; ++m)
+                for (unsigned int a = 0; a < dim_; ++a)
+                {
+                    long long v = 0;
+                    for (unsigned int j = m; j < order_; ++j)
+                        v += kBinomial[order_ - m][j - m] * key[j * 3 + a];
+                    carried[m * 3 + a] = v;
+                    maxCarried = std::max(maxCarried, std::llabs(v));
+                }
+            carried[kKeySize - 1] = key[kKeySize - 1];
+            const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset;
+            const std::uint64_t carriedHash = detail::hashSum(carried.data(), kKeySize);
             for (std::size_t c = 0; c < search->U.size(); ++c)
             {
                 if (ptc())
@@ -970,23 +1004,13 @@ namespace flatlattice
                 }
                 if (shape != nullptr && !shape[c].withinLimits)
                     continue;
-                // successor key: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
-                Key next{};
-                const Eigen::Vector3i &z = search->U.gridCoordinates(c);
-                bool overflow = false;
-                for (unsigned int m = 0; m < order_; ++m)
-                    for (unsigned int a = 0; a < dim_; ++a)
-                    {
-                        long long v = z[static_cast<int>(a)];
-                        for (unsigned int j = m; j < order_; ++j)
-                            v += kBinomial[order_ - m][j - m] * key[j * 3 + a];
-                        overflow = overflow || std::llabs(v) > kMaxCoordinate;
-                        next[m * 3 + a] = v;
-                    }
-                next[kKeySize - 1] = search->anchored ? 0 : key[kKeySize - 1] + 1;
-                if (overflow)
+                Key next;
+                for (std::size_t i = 0; i < kKeySize; ++i)
+                    next[i] = carried[i] + childOffsets[c][i];
+                if (mayOverflow && std::any_of(next.begin(), next.end() - 1,
+                                               [](long long v) { return std::llabs(v) > kMaxCoordinate; }))
                     continue;
-                const std::uint64_t nextHash = detail::hashWords(next.data(), next.size());
+                const std::uint64_t nextHash = detail::hashMix(carriedHash + childOffsetHashes[c]);
                 const int known = search->find(next, nextHash);
                 const double cost = primitiveCost(search->U[c]);
                 if (known >= 0 && ((search->nodes[known].closed && !reopen) || search->nodes[known].g <= g + cost))

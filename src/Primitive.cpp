@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 namespace flatlattice
@@ -15,14 +16,9 @@ namespace flatlattice
     {
         constexpr std::array<double, kMaxOrder + 1> kFactorial{1.0, 1.0, 2.0, 6.0, 24.0};
 
-        /// i! / (i - m)!
-        double fallingFactorial(unsigned int i, unsigned int m)
-        {
-            double r = 1.0;
-            for (unsigned int q = 0; q < m; ++q)
-                r *= static_cast<double>(i - q);
-            return r;
-        }
+        /// kFalling[i][m] = i! / (i - m)! for m <= i <= 4.
+        constexpr double kFalling[kMaxOrder + 1][kMaxOrder + 1] = {
+            {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 2, 0, 0}, {1, 3, 6, 6, 0}, {1, 4, 12, 24, 24}};
     }  // namespace
 
     Primitive::Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim)
@@ -47,15 +43,35 @@ namespace flatlattice
                     detail::fail("start derivative " + std::to_string(m) + "[2] of a planar primitive", "0",
                                  start.d[m].z());
         }
-        for (unsigned int axis = 0; axis < 3; ++axis)
+        // (a planar primitive's z coefficients stay 0); unrolled per order
+        auto fill = [&](auto k)
         {
-            auto &c0 = c_[0][axis];
-            for (unsigned int i = 0; i < order; ++i)
-                c0[i] = start_.d[i][axis] / kFactorial[i];
-            c0[order] = u[axis] / kFactorial[order];
-            for (unsigned int m = 1; m <= order; ++m)
-                for (unsigned int i = 0; i + m <= order; ++i)
-                    c_[m][axis][i] = c0[i + m] * fallingFactorial(i + m, m);
+            constexpr unsigned int kOrder = decltype(k)::value;
+            for (unsigned int axis = 0; axis < dim; ++axis)
+            {
+                auto &c0 = c_[0][axis];
+                for (unsigned int i = 0; i < kOrder; ++i)
+                    c0[i] = start_.d[i][axis] / kFactorial[i];
+                c0[kOrder] = u[axis] / kFactorial[kOrder];
+                for (unsigned int m = 1; m <= kOrder; ++m)
+                    for (unsigned int i = 0; i + m <= kOrder; ++i)
+                        c_[m][axis][i] = c0[i + m] * kFalling[i + m][m];
+            }
+        };
+        switch (order)
+        {
+            case 1:
+                fill(std::integral_constant<unsigned int, 1>());
+                break;
+            case 2:
+                fill(std::integral_constant<unsigned int, 2>());
+                break;
+            case 3:
+                fill(std::integral_constant<unsigned int, 3>());
+                break;
+            default:
+                fill(std::integral_constant<unsigned int, 4>());
+                break;
         }
     }
 

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/SimpleSetup.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -684,11 +685,14 @@ namespace
     /// An independent Dijkstra over the lattice, nothing cached: every child primitive is built from
     /// its parent's state and checked for the limits (per axis, over the whole primitive), the
     /// position bounds (its exact bounding box) and the checker. The optimal cost to the goal ball,
-    /// or infinity.
+    /// or infinity; `expanded` counts the states expanded (when the goal is out of reach: every
+    /// state the lattice reaches, each once, keyed by its rounded derivatives).
     double bruteForceLatticeCost(const FlatState &start, unsigned int order, double tau, double uMax,
                                  const std::array<double, 4> &limits, const Vec3 &low, const Vec3 &high,
-                                 const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius, double rho)
+                                 const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius, double rho,
+                                 std::size_t &expanded)
     {
+        expanded = 0;
         using Key = std::array<long long, 6>;
         auto keyOf = [order](const FlatState &s)
         {
@@ -715,6 +719,7 @@ namespace
             const FlatState s = states[i];
             if ((s.p() - goal).norm() <= radius)
                 return g[i];
+            ++expanded;
             for (int ux = -1; ux <= 1; ++ux)
                 for (int uy = -1; uy <= 1; ++uy)
                 {
@@ -788,8 +793,9 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
         auto checker = std::make_shared<DiscPrimitiveChecker>(si, obstacles);
         si->setStateValidityChecker(checker);
         si->setup();
+        std::size_t reachable = 0;
         const double expected = bruteForceLatticeCost(start, order, tau, uMax, limits, Vec3(-box, -box, 0),
-                                                      Vec3(box, box, 0), *checker, goal, radius, rho);
+                                                      Vec3(box, box, 0), *checker, goal, radius, rho, reachable);
         for (double epsilon : {0.0, 1.0})
         {
             auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -814,6 +820,11 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
             if (std::isinf(expected))
             {
                 EXPECT_EQ(status, ob::PlannerStatus::ABORT) << "trial " << trial;  // the graph is exhausted
+                // one state per lattice point: Dijkstra expands each reachable one once
+                if (epsilon == 0.0)
+                {
+                    EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial;
+                }
                 continue;
             }
             ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial << " epsilon " << epsilon;
@@ -825,6 +836,72 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
     EXPECT_GE(compared, 14);
     std::printf("compared %d problems with the brute-force search, %d unsolvable on the lattice\n", compared,
                 unsolvable);
+}
+
+namespace
+{
+    /// A goal region no state satisfies: the search must exhaust the lattice.
+    class NowhereGoal : public ob::GoalRegion
+    {
+    public:
+        using ob::GoalRegion::GoalRegion;
+        double distanceGoal(const ob::State *) const override { return 1.0; }
+    };
+}  // namespace
+
+// Duplicate detection, against the brute-force search's own keys (rounded derivatives): with the
+// goal out of reach Dijkstra expands every state the lattice reaches exactly once, so the planner's
+// expansions count the distinct lattice points, on moving starts among random discs.
+TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
+{
+    flatlattice::test::Random rng;
+    for (int trial = 0; trial < 6; ++trial)
+    {
+        const unsigned int order = trial % 2 == 0 ? 2 : 3;
+        const double tau = 0.5, uMax = 1.0, rho = 3.0;
+        const std::array<double, 4> limits =
+            order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
+        const double box = order == 2 ? 1.0 : 0.5;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
+        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        Obstacles obstacles;
+        for (const auto &[c, r] : randomDiscs(rng).balls)
+            obstacles.balls.push_back({c * box / 2.5, r * box / 5.0});
+        FlatState start;
+        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
+        const double vStep = order == 2 ? uMax * tau : uMax * tau * tau / 2.0;
+        for (int a = 0; a < 2; ++a)
+            start.v()[a] = vStep * rng.integer(-1, 1);
+        if (!obstacles.free(start.p()))
+            continue;
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        auto checker = std::make_shared<DiscPrimitiveChecker>(si, obstacles);
+        si->setStateValidityChecker(checker);
+        si->setup();
+        std::size_t reachable = 0;
+        const double cost = bruteForceLatticeCost(start, order, tau, uMax, limits, Vec3(-box, -box, 0),
+                                                  Vec3(box, box, 0), *checker, Vec3(100, 100, 0), 0.0, rho, reachable);
+        ASSERT_TRUE(std::isinf(cost));
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> s(space);
+        flatlattice::writeFlatState(space.get(), start, s.get());
+        pdef->addStartState(s);
+        pdef->setGoal(std::make_shared<NowhereGoal>(si));
+        LatticePlanner planner(si);
+        planner.setTau(tau);
+        planner.setUMax(uMax);
+        planner.setRho(rho);
+        planner.setEpsilon(0.0);
+        planner.setVMax(limits[1]);
+        planner.setAMax(limits[2]);
+        planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT) << "trial " << trial;
+        EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
+        EXPECT_GT(reachable, order == 2 ? 1000u : 100u) << "trial " << trial;
+        std::printf("trial %d, order %u: %zu lattice points reached\n", trial, order, reachable);
+    }
 }
 
 namespace

@@ -7,6 +7,7 @@
 #include "flatlattice/Types.h"
 
 #include <array>
+#include <type_traits>
 #include <utility>
 
 namespace flatlattice
@@ -101,13 +102,32 @@ namespace flatlattice
             return r;
         if (m == order_)
             return u_;  // exactly the input, not u / k! * k!
-        for (unsigned int axis = 0; axis < dim_; ++axis)
+        // Horner's rule of the degree order - m, unrolled per degree
+        const auto &c = c_[m];
+        auto horner = [&](auto degree)
         {
-            const auto &c = c_[m][axis];
-            double v = 0.0;
-            for (unsigned int i = order_ - m + 1; i-- > 0;)
-                v = v * t + c[i];
-            r[axis] = v;
+            for (unsigned int axis = 0; axis < dim_; ++axis)
+            {
+                double v = c[axis][degree];
+                for (unsigned int i = degree; i-- > 0;)
+                    v = v * t + c[axis][i];
+                r[axis] = v;
+            }
+        };
+        switch (order_ - m)
+        {
+            case 1:
+                horner(std::integral_constant<unsigned int, 1>());
+                break;
+            case 2:
+                horner(std::integral_constant<unsigned int, 2>());
+                break;
+            case 3:
+                horner(std::integral_constant<unsigned int, 3>());
+                break;
+            default:
+                horner(std::integral_constant<unsigned int, 4>());
+                break;
         }
         return r;
     }

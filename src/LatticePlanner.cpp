@@ -67,6 +67,9 @@ namespace flatlattice
         /// States the search reserves room for up front (grown as needed): the corridor's A* keeps
         /// about 1,000 (240 bytes each), which growing from empty reallocated some ten times.
         constexpr std::size_t kReservedStates = 2048;
+        /// Open-list entries reserved up front (grown as needed): the corridor's A* queues 2,077, at
+        /// most 1,123 at once (32 bytes each).
+        constexpr std::size_t kReservedOpenEntries = 2048;
         /// Slack of the cached bounding box against the position bounds (relative to the position):
         /// it covers the rounding of p + (box at p = 0) against the box at p.
         constexpr double kShapeBoxSlack = 1e-9;
@@ -859,20 +862,25 @@ namespace flatlattice
         struct Entry
         {
             double f;
+            double g;  // the candidate's cost to come
             int node;
-            unsigned int version;  // checked entries: the node's version when queued
-            int parent;            // an unchecked candidate's parent, or -1 (a checked entry)
             int control;
-            double g;       // the candidate's cost to come
+            /// an unchecked candidate's parent, or a checked entry's version of the node when queued
+            unsigned int link;
+            bool candidate;
             bool exactKey;  // f holds the heuristic, not only its quick bound
             bool inside;    // the candidate's cached box lies within the position bounds
             bool operator>(const Entry &o) const { return f > o.f || (f == o.f && node > o.node); }
         };
-        std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+        static_assert(sizeof(Entry) == 32, "one open-list entry in 32 bytes");
+        std::vector<Entry> openStorage;  // (grown from empty, its copies were 2 % of a corridor solve)
+        openStorage.reserve(kReservedOpenEntries);
+        std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open(std::greater<Entry>(),
+                                                                                 std::move(openStorage));
         auto queue = [&](int id)
         {
             auto &n = search->nodes[static_cast<std::size_t>(id)];
-            open.push({n.g + epsilon_ * n.h, id, ++n.version, -1, -1, n.g, n.exact, false});
+            open.push({n.g + epsilon_ * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
         };
         // a new state (not queued): its heuristic at once, or only the quick bound (see `lazy`)
         auto addNode =
@@ -932,18 +940,19 @@ namespace flatlattice
             open.pop();
             const int current = top.node;
             auto &node = search->nodes[static_cast<std::size_t>(current)];
-            const bool candidate = top.parent >= 0;
-            if (candidate ? top.g >= node.g || (node.closed && !reopen) : node.closed || top.version != node.version)
+            const bool candidate = top.candidate;
+            if (candidate ? top.g >= node.g || (node.closed && !reopen) : node.closed || top.link != node.version)
                 continue;  // a path as cheap is checked, the state is expanded, or it was queued again since
             if (candidate)
             {
                 // checked first: a candidate that fails costs no heuristic
-                const auto &parent = search->nodes[static_cast<std::size_t>(top.parent)];
+                const int parentId = static_cast<int>(top.link);
+                const auto &parent = search->nodes[static_cast<std::size_t>(parentId)];
                 const Primitive p(parent.s, search->U[static_cast<std::size_t>(top.control)], tau_, order_, dim_);
                 if (!primitiveValid(p, scratch, top.inside))
                     continue;
                 node.g = top.g;
-                node.parent = top.parent;
+                node.parent = parentId;
                 node.control = top.control;
                 node.t = parent.t + tau_;
                 node.closed = false;  // (re-opened, when it was expanded: see `reopen`)
@@ -1038,8 +1047,8 @@ namespace flatlattice
                                      search->nodes[current].t + tau_);
                     }
                     const auto &n = search->nodes[static_cast<std::size_t>(id)];
-                    open.push(
-                        {g + cost + epsilon_ * n.h, id, 0, current, static_cast<int>(c), g + cost, n.exact, inside});
+                    open.push({g + cost + epsilon_ * n.h, g + cost, id, static_cast<int>(c),
+                               static_cast<unsigned int>(current), true, n.exact, inside});
                     continue;
                 }
                 const Primitive p(s, search->U[c], tau_, order_, dim_);

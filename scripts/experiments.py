@@ -130,6 +130,35 @@ def main():
            ". " + ("Confirmed where both solve" if fewer else "Not confirmed everywhere") +
            f": {'fewer expansions and less time in every such scene' if fewer else 'see the rows'}; "
            f"T higher in {t_up} and J higher in {j_up} of {len(both)} (equal otherwise).", ""]
+    scenes = sorted({r["scene"] for r in h})
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
+    for ax, key, label in ((axes[0], "expansions", "jerk expansions (+ prior's, hatched)"),
+                           (axes[1], "solve_time_s", "solve time (s)")):
+        for k, variant in enumerate(("plain", "hierarchical")):
+            xs, heights, priors, unsolved = [], [], [], []
+            for i, scene in enumerate(scenes):
+                r = next((r for r in h if r["scene"] == scene and r["variant"] == variant), None)
+                if r is None:
+                    continue
+                xs.append(i + (k - 0.5) * 0.38)
+                heights.append(float(r[key]))
+                priors.append(float(r["prior_expansions"] or 0) if key == "expansions" else 0.0)
+                unsolved.append(r["status"] != "solved")
+            bars = ax.bar(xs, heights, width=0.36, label=variant, color=f"C{k}")
+            if any(priors):
+                ax.bar(xs, priors, width=0.36, bottom=heights, color=f"C{k}", alpha=0.4, hatch="//")
+            for bar, bad in zip(bars, unsolved):
+                if bad:
+                    ax.annotate("unsolved", (bar.get_x() + bar.get_width() / 2, bar.get_height()), ha="center",
+                                va="bottom", fontsize=7, rotation=90)
+        ax.set_yscale("log")
+        ax.set_xticks(range(len(scenes)))
+        ax.set_xticklabels(scenes)
+        ax.set_ylabel(label)
+        ax.grid(True, axis="y", lw=0.3)
+    axes[0].legend()
+    save(fig, os.path.join(images, "experiment-hierarchy.png"))
+    md += [f"![hierarchical vs plain]({rel}/experiment-hierarchy.png)", ""]
 
     # 3. gaps
     g = by("gaps")

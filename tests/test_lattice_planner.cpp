@@ -753,6 +753,57 @@ namespace
     }
 }  // namespace
 
+namespace
+{
+    /// The lattice of the brute-force comparisons: tau 0.5, inputs {-1, 0, 1} per axis, rho 3.
+    constexpr double kBruteTau = 0.5, kBruteUMax = 1.0, kBruteRho = 3.0;
+
+    /// order 2: v in {-1, -0.5, ..., 1}; order 3: a in {-0.5, 0, 0.5}, |v| <= 0.4
+    std::array<double, 4> bruteForceLimits(unsigned int order)
+    {
+        return order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
+    }
+
+    /// A 2-D space of the order and limits above, positions in [-box, box]^2.
+    std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box)
+    {
+        const auto limits = bruteForceLimits(order);
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
+        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        return space;
+    }
+
+    /// A planner on the lattice and limits bruteForceLatticeCost() searches.
+    void setLikeBruteForce(LatticePlanner &planner, unsigned int order, double epsilon)
+    {
+        const auto limits = bruteForceLimits(order);
+        planner.setTau(kBruteTau);
+        planner.setUMax(kBruteUMax);
+        planner.setRho(kBruteRho);
+        planner.setEpsilon(epsilon);
+        planner.setVMax(limits[1]);
+        planner.setAMax(limits[2]);
+        planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+    }
+
+    /// A start drawn near the box's left side, its velocity on the lattice (up to `speedSteps`
+    /// steps per axis) and, at order 3 when `accelerate`, its acceleration too.
+    FlatState bruteForceStart(flatlattice::test::Random &rng, unsigned int order, double box, int speedSteps,
+                              bool accelerate)
+    {
+        FlatState start;
+        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
+        const double vStep = order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0;
+        for (int a = 0; a < 2; ++a)
+        {
+            start.v()[a] = vStep * rng.integer(-speedSteps, speedSteps);
+            if (order == 3 && accelerate)
+                start.a()[a] = kBruteUMax * kBruteTau * rng.integer(-1, 1);
+        }
+        return start;
+    }
+}  // namespace
+
 // The planner's search (with what it caches per lattice velocity and input: the limits and the
 // primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
 // the limits, the bounds and obstacles all prune children: moving starts, tight boxes.
@@ -763,27 +814,14 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
     for (int trial = 0; trial < 24; ++trial)
     {
         const unsigned int order = trial % 3 == 2 ? 3 : 2;
-        const double tau = 0.5, uMax = 1.0, rho = 3.0;
-        // order 2: v in {-1, -0.5, ..., 1}; order 3: a in {-0.5, 0, 0.5}, |v| <= 0.4
-        const std::array<double, 4> limits =
-            order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
         const double box = order == 2 ? 2.0 : 0.8;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
-        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        auto space = bruteForceSpace(order, box);
         Obstacles obstacles;
         for (const auto &[c, r] : randomDiscs(rng).balls)
             obstacles.balls.push_back({c * box / 2.5, r * box / 2.5});
         // a moving start on the lattice, inside the limits, near a side of the box and often heading
         // out of it; the goal near the opposite side, so that paths outside the box would be shorter
-        FlatState start;
-        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
-        const double vStep = order == 2 ? uMax * tau : uMax * tau * tau / 2.0;
-        for (int a = 0; a < 2; ++a)
-        {
-            start.v()[a] = vStep * rng.integer(-2, 2);
-            if (order == 3)
-                start.a()[a] = uMax * tau * rng.integer(-1, 1);
-        }
+        const FlatState start = bruteForceStart(rng, order, box, 2, true);
         const Vec3 goal(rng.uniform(0.5, 0.8) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
         if (!obstacles.free(goal) || !obstacles.free(start.p()))
             continue;
@@ -794,8 +832,9 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
         si->setStateValidityChecker(checker);
         si->setup();
         std::size_t reachable = 0;
-        const double expected = bruteForceLatticeCost(start, order, tau, uMax, limits, Vec3(-box, -box, 0),
-                                                      Vec3(box, box, 0), *checker, goal, radius, rho, reachable);
+        const double expected =
+            bruteForceLatticeCost(start, order, kBruteTau, kBruteUMax, bruteForceLimits(order), Vec3(-box, -box, 0),
+                                  Vec3(box, box, 0), *checker, goal, radius, kBruteRho, reachable);
         for (double epsilon : {0.0, 1.0})
         {
             auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -807,13 +846,7 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
             pdef->addStartState(s);
             pdef->setGoalState(g, radius);
             LatticePlanner planner(si);
-            planner.setTau(tau);
-            planner.setUMax(uMax);
-            planner.setRho(rho);
-            planner.setEpsilon(epsilon);
-            planner.setVMax(limits[1]);
-            planner.setAMax(limits[2]);
-            planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+            setLikeBruteForce(planner, order, epsilon);
             planner.setProblemDefinition(pdef);
             planner.setup();
             const auto status = planner.solve(neverTerminate());
@@ -828,7 +861,7 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
                 continue;
             }
             ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial << " epsilon " << epsilon;
-            EXPECT_NEAR(planner.getTrajectory()->cost(rho), expected, 1e-9 * expected)
+            EXPECT_NEAR(planner.getTrajectory()->cost(kBruteRho), expected, 1e-9 * expected)
                 << "trial " << trial << " order " << order << " epsilon " << epsilon;
         }
         ++(std::isinf(expected) ? unsolvable : compared);
@@ -858,20 +891,12 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
     for (int trial = 0; trial < 6; ++trial)
     {
         const unsigned int order = trial % 2 == 0 ? 2 : 3;
-        const double tau = 0.5, uMax = 1.0, rho = 3.0;
-        const std::array<double, 4> limits =
-            order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
         const double box = order == 2 ? 1.0 : 0.5;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
-        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        auto space = bruteForceSpace(order, box);
         Obstacles obstacles;
         for (const auto &[c, r] : randomDiscs(rng).balls)
             obstacles.balls.push_back({c * box / 2.5, r * box / 5.0});
-        FlatState start;
-        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
-        const double vStep = order == 2 ? uMax * tau : uMax * tau * tau / 2.0;
-        for (int a = 0; a < 2; ++a)
-            start.v()[a] = vStep * rng.integer(-1, 1);
+        const FlatState start = bruteForceStart(rng, order, box, 1, false);
         if (!obstacles.free(start.p()))
             continue;
         auto si = std::make_shared<ob::SpaceInformation>(space);
@@ -879,8 +904,9 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         si->setStateValidityChecker(checker);
         si->setup();
         std::size_t reachable = 0;
-        const double cost = bruteForceLatticeCost(start, order, tau, uMax, limits, Vec3(-box, -box, 0),
-                                                  Vec3(box, box, 0), *checker, Vec3(100, 100, 0), 0.0, rho, reachable);
+        const double cost =
+            bruteForceLatticeCost(start, order, kBruteTau, kBruteUMax, bruteForceLimits(order), Vec3(-box, -box, 0),
+                                  Vec3(box, box, 0), *checker, Vec3(100, 100, 0), 0.0, kBruteRho, reachable);
         ASSERT_TRUE(std::isinf(cost));
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::ScopedState<> s(space);
@@ -888,13 +914,7 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         pdef->addStartState(s);
         pdef->setGoal(std::make_shared<NowhereGoal>(si));
         LatticePlanner planner(si);
-        planner.setTau(tau);
-        planner.setUMax(uMax);
-        planner.setRho(rho);
-        planner.setEpsilon(0.0);
-        planner.setVMax(limits[1]);
-        planner.setAMax(limits[2]);
-        planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+        setLikeBruteForce(planner, order, 0.0);
         planner.setProblemDefinition(pdef);
         planner.setup();
         EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT) << "trial " << trial;

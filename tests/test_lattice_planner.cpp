@@ -682,16 +682,65 @@ namespace
         Obstacles obstacles_;
     };
 
+    /// The lattice of the brute-force comparisons: tau 0.5, inputs {-1, 0, 1} per axis, rho 3.
+    constexpr double kBruteTau = 0.5, kBruteUMax = 1.0, kBruteRho = 3.0;
+
+    /// order 2: v in {-1, -0.5, ..., 1}; order 3: a in {-0.5, 0, 0.5}, |v| <= 0.4
+    std::array<double, 4> bruteForceLimits(unsigned int order)
+    {
+        return order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
+    }
+
+    /// A 2-D space of the order and limits above, positions in [-box, box]^2.
+    std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box)
+    {
+        const auto limits = bruteForceLimits(order);
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
+        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+        return space;
+    }
+
+    /// A planner on the lattice and limits bruteForceLatticeCost() searches.
+    void setLikeBruteForce(LatticePlanner &planner, unsigned int order, double epsilon)
+    {
+        const auto limits = bruteForceLimits(order);
+        planner.setTau(kBruteTau);
+        planner.setUMax(kBruteUMax);
+        planner.setRho(kBruteRho);
+        planner.setEpsilon(epsilon);
+        planner.setVMax(limits[1]);
+        planner.setAMax(limits[2]);
+        planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
+    }
+
+    /// A start drawn near the box's left side, its velocity on the lattice (up to `speedSteps`
+    /// steps per axis) and, at order 3 when `accelerate`, its acceleration too.
+    FlatState bruteForceStart(flatlattice::test::Random &rng, unsigned int order, double box, int speedSteps,
+                              bool accelerate)
+    {
+        FlatState start;
+        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
+        const double vStep = order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0;
+        for (int a = 0; a < 2; ++a)
+        {
+            start.v()[a] = vStep * rng.integer(-speedSteps, speedSteps);
+            if (order == 3 && accelerate)
+                start.a()[a] = kBruteUMax * kBruteTau * rng.integer(-1, 1);
+        }
+        return start;
+    }
+
     /// An independent Dijkstra over the lattice, nothing cached: every child primitive is built from
     /// its parent's state and checked for the limits (per axis, over the whole primitive), the
     /// position bounds (its exact bounding box) and the checker. The optimal cost to the goal ball,
     /// or infinity; `expanded` counts the states expanded (when the goal is out of reach: every
     /// state the lattice reaches, each once, keyed by its rounded derivatives).
-    double bruteForceLatticeCost(const FlatState &start, unsigned int order, double tau, double uMax,
-                                 const std::array<double, 4> &limits, const Vec3 &low, const Vec3 &high,
-                                 const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius, double rho,
+    double bruteForceLatticeCost(const FlatState &start, unsigned int order, const Vec3 &low, const Vec3 &high,
+                                 const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius,
                                  std::size_t &expanded)
     {
+        const double tau = kBruteTau, uMax = kBruteUMax, rho = kBruteRho;
+        const auto limits = bruteForceLimits(order);
         expanded = 0;
         using Key = std::array<long long, 6>;
         auto keyOf = [order](const FlatState &s)
@@ -753,57 +802,6 @@ namespace
     }
 }  // namespace
 
-namespace
-{
-    /// The lattice of the brute-force comparisons: tau 0.5, inputs {-1, 0, 1} per axis, rho 3.
-    constexpr double kBruteTau = 0.5, kBruteUMax = 1.0, kBruteRho = 3.0;
-
-    /// order 2: v in {-1, -0.5, ..., 1}; order 3: a in {-0.5, 0, 0.5}, |v| <= 0.4
-    std::array<double, 4> bruteForceLimits(unsigned int order)
-    {
-        return order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
-    }
-
-    /// A 2-D space of the order and limits above, positions in [-box, box]^2.
-    std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box)
-    {
-        const auto limits = bruteForceLimits(order);
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
-        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
-        return space;
-    }
-
-    /// A planner on the lattice and limits bruteForceLatticeCost() searches.
-    void setLikeBruteForce(LatticePlanner &planner, unsigned int order, double epsilon)
-    {
-        const auto limits = bruteForceLimits(order);
-        planner.setTau(kBruteTau);
-        planner.setUMax(kBruteUMax);
-        planner.setRho(kBruteRho);
-        planner.setEpsilon(epsilon);
-        planner.setVMax(limits[1]);
-        planner.setAMax(limits[2]);
-        planner.setJMax(limits[3] > 0.0 ? limits[3] : 1.0);
-    }
-
-    /// A start drawn near the box's left side, its velocity on the lattice (up to `speedSteps`
-    /// steps per axis) and, at order 3 when `accelerate`, its acceleration too.
-    FlatState bruteForceStart(flatlattice::test::Random &rng, unsigned int order, double box, int speedSteps,
-                              bool accelerate)
-    {
-        FlatState start;
-        start.p() = Vec3(rng.uniform(-0.9, -0.6) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
-        const double vStep = order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0;
-        for (int a = 0; a < 2; ++a)
-        {
-            start.v()[a] = vStep * rng.integer(-speedSteps, speedSteps);
-            if (order == 3 && accelerate)
-                start.a()[a] = kBruteUMax * kBruteTau * rng.integer(-1, 1);
-        }
-        return start;
-    }
-}  // namespace
-
 // The planner's search (with what it caches per lattice velocity and input: the limits and the
 // primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
 // the limits, the bounds and obstacles all prune children: moving starts, tight boxes.
@@ -832,9 +830,8 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
         si->setStateValidityChecker(checker);
         si->setup();
         std::size_t reachable = 0;
-        const double expected =
-            bruteForceLatticeCost(start, order, kBruteTau, kBruteUMax, bruteForceLimits(order), Vec3(-box, -box, 0),
-                                  Vec3(box, box, 0), *checker, goal, radius, kBruteRho, reachable);
+        const double expected = bruteForceLatticeCost(start, order, Vec3(-box, -box, 0), Vec3(box, box, 0), *checker,
+                                                      goal, radius, reachable);
         for (double epsilon : {0.0, 1.0})
         {
             auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -904,9 +901,8 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         si->setStateValidityChecker(checker);
         si->setup();
         std::size_t reachable = 0;
-        const double cost =
-            bruteForceLatticeCost(start, order, kBruteTau, kBruteUMax, bruteForceLimits(order), Vec3(-box, -box, 0),
-                                  Vec3(box, box, 0), *checker, Vec3(100, 100, 0), 0.0, kBruteRho, reachable);
+        const double cost = bruteForceLatticeCost(start, order, Vec3(-box, -box, 0), Vec3(box, box, 0), *checker,
+                                                  Vec3(100, 100, 0), 0.0, reachable);
         ASSERT_TRUE(std::isinf(cost));
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::ScopedState<> s(space);

@@ -55,8 +55,12 @@ int main(int argc, char **argv)
         gridSettings.spacing = argc == 5 ? std::stod(argv[4]) : 0.5 * grid->resolution();
         perState->setStateValidityCheckingResolution(gridSettings.spacing / perState->getMaximumExtent());
         perState->setup();
-        // whole primitive: the same spacing (GridCheckSettings' default, half a cell)
-        auto whole = std::make_shared<ob::SpaceInformation>(space);
+        // whole primitive: the same spacing (GridCheckSettings' default, half a cell). Its space is
+        // its own: OMPL keeps the checking resolution on the space, and the per-state variant's
+        // would make this variant's returned path some ten times denser than OMPL's default
+        auto wholeSpace = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
+        wholeSpace->setPositionBounds(grid->origin(), grid->upper());
+        auto whole = std::make_shared<ob::SpaceInformation>(wholeSpace);
         whole->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(whole, grid, gridSettings));
         whole->setup();
 

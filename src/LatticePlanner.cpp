@@ -1,6 +1,7 @@
 #include "flatlattice/LatticePlanner.h"
 
 #include "HashIndex.h"
+#include "OpenList.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
@@ -19,7 +20,6 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <queue>
 #include <sstream>
 #include <typeinfo>
 #include <unordered_map>
@@ -870,13 +870,17 @@ namespace flatlattice
             bool candidate;
             bool exactKey;  // f holds the heuristic, not only its quick bound
             bool inside;    // the candidate's cached box lies within the position bounds
-            bool operator>(const Entry &o) const { return f > o.f || (f == o.f && node > o.node); }
         };
         static_assert(sizeof(Entry) == 32, "one open-list entry in 32 bytes");
-        std::vector<Entry> openStorage;  // (grown from empty, its copies were 2 % of a corridor solve)
-        openStorage.reserve(kReservedOpenEntries);
-        std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open(std::greater<Entry>(),
-                                                                                 std::move(openStorage));
+        struct EntryLess
+        {
+            bool operator()(const Entry &a, const Entry &b) const
+            {
+                return a.f < b.f || (a.f == b.f && a.node < b.node);
+            }
+        };
+        // (reserved: grown from empty, its copies were 2 % of a corridor solve)
+        detail::OpenList<Entry, EntryLess> open(kReservedOpenEntries);
         auto queue = [&](int id)
         {
             auto &n = search->nodes[static_cast<std::size_t>(id)];
@@ -924,7 +928,7 @@ namespace flatlattice
                     "with the plain heuristic",
                     getName().c_str(), expansions_.load() - closestAt);
                 search->prior.reset();
-                open = decltype(open)();
+                open.clear();
                 for (std::size_t i = 0; i < search->nodes.size(); ++i)
                 {
                     auto &n = search->nodes[i];

@@ -13,6 +13,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_lqmt
   test_motion_metrics
   test_occupancy_grid
+  test_open_list
   test_point_cloud
   test_point_cloud_io
   test_polynomial
@@ -34,6 +35,7 @@ endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
 target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
+target_include_directories(test_open_list PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OpenList.h
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -379,8 +379,8 @@ namespace flatlattice
         const double step = speed * T / n;
         if (certified_)
         {
-            if (!(speed > 0.0))
-                return speed == 0.0 && !grid_->blocked(primitive.derivative(0, 0.0));
+            if (!(speed > 0.0))  // at rest: a point, touching what lies within 1 um, as a moving piece
+                return speed == 0.0 && distanceWithin(primitive.derivative(0, 0.0), kSmallestPiece) > kSmallestPiece;
             for (unsigned int i = 0; i < n;)
             {
                 const double t0 = T * i / n, t1 = T * (i + 1) / n;

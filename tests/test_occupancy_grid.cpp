@@ -292,6 +292,17 @@ TEST(OccupancyGrid, PrimitiveLeavingABlockedCellsFaceTouchesIt)
         EXPECT_FALSE(plain.isPrimitiveValid(p));
         EXPECT_FALSE(cached.isPrimitiveValid(p)) << "look " << i;
     }
+    // at rest on the face, or a rounding off it, it touches the cell too (the uncached check used
+    // to look at the point's own cell only, and the cached one at the dilated footprint)
+    for (double off : {0.0, -5e-16, -5e-7})
+    {
+        FlatState rest;
+        rest.p() = s.p() + Vec3(0.0, off, 0.0);
+        const Primitive still(rest, Vec3::Zero(), 0.5, 2, 2);
+        EXPECT_FALSE(plain.isPrimitiveValid(still)) << off;
+        EXPECT_FALSE(cached.isPrimitiveValid(still)) << off;
+        EXPECT_FALSE(cached.isPrimitiveValid(still)) << off;
+    }
     // 2 um below the face it is free
     s.p().y() -= 2e-6;
     const Primitive q(s, Vec3::Zero(), 0.5, 2, 2);

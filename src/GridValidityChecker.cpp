@@ -50,18 +50,60 @@ namespace flatlattice
                 return static_cast<std::size_t>(detail::hashWords(k.data(), k.size()));
             }
         };
+
+        /// value / quantum rounded to the nearest integer; false when that is not representable.
+        /// (Rounded inline: std::llround is a libm call, 17 per look-up; any deterministic rounding
+        /// to the nearest integer makes a key.)
+        bool keyTerm(double value, double quantum, long long &term)
+        {
+            const double x = value / quantum;
+            if (!(std::abs(x) < kMaxKeyTerm))
+                return false;
+            term = x >= 0.0 ? static_cast<long long>(x + 0.5) : -static_cast<long long>(0.5 - x);
+            return true;
+        }
+
+        /// The footprint key of `primitive` starting `place` above its cell's corner: each term
+        /// rounded to kFootprintQuantum of displacement over the primitive. False when a term is
+        /// not representable.
+        bool footprintKey(const Primitive &primitive, const Vec3 &place, FootprintKey &key)
+        {
+            const unsigned int order = primitive.order();
+            const double T = primitive.duration();
+            key.fill(0);
+            std::size_t k = 0;
+            key[k++] = order;
+            std::memcpy(&key[k++], &T, sizeof T);
+            bool representable = true;
+            for (unsigned int a = 0; a < 3; ++a)
+                representable = keyTerm(place[a], kFootprintQuantum, key[k++]) && representable;
+            double factorial = 1.0, power = 1.0;
+            for (unsigned int m = 1; m <= order; ++m)
+            {
+                factorial *= m;
+                power *= T;
+                const Vec3 &value = m < order ? primitive.start().d[m] : primitive.input();
+                for (unsigned int a = 0; a < 3; ++a)
+                    representable = keyTerm(value[a], kFootprintQuantum * factorial / power, key[k++]) && representable;
+            }
+            return representable;
+        }
     }  // namespace
+
+    /// The cells a primitive meets, as offsets of the linear cell index from its start cell's.
+    struct GridValidityChecker::Footprint
+    {
+        std::vector<long long> offsets;    ///< linear index offsets of the cells, from the start cell's
+        Eigen::Vector3i lo, hi;            ///< the cells' bounding box, in cell offsets
+        double reach;                      ///< largest displacement of the path from its start, m
+        std::array<long long, 3> place{};  ///< the key's terms of the start's place in its cell
+    };
 
     /// The footprints (the cells a primitive meets, as offsets of the linear cell index from its
     /// start cell's), by shape and start place; and the keys seen once.
     struct GridValidityChecker::FootprintCache
     {
-        struct Footprint
-        {
-            std::vector<long long> offsets;  ///< linear index offsets of the cells, from the start cell's
-            Eigen::Vector3i lo, hi;          ///< the cells' bounding box, in cell offsets
-            double reach;                    ///< largest displacement of the path from its start, m
-        };
+        using Footprint = GridValidityChecker::Footprint;
 
         explicit FootprintCache(const OccupancyGrid &grid)
           : strides{1, grid.cells().x(), static_cast<long long>(grid.cells().x()) * grid.cells().y()}
@@ -70,8 +112,8 @@ namespace flatlattice
 
         /// The footprint of `primitive` whose start lies `place` (per axis, m) above its cell's lower
         /// corner, in cells of `res` m.
-        std::unique_ptr<const Footprint> compute(const Primitive &primitive, unsigned int dim, const Vec3 &place,
-                                                 double res) const;
+        std::unique_ptr<Footprint> compute(const Primitive &primitive, unsigned int dim, const Vec3 &place,
+                                           double res) const;
 
         /// A cell offset (i, j, k) moves the grid's linear index by i + j nx + k nx ny.
         const std::array<long long, 3> strides;
@@ -91,10 +133,46 @@ namespace flatlattice
             const int id = index.find(hash, [&](int i) { return entries[static_cast<std::size_t>(i)].key == key; });
             return id < 0 ? nullptr : entries[static_cast<std::size_t>(id)].footprint.get();
         }
+        /// The footprint of `key` (that of `primitive` at `place`), computed when it is not cached
+        /// yet: at once, or when `onSecondSight`, only the second time the key is asked for (a shape
+        /// seen once is checked uncached: lattices repeat theirs; other callers may not). Null when
+        /// it is not (yet) computed. Entries are never removed, so a footprint outlives the lock.
+        const Footprint *obtain(const FootprintKey &key, const Primitive &primitive, unsigned int dim,
+                                const Vec3 &place, double res, bool onSecondSight);
         std::unordered_set<FootprintKey, FootprintKeyHash> seen;
     };
 
-    std::unique_ptr<const GridValidityChecker::FootprintCache::Footprint> GridValidityChecker::FootprintCache::compute(
+    const GridValidityChecker::FootprintCache::Footprint *GridValidityChecker::FootprintCache::obtain(
+        const FootprintKey &key, const Primitive &primitive, unsigned int dim, const Vec3 &place, double res,
+        bool onSecondSight)
+    {
+        const std::uint64_t hash = detail::hashWords(key.data(), key.size());
+        {
+            const std::shared_lock<std::shared_mutex> lock(mutex);
+            if (const Footprint *footprint = find(key, hash))
+                return footprint;
+        }
+        const std::unique_lock<std::shared_mutex> lock(mutex);
+        if (const Footprint *footprint = find(key, hash))
+            return footprint;
+        if (entries.size() >= kMaxFootprints)
+            return nullptr;
+        if (onSecondSight)
+        {
+            if (seen.size() >= kMaxFootprints || seen.insert(key).second)
+                return nullptr;
+            seen.erase(key);
+        }
+        auto computed = compute(primitive, dim, place, res);
+        for (unsigned int a = 0; a < 3; ++a)
+            computed->place[a] = key[2 + a];
+        const Footprint *footprint = computed.get();
+        entries.push_back({key, std::move(computed)});
+        index.insert(hash, static_cast<int>(entries.size() - 1));
+        return footprint;
+    }
+
+    std::unique_ptr<GridValidityChecker::FootprintCache::Footprint> GridValidityChecker::FootprintCache::compute(
         const Primitive &primitive, unsigned int dim, const Vec3 &place, double res) const
     {
         const double T = primitive.duration(), d = kFootprintDilation;
@@ -201,89 +279,78 @@ namespace flatlattice
         return cache_->entries.size();
     }
 
-    std::optional<bool> GridValidityChecker::cachedCheck(const Primitive &primitive) const
+    bool GridValidityChecker::locate(const Vec3 &p0, Start &start) const
     {
         const OccupancyGrid &g = *grid_;
-        const unsigned int dim = g.dim();
         const double res = g.resolution();
-        const Vec3 p0 = primitive.start().p();
-        // the start cell and the start's place in it
-        Eigen::Vector3i cell = Eigen::Vector3i::Zero();
-        Vec3 place = Vec3::Zero();
-        std::size_t base = 0;
-        for (unsigned int a = 0; a < dim; ++a)
+        start = Start();
+        for (unsigned int a = 0; a < g.dim(); ++a)
         {
             const double x = (p0[a] - g.origin()[a]) / res;
             const double c = std::floor(x);
             if (!(c >= 0.0 && c < g.cells()[static_cast<int>(a)]))
-                return std::nullopt;  // outside the grid (or not finite): the uncached check says so
-            cell[a] = static_cast<int>(c);
-            place[a] = (x - c) * res;
-            base += static_cast<std::size_t>(cell[a]) * static_cast<std::size_t>(cache_->strides[a]);
+                return false;  // outside the grid (or not finite)
+            start.cell[a] = static_cast<int>(c);
+            start.place[a] = (x - c) * res;
+            start.base += static_cast<std::size_t>(start.cell[a]) * static_cast<std::size_t>(cache_->strides[a]);
         }
-        // the key: each term rounded to kFootprintQuantum of displacement over the primitive
-        const unsigned int order = primitive.order();
-        const double T = primitive.duration();
-        FootprintKey key{};
-        std::size_t k = 0;
-        key[k++] = order;
-        std::memcpy(&key[k++], &T, sizeof T);
-        bool representable = true;
-        auto term = [&](double value, double quantum)
-        {
-            const double x = value / quantum;
-            representable = representable && std::abs(x) < kMaxKeyTerm;
-            // rounded inline (std::llround is a libm call, 17 per look-up): any deterministic
-            // rounding to the nearest integer makes a key
-            return !representable ? 0LL : x >= 0.0 ? static_cast<long long>(x + 0.5) : -static_cast<long long>(0.5 - x);
-        };
-        for (unsigned int a = 0; a < 3; ++a)
-            key[k++] = term(place[a], kFootprintQuantum);
-        double factorial = 1.0, power = 1.0;
-        for (unsigned int m = 1; m <= order; ++m)
-        {
-            factorial *= m;
-            power *= T;
-            const Vec3 &value = m < order ? primitive.start().d[m] : primitive.input();
-            for (unsigned int a = 0; a < 3; ++a)
-                key[k++] = term(value[a], kFootprintQuantum * factorial / power);
-        }
-        if (!representable)
-            return std::nullopt;
+        return true;
+    }
 
-        const std::uint64_t hash = detail::hashWords(key.data(), key.size());
-        const FootprintCache::Footprint *footprint = nullptr;
-        {
-            const std::shared_lock<std::shared_mutex> lock(cache_->mutex);
-            footprint = cache_->find(key, hash);
-        }
+    std::optional<bool> GridValidityChecker::cachedCheck(const Primitive &primitive) const
+    {
+        Start start;
+        FootprintKey key;
+        if (!locate(primitive.start().p(), start) || !footprintKey(primitive, start.place, key))
+            return std::nullopt;  // the uncached check answers
+        const Footprint *footprint =
+            cache_->obtain(key, primitive, grid_->dim(), start.place, grid_->resolution(), true);
         if (footprint == nullptr)
-        {
-            const std::unique_lock<std::shared_mutex> lock(cache_->mutex);
-            footprint = cache_->find(key, hash);
-            if (footprint == nullptr)
-            {
-                // a shape seen once is checked uncached (lattices repeat theirs; other callers may not)
-                if (cache_->entries.size() >= kMaxFootprints || cache_->seen.size() >= kMaxFootprints ||
-                    cache_->seen.insert(key).second)
-                    return std::nullopt;
-                cache_->seen.erase(key);
-                auto computed = cache_->compute(primitive, dim, place, res);
-                footprint = computed.get();
-                cache_->entries.push_back({key, std::move(computed)});
-                cache_->index.insert(hash, static_cast<int>(cache_->entries.size() - 1));
-            }
-        }
-        // entries are never removed, so the footprint outlives the lock
-        if (g.clearanceAt(base) > footprint->reach + kFootprintDilation)
+            return std::nullopt;
+        return footprintFree(*footprint, start);
+    }
+
+    bool GridValidityChecker::footprintFree(const Footprint &footprint, const Start &start) const
+    {
+        const OccupancyGrid &g = *grid_;
+        if (g.clearanceAt(start.base) > footprint.reach + kFootprintDilation)
             return true;
-        for (unsigned int a = 0; a < dim; ++a)
-            if (cell[a] + footprint->lo[a] < 0 || cell[a] + footprint->hi[a] >= g.cells()[static_cast<int>(a)])
+        for (unsigned int a = 0; a < g.dim(); ++a)
+            if (start.cell[a] + footprint.lo[a] < 0 ||
+                start.cell[a] + footprint.hi[a] >= g.cells()[static_cast<int>(a)])
                 return false;  // a cell of the footprint lies outside the grid
-        for (long long offset : footprint->offsets)
-            if (g.occupiedAt(static_cast<std::size_t>(static_cast<long long>(base) + offset)))
+        for (long long offset : footprint.offsets)
+            if (g.occupiedAt(static_cast<std::size_t>(static_cast<long long>(start.base) + offset)))
                 return false;
         return true;
+    }
+
+    const void *GridValidityChecker::shapeToken(const Primitive &primitive) const
+    {
+        if (!cache_)
+            return nullptr;
+        Start start;
+        FootprintKey key;
+        if (!locate(primitive.start().p(), start) || !footprintKey(primitive, start.place, key))
+            return nullptr;
+        return cache_->obtain(key, primitive, grid_->dim(), start.place, grid_->resolution(), false);
+    }
+
+    std::optional<bool> GridValidityChecker::isTranslatedValid(const void *token, const Vec3 &p0) const
+    {
+        if (token == nullptr || !cache_)
+            return std::nullopt;
+        const auto &footprint = *static_cast<const Footprint *>(token);
+        Start start;
+        if (!locate(p0, start))
+            return std::nullopt;
+        for (unsigned int a = 0; a < grid_->dim(); ++a)
+        {
+            long long term = 0;
+            if (!keyTerm(start.place[a], kFootprintQuantum, term) || term != footprint.place[a])
+                return std::nullopt;  // another place in the cell: another footprint
+        }
+        return footprintFree(footprint, start);
     }
 
     bool GridValidityChecker::isValid(const ompl::base::State *state) const

@@ -113,6 +113,11 @@ namespace flatlattice
             {
                 return whole_->isPrimitiveValid(primitive);
             }
+            const void *shapeToken(const Primitive &primitive) const override { return whole_->shapeToken(primitive); }
+            std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override
+            {
+                return whole_->isTranslatedValid(token, start);
+            }
 
         private:
             const PrimitiveValidityChecker *whole_;
@@ -130,6 +135,7 @@ namespace flatlattice
             int parent;
             int control;
             bool closed;
+            int shape;             // its first child in shapeChildren once expanded (-1: none)
             double t;              // time along the best path found so far (the hierarchical heuristic uses it)
             bool exact;            // h is the heuristic, not yet only its quick lower bound (see `lazy`)
             unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
@@ -172,6 +178,9 @@ namespace flatlattice
             bool withinLimits;
             std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
             FlatState end;                ///< the end state from position 0
+            /// the checker's shapeToken(), asked for when the child is first checked
+            const void *token = nullptr;
+            bool tokenAsked = false;
         };
         std::unordered_map<Key, std::size_t, KeyHash> shapes;  ///< derivative coordinates -> first child
         std::vector<ShapeChild> shapeChildren;                 ///< |U| per shape, in the order of U
@@ -801,25 +810,25 @@ namespace flatlattice
         }
 
         // The children's shape of a state (null when the search is not anchored or the cache is full).
-        auto shapeOf = [&](const Key &key, const FlatState &s) -> const Search::ShapeChild *
+        auto shapeOf = [&](const Key &key, const FlatState &s) -> int
         {
             if (!search->anchored)
-                return nullptr;
+                return -1;
             Key shapeKey = key;
             for (unsigned int a = 0; a < 3; ++a)
                 shapeKey[a] = 0;  // the position's coordinates (the step count is 0 when anchored)
             const auto it = search->shapes.find(shapeKey);
             if (it != search->shapes.end())
-                return &search->shapeChildren[it->second];
+                return static_cast<int>(it->second);
             if ((search->shapeChildren.size() + search->U.size()) * sizeof(Search::ShapeChild) > kMaxShapeCacheBytes)
-                return nullptr;
+                return -1;
             FlatState origin = s;
             origin.p().setZero();
             const std::size_t first = search->shapeChildren.size();
             for (std::size_t c = 0; c < search->U.size(); ++c)
             {
                 const Primitive q(origin, search->U[c], tau_, order_, dim_);
-                Search::ShapeChild child{withinLimits(q), {}, {}, q.end()};
+                Search::ShapeChild child{withinLimits(q), {}, {}, q.end(), nullptr, false};
                 Vec3 lo, hi;
                 q.range(0, lo, hi);
                 for (unsigned int a = 0; a < 3; ++a)
@@ -834,7 +843,27 @@ namespace flatlattice
                 search->shapeChildren.push_back(child);
             }
             search->shapes.emplace(shapeKey, first);
-            return &search->shapeChildren[first];
+            return static_cast<int>(first);
+        };
+
+        // A candidate's check: translated through its shape's token when the checker has one (the
+        // shape's work done once per search, not once per candidate), else the primitive in full.
+        auto candidateValid = [&](const Search::Node &parent, int control, bool inside)
+        {
+            const std::size_t c = static_cast<std::size_t>(control);
+            if (inside && wholeChecker_ != nullptr)
+            {
+                Search::ShapeChild &child = search->shapeChildren[static_cast<std::size_t>(parent.shape) + c];
+                if (!child.tokenAsked)
+                {
+                    child.tokenAsked = true;
+                    child.token = wholeChecker_->shapeToken(Primitive(parent.s, search->U[c], tau_, order_, dim_));
+                }
+                if (child.token != nullptr)
+                    if (const std::optional<bool> answer = wholeChecker_->isTranslatedValid(child.token, parent.s.p()))
+                        return *answer;
+            }
+            return primitiveValid(Primitive(parent.s, search->U[c], tau_, order_, dim_), scratch, inside);
         };
 
         // A* expands each state once only when the heuristic is consistent. The LQMT bounds are
@@ -893,7 +922,8 @@ namespace flatlattice
             const bool quick = lazy && !search->prior;
             const double q = quick ? quickHeuristic(e) : 0.0;
             const int id = static_cast<int>(search->nodes.size());
-            search->nodes.push_back({e, key, g, quick ? q : heuristic(e, t), parent, control, false, t, !quick, 0, q});
+            search->nodes.push_back(
+                {e, key, g, quick ? q : heuristic(e, t), parent, control, false, -1, t, !quick, 0, q});
             search->index.insert(hash, id);
             return id;
         };
@@ -952,8 +982,7 @@ namespace flatlattice
                 // checked first: a candidate that fails costs no heuristic
                 const int parentId = static_cast<int>(top.link);
                 const auto &parent = search->nodes[static_cast<std::size_t>(parentId)];
-                const Primitive p(parent.s, search->U[static_cast<std::size_t>(top.control)], tau_, order_, dim_);
-                if (!primitiveValid(p, scratch, top.inside))
+                if (!candidateValid(parent, top.control, top.inside))
                     continue;
                 node.g = top.g;
                 node.parent = parentId;
@@ -992,7 +1021,10 @@ namespace flatlattice
             }
             const Key key = search->nodes[current].key;
             const double g = search->nodes[current].g;
-            const Search::ShapeChild *shape = shapeOf(key, s);
+            const int shapeIndex = shapeOf(key, s);
+            search->nodes[current].shape = shapeIndex;
+            const Search::ShapeChild *shape =
+                shapeIndex < 0 ? nullptr : &search->shapeChildren[static_cast<std::size_t>(shapeIndex)];
             // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
             Key carried{};
             long long maxCarried = 0;

@@ -999,6 +999,131 @@ TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
 
 namespace
 {
+    /// The disc check with shape tokens: a shape's 21 instants as offsets from its start, checked
+    /// wherever the planner moves it. Counts the tokens made and the checks of each kind.
+    class TokenDiscChecker : public CountingDiscChecker
+    {
+    public:
+        using CountingDiscChecker::CountingDiscChecker;
+        const void *shapeToken(const flatlattice::Primitive &p) const override
+        {
+            auto shape = std::make_unique<Shape>();
+            shape->start = p.start();
+            shape->input = p.input();
+            for (int i = 0; i <= 20; ++i)
+                shape->offsets.push_back(p.derivative(0, p.duration() * i / 20.0) - p.start().p());
+            const std::lock_guard<std::mutex> lock(mutex_);
+            shapes_.push_back(std::move(shape));
+            return shapes_.back().get();
+        }
+        std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override
+        {
+            const auto &shape = *static_cast<const Shape *>(token);
+            {
+                const std::lock_guard<std::mutex> lock(mutex_);
+                ++translated_;
+            }
+            for (const Vec3 &d : shape.offsets)
+                if (!isFree(start + d))
+                    return false;
+            return true;
+        }
+        std::size_t tokens() const { return shapes_.size(); }
+        std::size_t translated() const { return translated_; }
+        /// Whether two tokens were made for one shape (the planner asks once per shape and input).
+        bool tokenAskedTwice() const
+        {
+            for (std::size_t i = 0; i < shapes_.size(); ++i)
+                for (std::size_t j = 0; j < i; ++j)
+                {
+                    bool same = (shapes_[i]->input - shapes_[j]->input).norm() < 1e-12;
+                    for (unsigned int m = 1; m < flatlattice::kMaxOrder; ++m)
+                        same = same && (shapes_[i]->start.d[m] - shapes_[j]->start.d[m]).norm() < 1e-9;
+                    if (same)
+                        return true;
+                }
+            return false;
+        }
+
+    private:
+        struct Shape
+        {
+            FlatState start;
+            Vec3 input;
+            std::vector<Vec3> offsets;
+        };
+        bool isFree(const Vec3 &p) const
+        {
+            auto state = si_->allocState();
+            flatlattice::FlatState f;
+            f.p() = p;
+            flatlattice::writeFlatState(si_->getStateSpace().get(), f, state);
+            const bool free = isValid(state);
+            si_->freeState(state);
+            return free;
+        }
+        mutable std::mutex mutex_;
+        mutable std::vector<std::unique_ptr<Shape>> shapes_;
+        mutable std::size_t translated_ = 0;
+    };
+}  // namespace
+
+TEST(LatticePlanner, ChecksAShapeFromManyStartsThroughItsToken)
+{
+    // A checker with shape tokens gets the same plans as without them, each of its shapes is
+    // asked for once, and nearly every check goes through a token.
+    flatlattice::test::Random rng(2025);
+    int solved = 0;
+    for (int trial = 0; trial < 10; ++trial)
+    {
+        Obstacles obstacles;
+        for (int i = 0; i < 6; ++i)
+            obstacles.balls.push_back({rng.vector(3.0, 2), rng.uniform(0.3, 0.8)});
+        const Vec3 start(-3.5, rng.uniform(-3.0, 3.0), 0.0), goal(3.5, rng.uniform(-3.0, 3.0), 0.0);
+        if (!obstacles.free(start) || !obstacles.free(goal))
+            continue;
+        const unsigned int order = 2 + static_cast<unsigned int>(trial % 2);
+        auto plan = [&](const std::shared_ptr<CountingDiscChecker> &checker, const ob::SpaceInformationPtr &si)
+        {
+            si->setStateValidityChecker(checker);
+            si->setup();
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            setStartGoal(si, pdef, start, goal, 0.4);
+            auto planner = std::make_unique<LatticePlanner>(si);
+            planner->setTau(0.5);
+            planner->setUMax(1.0);
+            planner->setRho(10.0);
+            planner->setProblemDefinition(pdef);
+            planner->setup();
+            const auto status = planner->solve(neverTerminate());
+            return std::make_pair(status == ob::PlannerStatus::EXACT_SOLUTION, std::move(planner));
+        };
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.0, 1.0, 1.0});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 0));
+        auto plainSi = std::make_shared<ob::SpaceInformation>(space),
+             tokenSi = std::make_shared<ob::SpaceInformation>(space);
+        auto plainChecker = std::make_shared<CountingDiscChecker>(plainSi, obstacles);
+        auto tokenChecker = std::make_shared<TokenDiscChecker>(tokenSi, obstacles);
+        const auto [plainSolved, plainPlanner] = plan(plainChecker, plainSi);
+        const auto [tokenSolved, tokenPlanner] = plan(tokenChecker, tokenSi);
+        ASSERT_EQ(plainSolved, tokenSolved) << "trial " << trial;
+        EXPECT_EQ(plainPlanner->expansions(), tokenPlanner->expansions()) << "trial " << trial;
+        if (!plainSolved)
+            continue;
+        ++solved;
+        EXPECT_NEAR(plainPlanner->getTrajectory()->cost(10.0), tokenPlanner->getTrajectory()->cost(10.0), 1e-9)
+            << "trial " << trial;
+        EXPECT_FALSE(tokenChecker->tokenAskedTwice()) << "trial " << trial;
+        EXPECT_GT(tokenChecker->translated(), 0u);
+        // whole primitives only where a token cannot be used (a box near the bounds, or none)
+        EXPECT_LT(tokenChecker->checks(), plainChecker->checks() / 4) << "trial " << trial;
+        EXPECT_GE(tokenChecker->translated() + tokenChecker->checks(), plainChecker->checks());
+    }
+    EXPECT_GE(solved, 5);
+}
+
+namespace
+{
     class NotARegion : public ob::Goal
     {
     public:

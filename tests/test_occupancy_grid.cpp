@@ -259,6 +259,75 @@ namespace
     }
 }  // namespace
 
+namespace
+{
+    /// A shape's token, moved by whole cells (the same place in the cell) and by arbitrary offsets:
+    /// wherever the token answers, it is the uncached certified answer for the moved primitive;
+    /// it answers nearly every whole-cell move inside the grid and (nearly) no move to another place.
+    void expectTokenEqualsUncached(const std::shared_ptr<const OccupancyGrid> &grid,
+                                   const ompl::base::SpaceInformationPtr &si, unsigned int order)
+    {
+        const flatlattice::GridValidityChecker cached(si, grid), plain(si, grid, uncached());
+        flatlattice::test::Random rng(24);
+        const unsigned int dim = grid->dim();
+        const auto prims = latticePrimitives(rng, *grid, order, 300);
+        int answered = 0, blocked = 0, free = 0, wholeInside = 0, wholeAnswered = 0;
+        for (const Primitive &q : prims)
+        {
+            const void *token = cached.shapeToken(q);
+            ASSERT_NE(token, nullptr);
+            EXPECT_EQ(plain.shapeToken(q), nullptr);
+            EXPECT_FALSE(plain.isTranslatedValid(token, q.start().p()).has_value());
+            for (int move = 0; move < 40; ++move)
+            {
+                const bool wholeCells = move % 2 == 0;
+                FlatState s = q.start();
+                for (unsigned int a = 0; a < dim; ++a)
+                {
+                    const int cells = grid->cells()[static_cast<int>(a)] / 4;  // mostly inside the grid
+                    s.p()[a] += wholeCells ? grid->resolution() * rng.integer(-cells, cells)
+                                           : rng.uniform(-cells, cells) * grid->resolution();
+                }
+                const Primitive moved(s, q.input(), q.duration(), q.order(), dim);
+                const std::optional<bool> answer = cached.isTranslatedValid(token, s.p());
+                bool inside = true;
+                for (unsigned int a = 0; a < dim; ++a)
+                    inside = inside && s.p()[a] > grid->origin()[a] && s.p()[a] < grid->upper()[a];
+                wholeInside += wholeCells && inside;
+                if (!answer)
+                    continue;
+                ++answered;
+                wholeAnswered += wholeCells;
+                const bool expected = plain.isPrimitiveValid(moved);
+                ASSERT_EQ(*answer, expected)
+                    << "move " << move << " from " << q.start().p().transpose() << " to " << s.p().transpose();
+                blocked += !expected;
+                free += expected;
+            }
+        }
+        EXPECT_GT(blocked, 300);
+        EXPECT_GT(free, 300);
+        // a whole-cell move keeps the place but for rounding (a start on a cell's face may round
+        // into the next cell); arbitrary offsets land elsewhere in their cells
+        EXPECT_GT(wholeAnswered, 0.8 * wholeInside);
+        EXPECT_LT(answered - wholeAnswered, 10);
+        ::testing::Test::RecordProperty("answered", answered);
+        ::testing::Test::RecordProperty("blocked", blocked);
+    }
+}  // namespace
+
+TEST(OccupancyGrid, ShapeTokenGivesTheUncachedAnswerWhereverItApplies)
+{
+    const CorridorPrimitives corridor;
+    expectTokenEqualsUncached(corridor.grid, corridor.si, 2);
+    flatlattice::test::Random rng(25);
+    const auto grid = std::make_shared<const OccupancyGrid>(
+        OccupancyGrid::load(writeGrid("token3", randomGrid3d(rng, 40, 36, 30, 0.04))));
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+    space->setPositionBounds(grid->origin(), grid->upper());
+    expectTokenEqualsUncached(grid, std::make_shared<ompl::base::SpaceInformation>(space), 3);
+}
+
 TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerOnTheCorridor)
 {
     const CorridorPrimitives corridor;

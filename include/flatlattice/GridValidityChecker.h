@@ -72,6 +72,12 @@ namespace flatlattice
         /// The grid's clearance bound at the state's position (a lower bound on the distance).
         double clearance(const ompl::base::State *state) const override;
         bool isPrimitiveValid(const Primitive &primitive) const override;
+        /// The primitive's footprint (computed now when it is not cached yet), or null without the
+        /// footprint cache or when the primitive cannot be keyed (outside the grid, huge terms).
+        /// Its answers are cachedCheck's for the primitive moved to starts with the same place in
+        /// their cells (to the key's rounding); elsewhere isTranslatedValid() returns nothing.
+        const void *shapeToken(const Primitive &primitive) const override;
+        std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override;
 
         const OccupancyGrid &grid() const { return *grid_; }
         double spacing() const { return spacing_; }
@@ -80,8 +86,20 @@ namespace flatlattice
 
     private:
         struct FootprintCache;
+        struct Footprint;
         /// The certified answer through the footprint cache, or nothing when it has none (yet).
         std::optional<bool> cachedCheck(const Primitive &primitive) const;
+        /// Where a primitive starts: its cell, its place in the cell (m per axis), the cell's
+        /// linear index; false outside the grid or not finite.
+        struct Start
+        {
+            Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+            Vec3 place = Vec3::Zero();
+            std::size_t base = 0;
+        };
+        bool locate(const Vec3 &p0, Start &start) const;
+        /// The footprint's cells are free when it starts at `start` (and inside the grid).
+        bool footprintFree(const Footprint &footprint, const Start &start) const;
 
         bool pieceFree(const Primitive &primitive, double t0, double t1, double speed, int depth) const;
         /// pieceFree once the grid's bound at the middle pm (radius r) has not cleared the piece.

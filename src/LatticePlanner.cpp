@@ -70,8 +70,12 @@ namespace flatlattice
         /// Open-list entries reserved up front (grown as needed): the corridor's A* queues 2,077, at
         /// most 1,123 at once (32 bytes each).
         constexpr std::size_t kReservedOpenEntries = 2048;
-        /// Slack of the cached bounding box against the position bounds (relative to the position):
-        /// it covers the rounding of p + (box at p = 0) against the box at p.
+        /// Inside an expansion the termination condition is polled before every this many
+        /// successors (and before each expansion): a poll is a call through std::function, 2.5 % of
+        /// a corridor solve when it was made before every successor.
+        constexpr std::size_t kTerminationStride = 8;
+        /// Slack of the cached bounding box against the position bounds (relative to the position and
+        /// the bound): it covers the rounding of p + (box at p = 0) against the box at p.
         constexpr double kShapeBoxSlack = 1e-9;
 
         /// kBinomial[n][k] = C(n, k) for n <= 4.
@@ -128,6 +132,22 @@ namespace flatlattice
     {
         struct Node
         {
+            Node(const FlatState &state, const Key &k, double cost, double heuristic, int from, int input, double time,
+                 bool exactHeuristic, double quickBound)
+              : s(state)
+              , key(k)
+              , g(cost)
+              , h(heuristic)
+              , parent(from)
+              , control(input)
+              , closed(false)
+              , shape(-1)
+              , t(time)
+              , exact(exactHeuristic)
+              , version(0)
+              , quick(quickBound)
+            {
+            }
             FlatState s;
             Key key;
             double g;
@@ -793,6 +813,10 @@ namespace flatlattice
         // axis, once per expansion) plus an offset of its input alone: z on every derivative, 1 on
         // the step count when not anchored. The hash's sum is linear, so the offset's share of it
         // is computed here once per input too.
+        const std::size_t inputs = search->U.size();
+        std::vector<double> inputCosts(inputs);
+        for (std::size_t c = 0; c < inputs; ++c)
+            inputCosts[c] = primitiveCost(search->U[c]);
         std::vector<Key> childOffsets(search->U.size(), Key{});
         std::vector<std::uint64_t> childOffsetHashes(search->U.size());
         long long maxOffset = 0;
@@ -922,8 +946,7 @@ namespace flatlattice
             const bool quick = lazy && !search->prior;
             const double q = quick ? quickHeuristic(e) : 0.0;
             const int id = static_cast<int>(search->nodes.size());
-            search->nodes.push_back(
-                {e, key, g, quick ? q : heuristic(e, t), parent, control, false, -1, t, !quick, 0, q});
+            search->nodes.emplace_back(e, key, g, quick ? q : heuristic(e, t), parent, control, t, !quick, q);
             search->index.insert(hash, id);
             return id;
         };
@@ -1040,9 +1063,18 @@ namespace flatlattice
             carried[kKeySize - 1] = key[kKeySize - 1];
             const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset;
             const std::uint64_t carriedHash = detail::hashSum(carried.data(), kKeySize);
-            for (std::size_t c = 0; c < search->U.size(); ++c)
+            // a cached box from here lies within the bounds when it lies within these (the slack
+            // covers the rounding of p + box against the box at p, and of these differences)
+            Vec3 boxLow, boxHigh;
+            for (unsigned int a = 0; a < dim_; ++a)
             {
-                if (ptc())
+                const double scale = 1.0 + std::abs(s.p()[a]);
+                boxLow[a] = positionLow_[a] - s.p()[a] + kShapeBoxSlack * (scale + std::abs(positionLow_[a]));
+                boxHigh[a] = positionHigh_[a] - s.p()[a] - kShapeBoxSlack * (scale + std::abs(positionHigh_[a]));
+            }
+            for (std::size_t c = 0; c < inputs; ++c)
+            {
+                if (c % kTerminationStride == 0 && c > 0 && ptc())
                 {
                     stopped = true;
                     break;
@@ -1057,16 +1089,13 @@ namespace flatlattice
                     continue;
                 const std::uint64_t nextHash = detail::hashMix(carriedHash + childOffsetHashes[c]);
                 const int known = search->find(next, nextHash);
-                const double cost = primitiveCost(search->U[c]);
+                const double cost = inputCosts[c];
                 if (known >= 0 && ((search->nodes[known].closed && !reopen) || search->nodes[known].g <= g + cost))
                     continue;
                 bool inside = shape != nullptr;  // the cached box lies within the bounds
                 for (unsigned int a = 0; inside && a < dim_; ++a)
-                {
-                    const double slack = kShapeBoxSlack * (1.0 + std::abs(s.p()[a]));
-                    inside = s.p()[a] + static_cast<double>(shape[c].lo[a]) - slack >= positionLow_[a] &&
-                             s.p()[a] + static_cast<double>(shape[c].hi[a]) + slack <= positionHigh_[a];
-                }
+                    inside = static_cast<double>(shape[c].lo[a]) >= boxLow[a] &&
+                             static_cast<double>(shape[c].hi[a]) <= boxHigh[a];
                 if (shape != nullptr && lazyEdges)
                 {
                     int id = known;

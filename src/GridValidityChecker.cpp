@@ -93,9 +93,13 @@ namespace flatlattice
     /// The cells a primitive meets, as offsets of the linear cell index from its start cell's.
     struct GridValidityChecker::Footprint
     {
-        std::vector<long long> offsets;    ///< linear index offsets of the cells, from the start cell's
-        Eigen::Vector3i lo, hi;            ///< the cells' bounding box, in cell offsets
-        double reach;                      ///< largest displacement of the path from its start, m
+        std::vector<long long> offsets;  ///< linear index offsets of the cells, from the start cell's
+        Eigen::Vector3i lo, hi;          ///< the cells' bounding box, in cell offsets
+        double reach;                    ///< largest displacement of the path from its start, m
+        /// the cell of the path's middle p(T/2), as an offset from the start cell (linear), and the
+        /// largest displacement of the path from p(T/2), m
+        long long middleOffset = 0;
+        double middleReach = 0.0;
         std::array<long long, 3> place{};  ///< the key's terms of the start's place in its cell
     };
 
@@ -245,6 +249,17 @@ namespace flatlattice
             footprint->offsets.push_back(cell.x() * strides[0] + cell.y() * strides[1] + cell.z() * strides[2]);
         }
         footprint->reach = std::sqrt(reach2);
+        // the same from the middle, about half the reach: a second look-up that clears many
+        // primitives the start's clearance does not
+        double middle2 = 0.0;
+        for (unsigned int a = 0; a < dim; ++a)
+        {
+            const double ym = y[a](0.5 * T);  // the middle's height above the start cell's corner
+            const double pm = p0[a] - place[a] + ym;
+            middle2 += std::pow(std::max(pm - lo[a], hi[a] - pm), 2);
+            footprint->middleOffset += static_cast<long long>(std::floor(ym / res)) * strides[a];
+        }
+        footprint->middleReach = std::sqrt(middle2);
         return footprint;
     }
 
@@ -319,6 +334,10 @@ namespace flatlattice
             if (start.cell[a] + footprint.lo[a] < 0 ||
                 start.cell[a] + footprint.hi[a] >= g.cells()[static_cast<int>(a)])
                 return false;  // a cell of the footprint lies outside the grid
+        // (the middle's cell is one of the footprint's, so within the grid)
+        if (g.clearanceAt(static_cast<std::size_t>(static_cast<long long>(start.base) + footprint.middleOffset)) >
+            footprint.middleReach + kFootprintDilation)
+            return true;
         for (long long offset : footprint.offsets)
             if (g.occupiedAt(static_cast<std::size_t>(static_cast<long long>(start.base) + offset)))
                 return false;

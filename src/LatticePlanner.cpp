@@ -133,7 +133,7 @@ namespace flatlattice
         struct Node
         {
             Node(const FlatState &state, const Key &k, double cost, double heuristic, int from, int input, double time,
-                 bool exactHeuristic, double quickBound)
+                 bool exactHeuristic, double leastTime)
               : s(state)
               , key(k)
               , g(cost)
@@ -145,7 +145,7 @@ namespace flatlattice
               , t(time)
               , exact(exactHeuristic)
               , version(0)
-              , quick(quickBound)
+              , tMin(leastTime)
             {
             }
             FlatState s;
@@ -159,7 +159,7 @@ namespace flatlattice
             double t;              // time along the best path found so far (the hierarchical heuristic uses it)
             bool exact;            // h is the heuristic, not yet only its quick lower bound (see `lazy`)
             unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
-            double quick;          // the quick lower bound of h (with the lazy heuristic)
+            double tMin;           // the least duration to the goal's box (the lazy heuristic's quick bound / rho)
         };
 
         Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
@@ -763,16 +763,17 @@ namespace flatlattice
             search->prior = priorFor(start, search->goal, search->radius, ptc);
         // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
         // on the plain heuristic below, at about an eighth of its instructions
-        auto quickHeuristic = [&](const FlatState &s)
-        { return rho_ * search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
-        // the plain heuristic, given the quick bound of s
-        auto plainHeuristic = [&](const FlatState &s, double quick)
+        auto leastTime = [&](const FlatState &s)
+        { return search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
+        // the plain heuristic, given the least duration to the box of s
+        auto plainHeuristic = [&](const FlatState &s, double tMin)
         {
+            const double quick = rho_ * tMin;
             // admissible LQMT bound to the goal ball or box, target derivatives free; never below
             // the quick bound (the relaxed effort may be negative)
             if (goalPerAxis_)
-                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_));
-            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius));
+                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_, tMin));
+            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius, tMin));
         };
         auto heuristic = [&](const FlatState &s, double t)
         {
@@ -785,7 +786,7 @@ namespace flatlattice
                 return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
                        rho_ * (search->prior->duration() - t);
             }
-            return plainHeuristic(s, quickHeuristic(s));
+            return plainHeuristic(s, leastTime(s));
         };
 
         // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
@@ -944,9 +945,10 @@ namespace flatlattice
             [&](const FlatState &e, const Key &key, std::uint64_t hash, double g, int parent, int control, double t)
         {
             const bool quick = lazy && !search->prior;
-            const double q = quick ? quickHeuristic(e) : 0.0;
+            const double tMin = quick ? leastTime(e) : 0.0;
             const int id = static_cast<int>(search->nodes.size());
-            search->nodes.emplace_back(e, key, g, quick ? q : heuristic(e, t), parent, control, t, !quick, q);
+            search->nodes.emplace_back(e, key, g, quick ? rho_ * tMin : heuristic(e, t), parent, control, t, !quick,
+                                       tMin);
             search->index.insert(hash, id);
             return id;
         };
@@ -1018,10 +1020,10 @@ namespace flatlattice
             {
                 if (!node.exact)
                 {
-                    node.h = plainHeuristic(node.s, node.quick);  // (only states made without a prior wait)
+                    node.h = plainHeuristic(node.s, node.tMin);  // (only states made without a prior wait)
                     node.exact = true;
                 }
-                if (node.h > node.quick)
+                if (node.h > rho_ * node.tMin)
                 {
                     queue(current);  // (a candidate that passed is now the node's checked entry)
                     continue;

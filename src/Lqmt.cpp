@@ -175,6 +175,12 @@ namespace flatlattice
     double Lqmt::costToBall(const FlatState &from, const Vec3 &centre, double radius) const
     {
         detail::requireNonNegative("goal radius", radius);
+        return costToBall(from, centre, radius, timeToBox(from, centre, radius, 3));
+    }
+
+    double Lqmt::costToBall(const FlatState &from, const Vec3 &centre, double radius, double tMin) const
+    {
+        detail::requireNonNegative("goal radius", radius);
         const Vec3 dp = centre - from.p();
         const double e0 = dp.norm();
         if (e0 <= radius)
@@ -182,7 +188,6 @@ namespace flatlattice
         FlatState target;
         target.p() = centre;
         const auto c = coefficients(from, target, 0);
-        const double tMin = timeToBox(from, centre, radius, 3);
         if (radius == 0.0)
             return minimize(c, tMin).cost;
         const double w = freeEndWeight();
@@ -218,11 +223,18 @@ namespace flatlattice
     {
         detail::requireNonNegative("goal half-width", halfWidth);
         detail::requireRange("dimension", dim, 1, 3);
+        return costToBox(from, centre, halfWidth, dim, timeToBox(from, centre, halfWidth, dim));
+    }
+
+    double Lqmt::costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim,
+                           double tMin) const
+    {
+        detail::requireNonNegative("goal half-width", halfWidth);
+        detail::requireRange("dimension", dim, 1, 3);
         const Vec3 dp = centre - from.p();
         const double far = maxAbs(dp, dim);
         if (far <= halfWidth)
             return 0.0;
-        const double tMin = timeToBox(from, centre, halfWidth, dim);
         // per axis a: c^a_n, the coefficients of |c_a - d_a(T)|^2 (times w) over T^{2k-1}
         std::array<Vec3, 2 * kMaxOrder> z;
         z[0] = dp;

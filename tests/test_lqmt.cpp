@@ -532,3 +532,28 @@ TEST(Lqmt, FreeEndEffortWeightIsTheClosedForm)
                     weights[order - 1], 1e-9);
     }
 }
+
+TEST(Lqmt, BoundsGivenTheLeastDurationAreTheSameBitForBit)
+{
+    // the planner hands costToBox and costToBall the timeToBox it computed for its quick bound
+    flatlattice::test::Random rng(811);
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        const Lqmt lqmt(order, rng.uniform(1.0, 100.0), Vec3::Constant(rng.uniform(1.0, 5.0)),
+                        Vec3::Constant(order >= 2 ? rng.uniform(1.0, 5.0) : std::numeric_limits<double>::infinity()));
+        int positive = 0;
+        for (int trial = 0; trial < 200; ++trial)
+        {
+            const unsigned int dim = rng.integer(2, 3);
+            const FlatState from = rng.state(order, dim, 1.5);
+            const Vec3 centre = from.p() + rng.vector(4.0, dim);
+            const double h = trial % 10 == 0 ? 0.0 : rng.uniform(0.05, 1.5);
+            const double box = lqmt.costToBox(from, centre, h, dim);
+            EXPECT_EQ(lqmt.costToBox(from, centre, h, dim, lqmt.timeToBox(from, centre, h, dim)), box);
+            const double ball = lqmt.costToBall(from, centre, h);
+            EXPECT_EQ(lqmt.costToBall(from, centre, h, lqmt.timeToBox(from, centre, h, 3)), ball);
+            positive += box > 0.0 && ball > 0.0;
+        }
+        EXPECT_GT(positive, 150) << "order " << order;
+    }
+}

@@ -90,6 +90,9 @@ namespace flatlattice
         /// distance |c - p|, then the drift's distance |c - d(T1)| at the duration T1 that minimised the first bound.
         /// Returns 0 inside the ball.
         double costToBall(const FlatState &from, const Vec3 &centre, double radius) const;
+        /// costToBall() given `tMin` = timeToBox(from, centre, radius, 3), for a caller that has it
+        /// already (the same value, bit for bit, when it is that).
+        double costToBall(const FlatState &from, const Vec3 &centre, double radius, double tMin) const;
 
         /// @brief A lower bound on the LQMT cost from `from` to any position whose first `dim`
         /// coordinates lie within `halfWidth` of `centre`'s (per axis: the box of a per-axis goal
@@ -101,6 +104,10 @@ namespace flatlattice
         /// along its one direction; the ball circumscribing the box (radius h sqrt(dim)) is far
         /// looser where one axis dominates. T >= timeToBox(from, c, h, dim). Returns 0 inside.
         double costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const;
+        /// costToBox() given `tMin` = timeToBox(from, centre, halfWidth, dim), for a caller that has
+        /// it already (the same value, bit for bit, when it is that).
+        double costToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim,
+                         double tMin) const;
 
     private:
         struct Term

@@ -108,6 +108,12 @@ namespace flatlattice
             if (std::isnan(aMax[a]) || aMax[a] <= 0.0)
                 detail::fail("a_max", "> 0 (or +infinity for no limit)", aMax[a]);
         }
+        finiteLimits_ = vMax.allFinite() && aMax.allFinite();
+        for (int a = 0; a < 3; ++a)
+        {
+            inverseV_[a] = 1.0 / vMax[a];
+            halfInverseA_[a] = 0.5 / aMax[a];
+        }
         for (const TableRow &r : kTable)
             if (static_cast<unsigned int>(r.order) == order)
                 terms_[static_cast<std::size_t>(r.fixed)].push_back(
@@ -123,6 +129,25 @@ namespace flatlattice
     double Lqmt::timeToBox(const FlatState &from, const Vec3 &centre, double halfWidth, unsigned int dim) const
     {
         double T = 0.0;
+        if (order_ >= 2 && finiteLimits_)
+        {
+            // both limits finite on every axis (the planner's case): leastTime with the
+            // reciprocals of the limits, one division and one root per axis
+            for (unsigned int a = 0; a < dim; ++a)
+            {
+                const double dp = centre[a] - from.p()[a];
+                const double d = std::abs(dp) - halfWidth;
+                if (!(d > 0.0))
+                    continue;
+                const double V = vMax_[a], A = aMax_[a];
+                const double v0 = std::min(std::copysign(1.0, dp) * from.d[1][a], V);
+                const double reach = (V * V - v0 * v0) * halfInverseA_[a];  // covered before V is reached
+                const double t = d <= reach ? 2.0 * d / (v0 + std::sqrt(v0 * v0 + 2.0 * A * d))
+                                            : (V - v0) * 2.0 * halfInverseA_[a] + (d - reach) * inverseV_[a];
+                T = std::max(T, t);
+            }
+            return T * (1.0 - kTimeMargin);
+        }
         for (unsigned int a = 0; a < dim; ++a)
         {
             const double dp = centre[a] - from.p()[a];

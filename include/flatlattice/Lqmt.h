@@ -130,6 +130,8 @@ namespace flatlattice
         double rho_;
         Vec3 vMax_;
         Vec3 aMax_;
+        bool finiteLimits_ = false;                       ///< both limits finite on every axis
+        Vec3 inverseV_, halfInverseA_;                    ///< 1 / vMax_ and 1 / (2 aMax_), per axis
         std::array<std::vector<Term>, kMaxOrder> terms_;  // per number of fixed derivatives
     };
 }  // namespace flatlattice

@@ -145,7 +145,7 @@ namespace flatlattice
         if (deg >= 2)
         {
             // q' has coefficients (i+1) q_{i+1}; degree deg-1 <= 3.
-            std::vector<double> dq(deg);
+            std::array<double, kMaxOrder> dq{};
             for (unsigned int i = 0; i < deg; ++i)
                 dq[i] = static_cast<double>(i + 1) * q[i + 1];
             if (deg == 2)
@@ -159,8 +159,10 @@ namespace flatlattice
             }
             else
             {
-                for (double t : Polynomial(std::move(dq)).realRoots(0.0, tau_))
-                    include(t);
+                std::array<double, kMaxOrder + 2> roots;  // room for degree + 2 (no allocation: searches make many)
+                const std::size_t n = realRootsOf(dq.data(), static_cast<int>(deg) - 1, 0.0, tau_, roots.data());
+                for (std::size_t i = 0; i < n; ++i)
+                    include(roots[i]);
             }
         }
         return range;

@@ -382,20 +382,22 @@ namespace flatlattice
         // T^{2k} dC/dT = rho T^{2k} - sum_n n c_n T^{2k-1-n}
         std::array<double, 2 * kMaxOrder + 1> p{};
         p[2 * order_] = rho_;
-        double bound = 0.0;
         for (unsigned int n = 1; n <= top; ++n)
-        {
             p[top - n] = -static_cast<double>(n) * c[n];
-            bound = std::max(bound, std::abs(p[top - n]) / rho_);
-        }
-        // Cauchy's bound: every root lies within 1 + max |p_i / p_top|.
-        const double hi = std::min(1.0 + bound, positiveRootBound(p.data(), 2 * order_, tMin));
+        const double rootBound = positiveRootBound(p.data(), 2 * order_, tMin);
 
         LqmtSolution best{std::numeric_limits<double>::infinity(), tMin};
         if (tMin > 0.0)
             best = {costAt(tMin), tMin};
-        if (hi > tMin)
+        if (rootBound > tMin)  // (else no stationary point lies beyond tMin: the usual case)
         {
+            // Cauchy's bound: every root lies within 1 + max |p_i / p_top|.
+            double bound = 0.0;
+            for (unsigned int n = 1; n <= top; ++n)
+                bound = std::max(bound, std::abs(p[top - n]) / rho_);
+            const double hi = std::min(1.0 + bound, rootBound);
+            if (!(hi > tMin))
+                return best;
             std::array<double, 2 * kMaxOrder + 2> roots;
             const std::size_t n = realRootsOf(p.data(), static_cast<int>(2 * order_), tMin, hi, roots.data());
             for (std::size_t i = 0; i < n; ++i)

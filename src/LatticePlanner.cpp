@@ -74,6 +74,8 @@ namespace flatlattice
         /// successors (and before each expansion): a poll is a call through std::function, 2.5 % of
         /// a corridor solve when it was made before every successor.
         constexpr std::size_t kTerminationStride = 8;
+        /// LatticePlanner::Search::ShapeChild::next before it is looked up.
+        constexpr int kShapeUnknown = -2;
         /// Slack of the cached bounding box against the position bounds (relative to the position and
         /// the bound): it covers the rounding of p + (box at p = 0) against the box at p.
         constexpr double kShapeBoxSlack = 1e-9;
@@ -201,6 +203,9 @@ namespace flatlattice
             /// the checker's shapeToken(), asked for when the child is first checked
             const void *token = nullptr;
             bool tokenAsked = false;
+            /// the shape of the child's own children (its derivatives' key), once looked up: -2 not
+            /// yet, -1 none (the cache is full)
+            int next = kShapeUnknown;
         };
         std::unordered_map<Key, std::size_t, KeyHash> shapes;  ///< derivative coordinates -> first child
         std::vector<ShapeChild> shapeChildren;                 ///< |U| per shape, in the order of U
@@ -853,7 +858,7 @@ namespace flatlattice
             for (std::size_t c = 0; c < search->U.size(); ++c)
             {
                 const Primitive q(origin, search->U[c], tau_, order_, dim_);
-                Search::ShapeChild child{withinLimits(q), {}, {}, q.end(), nullptr, false};
+                Search::ShapeChild child{withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
                 Vec3 lo, hi;
                 q.range(0, lo, hi);
                 for (unsigned int a = 0; a < 3; ++a)
@@ -1046,7 +1051,19 @@ namespace flatlattice
             }
             const Key key = search->nodes[current].key;
             const double g = search->nodes[current].g;
-            const int shapeIndex = shapeOf(key, s);
+            // its shape: through the link from its parent's shape once that link is known (a
+            // state's derivatives are its parent's moved by its input), else looked up by key
+            const int parentId = search->nodes[current].parent;
+            const int parentShape = parentId >= 0 ? search->nodes[static_cast<std::size_t>(parentId)].shape : -1;
+            const std::size_t link =
+                parentShape >= 0 ? static_cast<std::size_t>(parentShape + search->nodes[current].control) : 0;
+            int shapeIndex = parentShape >= 0 ? search->shapeChildren[link].next : kShapeUnknown;
+            if (shapeIndex == kShapeUnknown)
+            {
+                shapeIndex = shapeOf(key, s);
+                if (parentShape >= 0)
+                    search->shapeChildren[link].next = shapeIndex;  // (shapeOf may have moved the vector)
+            }
             search->nodes[current].shape = shapeIndex;
             const Search::ShapeChild *shape =
                 shapeIndex < 0 ? nullptr : &search->shapeChildren[static_cast<std::size_t>(shapeIndex)];

@@ -183,20 +183,33 @@ namespace flatlattice
         const Vec3 p0 = primitive.start().p();
         Vec3 lo, hi;
         primitive.range(0, lo, hi);
-        // per axis: the path's height above the start cell's lower corner, y(t)
-        std::array<Polynomial, 3> y;
+        // per axis: the path's height above the start cell's lower corner, y(t), of degree <= 4
+        constexpr int kDegree = kMaxOrder;
+        std::array<std::array<double, kDegree + 1>, 3> y{};
+        auto height = [&](unsigned int a, double t)
+        {
+            double v = 0.0;
+            for (int i = kDegree; i >= 0; --i)
+                v = v * t + y[a][static_cast<std::size_t>(i)];
+            return v;
+        };
         std::vector<double> times{0.0, T};
+        std::array<double, kDegree + 2> roots;  // room for degree + 2 (realRootsOf)
         double reach2 = 0.0;
         for (unsigned int a = 0; a < dim; ++a)
         {
-            std::vector<double> c = primitive.axisPolynomial(a, 0).coefficients();
-            c[0] = place[a];
-            y[a] = Polynomial(c);
+            const std::vector<double> c = primitive.axisPolynomial(a, 0).coefficients();
+            for (std::size_t i = 0; i < c.size() && i <= static_cast<std::size_t>(kDegree); ++i)
+                y[a][i] = c[i];
+            y[a][0] = place[a];
             const double ymin = lo[a] - p0[a] + place[a], ymax = hi[a] - p0[a] + place[a];
             reach2 += std::pow(std::max(p0[a] - lo[a], hi[a] - p0[a]), 2);
             // the extrema, then every crossing of a dilated cell face m res -/+ d
-            for (double t : y[a].derivative().realRoots(0.0, T))
-                times.push_back(t);
+            std::array<double, kDegree> dy{};
+            for (int i = 0; i < kDegree; ++i)
+                dy[static_cast<std::size_t>(i)] = static_cast<double>(i + 1) * y[a][static_cast<std::size_t>(i) + 1];
+            std::size_t n = realRootsOf(dy.data(), kDegree - 1, 0.0, T, roots.data());
+            times.insert(times.end(), roots.begin(), roots.begin() + static_cast<std::ptrdiff_t>(n));
             const long long first = static_cast<long long>(std::floor((ymin - d) / res));
             const long long last = static_cast<long long>(std::floor((ymax + d) / res)) + 1;
             for (long long m = first; m <= last; ++m)
@@ -204,31 +217,34 @@ namespace flatlattice
                 {
                     if (b < ymin || b > ymax)
                         continue;
-                    std::vector<double> cb = c;
+                    std::array<double, kDegree + 1> cb = y[a];
                     cb[0] -= b;
-                    for (double t : Polynomial(cb).realRoots(0.0, T))
-                        times.push_back(t);
+                    n = realRootsOf(cb.data(), kDegree, 0.0, T, roots.data());
+                    times.insert(times.end(), roots.begin(), roots.begin() + static_cast<std::ptrdiff_t>(n));
                 }
         }
         std::sort(times.begin(), times.end());
         times.erase(std::unique(times.begin(), times.end()), times.end());
         // Between consecutive times no axis crosses a dilated face, so the cells met are those at
-        // the times and at the middles between them.
-        std::vector<Eigen::Vector3i> cells;
+        // the times and at the middles between them: each instant's cells as a box, then the union
+        // of the boxes marked on a grid over their bounding box (in the order x, y, z).
+        struct Box
+        {
+            Eigen::Vector3i from, to;
+        };
+        std::vector<Box> boxes;
+        boxes.reserve(2 * times.size());
         auto addCellsAt = [&](double t)
         {
-            Eigen::Vector3i from = Eigen::Vector3i::Zero(), to = Eigen::Vector3i::Zero();
+            Box box{Eigen::Vector3i::Zero(), Eigen::Vector3i::Zero()};
             for (unsigned int a = 0; a < dim; ++a)
             {
-                const double v = y[a](t);
+                const double v = height(a, t);
                 // cell n (dilated) holds v when n res - d <= v <= (n + 1) res + d
-                from[a] = static_cast<int>(std::ceil((v - d) / res - 1.0));
-                to[a] = static_cast<int>(std::floor((v + d) / res));
+                box.from[a] = static_cast<int>(std::ceil((v - d) / res - 1.0));
+                box.to[a] = static_cast<int>(std::floor((v + d) / res));
             }
-            for (int i = from[0]; i <= to[0]; ++i)
-                for (int j = from[1]; j <= to[1]; ++j)
-                    for (int k = from[2]; k <= to[2]; ++k)
-                        cells.emplace_back(i, j, k);
+            boxes.push_back(box);
         };
         for (std::size_t i = 0; i < times.size(); ++i)
         {
@@ -236,25 +252,49 @@ namespace flatlattice
             if (i + 1 < times.size())
                 addCellsAt(0.5 * (times[i] + times[i + 1]));
         }
-        auto less = [](const Eigen::Vector3i &u, const Eigen::Vector3i &v)
-        { return std::lexicographical_compare(u.data(), u.data() + 3, v.data(), v.data() + 3); };
-        std::sort(cells.begin(), cells.end(), less);
-        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-        auto footprint = std::make_unique<Footprint>();
-        footprint->lo = footprint->hi = cells.front();
-        for (const Eigen::Vector3i &cell : cells)
+        Eigen::Vector3i from = boxes.front().from, to = boxes.front().to;
+        for (const Box &box : boxes)
         {
-            footprint->lo = footprint->lo.cwiseMin(cell);
-            footprint->hi = footprint->hi.cwiseMax(cell);
-            footprint->offsets.push_back(cell.x() * strides[0] + cell.y() * strides[1] + cell.z() * strides[2]);
+            from = from.cwiseMin(box.from);
+            to = to.cwiseMax(box.to);
         }
+        const Eigen::Vector3i size = to - from + Eigen::Vector3i::Ones();
+        std::vector<char> met(static_cast<std::size_t>(size.x()) * static_cast<std::size_t>(size.y()) *
+                                  static_cast<std::size_t>(size.z()),
+                              0);
+        auto at = [&](int i, int j, int k)
+        {
+            return (static_cast<std::size_t>(i - from.x()) * static_cast<std::size_t>(size.y()) +
+                    static_cast<std::size_t>(j - from.y())) *
+                       static_cast<std::size_t>(size.z()) +
+                   static_cast<std::size_t>(k - from.z());
+        };
+        for (const Box &box : boxes)
+            for (int i = box.from.x(); i <= box.to.x(); ++i)
+                for (int j = box.from.y(); j <= box.to.y(); ++j)
+                    for (int k = box.from.z(); k <= box.to.z(); ++k)
+                        met[at(i, j, k)] = 1;
+        auto footprint = std::make_unique<Footprint>();
+        footprint->lo = to;
+        footprint->hi = from;
+        for (int i = from.x(); i <= to.x(); ++i)
+            for (int j = from.y(); j <= to.y(); ++j)
+                for (int k = from.z(); k <= to.z(); ++k)
+                    if (met[at(i, j, k)] != 0)
+                    {
+                        const Eigen::Vector3i cell(i, j, k);
+                        footprint->lo = footprint->lo.cwiseMin(cell);
+                        footprint->hi = footprint->hi.cwiseMax(cell);
+                        footprint->offsets.push_back(cell.x() * strides[0] + cell.y() * strides[1] +
+                                                     cell.z() * strides[2]);
+                    }
         footprint->reach = std::sqrt(reach2);
         // the same from the middle, about half the reach: a second look-up that clears many
         // primitives the start's clearance does not
         double middle2 = 0.0;
         for (unsigned int a = 0; a < dim; ++a)
         {
-            const double ym = y[a](0.5 * T);  // the middle's height above the start cell's corner
+            const double ym = height(a, 0.5 * T);  // the middle's height above the start cell's corner
             const double pm = p0[a] - place[a] + ym;
             middle2 += std::pow(std::max(pm - lo[a], hi[a] - pm), 2);
             footprint->middleOffset += static_cast<long long>(std::floor(ym / res)) * strides[a];

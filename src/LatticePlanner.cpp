@@ -71,8 +71,8 @@ namespace flatlattice
         /// most 1,123 at once (32 bytes each).
         constexpr std::size_t kReservedOpenEntries = 2048;
         /// Inside an expansion the termination condition is polled before every this many
-        /// successors (and before each expansion): a poll is a call through std::function, 2.5 % of
-        /// a corridor solve when it was made before every successor.
+        /// successors (and before each expansion): a poll is a call through std::function, and
+        /// polling before every successor cost 0.7 % more instructions per corridor solve.
         constexpr std::size_t kTerminationStride = 8;
         /// LatticePlanner::Search::ShapeChild::next before it is looked up.
         constexpr int kShapeUnknown = -2;

@@ -913,7 +913,7 @@ namespace flatlattice
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those
         // of checking every child at once (up to ties), but the children never reached are never
-        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop: 1.24 checks per expansion,
+        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop: 1.54 checks per expansion,
         // 3.27 when each child is checked when made). A state's g is that of its best checked path.
         // (Dijkstra reaches nearly every state it makes: there lazy edges only queue more, 215.7 M
         // instructions per corridor solve against 173.4 M checking children when made)

@@ -922,6 +922,17 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
 
 namespace
 {
+    /// Six random discs in the 8 m box and a start and goal 7 m apart across it; false when either
+    /// is blocked.
+    bool randomDiscProblem(flatlattice::test::Random &rng, Obstacles &obstacles, Vec3 &start, Vec3 &goal)
+    {
+        for (int i = 0; i < 6; ++i)
+            obstacles.balls.push_back({rng.vector(3.0, 2), rng.uniform(0.3, 0.8)});
+        start = Vec3(-3.5, rng.uniform(-3.0, 3.0), 0.0);
+        goal = Vec3(3.5, rng.uniform(-3.0, 3.0), 0.0);
+        return obstacles.free(start) && obstacles.free(goal);
+    }
+
     /// The disc check, counting its calls and remembering the primitives it passed.
     class CountingDiscChecker : public DiscPrimitiveChecker
     {
@@ -967,10 +978,8 @@ TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
         auto space = std::make_shared<FlatStateSpace>(2, 2, FlatLimits{1.0, 1.0, 1.0});
         space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 0));
         Obstacles obstacles;
-        for (int i = 0; i < 6; ++i)
-            obstacles.balls.push_back({rng.vector(3.0, 2), rng.uniform(0.3, 0.8)});
-        const Vec3 start(-3.5, rng.uniform(-3.0, 3.0), 0.0), goal(3.5, rng.uniform(-3.0, 3.0), 0.0);
-        if (!obstacles.free(start) || !obstacles.free(goal))
+        Vec3 start, goal;
+        if (!randomDiscProblem(rng, obstacles, start, goal))
             continue;
         auto si = std::make_shared<ob::SpaceInformation>(space);
         auto checker = std::make_shared<CountingDiscChecker>(si, obstacles);
@@ -1077,10 +1086,8 @@ TEST(LatticePlanner, ChecksAShapeFromManyStartsThroughItsToken)
     for (int trial = 0; trial < 10; ++trial)
     {
         Obstacles obstacles;
-        for (int i = 0; i < 6; ++i)
-            obstacles.balls.push_back({rng.vector(3.0, 2), rng.uniform(0.3, 0.8)});
-        const Vec3 start(-3.5, rng.uniform(-3.0, 3.0), 0.0), goal(3.5, rng.uniform(-3.0, 3.0), 0.0);
-        if (!obstacles.free(start) || !obstacles.free(goal))
+        Vec3 start, goal;
+        if (!randomDiscProblem(rng, obstacles, start, goal))
             continue;
         const unsigned int order = 2 + static_cast<unsigned int>(trial % 2);
         auto plan = [&](const std::shared_ptr<CountingDiscChecker> &checker, const ob::SpaceInformationPtr &si)

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <utility>
 
 using flatlattice::FlatState;
 using flatlattice::OccupancyGrid;
@@ -316,16 +318,27 @@ namespace
     }
 }  // namespace
 
+namespace
+{
+    /// A random 3-D grid of 40 x 36 x 30 cells (4 % occupied) and a jerk space over it.
+    std::pair<std::shared_ptr<const OccupancyGrid>, ompl::base::SpaceInformationPtr> randomGridSetup(
+        unsigned int seed, const std::string &name)
+    {
+        flatlattice::test::Random rng(seed);
+        const auto grid = std::make_shared<const OccupancyGrid>(
+            OccupancyGrid::load(writeGrid(name, randomGrid3d(rng, 40, 36, 30, 0.04))));
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{3.0, 3.0, 3.0});
+        space->setPositionBounds(grid->origin(), grid->upper());
+        return {grid, std::make_shared<ompl::base::SpaceInformation>(space)};
+    }
+}  // namespace
+
 TEST(OccupancyGrid, ShapeTokenGivesTheUncachedAnswerWhereverItApplies)
 {
     const CorridorPrimitives corridor;
     expectTokenEqualsUncached(corridor.grid, corridor.si, 2);
-    flatlattice::test::Random rng(25);
-    const auto grid = std::make_shared<const OccupancyGrid>(
-        OccupancyGrid::load(writeGrid("token3", randomGrid3d(rng, 40, 36, 30, 0.04))));
-    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{3.0, 3.0, 3.0});
-    space->setPositionBounds(grid->origin(), grid->upper());
-    expectTokenEqualsUncached(grid, std::make_shared<ompl::base::SpaceInformation>(space), 3);
+    const auto [grid, si] = randomGridSetup(25, "token3");
+    expectTokenEqualsUncached(grid, si, 3);
 }
 
 TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerOnTheCorridor)
@@ -336,12 +349,8 @@ TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerOnTheCorridor)
 
 TEST(OccupancyGrid, FootprintCacheGivesTheUncachedAnswerIn3D)
 {
-    flatlattice::test::Random rng(22);
-    const auto grid = std::make_shared<const OccupancyGrid>(
-        OccupancyGrid::load(writeGrid("foot3", randomGrid3d(rng, 40, 36, 30, 0.04))));
-    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{3.0, 3.0, 3.0});
-    space->setPositionBounds(grid->origin(), grid->upper());
-    expectCachedEqualsUncached(grid, std::make_shared<ompl::base::SpaceInformation>(space), 3);
+    const auto [grid, si] = randomGridSetup(22, "foot3");
+    expectCachedEqualsUncached(grid, si, 3);
 }
 
 // Found by the cache's test: a primitive leaving the face of a blocked cell touches it (cells are

@@ -823,10 +823,10 @@ namespace flatlattice
         std::vector<double> inputCosts(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
             inputCosts[c] = primitiveCost(search->U[c]);
-        std::vector<Key> childOffsets(search->U.size(), Key{});
-        std::vector<std::uint64_t> childOffsetHashes(search->U.size());
+        std::vector<Key> childOffsets(inputs, Key{});
+        std::vector<std::uint64_t> childOffsetHashes(inputs);
         long long maxOffset = 0;
-        for (std::size_t c = 0; c < search->U.size(); ++c)
+        for (std::size_t c = 0; c < inputs; ++c)
         {
             const Eigen::Vector3i &z = search->U.gridCoordinates(c);
             for (unsigned int m = 0; m < order_; ++m)

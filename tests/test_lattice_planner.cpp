@@ -112,6 +112,16 @@ namespace
         return obstacles;
     }
 
+    /// randomDiscs() moved into a box of half-width `box` (centres scaled by box / 2.5, radii by
+    /// box / radiusDivisor).
+    Obstacles randomDiscsIn(flatlattice::test::Random &rng, double box, double radiusDivisor)
+    {
+        Obstacles obstacles;
+        for (const auto &[c, r] : randomDiscs(rng).balls)
+            obstacles.balls.push_back({c * box / 2.5, r * box / radiusDivisor});
+        return obstacles;
+    }
+
     /// A SpaceInformation checking the discs, and a problem from the origin to `goal` within `tolerance`.
     std::pair<ob::SpaceInformationPtr, ob::ProblemDefinitionPtr> discProblem(
         const std::shared_ptr<FlatStateSpace> &space, const Obstacles &obstacles, const Vec3 &goal, double tolerance)
@@ -814,9 +824,7 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
         const unsigned int order = trial % 3 == 2 ? 3 : 2;
         const double box = order == 2 ? 2.0 : 0.8;
         auto space = bruteForceSpace(order, box);
-        Obstacles obstacles;
-        for (const auto &[c, r] : randomDiscs(rng).balls)
-            obstacles.balls.push_back({c * box / 2.5, r * box / 2.5});
+        const Obstacles obstacles = randomDiscsIn(rng, box, 2.5);
         // a moving start on the lattice, inside the limits, near a side of the box and often heading
         // out of it; the goal near the opposite side, so that paths outside the box would be shorter
         const FlatState start = bruteForceStart(rng, order, box, 2, true);
@@ -890,9 +898,7 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         const unsigned int order = trial % 2 == 0 ? 2 : 3;
         const double box = order == 2 ? 1.0 : 0.5;
         auto space = bruteForceSpace(order, box);
-        Obstacles obstacles;
-        for (const auto &[c, r] : randomDiscs(rng).balls)
-            obstacles.balls.push_back({c * box / 2.5, r * box / 5.0});
+        const Obstacles obstacles = randomDiscsIn(rng, box, 5.0);
         const FlatState start = bruteForceStart(rng, order, box, 1, false);
         if (!obstacles.free(start.p()))
             continue;

@@ -24,6 +24,9 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Binaries name their sources relative to the project (OMPL's log macros use __FILE__): an
+# installed library or tool holds no path of the machine it was built on.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 
 if(FLATLATTICE_SANITIZE)
   # every target, tests and tools included; any finding stops the program (no recovery)

@@ -7,7 +7,7 @@ target_link_libraries(flatlattice-skir PRIVATE flatlattice::flatlattice flatlatt
 find_package(benchmark REQUIRED)
 add_executable(flatlattice-micro micro.cpp)
 target_link_libraries(flatlattice-micro PRIVATE flatlattice::flatlattice benchmark::benchmark flatlattice_warnings)
-target_compile_definitions(flatlattice-micro PRIVATE FLATLATTICE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(flatlattice-micro PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(flatlattice-experiments experiments.cpp)
 target_link_libraries(flatlattice-experiments PRIVATE flatlattice::flatlattice flatlattice_warnings)
 # LatticePlanner against OMPL's planners in ompl::tools::Benchmark (doc/benchmarks.md)

@@ -4,7 +4,7 @@
 //
 // Each order's input bound: its derivative's limit, capped so one step of tau reaches the limit of
 // the derivative below. Runs four experiments on the bundled forest, window and corridor scenes and the skir cloud
-// (benchmarks/scenes/skir-jerk-27.yaml, which reads ../shared) and writes one
+// (benchmarks/scenes/skir-jerk-27.yaml, whose cloud is examples/scenes/mpl/skir_cloud.ply) and writes one
 // CSV row per planning run: experiment, scene, variant, order, hierarchical, rho, body, width, status, expansions,
 // prior_expansions, solve_time_s, effort, duration, cost.
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;

@@ -1,7 +1,7 @@
 // Google Benchmark micro-benchmarks: ellipsoid checks against clouds of 10^4 to 10^7 points,
 // whole-primitive checks in both modes, primitive generation with limit checks, and the planner's
 // expansions per second on the authors' corridor.
-//   flatlattice-micro [--benchmark_filter=...]   (the corridor map: FLATLATTICE_CORRIDOR or ../shared)
+//   flatlattice-micro [--benchmark_filter=...]   (the corridor map: FLATLATTICE_CORRIDOR or examples/scenes/mpl)
 #include <flatlattice/EllipsoidValidityChecker.h>
 #include <flatlattice/FlatStateSpace.h>
 #include <flatlattice/GridValidityChecker.h>
@@ -190,7 +190,7 @@ namespace
     {
         const char *env = std::getenv("FLATLATTICE_CORRIDOR");
         const std::string path =
-            env != nullptr ? env : std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml";
+            env != nullptr ? env : std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/corridor_map.yaml";
         static const auto grid = std::make_shared<flatlattice::OccupancyGrid>(flatlattice::OccupancyGrid::load(path));
         auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
         space->setPositionBounds(grid->origin(), grid->upper());

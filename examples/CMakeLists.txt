@@ -6,8 +6,11 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 add_executable(flatlattice-plan plan.cpp)
 target_link_libraries(flatlattice-plan PRIVATE flatlattice::flatlattice Boost::program_options
   nlohmann_json::nlohmann_json flatlattice_warnings)
-# the bundled scenes and the plotting script, found in the source tree or installed in share/
-target_compile_definitions(flatlattice-plan PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The bundled scenes and the plotting script are found beside the binary, in ../share/flatlattice:
+# installed there, and linked there in the build tree (bin/ and share/ as in an install).
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/flatlattice)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/examples/scenes ${PROJECT_BINARY_DIR}/share/flatlattice/scenes SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/plot.py ${PROJECT_BINARY_DIR}/share/flatlattice/plot.py SYMBOLIC)
 install(TARGETS flatlattice-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice/scenes)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)

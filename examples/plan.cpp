@@ -53,20 +53,18 @@ namespace
         return std::chrono::duration<double>(Clock::now() - t0).count();
     }
 
-    /// Finds a file shipped with flatlattice: in the source tree, or installed beside the binary.
-    std::string shipped(const std::string &sourcePath, const std::string &installRelative)
+    /// A file shipped with flatlattice: `share/flatlattice/<relative>` beside the binary's `bin/`
+    /// (installed, or the build tree's links). @throws UsageError naming the path looked at.
+    std::string shipped(const std::string &relative)
     {
-        if (fs::exists(sourcePath))
-            return sourcePath;
         std::error_code ec;
         const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-        if (!ec)
-        {
-            const fs::path candidate = exe.parent_path() / ".." / "share" / "flatlattice" / installRelative;
-            if (fs::exists(candidate))
-                return candidate.lexically_normal().string();
-        }
-        return sourcePath;
+        if (ec)
+            throw UsageError("cannot locate this program (/proc/self/exe) to find its " + relative);
+        const fs::path candidate = (exe.parent_path() / ".." / "share" / "flatlattice" / relative).lexically_normal();
+        if (!fs::exists(candidate, ec))
+            throw UsageError("the bundled " + relative + " is missing: " + candidate.string());
+        return candidate.string();
     }
 
     /// Writes all files under temporary names first, then renames each into place.
@@ -240,7 +238,7 @@ int main(int argc, char **argv)
         if (vm.count("time-limit") && (!(timeLimit > 0.0) || !std::isfinite(timeLimit)))
             throw UsageError("--time-limit must be > 0");
         if (scenePath.empty())
-            scenePath = shipped(FLATLATTICE_SOURCE_DIR "/examples/scenes/window.yaml", "scenes/window.yaml");
+            scenePath = shipped("scenes/window.yaml");
         const auto overrides = parseSets(sets);
 
         ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
@@ -339,7 +337,7 @@ int main(int argc, char **argv)
 
         if (trajectory && !noPlot)
         {
-            const std::string script = shipped(FLATLATTICE_SOURCE_DIR "/scripts/plot.py", "plot.py");
+            const std::string script = shipped("plot.py");
             const std::string command = "/usr/bin/python3 '" + script + "' '" + outDir + "'";
             if (std::system(command.c_str()) != 0)
                 std::fprintf(stderr, "flatlattice-plan: warning: the pictures could not be drawn (%s)\n",

@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-set(FLATLATTICE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared test data (scenes)")
 include(GoogleTest)
 
 set(FLATLATTICE_UNIT_TESTS
@@ -27,9 +26,8 @@ foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE flatlattice::flatlattice GTest::gtest_main flatlattice_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  # shared test data beside the project (../shared): scenes with their provenance
-  target_compile_definitions(${name} PRIVATE FLATLATTICE_SHARED_DIR="${FLATLATTICE_SHARED_DIR}"
-                                             FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # test data lives in the clone: examples/scenes (the authors' files in mpl/ with their licence)
+  target_compile_definitions(${name} PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
@@ -45,6 +43,11 @@ if(FLATLATTICE_DEBIAN_PYTHON)
             --check ${PROJECT_SOURCE_DIR}/src/LqmtTable.inc)
   set_tests_properties(lqmt_derivation PROPERTIES LABELS derivation)
 endif()
+
+# The clone needs nothing beside it, and installed binaries hold no path of this machine's tree.
+add_test(NAME standalone_clone
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/standalone_check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(standalone_clone PROPERTIES LABELS standalone)
 
 # find_package(flatlattice) works from an installed copy.
 add_test(NAME consumer_project

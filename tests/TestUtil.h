@@ -1,13 +1,52 @@
 /// @file TestUtil.h
-/// @brief Seeded random generators shared by the tests.
+/// @brief Seeded random generators and the scratch folder shared by the tests.
 #pragma once
 
 #include "flatlattice/Types.h"
 
+#include <gtest/gtest.h>
+
+#include <stdlib.h>
+
+#include <filesystem>
 #include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace flatlattice::test
 {
+    /// A folder of this test process's own, made fresh (mkdtemp) under the system's temporary
+    /// folder on first use and removed with its contents when the process exits; ends in '/'.
+    /// Two builds testing at once never share a file name.
+    inline const std::string &tempDir()
+    {
+        struct Folder
+        {
+            std::string path;
+            Folder()
+            {
+                std::string base = ::testing::TempDir();
+                if (base.empty() || base.back() != '/')
+                    base += '/';
+                std::vector<char> name(base.begin(), base.end());
+                for (const char c : std::string("flatlattice-test-XXXXXX"))
+                    name.push_back(c);
+                name.push_back('\0');
+                if (::mkdtemp(name.data()) == nullptr)
+                    throw std::runtime_error("cannot make a temporary folder under " + base);
+                path = std::string(name.data()) + "/";
+            }
+            ~Folder()
+            {
+                std::error_code ec;
+                std::filesystem::remove_all(path, ec);
+            }
+        };
+        static const Folder folder;
+        return folder.path;
+    }
+
     /// Every test draws from a fixed seed so failures reproduce.
     constexpr unsigned int kSeed = 20261213;
 

@@ -141,7 +141,7 @@ TEST(FclObstacles, MeshFileAgreesWithDenseSamplingOfItsSurface)
     mesh.vertices.emplace_back(2, 1, 0.5);
     mesh.vertices.emplace_back(1, 2, 1.5);
     mesh.triangles.push_back({{16, 17, 18}});
-    const std::string path = ::testing::TempDir() + "flatlattice_mesh.obj";
+    const std::string path = flatlattice::test::tempDir() + "mesh.obj";
     writeObj(path, mesh);
 
     flatlattice::ModelPlacement placement;
@@ -243,7 +243,7 @@ TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
                                          static_cast<float>(rng.uniform(0, 1))),
                         true);
     tree.updateInnerOccupancy();
-    const std::string path = ::testing::TempDir() + "flatlattice_map.bt";
+    const std::string path = flatlattice::test::tempDir() + "map.bt";
     ASSERT_TRUE(tree.writeBinary(path));
     FclObstacles map, boxes;
     map.addOctomapFile(path);
@@ -269,10 +269,10 @@ TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
     EXPECT_LT(hits, 360);
 }
 
-TEST(FclObstacles, SharedSkirMeshLoads)
+TEST(FclObstacles, BundledSkirMeshLoads)
 {
-    const auto mesh = flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/skir.stl");
-    EXPECT_EQ(mesh.triangles.size(), 229u);  // as its README says
+    const auto mesh = flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir.stl");
+    EXPECT_EQ(mesh.triangles.size(), 229u);  // as examples/scenes/mpl/NOTICE.md says
     FclObstacles obstacles;
     obstacles.addMesh(mesh);
     const EllipsoidBody body(0.3, 0.1);
@@ -293,12 +293,12 @@ TEST(FclObstacles, BadInputNamesTheCulprit)
     TriangleMesh bad = boxMesh(Vec3::Zero(), Vec3::Ones());
     bad.triangles[3][1] = 99;
     EXPECT_NE(errorOf([&] { o.addMesh(bad); }).find("triangle 3 names vertex 99"), std::string::npos);
-    const std::string missing = ::testing::TempDir() + "flatlattice_missing.stl";
+    const std::string missing = flatlattice::test::tempDir() + "missing.stl";
     EXPECT_NE(errorOf([&] { o.addMeshFile(missing); }).find("cannot open '" + missing), std::string::npos);
-    const std::string points = ::testing::TempDir() + "flatlattice_points.obj";
+    const std::string points = flatlattice::test::tempDir() + "points.obj";
     std::ofstream(points) << "v 0 0 0\nv 1 0 0\n";
     EXPECT_NE(errorOf([&] { o.addMeshFile(points); }).find(points), std::string::npos);
-    const std::string junk = ::testing::TempDir() + "flatlattice_junk.bt";
+    const std::string junk = flatlattice::test::tempDir() + "junk.bt";
     std::ofstream(junk) << "not an octomap\n";
     EXPECT_NE(errorOf([&] { o.addOctomapFile(junk); }).find(junk), std::string::npos);
     flatlattice::ModelPlacement flip;

@@ -601,7 +601,7 @@ TEST(LatticePlanner, RunsInsideOmplBenchmarkNextToRRTConnect)
     bench.addPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
     ompl::tools::Benchmark::Request request(5.0, 1000.0, 2, 0.05, false, false, false);
     bench.benchmark(request);
-    const std::string log = "lattice_benchmark_test.log";
+    const std::string log = flatlattice::test::tempDir() + "lattice_benchmark_test.log";
     ASSERT_TRUE(bench.saveResultsToFile(log.c_str()));
     std::ifstream in(log);
     std::stringstream text;

@@ -217,7 +217,7 @@ TEST(MotionMetrics, OracleChecksShapesGridsAndThePlaneOfA2DTrajectory)
     EXPECT_TRUE(oracle.collisionFree(at(1.59, Vec3::Zero())));
 
     // a point robot in an occupancy grid (10 x 5 cells of 0.1 m, the cell (6, 2) occupied)
-    const std::string file = ::testing::TempDir() + "flatlattice_motion_grid.yaml";
+    const std::string file = flatlattice::test::tempDir() + "motion_grid.yaml";
     {
         std::ofstream out(file);
         out << "- start: [0, 0]\n- goal: [1, 0.4]\n- origin: [0, 0]\n- dim: [10, 5]\n- resolution: 0.1\n- data: [";

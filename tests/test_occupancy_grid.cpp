@@ -23,7 +23,7 @@ namespace
 {
     std::string writeGrid(const std::string &name, const std::string &text)
     {
-        const std::string path = ::testing::TempDir() + "flatlattice_grid_" + name + ".yaml";
+        const std::string path = flatlattice::test::tempDir() + "grid_" + name + ".yaml";
         std::ofstream(path) << text;
         return path;
     }
@@ -70,7 +70,7 @@ namespace
 
 TEST(OccupancyGrid, ReadsTheCorridor)
 {
-    const auto g = OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml");
+    const auto g = OccupancyGrid::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/corridor_map.yaml");
     EXPECT_EQ(g.dim(), 2u);
     EXPECT_EQ(g.cells().x(), 799);
     EXPECT_EQ(g.cells().y(), 199);
@@ -108,7 +108,7 @@ namespace
         CorridorPrimitives()
         {
             static const auto corridor = std::make_shared<const OccupancyGrid>(
-                OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+                OccupancyGrid::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/corridor_map.yaml"));
             grid = corridor;
             auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{3.0, 3.0, 3.0});
             space->setPositionBounds(grid->origin(), grid->upper());
@@ -453,13 +453,13 @@ TEST(OccupancyGrid, BadFilesNameTheProblem)
             EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
         }
     }
-    EXPECT_THROW(OccupancyGrid::load(::testing::TempDir() + "flatlattice_no_such.yaml"), std::runtime_error);
+    EXPECT_THROW(OccupancyGrid::load(flatlattice::test::tempDir() + "no_such.yaml"), std::runtime_error);
 }
 
 TEST(OccupancyGrid, CheckerRejectsMisuse)
 {
     auto grid = std::make_shared<OccupancyGrid>(
-        OccupancyGrid::load(std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/corridor.yaml"));
+        OccupancyGrid::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/corridor_map.yaml"));
     auto space3 = std::make_shared<flatlattice::FlatStateSpace>(3, 2);
     auto si3 = std::make_shared<ompl::base::SpaceInformation>(space3);
     EXPECT_THROW(flatlattice::GridValidityChecker(si3, grid), std::invalid_argument);

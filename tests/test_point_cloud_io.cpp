@@ -18,7 +18,7 @@ namespace
 {
     std::string tempPath(const std::string &name)
     {
-        return ::testing::TempDir() + "flatlattice_io_" + name;
+        return flatlattice::test::tempDir() + "io_" + name;
     }
 
     void writeFile(const std::string &path, const std::string &bytes)
@@ -111,11 +111,11 @@ TEST(PointCloudIO, XyzTextWithCommentsAndCommas)
     EXPECT_EQ(readPointCloud(path), kPoints);
 }
 
-TEST(PointCloudIO, SharedSkirCloud)
+TEST(PointCloudIO, BundledSkirCloud)
 {
-    const std::string path = std::string(FLATLATTICE_SHARED_DIR) + "/scenes/mpl/skir_cloud.ply";
+    const std::string path = std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir_cloud.ply";
     const auto pts = readPointCloud(path);
-    ASSERT_EQ(pts.size(), 290725u);  // as its README says
+    ASSERT_EQ(pts.size(), 290725u);  // as examples/scenes/mpl/NOTICE.md says
     Vec3 lo = pts.front(), hi = pts.front();
     for (const Vec3 &p : pts)
     {

@@ -5,6 +5,8 @@
 #include "flatlattice/Scene.h"
 #include "flatlattice/Trajectory.h"
 
+#include "TestUtil.h"
+
 #include <gtest/gtest.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/util/Console.h>
@@ -25,7 +27,7 @@ namespace
 
     std::string write(const std::string &name, const std::string &text)
     {
-        const std::string path = ::testing::TempDir() + "flatlattice_scene_" + name;
+        const std::string path = flatlattice::test::tempDir() + "scene_" + name;
         std::ofstream(path) << text;
         return path;
     }
@@ -74,15 +76,15 @@ TEST(Scene, BundledScenesLoadAndBuild)
 TEST(Scene, EveryKeyIsReadAndParametersReachThePlanner)
 {
     // a point cloud and a mesh beside the scene, relative paths
-    flatlattice::writePointCloudPly(::testing::TempDir() + "flatlattice_scene_cloud.ply",
+    flatlattice::writePointCloudPly(flatlattice::test::tempDir() + "scene_cloud.ply",
                                     {flatlattice::Vec3(3, 1.8, 2.8), flatlattice::Vec3(3, -1.8, 0.2)});
-    std::ofstream(::testing::TempDir() + "flatlattice_scene_tri.obj")
+    std::ofstream(flatlattice::test::tempDir() + "scene_tri.obj")
         << "v 3 1.9 0\nv 3.2 1.9 0\nv 3 1.9 0.2\nf 1 2 3\n";
     const std::string path =
         write("full.yaml", kBase +
                                "obstacles:\n"
-                               "  - point_cloud: flatlattice_scene_cloud.ply\n"
-                               "  - mesh: flatlattice_scene_tri.obj\n"
+                               "  - point_cloud: scene_cloud.ply\n"
+                               "  - mesh: scene_tri.obj\n"
                                "    scale: 1\n    translation: [0, 0, 0]\n    rotation: [0, 0, 0]\n"
                                "  - box: {center: [2, 1.5, 1.5], size: [0.2, 0.5, 3]}\n"
                                "  - cylinder: {center: [4, -1.5, 1.5], radius: 0.2, height: 3}\n"
@@ -143,9 +145,9 @@ TEST(Scene, BadScenesNameTheCulprit)
          "obstacle 1 box center must be a list of 3 numbers"},
         {"kind", kBase + "obstacles:\n  - cone: {center: [1, 1, 1]}\n", "obstacle 1 must be one of"},
         {"missing", kBase + "obstacles:\n  - point_cloud: no_such_cloud.ply\n", "no_such_cloud.ply"},
-        {"truncated", kBase + "obstacles:\n  - point_cloud: flatlattice_scene_trunc.ply\n", "truncated"},
+        {"truncated", kBase + "obstacles:\n  - point_cloud: scene_trunc.ply\n", "truncated"},
         {"mesh", kBase + "obstacles:\n  - mesh: no_such_mesh.stl\n", "no_such_mesh.stl"},
-        {"truncmesh", kBase + "obstacles:\n  - mesh: flatlattice_scene_trunc.stl\n", "flatlattice_scene_trunc.stl"},
+        {"truncmesh", kBase + "obstacles:\n  - mesh: scene_trunc.stl\n", "scene_trunc.stl"},
         {"goalout",
          "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
          "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [7, 0, 1.5], tolerance: 0.5}\n",
@@ -165,20 +167,20 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"order", kBase + "planner: {order: 7}\n", "planner order must be 1, 2, 3 or 4"},
         {"grid3d", kBase + "obstacles:\n  - occupancy_map: whatever.yaml\n", "whatever.yaml"},
         {"cfg", kBase + "ompl_app: {problem: no_such.cfg}\n", "no_such.cfg"},
-        {"device", kBase + "obstacles:\n  - point_cloud: flatlattice_scene_zero.ply\n", "is not a regular file"},
-        {"devicemap", kBase + "obstacles:\n  - mesh: flatlattice_scene_zero.stl\n", "is not a regular file"},
+        {"device", kBase + "obstacles:\n  - point_cloud: scene_zero.ply\n", "is not a regular file"},
+        {"devicemap", kBase + "obstacles:\n  - mesh: scene_zero.stl\n", "is not a regular file"},
     };
-    for (const char *link : {"flatlattice_scene_zero.ply", "flatlattice_scene_zero.stl"})
+    for (const char *link : {"scene_zero.ply", "scene_zero.stl"})
     {
-        std::filesystem::remove(::testing::TempDir() + link);
-        std::filesystem::create_symlink("/dev/zero", ::testing::TempDir() + link);
+        std::filesystem::remove(flatlattice::test::tempDir() + link);
+        std::filesystem::create_symlink("/dev/zero", flatlattice::test::tempDir() + link);
     }
-    std::ofstream(::testing::TempDir() + "flatlattice_scene_trunc.ply", std::ios::binary)
+    std::ofstream(flatlattice::test::tempDir() + "scene_trunc.ply", std::ios::binary)
         << "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty "
            "float z\nend_header\n12345678";
     {
         // a binary STL that promises 10 triangles and holds one
-        std::ofstream stl(::testing::TempDir() + "flatlattice_scene_trunc.stl", std::ios::binary);
+        std::ofstream stl(flatlattice::test::tempDir() + "scene_trunc.stl", std::ios::binary);
         const std::string header(80, ' ');
         const std::uint32_t count = 10;
         stl.write(header.data(), 80);
@@ -200,9 +202,9 @@ TEST(Scene, BadScenesNameTheCulprit)
                                    "start: {position: [0.5, 0, 1.5], velocity: [2, 0, 0]}\n"
                                    "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n");
     EXPECT_NE(errorOf(fast).find("beyond the limits"), std::string::npos) << errorOf(fast);
-    EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_none.yaml").find("does not exist"), std::string::npos);
-    std::filesystem::create_directories(::testing::TempDir() + "flatlattice_scene_dir.yaml");
-    EXPECT_NE(errorOf(::testing::TempDir() + "flatlattice_scene_dir.yaml").find("is a directory"), std::string::npos);
+    EXPECT_NE(errorOf(flatlattice::test::tempDir() + "scene_none.yaml").find("does not exist"), std::string::npos);
+    std::filesystem::create_directories(flatlattice::test::tempDir() + "scene_dir.yaml");
+    EXPECT_NE(errorOf(flatlattice::test::tempDir() + "scene_dir.yaml").find("is a directory"), std::string::npos);
 }
 
 namespace
@@ -227,13 +229,13 @@ TEST(Scene, ReadsAnOmplAppProblemInInches)
     // an environment of our own making in OMPL.app's style: a pillar in inches, a [problem] file
     write("app_world.obj", cubeObj(flatlattice::Vec3(-10, -10, -60), flatlattice::Vec3(10, 10, 60), 1));
     write("app.cfg",
-          "# made for this test\n[problem]\nrobot = quadrotor.dae\nworld = flatlattice_scene_app_world.obj\n"
+          "# made for this test\n[problem]\nrobot = quadrotor.dae\nworld = scene_app_world.obj\n"
           "start.x = -60\nstart.y = 0\nstart.z = 0\nstart.theta = 0\n"
           "goal.x = 60\ngoal.y = 0\ngoal.z = 0\n"
           "volume.min.x = -80\nvolume.min.y = -40\nvolume.min.z = -20\n"
           "volume.max.x = 80\nvolume.max.y = 40\nvolume.max.z = 20\n[planner]\nplanner = RRT\n");
     const std::string path = write("app.yaml",
-                                   "ompl_app: {problem: flatlattice_scene_app.cfg, scale: 0.0254}\n"
+                                   "ompl_app: {problem: scene_app.cfg, scale: 0.0254}\n"
                                    "body: {radius: 0.1, half_height: 0.05}\n"
                                    "goal: {tolerance: 0.2}\n"
                                    "planner: {order: 2, tau: 0.3, u_max: 2, rho: 10}\n");
@@ -254,16 +256,16 @@ TEST(Scene, ReadsAnOmplAppProblemInInches)
         EXPECT_FALSE(sample.state.p().head<2>().cwiseAbs().maxCoeff() < 0.254 + 0.1 - 1e-9) << sample.t;
 
     write("app_bad.cfg",
-          "[problem]\nworld = flatlattice_scene_app_world.obj\nstart.x = 1\nstart.y = 2\ngoal.x = 1\n"
+          "[problem]\nworld = scene_app_world.obj\nstart.x = 1\nstart.y = 2\ngoal.x = 1\n"
           "goal.y = 2\ngoal.z = 0\n");
     EXPECT_NE(errorOf(write("app_bad.yaml",
-                            "ompl_app: {problem: flatlattice_scene_app_bad.cfg}\n"
+                            "ompl_app: {problem: scene_app_bad.cfg}\n"
                             "body: {radius: 0.1, half_height: 0.05}\ngoal: {tolerance: 0.2}\n"))
                   .find("[problem] needs 'start.z'"),
               std::string::npos);
     write("app_num.cfg", "[problem]\nworld = w.obj\nstart.x = one\n");
     EXPECT_NE(errorOf(write("app_num.yaml",
-                            "ompl_app: {problem: flatlattice_scene_app_num.cfg}\n"
+                            "ompl_app: {problem: scene_app_num.cfg}\n"
                             "body: {radius: 0.1, half_height: 0.05}\ngoal: {tolerance: 0.2}\n"))
                   .find("'start.x' must be a finite number (got 'one')"),
               std::string::npos);
@@ -286,7 +288,7 @@ TEST(Scene, ThreeDimensionalOccupancyMapsAreExactBoxes)
     write("grid3.yaml", g.str());
     const std::string path = write("grid3scene.yaml",
                                    "bounds: {min: [0.1, 0.1, 0.1], max: [1.9, 0.9, 0.9]}\n"
-                                   "obstacles:\n  - occupancy_map: flatlattice_scene_grid3.yaml\n"
+                                   "obstacles:\n  - occupancy_map: scene_grid3.yaml\n"
                                    "body: {radius: 0.1, half_height: 0.05}\n"
                                    "start: {position: [0.5, 0.5, 0.5]}\n"
                                    "goal: {position: [1.5, 0.5, 0.5], tolerance: 0.15}\n"
@@ -294,7 +296,7 @@ TEST(Scene, ThreeDimensionalOccupancyMapsAreExactBoxes)
     const Scene s = Scene::load(path);
     // the OctoMap equals the cells as boxes
     const flatlattice::OccupancyGrid grid =
-        flatlattice::OccupancyGrid::load(::testing::TempDir() + "flatlattice_scene_grid3.yaml");
+        flatlattice::OccupancyGrid::load(flatlattice::test::tempDir() + "scene_grid3.yaml");
     flatlattice::FclObstacles boxes;
     for (int z = 0; z < 10; ++z)
         for (int y = 0; y < 10; ++y)
@@ -324,7 +326,7 @@ TEST(Scene, ThreeDimensionalOccupancyMapsAreExactBoxes)
     write("grid3s.yaml", shifted);
     flatlattice::FclObstacles f;
     EXPECT_THROW(
-        f.addOccupancyGrid(flatlattice::OccupancyGrid::load(::testing::TempDir() + "flatlattice_scene_grid3s.yaml")),
+        f.addOccupancyGrid(flatlattice::OccupancyGrid::load(flatlattice::test::tempDir() + "scene_grid3s.yaml")),
         std::invalid_argument);
 }
 

@@ -14,13 +14,17 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -65,6 +69,26 @@ namespace
         if (!fs::exists(candidate, ec))
             throw UsageError("the bundled " + relative + " is missing: " + candidate.string());
         return candidate.string();
+    }
+
+    /// Runs `argv` (argv[0] an absolute path) without a shell, so no character of an argument is
+    /// interpreted, and waits for it. Returns "" on exit status 0, else what happened.
+    std::string runProgram(const std::vector<std::string> &argv)
+    {
+        std::vector<char *> args;
+        for (const auto &a : argv)
+            args.push_back(const_cast<char *>(a.c_str()));
+        args.push_back(nullptr);
+        pid_t pid = 0;
+        if (const int err = ::posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ); err != 0)
+            return std::string("could not start (") + std::strerror(err) + ")";
+        int status = 0;
+        while (::waitpid(pid, &status, 0) < 0)
+            if (errno != EINTR)
+                return std::string("could not be waited for (") + std::strerror(errno) + ")";
+        if (WIFEXITED(status))
+            return WEXITSTATUS(status) == 0 ? "" : "exited with status " + std::to_string(WEXITSTATUS(status));
+        return "ended by signal " + std::to_string(WTERMSIG(status));
     }
 
     /// Writes all files under temporary names first, then renames each into place.
@@ -337,11 +361,20 @@ int main(int argc, char **argv)
 
         if (trajectory && !noPlot)
         {
-            const std::string script = shipped("plot.py");
-            const std::string command = "/usr/bin/python3 '" + script + "' '" + outDir + "'";
-            if (std::system(command.c_str()) != 0)
-                std::fprintf(stderr, "flatlattice-plan: warning: the pictures could not be drawn (%s)\n",
-                             command.c_str());
+            // the outputs are written: a plotting failure is a warning, never a bad-input exit
+            std::string script, why;
+            try
+            {
+                script = shipped("plot.py");
+                why = runProgram({"/usr/bin/python3", script, outDir});
+            }
+            catch (const std::exception &e)
+            {
+                why = e.what();
+            }
+            if (!why.empty())
+                std::fprintf(stderr, "flatlattice-plan: warning: the pictures could not be drawn (/usr/bin/python3 %s: %s)\n",
+                             script.c_str(), why.c_str());
         }
         return exitCode;
     }

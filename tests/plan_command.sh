@@ -35,6 +35,16 @@ for f in view3d.png top.png side.png profiles.png; do
   [ -s "$work/default/$f" ] || fail "default: no picture $f"
 done
 
+# an output folder whose name holds quotes and shell syntax: the plotter runs without a shell, so
+# nothing is executed and the pictures are drawn into that folder
+odd="$work/out';touch $work/PWNED;'\"\$(touch $work/PWNED2)\""
+(cd "$work" && "$bin" --out "$odd" 2>"$work/odd.err") || fail "odd folder name: $(cat "$work/odd.err")"
+[ -e "$work/PWNED" ] || [ -e "$work/PWNED2" ] && fail "odd folder name: a command in --out was executed"
+for f in top.png profiles.png; do
+  [ -s "$odd/$f" ] || fail "odd folder name: no picture $f"
+done
+grep -q warning "$work/odd.err" && fail "odd folder name: $(cat "$work/odd.err")"
+
 # bad input: exit 2, one line, nothing written
 bad() {
   local name="$1"; shift

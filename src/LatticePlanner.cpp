@@ -31,6 +31,23 @@ namespace flatlattice
 
     namespace
     {
+        /// Declares a count parameter. OMPL parses an unsigned parameter with boost::lexical_cast,
+        /// which takes "-1" as 4294967295; this one is parsed as a signed number and refused
+        /// outside 0..UINT_MAX with a message naming it, before the setter's own range check.
+        template <class Setter, class Getter>
+        void declareCount(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                          const std::string &range)
+        {
+            planner.params().declareParam<long long>(
+                name,
+                [&planner, name, set](long long v)
+                {
+                    (planner.*set)(detail::requireRange(name, v, 0, std::numeric_limits<unsigned int>::max()));
+                },
+                [&planner, get] { return static_cast<long long>((planner.*get)()); });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
         /// Defaults, each in one place with its reason.
         constexpr double kDefaultTau = 0.2;          // RA-L 2018's primitives last 0.2 s
         constexpr double kDefaultRho = 10.0;         // the authors' demos weigh time by 10
@@ -251,12 +268,11 @@ namespace flatlattice
             limits_ = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration, flat->getLimits().jerk};
         }
 
-        declareParam<unsigned int>("order", this, &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
+        declareCount(*this, "order", &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
         declareParam<double>("tau", this, &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
         declareParam<double>("u_max", this, &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
         declareParam<double>("u_max_z", this, &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ, "0.1:0.1:1000.0");
-        declareParam<unsigned int>("u_samples", this, &LatticePlanner::setUSamples, &LatticePlanner::getUSamples,
-                                   "1:10");
+        declareCount(*this, "u_samples", &LatticePlanner::setUSamples, &LatticePlanner::getUSamples, "1:10");
         declareParam<double>("rho", this, &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
         declareParam<double>("epsilon", this, &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon, "0.0:0.5:10.0");
         declareParam<double>("v_max", this, &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
@@ -273,12 +289,12 @@ namespace flatlattice
                            "0,1");
         declareParam<double>("hierarchical_patience", this, &LatticePlanner::setHierarchicalPatience,
                              &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
-        declareParam<unsigned int>("max_expansions", this, &LatticePlanner::setMaxExpansions,
-                                   &LatticePlanner::getMaxExpansions, "1:1000:100000000");
-        declareParam<unsigned int>("max_states", this, &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
-                                   "1:1000:1000000000");
-        declareParam<unsigned int>("collision_samples", this, &LatticePlanner::setCollisionSamples,
-                                   &LatticePlanner::getCollisionSamples, "0:1:1000");
+        declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
+                     "1:1000:100000000");
+        declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
+                     "1:1000:1000000000");
+        declareCount(*this, "collision_samples", &LatticePlanner::setCollisionSamples,
+                     &LatticePlanner::getCollisionSamples, "0:1:1000");
         declareParam<double>("path_resolution", this, &LatticePlanner::setPathResolution,
                              &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
 
@@ -423,12 +439,15 @@ namespace flatlattice
     }
     void LatticePlanner::setCollisionSamples(unsigned int n)
     {
-        collisionSamples_ = n;
+        collisionSamples_ = detail::requireRange("collision_samples", n, 0, kMaxCollisionSamples);
         clear();
     }
     void LatticePlanner::setPathResolution(double dt)
     {
-        pathResolution_ = detail::requireNonNegative("path_resolution", dt);
+        detail::requireNonNegative("path_resolution", dt);
+        if (dt > 0.0 && dt < kMinPathResolution)
+            detail::fail("path_resolution", "0 or >= " + std::to_string(kMinPathResolution) + " s", dt);
+        pathResolution_ = dt;
     }
 
     double LatticePlanner::defaultUMax() const

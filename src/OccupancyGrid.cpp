@@ -3,6 +3,7 @@
 #include "DistanceTransform.h"
 #include "Files.h"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -37,16 +38,25 @@ namespace flatlattice
 
     OccupancyGrid OccupancyGrid::load(const std::string &path)
     {
-        if (const std::string why = detail::unreadableFile(path); !why.empty())
-            fail(path, why);
+        std::string text;
+        try
+        {
+            text = detail::readWholeFile(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            fail(path, e.what());
+        }
         YAML::Node root;
         try
         {
-            root = YAML::LoadFile(path);
+            root = YAML::Load(text);
         }
-        catch (const YAML::BadFile &)
+        catch (const YAML::DeepRecursion &e)
         {
-            fail(path, "cannot be read");
+            // yaml-cpp bounds its recursion, but its message for it says "bad file"
+            fail(path, "nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
+                           ")");
         }
         catch (const YAML::Exception &e)
         {

@@ -35,6 +35,34 @@ namespace flatlattice
             return lower(path.substr(dot + 1));
         }
 
+        /// A read-only stream over bytes already in memory (the whole file, read with its errors
+        /// checked), so the parsers below never meet an I/O error.
+        class MemoryBuffer : public std::streambuf
+        {
+        public:
+            explicit MemoryBuffer(std::string &bytes)
+            {
+                char *b = bytes.data();
+                setg(b, b, b + bytes.size());
+            }
+
+        protected:
+            pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+            {
+                if (which != std::ios_base::in)
+                    return pos_type(off_type(-1));
+                char *target = (dir == std::ios_base::beg ? eback() : dir == std::ios_base::cur ? gptr() : egptr()) + off;
+                if (target < eback() || target > egptr())
+                    return pos_type(off_type(-1));
+                setg(eback(), target, egptr());
+                return pos_type(target - eback());
+            }
+            pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+            {
+                return seekoff(off_type(pos), std::ios_base::beg, which);
+            }
+        };
+
         /// A scalar type of a binary record: size in bytes and how to read it.
         enum class Scalar
         {
@@ -132,6 +160,11 @@ namespace flatlattice
             return 0.0;
         }
 
+        /// Bounds that keep a lying header from sizing buffers or wrapping offsets: no point cloud
+        /// format in use comes near them (PCL's largest descriptors have a few hundred values).
+        constexpr std::size_t kMaxValuesPerField = std::size_t{1} << 16;
+        constexpr std::size_t kMaxRecordBytes = std::size_t{1} << 20;
+
         /// Fields of one record: byte offset and type of x, y, z, and the record size.
         struct Layout
         {
@@ -143,6 +176,11 @@ namespace flatlattice
 
             void add(const std::string &path, const std::string &name, Scalar type_, std::size_t count)
             {
+                if (count == 0 || count > kMaxValuesPerField)
+                    bad(path, "field '" + detail::excerpt(name) + "' has " + std::to_string(count) +
+                                  " values (1 to " + std::to_string(kMaxValuesPerField) + " allowed)");
+                if (recordSize + sizeOf(type_) * count > kMaxRecordBytes)
+                    bad(path, "a record of more than " + std::to_string(kMaxRecordBytes) + " bytes");
                 const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
                 if (axis >= 0)
                 {
@@ -179,7 +217,7 @@ namespace flatlattice
                 pos = 0;
             }
             if (pos != word.size() || word.empty() || word[0] == '-')
-                bad(path, what + " '" + word + "' is not a count");
+                bad(path, what + " '" + detail::excerpt(word) + "' is not a count");
             return static_cast<std::size_t>(v);
         }
 
@@ -188,9 +226,18 @@ namespace flatlattice
         {
             if (layout.recordSize == 0)
                 bad(path, "records have no bytes");
+            const auto here = in.tellg();
+            in.seekg(0, std::ios::end);
+            const auto end = in.tellg();
+            in.seekg(here);
+            const auto left = static_cast<std::size_t>(end - here);
+            if (count > left / layout.recordSize)
+                bad(path, "truncated: the header promises " + std::to_string(count) + " points of " +
+                              std::to_string(layout.recordSize) + " bytes, the file holds " +
+                              std::to_string(left / layout.recordSize));
             const bool swap = bigEndian == hostIsLittleEndian();
             std::vector<unsigned char> record(layout.recordSize);
-            out.reserve(std::min<std::size_t>(count, std::size_t{1} << 24));
+            out.reserve(count);
             for (std::size_t i = 0; i < count; ++i)
             {
                 if (!in.read(reinterpret_cast<char *>(record.data()), static_cast<std::streamsize>(record.size())))
@@ -230,7 +277,8 @@ namespace flatlattice
                         if (lower(w) == "nan")
                             values.push_back(std::numeric_limits<double>::quiet_NaN());
                         else
-                            bad(path, "line " + std::to_string(lineNo) + ": '" + w + "' is not a number");
+                            bad(path, "line " + std::to_string(lineNo) + ": '" + detail::excerpt(w) +
+                                          "' is not a number");
                     }
                 }
                 if (values.empty())
@@ -260,7 +308,61 @@ namespace flatlattice
                 return Scalar::F32;
             if (t == "double" || t == "float64")
                 return Scalar::F64;
-            bad(path, "unknown PLY property type '" + t + "'");
+            bad(path, "unknown PLY property type '" + detail::excerpt(t) + "'");
+        }
+
+        /// A PLY element of the header: its rows' properties (a list property has a count type
+        /// and an item type; a scalar one only the item type).
+        struct PlyElement
+        {
+            struct Property
+            {
+                bool list = false;
+                Scalar countType = Scalar::U8, itemType = Scalar::F32;
+            };
+            std::string name;
+            std::size_t count = 0;
+            std::vector<Property> properties;
+        };
+
+        /// Skips the rows of an element that comes before the vertices (faces, edges, a
+        /// producer's own): one non-empty line each in ASCII, their bytes in binary.
+        void skipPlyElement(std::istream &in, const std::string &path, const PlyElement &e, const std::string &format,
+                            std::size_t &lineNo)
+        {
+            const bool swap = (format == "binary_big_endian") == hostIsLittleEndian();
+            std::string line;
+            for (std::size_t row = 0; row < e.count; ++row)
+            {
+                if (format == "ascii")
+                {
+                    do
+                    {
+                        if (!std::getline(in, line))
+                            bad(path, "truncated: element '" + detail::excerpt(e.name) + "' has " +
+                                          std::to_string(row) + " of " + std::to_string(e.count) + " rows");
+                        ++lineNo;
+                    } while (line.find_first_not_of(" \t\r") == std::string::npos);
+                    continue;
+                }
+                for (const auto &p : e.properties)
+                {
+                    std::size_t items = 1;
+                    if (p.list)
+                    {
+                        unsigned char bytes[8];
+                        if (!in.read(reinterpret_cast<char *>(bytes), static_cast<std::streamsize>(sizeOf(p.countType))))
+                            bad(path, "truncated in element '" + detail::excerpt(e.name) + "'");
+                        const double n = readScalar(bytes, p.countType, swap);
+                        if (!(n >= 0.0) || n > static_cast<double>(kMaxValuesPerField))
+                            bad(path, "a list of element '" + detail::excerpt(e.name) + "' has a bad length");
+                        items = static_cast<std::size_t>(n);
+                    }
+                    if (!in.ignore(static_cast<std::streamsize>(items * sizeOf(p.itemType))) ||
+                        in.gcount() != static_cast<std::streamsize>(items * sizeOf(p.itemType)))
+                        bad(path, "truncated in element '" + detail::excerpt(e.name) + "'");
+                }
+            }
         }
 
         std::vector<Vec3> readPly(std::istream &in, const std::string &path)
@@ -269,8 +371,9 @@ namespace flatlattice
             if (!std::getline(in, line) || line.substr(0, 3) != "ply")
                 bad(path, "not a PLY file (no 'ply' magic line)");
             std::string format;
-            std::size_t vertices = 0, lineNo = 1;
-            bool inVertex = false, seenVertex = false, ended = false;
+            std::size_t lineNo = 1;
+            bool ended = false;
+            std::vector<PlyElement> elements;
             Layout layout;
             while (std::getline(in, line))
             {
@@ -289,44 +392,63 @@ namespace flatlattice
                     words >> format;
                 else if (key == "element")
                 {
-                    std::string name, n;
-                    words >> name >> n;
-                    if (seenVertex && inVertex)
-                        inVertex = false;
-                    if (name == "vertex")
-                    {
-                        if (seenVertex)
-                            bad(path, "two vertex elements");
-                        vertices = parseCount(path, n, "vertex count");
-                        inVertex = seenVertex = true;
-                    }
-                    else if (!seenVertex && format != "ascii")
-                        bad(path, "element '" + name + "' before the vertices is not supported in binary PLY");
-                    else
-                        inVertex = false;
+                    PlyElement e;
+                    std::string n;
+                    words >> e.name >> n;
+                    e.count = parseCount(path, n, "element count");
+                    if (e.name == "vertex")
+                        for (const auto &seen : elements)
+                            if (seen.name == "vertex")
+                                bad(path, "two vertex elements");
+                    elements.push_back(std::move(e));
                 }
-                else if (key == "property" && inVertex)
+                else if (key == "property")
                 {
+                    if (elements.empty())
+                        bad(path, "line " + std::to_string(lineNo) + ": a property before any element");
+                    PlyElement &e = elements.back();
                     std::string type, name;
                     words >> type;
+                    PlyElement::Property prop;
                     if (type == "list")
-                        bad(path, "list properties of vertices are not supported");
-                    words >> name;
-                    layout.add(path, name, plyType(path, type), 1);
+                    {
+                        if (e.name == "vertex")
+                            bad(path, "list properties of vertices are not supported");
+                        std::string countType, itemType;
+                        words >> countType >> itemType;
+                        prop.list = true;
+                        prop.countType = plyType(path, countType);
+                        prop.itemType = plyType(path, itemType);
+                    }
+                    else
+                    {
+                        prop.itemType = plyType(path, type);
+                        words >> name;
+                        if (e.name == "vertex")
+                            layout.add(path, name, prop.itemType, 1);
+                    }
+                    e.properties.push_back(prop);
                 }
             }
             if (!ended)
                 bad(path, "header has no end_header");
-            if (!seenVertex)
+            if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+                bad(path, "unknown PLY format '" + detail::excerpt(format) + "'");
+            std::size_t vertex = 0;
+            while (vertex < elements.size() && elements[vertex].name != "vertex")
+                ++vertex;
+            if (vertex == elements.size())
                 bad(path, "no vertex element");
             layout.requireXyz(path);
+            // the elements before the vertices are read past; those after them are not needed
+            for (std::size_t i = 0; i < vertex; ++i)
+                skipPlyElement(in, path, elements[i], format, lineNo);
+            const std::size_t vertices = elements[vertex].count;
             std::vector<Vec3> points;
             if (format == "ascii")
                 readAsciiRecords(in, path, layout, vertices, points, lineNo);
-            else if (format == "binary_little_endian" || format == "binary_big_endian")
-                readBinaryRecords(in, path, layout, vertices, format == "binary_big_endian", points);
             else
-                bad(path, "unknown PLY format '" + format + "'");
+                readBinaryRecords(in, path, layout, vertices, format == "binary_big_endian", points);
             return points;
         }
 
@@ -369,7 +491,7 @@ namespace flatlattice
                 else if (key == "DATA")
                     words >> data;
                 else if (key != "VERSION" && key != "WIDTH" && key != "HEIGHT" && key != "VIEWPOINT")
-                    bad(path, "line " + std::to_string(lineNo) + ": unknown PCD header key '" + key + "'");
+                    bad(path, "line " + std::to_string(lineNo) + ": unknown PCD header key '" + detail::excerpt(key) + "'");
             }
             if (data.empty())
                 bad(path, "header has no DATA line");
@@ -396,7 +518,7 @@ namespace flatlattice
                 else if (t == 'U' && (n == 1 || n == 2 || n == 4))
                     s = n == 1 ? Scalar::U8 : n == 2 ? Scalar::U16 : Scalar::U32;
                 else
-                    bad(path, "field '" + fields[f] + "' has unsupported TYPE " + std::string(1, t) + " SIZE " +
+                    bad(path, "field '" + detail::excerpt(fields[f]) + "' has unsupported TYPE " + std::string(1, t) + " SIZE " +
                                   std::to_string(n));
                 layout.add(path, fields[f], s, counts[f]);
             }
@@ -409,7 +531,7 @@ namespace flatlattice
             else if (data == "binary_compressed")
                 bad(path, "DATA binary_compressed is not supported; convert with pcl_convert_pcd_ascii_binary");
             else
-                bad(path, "unknown DATA encoding '" + data + "'");
+                bad(path, "unknown DATA encoding '" + detail::excerpt(data) + "'");
             return out;
         }
 
@@ -441,7 +563,7 @@ namespace flatlattice
                         pos = 0;
                     }
                     if (pos != w.size() || w.empty())
-                        bad(path, "line " + std::to_string(lineNo) + ": '" + w + "' is not a number");
+                        bad(path, "line " + std::to_string(lineNo) + ": '" + detail::excerpt(w) + "' is not a number");
                     values.push_back(v);
                 }
                 if (values.empty())
@@ -460,11 +582,17 @@ namespace flatlattice
         const std::string ext = extension(path);
         if (ext != "ply" && ext != "pcd" && ext != "xyz" && ext != "txt")
             bad(path, "unknown extension '" + ext + "' (expected .ply, .pcd, .xyz or .txt)");
-        if (const std::string why = detail::unreadableFile(path); !why.empty())
-            bad(path, why);
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
-            bad(path, "cannot open");
+        std::string bytes;
+        try
+        {
+            bytes = detail::readWholeFile(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            bad(path, e.what());
+        }
+        MemoryBuffer buffer(bytes);
+        std::istream in(&buffer);
         if (ext == "ply")
             return readPly(in, path);
         if (ext == "pcd")

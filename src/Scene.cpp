@@ -13,6 +13,7 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/util/Console.h>
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
@@ -29,6 +30,8 @@ namespace flatlattice
     namespace
     {
         constexpr double kPi = 3.14159265358979323846;
+        /// A scene is a small text; its data (clouds, meshes, maps) lives in the files it names.
+        constexpr std::size_t kMaxSceneBytes = std::size_t{16} << 20;
 
         /// Reads one scene file; every error names the file and the node's position.
         class Reader
@@ -69,7 +72,7 @@ namespace flatlattice
                         std::string list;
                         for (const auto &a : allowed)
                             list += (list.empty() ? "" : ", ") + a;
-                        fail(kv.first, "unknown key '" + key + "' in " + what + " (known: " + list + ")");
+                        fail(kv.first, "unknown key '" + detail::excerpt(key) + "' in " + what + " (known: " + list + ")");
                     }
                 }
             }
@@ -90,7 +93,7 @@ namespace flatlattice
                 {
                     const std::string key = keyOf(kv.first, what);
                     if (!seen.insert(key).second)
-                        fail(kv.first, "key '" + key + "' appears twice in " + what);
+                        fail(kv.first, "key '" + detail::excerpt(key) + "' appears twice in " + what);
                 }
             }
 
@@ -113,10 +116,10 @@ namespace flatlattice
                 }
                 catch (const YAML::Exception &)
                 {
-                    fail(n, what + " must be a number (got '" + n.Scalar() + "')");
+                    fail(n, what + " must be a number (got '" + detail::excerpt(n.Scalar()) + "')");
                 }
                 if (!std::isfinite(v))
-                    fail(n, what + " must be finite (got '" + n.Scalar() + "')");
+                    fail(n, what + " must be finite (got '" + detail::excerpt(n.Scalar()) + "')");
                 return v;
             }
 
@@ -124,7 +127,7 @@ namespace flatlattice
             {
                 const double v = number(n, what);
                 if (v <= 0.0)
-                    fail(n, what + " must be > 0 (got " + n.Scalar() + ")");
+                    fail(n, what + " must be > 0 (got " + detail::excerpt(n.Scalar()) + ")");
                 return v;
             }
 
@@ -160,7 +163,9 @@ namespace flatlattice
             std::string dir_;
         };
 
-        /// Collects OMPL's log messages while it lives (and restores the previous handler).
+        /// Keeps the first warning or error OMPL logs while it lives (OMPL's parameter setter
+        /// warns with the reason and then logs the unchanged value at debug level), and restores
+        /// the previous handler.
         class CaptureLog : public ompl::msg::OutputHandler
         {
         public:
@@ -168,10 +173,11 @@ namespace flatlattice
             ~CaptureLog() override { ompl::msg::restorePreviousOutputHandler(); }
             CaptureLog(const CaptureLog &) = delete;
             CaptureLog &operator=(const CaptureLog &) = delete;
-            void log(const std::string &message, ompl::msg::LogLevel /*level*/, const char * /*filename*/,
+            void log(const std::string &message, ompl::msg::LogLevel level, const char * /*filename*/,
                      int /*line*/) override
             {
-                text = message;
+                if (text.empty() && level >= ompl::msg::LOG_WARN)
+                    text = message;
             }
             std::string text;
         };
@@ -340,11 +346,15 @@ namespace flatlattice
         {
             auto bad = [&](const std::string &what)
             { throw SceneError("flatlattice: OMPL.app problem '" + path + "': " + what); };
-            if (const std::string why = detail::unreadableFile(path); !why.empty())
-                bad(why);
-            std::ifstream in(path);
-            if (!in)
-                bad("cannot be read");
+            std::istringstream in;
+            try
+            {
+                in.str(detail::readWholeFile(path));
+            }
+            catch (const std::runtime_error &e)
+            {
+                bad(e.what());
+            }
             std::map<std::string, std::string> values;
             std::string line, section;
             for (int lineNo = 1; std::getline(in, line); ++lineNo)
@@ -395,7 +405,7 @@ namespace flatlattice
                     used = 0;
                 }
                 if (used != it->second.size() || !std::isfinite(v))
-                    bad("'" + key + "' must be a finite number (got '" + it->second + "')");
+                    bad("'" + key + "' must be a finite number (got '" + detail::excerpt(it->second) + "')");
                 return v;
             };
             OmplAppProblem p;
@@ -449,17 +459,28 @@ namespace flatlattice
     Scene Scene::load(const std::string &path)
     {
         const Reader r(path);
-        if (const std::string why = detail::unreadableFile(path); !why.empty())
-            r.fail(why);
+        std::string text;
+        try
         {
-            std::ifstream probe(path);
-            if (!probe)
-                r.fail("cannot be read");
+            text = detail::readWholeFile(path);
         }
+        catch (const std::runtime_error &e)
+        {
+            r.fail(e.what());
+        }
+        if (text.size() > kMaxSceneBytes)
+            r.fail("is " + std::to_string(text.size()) + " bytes; a scene file holds at most " +
+                   std::to_string(kMaxSceneBytes) + " (large data belongs in the files it names)");
         YAML::Node root;
         try
         {
-            root = YAML::LoadFile(path);
+            root = YAML::Load(text);
+        }
+        catch (const YAML::DeepRecursion &e)
+        {
+            // yaml-cpp bounds its recursion, but its message for it says "bad file"
+            r.fail("nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
+                   ")");
         }
         catch (const YAML::ParserException &e)
         {
@@ -552,20 +573,13 @@ namespace flatlattice
                     r.fail(root["bounds"],
                            "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
 
-            if (root["obstacles"])
-                readObstacles(r, root["obstacles"], scene, *fcl);
-            if (fcl->objectCount() > 0)
-                scene.obstacles->add(fcl);
-            if (scene.grid && !scene.obstacles->members().empty())
-                r.fail(root["obstacles"], "an occupancy map cannot be combined with other obstacles (so far)");
-
             if (root["body"])
             {
                 const YAML::Node b = root["body"];
                 r.requireMap(b, "body", {"type", "radius", "half_height"});
                 const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
                 if (type != "ellipsoid" && type != "sphere")
-                    r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + type + "')");
+                    r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + detail::excerpt(type) + "')");
                 scene.hasBody = true;
                 scene.sphereBody = type == "sphere";
                 scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
@@ -577,11 +591,7 @@ namespace flatlattice
                 }
                 else
                     scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
-                if (scene.grid)
-                    r.fail(b, "a scene with an occupancy map plans a point robot (inflate the map instead of a body)");
             }
-            else if (!scene.grid)
-                r.fail(root, "the scene needs 'body' (or a 2-D occupancy map, for a point robot)");
 
             if (root["limits"])
             {
@@ -601,7 +611,7 @@ namespace flatlattice
                     else if (norm == "2")
                         scene.limitNorm = LimitNorm::Euclidean;
                     else
-                        r.fail(l["norm"], "limits norm must be inf or 2 (got '" + norm + "')");
+                        r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
                 }
             }
 
@@ -647,7 +657,7 @@ namespace flatlattice
                     else
                     {
                         if (!kv.second.IsScalar())
-                            r.fail(kv.second, "planner " + key + " must be a single value");
+                            r.fail(kv.second, "planner " + detail::excerpt(key) + " must be a single value");
                         if (key == "order")
                         {
                             const double o = r.number(kv.second, "planner order");
@@ -659,6 +669,44 @@ namespace flatlattice
                     }
                 }
             }
+
+            // A state of order k holds position and k - 1 derivatives: what it cannot hold is
+            // refused, never ignored (a goal velocity at order 1 would be "reached" at any speed).
+            const auto refuseBeyondOrder = [&](const YAML::Node &map, const std::string &where, const char *key,
+                                               unsigned int least)
+            {
+                if (map[key] && scene.order < least)
+                    r.fail(map[key], where + " " + key + " needs planner order >= " + std::to_string(least) +
+                                         ": the states of order " + std::to_string(scene.order) + " hold " +
+                                         (scene.order == 1 ? "position only" : "position and velocity only"));
+            };
+            refuseBeyondOrder(start, "start", "velocity", 2);
+            refuseBeyondOrder(start, "start", "acceleration", 3);
+            refuseBeyondOrder(goal, "goal", "velocity", 2);
+            refuseBeyondOrder(goal, "goal", "velocity_tolerance", 2);
+            refuseBeyondOrder(goal, "goal", "acceleration", 3);
+            refuseBeyondOrder(goal, "goal", "acceleration_tolerance", 3);
+
+            // The query is checked before the obstacles are read and their structures built (a
+            // large cloud's field takes seconds): a start or goal outside the bounds fails first.
+            for (const auto &[what, p] : {std::pair<const char *, Vec3>{"start", scene.start.p()},
+                                          std::pair<const char *, Vec3>{"goal", scene.goal}})
+                for (unsigned int i = 0; i < scene.dim; ++i)
+                    if (!(p[i] >= scene.boundsLow[i] && p[i] <= scene.boundsHigh[i]))
+                        r.fail(root[what], std::string("the ") + what + " is outside the bounds (axis " +
+                                               std::to_string(i) + ")");
+
+            if (root["obstacles"])
+                readObstacles(r, root["obstacles"], scene, *fcl);
+            if (fcl->objectCount() > 0)
+                scene.obstacles->add(fcl);
+            if (scene.grid && !scene.obstacles->members().empty())
+                r.fail(root["obstacles"], "an occupancy map cannot be combined with other obstacles (so far)");
+            if (scene.grid && scene.hasBody)
+                r.fail(root["body"],
+                       "a scene with an occupancy map plans a point robot (inflate the map instead of a body)");
+            if (!scene.grid && !scene.hasBody)
+                r.fail(root, "the scene needs 'body' (or a 2-D occupancy map, for a point robot)");
         }
         catch (const SceneError &)
         {
@@ -691,7 +739,7 @@ namespace flatlattice
         auto set = [&](const std::string &key, const std::string &value)
         {
             if (!planner.params().hasParam(key))
-                fail("the planner " + planner.getName() + " has no parameter '" + key + "'");
+                fail("the planner " + planner.getName() + " has no parameter '" + detail::excerpt(key) + "'");
             // OMPL's ParamSet logs why a value is rejected and returns false: keep that text for
             // the one error message instead of letting it reach the log
             CaptureLog capture;
@@ -705,7 +753,7 @@ namespace flatlattice
                 capture.text = e.what();
             }
             if (!ok)
-                fail("planner parameter " + key + " = " + value + " was rejected" +
+                fail("planner parameter " + detail::excerpt(key) + " = " + detail::excerpt(value) + " was rejected" +
                      (capture.text.empty() ? "" : ": " + capture.text));
         };
         for (const auto &[key, value] : scene.plannerParams)
@@ -732,7 +780,7 @@ namespace flatlattice
 
         const std::string name = plannerName.empty() ? scene.plannerName : plannerName;
         if (name != "LatticePlanner")
-            fail("unknown planner '" + name + "' (known: LatticePlanner)");
+            fail("unknown planner '" + detail::excerpt(name) + "' (known: LatticePlanner)");
         auto planner = std::make_shared<LatticePlanner>(out.si);
         configureLatticePlanner(scene, *planner, overrides);
         out.planner = planner;

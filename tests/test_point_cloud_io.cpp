@@ -136,7 +136,7 @@ TEST(PointCloudIO, BadFilesNameTheFileAndTheProblem)
         "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty "
         "float y\nproperty float z\nend_header\n";
     const std::vector<Case> cases{
-        {"trunc.ply", plyHead + std::string(12, '\0'), "truncated: 1 of 2"},
+        {"trunc.ply", plyHead + std::string(12, '\0'), "truncated: the header promises 2 points of 12 bytes"},
         {"noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n",
          "no 'z' property"},
         {"magic.ply", "plx\n", "no 'ply' magic"},
@@ -178,4 +178,92 @@ TEST(PointCloudIO, BadFilesNameTheFileAndTheProblem)
     const std::string dir = tempPath("dir.xyz");
     std::filesystem::create_directories(dir);
     EXPECT_NE(errorOf(dir).find("is a directory"), std::string::npos) << errorOf(dir);
+}
+
+// A read that fails midway is an error, never the end of the file: /proc/self/mem passes the
+// regular-file check and fails its first read with EIO, so a stream would see an empty cloud.
+TEST(PointCloudIO, AnInputErrorMidwayIsAnError)
+{
+    for (const char *name : {"mem.xyz", "mem.ply", "mem.pcd"})
+    {
+        const std::string link = tempPath(name);
+        std::filesystem::remove(link);
+        std::filesystem::create_symlink("/proc/self/mem", link);
+        const std::string err = errorOf(link);
+        EXPECT_NE(err.find("read error"), std::string::npos) << name << ": " << err;
+        EXPECT_NE(err.find(link), std::string::npos) << name << ": " << err;
+    }
+}
+
+// PLY allows any element before the vertices; their rows are read past, never taken as vertices.
+TEST(PointCloudIO, PlyElementsBeforeTheVerticesAreSkipped)
+{
+    const std::string ascii = tempPath("faces-first.ply");
+    writeFile(ascii,
+              "ply\nformat ascii 1.0\nelement face 2\nproperty list uchar int vertex_indices\nelement vertex 3\n"
+              "property float x\nproperty float y\nproperty float z\nend_header\n3 0 1 2\n\n3 2 1 0\n"
+              "1.5 -2.25 3\n0 0.125 -7.5\n1000 0.002 4\n");
+    EXPECT_EQ(readPointCloud(ascii), kPoints);
+
+    for (const bool big : {false, true})
+    {
+        std::string data = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                           " 1.0\nelement face 2\nproperty uchar flags\nproperty list uchar int vertex_indices\n"
+                           "element edge 1\nproperty int vertex1\nproperty int vertex2\nelement vertex 3\n"
+                           "property double x\nproperty double y\nproperty double z\nend_header\n";
+        data += bytesOf<std::uint8_t>(7) + bytesOf<std::uint8_t>(3);
+        for (const std::int32_t i : {0, 1, 2})
+            data += bytesOf(i, big);
+        data += bytesOf<std::uint8_t>(0) + bytesOf<std::uint8_t>(4);
+        for (const std::int32_t i : {2, 1, 0, 1})
+            data += bytesOf(i, big);
+        data += bytesOf<std::int32_t>(0, big) + bytesOf<std::int32_t>(1, big);
+        for (const Vec3 &p : kPoints)
+            for (int a = 0; a < 3; ++a)
+                data += bytesOf(p[a], big);
+        const std::string path = tempPath(big ? "faces-first-be.ply" : "faces-first-le.ply");
+        writeFile(path, data);
+        EXPECT_EQ(readPointCloud(path), kPoints) << (big ? "big" : "little") << " endian";
+        // the same file cut inside the faces is truncated, not misread
+        writeFile(path, data.substr(0, data.find("end_header\n") + 11 + 5));
+        EXPECT_NE(errorOf(path).find("truncated"), std::string::npos) << errorOf(path);
+    }
+}
+
+// Header values that would overflow a record's size or offsets, or allocate gigabytes, are refused
+// up front with the field named.
+TEST(PointCloudIO, LyingHeaderSizesAreRefused)
+{
+    const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {head + "COUNT 4294967296 1 1\nPOINTS 1\nDATA binary\n", "field 'x' has 4294967296 values"},
+        {head + "COUNT 1 18446744073709551615 1\nPOINTS 1\nDATA binary\n", "field 'y' has"},
+        {"FIELDS x y z w v\nSIZE 4 4 4 8 8\nTYPE F F F F F\nCOUNT 1 1 1 65536 65536\nPOINTS 1\nDATA binary\n",
+         "a record of more than"},
+        {head + "COUNT 1 1 0\nPOINTS 1\nDATA ascii\n1 2 3\n", "field 'z' has 0 values"},
+        {head + "POINTS 4000000000\nDATA binary\n" + std::string(24, '\0'), "the header promises 4000000000 points"},
+    };
+    int i = 0;
+    for (const auto &[text, expect] : cases)
+    {
+        const std::string path = tempPath("lying" + std::to_string(i++) + ".pcd");
+        writeFile(path, text);
+        const std::string err = errorOf(path);
+        EXPECT_NE(err.find(expect), std::string::npos) << path << ": " << err;
+    }
+    const std::string ply = tempPath("lying.ply");
+    writeFile(ply, "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\nproperty float x\n"
+                   "property float y\nproperty float z\nend_header\n" + std::string(12, '\0'));
+    EXPECT_NE(errorOf(ply).find("the header promises"), std::string::npos) << errorOf(ply);
+}
+
+// Quoted input is cut to a short excerpt: a huge token never reaches the terminal whole.
+TEST(PointCloudIO, MessagesQuoteAShortExcerpt)
+{
+    const std::string path = tempPath("huge-token.xyz");
+    writeFile(path, "1 2 3\n" + std::string(1000000, 'x') + " 2 3\n");
+    const std::string err = errorOf(path);
+    EXPECT_NE(err.find("line 2: 'xxxx"), std::string::npos) << err.substr(0, 200);
+    EXPECT_NE(err.find("(1000000 bytes)"), std::string::npos) << err.substr(0, 200);
+    EXPECT_LT(err.size(), 300u + path.size());
 }

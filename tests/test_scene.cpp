@@ -148,6 +148,51 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"truncated", kBase + "obstacles:\n  - point_cloud: scene_trunc.ply\n", "truncated"},
         {"mesh", kBase + "obstacles:\n  - mesh: no_such_mesh.stl\n", "no_such_mesh.stl"},
         {"truncmesh", kBase + "obstacles:\n  - mesh: scene_trunc.stl\n", "scene_trunc.stl"},
+        // the query is checked before the obstacles are read (the missing cloud is not reached)
+        {"queryfirst",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [9, 0, 1.5], tolerance: 0.5}\n"
+         "obstacles:\n  - point_cloud: no_such_cloud.ply\n",
+         "line 4, column 7: the goal is outside the bounds (axis 0)"},
+        // what the order's states cannot hold is refused, never ignored
+        {"goalv1",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5, velocity: [1, 0, 0], "
+         "velocity_tolerance: 0.1}\nplanner: {order: 1}\n",
+         "line 4, column 59: goal velocity needs planner order >= 2: the states of order 1 hold position only"},
+        {"goalvt1",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5, velocity_tolerance: 0.1}\n"
+         "planner: {order: 1}\n",
+         "goal velocity_tolerance needs planner order >= 2"},
+        {"goala2",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5, acceleration: [0, 0, 1]}\n"
+         "planner: {order: 2}\n",
+         "goal acceleration needs planner order >= 3: the states of order 2 hold position and velocity only"},
+        {"starta2",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5], acceleration: [0, 0, 0]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n"
+         "planner: {order: 2}\n",
+         "start acceleration needs planner order >= 3"},
+        {"startv1",
+         "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
+         "start: {position: [0.5, 0, 1.5], velocity: [0, 0, 0]}\ngoal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n"
+         "planner: {order: 1}\n",
+         "start velocity needs planner order >= 2"},
+        // nesting beyond the YAML reader's bound: named as such, with the file (yaml-cpp says "bad file")
+        {"deepflow", "bounds: " + std::string(5000, '[') + std::string(5000, ']') + "\n",
+         "nests collections deeper than the YAML reader allows"},
+        {"deepblock", "bounds:\n" + [] { std::string t; for (int i = 0; i < 5000; ++i) t += "- "; return t; }() + "x\n",
+         "nests collections deeper than the YAML reader allows"},
+        // a huge scalar is quoted as a short excerpt
+        {"hugescalar", kBase + "limits: {velocity: " + std::string(1000000, '9') + "x}\n",
+         "limits velocity must be a number (got '999999999999"},
+        // counts that would wrap to 4294967295 in OMPL's unsigned parameters, and sizes beyond bounds
+        {"maxstates", kBase + "planner: {max_states: -1}\n", "max_states must be in 0..4294967295 (got -1)"},
+        {"maxexp", kBase + "planner: {max_expansions: -5}\n", "max_expansions must be in 0..4294967295 (got -5)"},
+        {"samples", kBase + "planner: {collision_samples: 100000000}\n", "collision_samples must be in 0..10000"},
+        {"pathres", kBase + "planner: {path_resolution: 1e-8}\n", "path_resolution must be 0 or >= 0.0001"},
         {"goalout",
          "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"
          "start: {position: [0.5, 0, 1.5]}\ngoal: {position: [7, 0, 1.5], tolerance: 0.5}\n",
@@ -194,7 +239,12 @@ TEST(Scene, BadScenesNameTheCulprit)
         const std::string err = errorOf(path);
         EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
         EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+        EXPECT_LT(err.size(), 400u + path.size()) << c.name << ": " << err.substr(0, 400);
     }
+    // a scene whose read fails midway: an error naming the file, never a partial scene
+    const std::string mem = flatlattice::test::tempDir() + "scene_mem.yaml";
+    std::filesystem::create_symlink("/proc/self/mem", mem);
+    EXPECT_NE(errorOf(mem).find("'" + mem + "': read error"), std::string::npos) << errorOf(mem);
     // a start beyond the limits (no duplicate keys this time)
     const std::string fast = write("fast.yaml",
                                    "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\n"

@@ -166,13 +166,18 @@ namespace flatlattice
         /// mode have the same bound, each.
         void setMaxStates(unsigned int n);
         unsigned int getMaxStates() const { return maxStates_; }
+        /// Most collision_samples per primitive (a larger value is refused).
+        static constexpr unsigned int kMaxCollisionSamples = 10000;
+        /// Least non-zero path_resolution, seconds (a finer one is refused: the path's size).
+        static constexpr double kMinPathResolution = 1e-4;
         /// [collision_samples] states checked per primitive, end included; 0 derives the number from
-        /// the primitive's maximum speed and the validity-checking resolution (default 0)
+        /// the primitive's maximum speed and the validity-checking resolution (default 0; at most
+        /// kMaxCollisionSamples)
         void setCollisionSamples(unsigned int n);
         unsigned int getCollisionSamples() const { return collisionSamples_; }
         /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
         /// collision samples of each primitive, so PathGeometric::check() sees the checked states
-        /// (default 0)
+        /// (default 0; otherwise at least kMinPathResolution)
         void setPathResolution(double dt);
         double getPathResolution() const { return pathResolution_; }
         /// @}

@@ -5,6 +5,7 @@
 //
 // Exit status: 0 a solution reaching the goal; 1 no solution (summary.json says why); 2 bad input
 // (one message on stderr, nothing written).
+#include <flatlattice/EllipsoidValidityChecker.h>
 #include <flatlattice/Flatness.h>
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/Scene.h>
@@ -14,13 +15,16 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
 #include <spawn.h>
+#include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdint>
 #include <cstdio>
 #include <cerrno>
 #include <cstdlib>
@@ -29,6 +33,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -45,6 +50,12 @@ namespace
     constexpr double kPi = 3.14159265358979323846;
     /// Most cloud points and mesh triangles written for the pictures (a uniform subsample).
     constexpr std::size_t kMaxPlotPoints = 20000;
+    /// Time limits above this many seconds (116 days) mean "no limit" and are clamped to it.
+    constexpr double kMaxTimeLimit = 1e7;
+    /// Bounds of --sample-dt, seconds, as the message states (the finest keeps a CSV of a 100-s
+    /// flight at 10^6 rows).
+    constexpr double kMinSampleDt = 1e-4;
+    constexpr double kMaxSampleDt = 10.0;
 
     /// Bad input: exit code 2, one message.
     struct UsageError : std::runtime_error
@@ -91,31 +102,122 @@ namespace
         return "ended by signal " + std::to_string(WTERMSIG(status));
     }
 
-    /// Writes all files under temporary names first, then renames each into place.
-    class AtomicWriter
+    /// Every file a run may leave in the output folder. A run replaces the whole set: the files
+    /// of an earlier run that this one does not write are removed, so the folder never mixes runs.
+    const std::vector<std::string> kOutputs{"trajectory.csv", "trajectory.json", "summary.json", "scene.json",
+                                            "view3d.png",     "top.png",         "side.png",     "profiles.png"};
+
+    /// Checks, before planning, that `dir` can take the outputs: it is (or becomes) a writable
+    /// folder, no output name in it is anything but a regular file, and none of them is the scene
+    /// being read. @throws UsageError naming the path
+    void prepareOutputFolder(const fs::path &dir, const std::string &scenePath)
+    {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (ec || !fs::is_directory(dir))
+            throw UsageError("--out " + dir.string() + " is not a folder that can be made (" +
+                             (ec ? ec.message() : std::string("not a directory")) + ")");
+        const fs::path scene = fs::weakly_canonical(scenePath, ec);
+        for (const auto &name : kOutputs)
+        {
+            const fs::path target = dir / name;
+            const auto status = fs::symlink_status(target, ec);
+            if (!fs::exists(status))
+                continue;
+            if (!fs::is_regular_file(status))
+                throw UsageError("--out: " + target.string() + " exists and is not a regular file");
+            if (fs::equivalent(target, scene, ec))
+                throw UsageError("--out: the outputs would overwrite the scene " + scenePath);
+        }
+        std::string probe = (dir / ".flatlattice-plan-probe.XXXXXX").string();
+        const int fd = ::mkstemp(probe.data());
+        if (fd < 0)
+            throw UsageError("--out " + dir.string() + " is not writable (" + std::strerror(errno) + ")");
+        ::close(fd);
+        ::unlink(probe.c_str());
+    }
+
+    /// The outputs of one run, written into a fresh hidden folder inside the output folder and
+    /// moved into place only when all of them are complete. On any failure, and when it is
+    /// destroyed uncommitted, the hidden folder and everything in it are removed.
+    class OutputSet
     {
     public:
-        explicit AtomicWriter(fs::path dir) : dir_(std::move(dir)) {}
-        void add(const std::string &name, const std::string &content) { files_.emplace_back(name, content); }
+        explicit OutputSet(fs::path dir) : dir_(std::move(dir))
+        {
+            std::string name = (dir_ / ".flatlattice-plan.XXXXXX").string();
+            if (::mkdtemp(name.data()) == nullptr)
+                throw std::runtime_error("cannot write into " + dir_.string() + " (" + std::strerror(errno) + ")");
+            staging_ = name;
+        }
+        ~OutputSet()
+        {
+            std::error_code ec;
+            fs::remove_all(staging_, ec);
+        }
+        OutputSet(const OutputSet &) = delete;
+        OutputSet &operator=(const OutputSet &) = delete;
+
+        const fs::path &staging() const { return staging_; }
+
+        void write(const std::string &name, const std::string &content)
+        {
+            const fs::path path = staging_ / name;
+            std::ofstream out(path, std::ios::binary | std::ios::trunc);
+            if (!out || !out.write(content.data(), static_cast<std::streamsize>(content.size())) || !out.flush())
+                throw std::runtime_error("cannot write " + (dir_ / name).string() + " (" + std::strerror(errno) + ")");
+            out.close();
+            if (!out)
+                throw std::runtime_error("cannot write " + (dir_ / name).string() + " (" + std::strerror(errno) + ")");
+        }
+
+        /// Forgets the pictures drawn so far (a plotter that failed may have left some).
+        void dropPictures()
+        {
+            std::error_code ec;
+            for (const auto &name : kOutputs)
+                if (fs::path(name).extension() == ".png")
+                    fs::remove(staging_ / name, ec);
+        }
+
+        /// Moves the run's files into the output folder and removes the earlier run's others.
         void commit()
         {
-            fs::create_directories(dir_);
-            std::vector<std::pair<fs::path, fs::path>> moves;
-            for (const auto &[name, content] : files_)
+            for (const auto &name : kOutputs)
             {
-                const fs::path tmp = dir_ / ("." + name + ".tmp" + std::to_string(::getpid()));
-                std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-                if (!out || !out.write(content.data(), static_cast<std::streamsize>(content.size())) || !out.flush())
-                    throw std::runtime_error("cannot write " + tmp.string());
-                moves.emplace_back(tmp, dir_ / name);
+                const fs::path from = staging_ / name, to = dir_ / name;
+                std::error_code ec;
+                if (fs::exists(from, ec))
+                    fs::rename(from, to);
+                else
+                    fs::remove(to, ec);
             }
-            for (const auto &[from, to] : moves)
-                fs::rename(from, to);
         }
 
     private:
         fs::path dir_;
-        std::vector<std::pair<std::string, std::string>> files_;
+        fs::path staging_;
+    };
+
+    /// Holds off SIGINT, SIGTERM and SIGHUP while it lives, so the output set is written or
+    /// removed as a whole; a signal that arrives meanwhile takes effect when it ends.
+    class HoldSignals
+    {
+    public:
+        HoldSignals()
+        {
+            sigset_t set;
+            sigemptyset(&set);
+            for (const int sig : {SIGINT, SIGTERM, SIGHUP})
+                sigaddset(&set, sig);
+            ::sigprocmask(SIG_BLOCK, &set, &previous_);
+        }
+        ~HoldSignals() { ::sigprocmask(SIG_SETMASK, &previous_, nullptr); }
+        HoldSignals(const HoldSignals &) = delete;
+        HoldSignals &operator=(const HoldSignals &) = delete;
+
+    private:
+        sigset_t previous_;
     };
 
     nlohmann::json vec(const flatlattice::Vec3 &v, unsigned int dim)
@@ -203,6 +305,13 @@ namespace
         std::thread thread_;  // last: starts once the rest is ready
     };
 
+    std::string shortNumber(double v)
+    {
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", v);
+        return text;
+    }
+
     std::string seconds(double s)
     {
         char text[32];
@@ -226,6 +335,8 @@ namespace
 
 int main(int argc, char **argv)
 {
+    // a file-size limit (ulimit -f) makes a write fail with EFBIG, reported, instead of a signal
+    ::signal(SIGXFSZ, SIG_IGN);
     std::string scenePath, outDir = "out", plannerName;
     double timeLimit = 0.0, sampleDt = 0.01;
     std::vector<std::string> sets;
@@ -235,9 +346,9 @@ int main(int argc, char **argv)
         po::options_description options("flatlattice-plan [SCENE] [options]");
         options.add_options()("help,h", "this help")("out", po::value(&outDir), "output directory (default out/)")(
             "planner", po::value(&plannerName), "planner name (default: the scene's)")(
-            "time-limit", po::value(&timeLimit), "seconds (default: the scene's planner.time_limit, or 10)")(
+            "time-limit", po::value(&timeLimit), "seconds (default: the scene's planner.time_limit, or 10; above 1e7, no limit)")(
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
-            "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows (default 0.01)")(
+            "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
             "no-plot", po::bool_switch(&noPlot), "do not draw the pictures")(
             "scene", po::value(&scenePath), "scene file (default: the bundled window scene)");
         po::positional_options_description positional;
@@ -257,8 +368,8 @@ int main(int argc, char **argv)
             std::cout << options << "\n";
             return 0;
         }
-        if (!(sampleDt > 0.0) || !std::isfinite(sampleDt))
-            throw UsageError("--sample-dt must be > 0");
+        if (!(sampleDt >= kMinSampleDt) || !(sampleDt <= kMaxSampleDt))
+            throw UsageError("--sample-dt must be in 1e-4..10 s");
         if (vm.count("time-limit") && (!(timeLimit > 0.0) || !std::isfinite(timeLimit)))
             throw UsageError("--time-limit must be > 0");
         if (scenePath.empty())
@@ -283,6 +394,9 @@ int main(int argc, char **argv)
         const double setupTime = since(t0);
         if (!vm.count("time-limit"))
             timeLimit = scene.timeLimit;
+        // OMPL's deadline is a clock time point in nanoseconds: beyond about 292 years it wraps
+        timeLimit = std::min(timeLimit, kMaxTimeLimit);
+        prepareOutputFolder(outDir, scenePath);
         std::fprintf(stderr, "flatlattice-plan: %s ready in %.2f s (%zu obstacle entries); planning for at most %g s\n",
                      scenePath.c_str(), setupTime, scene.obstacleEntries.size(), timeLimit);
 
@@ -315,7 +429,7 @@ int main(int argc, char **argv)
         summary["order"] = scene.order;
         summary["expansions"] = lattice != nullptr ? lattice->expansions() : 0;
         summary["prior_expansions"] = lattice != nullptr ? lattice->priorExpansions() : 0;
-        AtomicWriter writer(outDir);
+        std::map<std::string, std::string> files;
         int exitCode = 0;
         const auto &trajectory =
             lattice != nullptr ? lattice->getTrajectory() : std::optional<flatlattice::Trajectory>{};
@@ -334,14 +448,24 @@ int main(int argc, char **argv)
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
             std::ostringstream csv;
             t.writeCsv(csv, sampleDt);
-            writer.add("trajectory.csv", csv.str());
-            writer.add("trajectory.json", t.toJson());
+            files["trajectory.csv"] = csv.str();
+            files["trajectory.json"] = t.toJson();
         }
         if (status != ob::PlannerStatus::EXACT_SOLUTION)
         {
             exitCode = 1;
             std::string why;
-            if (status == ob::PlannerStatus::ABORT)
+            const auto *ellipsoid = dynamic_cast<const flatlattice::EllipsoidValidityChecker *>(
+                planning.si->getStateValidityChecker().get());
+            const std::uint64_t unchecked = ellipsoid != nullptr ? ellipsoid->uncheckedPrimitives() : 0;
+            if (status == ob::PlannerStatus::ABORT && unchecked > 0)
+                why = "the search ran out of states, but " + std::to_string(unchecked) +
+                      " primitives were refused unchecked: certifying them needs more than " +
+                      std::to_string(ellipsoid->settings().maxSamples) +
+                      " instants (a body this small against the speed: radius " + shortNumber(ellipsoid->body().radius()) +
+                      " m, half_height " + shortNumber(ellipsoid->body().halfHeight()) +
+                      " m) or they pass through free fall";
+            else if (status == ob::PlannerStatus::ABORT)
                 why = "no solution exists on this lattice: the search ran out of states";
             else if (status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
                 why = "the time limit or max_expansions ended the search; the trajectory ends nearest the goal";
@@ -352,30 +476,40 @@ int main(int argc, char **argv)
             summary["reason"] = why;
             std::fprintf(stderr, "flatlattice-plan: no solution: %s\n", why.c_str());
         }
-        writer.add("summary.json", summary.dump(2) + "\n");
-        writer.add("scene.json", sceneForPlots(scene).dump() + "\n");
-        writer.commit();
+        files["summary.json"] = summary.dump(2) + "\n";
+        files["scene.json"] = sceneForPlots(scene).dump() + "\n";
+        {
+            const HoldSignals hold;
+            OutputSet outputs(outDir);
+            for (const auto &[name, content] : files)
+                outputs.write(name, content);
+            if (trajectory && !noPlot)
+            {
+                // a plotting failure is a warning: the pictures are left out, the rest is written
+                std::string script, why;
+                try
+                {
+                    script = shipped("plot.py");
+                    why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
+                }
+                catch (const std::exception &e)
+                {
+                    why = e.what();
+                }
+                if (!why.empty())
+                {
+                    outputs.dropPictures();
+                    std::fprintf(stderr,
+                                 "flatlattice-plan: warning: the pictures could not be drawn (/usr/bin/python3 %s: %s)\n",
+                                 script.c_str(), why.c_str());
+                }
+            }
+            outputs.commit();
+        }
         std::fprintf(stderr, "flatlattice-plan: %s in %.3f s, %llu expansions; wrote %s/\n",
                      summary["status"].get<std::string>().c_str(), solveTime,
                      static_cast<unsigned long long>(summary["expansions"].get<unsigned long long>()), outDir.c_str());
 
-        if (trajectory && !noPlot)
-        {
-            // the outputs are written: a plotting failure is a warning, never a bad-input exit
-            std::string script, why;
-            try
-            {
-                script = shipped("plot.py");
-                why = runProgram({"/usr/bin/python3", script, outDir});
-            }
-            catch (const std::exception &e)
-            {
-                why = e.what();
-            }
-            if (!why.empty())
-                std::fprintf(stderr, "flatlattice-plan: warning: the pictures could not be drawn (/usr/bin/python3 %s: %s)\n",
-                             script.c_str(), why.c_str());
-        }
         return exitCode;
     }
     catch (const UsageError &e)

@@ -163,7 +163,7 @@ namespace flatlattice
         const Sampling sampled = sampling(primitive);
         if (sampled.instants > settings_.maxSamples)
         {
-            if (!warned_.exchange(true))
+            if (unchecked_.fetch_add(1, std::memory_order_relaxed) == 0)
                 OMPL_WARN(
                     "EllipsoidValidityChecker: a primitive needs more than %u instants (maxSamples) or passes "
                     "through free fall; such primitives are invalid",

@@ -162,7 +162,10 @@ namespace flatlattice
                     << " to " << hi[i] << ")";
                 throw std::invalid_argument(msg.str());
             }
-        const double maxVoxels = static_cast<double>(settings.maxDistanceFieldVoxels);
+        const double perPoint = static_cast<double>(settings.distanceFieldVoxelsPerPoint) *
+                                static_cast<double>(points.size());
+        const double maxVoxels =
+            std::min(static_cast<double>(settings.maxDistanceFieldVoxels), std::max(double(1 << 20), perPoint));
         if (voxels(resolution) > maxVoxels)
         {
             // no axis may have more voxels than the whole field (a long thin cloud), then shrink
@@ -170,8 +173,8 @@ namespace flatlattice
             double coarser = std::max(resolution, extent.maxCoeff() / maxVoxels);
             while (voxels(coarser) > maxVoxels)
                 coarser *= 1.01 * std::cbrt(voxels(coarser) / maxVoxels);
-            OMPL_INFORM("PointCloudObstacles: distance field coarsened from %g m to %g m to stay within %zu voxels",
-                        resolution, coarser, settings.maxDistanceFieldVoxels);
+            OMPL_INFORM("PointCloudObstacles: distance field coarsened from %g m to %g m to stay within %.0f voxels",
+                        resolution, coarser, maxVoxels);
             resolution = coarser;
         }
         origin = lo.array() - settings.distanceFieldPadding;
@@ -214,6 +217,8 @@ namespace flatlattice
         detail::requireNonNegative("PointCloudSettings::distanceFieldPadding", settings.distanceFieldPadding);
         if (settings.maxDistanceFieldVoxels == 0)
             throw std::invalid_argument("flatlattice: PointCloudSettings::maxDistanceFieldVoxels must be > 0");
+        if (settings.distanceFieldVoxelsPerPoint == 0)
+            throw std::invalid_argument("flatlattice: PointCloudSettings::distanceFieldVoxelsPerPoint must be > 0");
         for (std::size_t i = 0; i < points_.size(); ++i)
             if (!points_[i].allFinite())
             {

@@ -65,6 +65,61 @@ bad planner "$src/examples/scenes/window.yaml" --planner NoSuchPlanner
 printf 'bounds: {min: [0, 0, 0], max: [1, 1]}\n' >"$work/broken.yaml"
 bad broken "$work/broken.yaml"
 
+bad sampledt "$src/examples/scenes/window.yaml" --sample-dt 1e-9
+bad maxstates "$src/examples/scenes/window.yaml" --set max_states=-1
+bad maxexp "$src/examples/scenes/window.yaml" --set max_expansions=-5
+bad samples "$src/examples/scenes/window.yaml" --set collision_samples=100000000
+
+# a time limit whose nanoseconds overflow is clamped: the scene still solves
+"$bin" "$src/examples/scenes/window.yaml" --time-limit 1e10 --out "$work/longlimit" --no-plot 2>"$work/longlimit.err" ||
+  fail "--time-limit 1e10: exit $? ($(cat "$work/longlimit.err"))"
+
+# output folders in odd states: each refused before planning, with one message, and nothing written
+only_files() {  # the folder holds exactly these names (hidden staging folders included)
+  local dir="$1"; shift
+  local want=""
+  [ "$#" -gt 0 ] && want="$(printf '%s\n' "$@" | sort | tr '\n' ' ')"
+  [ "$(ls -A "$dir" | sort | tr '\n' ' ')" = "$want" ] ||
+    fail "$dir holds: $(ls -A "$dir" | tr '\n' ' '), expected: $*"
+}
+mkdir -p "$work/odd1/summary.json"
+"$bin" "$src/examples/scenes/window.yaml" --out "$work/odd1" --no-plot 2>"$work/odd1.err"
+code=$?
+[ "$code" -eq 2 ] && [ "$(wc -l <"$work/odd1.err")" -eq 1 ] || fail "summary.json directory: exit $code: $(cat "$work/odd1.err")"
+only_files "$work/odd1" summary.json
+mkdir -p "$work/odd2"
+cp "$src/examples/scenes/window.yaml" "$work/odd2/scene.json"
+cp "$work/odd2/scene.json" "$work/odd2.orig"
+"$bin" "$work/odd2/scene.json" --out "$work/odd2" --no-plot 2>"$work/odd2.err"
+code=$?
+[ "$code" -eq 2 ] && grep -q "would overwrite the scene" "$work/odd2.err" || fail "scene in --out: exit $code: $(cat "$work/odd2.err")"
+cmp -s "$work/odd2/scene.json" "$work/odd2.orig" || fail "scene in --out: the scene was changed"
+only_files "$work/odd2" scene.json
+# a full disk (a file-size limit): exit 2, one message, no partial or temporary file
+mkdir -p "$work/full"
+(ulimit -f 8; "$bin" "$src/examples/scenes/window.yaml" --out "$work/full" --no-plot 2>"$work/full.err")
+code=$?
+# (the progress line "ready in ..." comes first: the limit is met after planning)
+[ "$code" -eq 2 ] && tail -1 "$work/full.err" | grep -q "cannot write .*(File too large)" ||
+  fail "file-size limit: exit $code: $(cat "$work/full.err")"
+only_files "$work/full"
+# a run replaces the earlier run's set: no old trajectory or picture beside a new failure's summary
+cp -r "$work/default" "$work/rerun"
+sed 's/body: {type: ellipsoid, radius: 0.35, half_height: 0.1}/body: {type: sphere, radius: 0.35}/' \
+  "$src/examples/scenes/window.yaml" >"$work/sphere.yaml"
+"$bin" "$work/sphere.yaml" --out "$work/rerun" --no-plot 2>/dev/null
+code=$?
+[ "$code" -eq 1 ] || fail "rerun without a solution: exit $code"
+only_files "$work/rerun" summary.json scene.json
+
+# a body too thin to certify: exit 1, and the reason is the check's sample cap, not the lattice
+sed 's/half_height: 0.1}/half_height: 0.00001}/' "$src/examples/scenes/window.yaml" >"$work/thin.yaml"
+"$bin" "$work/thin.yaml" --out "$work/thin" --no-plot 2>/dev/null
+code=$?
+[ "$code" -eq 1 ] || fail "thin body: exit $code"
+/usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert 'refused unchecked' in s['reason'], s" \
+  "$work/thin/summary.json" || fail "thin body: summary reason"
+
 # no solution: the sphere cannot pass the slot; exit 1 and the summary says why
 sed 's/body: {type: ellipsoid, radius: 0.35, half_height: 0.1}/body: {type: sphere, radius: 0.35}/' \
   "$src/examples/scenes/window.yaml" >"$work/sphere.yaml"

@@ -199,6 +199,18 @@ TEST(PointCloud, SettingsAreCheckedAndTheFieldIsCoarsenedToFit)
     const std::vector<Vec3> thin{Vec3(0, 0, 0), Vec3(1e300, 0, 0), Vec3(0.5, 0, 0)};
     const PointCloudObstacles far(thin);
     EXPECT_LE(far.distanceFieldVoxels(), PointCloudSettings{}.maxDistanceFieldVoxels);
+    // a few points far apart get a field of at most 2^20 voxels (16 MB to build), not 2^26 (1 GB)
+    EXPECT_LE(far.distanceFieldVoxels(), std::size_t{1} << 20);
+    const std::vector<Vec3> spread{Vec3(0, 0, 0), Vec3(1e7, 1e7, 0), Vec3(0, 1e7, 1e7)};
+    const PointCloudObstacles sparse(spread);
+    EXPECT_LE(sparse.distanceFieldVoxels(), std::size_t{1} << 20);
+    EXPECT_GT(sparse.distanceFieldVoxels(), std::size_t{1} << 19);
+    const EllipsoidBody probe(0.3, 0.1);
+    EXPECT_TRUE(sparse.collides(probe, BodyPose{Vec3(1e7, 1e7, 0.05), Vec3::UnitZ()}));
+    EXPECT_FALSE(sparse.collides(probe, BodyPose{Vec3(1e7, 1e7, 0.5), Vec3::UnitZ()}));
+    bad = PointCloudSettings{};
+    bad.distanceFieldVoxelsPerPoint = 0;
+    EXPECT_THROW(PointCloudObstacles(pts, bad), std::invalid_argument);
     const EllipsoidBody body(0.3, 0.1);
     EXPECT_TRUE(far.collides(body, BodyPose{Vec3(0.6, 0, 0), Vec3::UnitZ()}));
     EXPECT_FALSE(far.collides(body, BodyPose{Vec3(2, 0, 0), Vec3::UnitZ()}));

@@ -10,6 +10,7 @@
 #include <ompl/base/StateValidityChecker.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstddef>
 
 namespace flatlattice
@@ -80,6 +81,11 @@ namespace flatlattice
         /// The body's pose at a state (what isValid checks).
         BodyPose poseOf(const ompl::base::State *state) const;
 
+        /// Primitives refused so far because they could not be checked: more than maxSamples
+        /// instants needed, or free fall on the way (logged once). A search that ends exhausted
+        /// with this count above 0 may have missed paths the check could not certify.
+        std::uint64_t uncheckedPrimitives() const { return unchecked_.load(std::memory_order_relaxed); }
+
         const EllipsoidBody &body() const { return body_; }
         const Obstacles &obstacles() const { return *obstacles_; }
         const EllipsoidCheckSettings &settings() const { return settings_; }
@@ -101,7 +107,7 @@ namespace flatlattice
         ObstaclesPtr obstacles_;
         EllipsoidCheckSettings settings_;
         double margin_;                            // certified margin actually used
-        mutable std::atomic<bool> warned_{false};  // maxSamples exceeded, said once
+        mutable std::atomic<std::uint64_t> unchecked_{0};  // primitives refused unchecked
         unsigned int order_;
     };
 }  // namespace flatlattice

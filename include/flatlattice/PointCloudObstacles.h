@@ -20,8 +20,12 @@ namespace flatlattice
         /// Margin added around the cloud's bounding box by the field, metres (default 1).
         double distanceFieldPadding = 1.0;
         /// Most voxels the field may have; a finer field is coarsened to fit, with a log line
-        /// (default 2^26, 256 MiB of floats).
+        /// (default 2^26; building takes 16 bytes per voxel, the field keeps 4).
         std::size_t maxDistanceFieldVoxels = std::size_t{1} << 26;
+        /// Most voxels per point of the cloud: the field never has more than
+        /// max(2^20, distanceFieldVoxelsPerPoint x points) voxels (nor maxDistanceFieldVoxels), so
+        /// a few points spread over kilometres cost megabytes, not a gigabyte (default 64).
+        std::size_t distanceFieldVoxelsPerPoint = 64;
         /// With a field: the exact test visits the points of the field's voxels that the body's
         /// bounding box overlaps (points sorted by voxel); false uses the KD-tree radius search
         /// as the paper does. Same answers either way (default true).

@@ -429,6 +429,11 @@ int main(int argc, char **argv)
         summary["order"] = scene.order;
         summary["expansions"] = lattice != nullptr ? lattice->expansions() : 0;
         summary["prior_expansions"] = lattice != nullptr ? lattice->priorExpansions() : 0;
+        summary["limit_norm"] = scene.limitNorm == flatlattice::LimitNorm::Infinity ? "inf" : "2";
+        if (lattice != nullptr)
+            summary["pruned"] = {{"beyond_limits", lattice->prunedBeyondLimits()},
+                                 {"out_of_bounds", lattice->prunedOutOfBounds()},
+                                 {"in_collision", lattice->prunedInCollision()}};
         std::map<std::string, std::string> files;
         int exitCode = 0;
         const auto &trajectory =
@@ -466,7 +471,13 @@ int main(int argc, char **argv)
                       " m, half_height " + shortNumber(ellipsoid->body().halfHeight()) +
                       " m) or they pass through free fall";
             else if (status == ob::PlannerStatus::ABORT)
+            {
                 why = "no solution exists on this lattice: the search ran out of states";
+                if (lattice != nullptr)
+                    why += " (successors pruned: " + std::to_string(lattice->prunedBeyondLimits()) +
+                           " beyond the limits, " + std::to_string(lattice->prunedOutOfBounds()) +
+                           " outside the bounds, " + std::to_string(lattice->prunedInCollision()) + " in collision)";
+            }
             else if (status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
                 why = "the time limit or max_expansions ended the search; the trajectory ends nearest the goal";
             else if (status == ob::PlannerStatus::TIMEOUT)

@@ -42,11 +42,15 @@ namespace flatlattice
     }
 
     oc::SpaceInformationPtr makeFlatControlSpaceInformation(const FlatStateSpacePtr &space, double bound, double boundZ,
-                                                            double stepSize)
+                                                            double stepSize, unsigned int minSteps,
+                                                            unsigned int maxSteps)
     {
         detail::requirePositive("control bound", bound);
         detail::requirePositive("control bound z", boundZ);
         detail::requirePositive("propagation step size", stepSize);
+        if (minSteps == 0 || minSteps > maxSteps)
+            throw std::invalid_argument("flatlattice: control durations must be 1 <= minSteps <= maxSteps (got " +
+                                        std::to_string(minSteps) + ", " + std::to_string(maxSteps) + ")");
         const unsigned int dim = space->getSpatialDimension();
         auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, dim);
         ompl::base::RealVectorBounds cb(dim);
@@ -59,6 +63,7 @@ namespace flatlattice
         auto si = std::make_shared<oc::SpaceInformation>(space, cspace);
         si->setStatePropagator(std::make_shared<FlatStatePropagator>(si));
         si->setPropagationStepSize(stepSize);
+        si->setMinMaxControlDuration(minSteps, maxSteps);
         return si;
     }
 }  // namespace flatlattice

@@ -10,6 +10,7 @@
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/PathControl.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Exception.h>
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -31,20 +33,42 @@ namespace flatlattice
 
     namespace
     {
-        /// Declares a count parameter. OMPL parses an unsigned parameter with boost::lexical_cast,
-        /// which takes "-1" as 4294967295; this one is parsed as a signed number and refused
-        /// outside 0..UINT_MAX with a message naming it, before the setter's own range check.
+        /// A number for a message, as printf's %g writes it.
+        std::string shortNumber(double v)
+        {
+            char text[32];
+            std::snprintf(text, sizeof text, "%g", v);
+            return text;
+        }
+
+        /// Declares a count parameter. OMPL parses integers with std::stol and friends, which read
+        /// a leading number only ("3e30" is 3, "2.9" is 2) and take "-1" as 4294967295 for an
+        /// unsigned type; a count is parsed here in full, as a whole number in 0..UINT_MAX, and
+        /// refused otherwise with a message naming it, before the setter's own range check.
         template <class Setter, class Getter>
         void declareCount(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
                           const std::string &range)
         {
-            planner.params().declareParam<long long>(
+            planner.params().declareParam<std::string>(
                 name,
-                [&planner, name, set](long long v)
+                [&planner, name, set](const std::string &text)
                 {
-                    (planner.*set)(detail::requireRange(name, v, 0, std::numeric_limits<unsigned int>::max()));
+                    const auto first = text.find_first_not_of(" \t");
+                    const auto last = text.find_last_not_of(" \t");
+                    const std::string t = first == std::string::npos ? "" : text.substr(first, last - first + 1);
+                    const bool digits = !t.empty() && t.size() <= 20 &&
+                                        t.find_first_not_of("0123456789", t[0] == '-' ? 1 : 0) == std::string::npos &&
+                                        t != "-";
+                    if (!digits)
+                        throw std::invalid_argument("flatlattice: " + name + " must be a whole number (got '" +
+                                                    t.substr(0, 40) + "')");
+                    const long double v = std::stold(t);  // exact below 2^64: the range test is exact
+                    const long long n = v > 1e18L    ? std::numeric_limits<long long>::max()
+                                        : v < -1e18L ? std::numeric_limits<long long>::min()
+                                                     : static_cast<long long>(v);
+                    (planner.*set)(detail::requireRange(name, n, 0, std::numeric_limits<unsigned int>::max()));
                 },
-                [&planner, get] { return static_cast<long long>((planner.*get)()); });
+                [&planner, get] { return std::to_string((planner.*get)()); });
             planner.params()[name].setRangeSuggestion(range);
         }
 
@@ -235,6 +259,7 @@ namespace flatlattice
         int closest = 0;
         double closestDistance = std::numeric_limits<double>::infinity();
         std::optional<Trajectory> prior;  // the lower-order plan of hierarchical mode
+        std::array<unsigned long long, 4> pruned{};  ///< successors pruned, by Verdict
     };
 
     LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
@@ -266,6 +291,7 @@ namespace flatlattice
         {
             order_ = flat->getOrder();
             limits_ = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration, flat->getLimits().jerk};
+            limitNorm_ = flat->getLimits().norm;
         }
 
         declareCount(*this, "order", &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
@@ -310,6 +336,12 @@ namespace flatlattice
                                        return s.str();
                                    });
         addPlannerProgressProperty("search exhausted BOOLEAN", [this] { return exhausted_.load() ? "1" : "0"; });
+        addPlannerProgressProperty("pruned beyond limits INTEGER",
+                                   [this] { return std::to_string(prunedBeyondLimits()); });
+        addPlannerProgressProperty("pruned out of bounds INTEGER",
+                                   [this] { return std::to_string(prunedOutOfBounds()); });
+        addPlannerProgressProperty("pruned in collision INTEGER",
+                                   [this] { return std::to_string(prunedInCollision()); });
         addPlannerProgressProperty("prior expansions INTEGER",
                                    [this] { return std::to_string(priorExpansions_.load()); });
     }
@@ -452,21 +484,63 @@ namespace flatlattice
 
     double LatticePlanner::defaultUMax() const
     {
-        // The input is the order-th derivative: bounded by its own limit where there is one.
-        return order_ <= 3 ? limits_[order_] : limits_[3] / tau_;
+        // The input is the order-th derivative: bounded by its own limit where there is one, and
+        // so that one step of tau along an axis moves the derivative below by at most its limit
+        // (with the input's own limit alone, a jerk of 60 for 0.2 s moves the acceleration by 12,
+        // beyond a limit of 10, and from rest every child breaks it).
+        if (order_ == 1)
+            return limits_[1];
+        const double below = limits_[order_ - 1] / tau_;
+        return order_ <= 3 ? std::min(limits_[order_], below) : below;
     }
 
     void LatticePlanner::setup()
     {
         ob::Planner::setup();
+        // An input beyond the limit of the derivative it sets breaks that limit along every
+        // primitive it drives: a lattice of such inputs can only be searched into "exhausted".
+        static const char *const kInputNames[] = {"", "velocity", "acceleration", "jerk"};
+        auto requireWithinLimit = [&](const char *name, double bound)
+        {
+            if (order_ <= 3 && bound > limits_[order_] * (1.0 + kLimitSlack))
+                throw ompl::Exception(getName(), std::string(name) + " = " + shortNumber(bound) + " exceeds the " +
+                                                     kInputNames[order_] + " limit " + shortNumber(limits_[order_]) +
+                                                     " (the input of order " + std::to_string(order_) +
+                                                     "): every primitive of such an input breaks it; lower " + name +
+                                                     " or raise the limit");
+        };
+        requireWithinLimit("u_max", getUMax());
+        if (dim_ == 3)
+            requireWithinLimit("u_max_z", getUMaxZ());
         if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get()))
         {
             const double step = csi->getPropagationStepSize();
             const double steps = std::round(tau_ / step);
             if (steps < 1.0 || std::abs(steps * step - tau_) > 1e-9 * tau_)
-                throw ompl::Exception(getName(), "tau = " + std::to_string(tau_) +
+                throw ompl::Exception(getName(), "tau = " + shortNumber(tau_) +
                                                      " s is not a whole multiple of the propagation step size " +
-                                                     std::to_string(step) + " s");
+                                                     shortNumber(step) + " s");
+            // the returned controls must lie in the control space: its bounds hold the inputs
+            if (const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get()))
+            {
+                const auto &b = rv->getBounds();
+                for (unsigned int a = 0; a < dim_ && a < b.low.size(); ++a)
+                {
+                    const double u = a == 2 ? getUMaxZ() : getUMax();
+                    if (b.low[a] > -u || b.high[a] < u)
+                        throw ompl::Exception(getName(), "the control space's bounds [" + shortNumber(b.low[a]) + ", " +
+                                                             shortNumber(b.high[a]) + "] on axis " + std::to_string(a) +
+                                                             " do not hold the lattice's inputs +-" + shortNumber(u) +
+                                                             " (" + (a == 2 ? "u_max_z" : "u_max") + ")");
+                }
+            }
+            const unsigned int need = static_cast<unsigned int>(steps);
+            if (csi->getMaxControlDuration() < need)
+                throw ompl::Exception(getName(), "a primitive of tau = " + shortNumber(tau_) + " s takes " +
+                                                     std::to_string(need) +
+                                                     " propagation steps, beyond the SpaceInformation's maximum "
+                                                     "control duration of " +
+                                                     std::to_string(csi->getMaxControlDuration()) + " steps");
         }
     }
 
@@ -533,7 +607,7 @@ namespace flatlattice
         return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
-    bool LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch, bool insideBounds) const
+    LatticePlanner::Verdict LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch, bool insideBounds) const
     {
         // Position bounds exactly: the primitive's bounding box (per-axis extrema).
         if (!insideBounds)
@@ -542,10 +616,10 @@ namespace flatlattice
             p.range(0, lo, hi);
             for (unsigned int i = 0; i < dim_; ++i)
                 if (lo[i] < positionLow_[i] || hi[i] > positionHigh_[i])
-                    return false;
+                    return Verdict::OutOfBounds;
         }
         if (wholeChecker_ != nullptr)
-            return wholeChecker_->isPrimitiveValid(p);
+            return wholeChecker_->isPrimitiveValid(p) ? Verdict::Valid : Verdict::Collides;
         const unsigned int n = samplesFor(p);
         for (unsigned int i = 1; i <= n; ++i)
         {
@@ -555,9 +629,9 @@ namespace flatlattice
             else
                 writeFlatState(si_->getStateSpace().get(), s, scratch);
             if (!si_->isValid(scratch))
-                return false;
+                return Verdict::Collides;
         }
-        return true;
+        return Verdict::Valid;
     }
 
     Trajectory LatticePlanner::trajectoryTo(const Search &search, int node) const
@@ -897,7 +971,7 @@ namespace flatlattice
 
         // A candidate's check: translated through its shape's token when the checker has one (the
         // shape's work done once per search, not once per candidate), else the primitive in full.
-        auto candidateValid = [&](const Search::Node &parent, int control, bool inside)
+        auto candidateValid = [&](const Search::Node &parent, int control, bool inside) -> Verdict
         {
             const std::size_t c = static_cast<std::size_t>(control);
             if (inside && wholeChecker_ != nullptr)
@@ -910,7 +984,7 @@ namespace flatlattice
                 }
                 if (child.token != nullptr)
                     if (const std::optional<bool> answer = wholeChecker_->isTranslatedValid(child.token, parent.s.p()))
-                        return *answer;
+                        return *answer ? Verdict::Valid : Verdict::Collides;
             }
             return primitiveValid(Primitive(parent.s, search->U[c], tau_, order_, dim_), scratch, inside);
         };
@@ -982,6 +1056,8 @@ namespace flatlattice
         search->closestDistance = goalDistance(start);
         expansions_ = 0;
         exhausted_ = false;
+        for (auto &p : pruned_)
+            p = 0;
         states_ = 1;
         bool full = false;  // max_states reached
 
@@ -1031,8 +1107,11 @@ namespace flatlattice
                 // checked first: a candidate that fails costs no heuristic
                 const int parentId = static_cast<int>(top.link);
                 const auto &parent = search->nodes[static_cast<std::size_t>(parentId)];
-                if (!candidateValid(parent, top.control, top.inside))
+                if (const Verdict v = candidateValid(parent, top.control, top.inside); v != Verdict::Valid)
+                {
+                    ++search->pruned[static_cast<std::size_t>(v)];
                     continue;
+                }
                 node.g = top.g;
                 node.parent = parentId;
                 node.control = top.control;
@@ -1118,7 +1197,10 @@ namespace flatlattice
                     break;
                 }
                 if (shape != nullptr && !shape[c].withinLimits)
+                {
+                    ++search->pruned[static_cast<std::size_t>(Verdict::BeyondLimits)];
                     continue;
+                }
                 Key next;
                 for (std::size_t i = 0; i < kKeySize; ++i)
                     next[i] = carried[i] + childOffsets[c][i];
@@ -1155,8 +1237,16 @@ namespace flatlattice
                     continue;
                 }
                 const Primitive p(s, search->U[c], tau_, order_, dim_);
-                if ((shape == nullptr && !withinLimits(p)) || !primitiveValid(p, scratch, inside))
+                if (shape == nullptr && !withinLimits(p))
+                {
+                    ++search->pruned[static_cast<std::size_t>(Verdict::BeyondLimits)];
                     continue;
+                }
+                if (const Verdict v = primitiveValid(p, scratch, inside); v != Verdict::Valid)
+                {
+                    ++search->pruned[static_cast<std::size_t>(v)];
+                    continue;
+                }
                 if (known >= 0)
                 {
                     auto &n = search->nodes[known];
@@ -1185,6 +1275,8 @@ namespace flatlattice
             }
             openStates_ = open.size();
             states_ = search->nodes.size();
+            for (std::size_t v = 1; v < pruned_.size(); ++v)
+                pruned_[v] = search->pruned[v];
             if (stopped)
                 break;
         }
@@ -1204,8 +1296,12 @@ namespace flatlattice
         else if (!stopped)
         {
             exhausted_ = true;
-            OMPL_INFORM("%s: the search graph is exhausted after %llu expansions: no solution on this lattice",
-                        getName().c_str(), expansions_.load());
+            for (std::size_t v = 1; v < pruned_.size(); ++v)
+                pruned_[v] = search->pruned[v];
+            OMPL_WARN("%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
+                      "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
+                      getName().c_str(), expansions_.load(), prunedBeyondLimits(), prunedOutOfBounds(),
+                      prunedInCollision());
             status = ob::PlannerStatus::ABORT;
         }
         else if (search->closest > 0)

@@ -613,6 +613,7 @@ namespace flatlattice
                     else
                         r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
                 }
+                scene.limits.norm = scene.limitNorm;
             }
 
             const YAML::Node start =

@@ -126,7 +126,7 @@ sed 's/body: {type: ellipsoid, radius: 0.35, half_height: 0.1}/body: {type: sphe
 "$bin" "$work/sphere.yaml" --out "$work/sphere" --no-plot 2>/dev/null
 code=$?
 [ "$code" -eq 1 ] || fail "sphere: exit $code"
-/usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert 'no solution' in s['reason'], s" \
+/usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert 'no solution' in s['reason'] and s['pruned']['in_collision'] > 0, s" \
   "$work/sphere/summary.json" || fail "sphere: summary reason"
 
 if [ "$failures" -ne 0 ]; then

@@ -701,11 +701,13 @@ namespace
         return order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
     }
 
-    /// A 2-D space of the order and limits above, positions in [-box, box]^2.
+    /// A 2-D space of the order and limits above (per axis, as the brute force bounds them),
+    /// positions in [-box, box]^2.
     std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box)
     {
         const auto limits = bruteForceLimits(order);
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{limits[1], limits[2], 1.0});
+        auto space = std::make_shared<FlatStateSpace>(
+            2, order, FlatLimits{limits[1], limits[2], 1.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
         return space;
     }
@@ -1233,4 +1235,118 @@ TEST(LatticePlanner, ReportsAnExhaustedGraphDistinctlyFromATimeout)
     planner.setMaxExpansions(5);
     EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::APPROXIMATE_SOLUTION);
     EXPECT_TRUE(planner.getTrajectory());
+}
+
+// The README's setup (jerk control, FlatLimits{5, 10, 60}, every planner setting at its default)
+// reaches its goal: the default input keeps one step of tau within the acceleration limit. With the
+// jerk limit as the input bound (60 x 0.2 s = 12 > 10) every child of the start broke the limit and
+// the lattice was exhausted after one expansion; an explicit u_max 60 still is, and says why.
+TEST(LatticePlanner, DefaultsSolveTheReadmeSetup)
+{
+    auto space = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{5.0, 10.0, 60.0});
+    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(12, 3, 3));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    FlatState start, goal;
+    start.p() = Vec3(0, 0, 1);
+    goal.p() = Vec3(11, 0, 1);
+    auto pdef = flatlattice::makeProblemDefinition(si, start, goal, 0.5);
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setMaxExpansions(20000);
+    EXPECT_DOUBLE_EQ(planner.getUMax(), 50.0);  // min(j_max, a_max / tau)
+    planner.setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LE((planner.getTrajectory()->end().p() - goal.p()).norm(), 0.5);
+    EXPECT_LE(planner.getTrajectory()->maxMagnitude(2, flatlattice::LimitNorm::Euclidean), 10.0 * (1 + 1e-9));
+
+    LatticePlanner old(si);
+    old.setProblemDefinition(pdef);
+    old.setUMax(60.0);
+    old.setup();
+    EXPECT_EQ(old.solve(neverTerminate()), ob::PlannerStatus::ABORT);
+    EXPECT_EQ(old.expansions(), 1u);
+    EXPECT_EQ(old.prunedBeyondLimits(), 26u);  // every input but 0; the zero input is the start again
+    EXPECT_EQ(old.getPlannerProgressProperties().at("pruned beyond limits INTEGER")(), "26");
+    EXPECT_EQ(old.prunedInCollision(), 0u);
+}
+
+// Settings that can only end in an exhausted search, or in controls outside the control space, are
+// refused at setup with the cause.
+TEST(LatticePlanner, SetupRefusesInputsNoPrimitiveCanUse)
+{
+    auto space = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{10.0, 10.0, 10.0});
+    space->setPositionBounds(Vec3(0, 0, 0), Vec3(10, 10, 6));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    auto message = [](LatticePlanner &p) -> std::string
+    {
+        try
+        {
+            p.setup();
+        }
+        catch (const ompl::Exception &e)
+        {
+            return e.what();
+        }
+        return "";
+    };
+    LatticePlanner planner(si);
+    planner.setUMax(30.0);  // beyond the jerk limit 10: every primitive of a non-zero input breaks it
+    EXPECT_NE(message(planner).find("u_max = 30 exceeds the jerk limit 10"), std::string::npos) << message(planner);
+    planner.setUMax(10.0);
+    planner.setUMaxZ(12.0);
+    EXPECT_NE(message(planner).find("u_max_z = 12 exceeds the jerk limit 10"), std::string::npos);
+    planner.setUMaxZ(10.0);
+    EXPECT_EQ(message(planner), "");
+
+    // a control space: its bounds must hold the inputs, its durations the primitive's steps
+    auto accel = std::make_shared<FlatStateSpace>(3, 2, FlatLimits{2.0, 2.0, 4.0});
+    accel->setPositionBounds(Vec3(0, 0, 0), Vec3(10, 10, 6));
+    auto csi = flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1);
+    EXPECT_EQ(csi->getMinControlDuration(), 1u);
+    EXPECT_EQ(csi->getMaxControlDuration(), 10u);
+    csi->setStateValidityChecker([](const ob::State *) { return true; });
+    csi->setup();
+    LatticePlanner control(csi);
+    control.setTau(0.5);
+    control.setUMax(2.0);
+    EXPECT_NE(message(control).find("do not hold the lattice's inputs +-2 (u_max)"), std::string::npos)
+        << message(control);
+    control.setUMax(1.0);
+    control.setUMaxZ(1.0);
+    EXPECT_EQ(message(control), "");
+    control.setTau(2.0);  // 20 steps of 0.1 s, beyond the 10 allowed
+    EXPECT_NE(message(control).find("beyond the SpaceInformation's maximum control duration of 10 steps"),
+              std::string::npos)
+        << message(control);
+    EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 0, 10), std::invalid_argument);
+    EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 5, 4), std::invalid_argument);
+}
+
+// An exhausted search says what pruned the children: here the obstacles.
+TEST(LatticePlanner, AnExhaustedSearchCountsWhatPrunedTheChildren)
+{
+    auto space = std::make_shared<FlatStateSpace>(2, 1, FlatLimits{1.0, 1.0, 1.0});
+    space->setPositionBounds(Vec3(-2, -2, 0), Vec3(2, 2, 1));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(
+        [&](const ob::State *s)
+        {
+            const double r = space->getPosition(s).head<2>().norm();
+            return r < 0.5 || r > 0.9;
+        });
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3(0, 0, 0), Vec3(1.5, 1.5, 0), 0.2);  // the start inside the ring
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setTau(0.5);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT);
+    EXPECT_GT(planner.prunedInCollision(), 0u);
+    EXPECT_EQ(planner.prunedOutOfBounds(), 0u);
+    EXPECT_EQ(planner.getPlannerProgressProperties().at("pruned in collision INTEGER")(),
+              std::to_string(planner.prunedInCollision()));
 }

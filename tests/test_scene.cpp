@@ -192,6 +192,9 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"maxstates", kBase + "planner: {max_states: -1}\n", "max_states must be in 0..4294967295 (got -1)"},
         {"maxexp", kBase + "planner: {max_expansions: -5}\n", "max_expansions must be in 0..4294967295 (got -5)"},
         {"samples", kBase + "planner: {collision_samples: 100000000}\n", "collision_samples must be in 0..10000"},
+        {"usamples", kBase + "planner: {u_samples: 3e30}\n", "u_samples must be a whole number (got '3e30')"},
+        {"fraction", kBase + "planner: {max_states: 2.9}\n", "max_states must be a whole number (got '2.9')"},
+        {"wrap", kBase + "planner: {max_states: 4294967296}\n", "max_states must be in 0..4294967295 (got 4294967296)"},
         {"pathres", kBase + "planner: {path_resolution: 1e-8}\n", "path_resolution must be 0 or >= 0.0001"},
         {"goalout",
          "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\nbody: {radius: 0.3, half_height: 0.1}\n"

@@ -51,7 +51,9 @@ namespace
 
     Outcome plan(const EllipsoidBody &body, flatlattice::PrimitiveCheck mode, unsigned int maxExpansions)
     {
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 2, flatlattice::FlatLimits{5.0, 10.0, 100.0});
+        // the paper's per-axis limits (its slot experiment)
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(
+            3, 2, flatlattice::FlatLimits{5.0, 10.0, 100.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(Vec3(0, -1.5, 1.0), Vec3(4, 1.5, 2.0));
         auto si = std::make_shared<ob::SpaceInformation>(space);
         static const auto cloud = std::make_shared<flatlattice::PointCloudObstacles>(slotWall());

@@ -31,7 +31,13 @@ namespace flatlattice
     };
 
     /// Makes the RealVectorControlSpace for a FlatStateSpace: the order-th derivative bounded per axis
-    /// by +-bound (+-boundZ for z), and installs FlatStatePropagator on a new SpaceInformation.
+    /// by +-bound (+-boundZ for z), and installs FlatStatePropagator on a new SpaceInformation with
+    /// the propagation step `stepSize` and controls of minSteps..maxSteps steps (OMPL's sampling
+    /// planners draw their durations there; LatticePlanner needs maxSteps >= tau / stepSize).
+    /// @throws std::invalid_argument for bounds or a step that are not finite and > 0, or
+    /// minSteps 0 or above maxSteps
     ompl::control::SpaceInformationPtr makeFlatControlSpaceInformation(const FlatStateSpacePtr &space, double bound,
-                                                                       double boundZ, double stepSize);
+                                                                       double boundZ, double stepSize,
+                                                                       unsigned int minSteps = 1,
+                                                                       unsigned int maxSteps = 10);
 }  // namespace flatlattice

@@ -19,6 +19,10 @@ namespace flatlattice
         double velocity = 2.0;      ///< m/s; moderate indoor flight (the authors' skir demo uses 2)
         double acceleration = 2.0;  ///< m/s^2
         double jerk = 10.0;         ///< m/s^3
+        /// How the limits bound velocity, acceleration and jerk: their length (Euclidean, the
+        /// default: a speed limit of 3 m/s is 3 m/s in any direction) or each axis
+        /// (LimitNorm::Infinity, the authors' setting: 3 m/s per axis is 5.2 m/s diagonally).
+        LimitNorm norm = LimitNorm::Euclidean;
     };
 
     /// @brief Flat-output state space: dimension 2 or 3, control order k in 1..4.

@@ -94,8 +94,11 @@ namespace flatlattice
         /// [tau] duration of every primitive, s (default 0.2, as in RA-L 2018)
         void setTau(double tau);
         double getTau() const { return tau_; }
-        /// [u_max] bound of the input per axis (default: the limit of the input's derivative, or
-        /// j_max / tau for snap)
+        /// [u_max] bound of the input per axis (default: the limit of the input's derivative, at
+        /// most the limit of the derivative below divided by tau, so that one step along an axis
+        /// keeps it; j_max / tau for snap). At setup, an input bound beyond the limit of the
+        /// derivative it sets is refused (ompl::Exception naming both): every such primitive would
+        /// break it.
         void setUMax(double uMax);
         double getUMax() const;
         /// [u_max_z] bound of the z input (default: u_max)
@@ -117,7 +120,8 @@ namespace flatlattice
         double getAMax() const { return limits_[2]; }
         void setJMax(double j);
         double getJMax() const { return limits_[3]; }
-        /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default 0)
+        /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
+        /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
         void setLimitNorm(int norm);
         int getLimitNorm() const { return limitNorm_ == LimitNorm::Infinity ? 0 : 2; }
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
@@ -184,9 +188,23 @@ namespace flatlattice
 
         /// Expansions of the last solve().
         unsigned long long expansions() const { return expansions_; }
+        /// Successors the last solve() pruned (also the progress properties "pruned beyond limits",
+        /// "pruned out of bounds", "pruned in collision"): what an exhausted search ran into. A
+        /// successor is counted each time it is pruned, from every parent.
+        unsigned long long prunedBeyondLimits() const { return pruned_[1]; }
+        unsigned long long prunedOutOfBounds() const { return pruned_[2]; }
+        unsigned long long prunedInCollision() const { return pruned_[3]; }
 
     private:
         struct Search;
+        /// A primitive's check, and why it fails (the index of the pruned counters).
+        enum class Verdict : unsigned char
+        {
+            Valid,
+            BeyondLimits,
+            OutOfBounds,
+            Collides
+        };
 
         double defaultUMax() const;
         void cacheSpaceInformation();
@@ -195,7 +213,7 @@ namespace flatlattice
         unsigned int samplesFor(const Primitive &p) const;
         /// Position bounds (exactly, unless `insideBounds` says they are already known to hold), then
         /// the checker.
-        bool primitiveValid(const Primitive &p, ompl::base::State *scratch, bool insideBounds = false) const;
+        Verdict primitiveValid(const Primitive &p, ompl::base::State *scratch, bool insideBounds = false) const;
         bool withinLimits(const Primitive &p) const;
         bool startWithinLimits(const FlatState &s) const;
         ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);
@@ -210,7 +228,7 @@ namespace flatlattice
         double rho_;
         double epsilon_;
         std::array<double, kMaxOrder> limits_{};  // index m: limit of derivative m (0 unused)
-        LimitNorm limitNorm_{LimitNorm::Infinity};
+        LimitNorm limitNorm_{LimitNorm::Euclidean};
         double goalVelocityTolerance_;
         double goalAccelerationTolerance_;
         bool goalPerAxis_{false};
@@ -236,6 +254,7 @@ namespace flatlattice
         std::atomic<unsigned long long> states_{0};  // states the current search holds
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};
+        std::array<std::atomic<unsigned long long>, 4> pruned_{};  // by Verdict (0 unused)
         std::atomic<double> bestCost_;
     };
 

@@ -60,7 +60,7 @@ namespace flatlattice
         double bodyRadius = 0.0, bodyHalfHeight = 0.0;
 
         FlatLimits limits;
-        LimitNorm limitNorm = LimitNorm::Infinity;
+        LimitNorm limitNorm = LimitNorm::Euclidean;
 
         FlatState start;
         Vec3 goal = Vec3::Zero();

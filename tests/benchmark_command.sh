@@ -2,7 +2,10 @@
 # Smoke test of flatlattice-benchmark: a few short runs of every planner of both experiments on the
 # window scene; the logs parse with OMPL's ompl_benchmark_statistics; every planner has its runs and
 # the measured columns; the lattice solves exactly, collision free under the dense oracle; bad input
-# exits 2 with one message and writes no log.   benchmark_command.sh BIN_DIR SOURCE_DIR
+# (options out of their bounds, log targets that are not regular files or sit in a folder that takes
+# no file, a scene the geometric lattice cannot use) exits 2 with one message and writes nothing;
+# SIGINT and SIGTERM leave no log and no temporary; a short fuzz of the command line never gets a
+# signal exit or a hang.   benchmark_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
 # in the sanitizer build: full stacks for leaks, so that lsan.supp can name OMPL's own (its library
 # has no frame pointers, which the fast unwinder needs)
@@ -71,14 +74,19 @@ PY
 [ -s "$work/f.log" ] || fail "forest shard: no log at --log"
 grep -q "^7 is the random seed" "$work/f.log" || fail "forest shard: seed not in the log"
 
+# every file under $work but the scratch folder bad/ and bad.err: what a refused run must leave as it was
+snapshot() { find "$work" \( -path "$work/bad" -o -path "$work/bad.err" \) -prune -o -print | LC_ALL=C sort; }
 expect_usage() {
   local what="$1"; shift
   rm -rf "$work/bad" && mkdir "$work/bad"
-  "$bin" "$@" >/dev/null 2>"$work/bad.err"
+  local before; before=$(snapshot)
+  # from inside bad/: a log written under its default name (in the working folder) is caught too
+  (cd "$work/bad" && exec "$bin" "$@") >/dev/null 2>"$work/bad.err"
   local code=$?
   [ "$code" -eq 2 ] || fail "$what: exit $code, not 2"
   [ "$(wc -l <"$work/bad.err")" -eq 1 ] || fail "$what: not one message: $(cat "$work/bad.err")"
   [ -z "$(ls -A "$work/bad")" ] || fail "$what: wrote $(ls -A "$work/bad")"
+  [ "$(snapshot)" = "$before" ] || fail "$what: wrote $(diff <(echo "$before") <(snapshot) | grep '^>' | tr '\n' ' ')"
 }
 w="$src/examples/scenes/window.yaml"
 expect_usage "no scene" --runs 1
@@ -99,6 +107,128 @@ expect_usage "unknown --set key" "$w" --set colour=red --log "$work/bad/x.log"
 expect_usage "bad --set value" "$w" --set tau=-1 --log "$work/bad/x.log"
 printf 'bounds: {min: [0, 0, 0], max: [1, 1, 1]}\nfoo: 1\n' >"$work/badscene.yaml"
 expect_usage "bad scene" "$work/badscene.yaml" --log "$work/bad/x.log"
+
+# log targets are checked before the campaign (quick settings: the old code ran it all, then died):
+# an existing directory, a device, a FIFO, a socket, a symlink to one; a folder that takes no file
+q0=(--planners lattice --quiet)
+q=("${q0[@]}" --runs 1 --time-limit 0.05)
+mkdir "$work/adir" "$work/both-kinodynamic.log"
+mkfifo "$work/afifo"
+/usr/bin/python3 -c 'import socket, sys; socket.socket(socket.AF_UNIX).bind(sys.argv[1])' "$work/asock"
+ln -s "$work/adir" "$work/dirlink"
+ln -s "$work/afifo" "$work/fifolink"
+# a private character device like /dev/null (never /dev/null itself: a tool that renames over
+# its target would replace the machine's /dev/null with a regular file when run as root)
+mknod "$work/anull" c 1 3 2>/dev/null && ln -s "$work/anull" "$work/nulllink" || echo "note: mknod refused, no device check"
+expect_usage "log is a directory" "$w" "${q[@]}" --experiment kinodynamic --log "$work/adir"
+expect_usage "a derived log name is a directory" "$w" "${q[@]}" --log "$work/both.log"
+expect_usage "log is a FIFO" "$w" "${q[@]}" --experiment kinodynamic --log "$work/afifo"
+expect_usage "log is a socket" "$w" "${q[@]}" --experiment geometric --log "$work/asock"
+expect_usage "log is a symlink to a directory" "$w" "${q[@]}" --experiment kinodynamic --log "$work/dirlink"
+expect_usage "log is a symlink to a FIFO" "$w" "${q[@]}" --experiment kinodynamic --log "$work/fifolink"
+if [ -c "$work/anull" ]; then
+  expect_usage "log is a character device" "$w" "${q[@]}" --experiment kinodynamic --log "$work/anull"
+  expect_usage "log is a symlink to a character device" "$w" "${q[@]}" --experiment kinodynamic --log "$work/nulllink"
+fi
+expect_usage "log folder takes no file" "$w" "${q[@]}" --experiment kinodynamic --log /proc/x.log
+expect_usage "log names a folder" "$w" "${q[@]}" --log "$work/bad/"
+expect_usage "log is empty" "$w" "${q[@]}" --log ""
+# an existing regular file is replaced
+echo old >"$work/r.log"
+"$bin" "$w" "${q[@]}" --experiment kinodynamic --log "$work/r.log" >/dev/null 2>&1 || fail "replacing a log: exit $?"
+grep -q "is the random seed" "$work/r.log" || fail "an existing regular log was not replaced"
+# the target turns into a directory during the campaign: exit 2, one message, no temporary, no log
+(sleep 0.4 && mkdir "$work/late.log") &
+"$bin" "$w" --planners rrt --runs 1 --time-limit 1.2 --quiet --experiment kinodynamic --log "$work/late.log" \
+  >/dev/null 2>"$work/late.err"
+code=$?
+wait
+[ "$code" -eq 2 ] && [ "$(wc -l <"$work/late.err")" -eq 1 ] || fail "log turned directory: exit $code: $(cat "$work/late.err")"
+ls -A "$work" | grep -q '\.tmp' && fail "log turned directory: temporary left: $(ls -A "$work" | grep '\.tmp')"
+rm -rf "$work/late.log"
+
+# a goal tolerance that flatlattice-plan accepts but that underflows the geometric lattice's
+# tau = 2 tolerance / v_max to 0 (it was an uncaught SceneError after the kinodynamic log was written)
+sed 's/tolerance: 0.3/tolerance: 4.9e-324/' "$w" >"$work/tiny.yaml"
+expect_usage "goal tolerance 4.9e-324" "$work/tiny.yaml" "${q[@]}" --log "$work/bad/x.log"
+grep -q "goal tolerance" "$work/bad.err" || fail "goal tolerance 4.9e-324: the message does not name it: $(cat "$work/bad.err")"
+
+# bounds: the time limit (OMPL's nanosecond deadline overflowed: TIMEOUT with 0 expansions), memory,
+# runs and seed read as doubles (never wrapped into an unsigned type)
+expect_usage "time limit 1e10" "$w" "${q0[@]}" --runs 1 --time-limit 1e10 --log "$work/bad/x.log"
+expect_usage "time limit above 1e6" "$w" "${q0[@]}" --runs 1 --time-limit 1000001 --log "$work/bad/x.log"
+grep -q "1e6" "$work/bad.err" || fail "time limit above 1e6: the message does not state the bound"
+for m in 1e30 -1 nan inf 1e-300 0.5; do
+  expect_usage "memory $m" "$w" "${q[@]}" --memory "$m" --log "$work/bad/x.log"
+  grep -q -- "--memory" "$work/bad.err" || fail "memory $m: the message does not name --memory"
+done
+for r in -1 1e30 nan 18446744073709551617 4294967297; do
+  expect_usage "runs $r" "$w" "${q0[@]}" --time-limit 0.05 --runs "$r" --log "$work/bad/x.log"
+  expect_usage "seed $r" "$w" "${q[@]}" --seed "$r" --log "$work/bad/x.log"
+done
+
+# SIGINT or SIGTERM during the campaign (here in the geometric experiment, after the kinodynamic one
+# has finished; RRT* runs to its time limit with --optimize): the program dies of the signal and
+# leaves no log and no temporary (the old code had renamed the kinodynamic log into place already)
+for sig in INT TERM; do
+  rm -rf "$work/sig" && mkdir "$work/sig"
+  timeout -k 10 --preserve-status -s "$sig" 2 "$bin" "$w" --planners lattice,rrtstar --optimize --runs 1 --time-limit 30 \
+    --quiet --log "$work/sig/s.log" >/dev/null 2>&1
+  code=$?
+  [ "$code" -ge 128 ] || fail "SIG$sig: exit $code, not killed by the signal"
+  [ -z "$(ls -A "$work/sig")" ] || fail "SIG$sig: left $(ls -A "$work/sig")"
+done
+
+# fuzz the command line: hostile values from a fixed list for each option in turn (a fixed LCG
+# picks them), quick settings otherwise; exit 0 or 2, never a signal or a hang; exit 2 prints one
+# line and writes nothing
+fix="$work/fzfix"
+mkdir "$work/fz" "$fix" "$fix/dir"
+mkfifo "$fix/fifo"
+mknod "$fix/null" c 1 3 2>/dev/null || mkfifo "$fix/null"
+values=("" "-" "--" "0" "-0" "-1" "1e-400" "4.9e-324" "1e10" "1e30" "1e400" "18446744073709551617"
+        "4294967296" "nan" "-nan" "inf" "-inf" "0x10" "1.5" " 1" "'" '"' $'a\nb' '"quoted"' "it's"
+        "/dev/null" "/proc/self/mem" "$fix/fifo" "$fix/dir" "tau=nan" "tau=1e-400" "tau=4.9e-324"
+        "max_states=-1" "u_samples=1e30" "lattice,," "geometric" "--quiet")
+options=(--runs --time-limit --seed --memory --log --planners --experiment --set scene extra)
+lcg=2791  # a seed that draws /dev/null, the FIFO or the folder for --log three times
+next() { lcg=$(( (lcg * 1103515245 + 12345) % 2147483648 )); }
+fixtures=$(ls -la "$fix" "$fix/dir")
+for i in $(seq 0 39); do
+  opt=${options[$((i % ${#options[@]}))]}
+  next; val=${values[$((lcg % ${#values[@]}))]}
+  # a log target of /dev/null would be the machine's: the private device instead
+  [ "$opt" = --log ] && [ "$val" = /dev/null ] && val=$fix/null
+  declare -A a=([--runs]=1 [--time-limit]=0.05 [--planners]=lattice [--log]=x.log)
+  scene=$w extra=()
+  case "$opt" in
+    scene) scene=$val ;;
+    extra) extra=("$val") ;;
+    --set | --seed | --memory | --experiment) extra=("$opt" "$val") ;;
+    --log) a[$opt]=$val extra=(--experiment kinodynamic) ;;  # the target is the value itself
+    *) a[$opt]=$val ;;
+  esac
+  args=("$scene" --quiet)
+  for k in --runs --time-limit --planners --log; do args+=("$k" "${a[$k]}"); done
+  args+=("${extra[@]}")
+  unset a
+  rm -rf "$work/fz" && mkdir "$work/fz"
+  (cd "$work/fz" && exec timeout 60 "$bin" "${args[@]}") >/dev/null 2>"$work/fz.err"
+  code=$?
+  shown=$(printf '%q ' "$opt" "$val")
+  if [ "$code" -eq 2 ]; then
+    [ "$(wc -l <"$work/fz.err")" -eq 1 ] || fail "fuzz $i ($shown): not one message: $(cat "$work/fz.err")"
+    [ -z "$(ls -A "$work/fz")" ] || fail "fuzz $i ($shown): exit 2 but wrote $(ls -A "$work/fz")"
+  elif [ "$code" -ne 0 ]; then
+    fail "fuzz $i ($shown): exit $code ($(tail -2 "$work/fz.err"))"
+  fi
+  if [ "$(ls -la "$fix" "$fix/dir")" != "$fixtures" ]; then
+    fail "fuzz $i ($shown): changed a fixture"
+    fixtures=$(ls -la "$fix" "$fix/dir")
+  fi
+  find "$work/fz" "$fix" -name '.*.tmp*' | grep -q . && fail "fuzz $i ($shown): temporary left"
+  find "$work/fz" "$fix" -name '.*.tmp*' -delete
+done
 
 [ "$failures" -eq 0 ] && echo "benchmark_command: all passed"
 exit $((failures > 0))

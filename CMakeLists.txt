@@ -70,6 +70,7 @@ add_library(flatlattice
   src/MotionMetrics.cpp
   src/Obstacles.cpp
   src/OccupancyGrid.cpp
+  src/OmplPaths.cpp
   src/PointCloudIO.cpp
   src/PointCloudObstacles.cpp
   src/Polynomial.cpp

@@ -2,6 +2,11 @@ add_executable(flatlattice-primitives primitives.cpp)
 target_link_libraries(flatlattice-primitives PRIVATE flatlattice::flatlattice flatlattice_warnings)
 install(TARGETS flatlattice-primitives RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# The README's C++ quick start is an excerpt of this program (ctest runs it and checks the excerpt).
+add_executable(flatlattice-quadrotor quadrotor.cpp)
+target_link_libraries(flatlattice-quadrotor PRIVATE flatlattice::flatlattice flatlattice_warnings)
+install(TARGETS flatlattice-quadrotor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 find_package(Boost REQUIRED COMPONENTS program_options)
 add_executable(flatlattice-plan plan.cpp)
 target_link_libraries(flatlattice-plan PRIVATE flatlattice::flatlattice Boost::program_options

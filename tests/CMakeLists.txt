@@ -66,6 +66,20 @@ if(FLATLATTICE_BUILD_EXAMPLES)
   set_tests_properties(plan_command PROPERTIES LABELS command)
 endif()
 
+# The quadrotor program of the README plans through its wall; the README's C++ blocks are excerpts
+# of it, so they compile and run as shown.
+if(FLATLATTICE_BUILD_EXAMPLES)
+  add_test(NAME quadrotor_example COMMAND ${PROJECT_BINARY_DIR}/bin/flatlattice-quadrotor)
+  set_tests_properties(quadrotor_example PROPERTIES LABELS command
+    PASS_REGULAR_EXPRESSION "[0-9]+ primitives, [0-9.]+ s, effort")
+  if(FLATLATTICE_DEBIAN_PYTHON)
+    add_test(NAME readme_excerpts
+      COMMAND ${FLATLATTICE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_excerpts.py
+              ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/examples/quadrotor.cpp)
+    set_tests_properties(readme_excerpts PROPERTIES LABELS command)
+  endif()
+endif()
+
 # flatlattice-benchmark: a quick campaign on one scene, its logs through OMPL's statistics script.
 if(FLATLATTICE_BUILD_BENCHMARKS)  # ompl_benchmark_statistics: scripts/install-deps (ompl-demos)
   add_test(NAME benchmark_command

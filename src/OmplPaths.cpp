@@ -1,0 +1,72 @@
+#include "flatlattice/OmplPaths.h"
+
+#include "Validate.h"
+#include "flatlattice/FlatStateSpace.h"
+
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace ob = ompl::base;
+namespace oc = ompl::control;
+
+namespace flatlattice
+{
+    Trajectory trajectoryOfControlPath(const oc::PathControl &path)
+    {
+        if (path.getStateCount() == 0)
+            throw std::invalid_argument("flatlattice: trajectoryOfControlPath: the path is empty");
+        const auto *si = dynamic_cast<const oc::SpaceInformation *>(path.getSpaceInformation().get());
+        if (si == nullptr)
+            throw std::invalid_argument(
+                "flatlattice: trajectoryOfControlPath: the path has no control SpaceInformation");
+        const auto *space = dynamic_cast<const FlatStateSpace *>(si->getStateSpace().get());
+        const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(si->getControlSpace().get());
+        if (space == nullptr || cspace == nullptr || cspace->getDimension() != space->getSpatialDimension())
+            throw std::invalid_argument(
+                "flatlattice: trajectoryOfControlPath: needs a FlatStateSpace with a RealVectorControlSpace "
+                "of its spatial dimension");
+        const unsigned int dim = space->getSpatialDimension(), order = space->getOrder();
+        Trajectory trajectory(dim, order, space->getFlatState(path.getState(0)));
+        for (std::size_t i = 0; i < path.getControlCount(); ++i)
+        {
+            const double *values = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
+            Vec3 u = Vec3::Zero();
+            for (unsigned int k = 0; k < dim; ++k)
+                u[k] = values[k];
+            trajectory.append(u, path.getControlDuration(i));
+            const FlatState expected = space->getFlatState(path.getState(i + 1));
+            const FlatState reached = trajectory.end();
+            for (unsigned int m = 0; m < order; ++m)
+                if ((expected.d[m] - reached.d[m]).norm() > 1e-6 * (1.0 + expected.d[m].norm()))
+                    throw std::invalid_argument("flatlattice: trajectoryOfControlPath: state " + std::to_string(i + 1) +
+                                                " of the path is not where control " + std::to_string(i) +
+                                                " leads (not a FlatStatePropagator path)");
+        }
+        return trajectory;
+    }
+
+    Trajectory trajectoryOfGeometricPath(const ompl::geometric::PathGeometric &path, double speed)
+    {
+        detail::requirePositive("speed", speed);
+        if (path.getStateCount() == 0)
+            throw std::invalid_argument("flatlattice: trajectoryOfGeometricPath: the path is empty");
+        const ob::StateSpace *space = path.getSpaceInformation()->getStateSpace().get();
+        const unsigned int dim = flatDimensionOf(space);
+        FlatState start = readFlatState(space, path.getState(0));
+        for (unsigned int m = 1; m < kMaxOrder; ++m)
+            start.d[m].setZero();
+        Trajectory trajectory(dim, 1, start);
+        for (std::size_t i = 1; i < path.getStateCount(); ++i)
+        {
+            const Vec3 target = readFlatState(space, path.getState(i)).p();
+            const Vec3 step = target - trajectory.end().p();
+            const double length = step.norm();
+            if (length > 0.0)
+                trajectory.append(step * (speed / length), length / speed);
+        }
+        return trajectory;
+    }
+}  // namespace flatlattice

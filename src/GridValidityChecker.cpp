@@ -122,9 +122,9 @@ namespace flatlattice
         /// A cell offset (i, j, k) moves the grid's linear index by i + j nx + k nx ny.
         const std::array<long long, 3> strides;
         mutable std::shared_mutex mutex;
-        /// The footprints and their keys, indexed by the keys' hashes: the planner's table, in
-        /// place of std::unordered_map (whose find was 18 % of a corridor look-up's instructions;
-        /// the look-up costs about as many with this table, but no division or chained buckets)
+        /// The footprints and their keys, indexed by the keys' hashes: the planner's table
+        /// (src/HashIndex.h) in place of std::unordered_map, so a look-up needs no division and
+        /// follows no chained buckets
         struct Entry
         {
             FootprintKey key;

@@ -105,15 +105,16 @@ namespace flatlattice
         /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
         /// checked as if uncached.
         constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
-        /// States the search reserves room for up front (grown as needed): the corridor's A* keeps
-        /// about 1,000 (240 bytes each), which growing from empty reallocated some ten times.
+        /// States the search reserves room for up front (grown as needed): enough for a small query
+        /// such as the corridor's A*, which growing from empty would reallocate repeatedly.
         constexpr std::size_t kReservedStates = 2048;
-        /// Open-list entries reserved up front (grown as needed): the corridor's A* queues 2,077, at
-        /// most 1,123 at once (32 bytes each).
+        /// Open-list entries reserved up front (grown as needed): enough for what a small query such
+        /// as the corridor's A* holds at once.
         constexpr std::size_t kReservedOpenEntries = 2048;
         /// Inside an expansion the termination condition is polled before every this many
-        /// successors (and before each expansion): a poll is a call through std::function, and
-        /// polling before every successor cost 0.7 % more instructions per corridor solve.
+        /// successors (and before each expansion): a poll is a call through std::function, too
+        /// costly to make before every successor, and eight successors take a small fraction of a
+        /// millisecond even with 125 inputs (doc/reliability.md measures the latency).
         constexpr std::size_t kTerminationStride = 8;
         /// LatticePlanner::Search::ShapeChild::next before it is looked up.
         constexpr int kShapeUnknown = -2;
@@ -223,8 +224,8 @@ namespace flatlattice
         ControlSet U;
         Lqmt lqmt;
         std::vector<Node> nodes;
-        /// The nodes by key (std::unordered_map allocated a node per state and copied its 13-word
-        /// key into it: its look-ups and allocations were some 8 % of a corridor solve's instructions).
+        /// The nodes by key: open addressing over node ids, the keys kept once, in the nodes (a
+        /// std::unordered_map would allocate a node per state and copy its 13-word key into it).
         detail::HashIndex index;
         int find(const Key &key, std::uint64_t hash) const
         {
@@ -860,7 +861,7 @@ namespace flatlattice
         if (hierarchical_ && search->hasGoalState)
             search->prior = priorFor(start, search->goal, search->radius, ptc);
         // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
-        // on the plain heuristic below, at about an eighth of its instructions
+        // on the plain heuristic below, and far cheaper to compute
         auto leastTime = [&](const FlatState &s)
         { return search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
         // the plain heuristic, given the least duration to the box of s
@@ -990,8 +991,9 @@ namespace flatlattice
         };
 
         // A* expands each state once only when the heuristic is consistent. The LQMT bounds are
-        // admissible but, each choosing its relaxation per state, not always consistent (a clang
-        // build found a per-axis goal where A* returned 34 against Dijkstra's 33), so at epsilon <= 1
+        // admissible but, each choosing its relaxation per state, not always consistent (on a
+        // per-axis goal of EpsilonOneMatchesDijkstraWithGoalRegions A* that never re-opens returns
+        // 34 against Dijkstra's 33), so at epsilon <= 1
         // without a prior a cheaper path to an expanded state re-opens it: the plan is then the
         // lattice optimum. (Inflated or prior-guided searches claim no optimality: no re-opening.)
         const bool reopen = epsilon_ <= 1.0 && !search->prior;
@@ -999,17 +1001,18 @@ namespace flatlattice
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
         // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
         // would with the heuristic computed at once, but the states never reached (on the corridor
-        // 57 %, by the LQMT bound's instructions) cost only the quick bound.
+        // more than half) cost only the quick bound.
         const bool lazy = search->hasGoalState && epsilon_ > 0.0;
         // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those
         // of checking every child at once (up to ties), but the children never reached are never
-        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop: 1.54 checks per expansion,
-        // 3.27 when each child is checked when made). A state's g is that of its best checked path.
-        // (Dijkstra reaches nearly every state it makes: there lazy edges only queue more, 215.7 M
-        // instructions per corridor solve against 173.4 M checking children when made)
+        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop requires fewer than two checks
+        // per expansion; checking each child when made takes about twice as many). A state's g is
+        // that of its best checked path. (Dijkstra reaches nearly every state it makes: there lazy
+        // edges would only queue more and cost more than checking children when made, so they are
+        // off at epsilon 0.)
         const bool lazyEdges = !search->prior && epsilon_ > 0.0;
         struct Entry
         {
@@ -1031,7 +1034,7 @@ namespace flatlattice
                 return a.f < b.f || (a.f == b.f && a.node < b.node);
             }
         };
-        // (reserved: grown from empty, its copies were 2 % of a corridor solve)
+        // (reserved up front: growing it from empty copies the entries repeatedly)
         detail::OpenList<Entry, EntryLess> open(kReservedOpenEntries);
         auto queue = [&](int id)
         {

@@ -19,7 +19,7 @@ namespace flatlattice
         /// Below this relative change of distance the drift adds nothing to the ball bound's first try.
         constexpr double kDriftTolerance = 1e-3;
         /// Most choices of Young's parameter tried by costToBall.
-        constexpr int kBallRounds = 2;  // a third changed nothing on the skir query (session 5: 301 expansions)
+        constexpr int kBallRounds = 2;  // a third choice leaves the skir query's expansions unchanged
         /// Most doublings or halvings positiveRootBound tries (2^64 covers any scale of time).
         constexpr int kRootBoundSteps = 64;
         /// timeToBox's relative margin for rounding (as the planner's limit checks allow).

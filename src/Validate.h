@@ -61,9 +61,8 @@ namespace flatlattice::detail
     }
 
     /// The test inline, the message out of line: the check sits on hot paths (a primitive's
-    /// construction, the thrust direction of every sampled pose), where the whole out-of-line
-    /// check cost about 34 instructions per call (2.4 M over 71,855 thrust directions in three
-    /// skir solves).
+    /// construction, the thrust direction of every sampled pose), where an out-of-line call per
+    /// check is a measurable share of a solve.
     template <class Vector>
     inline void requireFiniteVector(std::string_view name, const Vector &v)
     {

@@ -64,9 +64,10 @@ namespace flatlattice
     /// expansion, TIMEOUT when it ends it before; ABORT when the graph is exhausted (no solution exists
     /// on this lattice; logged as such, and the progress property "search exhausted" is 1).
     ///
-    /// The termination condition is polled for every successor, so solve() returns promptly even in
-    /// the middle of an expansion with a large control set. Calling solve() again after a success
-    /// returns the same solution; clear() forgets everything.
+    /// The termination condition is polled before each expansion and before every 8th successor
+    /// within one, so solve() returns promptly even in the middle of an expansion with a large
+    /// control set. Calling solve() again after a success returns the same solution; clear()
+    /// forgets everything.
     ///
     /// @par External documentation
     /// S. Liu, N. Atanasov, K. Mohta, V. Kumar, Search-based motion planning for quadrotors using

@@ -63,6 +63,7 @@ add_library(flatlattice
   src/FlatStatePropagator.cpp
   src/FlatStateSpace.cpp
   src/GridValidityChecker.cpp
+  src/HopField.cpp
   src/Flatness.cpp
   src/FlatGoal.cpp
   src/LatticePlanner.cpp

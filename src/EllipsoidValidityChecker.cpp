@@ -70,6 +70,17 @@ namespace flatlattice
         return EllipsoidBody::pose(p, tilted ? primitive.derivative(2, t) : Vec3::Zero(), tilted);
     }
 
+    bool EllipsoidValidityChecker::blocksCentre(const Vec3 &centre, double radius) const
+    {
+        const double reach = body_.minSemiAxis() - radius;
+        if (freeSpaceScale() == 0.0 || !(reach > 0.0))
+            return false;
+        Vec3 c = centre;
+        if (flatDimensionOf(si_->getStateSpace().get()) == 2)
+            c.z() = settings_.planeHeight;
+        return obstacles_->collides(EllipsoidBody(reach, reach), BodyPose{c, Vec3::UnitZ()});
+    }
+
     bool EllipsoidValidityChecker::isValid(const ompl::base::State *state) const
     {
         if (!si_->satisfiesBounds(state))

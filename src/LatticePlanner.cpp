@@ -1,6 +1,7 @@
 #include "flatlattice/LatticePlanner.h"
 
 #include "HashIndex.h"
+#include "HopField.h"
 #include "OpenList.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
@@ -78,6 +79,7 @@ namespace flatlattice
         constexpr unsigned int kDefaultSamples = 1;  // {-u_max, 0, u_max} per axis
         constexpr unsigned int kDefaultMaxExpansions = 1000000;
         constexpr unsigned int kDefaultMaxStates = 10000000;
+        constexpr std::size_t kMaxHopVoxels = std::size_t{1} << 20;  // the geodesic grid: 5 MB at most
         /// Hierarchical mode with patience: the guided search keeps the prior while it comes closer
         /// to the goal at least once in this many expansions (or patience x the priors' expansions).
         constexpr double kMinGuidedExpansions = 1000.0;
@@ -316,6 +318,8 @@ namespace flatlattice
                            "0,1");
         declareParam<double>("hierarchical_patience", this, &LatticePlanner::setHierarchicalPatience,
                              &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
+        declareParam<bool>("geodesic_bound", this, &LatticePlanner::setGeodesicBound,
+                           &LatticePlanner::isGeodesicBound, "0,1");
         declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
                      "1:1000:100000000");
         declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
@@ -458,6 +462,51 @@ namespace flatlattice
         givenPrior_ = std::move(prior);
         clear();
     }
+    void LatticePlanner::setGeodesicBound(bool on)
+    {
+        geodesicBound_ = on;
+        clear();
+    }
+
+    struct LatticePlanner::HopCache
+    {
+        Vec3 goal, low, high;
+        double radius;
+        bool perAxis;
+        const PrimitiveValidityChecker *checker;
+        std::unique_ptr<detail::HopField> field;
+    };
+
+    const detail::HopField *LatticePlanner::hopFieldFor(const FlatState &goal, double radius)
+    {
+        const double scale = wholeChecker_ != nullptr ? wholeChecker_->freeSpaceScale() : 0.0;
+        if (!(scale > 0.0))
+            return nullptr;
+        if (hopCache_ && hopCache_->goal == goal.p() && hopCache_->radius == radius &&
+            hopCache_->perAxis == goalPerAxis_ && hopCache_->low == positionLow_ && hopCache_->high == positionHigh_ &&
+            hopCache_->checker == wholeChecker_)
+            return hopCache_->field.get();
+        // voxels whose half diagonal is half the scale: a voxel is closed when an obstacle lies
+        // within half the scale of its centre
+        const double res = scale / std::sqrt(static_cast<double>(dim_));
+        const PrimitiveValidityChecker *checker = wholeChecker_;
+        auto cache = std::make_shared<HopCache>();
+        cache->goal = goal.p();
+        cache->low = positionLow_;
+        cache->high = positionHigh_;
+        cache->radius = radius;
+        cache->perAxis = goalPerAxis_;
+        cache->checker = checker;
+        cache->field = std::make_unique<detail::HopField>(
+            positionLow_, positionHigh_, dim_, res,
+            [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(), radius,
+            goalPerAxis_, kMaxHopVoxels);
+        OMPL_DEBUG("%s: geodesic bound over %zu voxels of %g m, %zu closed", getName().c_str(),
+                   cache->field->voxels(), cache->field->resolution(), cache->field->closedVoxels());
+        hopCache_ = std::move(cache);
+        return hopCache_->field.get();
+    }
+
     void LatticePlanner::setMaxExpansions(unsigned int n)
     {
         if (n == 0)
@@ -548,6 +597,7 @@ namespace flatlattice
     void LatticePlanner::clear()
     {
         ob::Planner::clear();
+        hopCache_.reset();
         trajectory_.reset();
         last_.reset();
         solved_ = false;
@@ -862,11 +912,24 @@ namespace flatlattice
             search->prior = priorFor(start, search->goal, search->radius, ptc);
         // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
         // on the plain heuristic below, and far cheaper to compute
+        // With the geodesic bound, also the hop field's path length at the largest speed along a
+        // primitive on any axis (the limits hold to kLimitSlack): either is a least duration.
+        const detail::HopField *hops =
+            geodesicBound_ && epsilon_ > 0.0 && search->hasGoalState ? hopFieldFor(search->goal, search->radius)
+                                                                      : nullptr;
+        double hopSpeed = 0.0;
+        for (unsigned int a = 0; a < dim_; ++a)
+            hopSpeed = std::max(hopSpeed, speedBound[a] * (1.0 + kLimitSlack));
         auto leastTime = [&](const FlatState &s)
-        { return search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3); };
+        {
+            const double t = search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3);
+            return hops != nullptr ? std::max(t, hops->lowerBound(s.p()) / hopSpeed) : t;
+        };
         // the plain heuristic, given the least duration to the box of s
         auto plainHeuristic = [&](const FlatState &s, double tMin)
         {
+            if (std::isinf(tMin))
+                return tMin;  // no valid path reaches the goal from here (the geodesic bound)
             const double quick = rho_ * tMin;
             // admissible LQMT bound to the goal ball or box, target derivatives free; never below
             // the quick bound (the relaxed effort may be negative)
@@ -1099,6 +1162,11 @@ namespace flatlattice
                 continue;
             }
             Entry top = open.top();
+            if (std::isinf(top.f))
+            {
+                open.clear();  // every open state has an infinite bound: none leads to the goal
+                break;
+            }
             open.pop();
             const int current = top.node;
             auto &node = search->nodes[static_cast<std::size_t>(current)];

@@ -8,6 +8,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_fcl_obstacles
   test_flat_state_space
   test_flatness
+  test_hop_field
   test_lattice_planner
   test_lqmt
   test_motion_metrics
@@ -34,6 +35,7 @@ target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own Octo
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
 target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
 target_include_directories(test_open_list PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OpenList.h
+target_include_directories(test_hop_field PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HopField.h
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -363,3 +363,110 @@ TEST(EllipsoidValidityChecker, SkirPlanCostsNoMoreThanTheAuthorsRuleAllows)
     EXPECT_LE(ours, optimumUnderTheirRule * (1 + 1e-12));
     EXPECT_NEAR(solve(ruleSi, 1.0), optimumUnderTheirRule, 1e-9 * optimumUnderTheirRule);
 }
+
+// blocksCentre is certain: wherever it says a ball of centres is blocked, every centre in it, with
+// any attitude, is in collision; the sampled mode certifies nothing.
+TEST(EllipsoidValidityChecker, BlocksCentreOnlyWhereNoValidCentreLies)
+{
+    flatlattice::test::Random rng;
+    auto si = makeSi(3);
+    std::vector<Vec3> points;
+    for (int i = 0; i < 300; ++i)
+        points.push_back(rng.vector(2.5, 3));
+    const auto cloud = std::make_shared<PointCloudObstacles>(points);
+    const EllipsoidBody body(0.35, 0.1);
+    const EllipsoidValidityChecker checker(si, body, cloud);
+    EXPECT_DOUBLE_EQ(checker.freeSpaceScale(), 0.1);
+    auto space = si->getStateSpace()->as<FlatStateSpace>();
+    ob::ScopedState<> st(si->getStateSpace());
+    int blocked = 0;
+    for (int k = 0; k < 3000; ++k)
+    {
+        const Vec3 c = points[static_cast<std::size_t>(rng.integer(0, 299))] + rng.vector(0.1, 3);  // near the cloud
+        const double r = rng.uniform(0.0, 0.12);
+        if (!checker.blocksCentre(c, r))
+            continue;
+        ++blocked;
+        for (int j = 0; j < 20; ++j)
+        {
+            FlatState s;
+            Vec3 d = rng.vector(1.0, 3);
+            if (d.norm() > 1.0)
+                d /= d.norm();
+            s.p() = c + r * d;
+            s.v() = rng.vector(1.0, 3);
+            s.a() = rng.vector(8.0, 3);
+            space->setFlatState(st.get(), s);
+            ASSERT_FALSE(checker.isValid(st.get())) << "a valid centre at " << s.p().transpose();
+        }
+    }
+    EXPECT_GT(blocked, 50);
+    EllipsoidCheckSettings sampled;
+    sampled.mode = PrimitiveCheck::Sampled;
+    const EllipsoidValidityChecker loose(si, body, cloud, sampled);
+    EXPECT_EQ(loose.freeSpaceScale(), 0.0);
+    EXPECT_FALSE(loose.blocksCentre(points.front(), 0.0));
+}
+
+// The geodesic bound is admissible: at epsilon 1 the lattice optimum, as Dijkstra finds it, on
+// random clutter; and a goal walled in ends the search at once as exhausted.
+TEST(EllipsoidValidityChecker, GeodesicBoundKeepsEpsilonOneOptimal)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    flatlattice::test::Random rng(7);
+    auto space = std::make_shared<FlatStateSpace>(2, 2, FlatLimits{2.0, 2.0, 4.0, flatlattice::LimitNorm::Infinity});
+    space->setPositionBounds(Vec3(0, -2, 0), Vec3(6, 2, 0));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    auto plan = [&](const std::shared_ptr<PointCloudObstacles> &cloud, const Vec3 &goal, double epsilon, bool geodesic,
+                    unsigned long long &expansions)
+    {
+        si->setStateValidityChecker(std::make_shared<EllipsoidValidityChecker>(si, EllipsoidBody(0.2, 0.2), cloud));
+        si->setup();
+        FlatState s, g;
+        s.p() = Vec3(0.5, 0, 0);
+        g.p() = goal;
+        flatlattice::LatticePlanner planner(si);
+        planner.setProblemDefinition(flatlattice::makeProblemDefinition(si, s, g, 0.3));
+        planner.setTau(0.5);
+        planner.setUMax(2.0);
+        planner.setRho(5.0);
+        planner.setEpsilon(epsilon);
+        planner.setGeodesicBound(geodesic);
+        planner.setMaxExpansions(400000);
+        planner.setup();
+        const auto status = planner.solve(ob::plannerNonTerminatingCondition());
+        expansions = planner.expansions();
+        return std::make_pair(status, planner.getTrajectory() ? planner.getTrajectory()->cost(5.0) : -1.0);
+    };
+    for (int trial = 0; trial < 4; ++trial)
+    {
+        std::vector<Vec3> points;
+        for (int k = 0; k < 5; ++k)
+        {
+            const Vec3 centre(rng.uniform(1.5, 4.5), rng.uniform(-1.5, 1.5), 0.0);
+            const double radius = rng.uniform(0.2, 0.5);
+            for (double a = 0.0; a < 2 * M_PI; a += 0.05)
+                points.emplace_back(centre.x() + radius * std::cos(a), centre.y() + radius * std::sin(a), 0.0);
+        }
+        const auto cloud = std::make_shared<PointCloudObstacles>(points);
+        unsigned long long dijkstra = 0, plain = 0, geodesic = 0;
+        const auto optimum = plan(cloud, Vec3(5.5, 0, 0), 0.0, false, dijkstra);
+        const auto withBound = plan(cloud, Vec3(5.5, 0, 0), 1.0, true, geodesic);
+        const auto without = plan(cloud, Vec3(5.5, 0, 0), 1.0, false, plain);
+        ASSERT_EQ(optimum.first, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial;
+        ASSERT_EQ(withBound.first, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial;
+        EXPECT_NEAR(withBound.second, optimum.second, 1e-9 * optimum.second) << "trial " << trial;
+        EXPECT_NEAR(without.second, optimum.second, 1e-9 * optimum.second) << "trial " << trial;
+        EXPECT_LE(geodesic, plain + plain / 20) << "trial " << trial;
+    }
+    // a ring of points around the goal: no valid centre reaches it
+    std::vector<Vec3> ring;
+    for (double a = 0.0; a < 2 * M_PI; a += 0.02)
+        ring.emplace_back(4.5 + 0.8 * std::cos(a), 0.8 * std::sin(a), 0.0);
+    const auto walled = std::make_shared<PointCloudObstacles>(ring);
+    unsigned long long bounded = 0, unbounded = 0;
+    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, true, bounded).first, ob::PlannerStatus::ABORT);
+    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, false, unbounded).first, ob::PlannerStatus::ABORT);
+    EXPECT_EQ(bounded, 0u);
+    EXPECT_GT(unbounded, 100u);
+}

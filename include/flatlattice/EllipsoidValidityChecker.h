@@ -73,6 +73,14 @@ namespace flatlattice
         /// the obstacles' distance is not exact).
         double clearance(const ompl::base::State *state) const override;
         bool isPrimitiveValid(const Primitive &primitive) const override;
+        /// In Certified mode: every body holds the ball of its smallest semi-axis m, so a centre
+        /// within `radius` of `centre` is invalid when a sphere of m - radius there touches an
+        /// obstacle. The sampled mode certifies nothing between samples and answers false.
+        double freeSpaceScale() const override
+        {
+            return settings_.mode == PrimitiveCheck::Certified ? body_.minSemiAxis() : 0.0;
+        }
+        bool blocksCentre(const Vec3 &centre, double radius) const override;
 
         /// The instants (n + 1) and growth delta the whole-primitive check uses for a primitive.
         void samplingFor(const Primitive &primitive, unsigned int &instants, double &delta) const;

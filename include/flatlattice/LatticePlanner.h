@@ -16,6 +16,10 @@ namespace flatlattice
 {
     class FlatStateSpace;
     class PrimitiveValidityChecker;
+    namespace detail
+    {
+        class HopField;
+    }
 
     /// @anchor LatticePlanner
     /// @brief Search-based planning over a lattice of motion primitives.
@@ -161,6 +165,20 @@ namespace flatlattice
         void setPriorTrajectory(std::optional<Trajectory> prior);
         /// Expansions of the prior searches of the last solve() (0 without hierarchical mode).
         unsigned long long priorExpansions() const { return priorExpansions_; }
+        /// [geodesic_bound] an obstacle-aware lower bound on the time to the goal: when the
+        /// validity checker certifies free space (PrimitiveValidityChecker::freeSpaceScale(), e.g.
+        /// EllipsoidValidityChecker in Certified mode), breadth-first hop counts to the goal over a
+        /// voxel grid of the bounds (voxels that cannot hold the body's centre closed) bound the
+        /// L-infinity length of any valid path, so its duration at the speed limit; the LQMT bound
+        /// is then minimised over durations at least that long, which keeps it admissible. A state
+        /// from which no open voxels lead to the goal gets an infinite bound, and a search whose
+        /// open states all have one ends as exhausted. The grid is built once per goal and bounds,
+        /// at most 2^20 voxels of the checker's scale / sqrt(dim), one free-space query each
+        /// (fast against clouds and shapes, seconds against large meshes). On the bundled scenes
+        /// it saves at most 15 % of the expansions (the cost there is mostly effort, which the
+        /// bound does not see; doc/design.md). (default false)
+        void setGeodesicBound(bool on);
+        bool isGeodesicBound() const { return geodesicBound_; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n);
@@ -217,6 +235,8 @@ namespace flatlattice
         Verdict primitiveValid(const Primitive &p, ompl::base::State *scratch, bool insideBounds = false) const;
         bool withinLimits(const Primitive &p) const;
         bool startWithinLimits(const FlatState &s) const;
+        /// The geodesic bound's grid for this goal (built, or the cached one), or null without one.
+        const detail::HopField *hopFieldFor(const FlatState &goal, double radius);
         ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);
         std::optional<Trajectory> priorFor(const FlatState &start, const FlatState &goal, double radius,
                                            const ompl::base::PlannerTerminationCondition &ptc);
@@ -239,6 +259,9 @@ namespace flatlattice
         unsigned int maxStates_;
         double hierarchicalPatience_;
         unsigned int collisionSamples_{0};
+        bool geodesicBound_{false};
+        struct HopCache;
+        std::shared_ptr<HopCache> hopCache_;  // the geodesic bound's grid, for one goal and bounds
         double pathResolution_{0.0};
         unsigned int dim_{0};
         // per solve(): what the hot path needs from the SpaceInformation

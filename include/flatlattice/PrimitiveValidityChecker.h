@@ -42,5 +42,20 @@ namespace flatlattice
             return std::nullopt;
         }
         /// @}
+
+        /// @name Free space (optional)
+        /// What the checker can certify about positions, for obstacle-aware lower bounds
+        /// (LatticePlanner's `geodesic_bound`).
+        /// @{
+
+        /// 0 when blocksCentre() never answers true (the default); else the radius below which it
+        /// may (e.g. the body's smallest semi-axis), a scale for the voxels asked about.
+        virtual double freeSpaceScale() const { return 0.0; }
+
+        /// True only if no position within `radius` of `centre` is a position of the body's centre
+        /// in any state the checker calls valid, whatever the attitude and the derivatives; false
+        /// when unsure (the default). A 2-D space's positions have z = 0 here.
+        virtual bool blocksCentre(const Vec3 & /*centre*/, double /*radius*/) const { return false; }
+        /// @}
     };
 }  // namespace flatlattice

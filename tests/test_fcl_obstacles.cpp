@@ -5,8 +5,23 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+#include <thread>
 
 using flatlattice::BodyPose;
 using flatlattice::EllipsoidBody;
@@ -272,7 +287,8 @@ TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
 TEST(FclObstacles, BundledSkirMeshLoads)
 {
     const auto mesh = flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir.stl");
-    EXPECT_EQ(mesh.triangles.size(), 229u);  // as examples/scenes/mpl/NOTICE.md says
+    // 229 in the file, as examples/scenes/mpl/NOTICE.md says, of which 5 have collinear vertices
+    EXPECT_EQ(mesh.triangles.size(), 224u);
     FclObstacles obstacles;
     obstacles.addMesh(mesh);
     const EllipsoidBody body(0.3, 0.1);
@@ -305,4 +321,606 @@ TEST(FclObstacles, BadInputNamesTheCulprit)
     flip.rotation = -Eigen::Matrix3d::Identity();
     EXPECT_NE(errorOf([&] { flatlattice::loadTriangleMesh(points, flip); }).find("rotation"), std::string::npos);
     EXPECT_EQ(o.objectCount(), 0u);
+}
+
+namespace
+{
+    using flatlattice::OccupancyGrid;
+
+    /// A 3-D occupancy map in the authors' YAML (x fastest); returns its path.
+    std::string writeGrid(const std::string &name, const Vec3 &origin, const Eigen::Vector3i &cells, double res,
+                          const std::vector<int> &data)
+    {
+        const std::string path = flatlattice::test::tempDir() + name;
+        std::ofstream out(path);
+        out.precision(17);
+        out << "- start: [0, 0, 0]\n- goal: [0, 0, 0]\n- origin: [" << origin.x() << ", " << origin.y() << ", "
+            << origin.z() << "]\n- dim: [" << cells.x() << ", " << cells.y() << ", " << cells.z()
+            << "]\n- resolution: " << res << "\n- data: [";
+        for (std::size_t i = 0; i < data.size(); ++i)
+            out << (i ? ", " : "") << data[i];
+        out << "]\n";
+        return path;
+    }
+
+    /// A ball much smaller than a cell at each cell's centre hits exactly the occupied cells.
+    void expectCellsAsInTheGrid(const FclObstacles &obstacles, const Vec3 &origin, const Eigen::Vector3i &n, double res,
+                                const std::vector<int> &data)
+    {
+        const EllipsoidBody ball(0.2 * res, 0.2 * res);
+        std::size_t i = 0;
+        for (int z = 0; z < n.z(); ++z)
+            for (int y = 0; y < n.y(); ++y)
+                for (int x = 0; x < n.x(); ++x, ++i)
+                {
+                    BodyPose pose;
+                    pose.position = origin + (Vec3(x, y, z).array() + 0.5).matrix() * res;
+                    EXPECT_EQ(obstacles.collides(ball, pose), data[i] > 0) << "cell " << x << " " << y << " " << z;
+                }
+    }
+
+    void writeBinaryStl(const std::string &path, const std::vector<std::array<Vec3, 3>> &triangles)
+    {
+        std::ofstream out(path, std::ios::binary);
+        const std::string header(80, ' ');
+        out.write(header.data(), 80);
+        const auto count = static_cast<std::uint32_t>(triangles.size());
+        out.write(reinterpret_cast<const char *>(&count), 4);
+        for (const auto &t : triangles)
+        {
+            float values[12] = {0, 0, 1};
+            for (int v = 0; v < 3; ++v)
+                for (int a = 0; a < 3; ++a)
+                    values[3 + 3 * v + a] = static_cast<float>(t[static_cast<std::size_t>(v)][a]);
+            out.write(reinterpret_cast<const char *>(values), sizeof values);
+            out.write("\0\0", 2);
+        }
+    }
+
+    /// Sends what reaches file descriptor 2 (fprintf(stderr) and std::cerr alike) to a file in
+    /// tempDir() while it lives; text() is what arrived.
+    class StderrToFile
+    {
+    public:
+        explicit StderrToFile(const std::string &name) : path_(flatlattice::test::tempDir() + name)
+        {
+            std::fflush(stderr);
+            std::cerr.flush();
+            saved_ = ::dup(2);
+            const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+            ::dup2(fd, 2);
+            ::close(fd);
+        }
+        ~StderrToFile() { restore(); }
+        StderrToFile(const StderrToFile &) = delete;
+        StderrToFile &operator=(const StderrToFile &) = delete;
+
+        std::string text()
+        {
+            restore();
+            std::ifstream in(path_);
+            return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        }
+
+    private:
+        std::string path_;
+        int saved_ = -1;
+        void restore()
+        {
+            if (saved_ < 0)
+                return;
+            std::fflush(stderr);
+            std::cerr.flush();
+            ::dup2(saved_, 2);
+            ::close(saved_);
+            saved_ = -1;
+        }
+    };
+
+    /// Runs `load` on a thread of its own and returns what it returns, or "error: " and the message
+    /// of what it throws. The one place a test waits on the clock: a load still running after 20 s
+    /// is taken to be blocked on opening one of `fifos`; they are then opened for writing (which
+    /// lets a blocked open return, so the thread ends) and "hung" is returned.
+    std::string loadWithoutHanging(std::function<std::string()> load, const std::vector<std::string> &fifos)
+    {
+        auto result = std::make_shared<std::promise<std::string>>();
+        std::future<std::string> done = result->get_future();
+        std::thread(
+            [load = std::move(load), result]
+            {
+                try
+                {
+                    result->set_value(load());
+                }
+                catch (const std::exception &e)
+                {
+                    result->set_value(std::string("error: ") + e.what());
+                }
+            })
+            .detach();
+        if (done.wait_for(std::chrono::seconds(20)) == std::future_status::ready)
+            return done.get();
+        for (int round = 0; round < 100 && done.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready;
+             ++round)
+            for (const std::string &fifo : fifos)
+            {
+                const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // fails unless a reader waits
+                if (fd >= 0)
+                    ::close(fd);
+            }
+        return "hung";
+    }
+
+    std::string triangleCount(const std::string &path)
+    {
+        return std::to_string(flatlattice::loadTriangleMesh(path).triangles.size()) + " triangles";
+    }
+}  // namespace
+
+TEST(FclObstacles, OccupancyGridFarFromTheOriginGivesTheAnswersOfTheGridAtTheOriginShifted)
+{
+    const double res = 0.1;
+    const Eigen::Vector3i n(12, 10, 8);
+    flatlattice::test::Random rng(21);
+    std::vector<int> data(static_cast<std::size_t>(n.prod()));
+    for (int &d : data)
+        d = rng.uniform(0, 1) < 0.25 ? 100 : 0;
+    const Vec3 offset(3000, -3000, 1000);  // keys 62768, 2768 and 42768: far out, inside OctoMap's range
+    FclObstacles near, far;
+    near.addOccupancyGrid(OccupancyGrid::load(writeGrid("near.yaml", Vec3::Zero(), n, res, data)));
+    far.addOccupancyGrid(OccupancyGrid::load(writeGrid("far.yaml", offset, n, res, data)));
+    expectCellsAsInTheGrid(near, Vec3::Zero(), n, res, data);
+    expectCellsAsInTheGrid(far, offset, n, res, data);
+    int hits = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const EllipsoidBody body(rng.uniform(0.05, 0.3), rng.uniform(0.05, 0.2));
+        BodyPose pose = randomPose(rng, Vec3(-0.3, -0.3, -0.3), Vec3(1.5, 1.3, 1.1));
+        const double margin = i % 2 == 0 ? 0.0 : rng.uniform(0.0, 0.1);
+        const bool expected = near.collides(body, pose, margin);
+        hits += expected;
+        pose.position += offset;
+        EXPECT_EQ(far.collides(body, pose, margin), expected) << i;
+    }
+    EXPECT_GT(hits, 30);
+    EXPECT_LT(hits, 270);
+}
+
+TEST(FclObstacles, OccupancyGridBeyondOctomapsRangeIsRefusedNamingTheExtent)
+{
+    const double res = 0.1;
+    const Eigen::Vector3i n(4, 3, 2);
+    std::vector<int> data(static_cast<std::size_t>(n.prod()), 0);
+    data.front() = data.back() = data[5] = 100;
+    // wholly beyond (x from 4000 m), straddling the upper end, below the lower end
+    const std::pair<Vec3, std::string> beyond[] = {{Vec3(4000, 0, 0), "axis x"},
+                                                   {Vec3(0, 3276.6, 0), "axis y"},
+                                                   {Vec3(0, 0, -3276.9), "axis z"}};
+    int k = 0;
+    for (const auto &[origin, axis] : beyond)
+    {
+        const OccupancyGrid grid = OccupancyGrid::load(writeGrid("beyond" + std::to_string(k++) + ".yaml", origin, n, res, data));
+        FclObstacles o;
+        try
+        {
+            o.addOccupancyGrid(grid);
+            ADD_FAILURE() << "a grid at " << origin.transpose() << " was accepted";
+        }
+        catch (const std::invalid_argument &e)
+        {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(axis), std::string::npos) << what;
+            EXPECT_NE(what.find("OctoMap"), std::string::npos) << what;
+            EXPECT_NE(what.find("3276.8"), std::string::npos) << what;
+        }
+        EXPECT_EQ(o.objectCount(), 0u);
+    }
+    // the first and the last cells of the range (keys 0 and 65535) hold
+    for (const Vec3 &origin : {Vec3(-3276.8, 0, 0), Vec3(0, 3276.4, 0), Vec3(0, 0, 3276.6)})
+    {
+        FclObstacles o;
+        o.addOccupancyGrid(OccupancyGrid::load(writeGrid("edge.yaml", origin, n, res, data)));
+        expectCellsAsInTheGrid(o, origin, n, res, data);
+    }
+}
+
+TEST(FclObstacles, DegenerateTrianglesAreDroppedBeforeTheyReachFcl)
+{
+    // a good triangle in the plane x = 0 and one with two equal vertices on the x axis
+    const std::string path = flatlattice::test::tempDir() + "degenerate.stl";
+    writeBinaryStl(path, {{Vec3(0, -1, -1), Vec3(0, 1, -1), Vec3(0, 0, 1)},
+                          {Vec3(0.75, 0, 0), Vec3(1.5, 0, 0), Vec3(1.5, 0, 0)}});
+    const TriangleMesh mesh = flatlattice::loadTriangleMesh(path);
+    EXPECT_EQ(mesh.triangles.size(), 1u);
+    FclObstacles o;
+    o.addMeshFile(path);
+    EXPECT_NE(o.describe().find("mesh of 1 triangles"), std::string::npos) << o.describe();
+    // the body's +x end lies exactly on the degenerate triangle's first vertex (where FCL's libccd
+    // GJK aborts); what remains is the good triangle, 0.25 away
+    const EllipsoidBody body(0.25, 0.1);
+    BodyPose pose;
+    pose.position = Vec3(0.5, 0, 0);
+    EXPECT_FALSE(o.collides(body, pose));
+    EXPECT_FALSE(o.collides(body, pose, 0.05));
+    EXPECT_NEAR(o.distance(body, pose), 0.25 - FclObstacles::kDistanceSlack, 1e-5);
+    EXPECT_TRUE(o.collides(body, pose, 0.26));
+
+    // collinear distinct vertices and a sliver of height 1e-14 over an edge of 2: all degenerate
+    const std::string all = flatlattice::test::tempDir() + "all-degenerate.stl";
+    writeBinaryStl(all, {{Vec3(0.8, 0, 0), Vec3(1.1, 0, 0), Vec3(1.5, 0, 0)},
+                         {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}});
+    const std::string message = errorOf([&] { flatlattice::loadTriangleMesh(all); });
+    EXPECT_NE(message.find(all), std::string::npos) << message;
+    EXPECT_NE(message.find("degenerate"), std::string::npos) << message;
+
+    TriangleMesh memory = boxMesh(Vec3::Zero(), Vec3::Ones());
+    memory.vertices.emplace_back(0.5, 0.5, 2.0);
+    memory.vertices.emplace_back(1.5, 0.5, 2.0);
+    memory.vertices.emplace_back(1.0, 0.5, 2.0 + 1e-14);  // height 1e-14 over an edge of 1
+    memory.triangles.push_back({{8, 9, 10}});
+    memory.triangles.push_back({{8, 8, 9}});
+    FclObstacles m;
+    m.addMesh(memory);
+    EXPECT_NE(m.describe().find("mesh of 12 triangles"), std::string::npos) << m.describe();
+    TriangleMesh none;
+    none.vertices = memory.vertices;
+    none.triangles = {{{8, 9, 10}}, {{0, 0, 0}}};
+    EXPECT_THROW(m.addMesh(none), std::invalid_argument);
+    EXPECT_EQ(m.objectCount(), 1u);
+}
+
+TEST(FclObstacles, ExactTouchDoesNotAbortTheDistance)
+{
+    // FCL's libccd GJK meets the origin as its first support point when the body touches an
+    // object exactly along +x (its first search direction), and aborts: a ball of radius 0.5 at
+    // 1 m from a sphere's or a cylinder's centre, a body whose end lies on a triangle's vertex
+    const EllipsoidBody ball(0.5, 0.5), body(0.3, 0.1);
+    BodyPose at;
+    at.position = Vec3(0, 0, 1);
+    FclObstacles sphere, cylinder, triangle;
+    sphere.addSphere(Vec3(1, 0, 1), 0.5);
+    cylinder.addCylinder(Vec3(1, 0, 1), 0.5, 1.0);
+    TriangleMesh mesh;
+    mesh.vertices = {Vec3(0.3, 0, 1), Vec3(1, 0, 1), Vec3(1, 1, 1)};
+    mesh.triangles = {{{0, 1, 2}}};
+    triangle.addMesh(mesh);
+    for (const auto *o : {&sphere, &cylinder})
+    {
+        EXPECT_TRUE(o->collides(ball, at, 0.01));
+        EXPECT_EQ(o->distance(ball, at), 0.0);
+    }
+    EXPECT_TRUE(triangle.collides(body, at, 0.01));
+    EXPECT_EQ(triangle.distance(body, at), 0.0);
+    at.position.x() = -0.1;  // 0.1 away: the distance is a lower bound within the slack
+    EXPECT_LE(sphere.distance(ball, at), 0.1);
+    EXPECT_GE(sphere.distance(ball, at), 0.1 - 2 * FclObstacles::kDistanceSlack);
+}
+
+TEST(FclObstacles, SideFilesThatAreFifosNeverBlockTheLoad)
+{
+    const std::string dir = flatlattice::test::tempDir() + "fifos/";
+    ASSERT_EQ(::mkdir(dir.c_str(), 0700), 0);
+    // an OBJ whose material library is a FIFO: read without its materials
+    const std::string obj = dir + "model.obj", mtl = dir + "x.mtl";
+    std::ofstream(obj) << "mtllib x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    ASSERT_EQ(::mkfifo(mtl.c_str(), 0600), 0);
+    EXPECT_EQ(loadWithoutHanging([obj] { return triangleCount(obj); }, {mtl}), "1 triangles");
+
+    // a glTF whose buffer is a FIFO: refused, naming the model and the buffer; with the buffer a
+    // regular file, the same model reads
+    auto gltf = [&](const std::string &name, const std::string &buffer)
+    {
+        const std::string path = dir + name;
+        std::ofstream(path) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+"nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+"buffers": [{"uri": ")" << buffer << R"(", "byteLength": 36}],
+"bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
+"accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+               "min": [0, 0, 0], "max": [1, 1, 0]}]})";
+        return path;
+    };
+    const float corners[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::ofstream(dir + "good.bin", std::ios::binary).write(reinterpret_cast<const char *>(corners), sizeof corners);
+    const std::string good = gltf("good.gltf", "good.bin");
+    EXPECT_EQ(loadWithoutHanging([good] { return triangleCount(good); }, {}), "1 triangles");
+    const std::string fifo = dir + "buffer.bin", blocked = gltf("blocked.gltf", "buffer.bin");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const std::string result = loadWithoutHanging([blocked] { return triangleCount(blocked); }, {fifo});
+    EXPECT_EQ(result.rfind("error: ", 0), 0u) << result;
+    EXPECT_NE(result.find(blocked), std::string::npos) << result;
+    EXPECT_NE(result.find("buffer.bin"), std::string::npos) << result;
+}
+
+TEST(FclObstacles, BadOctomapFilesGiveOneMessageAndPrintNothing)
+{
+    octomap::OcTree tree(0.1);
+    flatlattice::test::Random rng(31);
+    for (int i = 0; i < 200; ++i)
+        tree.updateNode(octomap::point3d(static_cast<float>(rng.uniform(0, 2)), static_cast<float>(rng.uniform(0, 2)),
+                                         static_cast<float>(rng.uniform(0, 1))),
+                        rng.uniform(0, 1) < 0.8);
+    tree.updateInnerOccupancy();
+    std::ostringstream bt, ot;
+    tree.writeBinaryData(bt);
+    tree.writeData(ot);
+    const std::string size = std::to_string(tree.size());
+    auto binary = [&](const std::string &id, const std::string &n, const std::string &res, const std::string &data)
+    { return "# Octomap OcTree binary file\n# a comment\nid " + id + "\nsize " + n + "\nres " + res + "\ndata\n" + data; };
+    auto full = [&](const std::string &id, const std::string &n, const std::string &res, const std::string &data)
+    { return "# Octomap OcTree file\n# a comment\nid " + id + "\nsize " + n + "\nres " + res + "\ndata\n" + data; };
+    const std::string b = bt.str(), f = ot.str(), more = std::to_string(tree.size() + 5),
+                      fewer = std::to_string(tree.size() - 1);
+    std::string nanLogOdds = f;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&nanLogOdds[0], &nan, 4);
+    const std::pair<std::string, std::string> files[] = {
+        {"empty.bt", ""},
+        {"junk.bt", "not an octomap\n"},
+        {"res-zero.bt", binary("OcTree", size, "0", b)},
+        {"res-nan.bt", binary("OcTree", size, "nan", b)},
+        {"res-negative.bt", binary("OcTree", size, "-0.1", b)},
+        {"size-more.bt", binary("OcTree", more, "0.1", b)},
+        {"size-fewer.bt", binary("OcTree", fewer, "0.1", b)},
+        {"size-zero.bt", binary("OcTree", "0", "0.1", "")},
+        {"truncated.bt", binary("OcTree", size, "0.1", b.substr(0, b.size() / 2))},
+        {"no-data-line.bt", "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\n"},
+        {"ends-at-data.bt", "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata"},
+        {"color.bt", binary("ColorOcTree", size, "0.1", b)},
+        {"unknown-type.bt", binary("Foo", size, "0.1", b)},
+        {"deep.bt", binary("OcTree", "100000", "0.1", std::string(4000, '\xff'))},
+        {"empty.ot", ""},
+        {"res-zero.ot", full("OcTree", size, "0", f)},
+        {"res-nan.ot", full("OcTree", size, "nan", f)},
+        {"size-more.ot", full("OcTree", more, "0.1", f)},
+        {"size-fewer.ot", full("OcTree", fewer, "0.1", f)},
+        {"truncated.ot", full("OcTree", size, "0.1", f.substr(0, f.size() / 2))},
+        {"color.ot", full("ColorOcTree", size, "0.1", f)},
+        {"unknown-type.ot", full("Foo", size, "0.1", f)},
+        {"nan-log-odds.ot", full("OcTree", size, "0.1", nanLogOdds)},
+        {"deep.ot", full("OcTree", "100000", "0.1", std::string(4000, '\x01'))},
+    };
+    for (const auto &[name, content] : files)
+    {
+        const std::string path = flatlattice::test::tempDir() + name;
+        std::ofstream(path, std::ios::binary) << content;
+        FclObstacles o;
+        std::string message = "(nothing thrown)";
+        StderrToFile capture("stderr-" + name);
+        try
+        {
+            o.addOctomapFile(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            message = e.what();
+        }
+        EXPECT_EQ(capture.text(), "") << name;
+        EXPECT_NE(message.find(path), std::string::npos) << name << ": " << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << name << ": " << message;
+        EXPECT_EQ(o.objectCount(), 0u) << name;
+    }
+
+    // the good files, written by OctoMap, read in silence and agree with each other
+    const std::string goodBt = flatlattice::test::tempDir() + "good.bt", goodOt = flatlattice::test::tempDir() + "good.ot";
+    ASSERT_TRUE(tree.writeBinary(goodBt));
+    ASSERT_TRUE(tree.write(goodOt));
+    FclObstacles fromBt, fromOt;
+    {
+        StderrToFile capture("stderr-good");
+        fromBt.addOctomapFile(goodBt);
+        fromOt.addOctomapFile(goodOt);
+        EXPECT_EQ(capture.text(), "");
+    }
+    int hits = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const EllipsoidBody body(rng.uniform(0.05, 0.3), rng.uniform(0.05, 0.2));
+        const BodyPose pose = randomPose(rng, Vec3(-0.3, -0.3, -0.3), Vec3(2.3, 2.3, 1.3));
+        const bool expected = fromBt.collides(body, pose);
+        hits += expected;
+        EXPECT_EQ(fromOt.collides(body, pose), expected) << i;
+    }
+    EXPECT_GT(hits, 20);
+}
+
+TEST(FclObstacles, HeaderCountsBeyondTheFileAreRefusedWithoutAllocating)
+{
+    const std::string dir = flatlattice::test::tempDir();
+    auto expectRefused = [&](const std::string &name, const std::string &content, const std::string &claim)
+    {
+        const std::string path = dir + name;
+        std::ofstream(path, std::ios::binary) << content;
+        std::string message = "(nothing thrown)";
+        try
+        {
+            flatlattice::loadTriangleMesh(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            message = e.what();
+        }
+        EXPECT_NE(message.find(path), std::string::npos) << name << ": " << message;
+        EXPECT_NE(message.find(claim), std::string::npos) << name << ": " << message;
+    };
+    // OFF: 2e9 vertices (24 GB in assimp) in a 36-byte file
+    expectRefused("huge.off", "OFF\n2000000000 1 0\n0 0 0\n3 0 0 0\n", "2000000000 vertices");
+    expectRefused("huge-faces.off", "OFF\n3 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "2000000000 faces");
+    // binary STL: a count of 2e9 with one triangle's bytes; one that wraps around 32 bits to the
+    // file's size (84 + 50 * (2^31 + 1) = 134 mod 2^32), its header starting with "solid"
+    std::string stl(84 + 50, '\0');
+    std::uint32_t count = 2000000000;
+    std::memcpy(&stl[80], &count, 4);
+    expectRefused("huge.stl", stl, "claims 2000000000 triangles");
+    stl.replace(0, 5, "solid");
+    count = 2147483649u;
+    std::memcpy(&stl[80], &count, 4);
+    expectRefused("wrapping.stl", stl, "claims 2147483649 triangles");
+    // PLY: an element count, and a list length in the data
+    const std::string ply = "ply\nformat ascii 1.0\nelement vertex ";
+    expectRefused("huge.ply",
+                  ply + "2000000000\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                        "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 0 0\n",
+                  "2000000000 rows of element 'vertex'");
+    expectRefused("huge-list.ply",
+                  ply + "3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                        "property list uint int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n",
+                  "claims 2000000000 entries");
+    std::string binaryList = ply.substr(0, 4) + "format binary_little_endian 1.0\nelement face 1\n"
+                                                "property list uint int vertex_indices\nend_header\n";
+    const std::uint32_t entries = 4000000000u;
+    binaryList.append(reinterpret_cast<const char *>(&entries), 4);
+    binaryList.append(12, '\0');
+    expectRefused("huge-list-binary.ply", binaryList, "claims 4000000000 entries");
+}
+
+TEST(FclObstacles, PlyStlAndOffMeshesReadAsTheSameObj)
+{
+    // the two boxes and the sloped triangle of MeshFileAgreesWithDenseSamplingOfItsSurface, one
+    // box face as a quad (but in STL); the OBJ (read by assimp) is the oracle
+    TriangleMesh mesh = boxMesh(Vec3(0, 0, 0), Vec3(1, 0.5, 0.5));
+    const TriangleMesh other = boxMesh(Vec3(1.5, -0.5, 0), Vec3(2, 0, 1.5));
+    for (const auto &t : other.triangles)
+        mesh.triangles.push_back({{t[0] + 8, t[1] + 8, t[2] + 8}});
+    mesh.vertices.insert(mesh.vertices.end(), other.vertices.begin(), other.vertices.end());
+    mesh.vertices.emplace_back(0, 1, 0);
+    mesh.vertices.emplace_back(2, 1, 0.5);
+    mesh.vertices.emplace_back(1, 2, 1.5);
+    mesh.triangles.push_back({{16, 17, 18}});
+    const std::string obj = flatlattice::test::tempDir() + "oracle.obj";
+    writeObj(obj, mesh);
+    // faces: the first two triangles as one quad (0 1 3 2), the rest as triangles
+    auto ply = [&](const std::string &format)
+    {
+        std::ostringstream out;
+        out << "ply\nformat " << format << " 1.0\ncomment made by the test\nelement vertex " << mesh.vertices.size()
+            << "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\nelement face "
+            << mesh.triangles.size() - 1 << "\nproperty list uchar int vertex_indices\nproperty float quality\n"
+            << "end_header\n";
+        const bool big = format == "binary_big_endian";
+        auto raw = [&](const void *p, std::size_t n)
+        {
+            std::string bytes(static_cast<const char *>(p), n);
+            if (big)
+                std::reverse(bytes.begin(), bytes.end());
+            out << bytes;
+        };
+        auto polygon = [&](const std::vector<int> &v)
+        {
+            if (format == "ascii")
+            {
+                out << v.size();
+                for (int i : v)
+                    out << " " << i;
+                out << " 0.5\n";
+                return;
+            }
+            const auto n = static_cast<unsigned char>(v.size());
+            raw(&n, 1);
+            for (int i : v)
+                raw(&i, 4);
+            const float q = 0.5f;
+            raw(&q, 4);
+        };
+        for (const Vec3 &v : mesh.vertices)
+        {
+            if (format == "ascii")
+                out << v.x() << " " << v.y() << " " << v.z() << " 7\n";
+            else
+            {
+                for (int a = 0; a < 3; ++a)
+                    raw(&v[a], 8);
+                const unsigned char red = 7;
+                raw(&red, 1);
+            }
+        }
+        polygon({0, 1, 3, 2});
+        for (std::size_t t = 2; t < mesh.triangles.size(); ++t)
+            polygon({static_cast<int>(mesh.triangles[t][0]), static_cast<int>(mesh.triangles[t][1]),
+                     static_cast<int>(mesh.triangles[t][2])});
+        const std::string path = flatlattice::test::tempDir() + format + ".ply";
+        std::ofstream(path, std::ios::binary) << out.str();
+        return path;
+    };
+    // OFF with comments and the quad; STL as ASCII (keywords in capitals) and binary
+    const std::string off = flatlattice::test::tempDir() + "mesh.off", ascii = flatlattice::test::tempDir() + "ascii.stl",
+                      binary = flatlattice::test::tempDir() + "binary.stl";
+    {
+        std::ofstream out(off);
+        out << "# an OFF file\nOFF\n" << mesh.vertices.size() << " " << mesh.triangles.size() - 1 << " 0\n";
+        for (const Vec3 &v : mesh.vertices)
+            out << v.x() << " " << v.y() << " " << v.z() << "  # a vertex\n";
+        out << "\n4 0 1 3 2\n";
+        for (std::size_t t = 2; t < mesh.triangles.size(); ++t)
+            out << "3 " << mesh.triangles[t][0] << " " << mesh.triangles[t][1] << " " << mesh.triangles[t][2]
+                << " 255 0 0\n";
+        std::ofstream stl(ascii);
+        stl << "SOLID test\n";
+        std::vector<std::array<Vec3, 3>> corners;
+        for (const auto &t : mesh.triangles)
+        {
+            corners.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
+            stl << "FACET NORMAL 0 0 0\n  OUTER LOOP\n";
+            for (unsigned int v : t)
+                stl << "    VERTEX " << mesh.vertices[v].x() << " " << mesh.vertices[v].y() << " " << mesh.vertices[v].z()
+                    << "\n";
+            stl << "  ENDLOOP\nENDFACET\n";
+        }
+        stl << "ENDSOLID test\n";
+        writeBinaryStl(binary, corners);
+    }
+    FclObstacles oracle;
+    oracle.addMeshFile(obj);
+    std::vector<std::unique_ptr<FclObstacles>> plys;
+    for (const std::string format : {"ascii", "binary_little_endian", "binary_big_endian", "off", "ascii.stl",
+                                     "binary.stl"})
+    {
+        const std::string path = format == "off" ? off : format == "ascii.stl" ? ascii : format == "binary.stl" ? binary
+                                                                                                             : ply(format);
+        const TriangleMesh read = flatlattice::loadTriangleMesh(path);
+        EXPECT_EQ(read.triangles.size(), mesh.triangles.size()) << format;
+        if (format.find("stl") == std::string::npos)  // STL repeats the vertices of each triangle
+        {
+            EXPECT_EQ(read.vertices.size(), mesh.vertices.size()) << format;
+        }
+        plys.push_back(std::make_unique<FclObstacles>());
+        plys.back()->addMesh(read);
+    }
+    flatlattice::test::Random rng(41);
+    int hits = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const EllipsoidBody body(rng.uniform(0.1, 0.4), rng.uniform(0.05, 0.3));
+        const BodyPose pose = randomPose(rng, Vec3(-0.5, -1, -0.5), Vec3(2.5, 2.5, 2));
+        const bool expected = oracle.collides(body, pose);
+        hits += expected;
+        for (const auto &p : plys)
+            EXPECT_EQ(p->collides(body, pose), expected) << i;
+    }
+    EXPECT_GT(hits, 30);
+    EXPECT_LT(hits, 270);
+}
+
+TEST(FclObstacles, DistanceOverestimatesByFarLessThanTheSlack)
+{
+    // the gap between an ellipsoid and a ball is exact (the body's distance to the ball's centre
+    // less its radius); FCL's distance is the reported one plus the slack taken off it
+    flatlattice::test::Random rng(51);
+    FclObstacles ball;
+    const Vec3 c(0, 0, 1);
+    const double radius = 0.35;
+    ball.addSphere(c, radius);
+    double worst = -1.0;
+    int measured = 0;
+    for (int i = 0; i < 20000; ++i)
+    {
+        const EllipsoidBody body(rng.uniform(0.1, 0.5), rng.uniform(0.05, 0.3));
+        const BodyPose pose = randomPose(rng, c.array() - 1.5, c.array() + 1.5);
+        const double gap = body.distance(pose, c) - radius;
+        if (gap < 2 * FclObstacles::kDistanceSlack)
+            continue;
+        ++measured;
+        worst = std::max(worst, ball.distance(body, pose) + FclObstacles::kDistanceSlack - gap);
+    }
+    EXPECT_GT(measured, 15000);
+    EXPECT_LT(worst, 1e-5) << "FCL's distance exceeded the exact gap by " << worst << " m";
 }

@@ -1,10 +1,10 @@
 # Fuzz targets for the readers of untrusted files: scenes and occupancy maps, point clouds,
-# trajectories. With FLATLATTICE_FUZZ (clang) they are libFuzzer programs and `fuzz_NAME` tests fuzz
-# for FLATLATTICE_FUZZ_SECONDS each, starting from corpus/NAME; otherwise driver.cpp gives them a
-# main() that replays inputs. Either way `fuzz_replay_NAME` runs the seed corpus and every
-# regression (regressions/NAME: inputs that once crashed) once, as an ordinary test.
+# trajectories, meshes and OctoMaps. With FLATLATTICE_FUZZ (clang) they are libFuzzer programs and
+# `fuzz_NAME` tests fuzz for FLATLATTICE_FUZZ_SECONDS each, starting from corpus/NAME; otherwise
+# driver.cpp gives them a main() that replays inputs. Either way `fuzz_replay_NAME` runs the seed
+# corpus and every regression (regressions/NAME: inputs that once crashed) once, as an ordinary test.
 set(FLATLATTICE_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs in the fuzz tests")
-foreach(name IN ITEMS scene point_cloud trajectory)
+foreach(name IN ITEMS scene point_cloud trajectory mesh)
   if(FLATLATTICE_FUZZ)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -763,7 +763,8 @@ namespace flatlattice
             return std::nullopt;
         }
         // the same problem one order lower, through the same obstacles and limits
-        auto space = std::make_shared<FlatStateSpace>(dim_, order_ - 1, FlatLimits{limits_[1], limits_[2], limits_[3]});
+        auto space = std::make_shared<FlatStateSpace>(dim_, order_ - 1,
+                                                      FlatLimits{limits_[1], limits_[2], limits_[3], limitNorm_});
         space->setPositionBounds(positionLow_, positionHigh_);
         auto si = std::make_shared<ob::SpaceInformation>(space);
         if (wholeChecker_ != nullptr)
@@ -787,6 +788,8 @@ namespace flatlattice
         lower.setMaxExpansions(maxExpansions_);
         lower.setMaxStates(maxStates_);
         lower.setCollisionSamples(collisionSamples_);
+        lower.setHierarchicalPatience(hierarchicalPatience_);  // documented to apply at every level
+        lower.setGeodesicBound(geodesicBound_);
         lower.setHierarchical(order_ - 1 >= 2);  // a chain down to velocity control
         lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
         lower.setup();

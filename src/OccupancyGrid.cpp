@@ -10,6 +10,9 @@
 #include <array>
 
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 #include <stdexcept>
 
 namespace flatlattice
@@ -34,6 +37,58 @@ namespace flatlattice
             }
             return v;
         }
+        /// Where the last entry's data list begins: its '[' after a "- data:" at the start of a line.
+        std::size_t fastDataBegin(const std::string &text)
+        {
+            const std::size_t key = text.rfind("- data:");
+            if (key == std::string::npos || (key > 0 && text[key - 1] != '\n'))
+                return std::string::npos;
+            const std::size_t open = text.find_first_not_of(" \t", key + 7);
+            return open != std::string::npos && text[open] == '[' ? open : std::string::npos;
+        }
+
+        /// The integers of the last entry's data list when it is a flow list of plain decimal
+        /// integers (as yaml-cpp reads them, within int) followed by nothing but blanks; else nothing.
+        std::optional<std::vector<long long>> plainIntegerData(const std::string &text)
+        {
+            const std::size_t open = fastDataBegin(text);
+            if (open == std::string::npos)
+                return std::nullopt;
+            const std::size_t close = text.find(']', open);
+            if (close == std::string::npos || text.find_first_not_of(" \t\r\n", close + 1) != std::string::npos)
+                return std::nullopt;
+            std::vector<long long> values;
+            values.reserve((close - open) / 2);
+            std::size_t i = open + 1;
+            auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+            while (true)
+            {
+                while (i < close && blank(text[i]))
+                    ++i;
+                if (i == close)
+                    return values.empty() ? std::optional<std::vector<long long>>(values) : std::nullopt;
+                bool negative = false;
+                if (text[i] == '-')
+                {
+                    negative = true;
+                    ++i;
+                }
+                const std::size_t first = i;
+                long long v = 0;
+                while (i < close && text[i] >= '0' && text[i] <= '9' && i - first < 10)
+                    v = v * 10 + (text[i++] - '0');
+                if (i == first || v > 2147483647LL || (i < close && text[i] >= '0' && text[i] <= '9'))
+                    return std::nullopt;  // not a plain integer within int: yaml-cpp decides
+                values.push_back(negative ? -v : v);
+                while (i < close && blank(text[i]))
+                    ++i;
+                if (i == close)
+                    return values;
+                if (text[i] != ',')
+                    return std::nullopt;
+                ++i;
+            }
+        }
     }  // namespace
 
     OccupancyGrid OccupancyGrid::load(const std::string &path)
@@ -47,10 +102,14 @@ namespace flatlattice
         {
             fail(path, e.what());
         }
+        // The data list is most of a map's bytes (159,001 cells in the corridor map): read a plain
+        // flow list of decimal integers directly and give yaml-cpp the rest, with an empty list
+        // in its place; anything else is left to yaml-cpp whole.
+        std::optional<std::vector<long long>> fastData = plainIntegerData(text);
         YAML::Node root;
         try
         {
-            root = YAML::Load(text);
+            root = YAML::Load(fastData ? text.substr(0, fastDataBegin(text)) + "[]" : text);
         }
         catch (const YAML::DeepRecursion &e)
         {
@@ -91,11 +150,11 @@ namespace flatlattice
                 fail(path, "\"resolution\" must be finite and > 0");
             const YAML::Node data = root[5]["data"];
             const std::size_t n = static_cast<std::size_t>(g.cells_.x()) * g.cells_.y() * g.cells_.z();
-            if (!data.IsSequence() || data.size() != n)
+            if (fastData ? fastData->size() != n : !data.IsSequence() || data.size() != n)
                 fail(path, "\"data\" must list " + std::to_string(n) + " cells");
             g.occupied_.resize(n);
             for (std::size_t i = 0; i < n; ++i)
-                g.occupied_[i] = data[i].as<int>() > 0 ? 1 : 0;
+                g.occupied_[i] = (fastData ? (*fastData)[i] : data[i].as<int>()) > 0 ? 1 : 0;
         }
         catch (const YAML::Exception &e)
         {

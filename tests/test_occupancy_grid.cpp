@@ -470,3 +470,46 @@ TEST(OccupancyGrid, CheckerRejectsMisuse)
     bad.spacing = -1;
     EXPECT_THROW(flatlattice::GridValidityChecker(si2, grid, bad), std::invalid_argument);
 }
+
+// The data list read directly (a flow list of plain integers) gives the grid yaml-cpp gives for the
+// same values written as a block list, which it reads itself; a list it cannot read as plain
+// integers goes to yaml-cpp whole and fails or succeeds as there.
+TEST(OccupancyGrid, DirectDataListEqualsYamlCpp)
+{
+    flatlattice::test::Random rng;
+    const std::string flow = randomGrid3d(rng, 13, 9, 7, 0.3);
+    std::string block = flow.substr(0, flow.find("- data: [")) + "- data:\n";
+    {
+        const std::string list = flow.substr(flow.find('[', flow.find("- data:")) + 1);
+        std::istringstream values(list.substr(0, list.find(']')));
+        std::string v;
+        while (std::getline(values, v, ','))
+            block += "    - " + v.substr(v.find_first_not_of(' ')) + "\n";
+    }
+    // line breaks and blanks inside the flow list, as the authors' writer leaves them
+    std::string wrapped = flow;
+    for (std::size_t i = wrapped.find("- data: [") + 20; i < wrapped.size(); i += 97)
+        if (wrapped[i] == ' ')
+            wrapped[i] = '\n';
+    const OccupancyGrid a = OccupancyGrid::load(writeGrid("flow", flow));
+    const OccupancyGrid b = OccupancyGrid::load(writeGrid("block", block));
+    const OccupancyGrid c = OccupancyGrid::load(writeGrid("wrapped", wrapped));
+    ASSERT_EQ(a.occupiedCount(), b.occupiedCount());
+    ASSERT_EQ(a.occupiedCount(), c.occupiedCount());
+    EXPECT_GT(a.occupiedCount(), 0u);
+    for (int z = 0; z < 7; ++z)
+        for (int y = 0; y < 9; ++y)
+            for (int x = 0; x < 13; ++x)
+            {
+                const Vec3 p = a.origin() + (Vec3(x, y, z).array() + 0.5).matrix() * a.resolution();
+                ASSERT_EQ(a.blocked(p), b.blocked(p));
+                ASSERT_EQ(a.blocked(p), c.blocked(p));
+            }
+    // values beyond plain integers: yaml-cpp's answer (hex is read, a word and 2^31 are not)
+    const std::string head = "- start: [0, 0]\n- goal: [1, 1]\n- origin: [0, 0]\n- dim: [2, 1]\n- resolution: 1\n";
+    EXPECT_EQ(OccupancyGrid::load(writeGrid("hex", head + "- data: [0x64, 0]\n")).occupiedCount(), 1u);
+    EXPECT_THROW(OccupancyGrid::load(writeGrid("word", head + "- data: [full, 0]\n")), std::runtime_error);
+    EXPECT_THROW(OccupancyGrid::load(writeGrid("big", head + "- data: [2147483648, 0]\n")), std::runtime_error);
+    EXPECT_THROW(OccupancyGrid::load(writeGrid("short", head + "- data: [100]\n")), std::runtime_error);
+    EXPECT_EQ(OccupancyGrid::load(writeGrid("trailing", head + "- data: [100, -1]  \n\n")).occupiedCount(), 1u);
+}

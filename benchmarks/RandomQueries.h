@@ -76,7 +76,7 @@ namespace flatlattice::bench
         q.kind = "forest";
         q.low = Vec3(0, -2.5, 0.5);
         q.high = Vec3(8, 2.5, 2.5);
-        q.limits = FlatLimits{4.0, 6.0, 40.0};
+        q.limits = FlatLimits{4.0, 6.0, 40.0, flatlattice::LimitNorm::Infinity};
         q.order = seed % 3 == 0 ? 3 : 2;
         q.uMax = q.order == 2 ? 6.0 : 20.0;
         q.epsilon = q.order == 2 ? 1.0 : 2.0;
@@ -107,7 +107,7 @@ namespace flatlattice::bench
         q.body = EllipsoidBody(0.35, 0.1);
         q.low = Vec3(0, -1.5, 1);
         q.high = Vec3(4, 1.5, 2);
-        q.limits = FlatLimits{5.0, 10.0, 100.0};
+        q.limits = FlatLimits{5.0, 10.0, 100.0, flatlattice::LimitNorm::Infinity};
         q.order = 2;
         q.tau = 0.2;
         q.uMax = 10.0;

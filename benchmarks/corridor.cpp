@@ -46,7 +46,8 @@ int main(int argc, char **argv)
         const auto grid = std::make_shared<flatlattice::OccupancyGrid>(flatlattice::OccupancyGrid::load(argv[1]));
         const double loadTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(
+            2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(grid->origin(), grid->upper());
         // per state: check states at most half a cell apart along each primitive
         auto perState = std::make_shared<ob::SpaceInformation>(space);
@@ -58,7 +59,8 @@ int main(int argc, char **argv)
         // whole primitive: the same spacing (GridCheckSettings' default, half a cell). Its space is
         // its own: OMPL keeps the checking resolution on the space, and the per-state variant's
         // would make this variant's returned path some ten times denser than OMPL's default
-        auto wholeSpace = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
+        auto wholeSpace = std::make_shared<flatlattice::FlatStateSpace>(
+            2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0, flatlattice::LimitNorm::Infinity});
         wholeSpace->setPositionBounds(grid->origin(), grid->upper());
         auto whole = std::make_shared<ob::SpaceInformation>(wholeSpace);
         whole->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(whole, grid, gridSettings));

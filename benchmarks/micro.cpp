@@ -127,7 +127,8 @@ namespace
     {
         const auto &obstacles = cloud(100000, true);
         std::shared_ptr<const flatlattice::Obstacles> shared(&obstacles, [](const flatlattice::Obstacles *) {});
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{5.0, 10.0, 60.0});
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(
+            3, 3, flatlattice::FlatLimits{5.0, 10.0, 60.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(Vec3::Zero(), kWorld);
         auto si = std::make_shared<ob::SpaceInformation>(space);
         flatlattice::EllipsoidCheckSettings settings;
@@ -192,7 +193,8 @@ namespace
         const std::string path =
             env != nullptr ? env : std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/corridor_map.yaml";
         static const auto grid = std::make_shared<flatlattice::OccupancyGrid>(flatlattice::OccupancyGrid::load(path));
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0});
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(
+            2, 2, flatlattice::FlatLimits{1.0, 1.0, 1.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(grid->origin(), grid->upper());
         auto si = std::make_shared<ob::SpaceInformation>(space);
         si->setStateValidityChecker(std::make_shared<flatlattice::GridValidityChecker>(si, grid));

@@ -90,7 +90,8 @@ int main(int argc, char **argv)
             points.size(), readTime, treeTime, fieldCloud->distanceFieldVoxels(), fieldCloud->distanceFieldResolution(),
             fieldTreeTime, fieldTime);
 
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 2, flatlattice::FlatLimits{2.0, 1.0, 1.0});
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(
+            3, 2, flatlattice::FlatLimits{2.0, 1.0, 1.0, flatlattice::LimitNorm::Infinity});
         space->setPositionBounds(flatlattice::Vec3(0, 0, 0), flatlattice::Vec3(10, 10, 6));
         const flatlattice::EllipsoidBody body(0.3, 0.1);
         using flatlattice::PrimitiveCheck;
@@ -153,7 +154,8 @@ int main(int argc, char **argv)
             // acceptance rule, per-axis goal (A* with our admissible heuristic, and Dijkstra to
             // confirm it). The planner's bounds are 2 m wider than the scene's, so that the rule's own
             // bounds test is the one that applies.
-            auto wide = std::make_shared<flatlattice::FlatStateSpace>(3, 2, flatlattice::FlatLimits{2.0, 1.0, 1.0});
+            auto wide = std::make_shared<flatlattice::FlatStateSpace>(
+                3, 2, flatlattice::FlatLimits{2.0, 1.0, 1.0, flatlattice::LimitNorm::Infinity});
             wide->setPositionBounds(flatlattice::Vec3(-2, -2, -2), flatlattice::Vec3(12, 12, 8));
             auto si = std::make_shared<ob::SpaceInformation>(wide);
             si->setStateValidityChecker(std::make_shared<flatlattice::bench::AuthorsRuleChecker>(

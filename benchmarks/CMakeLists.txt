@@ -14,6 +14,14 @@ target_link_libraries(flatlattice-experiments PRIVATE flatlattice::flatlattice f
 find_package(Boost REQUIRED COMPONENTS program_options)
 add_executable(flatlattice-benchmark benchmark.cpp)
 target_link_libraries(flatlattice-benchmark PRIVATE flatlattice::flatlattice Boost::program_options flatlattice_warnings)
+install(TARGETS flatlattice-benchmark RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# flatlattice-report (scripts/benchmark_report.py): the campaign's tables and box plots from the
+# database ompl_benchmark_statistics makes of the logs. Installed beside flatlattice-benchmark, and
+# linked into the build tree's bin/ as in an install.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/benchmark_report.py ${PROJECT_BINARY_DIR}/bin/flatlattice-report SYMBOLIC)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/benchmark_report.py DESTINATION ${CMAKE_INSTALL_BINDIR}
+  RENAME flatlattice-report)
 # The measured figures of doc/reliability.md: safety of returned trajectories, promptness
 add_executable(flatlattice-reliability reliability.cpp)
 target_link_libraries(flatlattice-reliability PRIVATE flatlattice::flatlattice flatlattice_warnings)

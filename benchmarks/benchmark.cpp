@@ -824,10 +824,15 @@ namespace
             "comma-separated subset: lattice, lattice-hierarchical, sst, kpiece, rrt, est, pdst (kinodynamic); "
             "lattice, rrtstar, rrtconnect, kpiece, bitstar, prmstar, fmt (geometric)")(
             "seed", po::value<double>(&seed), "OMPL's random seed, 1 to 4294967295 (default 1)")(
-            "log", po::value<std::string>(&o.log),
-            "log file (default SCENE-seedK.log; with both experiments -kinodynamic and -geometric are put before "
-            "its extension); a regular file or none, in an existing folder")(
-            "experiment", po::value<std::string>(&experiment), "kinodynamic, geometric or both (default)")(
+            "log", po::value<std::string>(&o.log)->value_name("FILE"),
+            "log file: a regular file or none, in an existing folder (default SCENE-seedK.log in the working "
+            "folder, SCENE the scene file's name without its extension, K the seed). With one experiment the log "
+            "is FILE as "
+            "given; with both (the default) there are two, FILE's name with -kinodynamic and -geometric put "
+            "before its last extension: --log out/run.log writes out/run-kinodynamic.log and "
+            "out/run-geometric.log, --log out/run writes out/run-kinodynamic and out/run-geometric. "
+            "ompl_benchmark_statistics LOG... -d DB merges logs into a database, flatlattice-report DB reports "
+            "it")("experiment", po::value<std::string>(&experiment), "kinodynamic, geometric or both (default)")(
             "memory", po::value<double>(&o.memory), "memory limit per run, MB, 1 to 1e9 (default 4096)")(
             "optimize", "let asymptotically optimal planners run to the time limit (default: first solution)")(
             "quiet", "no progress bar")(

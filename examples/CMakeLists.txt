@@ -16,6 +16,8 @@ target_link_libraries(flatlattice-plan PRIVATE flatlattice::flatlattice Boost::p
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/flatlattice)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/examples/scenes ${PROJECT_BINARY_DIR}/share/flatlattice/scenes SYMBOLIC)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/plot.py ${PROJECT_BINARY_DIR}/share/flatlattice/plot.py SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/view.py ${PROJECT_BINARY_DIR}/share/flatlattice/view.py SYMBOLIC)
 install(TARGETS flatlattice-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice/scenes)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/view.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)

@@ -3,6 +3,9 @@
 //   flatlattice-plan [SCENE] [--out DIR] [--planner NAME] [--time-limit S] [--set key=value]...
 //                    [--sample-dt S] [--no-plot]
 //
+// After the data files it runs scripts/plot.py (the PNG pictures) and scripts/view.py (view.html,
+// an interactive 3-D page) on them; either failing is a warning that leaves out its own files.
+//
 // Exit status: 0 a solution reaching the goal; 1 no solution (summary.json says why); 2 bad input
 // (one message on stderr, nothing written).
 #include <flatlattice/EllipsoidValidityChecker.h>
@@ -104,8 +107,9 @@ namespace
 
     /// Every file a run may leave in the output folder. A run replaces the whole set: the files
     /// of an earlier run that this one does not write are removed, so the folder never mixes runs.
-    const std::vector<std::string> kOutputs{"trajectory.csv", "trajectory.json", "summary.json", "scene.json",
-                                            "view3d.png",     "top.png",         "side.png",     "profiles.png"};
+    const std::vector<std::string> kOutputs{"trajectory.csv", "trajectory.json", "summary.json",
+                                            "scene.json",     "view3d.png",      "top.png",
+                                            "side.png",       "profiles.png",    "view.html"};
 
     /// Checks, before planning, that `dir` can take the outputs: it is (or becomes) a writable
     /// folder, no output name in it is anything but a regular file, and none of them is the scene
@@ -171,12 +175,13 @@ namespace
                 throw std::runtime_error("cannot write " + (dir_ / name).string() + " (" + std::strerror(errno) + ")");
         }
 
-        /// Forgets the pictures drawn so far (a plotter that failed may have left some).
-        void dropPictures()
+        /// Forgets the outputs with this extension written so far (a drawing script that failed
+        /// may have left some).
+        void drop(const std::string &extension)
         {
             std::error_code ec;
             for (const auto &name : kOutputs)
-                if (fs::path(name).extension() == ".png")
+                if (fs::path(name).extension() == extension)
                     fs::remove(staging_ / name, ec);
         }
 
@@ -228,11 +233,17 @@ namespace
         return a;
     }
 
-    /// What the plotting script needs: bounds, obstacles, body, start and goal.
+    /// What the drawing scripts need: bounds, obstacles, body, start and goal, and the limits with
+    /// the norm they bound ("inf": each axis, "2": the vector's length).
     nlohmann::json sceneForPlots(const flatlattice::Scene &scene)
     {
         nlohmann::json j;
         j["dim"] = scene.dim;
+        j["order"] = scene.order;
+        j["limits"] = {{"velocity", scene.limits.velocity},
+                       {"acceleration", scene.limits.acceleration},
+                       {"jerk", scene.limits.jerk},
+                       {"norm", scene.limitNorm == flatlattice::LimitNorm::Infinity ? "inf" : "2"}};
         j["bounds"] = {{"min", vec(scene.boundsLow, 3)}, {"max", vec(scene.boundsHigh, 3)}};
         j["start"] = vec(scene.start.p(), 3);
         j["goal"] = vec(scene.goal, 3);
@@ -349,7 +360,7 @@ int main(int argc, char **argv)
             "time-limit", po::value(&timeLimit), "seconds (default: the scene's planner.time_limit, or 10; above 1e7, no limit)")(
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
-            "no-plot", po::bool_switch(&noPlot), "do not draw the pictures")(
+            "no-plot", po::bool_switch(&noPlot), "do not draw the pictures nor the 3-D page (view.html)")(
             "scene", po::value(&scenePath), "scene file (default: the bundled window scene)");
         po::positional_options_description positional;
         positional.add("scene", 1);
@@ -496,23 +507,28 @@ int main(int argc, char **argv)
                 outputs.write(name, content);
             if (trajectory && !noPlot)
             {
-                // a plotting failure is a warning: the pictures are left out, the rest is written
-                std::string script, why;
-                try
+                // a drawing failure is a warning: that script's files are left out, the rest is written
+                const std::pair<const char *, const char *> drawers[] = {{"plot.py", ".png"}, {"view.py", ".html"}};
+                for (const auto &[name, extension] : drawers)
                 {
-                    script = shipped("plot.py");
-                    why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
-                }
-                catch (const std::exception &e)
-                {
-                    why = e.what();
-                }
-                if (!why.empty())
-                {
-                    outputs.dropPictures();
-                    std::fprintf(stderr,
-                                 "flatlattice-plan: warning: the pictures could not be drawn (/usr/bin/python3 %s: %s)\n",
-                                 script.c_str(), why.c_str());
+                    std::string script, why;
+                    try
+                    {
+                        script = shipped(name);
+                        why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
+                    }
+                    catch (const std::exception &e)
+                    {
+                        why = e.what();
+                    }
+                    if (!why.empty())
+                    {
+                        outputs.drop(extension);
+                        std::fprintf(stderr,
+                                     "flatlattice-plan: warning: %s could not be drawn (/usr/bin/python3 %s: %s)\n",
+                                     extension == std::string(".png") ? "the pictures" : "the 3-D page (view.html)",
+                                     script.c_str(), why.c_str());
+                    }
                 }
             }
             outputs.commit();

@@ -1,13 +1,33 @@
 #!/usr/bin/python3
-"""Writes the benchmark campaign's report from the SQLite database of ompl_benchmark_statistics
-(and Google Benchmark's JSON): tables in Markdown and box plots as PNG.
+"""flatlattice-report: the report of a benchmark campaign, tables in Markdown and box plots as PNG.
 
-    benchmark_report.py DB MICRO_JSON REPORT.md IMAGE_DIR COMMAND
+    flatlattice-report DB [--out REPORT.md] [--images DIR] [--prefix NAME] [--micro JSON]
+                          [--command TEXT]
 
-REPORT.md: when it exists and holds the markers <!-- campaign:begin --> and <!-- campaign:end -->,
-only the text between them is replaced; otherwise the file is written whole. Run by
-scripts/benchmark (Debian's python3, for its matplotlib).
+DB is the SQLite database that OMPL's ompl_benchmark_statistics (Debian's ompl-demos) makes of
+flatlattice-benchmark's logs:
+
+    flatlattice-benchmark window.yaml --log runs/window.log      # runs/window-kinodynamic.log, ...
+    ompl_benchmark_statistics runs/*.log -d runs/campaign.db
+    flatlattice-report runs/campaign.db                          # runs/campaign.md, runs/*.png
+
+Per scene and experiment (kinodynamic, geometric) a table of every planner's runs (exact
+solutions, time quartiles, medians of effort, duration and tilt, the dense collision and limit
+checks, expansions), a figure per experiment with a row of box plots per scene (time per run, and
+control effort of the exact solutions), the comparison with the authors' library where the
+database holds its queries, and Google Benchmark's results when --micro names them.
+
+REPORT.md (default: DB with the extension .md): when it exists and holds the markers
+<!-- campaign:begin --> and <!-- campaign:end -->, only the text between them is replaced;
+otherwise the file is written whole. The figures are IMAGE_DIR/NAME-kinodynamic.png and
+NAME-geometric.png (default: the report's folder, NAME campaign), linked from the report by
+relative path. Every file is written under a temporary name and renamed into place.
+Exit status: 0 written; 2 bad input (a database that is missing or holds no benchmark runs, an
+unreadable --micro file, a folder that cannot be written), with one message on stderr.
+Installed as bin/flatlattice-report; scripts/benchmark runs it from the clone. Uses Debian's
+python3-matplotlib.
 """
+import argparse
 import json
 import math
 import os
@@ -19,6 +39,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 
 BEGIN, END = "<!-- campaign:begin -->", "<!-- campaign:end -->"
 
@@ -131,11 +152,29 @@ def table(group):
     return out
 
 
+def short_time(x):
+    return f"{x * 1000:g} ms" if x < 1.0 else f"{x:g} s"
+
+
+def log_axis(ax, label):
+    """A log x axis labelled at 1, 2 and 5 times the powers of ten (three linear ticks when the data
+    span less than that gives two), rotated so that neighbours never overlap."""
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    lo, hi = ax.get_xlim()
+    if sum(1 for x in ax.xaxis.get_major_locator().tick_values(lo, hi) if lo <= x <= hi) < 2:
+        ax.xaxis.set_major_locator(MaxNLocator(3))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: label(x)))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.tick_params(axis="x", which="both", labelsize=7, labelrotation=35)
+    ax.tick_params(axis="y", labelsize=7)
+
+
 def boxplots(groups, kind, image_dir, prefix):
     keys = [k for k in sorted(groups) if k[0] == kind]
     if not keys:
         return None
-    fig, axes = plt.subplots(len(keys), 2, figsize=(11, 2.6 * len(keys)), squeeze=False)
+    fig, axes = plt.subplots(len(keys), 2, figsize=(11, 2.9 * len(keys)), squeeze=False)
     for row, key in enumerate(keys):
         planners = list(groups[key]["planners"])
         times = [[r["time"] for r in groups[key]["planners"][p]] for p in planners]
@@ -144,18 +183,24 @@ def boxplots(groups, kind, image_dir, prefix):
                    for p in planners]
         ax = axes[row][0]
         ax.boxplot(times, vert=False, labels=planners)
-        ax.set_xscale("log")
-        ax.set_title(f"{key[1]}: time per run (s)", fontsize=9)
+        log_axis(ax, short_time)
+        ax.set_title(f"{key[1]}: time per run", fontsize=9)
         ax = axes[row][1]
         ax.boxplot(efforts, vert=False, labels=planners)
-        ax.set_xscale("log")
+        if all(math.isnan(e[0]) for e in efforts):
+            ax.text(0.5, 0.5, "no exact solution", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                    color="0.3")
+            ax.set_xticks([])
+            ax.tick_params(axis="y", labelsize=7)
+        else:
+            log_axis(ax, lambda x: f"{x:g}")
         ax.set_title(f"{key[1]}: control effort J of exact solutions", fontsize=9)
-        for a in axes[row]:
-            a.tick_params(labelsize=7)
     fig.tight_layout()
     name = f"{prefix}-{kind}.png"
-    fig.savefig(os.path.join(image_dir, name), dpi=90)
+    tmp = os.path.join(image_dir, f".{name}.tmp.png")
+    fig.savefig(tmp, dpi=90)
     plt.close(fig)
+    os.replace(tmp, os.path.join(image_dir, name))
     return name
 
 
@@ -202,14 +247,70 @@ def authors_table(groups):
     return out
 
 
+def arguments(argv):
+    parser = argparse.ArgumentParser(
+        prog="flatlattice-report",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Writes the report of a benchmark campaign (Markdown tables and PNG box plots) from the\n"
+                    "SQLite database that OMPL's ompl_benchmark_statistics makes of flatlattice-benchmark's logs.",
+        epilog="example:\n"
+               "  flatlattice-benchmark window.yaml --log runs/window.log   # runs/window-kinodynamic.log, ...\n"
+               "  ompl_benchmark_statistics runs/*.log -d runs/campaign.db\n"
+               "  flatlattice-report runs/campaign.db    # runs/campaign.md, runs/campaign-kinodynamic.png, ...\n"
+               "\nexit status: 0 written; 2 bad input (one message on stderr)")
+    parser.add_argument("db", metavar="DB", help="the database (ompl_benchmark_statistics LOG... -d DB)")
+    parser.add_argument("--out", metavar="REPORT.md",
+                        help="the Markdown report (default: DB with the extension .md); when it holds the markers "
+                             f"{BEGIN} and {END} only the text between them is replaced, otherwise it is "
+                             "written whole")
+    parser.add_argument("--images", metavar="DIR", help="folder of the box plots (default: the report's folder)")
+    parser.add_argument("--prefix", metavar="NAME", default="campaign",
+                        help="the box plots are NAME-kinodynamic.png and NAME-geometric.png (default: campaign)")
+    parser.add_argument("--micro", metavar="JSON",
+                        help="Google Benchmark results (flatlattice-micro --benchmark_out=JSON) for their table")
+    parser.add_argument("--command", metavar="TEXT",
+                        help="the campaign command that produced the database, named in the report "
+                             "(default: this command)")
+    return parser.parse_args(argv)
+
+
+def error(message):
+    sys.stderr.write(f"flatlattice-report: {message}\n")
+    sys.exit(2)
+
+
 def main():
-    db, micro, report, image_dir, command = sys.argv[1:6]
-    os.makedirs(image_dir, exist_ok=True)
-    groups = load(db)
+    args = arguments(sys.argv[1:])
+    db = args.db
+    report = args.out or os.path.splitext(db)[0] + ".md"
+    image_dir = args.images or os.path.dirname(os.path.abspath(report))
+    if not os.path.isfile(db):  # sqlite3 would make an empty database
+        error(f"{db}: no such database")
+    if args.micro and not os.path.isfile(args.micro):
+        error(f"--micro {args.micro}: no such file")
+    if not args.prefix or os.sep in args.prefix:
+        error(f"--prefix {args.prefix!r} must be a file name")
+    try:
+        groups = load(db)
+    except sqlite3.Error as e:
+        error(f"{db}: not a benchmark database ({e})")
+    if not groups:
+        error(f"{db}: no benchmark runs")
+    try:
+        os.makedirs(image_dir, exist_ok=True)
+        write(args, db, report, image_dir, groups)
+    except (OSError, ValueError) as e:
+        error(str(e))
+
+
+def write(args, db, report, image_dir, groups):
     rel = os.path.relpath(image_dir, os.path.dirname(os.path.abspath(report)))
-    lines = [BEGIN, "", f"Produced by `{command}` (it ran every command below and wrote this section); "
-             f"database: `{os.path.relpath(db, os.path.dirname(os.path.abspath(report)))}` (opens in "
-             "[Planner Arena](http://plannerarena.org)).", ""]
+    where = os.path.relpath(db, os.path.dirname(os.path.abspath(report)))
+    if args.command:
+        producer = f"Produced by `{args.command}` (it ran every command below and wrote this section); database:"
+    else:
+        producer = "Written by `flatlattice-report` from the database"
+    lines = [BEGIN, "", f"{producer} `{where}` (opens in [Planner Arena](http://plannerarena.org)).", ""]
     lines += ["Times are wall-clock per run including failures (which use the whole limit); *exact* means "
               "OMPL's solved and not approximate. Effort, duration and tilt are medians over exact solutions. "
               "*Collision free (dense)* and *limits respected* count every run that returned a path, exact or "
@@ -227,13 +328,13 @@ def main():
             settings = "" if g["settings"] in (None, "scene") or kind != "kinodynamic" else f", lattice {g['settings']}"
             lines += [f"**{key[1]}** ({order} control, time limit {fmt(g['limit'])} s{settings})", ""]
             lines += table(g) + [""]
-        image = boxplots(groups, kind, image_dir, "campaign")
+        image = boxplots(groups, kind, image_dir, args.prefix)
         if image:
             lines += [f"![{title}: time and effort per planner]({rel}/{image})", ""]
     lines += ["### Against the authors' library", ""]
     lines += authors_table(groups) + [""]
     lines += ["### Micro-benchmarks (Google Benchmark)", ""]
-    lines += micro_table(micro) + ["", END]
+    lines += micro_table(args.micro) + ["", END]
     section = "\n".join(lines) + "\n"
 
     text = ""
@@ -250,7 +351,7 @@ def main():
     with open(tmp, "w") as f:
         f.write(text)
     os.replace(tmp, report)
-    print(f"benchmark_report: wrote {report}")
+    print(f"flatlattice-report: wrote {report}")
 
 
 if __name__ == "__main__":

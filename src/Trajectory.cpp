@@ -223,18 +223,25 @@ namespace flatlattice
 
     void Trajectory::writeCsv(std::ostream &out, double dt, double yaw) const
     {
-        const auto samples = sample(dt);
+        constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
+        auto samples = sample(dt);
+        // the end state, not the last primitive at its end: the input stops there
+        samples.back().state = end();
         std::ostringstream s;
         s.precision(std::numeric_limits<double>::max_digits10);
-        s << "t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust\n";
+        s << kCsvHeader << '\n';
         for (const auto &sm : samples)
         {
             const Attitude att = Flatness::attitude(sm.state.a(), sm.state.j(), yaw, 0.0);
+            // below jerk control the jerk is not defined (the acceleration jumps at junctions)
+            const Vec3 rates = order_ >= 3 ? att.bodyRates : Vec3::Zero();
             s << sm.t;
             for (unsigned int m = 0; m < 4; ++m)
                 for (int i = 0; i < 3; ++i)
                     s << ',' << sm.state.d[m][i];
-            s << ',' << att.roll << ',' << att.pitch << ',' << att.yaw << ',' << att.thrust << '\n';
+            s << ',' << att.roll << ',' << att.pitch << ',' << att.yaw << ',' << att.thrust;
+            s << ',' << rates.x() << ',' << rates.y() << ',' << rates.z() << ',' << att.tilt * kDegreesPerRadian
+              << '\n';
         }
         out << s.str();
     }

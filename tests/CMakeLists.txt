@@ -66,6 +66,9 @@ if(FLATLATTICE_BUILD_EXAMPLES)
   add_test(NAME plan_command
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(plan_command PROPERTIES LABELS command)
+  # the interactive page renders in a real headless browser (Debian's chromium)
+  add_test(NAME view_page COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_page.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(view_page PROPERTIES LABELS command)
 endif()
 
 # The quadrotor program of the README plans through its wall; the README's C++ blocks are excerpts

@@ -5,12 +5,15 @@
 # (options out of their bounds, log targets that are not regular files or sit in a folder that takes
 # no file, a scene the geometric lattice cannot use) exits 2 with one message and writes nothing;
 # SIGINT and SIGTERM leave no log and no temporary; a short fuzz of the command line never gets a
-# signal exit or a hang.   benchmark_command.sh BIN_DIR SOURCE_DIR
+# signal exit or a hang; flatlattice-report turns the database into its Markdown tables and box
+# plots (whole, or between the markers of an existing report), and refuses a missing or foreign
+# database with one message.   benchmark_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
 # in the sanitizer build: full stacks for leaks, so that lsan.supp can name OMPL's own (its library
 # has no frame pointers, which the fast unwinder needs)
 [ -n "${ASAN_OPTIONS:-}" ] && export ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0"
 bin="$(cd "$1" && pwd)/flatlattice-benchmark"
+report="$(cd "$1" && pwd)/flatlattice-report"
 src="$(cd "$2" && pwd)"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -51,6 +54,53 @@ for name, solved, approx in c.execute(
         "join experiments e on r.experimentid = e.id where e.name = 'window-geometric'"):
     assert not (solved == 1 and approx == 0), f"{name} passed the slot at hover attitude"
 PY
+
+# flatlattice-report on that database: DB.md and the box plots beside it, linked from it
+"$report" "$work/b.db" >"$work/report.out" 2>"$work/report.err" ||
+  fail "flatlattice-report: exit $? ($(cat "$work/report.err"))"
+[ -s "$work/b.md" ] || fail "flatlattice-report: no b.md"
+/usr/bin/python3 - "$work/b.md" <<'PY' || fail "flatlattice-report: the report"
+import os, re, sys
+
+import matplotlib.image
+
+text = open(sys.argv[1]).read()
+for needle in ("### Kinodynamic experiment", "### Geometric experiment", "**window**", "| LatticePlanner | ",
+               "| RRTConnect | ", "| PDST | ", "<!-- campaign:begin -->", "<!-- campaign:end -->"):
+    assert needle in text, needle
+images = re.findall(r"!\[[^]]*\]\(([^)]+)\)", text)
+assert sorted(os.path.basename(i) for i in images) == ["campaign-geometric.png", "campaign-kinodynamic.png"], images
+for i in images:
+    path = os.path.join(os.path.dirname(sys.argv[1]), i)
+    assert os.path.getsize(path) > 0, path
+    h, w = matplotlib.image.imread(path).shape[:2]
+    assert h > 100 and w > 100, (path, w, h)
+PY
+# an existing report keeps what is outside its markers; images and their names where asked
+printf 'before\n<!-- campaign:begin -->\nold\n<!-- campaign:end -->\nafter\n' >"$work/m.md"
+"$report" "$work/b.db" --out "$work/m.md" --images "$work/mimg" --prefix p --command "a campaign" >/dev/null 2>&1 ||
+  fail "flatlattice-report --out: exit $?"
+[ "$(head -1 "$work/m.md")" = before ] && [ "$(tail -1 "$work/m.md")" = after ] && ! grep -qx old "$work/m.md" ||
+  fail "flatlattice-report --out: the text outside the markers changed, or the old section stayed"
+grep -q 'Produced by `a campaign`' "$work/m.md" || fail "flatlattice-report --command: not named"
+grep -q '](mimg/p-kinodynamic.png)' "$work/m.md" && [ -s "$work/mimg/p-kinodynamic.png" ] &&
+  [ -s "$work/mimg/p-geometric.png" ] || fail "flatlattice-report --images --prefix: $(ls "$work/mimg")"
+ls -A "$work" "$work/mimg" | grep -q '\.tmp' && fail "flatlattice-report: temporary left"
+# a missing database (sqlite3 would make one) and a file that is not one: exit 2, one message
+: >"$work/empty.db"
+for db in "$work/none.db" "$work/empty.db"; do
+  "$report" "$db" >/dev/null 2>"$work/report.err"
+  code=$?
+  [ "$code" -eq 2 ] && [ "$(wc -l <"$work/report.err")" -eq 1 ] || fail "flatlattice-report $db: exit $code: $(cat "$work/report.err")"
+done
+[ -e "$work/none.db" ] || [ -e "$work/none.md" ] || [ -e "$work/empty.md" ] && fail "flatlattice-report wrote for a bad database"
+"$report" --help | grep -q "usage: flatlattice-report" || fail "flatlattice-report --help"
+# --help states how --log names the files, and it is so without an extension too
+"$bin" --help | tr -s ' \n' ' ' | grep -q "out/run-kinodynamic.log and out/run-geometric.log" ||
+  fail "flatlattice-benchmark --help does not say how --log names its files"
+"$bin" "$src/examples/scenes/window.yaml" --planners lattice --runs 1 --time-limit 0.05 --quiet --log "$work/noext" \
+  >/dev/null 2>&1 || fail "--log without an extension: exit $?"
+[ -s "$work/noext-kinodynamic" ] && [ -s "$work/noext-geometric" ] || fail "--log without an extension: $(ls "$work" | grep noext)"
 
 # the kinodynamic lattice rolls through the slot: exact, collision free, within limits, tilted (a
 # run of its own with room for the sanitizer build's slowness)
@@ -193,7 +243,10 @@ values=("" "-" "--" "0" "-0" "-1" "1e-400" "4.9e-324" "1e10" "1e30" "1e400" "184
 options=(--runs --time-limit --seed --memory --log --planners --experiment --set scene extra)
 lcg=2791  # a seed that draws /dev/null, the FIFO or the folder for --log three times
 next() { lcg=$(( (lcg * 1103515245 + 12345) % 2147483648 )); }
-fixtures=$(ls -la "$fix" "$fix/dir")
+# the fixtures' names, types, sizes and modes (not their times: probing a folder for
+# writability creates and removes a file there, which touches the folder's times)
+fixtureState() { find "$fix" -printf '%p %y %s %m\n' | sort; }
+fixtures=$(fixtureState)
 for i in $(seq 0 39); do
   opt=${options[$((i % ${#options[@]}))]}
   next; val=${values[$((lcg % ${#values[@]}))]}
@@ -222,9 +275,9 @@ for i in $(seq 0 39); do
   elif [ "$code" -ne 0 ]; then
     fail "fuzz $i ($shown): exit $code ($(tail -2 "$work/fz.err"))"
   fi
-  if [ "$(ls -la "$fix" "$fix/dir")" != "$fixtures" ]; then
+  if [ "$(fixtureState)" != "$fixtures" ]; then
     fail "fuzz $i ($shown): changed a fixture"
-    fixtures=$(ls -la "$fix" "$fix/dir")
+    fixtures=$(fixtureState)
   fi
   find "$work/fz" "$fix" -name '.*.tmp*' | grep -q . && fail "fuzz $i ($shown): temporary left"
   find "$work/fz" "$fix" -name '.*.tmp*' -delete

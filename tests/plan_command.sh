@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of flatlattice-plan: every bundled scene plans (exit 0, the files written), the
-# pictures are drawn, bad input exits 2 with one message and writes nothing, a scene without a
-# solution exits 1 and says why.   plan_command.sh BIN_DIR SOURCE_DIR
+# pictures and the 3-D page are drawn (a drawing script that fails drops only its own files), bad
+# input exits 2 with one message and writes nothing, a scene without a solution exits 1 and says
+# why.   plan_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
 bin="$(cd "$1" && pwd)/flatlattice-plan"
 src="$(cd "$2" && pwd)"
@@ -19,8 +20,17 @@ for scene in window forest corridor skir; do
   for f in trajectory.csv trajectory.json summary.json scene.json; do
     [ -s "$out/$f" ] || fail "$scene: no $f"
   done
-  [ "$(head -1 "$out/trajectory.csv")" = "t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust" ] ||
+  [ "$(head -1 "$out/trajectory.csv")" = "t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust,wx,wy,wz,tilt_deg" ] ||
     fail "$scene: CSV header"
+  # scene.json carries the limits and their norm for the profiles
+  /usr/bin/python3 - "$out/scene.json" "$src/examples/scenes/$scene.yaml" <<'PY' || fail "$scene: scene.json limits"
+import json, sys
+l = json.load(open(sys.argv[1]))["limits"]
+assert set(l) == {"velocity", "acceleration", "jerk", "norm"} and l["norm"] in ("2", "inf"), l
+assert all(l[k] > 0 for k in ("velocity", "acceleration", "jerk")), l
+text = open(sys.argv[2]).read()
+assert ("norm: inf" in text) == (l["norm"] == "inf"), l
+PY
   [ "$(json "$out/summary.json" status)" = "Exact solution" ] || fail "$scene: status"
   for k in solve_time_s setup_time_s expansions cost control_effort duration max_speed max_acceleration \
            max_tilt_deg order planner; do
@@ -29,19 +39,49 @@ for scene in window forest corridor skir; do
   ls "$out" | grep -q '\.tmp' && fail "$scene: temporary files left"
 done
 
-# the pictures of the default scene (no scene argument: the bundled window)
-(cd "$work" && "$bin" --out "$work/default" 2>/dev/null) || fail "default scene"
-for f in view3d.png top.png side.png profiles.png; do
-  [ -s "$work/default/$f" ] || fail "default: no picture $f"
+# the pictures and the 3-D page of the default scene (no scene argument: the bundled window)
+(cd "$work" && "$bin" --out "$work/default" 2>"$work/default.err") || fail "default scene"
+grep -q warning "$work/default.err" && fail "default: $(cat "$work/default.err")"
+for f in view3d.png top.png side.png profiles.png view.html; do
+  [ -s "$work/default/$f" ] || fail "default: no $f"
 done
+grep -q 'plotly.js v' "$work/default/view.html" || fail "default: plotly's JavaScript is not inlined in view.html"
+# the window (acceleration control) ends moving; its last row is the end state, where the input
+# stops: no acceleration (hover thrust), no jerk, no body rates
+/usr/bin/python3 - "$work/default/trajectory.csv" "$work/default/summary.json" <<'PY' || fail "default: last CSV row"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+last = rows[-1]
+assert abs(float(last["t"]) - json.load(open(sys.argv[2]))["duration"]) < 1e-12, last
+assert any(float(last[k]) != 0.0 for k in ("vx", "vy", "vz")), last
+assert all(float(last[k]) == 0.0 for k in ("ax", "ay", "az", "jx", "jy", "jz", "wx", "wy", "wz", "tilt_deg")), last
+assert abs(float(last["thrust"]) - 9.81) < 1e-12 and any(float(r["ax"]) != 0.0 for r in rows[:-1]), last
+PY
+
+# a drawing script that fails is a warning that leaves out its own files only: plotly or
+# matplotlib made unimportable for /usr/bin/python3 (a PYTHONPATH entry that raises on import)
+for broken in plotly matplotlib; do
+  mkdir -p "$work/broken-$broken/$broken"
+  echo "raise ImportError('$broken made unimportable by plan_command.sh')" >"$work/broken-$broken/$broken/__init__.py"
+  PYTHONPATH="$work/broken-$broken" "$bin" --out "$work/without-$broken" 2>"$work/without-$broken.err"
+  code=$?
+  [ "$code" -eq 0 ] || fail "without $broken: exit $code"
+  [ "$(grep -c warning "$work/without-$broken.err")" -eq 1 ] || fail "without $broken: not one warning: $(cat "$work/without-$broken.err")"
+  ls -A "$work/without-$broken" | grep -q '^\.' && fail "without $broken: left $(ls -A "$work/without-$broken")"
+done
+only_names() { [ "$(ls -A "$1" | sort | tr '\n' ' ')" = "$2" ] || fail "$1 holds $(ls -A "$1" | tr '\n' ' '), expected $2"; }
+only_names "$work/without-plotly" "profiles.png scene.json side.png summary.json top.png trajectory.csv trajectory.json view3d.png "
+only_names "$work/without-matplotlib" "scene.json summary.json trajectory.csv trajectory.json view.html "
+grep -q "the 3-D page (view.html) could not be drawn" "$work/without-plotly.err" || fail "without plotly: $(cat "$work/without-plotly.err")"
+grep -q "the pictures could not be drawn" "$work/without-matplotlib.err" || fail "without matplotlib: $(cat "$work/without-matplotlib.err")"
 
 # an output folder whose name holds quotes and shell syntax: the plotter runs without a shell, so
 # nothing is executed and the pictures are drawn into that folder
 odd="$work/out';touch $work/PWNED;'\"\$(touch $work/PWNED2)\""
 (cd "$work" && "$bin" --out "$odd" 2>"$work/odd.err") || fail "odd folder name: $(cat "$work/odd.err")"
 [ -e "$work/PWNED" ] || [ -e "$work/PWNED2" ] && fail "odd folder name: a command in --out was executed"
-for f in top.png profiles.png; do
-  [ -s "$odd/$f" ] || fail "odd folder name: no picture $f"
+for f in top.png profiles.png view.html; do
+  [ -s "$odd/$f" ] || fail "odd folder name: no $f"
 done
 grep -q warning "$work/odd.err" && fail "odd folder name: $(cat "$work/odd.err")"
 

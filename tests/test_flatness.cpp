@@ -88,3 +88,21 @@ TEST(Flatness, DegenerateCasesStayFinite)
     EXPECT_NEAR(sideways.R.determinant(), 1.0, 1e-12);
     EXPECT_THROW(Flatness::rotation(Vec3(std::nan(""), 0, 0)), std::invalid_argument);
 }
+
+// Oracle in closed form (Mellinger and Kumar 2011): the thrust direction turns at
+// h = (j - (j . z_B) z_B) / f = q x_B - p y_B, so the roll and pitch rates are p = -h . y_B and
+// q = h . x_B, whatever the yaw and its rate.
+TEST(Flatness, RollAndPitchRatesAreTheThrustDirectionsRate)
+{
+    flatlattice::test::Random rng;
+    for (int trial = 0; trial < 2000; ++trial)
+    {
+        const Vec3 a = rng.vector(8.0, 3), j = rng.vector(60.0, 3);
+        const double yaw = rng.uniform(-3.0, 3.0), yawRate = trial % 2 ? rng.uniform(-2.0, 2.0) : 0.0;
+        const auto att = Flatness::attitude(a, j, yaw, yawRate);
+        const Vec3 z = att.R.col(2);
+        const Vec3 h = (j - z * z.dot(j)) / att.thrust;
+        EXPECT_NEAR(att.bodyRates.x(), -h.dot(att.R.col(1)), 1e-12 * (1.0 + h.norm())) << "trial " << trial;
+        EXPECT_NEAR(att.bodyRates.y(), h.dot(att.R.col(0)), 1e-12 * (1.0 + h.norm())) << "trial " << trial;
+    }
+}

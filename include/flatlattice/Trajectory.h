@@ -79,8 +79,18 @@ namespace flatlattice
         /// propagation step size, or the spaces do not fit
         ompl::control::PathControl toPathControl(const ompl::control::SpaceInformationPtr &si) const;
 
-        /// CSV with header t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust, every dt seconds
-        /// (yaw fixed at `yaw`, attitude from Flatness).
+        /// The header of writeCsv.
+        static constexpr const char *kCsvHeader =
+            "t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust,wx,wy,wz,tilt_deg";
+        /// CSV with header kCsvHeader: a row at the times of sample(dt). Position and derivatives 1..3
+        /// (m, s); roll, pitch, yaw (rad, Z-X-Y Euler angles) and thrust (collective, m/s^2) from
+        /// Flatness with the yaw fixed at `yaw`; body rates wx, wy, wz (rad/s, body frame, from the
+        /// jerk with the yaw rate 0) and the tilt of the thrust from the vertical (degrees).
+        /// The rows before T hold evaluate(t) (inside a primitive, its input included); the row at T
+        /// holds end(), the state where the input stops, so derivatives of the order and above are
+        /// zero there (a trajectory that comes to rest ends with zero body rates). Below jerk control
+        /// (order 1 or 2) the jerk is not defined (the input, velocity or acceleration, jumps at the
+        /// junctions): the jerk columns are those of evaluate (0) and the body rates are written as 0.
         void writeCsv(std::ostream &out, double dt, double yaw = 0.0) const;
         /// JSON with the exact primitives: {"format": "flatlattice-trajectory", "version": 1, "dim",
         /// "order", "primitives": [{"start": [[p], [v], ...], "input": [u], "duration": tau}, ...]}.

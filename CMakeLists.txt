@@ -66,6 +66,7 @@ add_library(flatlattice
   src/HopField.cpp
   src/Flatness.cpp
   src/FlatGoal.cpp
+  src/FlightLimits.cpp
   src/LatticePlanner.cpp
   src/Lqmt.cpp
   src/MotionMetrics.cpp

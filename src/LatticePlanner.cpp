@@ -5,6 +5,8 @@
 #include "OpenList.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/Flatness.h"
+#include "flatlattice/FlightLimits.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
 
 #include <ompl/base/ScopedState.h>
@@ -73,6 +75,37 @@ namespace flatlattice
             planner.params()[name].setRangeSuggestion(range);
         }
 
+        /// Declares a limit whose "unset" is infinity. OMPL's real-number parameters refuse "inf"
+        /// (an exception, not false), so the text is parsed here with std::strtod, which reads
+        /// "inf" and "infinity", in full; the setter then checks the value's range.
+        template <class Setter, class Getter>
+        void declareLimit(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                          const std::string &range)
+        {
+            planner.params().declareParam<std::string>(
+                name,
+                [&planner, name, set](const std::string &text)
+                {
+                    const char *begin = text.c_str();
+                    char *end = nullptr;
+                    const double v = std::strtod(begin, &end);
+                    while (end != nullptr && (*end == ' ' || *end == '\t'))
+                        ++end;
+                    if (end == begin || end == nullptr || *end != '\0')
+                        throw std::invalid_argument("flatlattice: " + name + " must be a number or inf (got '" +
+                                                    text.substr(0, 40) + "')");
+                    (planner.*set)(v);
+                },
+                [&planner, get]
+                {
+                    std::ostringstream s;
+                    s.precision(17);
+                    s << (planner.*get)();
+                    return s.str();
+                });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
         /// Defaults, each in one place with its reason.
         constexpr double kDefaultTau = 0.2;          // RA-L 2018's primitives last 0.2 s
         constexpr double kDefaultRho = 10.0;         // the authors' demos weigh time by 10
@@ -88,6 +121,7 @@ namespace flatlattice
         constexpr double kDefaultHierarchicalPatience = 0.0;
         /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
         constexpr double kLimitSlack = 1e-12;
+        constexpr double kPi = 3.14159265358979323846;
         /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
         constexpr double kOnLatticeTolerance = 1e-9;
         /// Lattice coordinates beyond this magnitude would lose exactness.
@@ -307,6 +341,13 @@ namespace flatlattice
         declareParam<double>("v_max", this, &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
         declareParam<double>("a_max", this, &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
         declareParam<double>("j_max", this, &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
+        declareLimit(*this, "thrust_min", &LatticePlanner::setThrustMin, &LatticePlanner::getThrustMin,
+                     "0.0:0.5:100.0");
+        declareLimit(*this, "thrust_max", &LatticePlanner::setThrustMax, &LatticePlanner::getThrustMax,
+                     "0.5:0.5:100.0");
+        declareLimit(*this, "tilt_max", &LatticePlanner::setTiltMax, &LatticePlanner::getTiltMax, "1.0:1.0:180.0");
+        declareLimit(*this, "body_rate_max", &LatticePlanner::setBodyRateMax, &LatticePlanner::getBodyRateMax,
+                     "0.1:0.1:100.0");
         declareParam<int>("limit_norm", this, &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
         declareParam<double>("goal_velocity_tolerance", this, &LatticePlanner::setGoalVelocityTolerance,
                              &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
@@ -417,6 +458,36 @@ namespace flatlattice
     {
         limits_[3] = detail::requirePositive("j_max", j);
         clear();
+    }
+    void LatticePlanner::setThrustMin(double f)
+    {
+        thrustMin_ = detail::requireNonNegative("thrust_min", f);
+        clear();
+    }
+    void LatticePlanner::setThrustMax(double f)
+    {
+        if (std::isnan(f) || f <= 0.0)
+            detail::fail("thrust_max", "> 0 (infinity: unset)", f);
+        thrustMax_ = f;
+        clear();
+    }
+    void LatticePlanner::setTiltMax(double degrees)
+    {
+        if (!(degrees > 0.0 && (degrees <= 180.0 || std::isinf(degrees))))
+            detail::fail("tilt_max", "in (0, 180] degrees (infinity: unset)", degrees);
+        tiltMaxDeg_ = degrees;
+        clear();
+    }
+    void LatticePlanner::setBodyRateMax(double rate)
+    {
+        if (std::isnan(rate) || rate <= 0.0)
+            detail::fail("body_rate_max", "> 0 rad/s (infinity: unset)", rate);
+        bodyRateMax_ = rate;
+        clear();
+    }
+    bool LatticePlanner::flightLimited() const
+    {
+        return thrustMin_ > 0.0 || !std::isinf(thrustMax_) || !std::isinf(tiltMaxDeg_) || !std::isinf(bodyRateMax_);
     }
     void LatticePlanner::setLimitNorm(int norm)
     {
@@ -559,6 +630,13 @@ namespace flatlattice
                                                      "): every primitive of such an input breaks it; lower " + name +
                                                      " or raise the limit");
         };
+        if (!std::isinf(bodyRateMax_) && order_ < 3)
+            throw ompl::Exception(getName(), "body_rate_max = " + shortNumber(bodyRateMax_) +
+                                                 " needs order >= 3 (got " + std::to_string(order_) +
+                                                 "): below jerk control the attitude jumps between primitives");
+        if (thrustMin_ > thrustMax_)
+            throw ompl::Exception(getName(), "thrust_min = " + shortNumber(thrustMin_) +
+                                                 " exceeds thrust_max = " + shortNumber(thrustMax_));
         requireWithinLimit("u_max", getUMax());
         if (dim_ == 3)
             requireWithinLimit("u_max_z", getUMaxZ());
@@ -613,7 +691,14 @@ namespace flatlattice
         for (unsigned int m = 1; m <= std::min(order_, 3u); ++m)
             if (p.maxMagnitude(m, limitNorm_) > limits_[m] * (1.0 + kLimitSlack))
                 return false;
-        return true;
+        if (!flightLimited())
+            return true;
+        // derivatives only, like the limits above: the shape cache holds the verdict
+        if ((thrustMin_ > 0.0 || !std::isinf(thrustMax_)) && !withinThrust(p, thrustMin_, thrustMax_))
+            return false;
+        if (!std::isinf(tiltMaxDeg_) && !withinTilt(p, std::min(kPi, tiltMaxDeg_ * (kPi / 180.0))))
+            return false;
+        return std::isinf(bodyRateMax_) || withinBodyRate(p, bodyRateMax_);
     }
 
     bool LatticePlanner::startWithinLimits(const FlatState &s) const
@@ -622,6 +707,18 @@ namespace flatlattice
         {
             const double mag = limitNorm_ == LimitNorm::Infinity ? s.d[m].cwiseAbs().maxCoeff() : s.d[m].norm();
             if (mag > limits_[m] * (1.0 + kLimitSlack))
+                return false;
+        }
+        // Thrust and tilt of the start's acceleration, where the state holds one (order >= 3; below
+        // it the first primitive sets the acceleration and its own check covers t = 0). The body
+        // rate needs the jerk of a primitive: the first one's check covers it.
+        if (order_ >= 3)
+        {
+            const Vec3 n = s.a() + Vec3(0.0, 0.0, kGravity);
+            const double f = n.norm();
+            if (f < thrustMin_ * (1.0 - kLimitSlack) || f > thrustMax_ * (1.0 + kLimitSlack))
+                return false;
+            if (!std::isinf(tiltMaxDeg_) && Flatness::tilt(s.a()) > tiltMaxDeg_ * (kPi / 180.0) * (1.0 + kLimitSlack))
                 return false;
         }
         return true;

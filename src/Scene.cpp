@@ -596,7 +596,9 @@ namespace flatlattice
             if (root["limits"])
             {
                 const YAML::Node l = root["limits"];
-                r.requireMap(l, "limits", {"velocity", "acceleration", "jerk", "norm"});
+                r.requireMap(l, "limits",
+                             {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max",
+                              "body_rate_max"});
                 if (l["velocity"])
                     scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
                 if (l["acceleration"])
@@ -614,6 +616,28 @@ namespace flatlattice
                         r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
                 }
                 scene.limits.norm = scene.limitNorm;
+                if (l["thrust_min"])
+                {
+                    scene.thrustMin = r.number(l["thrust_min"], "limits thrust_min");
+                    if (scene.thrustMin < 0.0)
+                        r.fail(l["thrust_min"], "limits thrust_min must be >= 0 (got " +
+                                                    detail::excerpt(l["thrust_min"].Scalar()) + ")");
+                }
+                if (l["thrust_max"])
+                    scene.thrustMax = r.positive(l["thrust_max"], "limits thrust_max");
+                if (scene.thrustMin > scene.thrustMax)
+                    r.fail(l["thrust_min"], "limits thrust_min must not exceed thrust_max (got " +
+                                                detail::excerpt(l["thrust_min"].Scalar()) + " > " +
+                                                detail::excerpt(l["thrust_max"].Scalar()) + ")");
+                if (l["tilt_max"])
+                {
+                    scene.tiltMax = r.positive(l["tilt_max"], "limits tilt_max");
+                    if (scene.tiltMax > 180.0)
+                        r.fail(l["tilt_max"], "limits tilt_max must be in (0, 180] degrees (got " +
+                                                  detail::excerpt(l["tilt_max"].Scalar()) + ")");
+                }
+                if (l["body_rate_max"])
+                    scene.bodyRateMax = r.positive(l["body_rate_max"], "limits body_rate_max");
             }
 
             const YAML::Node start =
@@ -687,6 +711,11 @@ namespace flatlattice
             refuseBeyondOrder(goal, "goal", "velocity_tolerance", 2);
             refuseBeyondOrder(goal, "goal", "acceleration", 3);
             refuseBeyondOrder(goal, "goal", "acceleration_tolerance", 3);
+            // body rates need jerk: below order 3 the attitude jumps between primitives
+            if (root["limits"] && root["limits"]["body_rate_max"] && scene.order < 3)
+                r.fail(root["limits"]["body_rate_max"],
+                       "limits body_rate_max needs planner order >= 3 (got " + std::to_string(scene.order) +
+                           "): below jerk control the attitude jumps between primitives");
 
             // The query is checked before the obstacles are read and their structures built (a
             // large cloud's field takes seconds): a start or goal outside the bounds fails first.
@@ -735,6 +764,10 @@ namespace flatlattice
         auto fail = [&](const std::string &what)
         { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
         planner.setLimitNorm(scene.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        planner.setThrustMin(scene.thrustMin);
+        planner.setThrustMax(scene.thrustMax);
+        planner.setTiltMax(scene.tiltMax);
+        planner.setBodyRateMax(scene.bodyRateMax);
         planner.setGoalVelocityTolerance(scene.goalVelocityTolerance);
         planner.setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
         auto set = [&](const std::string &key, const std::string &value)

@@ -8,6 +8,7 @@ set(FLATLATTICE_UNIT_TESTS
   test_fcl_obstacles
   test_flat_state_space
   test_flatness
+  test_flight_limits
   test_hop_field
   test_lattice_planner
   test_lqmt

@@ -424,3 +424,57 @@ TEST(Scene, SkirJerk125SolvesHierarchicallyWithinFiveThousandJerkExpansions)
         EXPECT_LE((traj.end().p() - flatlattice::Vec3(1.5, 1.5, 5.5)).norm(), 0.5);
     }
 }
+
+TEST(Scene, FlightLimitsAreReadAndReachThePlanner)
+{
+    const std::string path =
+        write("flight.yaml", kBase + "limits: {thrust_min: 2, thrust_max: 20, tilt_max: 40, body_rate_max: 6}\n");
+    const Scene s = Scene::load(path);
+    EXPECT_DOUBLE_EQ(s.thrustMin, 2.0);
+    EXPECT_DOUBLE_EQ(s.thrustMax, 20.0);
+    EXPECT_DOUBLE_EQ(s.tiltMax, 40.0);
+    EXPECT_DOUBLE_EQ(s.bodyRateMax, 6.0);
+    const auto planning = flatlattice::makeScenePlanning(s);
+    auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+    ASSERT_NE(lattice, nullptr);
+    EXPECT_DOUBLE_EQ(lattice->getThrustMin(), 2.0);
+    EXPECT_DOUBLE_EQ(lattice->getThrustMax(), 20.0);
+    EXPECT_DOUBLE_EQ(lattice->getTiltMax(), 40.0);
+    EXPECT_DOUBLE_EQ(lattice->getBodyRateMax(), 6.0);
+    // unset: the planner's defaults (<limits> comes with Scene.h)
+    const auto plain = flatlattice::makeScenePlanning(Scene::load(write("noflight.yaml", kBase)));
+    auto *unset = dynamic_cast<flatlattice::LatticePlanner *>(plain.planner.get());
+    ASSERT_NE(unset, nullptr);
+    EXPECT_EQ(unset->getThrustMin(), 0.0);
+    EXPECT_EQ(unset->getThrustMax(), std::numeric_limits<double>::infinity());
+    EXPECT_EQ(unset->getTiltMax(), std::numeric_limits<double>::infinity());
+    EXPECT_EQ(unset->getBodyRateMax(), std::numeric_limits<double>::infinity());
+}
+
+TEST(Scene, BadFlightLimitsNameTheKey)
+{
+    struct Case
+    {
+        std::string name, text, expect;
+    };
+    const std::vector<Case> cases{
+        {"thrustneg", kBase + "limits: {thrust_min: -1}\n", "limits thrust_min must be >= 0"},
+        {"thrustnan", kBase + "limits: {thrust_max: .nan}\n", "limits thrust_max must be finite"},
+        {"thrustzero", kBase + "limits: {thrust_max: 0}\n", "limits thrust_max must be > 0"},
+        {"thrustorder", kBase + "limits: {thrust_min: 12, thrust_max: 11}\n",
+         "limits thrust_min must not exceed thrust_max"},
+        {"tiltzero", kBase + "limits: {tilt_max: 0}\n", "limits tilt_max must be > 0"},
+        {"tiltbig", kBase + "limits: {tilt_max: 181}\n", "limits tilt_max must be in (0, 180]"},
+        {"tiltnan", kBase + "limits: {tilt_max: .nan}\n", "limits tilt_max must be finite"},
+        {"ratenegative", kBase + "limits: {body_rate_max: -2}\n", "limits body_rate_max must be > 0"},
+        {"rateorder", kBase + "limits: {body_rate_max: 2}\nplanner: {order: 2}\n",
+         "limits body_rate_max needs planner order >= 3"},
+    };
+    for (const Case &c : cases)
+    {
+        const std::string path = write(c.name + ".yaml", c.text);
+        const std::string err = errorOf(path);
+        EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
+        EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+    }
+}

@@ -9,6 +9,7 @@
 #include <ompl/base/Planner.h>
 
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -26,7 +27,8 @@ namespace flatlattice
     ///
     /// Every state of the search holds position and its first k-1 derivatives; its successors apply
     /// each input of a ControlSet for tau seconds (Primitive). A primitive is kept when it respects
-    /// the dynamic limits exactly (per axis or in the Euclidean norm), stays inside the position
+    /// the dynamic limits exactly (per axis or in the Euclidean norm; and the thrust, tilt and
+    /// body-rate limits when set, FlightLimits.h), stays inside the position
     /// bounds (exact per-axis extrema, Primitive::range) and is collision-free: through
     /// the StateValidityChecker on states sampled along it (how many: the `collision_samples`
     /// parameter, or derived from the primitive's maximum speed and the SpaceInformation's
@@ -62,7 +64,8 @@ namespace flatlattice
     /// also satisfy its own isSatisfied()); any other GoalRegion is tested with isSatisfied() and
     /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
     ///
-    /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits);
+    /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits, the
+    /// thrust and tilt of its acceleration included);
     /// INVALID_GOAL; UNRECOGNIZED_GOAL_TYPE; APPROXIMATE_SOLUTION (path to the expanded state closest to
     /// the goal) when the termination condition, max_expansions or max_states ends the search after at least one
     /// expansion, TIMEOUT when it ends it before; ABORT when the graph is exhausted (no solution exists
@@ -125,6 +128,25 @@ namespace flatlattice
         double getAMax() const { return limits_[2]; }
         void setJMax(double j);
         double getJMax() const { return limits_[3]; }
+        /// [thrust_min], [thrust_max] bounds of the mass-normalised thrust |a + g e3| along every
+        /// primitive and at the start, m/s^2 (exact, FlightLimits.h). thrust_min >= 0 (default 0:
+        /// no lower bound); thrust_max > 0 or infinity (default infinity: unset, no upper bound).
+        /// thrust_min > thrust_max is refused at setup.
+        void setThrustMin(double f);
+        double getThrustMin() const { return thrustMin_; }
+        void setThrustMax(double f);
+        double getThrustMax() const { return thrustMax_; }
+        /// [tilt_max] the largest angle between the thrust and the vertical, degrees, in (0, 180],
+        /// or infinity (default: unset, no bound); along every primitive and at the start (exact).
+        void setTiltMax(double degrees);
+        double getTiltMax() const { return tiltMaxDeg_; }
+        /// [body_rate_max] the largest roll/pitch rate |omega_xy| = |j - (j . z_B) z_B| / |a + g e3|,
+        /// rad/s, > 0, or infinity (default: unset, no bound); along every primitive (exact). Needs
+        /// order >= 3 (below it the attitude jumps between primitives): refused at setup otherwise.
+        /// The prior searches of hierarchical mode ignore these four limits (a heuristic only; the
+        /// lower orders hold no body rate and a piecewise-constant attitude).
+        void setBodyRateMax(double rate);
+        double getBodyRateMax() const { return bodyRateMax_; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
         /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
         void setLimitNorm(int norm);
@@ -250,6 +272,13 @@ namespace flatlattice
         double epsilon_;
         std::array<double, kMaxOrder> limits_{};  // index m: limit of derivative m (0 unused)
         LimitNorm limitNorm_{LimitNorm::Euclidean};
+        // flight limits (FlightLimits.h); the defaults leave each unset
+        double thrustMin_{0.0};
+        double thrustMax_{std::numeric_limits<double>::infinity()};
+        double tiltMaxDeg_{std::numeric_limits<double>::infinity()};
+        double bodyRateMax_{std::numeric_limits<double>::infinity()};
+        /// true when one of them is set: withinLimits then checks them
+        bool flightLimited() const;
         double goalVelocityTolerance_;
         double goalAccelerationTolerance_;
         bool goalPerAxis_{false};

@@ -61,6 +61,12 @@ namespace flatlattice
 
         FlatLimits limits;
         LimitNorm limitNorm = LimitNorm::Euclidean;
+        /// `limits` thrust_min, thrust_max (m/s^2), tilt_max (degrees), body_rate_max (rad/s),
+        /// LatticePlanner's parameters of those names; the defaults leave each unset (0 and infinity)
+        double thrustMin = 0.0;
+        double thrustMax = std::numeric_limits<double>::infinity();
+        double tiltMax = std::numeric_limits<double>::infinity();
+        double bodyRateMax = std::numeric_limits<double>::infinity();
 
         FlatState start;
         Vec3 goal = Vec3::Zero();
@@ -101,7 +107,8 @@ namespace flatlattice
     ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
                                                                  const ompl::base::SpaceInformationPtr &si);
 
-    /// @brief Sets a LatticePlanner as the scene asks: its limit norm and goal tolerances, every key
+    /// @brief Sets a LatticePlanner as the scene asks: its limit norm, flight limits (those the scene
+    /// sets) and goal tolerances, every key
     /// under `planner:` by name, then `overrides` (which may not change the order).
     /// @throws SceneError for a parameter the planner does not declare or rejects
     void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,

@@ -1230,6 +1230,11 @@ TEST(LatticePlanner, ReportsAnExhaustedGraphDistinctlyFromATimeout)
     planner.setTau(0.5);
     EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT);
     EXPECT_EQ(planner.getPlannerProgressProperties().at("search exhausted BOOLEAN")(), "1");
+    // and it says what pruned the children: the ring, and the bounds around it
+    EXPECT_GT(planner.prunedInCollision(), 0u);
+    EXPECT_GT(planner.prunedOutOfBounds(), 0u);
+    EXPECT_EQ(planner.getPlannerProgressProperties().at("pruned in collision INTEGER")(),
+              std::to_string(planner.prunedInCollision()));
     // a budget in expansions ends it with an approximate solution instead
     planner.clear();
     planner.setMaxExpansions(5);
@@ -1324,29 +1329,4 @@ TEST(LatticePlanner, SetupRefusesInputsNoPrimitiveCanUse)
         << message(control);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 0, 10), std::invalid_argument);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 5, 4), std::invalid_argument);
-}
-
-// An exhausted search says what pruned the children: here the obstacles.
-TEST(LatticePlanner, AnExhaustedSearchCountsWhatPrunedTheChildren)
-{
-    auto space = std::make_shared<FlatStateSpace>(2, 1, FlatLimits{1.0, 1.0, 1.0});
-    space->setPositionBounds(Vec3(-2, -2, 0), Vec3(2, 2, 1));
-    auto si = std::make_shared<ob::SpaceInformation>(space);
-    si->setStateValidityChecker(
-        [&](const ob::State *s)
-        {
-            const double r = space->getPosition(s).head<2>().norm();
-            return r < 0.5 || r > 0.9;
-        });
-    si->setup();
-    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-    setStartGoal(si, pdef, Vec3(0, 0, 0), Vec3(1.5, 1.5, 0), 0.2);  // the start inside the ring
-    LatticePlanner planner(si);
-    planner.setProblemDefinition(pdef);
-    planner.setTau(0.5);
-    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT);
-    EXPECT_GT(planner.prunedInCollision(), 0u);
-    EXPECT_EQ(planner.prunedOutOfBounds(), 0u);
-    EXPECT_EQ(planner.getPlannerProgressProperties().at("pruned in collision INTEGER")(),
-              std::to_string(planner.prunedInCollision()));
 }

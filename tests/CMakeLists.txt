@@ -49,7 +49,7 @@ endif()
 
 # The clone needs nothing beside it, and installed binaries hold no path of this machine's tree.
 add_test(NAME standalone_clone
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/standalone_check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/standalone_check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} "${CMAKE_BUILD_TYPE}")
 set_tests_properties(standalone_clone PROPERTIES LABELS standalone)
 
 # find_package(flatlattice) works from an installed copy.

@@ -24,12 +24,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -357,7 +357,8 @@ int main(int argc, char **argv)
         po::options_description options("flatlattice-plan [SCENE] [options]");
         options.add_options()("help,h", "this help")("out", po::value(&outDir), "output directory (default out/)")(
             "planner", po::value(&plannerName), "planner name (default: the scene's)")(
-            "time-limit", po::value(&timeLimit), "seconds (default: the scene's planner.time_limit, or 10; above 1e7, no limit)")(
+            "time-limit", po::value(&timeLimit),
+            "seconds (default: the scene's planner.time_limit, or 10; above 1e7, no limit)")(
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
             "no-plot", po::bool_switch(&noPlot), "do not draw the pictures nor the 3-D page (view.html)")(
@@ -478,9 +479,9 @@ int main(int argc, char **argv)
                 why = "the search ran out of states, but " + std::to_string(unchecked) +
                       " primitives were refused unchecked: certifying them needs more than " +
                       std::to_string(ellipsoid->settings().maxSamples) +
-                      " instants (a body this small against the speed: radius " + shortNumber(ellipsoid->body().radius()) +
-                      " m, half_height " + shortNumber(ellipsoid->body().halfHeight()) +
-                      " m) or they pass through free fall";
+                      " instants (a body this small against the speed: radius " +
+                      shortNumber(ellipsoid->body().radius()) + " m, half_height " +
+                      shortNumber(ellipsoid->body().halfHeight()) + " m) or they pass through free fall";
             else if (status == ob::PlannerStatus::ABORT)
             {
                 why = "no solution exists on this lattice: the search ran out of states";

@@ -81,11 +81,11 @@ int main(int argc, char **argv)
         // The settings that matter (doc/design.md, README "Tuning"): primitive duration, input
         // bound and samples, the weight of time, the heuristic's inflation.
         auto planner = std::make_shared<LatticePlanner>(si);
-        planner->setTau(0.2);         // s; a whole number of propagation steps
-        planner->setUMax(50.0);       // m/s^3 per axis: 0.2 s of it moves a by 10, the limit
-        planner->setUSamples(1);      // {-50, 0, 50} per axis: 27 inputs
-        planner->setRho(100.0);       // cost = effort + 100 x duration
-        planner->setEpsilon(2.0);     // at most twice the lattice optimum, found much sooner
+        planner->setTau(0.2);      // s; a whole number of propagation steps
+        planner->setUMax(50.0);    // m/s^3 per axis: 0.2 s of it moves a by 10, the limit
+        planner->setUSamples(1);   // {-50, 0, 50} per axis: 27 inputs
+        planner->setRho(100.0);    // cost = effort + 100 x duration
+        planner->setEpsilon(2.0);  // at most twice the lattice optimum, found much sooner
         planner->setMaxExpansions(200000);
         ss.setPlanner(planner);
         ss.setup();

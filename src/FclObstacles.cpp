@@ -60,10 +60,7 @@ namespace flatlattice
             using Assimp::DefaultIOSystem::Exists;
             using Assimp::DefaultIOSystem::Open;
 
-            bool Exists(const char *file) const override
-            {
-                return file != nullptr && allowed(file);
-            }
+            bool Exists(const char *file) const override { return file != nullptr && allowed(file); }
 
             Assimp::IOStream *Open(const char *file, const char *mode) override
             {
@@ -224,8 +221,8 @@ namespace flatlattice
                         x[k == static_cast<std::size_t>(dimensions) ? 3 : k] =
                             static_cast<double>(std::strtof(tokens[k].c_str(), &end));
                         if (*end != '\0')
-                            bad("vertex " + std::to_string(mesh.vertices.size()) + ": '" +
-                                detail::excerpt(tokens[k]) + "' is not a number");
+                            bad("vertex " + std::to_string(mesh.vertices.size()) + ": '" + detail::excerpt(tokens[k]) +
+                                "' is not a number");
                     }
                     mesh.vertices.push_back(Vec3(x[0], x[1], x[2]) / x[3]);
                     continue;
@@ -381,11 +378,11 @@ namespace flatlattice
         bool plyType(const std::string &name, PlyType &out)
         {
             static const std::pair<const char *, PlyType> types[] = {
-                {"char", {1, false, true}},     {"int8", {1, false, true}},    {"uchar", {1, false, false}},
-                {"uint8", {1, false, false}},   {"short", {2, false, true}},   {"int16", {2, false, true}},
-                {"ushort", {2, false, false}},  {"uint16", {2, false, false}}, {"int", {4, false, true}},
-                {"int32", {4, false, true}},    {"uint", {4, false, false}},   {"uint32", {4, false, false}},
-                {"float", {4, true, true}},     {"float32", {4, true, true}},  {"double", {8, true, true}},
+                {"char", {1, false, true}},    {"int8", {1, false, true}},    {"uchar", {1, false, false}},
+                {"uint8", {1, false, false}},  {"short", {2, false, true}},   {"int16", {2, false, true}},
+                {"ushort", {2, false, false}}, {"uint16", {2, false, false}}, {"int", {4, false, true}},
+                {"int32", {4, false, true}},   {"uint", {4, false, false}},   {"uint32", {4, false, false}},
+                {"float", {4, true, true}},    {"float32", {4, true, true}},  {"double", {8, true, true}},
                 {"float64", {8, true, true}}};
             for (const auto &t : types)
                 if (name == t.first)
@@ -601,7 +598,8 @@ namespace flatlattice
                 const std::uint64_t least = ascii_ ? 2 : static_cast<std::uint64_t>(p.type.size);
                 if (n < 0 || n > static_cast<double>(left / least))
                     fail("a list of element '" + detail::excerpt(e.name) + "' claims " +
-                         std::to_string(static_cast<long long>(n)) + " entries, more than the " + std::to_string(left - 1) + " bytes left can hold");
+                         std::to_string(static_cast<long long>(n)) + " entries, more than the " +
+                         std::to_string(left - 1) + " bytes left can hold");
                 return static_cast<std::uint64_t>(n);
             }
 
@@ -670,8 +668,8 @@ namespace flatlattice
                         {
                             const double index = value(p.type);
                             if (p.type.isFloat || index < 0 || index >= static_cast<double>(vertexCount))
-                                fail("face " + std::to_string(r) + " names vertex " + std::to_string(index) +
-                                     " of " + std::to_string(vertexCount));
+                                fail("face " + std::to_string(r) + " names vertex " + std::to_string(index) + " of " +
+                                     std::to_string(vertexCount));
                             polygon.push_back(static_cast<unsigned int>(index));
                         }
                         for (std::size_t k = 2; k < polygon.size(); ++k)
@@ -775,7 +773,8 @@ namespace flatlattice
         {
             Vec3 ab = b - a, ac = c - a;
             const Vec3 bc = c - b;
-            const double scale = std::max({ab.cwiseAbs().maxCoeff(), ac.cwiseAbs().maxCoeff(), bc.cwiseAbs().maxCoeff()});
+            const double scale =
+                std::max({ab.cwiseAbs().maxCoeff(), ac.cwiseAbs().maxCoeff(), bc.cwiseAbs().maxCoeff()});
             if (!std::isfinite(scale))
                 throw std::invalid_argument("flatlattice: mesh triangle " + std::to_string(index) +
                                             " has an edge longer than a double can hold");
@@ -1137,7 +1136,8 @@ namespace flatlattice
                 triangles.emplace_back(tri[0], tri[1], tri[2]);
         }
         if (triangles.empty())
-            throw std::invalid_argument("flatlattice: every triangle of the mesh is degenerate (zero or negligible area)");
+            throw std::invalid_argument(
+                "flatlattice: every triangle of the mesh is degenerate (zero or negligible area)");
         auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
         model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(mesh.vertices.size()));
         model->addSubModel(mesh.vertices, triangles);
@@ -1186,10 +1186,9 @@ namespace flatlattice
                 std::ostringstream msg;
                 msg.precision(12);
                 msg << "flatlattice: the occupancy grid spans " << grid.origin()[a] << " to "
-                    << grid.origin()[a] + n[a] * res << " m on axis " << axis << ", beyond the "
-                    << -kOffset * res << " to " << (kKeys - kOffset) * res
-                    << " m (cells -32768..32767 around the origin) that an OctoMap of resolution " << res
-                    << " m holds";
+                    << grid.origin()[a] + n[a] * res << " m on axis " << axis << ", beyond the " << -kOffset * res
+                    << " to " << (kKeys - kOffset) * res
+                    << " m (cells -32768..32767 around the origin) that an OctoMap of resolution " << res << " m holds";
                 throw std::invalid_argument(msg.str());
             }
         }

@@ -13,8 +13,8 @@
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/PathControl.h>
-#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/control/SpaceInformation.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Exception.h>
 
@@ -295,7 +295,7 @@ namespace flatlattice
         double radius = 0.0;
         int closest = 0;
         double closestDistance = std::numeric_limits<double>::infinity();
-        std::optional<Trajectory> prior;  // the lower-order plan of hierarchical mode
+        std::optional<Trajectory> prior;             // the lower-order plan of hierarchical mode
         std::array<unsigned long long, 4> pruned{};  ///< successors pruned, by Verdict
     };
 
@@ -359,8 +359,8 @@ namespace flatlattice
                            "0,1");
         declareParam<double>("hierarchical_patience", this, &LatticePlanner::setHierarchicalPatience,
                              &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
-        declareParam<bool>("geodesic_bound", this, &LatticePlanner::setGeodesicBound,
-                           &LatticePlanner::isGeodesicBound, "0,1");
+        declareParam<bool>("geodesic_bound", this, &LatticePlanner::setGeodesicBound, &LatticePlanner::isGeodesicBound,
+                           "0,1");
         declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
                      "1:1000:100000000");
         declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
@@ -570,10 +570,10 @@ namespace flatlattice
         cache->checker = checker;
         cache->field = std::make_unique<detail::HopField>(
             positionLow_, positionHigh_, dim_, res,
-            [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(), radius,
-            goalPerAxis_, kMaxHopVoxels);
-        OMPL_DEBUG("%s: geodesic bound over %zu voxels of %g m, %zu closed", getName().c_str(),
-                   cache->field->voxels(), cache->field->resolution(), cache->field->closedVoxels());
+            [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(), radius, goalPerAxis_,
+            kMaxHopVoxels);
+        OMPL_DEBUG("%s: geodesic bound over %zu voxels of %g m, %zu closed", getName().c_str(), cache->field->voxels(),
+                   cache->field->resolution(), cache->field->closedVoxels());
         hopCache_ = std::move(cache);
         return hopCache_->field.get();
     }
@@ -755,7 +755,8 @@ namespace flatlattice
         return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
-    LatticePlanner::Verdict LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch, bool insideBounds) const
+    LatticePlanner::Verdict LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch,
+                                                           bool insideBounds) const
     {
         // Position bounds exactly: the primitive's bounding box (per-axis extrema).
         if (!insideBounds)
@@ -1014,9 +1015,9 @@ namespace flatlattice
         // on the plain heuristic below, and far cheaper to compute
         // With the geodesic bound, also the hop field's path length at the largest speed along a
         // primitive on any axis (the limits hold to kLimitSlack): either is a least duration.
-        const detail::HopField *hops =
-            geodesicBound_ && epsilon_ > 0.0 && search->hasGoalState ? hopFieldFor(search->goal, search->radius)
-                                                                      : nullptr;
+        const detail::HopField *hops = geodesicBound_ && epsilon_ > 0.0 && search->hasGoalState
+                                           ? hopFieldFor(search->goal, search->radius)
+                                           : nullptr;
         double hopSpeed = 0.0;
         for (unsigned int a = 0; a < dim_; ++a)
             hopSpeed = std::max(hopSpeed, speedBound[a] * (1.0 + kLimitSlack));
@@ -1469,10 +1470,10 @@ namespace flatlattice
             exhausted_ = true;
             for (std::size_t v = 1; v < pruned_.size(); ++v)
                 pruned_[v] = search->pruned[v];
-            OMPL_WARN("%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
-                      "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
-                      getName().c_str(), expansions_.load(), prunedBeyondLimits(), prunedOutOfBounds(),
-                      prunedInCollision());
+            OMPL_WARN(
+                "%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
+                "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
+                getName().c_str(), expansions_.load(), prunedBeyondLimits(), prunedOutOfBounds(), prunedInCollision());
             status = ob::PlannerStatus::ABORT;
         }
         else if (search->closest > 0)

@@ -11,9 +11,9 @@
 
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
-#include <stdexcept>
 
 namespace flatlattice
 {
@@ -114,8 +114,8 @@ namespace flatlattice
         catch (const YAML::DeepRecursion &e)
         {
             // yaml-cpp bounds its recursion, but its message for it says "bad file"
-            fail(path, "nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
-                           ")");
+            fail(path,
+                 "nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) + ")");
         }
         catch (const YAML::Exception &e)
         {

@@ -51,7 +51,10 @@ namespace flatlattice
             {
                 if (which != std::ios_base::in)
                     return pos_type(off_type(-1));
-                char *target = (dir == std::ios_base::beg ? eback() : dir == std::ios_base::cur ? gptr() : egptr()) + off;
+                char *target = (dir == std::ios_base::beg   ? eback()
+                                : dir == std::ios_base::cur ? gptr()
+                                                            : egptr()) +
+                               off;
                 if (target < eback() || target > egptr())
                     return pos_type(off_type(-1));
                 setg(eback(), target, egptr());
@@ -177,8 +180,8 @@ namespace flatlattice
             void add(const std::string &path, const std::string &name, Scalar type_, std::size_t count)
             {
                 if (count == 0 || count > kMaxValuesPerField)
-                    bad(path, "field '" + detail::excerpt(name) + "' has " + std::to_string(count) +
-                                  " values (1 to " + std::to_string(kMaxValuesPerField) + " allowed)");
+                    bad(path, "field '" + detail::excerpt(name) + "' has " + std::to_string(count) + " values (1 to " +
+                                  std::to_string(kMaxValuesPerField) + " allowed)");
                 if (recordSize + sizeOf(type_) * count > kMaxRecordBytes)
                     bad(path, "a record of more than " + std::to_string(kMaxRecordBytes) + " bytes");
                 const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
@@ -277,8 +280,8 @@ namespace flatlattice
                         if (lower(w) == "nan")
                             values.push_back(std::numeric_limits<double>::quiet_NaN());
                         else
-                            bad(path, "line " + std::to_string(lineNo) + ": '" + detail::excerpt(w) +
-                                          "' is not a number");
+                            bad(path,
+                                "line " + std::to_string(lineNo) + ": '" + detail::excerpt(w) + "' is not a number");
                     }
                 }
                 if (values.empty())
@@ -351,7 +354,8 @@ namespace flatlattice
                     if (p.list)
                     {
                         unsigned char bytes[8];
-                        if (!in.read(reinterpret_cast<char *>(bytes), static_cast<std::streamsize>(sizeOf(p.countType))))
+                        if (!in.read(reinterpret_cast<char *>(bytes),
+                                     static_cast<std::streamsize>(sizeOf(p.countType))))
                             bad(path, "truncated in element '" + detail::excerpt(e.name) + "'");
                         const double n = readScalar(bytes, p.countType, swap);
                         if (!(n >= 0.0) || n > static_cast<double>(kMaxValuesPerField))
@@ -491,7 +495,8 @@ namespace flatlattice
                 else if (key == "DATA")
                     words >> data;
                 else if (key != "VERSION" && key != "WIDTH" && key != "HEIGHT" && key != "VIEWPOINT")
-                    bad(path, "line " + std::to_string(lineNo) + ": unknown PCD header key '" + detail::excerpt(key) + "'");
+                    bad(path,
+                        "line " + std::to_string(lineNo) + ": unknown PCD header key '" + detail::excerpt(key) + "'");
             }
             if (data.empty())
                 bad(path, "header has no DATA line");
@@ -518,8 +523,8 @@ namespace flatlattice
                 else if (t == 'U' && (n == 1 || n == 2 || n == 4))
                     s = n == 1 ? Scalar::U8 : n == 2 ? Scalar::U16 : Scalar::U32;
                 else
-                    bad(path, "field '" + detail::excerpt(fields[f]) + "' has unsupported TYPE " + std::string(1, t) + " SIZE " +
-                                  std::to_string(n));
+                    bad(path, "field '" + detail::excerpt(fields[f]) + "' has unsupported TYPE " + std::string(1, t) +
+                                  " SIZE " + std::to_string(n));
                 layout.add(path, fields[f], s, counts[f]);
             }
             layout.requireXyz(path);

@@ -162,8 +162,8 @@ namespace flatlattice
                     << " to " << hi[i] << ")";
                 throw std::invalid_argument(msg.str());
             }
-        const double perPoint = static_cast<double>(settings.distanceFieldVoxelsPerPoint) *
-                                static_cast<double>(points.size());
+        const double perPoint =
+            static_cast<double>(settings.distanceFieldVoxelsPerPoint) * static_cast<double>(points.size());
         const double maxVoxels =
             std::min(static_cast<double>(settings.maxDistanceFieldVoxels), std::max(double(1 << 20), perPoint));
         if (voxels(resolution) > maxVoxels)

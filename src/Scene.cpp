@@ -72,7 +72,8 @@ namespace flatlattice
                         std::string list;
                         for (const auto &a : allowed)
                             list += (list.empty() ? "" : ", ") + a;
-                        fail(kv.first, "unknown key '" + detail::excerpt(key) + "' in " + what + " (known: " + list + ")");
+                        fail(kv.first,
+                             "unknown key '" + detail::excerpt(key) + "' in " + what + " (known: " + list + ")");
                     }
                 }
             }
@@ -697,8 +698,8 @@ namespace flatlattice
 
             // A state of order k holds position and k - 1 derivatives: what it cannot hold is
             // refused, never ignored (a goal velocity at order 1 would be "reached" at any speed).
-            const auto refuseBeyondOrder = [&](const YAML::Node &map, const std::string &where, const char *key,
-                                               unsigned int least)
+            const auto refuseBeyondOrder =
+                [&](const YAML::Node &map, const std::string &where, const char *key, unsigned int least)
             {
                 if (map[key] && scene.order < least)
                     r.fail(map[key], where + " " + key + " needs planner order >= " + std::to_string(least) +
@@ -723,8 +724,8 @@ namespace flatlattice
                                           std::pair<const char *, Vec3>{"goal", scene.goal}})
                 for (unsigned int i = 0; i < scene.dim; ++i)
                     if (!(p[i] >= scene.boundsLow[i] && p[i] <= scene.boundsHigh[i]))
-                        r.fail(root[what], std::string("the ") + what + " is outside the bounds (axis " +
-                                               std::to_string(i) + ")");
+                        r.fail(root[what],
+                               std::string("the ") + what + " is outside the bounds (axis " + std::to_string(i) + ")");
 
             if (root["obstacles"])
                 readObstacles(r, root["obstacles"], scene, *fcl);

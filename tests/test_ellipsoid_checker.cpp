@@ -329,7 +329,8 @@ TEST(EllipsoidChecker, SharedByThreadsGivesTheSerialAnswers)
 TEST(EllipsoidValidityChecker, SkirPlanCostsNoMoreThanTheAuthorsRuleAllows)
 {
     namespace ob = ompl::base;
-    const auto points = flatlattice::readPointCloud(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir_cloud.ply");
+    const auto points =
+        flatlattice::readPointCloud(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir_cloud.ply");
     const auto cloud = std::make_shared<PointCloudObstacles>(points);
     const EllipsoidBody body(0.3, 0.1);
     auto solve = [&](const ob::SpaceInformationPtr &si, double epsilon)

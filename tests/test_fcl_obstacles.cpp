@@ -286,7 +286,8 @@ TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
 
 TEST(FclObstacles, BundledSkirMeshLoads)
 {
-    const auto mesh = flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir.stl");
+    const auto mesh =
+        flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir.stl");
     // 229 in the file, as examples/scenes/mpl/NOTICE.md says, of which 5 have collinear vertices
     EXPECT_EQ(mesh.triangles.size(), 224u);
     FclObstacles obstacles;
@@ -493,13 +494,13 @@ TEST(FclObstacles, OccupancyGridBeyondOctomapsRangeIsRefusedNamingTheExtent)
     std::vector<int> data(static_cast<std::size_t>(n.prod()), 0);
     data.front() = data.back() = data[5] = 100;
     // wholly beyond (x from 4000 m), straddling the upper end, below the lower end
-    const std::pair<Vec3, std::string> beyond[] = {{Vec3(4000, 0, 0), "axis x"},
-                                                   {Vec3(0, 3276.6, 0), "axis y"},
-                                                   {Vec3(0, 0, -3276.9), "axis z"}};
+    const std::pair<Vec3, std::string> beyond[] = {
+        {Vec3(4000, 0, 0), "axis x"}, {Vec3(0, 3276.6, 0), "axis y"}, {Vec3(0, 0, -3276.9), "axis z"}};
     int k = 0;
     for (const auto &[origin, axis] : beyond)
     {
-        const OccupancyGrid grid = OccupancyGrid::load(writeGrid("beyond" + std::to_string(k++) + ".yaml", origin, n, res, data));
+        const OccupancyGrid grid =
+            OccupancyGrid::load(writeGrid("beyond" + std::to_string(k++) + ".yaml", origin, n, res, data));
         FclObstacles o;
         try
         {
@@ -528,8 +529,8 @@ TEST(FclObstacles, DegenerateTrianglesAreDroppedBeforeTheyReachFcl)
 {
     // a good triangle in the plane x = 0 and one with two equal vertices on the x axis
     const std::string path = flatlattice::test::tempDir() + "degenerate.stl";
-    writeBinaryStl(path, {{Vec3(0, -1, -1), Vec3(0, 1, -1), Vec3(0, 0, 1)},
-                          {Vec3(0.75, 0, 0), Vec3(1.5, 0, 0), Vec3(1.5, 0, 0)}});
+    writeBinaryStl(
+        path, {{Vec3(0, -1, -1), Vec3(0, 1, -1), Vec3(0, 0, 1)}, {Vec3(0.75, 0, 0), Vec3(1.5, 0, 0), Vec3(1.5, 0, 0)}});
     const TriangleMesh mesh = flatlattice::loadTriangleMesh(path);
     EXPECT_EQ(mesh.triangles.size(), 1u);
     FclObstacles o;
@@ -547,8 +548,8 @@ TEST(FclObstacles, DegenerateTrianglesAreDroppedBeforeTheyReachFcl)
 
     // collinear distinct vertices and a sliver of height 1e-14 over an edge of 2: all degenerate
     const std::string all = flatlattice::test::tempDir() + "all-degenerate.stl";
-    writeBinaryStl(all, {{Vec3(0.8, 0, 0), Vec3(1.1, 0, 0), Vec3(1.5, 0, 0)},
-                         {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}});
+    writeBinaryStl(
+        all, {{Vec3(0.8, 0, 0), Vec3(1.1, 0, 0), Vec3(1.5, 0, 0)}, {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}});
     const std::string message = errorOf([&] { flatlattice::loadTriangleMesh(all); });
     EXPECT_NE(message.find(all), std::string::npos) << message;
     EXPECT_NE(message.find("degenerate"), std::string::npos) << message;
@@ -613,7 +614,8 @@ TEST(FclObstacles, SideFilesThatAreFifosNeverBlockTheLoad)
         const std::string path = dir + name;
         std::ofstream(path) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
 "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-"buffers": [{"uri": ")" << buffer << R"(", "byteLength": 36}],
+"buffers": [{"uri": ")" << buffer
+                            << R"(", "byteLength": 36}],
 "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
 "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
                "min": [0, 0, 0], "max": [1, 1, 0]}]})";
@@ -644,8 +646,10 @@ TEST(FclObstacles, BadOctomapFilesGiveOneMessageAndPrintNothing)
     tree.writeBinaryData(bt);
     tree.writeData(ot);
     const std::string size = std::to_string(tree.size());
-    auto binary = [&](const std::string &id, const std::string &n, const std::string &res, const std::string &data)
-    { return "# Octomap OcTree binary file\n# a comment\nid " + id + "\nsize " + n + "\nres " + res + "\ndata\n" + data; };
+    auto binary = [&](const std::string &id, const std::string &n, const std::string &res, const std::string &data) {
+        return "# Octomap OcTree binary file\n# a comment\nid " + id + "\nsize " + n + "\nres " + res + "\ndata\n" +
+               data;
+    };
     auto full = [&](const std::string &id, const std::string &n, const std::string &res, const std::string &data)
     { return "# Octomap OcTree file\n# a comment\nid " + id + "\nsize " + n + "\nres " + res + "\ndata\n" + data; };
     const std::string b = bt.str(), f = ot.str(), more = std::to_string(tree.size() + 5),
@@ -701,7 +705,8 @@ TEST(FclObstacles, BadOctomapFilesGiveOneMessageAndPrintNothing)
     }
 
     // the good files, written by OctoMap, read in silence and agree with each other
-    const std::string goodBt = flatlattice::test::tempDir() + "good.bt", goodOt = flatlattice::test::tempDir() + "good.ot";
+    const std::string goodBt = flatlattice::test::tempDir() + "good.bt",
+                      goodOt = flatlattice::test::tempDir() + "good.ot";
     ASSERT_TRUE(tree.writeBinary(goodBt));
     ASSERT_TRUE(tree.write(goodOt));
     FclObstacles fromBt, fromOt;
@@ -758,15 +763,18 @@ TEST(FclObstacles, HeaderCountsBeyondTheFileAreRefusedWithoutAllocating)
     // PLY: an element count, and a list length in the data
     const std::string ply = "ply\nformat ascii 1.0\nelement vertex ";
     expectRefused("huge.ply",
-                  ply + "2000000000\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
-                        "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 0 0\n",
+                  ply +
+                      "2000000000\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 0 0\n",
                   "2000000000 rows of element 'vertex'");
     expectRefused("huge-list.ply",
-                  ply + "3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
-                        "property list uint int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n",
+                  ply +
+                      "3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                      "property list uint int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n",
                   "claims 2000000000 entries");
-    std::string binaryList = ply.substr(0, 4) + "format binary_little_endian 1.0\nelement face 1\n"
-                                                "property list uint int vertex_indices\nend_header\n";
+    std::string binaryList = ply.substr(0, 4) +
+                             "format binary_little_endian 1.0\nelement face 1\n"
+                             "property list uint int vertex_indices\nend_header\n";
     const std::uint32_t entries = 4000000000u;
     binaryList.append(reinterpret_cast<const char *>(&entries), 4);
     binaryList.append(12, '\0');
@@ -842,7 +850,8 @@ TEST(FclObstacles, PlyStlAndOffMeshesReadAsTheSameObj)
         return path;
     };
     // OFF with comments and the quad; STL as ASCII (keywords in capitals) and binary
-    const std::string off = flatlattice::test::tempDir() + "mesh.off", ascii = flatlattice::test::tempDir() + "ascii.stl",
+    const std::string off = flatlattice::test::tempDir() + "mesh.off",
+                      ascii = flatlattice::test::tempDir() + "ascii.stl",
                       binary = flatlattice::test::tempDir() + "binary.stl";
     {
         std::ofstream out(off);
@@ -861,8 +870,8 @@ TEST(FclObstacles, PlyStlAndOffMeshesReadAsTheSameObj)
             corners.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
             stl << "FACET NORMAL 0 0 0\n  OUTER LOOP\n";
             for (unsigned int v : t)
-                stl << "    VERTEX " << mesh.vertices[v].x() << " " << mesh.vertices[v].y() << " " << mesh.vertices[v].z()
-                    << "\n";
+                stl << "    VERTEX " << mesh.vertices[v].x() << " " << mesh.vertices[v].y() << " "
+                    << mesh.vertices[v].z() << "\n";
             stl << "  ENDLOOP\nENDFACET\n";
         }
         stl << "ENDSOLID test\n";
@@ -871,11 +880,13 @@ TEST(FclObstacles, PlyStlAndOffMeshesReadAsTheSameObj)
     FclObstacles oracle;
     oracle.addMeshFile(obj);
     std::vector<std::unique_ptr<FclObstacles>> plys;
-    for (const std::string format : {"ascii", "binary_little_endian", "binary_big_endian", "off", "ascii.stl",
-                                     "binary.stl"})
+    for (const std::string format :
+         {"ascii", "binary_little_endian", "binary_big_endian", "off", "ascii.stl", "binary.stl"})
     {
-        const std::string path = format == "off" ? off : format == "ascii.stl" ? ascii : format == "binary.stl" ? binary
-                                                                                                             : ply(format);
+        const std::string path = format == "off"          ? off
+                                 : format == "ascii.stl"  ? ascii
+                                 : format == "binary.stl" ? binary
+                                                          : ply(format);
         const TriangleMesh read = flatlattice::loadTriangleMesh(path);
         EXPECT_EQ(read.triangles.size(), mesh.triangles.size()) << format;
         if (format.find("stl") == std::string::npos)  // STL repeats the vertices of each triangle

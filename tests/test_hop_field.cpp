@@ -142,7 +142,8 @@ TEST(HopField, IsTightInFreeSpace)
     flatlattice::test::Random rng;
     const Vec3 low(-2, -2, 0), high(3, 2, 2), goal(2.5, 0, 1);
     const double res = 0.1, radius = 0.2;
-    const HopField field(low, high, 3, res, [](const Vec3 &, double) { return false; }, goal, radius, false);
+    const HopField field(
+        low, high, 3, res, [](const Vec3 &, double) { return false; }, goal, radius, false);
     EXPECT_EQ(field.closedVoxels(), 0u);
     for (int k = 0; k < 2000; ++k)
     {
@@ -200,13 +201,15 @@ TEST(HopField, RejectsBadArgumentsAndCoarsensToFit)
     EXPECT_THROW(HopField(Vec3(0, 0, 0), Vec3(1, 1, 1), 4, 0.1, none, Vec3::Zero(), 0.1, false), std::invalid_argument);
     EXPECT_THROW(HopField(Vec3(0, 0, 0), Vec3(1, 1, 1), 3, 0.0, none, Vec3::Zero(), 0.1, false), std::invalid_argument);
     EXPECT_THROW(HopField(Vec3(1, 0, 0), Vec3(0, 1, 1), 3, 0.1, none, Vec3::Zero(), 0.1, false), std::invalid_argument);
-    EXPECT_THROW(HopField(Vec3(0, 0, 0), Vec3(1, 1, 1), 3, 0.1, none, Vec3::Zero(), -1.0, false), std::invalid_argument);
+    EXPECT_THROW(HopField(Vec3(0, 0, 0), Vec3(1, 1, 1), 3, 0.1, none, Vec3::Zero(), -1.0, false),
+                 std::invalid_argument);
     const HopField coarse(Vec3(0, 0, 0), Vec3(100, 100, 10), 3, 0.01, none, Vec3(50, 50, 5), 1.0, false, 100000);
     EXPECT_LE(coarse.voxels(), 100000u);
     EXPECT_GT(coarse.resolution(), 0.01);
     // a goal region whose voxels are all closed: unreachable everywhere
-    const HopField sealed(Vec3(0, 0, 0), Vec3(4, 4, 0), 2, 0.1,
-                          [](const Vec3 &c, double) { return (c - Vec3(2, 2, 0)).norm() < 0.5; }, Vec3(2, 2, 0), 0.2, false);
+    const HopField sealed(
+        Vec3(0, 0, 0), Vec3(4, 4, 0), 2, 0.1, [](const Vec3 &c, double) { return (c - Vec3(2, 2, 0)).norm() < 0.5; },
+        Vec3(2, 2, 0), 0.2, false);
     EXPECT_FALSE(sealed.reachable());
     EXPECT_TRUE(std::isinf(sealed.lowerBound(Vec3(0.5, 0.5, 0))));
 }

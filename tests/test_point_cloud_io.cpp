@@ -252,8 +252,10 @@ TEST(PointCloudIO, LyingHeaderSizesAreRefused)
         EXPECT_NE(err.find(expect), std::string::npos) << path << ": " << err;
     }
     const std::string ply = tempPath("lying.ply");
-    writeFile(ply, "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\nproperty float x\n"
-                   "property float y\nproperty float z\nend_header\n" + std::string(12, '\0'));
+    writeFile(ply,
+              "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\nproperty float x\n"
+              "property float y\nproperty float z\nend_header\n" +
+                  std::string(12, '\0'));
     EXPECT_NE(errorOf(ply).find("the header promises"), std::string::npos) << errorOf(ply);
 }
 

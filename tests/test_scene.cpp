@@ -78,8 +78,7 @@ TEST(Scene, EveryKeyIsReadAndParametersReachThePlanner)
     // a point cloud and a mesh beside the scene, relative paths
     flatlattice::writePointCloudPly(flatlattice::test::tempDir() + "scene_cloud.ply",
                                     {flatlattice::Vec3(3, 1.8, 2.8), flatlattice::Vec3(3, -1.8, 0.2)});
-    std::ofstream(flatlattice::test::tempDir() + "scene_tri.obj")
-        << "v 3 1.9 0\nv 3.2 1.9 0\nv 3 1.9 0.2\nf 1 2 3\n";
+    std::ofstream(flatlattice::test::tempDir() + "scene_tri.obj") << "v 3 1.9 0\nv 3.2 1.9 0\nv 3 1.9 0.2\nf 1 2 3\n";
     const std::string path =
         write("full.yaml", kBase +
                                "obstacles:\n"
@@ -183,7 +182,16 @@ TEST(Scene, BadScenesNameTheCulprit)
         // nesting beyond the YAML reader's bound: named as such, with the file (yaml-cpp says "bad file")
         {"deepflow", "bounds: " + std::string(5000, '[') + std::string(5000, ']') + "\n",
          "nests collections deeper than the YAML reader allows"},
-        {"deepblock", "bounds:\n" + [] { std::string t; for (int i = 0; i < 5000; ++i) t += "- "; return t; }() + "x\n",
+        {"deepblock",
+         "bounds:\n" +
+             []
+             {
+                 std::string t;
+                 for (int i = 0; i < 5000; ++i)
+                     t += "- ";
+                 return t;
+             }() +
+             "x\n",
          "nests collections deeper than the YAML reader allows"},
         // a huge scalar is quoted as a short excerpt
         {"hugescalar", kBase + "limits: {velocity: " + std::string(1000000, '9') + "x}\n",

@@ -10,8 +10,8 @@
 #include <ompl/base/StateValidityChecker.h>
 
 #include <atomic>
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 
 namespace flatlattice
 {
@@ -114,7 +114,7 @@ namespace flatlattice
         EllipsoidBody body_;
         ObstaclesPtr obstacles_;
         EllipsoidCheckSettings settings_;
-        double margin_;                            // certified margin actually used
+        double margin_;                                    // certified margin actually used
         mutable std::atomic<std::uint64_t> unchecked_{0};  // primitives refused unchecked
         unsigned int order_;
     };

@@ -68,6 +68,7 @@ add_library(flatlattice
   src/FlatGoal.cpp
   src/FlightLimits.cpp
   src/LatticePlanner.cpp
+  src/LatticeSearch.cpp
   src/Lqmt.cpp
   src/MotionMetrics.cpp
   src/Obstacles.cpp

@@ -1,8 +1,7 @@
 #include "flatlattice/LatticePlanner.h"
 
-#include "HashIndex.h"
 #include "HopField.h"
-#include "OpenList.h"
+#include "LatticeSearch.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Flatness.h"
@@ -44,6 +43,47 @@ namespace flatlattice
             return text;
         }
 
+        /// The planner's one error channel is ompl::Exception (as OMPL's planners throw): the shared
+        /// argument checks' std::invalid_argument is rethrown as one, with its message.
+        template <class F>
+        auto checked(F &&f) -> decltype(f())
+        {
+            try
+            {
+                return f();
+            }
+            catch (const std::invalid_argument &e)
+            {
+                throw ompl::Exception(e.what());
+            }
+        }
+
+        /// A setter called by OMPL's ParamSet, whose setParam() returns false (and logs the message)
+        /// for a std::invalid_argument: the planner's ompl::Exception is passed on as one.
+        template <class F>
+        void throughParamSet(F &&f)
+        {
+            try
+            {
+                f();
+            }
+            catch (const ompl::Exception &e)
+            {
+                throw std::invalid_argument(e.what());
+            }
+        }
+
+        /// Declares a parameter of type T through its setter and getter (see throughParamSet).
+        template <class T, class Setter, class Getter>
+        void declareChecked(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                            const std::string &range)
+        {
+            planner.params().declareParam<T>(
+                name, [&planner, set](T v) { throughParamSet([&] { (planner.*set)(v); }); },
+                [&planner, get] { return (planner.*get)(); });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
         /// Declares a count parameter. OMPL parses integers with std::stol and friends, which read
         /// a leading number only ("3e30" is 3, "2.9" is 2) and take "-1" as 4294967295 for an
         /// unsigned type; a count is parsed here in full, as a whole number in 0..UINT_MAX, and
@@ -69,7 +109,9 @@ namespace flatlattice
                     const long long n = v > 1e18L    ? std::numeric_limits<long long>::max()
                                         : v < -1e18L ? std::numeric_limits<long long>::min()
                                                      : static_cast<long long>(v);
-                    (planner.*set)(detail::requireRange(name, n, 0, std::numeric_limits<unsigned int>::max()));
+                    if (n < 0 || n > static_cast<long long>(std::numeric_limits<unsigned int>::max()))
+                        detail::requireRange(name, n, 0, std::numeric_limits<unsigned int>::max());  // throws
+                    throughParamSet([&] { (planner.*set)(static_cast<unsigned int>(n)); });
                 },
                 [&planner, get] { return std::to_string((planner.*get)()); });
             planner.params()[name].setRangeSuggestion(range);
@@ -94,7 +136,7 @@ namespace flatlattice
                     if (end == begin || end == nullptr || *end != '\0')
                         throw std::invalid_argument("flatlattice: " + name + " must be a number or inf (got '" +
                                                     text.substr(0, 40) + "')");
-                    (planner.*set)(v);
+                    throughParamSet([&] { (planner.*set)(v); });
                 },
                 [&planner, get]
                 {
@@ -106,61 +148,9 @@ namespace flatlattice
             planner.params()[name].setRangeSuggestion(range);
         }
 
-        /// Defaults, each in one place with its reason.
-        constexpr double kDefaultTau = 0.2;          // RA-L 2018's primitives last 0.2 s
-        constexpr double kDefaultRho = 10.0;         // the authors' demos weigh time by 10
-        constexpr unsigned int kDefaultSamples = 1;  // {-u_max, 0, u_max} per axis
-        constexpr unsigned int kDefaultMaxExpansions = 1000000;
-        constexpr unsigned int kDefaultMaxStates = 10000000;
         constexpr std::size_t kMaxHopVoxels = std::size_t{1} << 20;  // the geodesic grid: 5 MB at most
-        /// Hierarchical mode with patience: the guided search keeps the prior while it comes closer
-        /// to the goal at least once in this many expansions (or patience x the priors' expansions).
-        constexpr double kMinGuidedExpansions = 1000.0;
-        /// Off by default: on the skir query with 125 inputs the order-2 level stalls for long but
-        /// then solves guided, and fails within the budget without its prior (doc/design.md).
-        constexpr double kDefaultHierarchicalPatience = 0.0;
-        /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
+        /// Relative slack of the input-bound check against the limits.
         constexpr double kLimitSlack = 1e-12;
-        constexpr double kPi = 3.14159265358979323846;
-        /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
-        constexpr double kOnLatticeTolerance = 1e-9;
-        /// Lattice coordinates beyond this magnitude would lose exactness.
-        constexpr long long kMaxCoordinate = 1LL << 52;
-        /// Integer lattice coordinates: 4 derivatives x 3 axes, then the step count n.
-        constexpr std::size_t kKeySize = kMaxOrder * 3 + 1;
-        using Key = std::array<long long, kKeySize>;
-
-        struct KeyHash
-        {
-            std::size_t operator()(const Key &k) const
-            {
-                return static_cast<std::size_t>(detail::hashWords(k.data(), k.size()));
-            }
-        };
-
-        /// Largest memory of the shape cache (LatticePlanner::Search::shapes); beyond it, children are
-        /// checked as if uncached.
-        constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
-        /// States the search reserves room for up front (grown as needed): enough for a small query
-        /// such as the corridor's A*, which growing from empty would reallocate repeatedly.
-        constexpr std::size_t kReservedStates = 2048;
-        /// Open-list entries reserved up front (grown as needed): enough for what a small query such
-        /// as the corridor's A* holds at once.
-        constexpr std::size_t kReservedOpenEntries = 2048;
-        /// Inside an expansion the termination condition is polled before every this many
-        /// successors (and before each expansion): a poll is a call through std::function, too
-        /// costly to make before every successor, and eight successors take a small fraction of a
-        /// millisecond even with 125 inputs (doc/reliability.md measures the latency).
-        constexpr std::size_t kTerminationStride = 8;
-        /// LatticePlanner::Search::ShapeChild::next before it is looked up.
-        constexpr int kShapeUnknown = -2;
-        /// Slack of the cached bounding box against the position bounds (relative to the position and
-        /// the bound): it covers the rounding of p + (box at p = 0) against the box at p.
-        constexpr double kShapeBoxSlack = 1e-9;
-
-        /// kBinomial[n][k] = C(n, k) for n <= 4.
-        constexpr long long kBinomial[kMaxOrder + 1][kMaxOrder + 1] = {
-            {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
 
         /// The validity of a lower-order state (the prior search of hierarchical mode): the state
         /// padded with zero derivatives, checked by the original SpaceInformation's checker.
@@ -208,108 +198,27 @@ namespace flatlattice
         };
     }  // namespace
 
-    struct LatticePlanner::Search
+    LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s)
     {
-        struct Node
-        {
-            Node(const FlatState &state, const Key &k, double cost, double heuristic, int from, int input, double time,
-                 bool exactHeuristic, double leastTime)
-              : s(state)
-              , key(k)
-              , g(cost)
-              , h(heuristic)
-              , parent(from)
-              , control(input)
-              , closed(false)
-              , shape(-1)
-              , t(time)
-              , exact(exactHeuristic)
-              , version(0)
-              , tMin(leastTime)
-            {
-            }
-            FlatState s;
-            Key key;
-            double g;
-            double h;
-            int parent;
-            int control;
-            bool closed;
-            int shape;             // its first child in shapeChildren once expanded (-1: none)
-            double t;              // time along the best path found so far (the hierarchical heuristic uses it)
-            bool exact;            // h is the heuristic, not yet only its quick lower bound (see `lazy`)
-            unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
-            double tMin;           // the least duration to the goal's box (the lazy heuristic's quick bound / rho)
-        };
-
-        Search(const ob::SpaceInformationPtr &spaceInformation, ControlSet u, Lqmt l)
-          : si(spaceInformation), U(std::move(u)), lqmt(std::move(l))
-        {
-        }
-        ~Search()
-        {
-            for (ob::State *s : omplStates)
-                si->freeState(s);
-        }
-        Search(const Search &) = delete;
-        Search &operator=(const Search &) = delete;
-
-        ob::SpaceInformationPtr si;
-        std::vector<ob::State *> omplStates;  // the nodes as OMPL states, for getPlannerData()
-
-        ControlSet U;
-        Lqmt lqmt;
-        std::vector<Node> nodes;
-        /// The nodes by key: open addressing over node ids, the keys kept once, in the nodes (a
-        /// std::unordered_map would allocate a node per state and copy its 13-word key into it).
-        detail::HashIndex index;
-        int find(const Key &key, std::uint64_t hash) const
-        {
-            return index.find(hash, [&](int id) { return nodes[static_cast<std::size_t>(id)].key == key; });
-        }
-        bool anchored = true;  // start on the lattice: key without the step count
-
-        /// What a child primitive's validity owes to the parent's derivatives and the input alone.
-        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
-        /// children of every state with the same coordinates share these (the limits and the shape
-        /// of the bounding box) whatever its position: computed once, looked up per expansion.
-        struct ShapeChild
-        {
-            bool withinLimits;
-            std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
-            FlatState end;                ///< the end state from position 0
-            /// the checker's shapeToken(), asked for when the child is first checked
-            const void *token = nullptr;
-            bool tokenAsked = false;
-            /// the shape of the child's own children (its derivatives' key), once looked up: -2 not
-            /// yet, -1 none (the cache is full)
-            int next = kShapeUnknown;
-        };
-        std::unordered_map<Key, std::size_t, KeyHash> shapes;  ///< derivative coordinates -> first child
-        std::vector<ShapeChild> shapeChildren;                 ///< |U| per shape, in the order of U
-        // goal
-        const ob::GoalRegion *region = nullptr;
-        bool hasGoalState = false;
-        bool goalSubclass = false;  ///< the GoalState is of a derived type: its isSatisfied() applies too
-        FlatState goal;
-        double radius = 0.0;
-        int closest = 0;
-        double closestDistance = std::numeric_limits<double>::infinity();
-        std::optional<Trajectory> prior;             // the lower-order plan of hierarchical mode
-        std::array<unsigned long long, 4> pruned{};  ///< successors pruned, by Verdict
-    };
+        if (s.order < 2)
+            throw ompl::Exception("flatlattice: lowerOrderSettings needs order >= 2 (got " + std::to_string(s.order) +
+                                  ")");
+        LatticePlannerSettings lower = s;
+        lower.order = s.order - 1;
+        lower.hierarchical = lower.order >= 2;  // a chain down to velocity control
+        lower.uMax.reset();
+        lower.uMaxZ.reset();
+        const LatticePlannerSettings unset;
+        lower.thrustMin = unset.thrustMin;
+        lower.thrustMax = unset.thrustMax;
+        lower.tiltMaxDeg = unset.tiltMaxDeg;
+        lower.bodyRateMax = unset.bodyRateMax;
+        return lower;
+    }
 
     LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
       : ob::Planner(si, "LatticePlanner")
-      , tau_(kDefaultTau)
-      , uSamples_(kDefaultSamples)
-      , rho_(kDefaultRho)
-      , epsilon_(1.0)
-      , goalVelocityTolerance_(std::numeric_limits<double>::infinity())
-      , goalAccelerationTolerance_(std::numeric_limits<double>::infinity())
-      , maxExpansions_(kDefaultMaxExpansions)
-      , maxStates_(kDefaultMaxStates)
-      , hierarchicalPatience_(kDefaultHierarchicalPatience)
+      , progress_(std::make_unique<detail::SearchProgress>())
       , bestCost_(std::numeric_limits<double>::infinity())
     {
         specs_.approximateSolutions = true;
@@ -322,25 +231,26 @@ namespace flatlattice
         if (dim_ == 0)
             throw ompl::Exception(
                 getName(), "needs a FlatStateSpace or a 2-D/3-D RealVectorStateSpace, got '" + space->getName() + "'");
-        const FlatLimits defaults;
-        limits_ = {0.0, defaults.velocity, defaults.acceleration, defaults.jerk};
         if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
         {
-            order_ = flat->getOrder();
-            limits_ = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration, flat->getLimits().jerk};
-            limitNorm_ = flat->getLimits().norm;
+            settings_.order = flat->getOrder();
+            settings_.limits = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration,
+                                flat->getLimits().jerk};
+            settings_.limitNorm = flat->getLimits().norm;
         }
 
         declareCount(*this, "order", &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
-        declareParam<double>("tau", this, &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
-        declareParam<double>("u_max", this, &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
-        declareParam<double>("u_max_z", this, &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ, "0.1:0.1:1000.0");
+        declareChecked<double>(*this, "tau", &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
+        declareChecked<double>(*this, "u_max", &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
+        declareChecked<double>(*this, "u_max_z", &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ,
+                               "0.1:0.1:1000.0");
         declareCount(*this, "u_samples", &LatticePlanner::setUSamples, &LatticePlanner::getUSamples, "1:10");
-        declareParam<double>("rho", this, &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
-        declareParam<double>("epsilon", this, &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon, "0.0:0.5:10.0");
-        declareParam<double>("v_max", this, &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
-        declareParam<double>("a_max", this, &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
-        declareParam<double>("j_max", this, &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
+        declareChecked<double>(*this, "rho", &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
+        declareChecked<double>(*this, "epsilon", &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon,
+                               "0.0:0.5:10.0");
+        declareChecked<double>(*this, "v_max", &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
+        declareChecked<double>(*this, "a_max", &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
+        declareChecked<double>(*this, "j_max", &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
         declareLimit(*this, "thrust_min", &LatticePlanner::setThrustMin, &LatticePlanner::getThrustMin,
                      "0.0:0.5:100.0");
         declareLimit(*this, "thrust_max", &LatticePlanner::setThrustMax, &LatticePlanner::getThrustMax,
@@ -348,31 +258,32 @@ namespace flatlattice
         declareLimit(*this, "tilt_max", &LatticePlanner::setTiltMax, &LatticePlanner::getTiltMax, "1.0:1.0:180.0");
         declareLimit(*this, "body_rate_max", &LatticePlanner::setBodyRateMax, &LatticePlanner::getBodyRateMax,
                      "0.1:0.1:100.0");
-        declareParam<int>("limit_norm", this, &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
-        declareParam<double>("goal_velocity_tolerance", this, &LatticePlanner::setGoalVelocityTolerance,
-                             &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
-        declareParam<double>("goal_acceleration_tolerance", this, &LatticePlanner::setGoalAccelerationTolerance,
-                             &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
-        declareParam<int>("goal_position_norm", this, &LatticePlanner::setGoalPositionNorm,
-                          &LatticePlanner::getGoalPositionNorm, "0,2");
-        declareParam<bool>("hierarchical", this, &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
-                           "0,1");
-        declareParam<double>("hierarchical_patience", this, &LatticePlanner::setHierarchicalPatience,
-                             &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
-        declareParam<bool>("geodesic_bound", this, &LatticePlanner::setGeodesicBound, &LatticePlanner::isGeodesicBound,
-                           "0,1");
+        declareChecked<int>(*this, "limit_norm", &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
+        declareChecked<double>(*this, "goal_velocity_tolerance", &LatticePlanner::setGoalVelocityTolerance,
+                               &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
+        declareChecked<double>(*this, "goal_acceleration_tolerance", &LatticePlanner::setGoalAccelerationTolerance,
+                               &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
+        declareChecked<int>(*this, "goal_position_norm", &LatticePlanner::setGoalPositionNorm,
+                            &LatticePlanner::getGoalPositionNorm, "0,2");
+        declareChecked<bool>(*this, "hierarchical", &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
+                             "0,1");
+        declareChecked<double>(*this, "hierarchical_patience", &LatticePlanner::setHierarchicalPatience,
+                               &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
+        declareChecked<bool>(*this, "geodesic_bound", &LatticePlanner::setGeodesicBound,
+                             &LatticePlanner::isGeodesicBound, "0,1");
         declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
                      "1:1000:100000000");
         declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
                      "1:1000:1000000000");
         declareCount(*this, "collision_samples", &LatticePlanner::setCollisionSamples,
                      &LatticePlanner::getCollisionSamples, "0:1:1000");
-        declareParam<double>("path_resolution", this, &LatticePlanner::setPathResolution,
-                             &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
+        declareChecked<double>(*this, "path_resolution", &LatticePlanner::setPathResolution,
+                               &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
 
-        addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(expansions_.load()); });
-        addPlannerProgressProperty("open states INTEGER", [this] { return std::to_string(openStates_.load()); });
-        addPlannerProgressProperty("states INTEGER", [this] { return std::to_string(states_.load()); });
+        const detail::SearchProgress &progress = *progress_;
+        addPlannerProgressProperty("expansions INTEGER", [&progress] { return std::to_string(progress.expansions); });
+        addPlannerProgressProperty("open states INTEGER", [&progress] { return std::to_string(progress.openStates); });
+        addPlannerProgressProperty("states INTEGER", [&progress] { return std::to_string(progress.states); });
         addPlannerProgressProperty("best cost REAL",
                                    [this]
                                    {
@@ -394,139 +305,186 @@ namespace flatlattice
 
     LatticePlanner::~LatticePlanner() = default;
 
+    unsigned long long LatticePlanner::expansions() const
+    {
+        return progress_->expansions;
+    }
+    unsigned long long LatticePlanner::prunedBeyondLimits() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::BeyondLimits)];
+    }
+    unsigned long long LatticePlanner::prunedOutOfBounds() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::OutOfBounds)];
+    }
+    unsigned long long LatticePlanner::prunedInCollision() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::Collides)];
+    }
+
+    void LatticePlanner::setSettings(const LatticePlannerSettings &settings)
+    {
+        // every field through its setter: the same checks, the same order of messages
+        setOrder(settings.order);
+        setTau(settings.tau);
+        if (settings.uMax)
+            setUMax(*settings.uMax);
+        if (settings.uMaxZ)
+            setUMaxZ(*settings.uMaxZ);
+        setUSamples(settings.uSamples);
+        setRho(settings.rho);
+        setEpsilon(settings.epsilon);
+        setVMax(settings.limits[1]);
+        setAMax(settings.limits[2]);
+        setJMax(settings.limits[3]);
+        setLimitNorm(settings.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        setThrustMin(settings.thrustMin);
+        setThrustMax(settings.thrustMax);
+        setTiltMax(settings.tiltMaxDeg);
+        setBodyRateMax(settings.bodyRateMax);
+        setGoalVelocityTolerance(settings.goalVelocityTolerance);
+        setGoalAccelerationTolerance(settings.goalAccelerationTolerance);
+        setGoalPositionNorm(settings.goalPerAxis ? 0 : 2);
+        setHierarchical(settings.hierarchical);
+        setHierarchicalPatience(settings.hierarchicalPatience);
+        setGeodesicBound(settings.geodesicBound);
+        setMaxExpansions(settings.maxExpansions);
+        setMaxStates(settings.maxStates);
+        setCollisionSamples(settings.collisionSamples);
+        setPathResolution(settings.pathResolution);
+        settings_.uMax = settings.uMax;  // (unset again when unset there)
+        settings_.uMaxZ = settings.uMaxZ;
+    }
+
     void LatticePlanner::setOrder(unsigned int order)
     {
-        detail::requireRange("order", order, 1, kMaxOrder);
+        checked([&] { return detail::requireRange("order", order, 1, kMaxOrder); });
         const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
         const unsigned int spaceOrder = flat != nullptr ? flat->getOrder() : 1;
         if (order != spaceOrder)
-            detail::fail("order", "the state space's order " + std::to_string(spaceOrder), order);
-        order_ = order;
+            checked([&] { detail::fail("order", "the state space's order " + std::to_string(spaceOrder), order); });
+        settings_.order = order;
     }
     void LatticePlanner::setTau(double tau)
     {
-        tau_ = detail::requirePositive("tau", tau);
+        settings_.tau = checked([&] { return detail::requirePositive("tau", tau); });
         clear();
     }
     void LatticePlanner::setUMax(double uMax)
     {
-        uMax_ = detail::requirePositive("u_max", uMax);
+        settings_.uMax = checked([&] { return detail::requirePositive("u_max", uMax); });
         clear();
     }
     double LatticePlanner::getUMax() const
     {
-        return uMax_ ? *uMax_ : defaultUMax();
+        return settings_.uMax ? *settings_.uMax : defaultUMax();
     }
     void LatticePlanner::setUMaxZ(double uMaxZ)
     {
-        uMaxZ_ = detail::requirePositive("u_max_z", uMaxZ);
+        settings_.uMaxZ = checked([&] { return detail::requirePositive("u_max_z", uMaxZ); });
         clear();
     }
     double LatticePlanner::getUMaxZ() const
     {
-        return uMaxZ_ ? *uMaxZ_ : getUMax();
+        return settings_.uMaxZ ? *settings_.uMaxZ : getUMax();
     }
     void LatticePlanner::setUSamples(unsigned int n)
     {
-        uSamples_ = detail::requireRange("u_samples", n, 1, 50);
+        settings_.uSamples = checked([&] { return detail::requireRange("u_samples", n, 1, 50); });
         clear();
     }
     void LatticePlanner::setRho(double rho)
     {
-        rho_ = detail::requireNonNegative("rho", rho);
+        settings_.rho = checked([&] { return detail::requireNonNegative("rho", rho); });
         clear();
     }
     void LatticePlanner::setEpsilon(double epsilon)
     {
-        detail::requireFinite("epsilon", epsilon);
+        checked([&] { return detail::requireFinite("epsilon", epsilon); });
         if (epsilon != 0.0 && epsilon < 1.0)
-            detail::fail("epsilon", ">= 1, or 0 for Dijkstra", epsilon);
-        epsilon_ = epsilon;
+            checked([&] { detail::fail("epsilon", ">= 1, or 0 for Dijkstra", epsilon); });
+        settings_.epsilon = epsilon;
         clear();
     }
     void LatticePlanner::setVMax(double v)
     {
-        limits_[1] = detail::requirePositive("v_max", v);
+        settings_.limits[1] = checked([&] { return detail::requirePositive("v_max", v); });
         clear();
     }
     void LatticePlanner::setAMax(double a)
     {
-        limits_[2] = detail::requirePositive("a_max", a);
+        settings_.limits[2] = checked([&] { return detail::requirePositive("a_max", a); });
         clear();
     }
     void LatticePlanner::setJMax(double j)
     {
-        limits_[3] = detail::requirePositive("j_max", j);
+        settings_.limits[3] = checked([&] { return detail::requirePositive("j_max", j); });
         clear();
     }
     void LatticePlanner::setThrustMin(double f)
     {
-        thrustMin_ = detail::requireNonNegative("thrust_min", f);
+        settings_.thrustMin = checked([&] { return detail::requireNonNegative("thrust_min", f); });
         clear();
     }
     void LatticePlanner::setThrustMax(double f)
     {
         if (std::isnan(f) || f <= 0.0)
-            detail::fail("thrust_max", "> 0 (infinity: unset)", f);
-        thrustMax_ = f;
+            checked([&] { detail::fail("thrust_max", "> 0 (infinity: unset)", f); });
+        settings_.thrustMax = f;
         clear();
     }
     void LatticePlanner::setTiltMax(double degrees)
     {
         if (!(degrees > 0.0 && (degrees <= 180.0 || std::isinf(degrees))))
-            detail::fail("tilt_max", "in (0, 180] degrees (infinity: unset)", degrees);
-        tiltMaxDeg_ = degrees;
+            checked([&] { detail::fail("tilt_max", "in (0, 180] degrees (infinity: unset)", degrees); });
+        settings_.tiltMaxDeg = degrees;
         clear();
     }
     void LatticePlanner::setBodyRateMax(double rate)
     {
         if (std::isnan(rate) || rate <= 0.0)
-            detail::fail("body_rate_max", "> 0 rad/s (infinity: unset)", rate);
-        bodyRateMax_ = rate;
+            checked([&] { detail::fail("body_rate_max", "> 0 rad/s (infinity: unset)", rate); });
+        settings_.bodyRateMax = rate;
         clear();
-    }
-    bool LatticePlanner::flightLimited() const
-    {
-        return thrustMin_ > 0.0 || !std::isinf(thrustMax_) || !std::isinf(tiltMaxDeg_) || !std::isinf(bodyRateMax_);
     }
     void LatticePlanner::setLimitNorm(int norm)
     {
         if (norm != 0 && norm != 2)
-            detail::fail("limit_norm", "0 (per axis) or 2 (Euclidean)", norm);
-        limitNorm_ = norm == 0 ? LimitNorm::Infinity : LimitNorm::Euclidean;
+            checked([&] { detail::fail("limit_norm", "0 (per axis) or 2 (Euclidean)", norm); });
+        settings_.limitNorm = norm == 0 ? LimitNorm::Infinity : LimitNorm::Euclidean;
         clear();
     }
     void LatticePlanner::setGoalVelocityTolerance(double tolerance)
     {
         if (std::isnan(tolerance) || tolerance < 0.0)
-            detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance);
-        goalVelocityTolerance_ = tolerance;
+            checked([&] { detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance); });
+        settings_.goalVelocityTolerance = tolerance;
         clear();
     }
     void LatticePlanner::setGoalAccelerationTolerance(double tolerance)
     {
         if (std::isnan(tolerance) || tolerance < 0.0)
-            detail::fail("goal_acceleration_tolerance", ">= 0 (infinite: free)", tolerance);
-        goalAccelerationTolerance_ = tolerance;
+            checked([&] { detail::fail("goal_acceleration_tolerance", ">= 0 (infinite: free)", tolerance); });
+        settings_.goalAccelerationTolerance = tolerance;
         clear();
     }
     void LatticePlanner::setGoalPositionNorm(int norm)
     {
         if (norm != 0 && norm != 2)
-            detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm);
-        goalPerAxis_ = norm == 0;
+            checked([&] { detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm); });
+        settings_.goalPerAxis = norm == 0;
         clear();
     }
     void LatticePlanner::setHierarchical(bool on)
     {
-        hierarchical_ = on;
+        settings_.hierarchical = on;
         clear();
     }
     void LatticePlanner::setHierarchicalPatience(double patience)
     {
         if (std::isnan(patience) || patience < 0.0)
-            detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience);
-        hierarchicalPatience_ = patience;
+            checked([&] { detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience); });
+        settings_.hierarchicalPatience = patience;
     }
     void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
     {
@@ -535,8 +493,34 @@ namespace flatlattice
     }
     void LatticePlanner::setGeodesicBound(bool on)
     {
-        geodesicBound_ = on;
+        settings_.geodesicBound = on;
         clear();
+    }
+    void LatticePlanner::setMaxExpansions(unsigned int n)
+    {
+        if (n == 0)
+            checked([&] { detail::fail("max_expansions", ">= 1", n); });
+        settings_.maxExpansions = n;
+    }
+    void LatticePlanner::setMaxStates(unsigned int n)
+    {
+        if (n == 0)
+            checked([&] { detail::fail("max_states", ">= 1", n); });
+        settings_.maxStates = n;
+    }
+    void LatticePlanner::setCollisionSamples(unsigned int n)
+    {
+        settings_.collisionSamples =
+            checked([&] { return detail::requireRange("collision_samples", n, 0, kMaxCollisionSamples); });
+        clear();
+    }
+    void LatticePlanner::setPathResolution(double dt)
+    {
+        checked([&] { return detail::requireNonNegative("path_resolution", dt); });
+        if (dt > 0.0 && dt < kMinPathResolution)
+            checked([&]
+                    { detail::fail("path_resolution", "0 or >= " + std::to_string(kMinPathResolution) + " s", dt); });
+        settings_.pathResolution = dt;
     }
 
     struct LatticePlanner::HopCache
@@ -548,59 +532,35 @@ namespace flatlattice
         std::unique_ptr<detail::HopField> field;
     };
 
-    const detail::HopField *LatticePlanner::hopFieldFor(const FlatState &goal, double radius)
+    const detail::HopField *LatticePlanner::hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
+                                                        double radius)
     {
-        const double scale = wholeChecker_ != nullptr ? wholeChecker_->freeSpaceScale() : 0.0;
+        const PrimitiveValidityChecker *checker = checks.wholeChecker();
+        const double scale = checker != nullptr ? checker->freeSpaceScale() : 0.0;
         if (!(scale > 0.0))
             return nullptr;
+        const Vec3 &low = checks.positionLow(), &high = checks.positionHigh();
         if (hopCache_ && hopCache_->goal == goal.p() && hopCache_->radius == radius &&
-            hopCache_->perAxis == goalPerAxis_ && hopCache_->low == positionLow_ && hopCache_->high == positionHigh_ &&
-            hopCache_->checker == wholeChecker_)
+            hopCache_->perAxis == settings_.goalPerAxis && hopCache_->low == low && hopCache_->high == high &&
+            hopCache_->checker == checker)
             return hopCache_->field.get();
         // voxels whose half diagonal is half the scale: a voxel is closed when an obstacle lies
         // within half the scale of its centre
         const double res = scale / std::sqrt(static_cast<double>(dim_));
-        const PrimitiveValidityChecker *checker = wholeChecker_;
         auto cache = std::make_shared<HopCache>();
         cache->goal = goal.p();
-        cache->low = positionLow_;
-        cache->high = positionHigh_;
+        cache->low = low;
+        cache->high = high;
         cache->radius = radius;
-        cache->perAxis = goalPerAxis_;
+        cache->perAxis = settings_.goalPerAxis;
         cache->checker = checker;
         cache->field = std::make_unique<detail::HopField>(
-            positionLow_, positionHigh_, dim_, res,
-            [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(), radius, goalPerAxis_,
-            kMaxHopVoxels);
+            low, high, dim_, res, [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(),
+            radius, settings_.goalPerAxis, kMaxHopVoxels);
         OMPL_DEBUG("%s: geodesic bound over %zu voxels of %g m, %zu closed", getName().c_str(), cache->field->voxels(),
                    cache->field->resolution(), cache->field->closedVoxels());
         hopCache_ = std::move(cache);
         return hopCache_->field.get();
-    }
-
-    void LatticePlanner::setMaxExpansions(unsigned int n)
-    {
-        if (n == 0)
-            detail::fail("max_expansions", ">= 1", n);
-        maxExpansions_ = n;
-    }
-    void LatticePlanner::setMaxStates(unsigned int n)
-    {
-        if (n == 0)
-            detail::fail("max_states", ">= 1", n);
-        maxStates_ = n;
-    }
-    void LatticePlanner::setCollisionSamples(unsigned int n)
-    {
-        collisionSamples_ = detail::requireRange("collision_samples", n, 0, kMaxCollisionSamples);
-        clear();
-    }
-    void LatticePlanner::setPathResolution(double dt)
-    {
-        detail::requireNonNegative("path_resolution", dt);
-        if (dt > 0.0 && dt < kMinPathResolution)
-            detail::fail("path_resolution", "0 or >= " + std::to_string(kMinPathResolution) + " s", dt);
-        pathResolution_ = dt;
     }
 
     double LatticePlanner::defaultUMax() const
@@ -609,43 +569,48 @@ namespace flatlattice
         // so that one step of tau along an axis moves the derivative below by at most its limit
         // (with the input's own limit alone, a jerk of 60 for 0.2 s moves the acceleration by 12,
         // beyond a limit of 10, and from rest every child breaks it).
-        if (order_ == 1)
-            return limits_[1];
-        const double below = limits_[order_ - 1] / tau_;
-        return order_ <= 3 ? std::min(limits_[order_], below) : below;
+        const unsigned int order = settings_.order;
+        const auto &limits = settings_.limits;
+        if (order == 1)
+            return limits[1];
+        const double below = limits[order - 1] / settings_.tau;
+        return order <= 3 ? std::min(limits[order], below) : below;
     }
 
     void LatticePlanner::setup()
     {
         ob::Planner::setup();
+        const unsigned int order = settings_.order;
+        const auto &limits = settings_.limits;
         // An input beyond the limit of the derivative it sets breaks that limit along every
         // primitive it drives: a lattice of such inputs can only be searched into "exhausted".
         static const char *const kInputNames[] = {"", "velocity", "acceleration", "jerk"};
         auto requireWithinLimit = [&](const char *name, double bound)
         {
-            if (order_ <= 3 && bound > limits_[order_] * (1.0 + kLimitSlack))
+            if (order <= 3 && bound > limits[order] * (1.0 + kLimitSlack))
                 throw ompl::Exception(getName(), std::string(name) + " = " + shortNumber(bound) + " exceeds the " +
-                                                     kInputNames[order_] + " limit " + shortNumber(limits_[order_]) +
-                                                     " (the input of order " + std::to_string(order_) +
+                                                     kInputNames[order] + " limit " + shortNumber(limits[order]) +
+                                                     " (the input of order " + std::to_string(order) +
                                                      "): every primitive of such an input breaks it; lower " + name +
                                                      " or raise the limit");
         };
-        if (!std::isinf(bodyRateMax_) && order_ < 3)
-            throw ompl::Exception(getName(), "body_rate_max = " + shortNumber(bodyRateMax_) +
-                                                 " needs order >= 3 (got " + std::to_string(order_) +
+        if (!std::isinf(settings_.bodyRateMax) && order < 3)
+            throw ompl::Exception(getName(), "body_rate_max = " + shortNumber(settings_.bodyRateMax) +
+                                                 " needs order >= 3 (got " + std::to_string(order) +
                                                  "): below jerk control the attitude jumps between primitives");
-        if (thrustMin_ > thrustMax_)
-            throw ompl::Exception(getName(), "thrust_min = " + shortNumber(thrustMin_) +
-                                                 " exceeds thrust_max = " + shortNumber(thrustMax_));
+        if (settings_.thrustMin > settings_.thrustMax)
+            throw ompl::Exception(getName(), "thrust_min = " + shortNumber(settings_.thrustMin) +
+                                                 " exceeds thrust_max = " + shortNumber(settings_.thrustMax));
         requireWithinLimit("u_max", getUMax());
         if (dim_ == 3)
             requireWithinLimit("u_max_z", getUMaxZ());
         if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get()))
         {
+            const double tau = settings_.tau;
             const double step = csi->getPropagationStepSize();
-            const double steps = std::round(tau_ / step);
-            if (steps < 1.0 || std::abs(steps * step - tau_) > 1e-9 * tau_)
-                throw ompl::Exception(getName(), "tau = " + shortNumber(tau_) +
+            const double steps = std::round(tau / step);
+            if (steps < 1.0 || std::abs(steps * step - tau) > 1e-9 * tau)
+                throw ompl::Exception(getName(), "tau = " + shortNumber(tau) +
                                                      " s is not a whole multiple of the propagation step size " +
                                                      shortNumber(step) + " s");
             // the returned controls must lie in the control space: its bounds hold the inputs
@@ -664,7 +629,7 @@ namespace flatlattice
             }
             const unsigned int need = static_cast<unsigned int>(steps);
             if (csi->getMaxControlDuration() < need)
-                throw ompl::Exception(getName(), "a primitive of tau = " + shortNumber(tau_) + " s takes " +
+                throw ompl::Exception(getName(), "a primitive of tau = " + shortNumber(tau) + " s takes " +
                                                      std::to_string(need) +
                                                      " propagation steps, beyond the SpaceInformation's maximum "
                                                      "control duration of " +
@@ -678,181 +643,80 @@ namespace flatlattice
         hopCache_.reset();
         trajectory_.reset();
         last_.reset();
+        lastProblem_ = {};
         solved_ = false;
-        expansions_ = 0;
-        openStates_ = 0;
-        states_ = 0;
+        progress_->reset();
         exhausted_ = false;
         bestCost_ = std::numeric_limits<double>::infinity();
     }
 
-    bool LatticePlanner::withinLimits(const Primitive &p) const
+    ob::PlannerStatus LatticePlanner::finish(const detail::LatticeSearch &search, int node, bool exact)
     {
-        for (unsigned int m = 1; m <= std::min(order_, 3u); ++m)
-            if (p.maxMagnitude(m, limitNorm_) > limits_[m] * (1.0 + kLimitSlack))
-                return false;
-        if (!flightLimited())
-            return true;
-        // derivatives only, like the limits above: the shape cache holds the verdict
-        if ((thrustMin_ > 0.0 || !std::isinf(thrustMax_)) && !withinThrust(p, thrustMin_, thrustMax_))
-            return false;
-        if (!std::isinf(tiltMaxDeg_) && !withinTilt(p, std::min(kPi, tiltMaxDeg_ * (kPi / 180.0))))
-            return false;
-        return std::isinf(bodyRateMax_) || withinBodyRate(p, bodyRateMax_);
-    }
-
-    bool LatticePlanner::startWithinLimits(const FlatState &s) const
-    {
-        for (unsigned int m = 1; m < order_; ++m)
-        {
-            const double mag = limitNorm_ == LimitNorm::Infinity ? s.d[m].cwiseAbs().maxCoeff() : s.d[m].norm();
-            if (mag > limits_[m] * (1.0 + kLimitSlack))
-                return false;
-        }
-        // Thrust and tilt of the start's acceleration, where the state holds one (order >= 3; below
-        // it the first primitive sets the acceleration and its own check covers t = 0). The body
-        // rate needs the jerk of a primitive: the first one's check covers it.
-        if (order_ >= 3)
-        {
-            const Vec3 n = s.a() + Vec3(0.0, 0.0, kGravity);
-            const double f = n.norm();
-            if (f < thrustMin_ * (1.0 - kLimitSlack) || f > thrustMax_ * (1.0 + kLimitSlack))
-                return false;
-            if (!std::isinf(tiltMaxDeg_) && Flatness::tilt(s.a()) > tiltMaxDeg_ * (kPi / 180.0) * (1.0 + kLimitSlack))
-                return false;
-        }
-        return true;
-    }
-
-    void LatticePlanner::cacheSpaceInformation()
-    {
-        // Looked up once per solve(), not per primitive: the hot path only reads these.
-        flatSpace_ = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
-        wholeChecker_ = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
-        // Both supported spaces are RealVectorStateSpaces whose first dim_ values are position.
-        const auto &bounds = si_->getStateSpace()->as<ob::RealVectorStateSpace>()->getBounds();
-        double extent = 0.0;
-        for (unsigned int i = 0; i < dim_; ++i)
-        {
-            positionLow_[i] = bounds.low[i];
-            positionHigh_[i] = bounds.high[i];
-            extent += (bounds.high[i] - bounds.low[i]) * (bounds.high[i] - bounds.low[i]);
-        }
-        extent = std::sqrt(extent);
-        sampleSpacing_ = si_->getStateValidityCheckingResolution() * extent;
-    }
-
-    double LatticePlanner::primitiveCost(const Vec3 &u) const
-    {
-        return (u.squaredNorm() + rho_) * tau_;
-    }
-
-    unsigned int LatticePlanner::samplesFor(const Primitive &p) const
-    {
-        if (collisionSamples_ > 0)
-            return collisionSamples_;
-        const double speed = order_ == 1 ? p.input().norm() : p.maxNorm(1);
-        return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
-    }
-
-    LatticePlanner::Verdict LatticePlanner::primitiveValid(const Primitive &p, ob::State *scratch,
-                                                           bool insideBounds) const
-    {
-        // Position bounds exactly: the primitive's bounding box (per-axis extrema).
-        if (!insideBounds)
-        {
-            Vec3 lo, hi;
-            p.range(0, lo, hi);
-            for (unsigned int i = 0; i < dim_; ++i)
-                if (lo[i] < positionLow_[i] || hi[i] > positionHigh_[i])
-                    return Verdict::OutOfBounds;
-        }
-        if (wholeChecker_ != nullptr)
-            return wholeChecker_->isPrimitiveValid(p) ? Verdict::Valid : Verdict::Collides;
-        const unsigned int n = samplesFor(p);
-        for (unsigned int i = 1; i <= n; ++i)
-        {
-            const FlatState s = p.stateAt(p.duration() * i / n);
-            if (flatSpace_ != nullptr)
-                flatSpace_->setFlatState(scratch, s);
-            else
-                writeFlatState(si_->getStateSpace().get(), s, scratch);
-            if (!si_->isValid(scratch))
-                return Verdict::Collides;
-        }
-        return Verdict::Valid;
-    }
-
-    Trajectory LatticePlanner::trajectoryTo(const Search &search, int node) const
-    {
-        std::vector<int> chain;
-        for (int i = node; search.nodes[i].parent >= 0; i = search.nodes[i].parent)
-            chain.push_back(i);
-        Trajectory traj(dim_, order_, search.nodes[0].s);
-        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-            traj.append(search.U[static_cast<std::size_t>(search.nodes[*it].control)], tau_);
-        return traj;
-    }
-
-    ob::PlannerStatus LatticePlanner::finish(const Search &search, int node, bool exact)
-    {
-        trajectory_ = trajectoryTo(search, node);
-        bestCost_ = search.nodes[node].g;
+        trajectory_ = search.trajectoryTo(node);
+        bestCost_ = search.nodes()[static_cast<std::size_t>(node)].g;
         ob::PathPtr path;
         if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
             path = std::make_shared<oc::PathControl>(trajectory_->toPathControl(csi));
         else
-        {
-            auto geometric = std::make_shared<ompl::geometric::PathGeometric>(si_);
-            const ob::StateSpace *space = si_->getStateSpace().get();
-            // the path owns (and frees) the states handed to it: written in place, not cloned, and
-            // on a FlatStateSpace made in one allocation
-            std::vector<ob::State *> &states = geometric->getStates();
-            std::vector<unsigned int> counts;
-            counts.reserve(trajectory_->primitives().size());
-            std::size_t total = 1;
-            for (const Primitive &p : trajectory_->primitives())
-            {
-                counts.push_back(pathResolution_ > 0.0
-                                     ? static_cast<unsigned int>(std::ceil(p.duration() / pathResolution_))
-                                     : samplesFor(p));
-                total += counts.back();
-            }
-            if (flatSpace_ != nullptr)
-                flatSpace_->allocStates(total, states);
-            else
-                for (std::size_t i = 0; i < total; ++i)
-                    states.push_back(si_->allocState());
-            std::size_t next = 0;
-            auto write = [&](const FlatState &f)
-            {
-                if (flatSpace_ != nullptr)
-                    flatSpace_->setFlatState(states[next++], f);
-                else
-                    writeFlatState(space, f, states[next++]);
-            };
-            write(trajectory_->start());
-            for (std::size_t k = 0; k < counts.size(); ++k)
-            {
-                const Primitive &p = trajectory_->primitives()[k];
-                for (unsigned int i = 1; i <= counts[k]; ++i)
-                    write(p.stateAt(p.duration() * i / counts[k]));
-            }
-            path = geometric;
-        }
-        const double difference = exact ? 0.0 : search.closestDistance;
+            path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search.checks()));
+        const double difference = exact ? 0.0 : search.closestDistance();
         pdef_->addSolutionPath(path, !exact, difference, getName());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
 
-    std::optional<Trajectory> LatticePlanner::priorFor(const FlatState &start, const FlatState &goal, double radius,
+    ompl::geometric::PathGeometric LatticePlanner::denseGeometricPath(const detail::PrimitiveChecks &checks) const
+    {
+        // states every path_resolution seconds, or the collision samples of each primitive, so that
+        // PathGeometric::check() sees the checked states
+        ompl::geometric::PathGeometric geometric(si_);
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        const FlatStateSpace *flat = checks.flatSpace();
+        // the path owns (and frees) the states handed to it: written in place, not cloned, and on a
+        // FlatStateSpace made in one allocation
+        std::vector<ob::State *> &states = geometric.getStates();
+        std::vector<unsigned int> counts;
+        counts.reserve(trajectory_->primitives().size());
+        std::size_t total = 1;
+        for (const Primitive &p : trajectory_->primitives())
+        {
+            counts.push_back(settings_.pathResolution > 0.0
+                                 ? static_cast<unsigned int>(std::ceil(p.duration() / settings_.pathResolution))
+                                 : checks.samplesFor(p));
+            total += counts.back();
+        }
+        if (flat != nullptr)
+            flat->allocStates(total, states);
+        else
+            for (std::size_t i = 0; i < total; ++i)
+                states.push_back(si_->allocState());
+        std::size_t next = 0;
+        auto write = [&](const FlatState &f)
+        {
+            if (flat != nullptr)
+                flat->setFlatState(states[next++], f);
+            else
+                writeFlatState(space, f, states[next++]);
+        };
+        write(trajectory_->start());
+        for (std::size_t k = 0; k < counts.size(); ++k)
+        {
+            const Primitive &p = trajectory_->primitives()[k];
+            for (unsigned int i = 1; i <= counts[k]; ++i)
+                write(p.stateAt(p.duration() * i / counts[k]));
+        }
+        return geometric;
+    }
+
+    std::optional<Trajectory> LatticePlanner::priorFor(const detail::PrimitiveChecks &checks, const FlatState &start,
+                                                       const FlatState &goal, double radius,
                                                        const ob::PlannerTerminationCondition &ptc)
     {
+        const unsigned int order = settings_.order;
         if (givenPrior_ && givenPrior_->dim() != dim_)
             throw ompl::Exception(getName(), "the prior trajectory's dimension differs from the space's");
-        if (givenPrior_ && order_ >= 2)
+        if (givenPrior_ && order >= 2)
             return givenPrior_;
-        if (order_ < 2 || flatSpace_ == nullptr || epsilon_ == 0.0)
+        if (order < 2 || checks.flatSpace() == nullptr || settings_.epsilon == 0.0)
         {
             OMPL_WARN(
                 "%s: hierarchical planning needs order >= 2 on a FlatStateSpace and epsilon > 0; planning "
@@ -861,34 +725,23 @@ namespace flatlattice
             return std::nullopt;
         }
         // the same problem one order lower, through the same obstacles and limits
-        auto space = std::make_shared<FlatStateSpace>(dim_, order_ - 1,
-                                                      FlatLimits{limits_[1], limits_[2], limits_[3], limitNorm_});
-        space->setPositionBounds(positionLow_, positionHigh_);
+        const LatticePlannerSettings lowerSettings = lowerOrderSettings(settings_);
+        const auto &limits = settings_.limits;
+        auto space = std::make_shared<FlatStateSpace>(dim_, order - 1,
+                                                      FlatLimits{limits[1], limits[2], limits[3], settings_.limitNorm});
+        space->setPositionBounds(checks.positionLow(), checks.positionHigh());
         auto si = std::make_shared<ob::SpaceInformation>(space);
-        if (wholeChecker_ != nullptr)
-            si->setStateValidityChecker(std::make_shared<LowerOrderWholeChecker>(si, si_, wholeChecker_));
+        if (checks.wholeChecker() != nullptr)
+            si->setStateValidityChecker(std::make_shared<LowerOrderWholeChecker>(si, si_, checks.wholeChecker()));
         else
             si->setStateValidityChecker(std::make_shared<LowerOrderChecker>(si, si_));
         si->setStateValidityCheckingResolution(si_->getStateValidityCheckingResolution());
         si->setup();
         FlatState s = start, g = goal;
-        for (unsigned int m = order_ - 1; m < kMaxOrder; ++m)
+        for (unsigned int m = order - 1; m < kMaxOrder; ++m)
             s.d[m] = g.d[m] = Vec3::Zero();
         LatticePlanner lower(si);
-        lower.setTau(tau_);
-        lower.setUSamples(uSamples_);
-        lower.setRho(rho_);
-        lower.setEpsilon(epsilon_);
-        lower.setLimitNorm(getLimitNorm());
-        lower.setGoalPositionNorm(getGoalPositionNorm());
-        lower.setGoalVelocityTolerance(goalVelocityTolerance_);
-        lower.setGoalAccelerationTolerance(goalAccelerationTolerance_);
-        lower.setMaxExpansions(maxExpansions_);
-        lower.setMaxStates(maxStates_);
-        lower.setCollisionSamples(collisionSamples_);
-        lower.setHierarchicalPatience(hierarchicalPatience_);  // documented to apply at every level
-        lower.setGeodesicBound(geodesicBound_);
-        lower.setHierarchical(order_ - 1 >= 2);  // a chain down to velocity control
+        lower.setSettings(lowerSettings);
         lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
         lower.setup();
         const ob::PlannerStatus status = lower.solve(ptc);
@@ -897,595 +750,180 @@ namespace flatlattice
         {
             // (OMPL 1.5.2's asString() has no text for ABORT, our "lattice exhausted")
             OMPL_WARN("%s: the order-%u prior found no solution (%s); planning with the plain heuristic",
-                      getName().c_str(), order_ - 1,
+                      getName().c_str(), order - 1,
                       status == ob::PlannerStatus::ABORT ? "lattice exhausted" : status.asString().c_str());
             return std::nullopt;
         }
-        OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order_ - 1,
-                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(rho_), priorExpansions_.load());
+        OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order - 1,
+                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(settings_.rho),
+                    priorExpansions_.load());
         return lower.getTrajectory();
     }
 
-    ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
+    std::optional<detail::SearchGoal> LatticePlanner::readGoal(bool &valid) const
     {
-        checkValidity();
-        cacheSpaceInformation();
-        if (solved_ && trajectory_)
-        {
-            // the same problem again: return the solution already found
-            return finish(*last_, last_->closest, true);
-        }
         const ob::Goal *goal = pdef_->getGoal().get();
         const auto *region = dynamic_cast<const ob::GoalRegion *>(goal);
         if (region == nullptr)
         {
             OMPL_ERROR("%s: unknown goal type (a GoalRegion or GoalState is needed)", getName().c_str());
-            return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+            return std::nullopt;
         }
-        const ob::StateSpace *space = si_->getStateSpace().get();
-
-        // the first start state that is valid and within the limits (every solve() starts afresh)
-        pis_.restart();
-        const ob::State *startState = nullptr;
-        while (const ob::State *s = pis_.nextStart())
+        detail::SearchGoal out;
+        out.region = region;
+        valid = true;
+        if (const auto *gs = dynamic_cast<const ob::GoalState *>(goal))
         {
+            const ob::State *g = gs->getState();
+            out.state = readFlatState(si_->getStateSpace().get(), g);
+            out.hasGoalState = true;
+            out.subclass = typeid(*gs) != typeid(ob::GoalState);
+            out.radius = gs->getThreshold();
+            bool finite = true;
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                finite = finite && out.state.d[m].allFinite();
+            valid = finite && si_->satisfiesBounds(g) && si_->isValid(g);
+        }
+        return out;
+    }
+
+    std::optional<FlatState> LatticePlanner::firstValidStart(const detail::PrimitiveChecks &checks, unsigned int from,
+                                                             unsigned int &index) const
+    {
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        for (unsigned int i = from; i < pdef_->getStartStateCount(); ++i)
+        {
+            const ob::State *s = pdef_->getStartState(i);
             const FlatState fs = readFlatState(space, s);
             bool finite = true;
-            for (unsigned int m = 0; m < order_; ++m)
+            for (unsigned int m = 0; m < settings_.order; ++m)
                 finite = finite && fs.d[m].allFinite();
-            if (finite && si_->satisfiesBounds(s) && si_->isValid(s) && startWithinLimits(fs))
+            if (finite && si_->satisfiesBounds(s) && si_->isValid(s) && checks.startWithinLimits(fs))
             {
-                startState = s;
-                break;
+                index = i;
+                return fs;
             }
             OMPL_WARN("%s: skipping a start state that is out of bounds, invalid, not finite or beyond the limits",
                       getName().c_str());
         }
-        if (startState == nullptr)
-        {
-            OMPL_ERROR("%s: no valid start state", getName().c_str());
-            return ob::PlannerStatus::INVALID_START;
-        }
+        OMPL_ERROR("%s: no valid start state", getName().c_str());
+        return std::nullopt;
+    }
 
+    bool LatticePlanner::sameProblem() const
+    {
+        // the problem of the last search: the same definition, start state and goal (its state and
+        // threshold unchanged), and no start state added since
+        if (!last_ || lastProblem_.pdef != pdef_.get() || lastProblem_.goal != pdef_->getGoal().get() ||
+            pdef_->getStartStateCount() != lastProblem_.starts)
+            return false;
+        const FlatState start =
+            readFlatState(si_->getStateSpace().get(), pdef_->getStartState(lastProblem_.startIndex));
+        for (unsigned int m = 0; m < settings_.order; ++m)
+            if (start.d[m] != last_->startState().d[m])
+                return false;  // the start states were replaced
+        if (const auto *gs = dynamic_cast<const ob::GoalState *>(pdef_->getGoal().get()))
+        {
+            const FlatState g = readFlatState(si_->getStateSpace().get(), gs->getState());
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                if (g.d[m] != last_->goal().state.d[m])
+                    return false;
+            if (gs->getThreshold() != last_->goal().radius)
+                return false;
+        }
+        return true;
+    }
+
+    std::unique_ptr<detail::LatticeSearch> LatticePlanner::makeSearch(const detail::SearchGoal &goal) const
+    {
         // the heuristic's duration bound: per-axis speed and acceleration limits that hold along
         // every primitive (the limits, and the input's bound for the derivative it sets)
+        const unsigned int order = settings_.order;
+        const auto &limits = settings_.limits;
         const Vec3 inputBound(getUMax(), getUMax(), getUMaxZ());
-        const Vec3 speedBound = order_ == 1 ? Vec3(inputBound.cwiseMin(limits_[1])) : Vec3(Vec3::Constant(limits_[1]));
+        const Vec3 speedBound = order == 1 ? Vec3(inputBound.cwiseMin(limits[1])) : Vec3(Vec3::Constant(limits[1]));
         const Vec3 accelerationBound =
-            order_ == 2 ? Vec3(inputBound.cwiseMin(limits_[2])) : Vec3(Vec3::Constant(limits_[2]));
-        auto search = std::make_unique<Search>(si_, ControlSet(dim_, getUMax(), uSamples_, getUMaxZ()),
-                                               Lqmt(order_, rho_, speedBound, accelerationBound));
-        search->region = region;
-        if (const auto *gs = dynamic_cast<const ob::GoalState *>(goal))
+            order == 2 ? Vec3(inputBound.cwiseMin(limits[2])) : Vec3(Vec3::Constant(limits[2]));
+        return std::make_unique<detail::LatticeSearch>(
+            settings_, si_, dim_, ControlSet(dim_, getUMax(), settings_.uSamples, getUMaxZ()),
+            Lqmt(order, settings_.rho, speedBound, accelerationBound), goal, *progress_);
+    }
+
+    ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
+    {
+        checkValidity();
+        if (sameProblem())
         {
-            const ob::State *g = gs->getState();
-            search->goal = readFlatState(space, g);
-            search->hasGoalState = true;
-            search->goalSubclass = typeid(*gs) != typeid(ob::GoalState);
-            search->radius = gs->getThreshold();
-            bool finite = true;
-            for (unsigned int m = 0; m < order_; ++m)
-                finite = finite && search->goal.d[m].allFinite();
-            if (!finite || !si_->satisfiesBounds(g) || !si_->isValid(g))
-            {
-                OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
-                return ob::PlannerStatus::INVALID_GOAL;
-            }
+            if (solved_)
+                return finish(*last_, last_->found(), true);  // the solution already found
+            return report(last_->run(ptc));                   // the search goes on where it stopped
         }
-
-        const FlatState start = readFlatState(space, startState);
-        // freed however solve() ends (misuse found below throws)
-        const std::unique_ptr<ob::State, std::function<void(ob::State *)>> scratchOwner(
-            si_->allocState(), [si = si_](ob::State *st) { si->freeState(st); });
-        ob::State *scratch = scratchOwner.get();
-        auto goalDistance = [&](const FlatState &s)
-        {
-            if (search->hasGoalState)
-            {
-                const Vec3 d = s.p() - search->goal.p();
-                return goalPerAxis_ ? d.cwiseAbs().maxCoeff() : d.norm();
-            }
-            writeFlatState(space, s, scratch);
-            return region->distanceGoal(scratch);
-        };
-        auto isGoal = [&](const FlatState &s)
-        {
-            if (!search->hasGoalState)
-            {
-                writeFlatState(space, s, scratch);
-                return region->isSatisfied(scratch);
-            }
-            if (goalDistance(s) > search->radius)
-                return false;
-            if (order_ >= 2 && (s.v() - search->goal.v()).norm() > goalVelocityTolerance_)
-                return false;
-            if (order_ >= 3 && (s.a() - search->goal.a()).norm() > goalAccelerationTolerance_)
-                return false;
-            if (!search->goalSubclass)
-                return true;
-            // a GoalState subclass (e.g. FlatGoalRegion) has its own test too: both must hold, so
-            // the goal set only shrinks and the heuristic to the ball stays admissible
-            writeFlatState(space, s, scratch);
-            return region->isSatisfied(scratch);
-        };
-        priorExpansions_ = 0;
-        if (hierarchical_ && search->hasGoalState)
-            search->prior = priorFor(start, search->goal, search->radius, ptc);
-        // rho times the least duration to the goal's box (the ball lies in its box): a lower bound
-        // on the plain heuristic below, and far cheaper to compute
-        // With the geodesic bound, also the hop field's path length at the largest speed along a
-        // primitive on any axis (the limits hold to kLimitSlack): either is a least duration.
-        const detail::HopField *hops = geodesicBound_ && epsilon_ > 0.0 && search->hasGoalState
-                                           ? hopFieldFor(search->goal, search->radius)
-                                           : nullptr;
-        double hopSpeed = 0.0;
-        for (unsigned int a = 0; a < dim_; ++a)
-            hopSpeed = std::max(hopSpeed, speedBound[a] * (1.0 + kLimitSlack));
-        auto leastTime = [&](const FlatState &s)
-        {
-            const double t = search->lqmt.timeToBox(s, search->goal.p(), search->radius, goalPerAxis_ ? dim_ : 3);
-            return hops != nullptr ? std::max(t, hops->lowerBound(s.p()) / hopSpeed) : t;
-        };
-        // the plain heuristic, given the least duration to the box of s
-        auto plainHeuristic = [&](const FlatState &s, double tMin)
-        {
-            if (std::isinf(tMin))
-                return tMin;  // no valid path reaches the goal from here (the geodesic bound)
-            const double quick = rho_ * tMin;
-            // admissible LQMT bound to the goal ball or box, target derivatives free; never below
-            // the quick bound (the relaxed effort may be negative)
-            if (goalPerAxis_)
-                return std::max(quick, search->lqmt.costToBox(s, search->goal.p(), search->radius, dim_, tMin));
-            return std::max(quick, search->lqmt.costToBall(s, search->goal.p(), search->radius, tMin));
-        };
-        auto heuristic = [&](const FlatState &s, double t)
-        {
-            if (!search->hasGoalState || epsilon_ == 0.0)
-                return 0.0;
-            if (search->prior && t < search->prior->duration())
-            {
-                // RA-L 2018 eq. 23-25: LQMT to the prior's state at t (its continuous derivatives
-                // fixed), plus the prior's remaining time cost
-                return search->lqmt.cost(s, search->prior->evaluate(t), order_ - 2) +
-                       rho_ * (search->prior->duration() - t);
-            }
-            return plainHeuristic(s, leastTime(s));
-        };
-
-        // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
-        const Vec3 du = search->U.step();
-        std::array<Vec3, kMaxOrder> spacing;
-        double fact = 1.0;
-        for (unsigned int m = order_; m-- > 0;)
-        {
-            fact *= static_cast<double>(order_ - m);
-            spacing[m] = du * std::pow(tau_, order_ - m) / fact;
-        }
-        Key startKey{};
-        for (unsigned int m = 1; m < order_; ++m)
-            for (unsigned int a = 0; a < dim_; ++a)
-            {
-                const double x = start.d[m][a] / spacing[m][a];
-                if (std::abs(x - std::round(x)) > kOnLatticeTolerance * std::max(1.0, std::abs(x)))
-                    search->anchored = false;
-                else
-                    startKey[m * 3 + a] = std::llround(x);
-            }
-        if (!search->anchored)
-            startKey.fill(0);
-        // A child's key is the parent's carried forward (I_m -> sum_{j=m}^{k-1} C(k-m, j-m) I_j per
-        // axis, once per expansion) plus an offset of its input alone: z on every derivative, 1 on
-        // the step count when not anchored. The hash's sum is linear, so the offset's share of it
-        // is computed here once per input too.
-        const std::size_t inputs = search->U.size();
-        std::vector<double> inputCosts(inputs);
-        for (std::size_t c = 0; c < inputs; ++c)
-            inputCosts[c] = primitiveCost(search->U[c]);
-        std::vector<Key> childOffsets(inputs, Key{});
-        std::vector<std::uint64_t> childOffsetHashes(inputs);
-        long long maxOffset = 0;
-        for (std::size_t c = 0; c < inputs; ++c)
-        {
-            const Eigen::Vector3i &z = search->U.gridCoordinates(c);
-            for (unsigned int m = 0; m < order_; ++m)
-                for (unsigned int a = 0; a < dim_; ++a)
-                {
-                    childOffsets[c][m * 3 + a] = z[static_cast<int>(a)];
-                    maxOffset = std::max(maxOffset, std::llabs(z[static_cast<int>(a)]));
-                }
-            childOffsets[c][kKeySize - 1] = search->anchored ? 0 : 1;
-            childOffsetHashes[c] = detail::hashDelta(childOffsets[c].data(), kKeySize);
-        }
-
-        // The children's shape of a state (null when the search is not anchored or the cache is full).
-        auto shapeOf = [&](const Key &key, const FlatState &s) -> int
-        {
-            if (!search->anchored)
-                return -1;
-            Key shapeKey = key;
-            for (unsigned int a = 0; a < 3; ++a)
-                shapeKey[a] = 0;  // the position's coordinates (the step count is 0 when anchored)
-            const auto it = search->shapes.find(shapeKey);
-            if (it != search->shapes.end())
-                return static_cast<int>(it->second);
-            if ((search->shapeChildren.size() + search->U.size()) * sizeof(Search::ShapeChild) > kMaxShapeCacheBytes)
-                return -1;
-            FlatState origin = s;
-            origin.p().setZero();
-            const std::size_t first = search->shapeChildren.size();
-            for (std::size_t c = 0; c < search->U.size(); ++c)
-            {
-                const Primitive q(origin, search->U[c], tau_, order_, dim_);
-                Search::ShapeChild child{withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
-                Vec3 lo, hi;
-                q.range(0, lo, hi);
-                for (unsigned int a = 0; a < 3; ++a)
-                {
-                    child.lo[a] = static_cast<float>(lo[a]);
-                    if (static_cast<double>(child.lo[a]) > lo[a])
-                        child.lo[a] = std::nextafter(child.lo[a], -std::numeric_limits<float>::infinity());
-                    child.hi[a] = static_cast<float>(hi[a]);
-                    if (static_cast<double>(child.hi[a]) < hi[a])
-                        child.hi[a] = std::nextafter(child.hi[a], std::numeric_limits<float>::infinity());
-                }
-                search->shapeChildren.push_back(child);
-            }
-            search->shapes.emplace(shapeKey, first);
-            return static_cast<int>(first);
-        };
-
-        // A candidate's check: translated through its shape's token when the checker has one (the
-        // shape's work done once per search, not once per candidate), else the primitive in full.
-        auto candidateValid = [&](const Search::Node &parent, int control, bool inside) -> Verdict
-        {
-            const std::size_t c = static_cast<std::size_t>(control);
-            if (inside && wholeChecker_ != nullptr)
-            {
-                Search::ShapeChild &child = search->shapeChildren[static_cast<std::size_t>(parent.shape) + c];
-                if (!child.tokenAsked)
-                {
-                    child.tokenAsked = true;
-                    child.token = wholeChecker_->shapeToken(Primitive(parent.s, search->U[c], tau_, order_, dim_));
-                }
-                if (child.token != nullptr)
-                    if (const std::optional<bool> answer = wholeChecker_->isTranslatedValid(child.token, parent.s.p()))
-                        return *answer ? Verdict::Valid : Verdict::Collides;
-            }
-            return primitiveValid(Primitive(parent.s, search->U[c], tau_, order_, dim_), scratch, inside);
-        };
-
-        // A* expands each state once only when the heuristic is consistent. The LQMT bounds are
-        // admissible but, each choosing its relaxation per state, not always consistent (on a
-        // per-axis goal of EpsilonOneMatchesDijkstraWithGoalRegions A* that never re-opens returns
-        // 34 against Dijkstra's 33), so at epsilon <= 1
-        // without a prior a cheaper path to an expanded state re-opens it: the plan is then the
-        // lattice optimum. (Inflated or prior-guided searches claim no optimality: no re-opening.)
-        const bool reopen = epsilon_ <= 1.0 && !search->prior;
-        // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
-        // quick bound, and its heuristic is computed when it first reaches the top (then it is
-        // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
-        // would with the heuristic computed at once, but the states never reached (on the corridor
-        // more than half) cost only the quick bound.
-        const bool lazy = search->hasGoalState && epsilon_ > 0.0;
-        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
-        // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
-        // state from the cache; its collision check runs when the candidate reaches the top. A
-        // state is expanded through its cheapest candidate that passes, so the expansions are those
-        // of checking every child at once (up to ties), but the children never reached are never
-        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop requires fewer than two checks
-        // per expansion; checking each child when made takes about twice as many). A state's g is
-        // that of its best checked path. (Dijkstra reaches nearly every state it makes: there lazy
-        // edges would only queue more and cost more than checking children when made, so they are
-        // off at epsilon 0.)
-        const bool lazyEdges = !search->prior && epsilon_ > 0.0;
-        struct Entry
-        {
-            double f;
-            double g;  // the candidate's cost to come
-            int node;
-            int control;
-            /// an unchecked candidate's parent, or a checked entry's version of the node when queued
-            unsigned int link;
-            bool candidate;
-            bool exactKey;  // f holds the heuristic, not only its quick bound
-            bool inside;    // the candidate's cached box lies within the position bounds
-        };
-        static_assert(sizeof(Entry) == 32, "one open-list entry in 32 bytes");
-        struct EntryLess
-        {
-            bool operator()(const Entry &a, const Entry &b) const
-            {
-                return a.f < b.f || (a.f == b.f && a.node < b.node);
-            }
-        };
-        // (reserved up front: growing it from empty copies the entries repeatedly)
-        detail::OpenList<Entry, EntryLess> open(kReservedOpenEntries);
-        auto queue = [&](int id)
-        {
-            auto &n = search->nodes[static_cast<std::size_t>(id)];
-            open.push({n.g + epsilon_ * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
-        };
-        // a new state (not queued): its heuristic at once, or only the quick bound (see `lazy`)
-        auto addNode =
-            [&](const FlatState &e, const Key &key, std::uint64_t hash, double g, int parent, int control, double t)
-        {
-            const bool quick = lazy && !search->prior;
-            const double tMin = quick ? leastTime(e) : 0.0;
-            const int id = static_cast<int>(search->nodes.size());
-            search->nodes.emplace_back(e, key, g, quick ? rho_ * tMin : heuristic(e, t), parent, control, t, !quick,
-                                       tMin);
-            search->index.insert(hash, id);
-            return id;
-        };
-        search->nodes.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
-        search->index.reserve(std::min<std::size_t>(maxStates_, kReservedStates));
-        queue(addNode(start, startKey, detail::hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
-        search->closestDistance = goalDistance(start);
-        expansions_ = 0;
+        // a new problem: planned from the start states added since the last search, if any, else
+        // from the one it planned from (any start state, for another problem definition)
+        const bool samePdef = last_ && lastProblem_.pdef == pdef_.get();
+        const unsigned int firstStart = !samePdef                                           ? 0
+                                        : pdef_->getStartStateCount() > lastProblem_.starts ? lastProblem_.starts
+                                                                                            : lastProblem_.startIndex;
+        last_.reset();
+        solved_ = false;
         exhausted_ = false;
-        for (auto &p : pruned_)
-            p = 0;
-        states_ = 1;
-        bool full = false;  // max_states reached
-
-        int found = -1;
-        bool stopped = false;
-        unsigned long long closestAt = 0;  // the expansion that found the state closest to the goal
-        while (!open.empty())
+        progress_->reset();
+        priorExpansions_ = 0;
+        bool goalValid = false;
+        const std::optional<detail::SearchGoal> goal = readGoal(goalValid);
+        if (!goal)
+            return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+        auto search = makeSearch(*goal);
+        unsigned int startIndex = 0;
+        const std::optional<FlatState> start = firstValidStart(search->checks(), firstStart, startIndex);
+        if (!start)
+            return ob::PlannerStatus::INVALID_START;
+        if (!goalValid)
         {
-            if (ptc() || expansions_ >= maxExpansions_)
-            {
-                stopped = true;
-                break;
-            }
-            if (search->prior && hierarchicalPatience_ > 0.0 &&
-                static_cast<double>(expansions_.load() - closestAt) >=
-                    std::max(kMinGuidedExpansions,
-                             hierarchicalPatience_ * static_cast<double>(priorExpansions_.load())))
-            {
-                // The guided search has come no closer to the goal for too long: drop the prior,
-                // keep the graph, and go on with the plain heuristic (every open state re-queued).
-                OMPL_INFORM(
-                    "%s: no state closer to the goal in the last %llu expansions guided by the prior: going on "
-                    "with the plain heuristic",
-                    getName().c_str(), expansions_.load() - closestAt);
-                search->prior.reset();
-                open.clear();
-                for (std::size_t i = 0; i < search->nodes.size(); ++i)
-                {
-                    auto &n = search->nodes[i];
-                    if (n.closed)
-                        continue;
-                    n.h = heuristic(n.s, n.t);
-                    n.exact = true;
-                    queue(static_cast<int>(i));
-                }
-                continue;
-            }
-            Entry top = open.top();
-            if (std::isinf(top.f))
-            {
-                open.clear();  // every open state has an infinite bound: none leads to the goal
-                break;
-            }
-            open.pop();
-            const int current = top.node;
-            auto &node = search->nodes[static_cast<std::size_t>(current)];
-            const bool candidate = top.candidate;
-            if (candidate ? top.g >= node.g || (node.closed && !reopen) : node.closed || top.link != node.version)
-                continue;  // a path as cheap is checked, the state is expanded, or it was queued again since
-            if (candidate)
-            {
-                // checked first: a candidate that fails costs no heuristic
-                const int parentId = static_cast<int>(top.link);
-                const auto &parent = search->nodes[static_cast<std::size_t>(parentId)];
-                if (const Verdict v = candidateValid(parent, top.control, top.inside); v != Verdict::Valid)
-                {
-                    ++search->pruned[static_cast<std::size_t>(v)];
-                    continue;
-                }
-                node.g = top.g;
-                node.parent = parentId;
-                node.control = top.control;
-                node.t = parent.t + tau_;
-                node.closed = false;  // (re-opened, when it was expanded: see `reopen`)
-                ++node.version;       // its older checked entries are stale
-            }
-            if (!top.exactKey)
-            {
-                if (!node.exact)
-                {
-                    node.h = plainHeuristic(node.s, node.tMin);  // (only states made without a prior wait)
-                    node.exact = true;
-                }
-                if (node.h > rho_ * node.tMin)
-                {
-                    queue(current);  // (a candidate that passed is now the node's checked entry)
-                    continue;
-                }
-            }
-            node.closed = true;
-            const FlatState s = search->nodes[current].s;
-            if (isGoal(s))
-            {
-                found = current;
-                break;
-            }
-            ++expansions_;
-            const double dist = goalDistance(s);
-            if (dist < search->closestDistance)
-            {
-                search->closestDistance = dist;
-                search->closest = current;
-                closestAt = expansions_.load();
-            }
-            const Key key = search->nodes[current].key;
-            const double g = search->nodes[current].g;
-            // its shape: through the link from its parent's shape once that link is known (a
-            // state's derivatives are its parent's moved by its input), else looked up by key
-            const int parentId = search->nodes[current].parent;
-            const int parentShape = parentId >= 0 ? search->nodes[static_cast<std::size_t>(parentId)].shape : -1;
-            const std::size_t link =
-                parentShape >= 0 ? static_cast<std::size_t>(parentShape + search->nodes[current].control) : 0;
-            int shapeIndex = parentShape >= 0 ? search->shapeChildren[link].next : kShapeUnknown;
-            if (shapeIndex == kShapeUnknown)
-            {
-                shapeIndex = shapeOf(key, s);
-                if (parentShape >= 0)
-                    search->shapeChildren[link].next = shapeIndex;  // (shapeOf may have moved the vector)
-            }
-            search->nodes[current].shape = shapeIndex;
-            const Search::ShapeChild *shape =
-                shapeIndex < 0 ? nullptr : &search->shapeChildren[static_cast<std::size_t>(shapeIndex)];
-            // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
-            Key carried{};
-            long long maxCarried = 0;
-            for (unsigned int m = 0; m < order_; ++m)
-                for (unsigned int a = 0; a < dim_; ++a)
-                {
-                    long long v = 0;
-                    for (unsigned int j = m; j < order_; ++j)
-                        v += kBinomial[order_ - m][j - m] * key[j * 3 + a];
-                    carried[m * 3 + a] = v;
-                    maxCarried = std::max(maxCarried, std::llabs(v));
-                }
-            carried[kKeySize - 1] = key[kKeySize - 1];
-            const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset;
-            const std::uint64_t carriedHash = detail::hashSum(carried.data(), kKeySize);
-            // a cached box from here lies within the bounds when it lies within these (the slack
-            // covers the rounding of p + box against the box at p, and of these differences)
-            Vec3 boxLow, boxHigh;
-            for (unsigned int a = 0; a < dim_; ++a)
-            {
-                const double scale = 1.0 + std::abs(s.p()[a]);
-                boxLow[a] = positionLow_[a] - s.p()[a] + kShapeBoxSlack * (scale + std::abs(positionLow_[a]));
-                boxHigh[a] = positionHigh_[a] - s.p()[a] - kShapeBoxSlack * (scale + std::abs(positionHigh_[a]));
-            }
-            for (std::size_t c = 0; c < inputs; ++c)
-            {
-                if (c % kTerminationStride == 0 && c > 0 && ptc())
-                {
-                    stopped = true;
-                    break;
-                }
-                if (shape != nullptr && !shape[c].withinLimits)
-                {
-                    ++search->pruned[static_cast<std::size_t>(Verdict::BeyondLimits)];
-                    continue;
-                }
-                Key next;
-                for (std::size_t i = 0; i < kKeySize; ++i)
-                    next[i] = carried[i] + childOffsets[c][i];
-                if (mayOverflow && std::any_of(next.begin(), next.end() - 1,
-                                               [](long long v) { return std::llabs(v) > kMaxCoordinate; }))
-                    continue;
-                const std::uint64_t nextHash = detail::hashMix(carriedHash + childOffsetHashes[c]);
-                const int known = search->find(next, nextHash);
-                const double cost = inputCosts[c];
-                if (known >= 0 && ((search->nodes[known].closed && !reopen) || search->nodes[known].g <= g + cost))
-                    continue;
-                bool inside = shape != nullptr;  // the cached box lies within the bounds
-                for (unsigned int a = 0; inside && a < dim_; ++a)
-                    inside = static_cast<double>(shape[c].lo[a]) >= boxLow[a] &&
-                             static_cast<double>(shape[c].hi[a]) <= boxHigh[a];
-                if (shape != nullptr && lazyEdges)
-                {
-                    int id = known;
-                    if (id < 0)
-                    {
-                        if (search->nodes.size() >= maxStates_)
-                        {
-                            stopped = full = true;
-                            break;
-                        }
-                        FlatState e = shape[c].end;
-                        e.p() += s.p();
-                        id = addNode(e, next, nextHash, std::numeric_limits<double>::infinity(), -1, -1,
-                                     search->nodes[current].t + tau_);
-                    }
-                    const auto &n = search->nodes[static_cast<std::size_t>(id)];
-                    open.push({g + cost + epsilon_ * n.h, g + cost, id, static_cast<int>(c),
-                               static_cast<unsigned int>(current), true, n.exact, inside});
-                    continue;
-                }
-                const Primitive p(s, search->U[c], tau_, order_, dim_);
-                if (shape == nullptr && !withinLimits(p))
-                {
-                    ++search->pruned[static_cast<std::size_t>(Verdict::BeyondLimits)];
-                    continue;
-                }
-                if (const Verdict v = primitiveValid(p, scratch, inside); v != Verdict::Valid)
-                {
-                    ++search->pruned[static_cast<std::size_t>(v)];
-                    continue;
-                }
-                if (known >= 0)
-                {
-                    auto &n = search->nodes[known];
-                    n.g = g + cost;
-                    n.parent = current;
-                    n.control = static_cast<int>(c);
-                    n.t = search->nodes[current].t + tau_;
-                    n.closed = false;  // (re-opened, when it was expanded: see `reopen`)
-                    if (search->prior)
-                    {
-                        n.h = heuristic(n.s, n.t);  // it depends on the time
-                        n.exact = true;
-                    }
-                    queue(known);
-                }
-                else
-                {
-                    if (search->nodes.size() >= maxStates_)
-                    {
-                        stopped = full = true;
-                        break;
-                    }
-                    queue(addNode(p.end(), next, nextHash, g + cost, current, static_cast<int>(c),
-                                  search->nodes[current].t + tau_));
-                }
-            }
-            openStates_ = open.size();
-            states_ = search->nodes.size();
-            for (std::size_t v = 1; v < pruned_.size(); ++v)
-                pruned_[v] = search->pruned[v];
-            if (stopped)
-                break;
+            OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
+            return ob::PlannerStatus::INVALID_GOAL;
         }
-        if (full)
-            OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), maxStates_);
-
-        ob::PlannerStatus status;
-        if (found >= 0)
-        {
-            search->closest = found;
-            search->closestDistance = 0.0;
-            status = finish(*search, found, true);
-            solved_ = true;
-            OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)", getName().c_str(),
-                        search->nodes[found].g, expansions_.load(), search->nodes.size());
-        }
-        else if (!stopped)
-        {
-            exhausted_ = true;
-            for (std::size_t v = 1; v < pruned_.size(); ++v)
-                pruned_[v] = search->pruned[v];
-            OMPL_WARN(
-                "%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
-                "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
-                getName().c_str(), expansions_.load(), prunedBeyondLimits(), prunedOutOfBounds(), prunedInCollision());
-            status = ob::PlannerStatus::ABORT;
-        }
-        else if (search->closest > 0)
-        {
-            status = finish(*search, search->closest, false);
-            OMPL_INFORM("%s: stopped after %llu expansions; approximate solution %g from the goal", getName().c_str(),
-                        expansions_.load(), search->closestDistance);
-        }
-        else
-            status = ob::PlannerStatus::TIMEOUT;
+        if (settings_.hierarchical && goal->hasGoalState)
+            search->setPrior(priorFor(search->checks(), *start, goal->state, goal->radius, ptc),
+                             priorExpansions_.load());
+        if (settings_.geodesicBound && settings_.epsilon > 0.0 && goal->hasGoalState)
+            search->setHopField(hopFieldFor(search->checks(), goal->state, goal->radius));
+        search->start(*start);
         last_ = std::move(search);
-        return status;
+        lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
+        return report(last_->run(ptc));
+    }
+
+    ob::PlannerStatus LatticePlanner::report(detail::SearchOutcome outcome)
+    {
+        using Outcome = detail::SearchOutcome;
+        const detail::LatticeSearch &search = *last_;
+        switch (outcome)
+        {
+            case Outcome::Found:
+                solved_ = true;
+                OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)", getName().c_str(),
+                            search.nodes()[static_cast<std::size_t>(search.found())].g, expansions(),
+                            search.nodes().size());
+                return finish(search, search.found(), true);
+            case Outcome::Exhausted:
+                exhausted_ = true;
+                OMPL_WARN(
+                    "%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
+                    "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
+                    getName().c_str(), expansions(), prunedBeyondLimits(), prunedOutOfBounds(), prunedInCollision());
+                return ob::PlannerStatus::ABORT;
+            case Outcome::Full:
+                OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), settings_.maxStates);
+                break;
+            case Outcome::Stopped:
+                break;
+        }
+        if (search.closest() <= 0)
+            return ob::PlannerStatus::TIMEOUT;
+        OMPL_INFORM("%s: stopped after %llu expansions; approximate solution %g from the goal", getName().c_str(),
+                    expansions(), search.closestDistance());
+        return finish(search, search.closest(), false);
     }
 
     void LatticePlanner::getPlannerData(ob::PlannerData &data) const
@@ -1493,22 +931,16 @@ namespace flatlattice
         ob::Planner::getPlannerData(data);
         if (!last_)
             return;
-        const ob::StateSpace *space = si_->getStateSpace().get();
-        // PlannerData keeps pointers to the states: they live until clear().
-        auto &states = last_->omplStates;
-        for (std::size_t i = states.size(); i < last_->nodes.size(); ++i)
-        {
-            ob::State *s = si_->allocState();
-            writeFlatState(space, last_->nodes[i].s, s);
-            states.push_back(s);
-        }
+        const auto &states = last_->omplStates();
+        const auto &nodes = last_->nodes();
         data.addStartVertex(ob::PlannerDataVertex(states[0]));
-        for (std::size_t i = 1; i < last_->nodes.size(); ++i)
+        for (std::size_t i = 1; i < nodes.size(); ++i)
         {
-            const auto &n = last_->nodes[i];
+            const auto &n = nodes[i];
             if (n.parent < 0)
                 continue;
-            const double cost = primitiveCost(last_->U[static_cast<std::size_t>(n.control)]);
+            const Vec3 &u = last_->inputs()[static_cast<std::size_t>(n.control)];
+            const double cost = (u.squaredNorm() + settings_.rho) * settings_.tau;
             data.addEdge(ob::PlannerDataVertex(states[static_cast<std::size_t>(n.parent)]),
                          ob::PlannerDataVertex(states[i]), ob::PlannerDataEdge(), ob::Cost(cost));
         }

@@ -374,11 +374,11 @@ TEST(FlightLimits, PlannerParametersAndMisuse)
     EXPECT_FALSE(planner.params().setParam("tilt_max", "wide"));
     EXPECT_FALSE(planner.params().setParam("tilt_max", "200"));
     EXPECT_EQ(planner.getTiltMax(), 45.0);
-    EXPECT_THROW(planner.setTiltMax(0.0), std::invalid_argument);
-    EXPECT_THROW(planner.setTiltMax(181.0), std::invalid_argument);
-    EXPECT_THROW(planner.setThrustMin(-1.0), std::invalid_argument);
-    EXPECT_THROW(planner.setThrustMax(std::nan("")), std::invalid_argument);
-    EXPECT_THROW(planner.setBodyRateMax(0.0), std::invalid_argument);
+    EXPECT_THROW(planner.setTiltMax(0.0), ompl::Exception);
+    EXPECT_THROW(planner.setTiltMax(181.0), ompl::Exception);
+    EXPECT_THROW(planner.setThrustMin(-1.0), ompl::Exception);
+    EXPECT_THROW(planner.setThrustMax(std::nan("")), ompl::Exception);
+    EXPECT_THROW(planner.setBodyRateMax(0.0), ompl::Exception);
     // body rates need jerk: order 2 is refused at setup, naming the parameter
     planner.setBodyRateMax(3.0);
     EXPECT_NE(setupMessage(planner).find("body_rate_max"), std::string::npos);

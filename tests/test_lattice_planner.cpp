@@ -14,6 +14,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/Exception.h>
 
 #include <cmath>
 #include <cstdio>
@@ -395,9 +396,9 @@ TEST(LatticePlanner, PerAxisGoalNormIsTheAuthorsTest)
     EXPECT_LE(costs[1], costs[0]);
     auto si = std::make_shared<ob::SpaceInformation>(space);
     LatticePlanner planner(si);
-    EXPECT_THROW(planner.setGoalPositionNorm(1), std::invalid_argument);
-    EXPECT_THROW(planner.setGoalAccelerationTolerance(-1.0), std::invalid_argument);
-    EXPECT_THROW(planner.setGoalAccelerationTolerance(std::nan("")), std::invalid_argument);
+    EXPECT_THROW(planner.setGoalPositionNorm(1), ompl::Exception);
+    EXPECT_THROW(planner.setGoalAccelerationTolerance(-1.0), ompl::Exception);
+    EXPECT_THROW(planner.setGoalAccelerationTolerance(std::nan("")), ompl::Exception);
 }
 
 // Hierarchical planning (RA-L 2018, section V): the order-2 plan guides the order-3 search.
@@ -560,7 +561,7 @@ TEST(LatticePlanner, HierarchicalPatienceDropsAMisleadingPrior)
                 expansions[0]);
 
     auto planner = jerkPillarPlanner();
-    EXPECT_THROW(planner->setHierarchicalPatience(-1.0), std::invalid_argument);
+    EXPECT_THROW(planner->setHierarchicalPatience(-1.0), ompl::Exception);
     EXPECT_EQ(planner->getHierarchicalPatience(), 0.0);  // off by default
     planner->params().setParam("hierarchical_patience", "5");
     EXPECT_EQ(planner->getHierarchicalPatience(), 5.0);
@@ -1194,16 +1195,16 @@ TEST(LatticePlanner, BadInputGetsTheRightStatus)
     so->setBounds(0, 1);
     EXPECT_THROW(LatticePlanner(std::make_shared<ob::SpaceInformation>(so)), ompl::Exception);
     LatticePlanner p(si);
-    EXPECT_THROW(p.setTau(0.0), std::invalid_argument);
-    EXPECT_THROW(p.setTau(nan), std::invalid_argument);
-    EXPECT_THROW(p.setEpsilon(0.5), std::invalid_argument);
-    EXPECT_THROW(p.setUMax(-1.0), std::invalid_argument);
-    EXPECT_THROW(p.setUSamples(0), std::invalid_argument);
-    EXPECT_THROW(p.setUSamples(51), std::invalid_argument);  // 103^3 inputs: refused
-    EXPECT_THROW(p.setVMax(0.0), std::invalid_argument);
-    EXPECT_THROW(p.setLimitNorm(1), std::invalid_argument);
-    EXPECT_THROW(p.setOrder(3), std::invalid_argument);
-    EXPECT_THROW(p.setMaxExpansions(0), std::invalid_argument);
+    EXPECT_THROW(p.setTau(0.0), ompl::Exception);
+    EXPECT_THROW(p.setTau(nan), ompl::Exception);
+    EXPECT_THROW(p.setEpsilon(0.5), ompl::Exception);
+    EXPECT_THROW(p.setUMax(-1.0), ompl::Exception);
+    EXPECT_THROW(p.setUSamples(0), ompl::Exception);
+    EXPECT_THROW(p.setUSamples(51), ompl::Exception);  // 103^3 inputs: refused
+    EXPECT_THROW(p.setVMax(0.0), ompl::Exception);
+    EXPECT_THROW(p.setLimitNorm(1), ompl::Exception);
+    EXPECT_THROW(p.setOrder(3), ompl::Exception);
+    EXPECT_THROW(p.setMaxExpansions(0), ompl::Exception);
     // parameters by name, as a Benchmark or config file sets them
     EXPECT_TRUE(p.params().setParam("tau", "0.25"));
     EXPECT_DOUBLE_EQ(p.getTau(), 0.25);
@@ -1329,4 +1330,142 @@ TEST(LatticePlanner, SetupRefusesInputsNoPrimitiveCanUse)
         << message(control);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 0, 10), std::invalid_argument);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 5, 4), std::invalid_argument);
+}
+
+TEST(LatticePlanner, ASecondSolveContinuesAStoppedSearch)
+{
+    // uninterrupted: the reference expansions and cost
+    const auto reference = jerkPillarPlanner();
+    reference->setup();
+    ASSERT_EQ(reference->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const double cost = reference->getTrajectory()->cost(reference->getRho());
+
+    // stopped by max_expansions between two expansions, then resumed: the same search exactly
+    const auto planner = jerkPillarPlanner();
+    planner->setMaxExpansions(400);
+    planner->setup();
+    EXPECT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    EXPECT_EQ(planner->expansions(), 400u);
+    planner->setMaxExpansions(1000000);
+    ASSERT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner->expansions(), reference->expansions());
+    EXPECT_EQ(planner->getTrajectory()->cost(planner->getRho()), cost);
+
+    // stopped by the termination condition inside expansions (every 37th poll), resumed until it
+    // solves: the same plan; an interrupted state is expanded again, at most once per solve()
+    const auto interrupted = jerkPillarPlanner();
+    interrupted->setup();
+    unsigned int solves = 0;
+    ob::PlannerStatus status = ob::PlannerStatus::TIMEOUT;
+    while (status != ob::PlannerStatus::EXACT_SOLUTION && solves < 100000)
+    {
+        int polls = 0;
+        status = interrupted->solve(ob::PlannerTerminationCondition([&] { return ++polls > 37; }));
+        ++solves;
+    }
+    ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(solves, 10u);
+    EXPECT_EQ(interrupted->getTrajectory()->cost(interrupted->getRho()), cost);
+    EXPECT_GE(interrupted->expansions(), reference->expansions());
+    EXPECT_LE(interrupted->expansions(), reference->expansions() + solves);
+}
+
+TEST(LatticePlanner, PlansAgainForAStartOrGoalGivenAfterASuccess)
+{
+    auto space = makeSpace(2, 2);
+    auto [si, pdef] = discProblem(space, kPillar, Vec3(6, 0, 0), 0.5);
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.getTrajectory()->start().p(), Vec3::Zero());
+    const unsigned long long first = planner.expansions();
+    // the same problem: the same solution, no search
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.expansions(), first);
+
+    // a start state added: planned from it
+    ob::ScopedState<> s(space);
+    FlatState fs;
+    fs.p() = Vec3(0, 2, 0);
+    flatlattice::writeFlatState(space.get(), fs, s.get());
+    pdef->addStartState(s);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.getTrajectory()->start().p(), Vec3(0, 2, 0));
+    EXPECT_LE((planner.getTrajectory()->end().p() - Vec3(6, 0, 0)).norm(), 0.5);
+
+    // the goal moved (the same GoalState object): planned to the new goal
+    auto *goal = pdef->getGoal()->as<ob::GoalState>();
+    ob::ScopedState<> g(space);
+    FlatState fg;
+    fg.p() = Vec3(5, -2, 0);
+    flatlattice::writeFlatState(space.get(), fg, g.get());
+    goal->setState(g);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LE((planner.getTrajectory()->end().p() - Vec3(5, -2, 0)).norm(), 0.5);
+}
+
+TEST(LatticePlanner, EverySettingReachesThePriorSearches)
+{
+    // A value other than the default for every declared parameter; a parameter added without a
+    // value here fails the test.
+    const std::map<std::string, std::string> values{{"order", "3"},
+                                                    {"tau", "0.25"},
+                                                    {"u_max", "8"},
+                                                    {"u_max_z", "6"},
+                                                    {"u_samples", "2"},
+                                                    {"rho", "7"},
+                                                    {"epsilon", "2.5"},
+                                                    {"v_max", "3"},
+                                                    {"a_max", "5"},
+                                                    {"j_max", "20"},
+                                                    {"thrust_min", "1"},
+                                                    {"thrust_max", "30"},
+                                                    {"tilt_max", "60"},
+                                                    {"body_rate_max", "4"},
+                                                    {"limit_norm", "0"},
+                                                    {"goal_velocity_tolerance", "0.75"},
+                                                    {"goal_acceleration_tolerance", "1.5"},
+                                                    {"goal_position_norm", "0"},
+                                                    {"hierarchical", "1"},
+                                                    {"hierarchical_patience", "3"},
+                                                    {"geodesic_bound", "1"},
+                                                    {"max_expansions", "12345"},
+                                                    {"max_states", "54321"},
+                                                    {"collision_samples", "7"},
+                                                    {"path_resolution", "0.02"}};
+    // what the prior does not take: its order, its own input bounds and the flight limits
+    const std::map<std::string, std::string> lowered{{"order", "2"},      {"hierarchical", "1"},
+                                                     {"thrust_min", "0"}, {"thrust_max", "inf"},
+                                                     {"tilt_max", "inf"}, {"body_rate_max", "inf"}};
+    auto space3 = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 2.0, 4.0});
+    LatticePlanner planner(std::make_shared<ob::SpaceInformation>(space3));
+    std::map<std::string, std::string> defaults;
+    planner.params().getParams(defaults);
+    for (const auto &[name, value] : defaults)
+    {
+        ASSERT_TRUE(values.count(name)) << "no test value for the parameter " << name;
+        if (name != "order")  // (the space's)
+        {
+            EXPECT_NE(value, values.at(name)) << name << ": the test value is the default";
+        }
+        ASSERT_TRUE(planner.params().setParam(name, values.at(name))) << name;
+    }
+    std::map<std::string, std::string> params;
+    planner.params().getParams(params);
+    auto space2 = std::make_shared<FlatStateSpace>(3, 2, FlatLimits{2.0, 2.0, 4.0});
+    LatticePlanner lower(std::make_shared<ob::SpaceInformation>(space2));
+    lower.setSettings(flatlattice::lowerOrderSettings(planner.settings()));
+    std::map<std::string, std::string> lowerParams;
+    lower.params().getParams(lowerParams);
+    for (const auto &[name, value] : params)
+    {
+        if (name == "u_max" || name == "u_max_z")
+            continue;  // the lower order's defaults (its input is another derivative)
+        EXPECT_EQ(lowerParams.at(name), lowered.count(name) ? lowered.at(name) : value) << name;
+    }
+    EXPECT_FALSE(lower.settings().uMax.has_value());
+    // the chain ends at velocity control
+    EXPECT_FALSE(flatlattice::lowerOrderSettings(lower.settings()).hierarchical);
+    EXPECT_THROW(flatlattice::lowerOrderSettings(flatlattice::lowerOrderSettings(lower.settings())), ompl::Exception);
 }

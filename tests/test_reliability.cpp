@@ -10,6 +10,7 @@
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
+#include <ompl/util/Exception.h>
 #include <ompl/util/Console.h>
 
 #include <malloc.h>
@@ -132,7 +133,7 @@ TEST(Reliability, MaxStatesBoundsTheSearch)
         p->getPlannerData(data);
         EXPECT_LE(data.numVertices(), limit);
     }
-    EXPECT_THROW(problem.planner(false)->setMaxStates(0), std::invalid_argument);
+    EXPECT_THROW(problem.planner(false)->setMaxStates(0), ompl::Exception);
     auto p = problem.planner(false);
     EXPECT_TRUE(p->params().setParam("max_states", "123"));
     EXPECT_EQ(p->getMaxStates(), 123u);

@@ -13,18 +13,6 @@
 
 namespace flatlattice
 {
-    /// Dynamic limits, the bounds of the derivatives that a state of the space holds.
-    struct FlatLimits
-    {
-        double velocity = 2.0;      ///< m/s; moderate indoor flight (the authors' skir demo uses 2)
-        double acceleration = 2.0;  ///< m/s^2
-        double jerk = 10.0;         ///< m/s^3
-        /// How the limits bound velocity, acceleration and jerk: their length (Euclidean, the
-        /// default: a speed limit of 3 m/s is 3 m/s in any direction) or each axis
-        /// (LimitNorm::Infinity, the authors' setting: 3 m/s per axis is 5.2 m/s diagonally).
-        LimitNorm norm = LimitNorm::Euclidean;
-    };
-
     /// @brief Flat-output state space: dimension 2 or 3, control order k in 1..4.
     ///
     /// A state of order k holds position and its first k-1 derivatives, each a `dim`-vector, laid out

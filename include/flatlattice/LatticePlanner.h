@@ -3,10 +3,12 @@
 #pragma once
 
 #include "flatlattice/ControlSet.h"
+#include "flatlattice/LatticePlannerSettings.h"
 #include "flatlattice/Lqmt.h"
 #include "flatlattice/Trajectory.h"
 
 #include <ompl/base/Planner.h>
+#include <ompl/geometric/PathGeometric.h>
 
 #include <atomic>
 #include <limits>
@@ -20,7 +22,12 @@ namespace flatlattice
     namespace detail
     {
         class HopField;
-    }
+        class LatticeSearch;
+        class PrimitiveChecks;
+        struct SearchGoal;
+        struct SearchProgress;
+        enum class SearchOutcome : int;
+    }  // namespace detail
 
     /// @anchor LatticePlanner
     /// @brief Search-based planning over a lattice of motion primitives.
@@ -73,8 +80,17 @@ namespace flatlattice
     ///
     /// The termination condition is polled before each expansion and before every 8th successor
     /// within one, so solve() returns promptly even in the middle of an expansion with a large
-    /// control set. Calling solve() again after a success returns the same solution; clear()
-    /// forgets everything.
+    /// control set.
+    ///
+    /// Calling solve() again for the same problem continues: after a success it returns the same
+    /// solution; after a stop (termination condition, max_expansions or max_states) the search
+    /// goes on where it stopped, its open list kept (a state interrupted in the middle of its
+    /// expansion is expanded again; `expansions` counts across the calls). max_expansions,
+    /// max_states, hierarchical_patience and path_resolution may be changed in between; every
+    /// other setter starts afresh, as clear() does. A problem whose goal (object, state or
+    /// threshold) or start state has changed, or that has start states added, is planned afresh:
+    /// from the first valid start state added since the last search, else from the one that
+    /// search planned from.
     ///
     /// @par External documentation
     /// S. Liu, N. Atanasov, K. Mohta, V. Kumar, Search-based motion planning for quadrotors using
@@ -98,10 +114,10 @@ namespace flatlattice
         /// @{
         /// [order] control order; must equal the FlatStateSpace's order (1 for a RealVectorStateSpace)
         void setOrder(unsigned int order);
-        unsigned int getOrder() const { return order_; }
+        unsigned int getOrder() const { return settings_.order; }
         /// [tau] duration of every primitive, s (default 0.2, as in RA-L 2018)
         void setTau(double tau);
-        double getTau() const { return tau_; }
+        double getTau() const { return settings_.tau; }
         /// [u_max] bound of the input per axis (default: the limit of the input's derivative, at
         /// most the limit of the derivative below divided by tau, so that one step along an axis
         /// keeps it; j_max / tau for snap). At setup, an input bound beyond the limit of the
@@ -114,55 +130,55 @@ namespace flatlattice
         double getUMaxZ() const;
         /// [u_samples] n: 2n+1 input values per axis (default 1)
         void setUSamples(unsigned int n);
-        unsigned int getUSamples() const { return uSamples_; }
+        unsigned int getUSamples() const { return settings_.uSamples; }
         /// [rho] weight of time in the cost (|u|^2 + rho) tau (default 10)
         void setRho(double rho);
-        double getRho() const { return rho_; }
+        double getRho() const { return settings_.rho; }
         /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 1)
         void setEpsilon(double epsilon);
-        double getEpsilon() const { return epsilon_; }
+        double getEpsilon() const { return settings_.epsilon; }
         /// [v_max], [a_max], [j_max] dynamic limits (default: the FlatStateSpace's limits)
         void setVMax(double v);
-        double getVMax() const { return limits_[1]; }
+        double getVMax() const { return settings_.limits[1]; }
         void setAMax(double a);
-        double getAMax() const { return limits_[2]; }
+        double getAMax() const { return settings_.limits[2]; }
         void setJMax(double j);
-        double getJMax() const { return limits_[3]; }
+        double getJMax() const { return settings_.limits[3]; }
         /// [thrust_min], [thrust_max] bounds of the mass-normalised thrust |a + g e3| along every
         /// primitive and at the start, m/s^2 (exact, FlightLimits.h). thrust_min >= 0 (default 0:
         /// no lower bound); thrust_max > 0 or infinity (default infinity: unset, no upper bound).
         /// thrust_min > thrust_max is refused at setup.
         void setThrustMin(double f);
-        double getThrustMin() const { return thrustMin_; }
+        double getThrustMin() const { return settings_.thrustMin; }
         void setThrustMax(double f);
-        double getThrustMax() const { return thrustMax_; }
+        double getThrustMax() const { return settings_.thrustMax; }
         /// [tilt_max] the largest angle between the thrust and the vertical, degrees, in (0, 180],
         /// or infinity (default: unset, no bound); along every primitive and at the start (exact).
         void setTiltMax(double degrees);
-        double getTiltMax() const { return tiltMaxDeg_; }
+        double getTiltMax() const { return settings_.tiltMaxDeg; }
         /// [body_rate_max] the largest roll/pitch rate |omega_xy| = |j - (j . z_B) z_B| / |a + g e3|,
         /// rad/s, > 0, or infinity (default: unset, no bound); along every primitive (exact). Needs
         /// order >= 3 (below it the attitude jumps between primitives): refused at setup otherwise.
         /// The prior searches of hierarchical mode ignore these four limits (a heuristic only; the
         /// lower orders hold no body rate and a piecewise-constant attitude).
         void setBodyRateMax(double rate);
-        double getBodyRateMax() const { return bodyRateMax_; }
+        double getBodyRateMax() const { return settings_.bodyRateMax; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
         /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
         void setLimitNorm(int norm);
-        int getLimitNorm() const { return limitNorm_ == LimitNorm::Infinity ? 0 : 2; }
+        int getLimitNorm() const { return settings_.limitNorm == LimitNorm::Infinity ? 0 : 2; }
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
         void setGoalVelocityTolerance(double tolerance);
-        double getGoalVelocityTolerance() const { return goalVelocityTolerance_; }
+        double getGoalVelocityTolerance() const { return settings_.goalVelocityTolerance; }
         /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2, orders >= 3 (whose
         /// states hold acceleration; default: infinite, free)
         void setGoalAccelerationTolerance(double tolerance);
-        double getGoalAccelerationTolerance() const { return goalAccelerationTolerance_; }
+        double getGoalAccelerationTolerance() const { return settings_.goalAccelerationTolerance; }
         /// [goal_position_norm] how the GoalState's threshold bounds the position: 2, within that
         /// Euclidean distance (default); 0, per axis (|p_i - g_i| <= threshold, as the authors'
         /// library tests its goal)
         void setGoalPositionNorm(int norm);
-        int getGoalPositionNorm() const { return goalPerAxis_ ? 0 : 2; }
+        int getGoalPositionNorm() const { return settings_.goalPerAxis ? 0 : 2; }
         /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
         /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
         /// LQMT cost to the prior's state at t (position and the derivatives the prior holds
@@ -171,7 +187,7 @@ namespace flatlattice
         /// hold. The prior shares the termination condition; if it fails, the plain heuristic is
         /// used (logged). The goal stays the real goal region. (default false)
         void setHierarchical(bool on);
-        bool isHierarchical() const { return hierarchical_; }
+        bool isHierarchical() const { return settings_.hierarchical; }
         /// [hierarchical_patience] hierarchical mode: when the guided search has come no closer to
         /// the goal for max(1,000, patience x the priors' expansions) expansions, it drops the prior
         /// and goes on with the plain heuristic, keeping its graph (every open state re-queued;
@@ -180,7 +196,7 @@ namespace flatlattice
         /// the goal for long (around obstacles) may drop a prior it needed (measured in
         /// doc/design.md). Applies at every level of the chain. (default 0: keep the prior to the end)
         void setHierarchicalPatience(double patience);
-        double getHierarchicalPatience() const { return hierarchicalPatience_; }
+        double getHierarchicalPatience() const { return settings_.hierarchicalPatience; }
         /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
         /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
         /// order is >= 2 (velocity control has nothing to fix at the prior's states).
@@ -200,17 +216,17 @@ namespace flatlattice
         /// it saves at most 15 % of the expansions (the cost there is mostly effort, which the
         /// bound does not see; doc/design.md). (default false)
         void setGeodesicBound(bool on);
-        bool isGeodesicBound() const { return geodesicBound_; }
+        bool isGeodesicBound() const { return settings_.geodesicBound; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n);
-        unsigned int getMaxExpansions() const { return maxExpansions_; }
+        unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
         /// [max_states] states the search may hold (generated, open or closed) before it stops with
         /// an approximate solution: the bound on its memory, about 0.5 kB per state with its index
         /// and queue entries (default 10,000,000, about 5 GB). The prior searches of hierarchical
         /// mode have the same bound, each.
         void setMaxStates(unsigned int n);
-        unsigned int getMaxStates() const { return maxStates_; }
+        unsigned int getMaxStates() const { return settings_.maxStates; }
         /// Most collision_samples per primitive (a larger value is refused).
         static constexpr unsigned int kMaxCollisionSamples = 10000;
         /// Least non-zero path_resolution, seconds (a finer one is refused: the path's size).
@@ -219,95 +235,72 @@ namespace flatlattice
         /// the primitive's maximum speed and the validity-checking resolution (default 0; at most
         /// kMaxCollisionSamples)
         void setCollisionSamples(unsigned int n);
-        unsigned int getCollisionSamples() const { return collisionSamples_; }
+        unsigned int getCollisionSamples() const { return settings_.collisionSamples; }
         /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
         /// collision samples of each primitive, so PathGeometric::check() sees the checked states
         /// (default 0; otherwise at least kMinPathResolution)
         void setPathResolution(double dt);
-        double getPathResolution() const { return pathResolution_; }
+        double getPathResolution() const { return settings_.pathResolution; }
         /// @}
 
         /// Expansions of the last solve().
-        unsigned long long expansions() const { return expansions_; }
+        unsigned long long expansions() const;
         /// Successors the last solve() pruned (also the progress properties "pruned beyond limits",
         /// "pruned out of bounds", "pruned in collision"): what an exhausted search ran into. A
         /// successor is counted each time it is pruned, from every parent.
-        unsigned long long prunedBeyondLimits() const { return pruned_[1]; }
-        unsigned long long prunedOutOfBounds() const { return pruned_[2]; }
-        unsigned long long prunedInCollision() const { return pruned_[3]; }
+        unsigned long long prunedBeyondLimits() const;
+        unsigned long long prunedOutOfBounds() const;
+        unsigned long long prunedInCollision() const;
+
+        /// Every setting at once (each field checked by its setter; ompl::Exception naming the
+        /// first one out of range). Unset input bounds stay unset.
+        void setSettings(const LatticePlannerSettings &settings);
+        const LatticePlannerSettings &settings() const { return settings_; }
 
     private:
-        struct Search;
-        /// A primitive's check, and why it fails (the index of the pruned counters).
-        enum class Verdict : unsigned char
-        {
-            Valid,
-            BeyondLimits,
-            OutOfBounds,
-            Collides
-        };
-
         double defaultUMax() const;
-        void cacheSpaceInformation();
-        /// (|u|^2 + rho) tau, the same as Primitive::cost, before the primitive is built.
-        double primitiveCost(const Vec3 &u) const;
-        unsigned int samplesFor(const Primitive &p) const;
-        /// Position bounds (exactly, unless `insideBounds` says they are already known to hold), then
-        /// the checker.
-        Verdict primitiveValid(const Primitive &p, ompl::base::State *scratch, bool insideBounds = false) const;
-        bool withinLimits(const Primitive &p) const;
-        bool startWithinLimits(const FlatState &s) const;
+        /// The goal of pdef_ (none: an unrecognized type); `valid` is false when its state is out of
+        /// bounds, invalid or not finite.
+        std::optional<detail::SearchGoal> readGoal(bool &valid) const;
+        /// The first of pdef_'s start states from index `from` that is valid and within the limits,
+        /// and its index.
+        std::optional<FlatState> firstValidStart(const detail::PrimitiveChecks &checks, unsigned int from,
+                                                 unsigned int &index) const;
+        /// True when pdef_ still poses the problem of the last search.
+        bool sameProblem() const;
+        std::unique_ptr<detail::LatticeSearch> makeSearch(const detail::SearchGoal &goal) const;
         /// The geodesic bound's grid for this goal (built, or the cached one), or null without one.
-        const detail::HopField *hopFieldFor(const FlatState &goal, double radius);
-        ompl::base::PlannerStatus finish(const Search &search, int node, bool exact);
-        std::optional<Trajectory> priorFor(const FlatState &start, const FlatState &goal, double radius,
+        const detail::HopField *hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
+                                            double radius);
+        std::optional<Trajectory> priorFor(const detail::PrimitiveChecks &checks, const FlatState &start,
+                                           const FlatState &goal, double radius,
                                            const ompl::base::PlannerTerminationCondition &ptc);
-        Trajectory trajectoryTo(const Search &search, int node) const;
+        /// The planner status of a search's outcome, the solution added to pdef_.
+        ompl::base::PlannerStatus report(detail::SearchOutcome outcome);
+        ompl::base::PlannerStatus finish(const detail::LatticeSearch &search, int node, bool exact);
+        /// trajectory_ as a geometric path, dense enough for PathGeometric::check().
+        ompl::geometric::PathGeometric denseGeometricPath(const detail::PrimitiveChecks &checks) const;
 
-        unsigned int order_{1};
-        double tau_;
-        std::optional<double> uMax_, uMaxZ_;
-        unsigned int uSamples_;
-        double rho_;
-        double epsilon_;
-        std::array<double, kMaxOrder> limits_{};  // index m: limit of derivative m (0 unused)
-        LimitNorm limitNorm_{LimitNorm::Euclidean};
-        // flight limits (FlightLimits.h); the defaults leave each unset
-        double thrustMin_{0.0};
-        double thrustMax_{std::numeric_limits<double>::infinity()};
-        double tiltMaxDeg_{std::numeric_limits<double>::infinity()};
-        double bodyRateMax_{std::numeric_limits<double>::infinity()};
-        /// true when one of them is set: withinLimits then checks them
-        bool flightLimited() const;
-        double goalVelocityTolerance_;
-        double goalAccelerationTolerance_;
-        bool goalPerAxis_{false};
-        bool hierarchical_{false};
+        LatticePlannerSettings settings_;
+        unsigned int dim_{0};
         std::optional<Trajectory> givenPrior_;
-        unsigned int maxExpansions_;
-        unsigned int maxStates_;
-        double hierarchicalPatience_;
-        unsigned int collisionSamples_{0};
-        bool geodesicBound_{false};
         struct HopCache;
         std::shared_ptr<HopCache> hopCache_;  // the geodesic bound's grid, for one goal and bounds
-        double pathResolution_{0.0};
-        unsigned int dim_{0};
-        // per solve(): what the hot path needs from the SpaceInformation
-        const FlatStateSpace *flatSpace_{nullptr};
-        const PrimitiveValidityChecker *wholeChecker_{nullptr};
-        double sampleSpacing_{1.0};  ///< metres between collision samples
-        Vec3 positionLow_{Vec3::Zero()}, positionHigh_{Vec3::Zero()};
 
         std::optional<Trajectory> trajectory_;
-        std::unique_ptr<Search> last_;
+        std::unique_ptr<detail::LatticeSearch> last_;
+        /// what the last search was for (see sameProblem())
+        struct Problem
+        {
+            const ompl::base::ProblemDefinition *pdef = nullptr;
+            const ompl::base::Goal *goal = nullptr;
+            unsigned int starts = 0;      ///< start states it had
+            unsigned int startIndex = 0;  ///< the one it planned from
+        } lastProblem_;
         bool solved_{false};
-        std::atomic<unsigned long long> expansions_{0};
-        std::atomic<unsigned long long> openStates_{0};
-        std::atomic<unsigned long long> states_{0};  // states the current search holds
+        std::unique_ptr<detail::SearchProgress> progress_;
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};
-        std::array<std::atomic<unsigned long long>, 4> pruned_{};  // by Verdict (0 unused)
         std::atomic<double> bestCost_;
     };
 

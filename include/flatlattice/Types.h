@@ -52,4 +52,16 @@ namespace flatlattice
         Infinity,  ///< |x_i| <= limit for every axis (L-infinity; as in Liu et al.)
         Euclidean  ///< |x|_2 <= limit
     };
+
+    /// Dynamic limits, the bounds of the derivatives that a state of the space holds.
+    struct FlatLimits
+    {
+        double velocity = 2.0;      ///< m/s; moderate indoor flight (the authors' skir demo uses 2)
+        double acceleration = 2.0;  ///< m/s^2
+        double jerk = 10.0;         ///< m/s^3
+        /// How the limits bound velocity, acceleration and jerk: their length (Euclidean, the
+        /// default: a speed limit of 3 m/s is 3 m/s in any direction) or each axis
+        /// (LimitNorm::Infinity, the authors' setting: 3 m/s per axis is 5.2 m/s diagonally).
+        LimitNorm norm = LimitNorm::Euclidean;
+    };
 }  // namespace flatlattice

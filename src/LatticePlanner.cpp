@@ -206,6 +206,8 @@ namespace flatlattice
         LatticePlannerSettings lower = s;
         lower.order = s.order - 1;
         lower.hierarchical = lower.order >= 2;  // a chain down to velocity control
+        lower.maxExpansions = static_cast<unsigned int>(
+            std::max(1.0, std::floor(s.hierarchicalShare * static_cast<double>(s.maxExpansions))));
         lower.uMax.reset();
         lower.uMaxZ.reset();
         const LatticePlannerSettings unset;
@@ -269,6 +271,8 @@ namespace flatlattice
                              "0,1");
         declareChecked<double>(*this, "hierarchical_patience", &LatticePlanner::setHierarchicalPatience,
                                &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
+        declareChecked<double>(*this, "hierarchical_share", &LatticePlanner::setHierarchicalShare,
+                               &LatticePlanner::getHierarchicalShare, "0.01:0.01:1.0");
         declareChecked<bool>(*this, "geodesic_bound", &LatticePlanner::setGeodesicBound,
                              &LatticePlanner::isGeodesicBound, "0,1");
         declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
@@ -347,6 +351,7 @@ namespace flatlattice
         setGoalPositionNorm(settings.goalPerAxis ? 0 : 2);
         setHierarchical(settings.hierarchical);
         setHierarchicalPatience(settings.hierarchicalPatience);
+        setHierarchicalShare(settings.hierarchicalShare);
         setGeodesicBound(settings.geodesicBound);
         setMaxExpansions(settings.maxExpansions);
         setMaxStates(settings.maxStates);
@@ -485,6 +490,13 @@ namespace flatlattice
         if (std::isnan(patience) || patience < 0.0)
             checked([&] { detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience); });
         settings_.hierarchicalPatience = patience;
+    }
+    void LatticePlanner::setHierarchicalShare(double share)
+    {
+        if (!(share > 0.0 && share <= 1.0))
+            checked([&] { detail::fail("hierarchical_share", "in (0, 1]", share); });
+        settings_.hierarchicalShare = share;
+        clear();
     }
     void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
     {

@@ -439,6 +439,7 @@ TEST(LatticePlanner, HierarchicalSolvesWithinABudgetThePlainSearchExceeds)
         LatticePlanner &planner = *plannerPtr;
         planner.setMaxExpansions(1000);
         planner.setHierarchical(h == 1);
+        planner.setHierarchicalShare(1.0);  // the prior may use the whole budget too
         planner.setup();
         const auto status = planner.solve(neverTerminate());
         if (h == 0)
@@ -1429,15 +1430,17 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"goal_position_norm", "0"},
                                                     {"hierarchical", "1"},
                                                     {"hierarchical_patience", "3"},
+                                                    {"hierarchical_share", "0.5"},
                                                     {"geodesic_bound", "1"},
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},
                                                     {"collision_samples", "7"},
                                                     {"path_resolution", "0.02"}};
     // what the prior does not take: its order, its own input bounds and the flight limits
-    const std::map<std::string, std::string> lowered{{"order", "2"},      {"hierarchical", "1"},
-                                                     {"thrust_min", "0"}, {"thrust_max", "inf"},
-                                                     {"tilt_max", "inf"}, {"body_rate_max", "inf"}};
+    // (and max_expansions is its share, half of 12,345)
+    const std::map<std::string, std::string> lowered{
+        {"order", "2"},        {"hierarchical", "1"}, {"max_expansions", "6172"}, {"thrust_min", "0"},
+        {"thrust_max", "inf"}, {"tilt_max", "inf"},   {"body_rate_max", "inf"}};
     auto space3 = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 2.0, 4.0});
     LatticePlanner planner(std::make_shared<ob::SpaceInformation>(space3));
     std::map<std::string, std::string> defaults;
@@ -1468,4 +1471,36 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
     // the chain ends at velocity control
     EXPECT_FALSE(flatlattice::lowerOrderSettings(lower.settings()).hierarchical);
     EXPECT_THROW(flatlattice::lowerOrderSettings(flatlattice::lowerOrderSettings(lower.settings())), ompl::Exception);
+}
+
+TEST(LatticePlanner, PriorsUseTheirShareOfTheBudgetOnly)
+{
+    // The pillar problem at jerk: its order-2 prior needs more than 5 expansions. With a share of
+    // 5 of 1,000 expansions the chain is abandoned and the search is the plain one, exactly.
+    const auto plain = jerkPillarPlanner();
+    plain->setMaxExpansions(100000);
+    plain->setup();
+    ASSERT_EQ(plain->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+
+    const auto guided = jerkPillarPlanner();
+    guided->setMaxExpansions(100000);
+    guided->setHierarchical(true);
+    guided->setup();
+    ASSERT_EQ(guided->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_GT(guided->priorExpansions(), 5u);  // (the premise)
+    ASSERT_LE(guided->priorExpansions(), 10000u);
+
+    const auto starved = jerkPillarPlanner();
+    starved->setMaxExpansions(100000);
+    starved->setHierarchical(true);
+    starved->setHierarchicalShare(5e-5);  // 5 expansions for the order-2 prior, 1 for its own
+    starved->setup();
+    ASSERT_EQ(starved->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LE(starved->priorExpansions(), 6u);
+    EXPECT_EQ(starved->expansions(), plain->expansions());
+    EXPECT_EQ(starved->getTrajectory()->cost(10.0), plain->getTrajectory()->cost(10.0));
+
+    EXPECT_THROW(starved->setHierarchicalShare(0.0), ompl::Exception);
+    EXPECT_THROW(starved->setHierarchicalShare(1.5), ompl::Exception);
+    EXPECT_FALSE(starved->params().setParam("hierarchical_share", "2"));
 }

@@ -197,6 +197,14 @@ namespace flatlattice
         /// doc/design.md). Applies at every level of the chain. (default 0: keep the prior to the end)
         void setHierarchicalPatience(double patience);
         double getHierarchicalPatience() const { return settings_.hierarchicalPatience; }
+        /// [hierarchical_share] the share of max_expansions the prior searches may use together, in
+        /// (0, 1]: the order k-1 prior gets this share of max_expansions, its own prior this share
+        /// of that, and so on. A prior that is not found within it is abandoned (logged) and the
+        /// search uses the plain heuristic with the whole budget, so a chain of priors never starves
+        /// the search of its expansions. Time is shared through the termination condition.
+        /// (default 0.1)
+        void setHierarchicalShare(double share);
+        double getHierarchicalShare() const { return settings_.hierarchicalShare; }
         /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
         /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
         /// order is >= 2 (velocity control has nothing to fix at the prior's states).

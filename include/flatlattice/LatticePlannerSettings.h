@@ -62,6 +62,9 @@ namespace flatlattice
         /// with 125 inputs stalls for long, then solves guided; it fails within the budget without
         /// its prior)
         double hierarchicalPatience{0.0};
+        /// [hierarchical_share] the share of max_expansions the prior searches may use together, in
+        /// (0, 1]; a prior that needs more is abandoned and the plain heuristic used
+        double hierarchicalShare{0.1};
         /// [geodesic_bound] the obstacle-aware lower bound on the time to the goal
         bool geodesicBound{false};
         /// [max_expansions] expansions before the search stops with an approximate solution, >= 1
@@ -83,6 +86,8 @@ namespace flatlattice
 
     /// The settings of the prior search of hierarchical mode (one order lower): a copy of `s` with
     /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
+    /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
+    /// share of that),
     /// the input bounds left to the lower order's default, and the thrust, tilt and body-rate
     /// limits unset (a lower order holds no body rate and a piecewise-constant attitude; the prior
     /// is a heuristic only). Needs s.order >= 2.

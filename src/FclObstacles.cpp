@@ -1,6 +1,8 @@
 #include "flatlattice/FclObstacles.h"
 
 #include "Files.h"
+#include "MeshDistanceField.h"
+#include "ShapeDistance.h"
 #include "Validate.h"
 
 #include <assimp/DefaultIOSystem.h>
@@ -19,6 +21,7 @@
 #include <limits>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -1060,24 +1063,108 @@ namespace flatlattice
 
     struct FclObstacles::Impl
     {
+        /// What the closed-form tests know of an object (Other: FCL only).
+        enum class Kind
+        {
+            Box,
+            Ball,
+            Cylinder,
+            Mesh,
+            Other
+        };
         struct Object
         {
             std::shared_ptr<fcl::CollisionObjectd> object;
             Vec3 lo, hi;  // world bounding box
             std::string what;
+            Kind kind = Kind::Other;
+            detail::BoxShape box{};
+            detail::BallShape ball{};
+            detail::CylinderShape cylinder{};
+            std::shared_ptr<const detail::MeshDistanceField> mesh;
         };
         std::vector<Object> objects;
+        FclSettings settings;
 
-        void add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const fcl::Transform3d &tf, std::string what)
+        Object &add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const fcl::Transform3d &tf, std::string what)
         {
             auto object = std::make_shared<fcl::CollisionObjectd>(std::move(geometry), tf);
             object->computeAABB();
             const auto &box = object->getAABB();
-            objects.push_back({std::move(object), box.min_, box.max_, std::move(what)});
+            Object o;
+            o.object = std::move(object);
+            o.lo = box.min_;
+            o.hi = box.max_;
+            o.what = std::move(what);
+            objects.push_back(std::move(o));
+            return objects.back();
+        }
+
+        /// The closed-form verdict on `o` for the body within `threshold`.
+        detail::ShapeVerdict judge(const Object &o, const detail::BodyAtPose &body, double threshold, const Vec3 &lo,
+                                   const Vec3 &hi) const
+        {
+            switch (o.kind)
+            {
+                case Kind::Box:
+                    return detail::judgeBox(body, o.box, threshold);
+                case Kind::Ball:
+                    return detail::judgeBall(body, o.ball, threshold);
+                case Kind::Cylinder:
+                    return detail::judgeCylinder(body, o.cylinder, threshold);
+                case Kind::Mesh:
+                    return judgeMesh(*o.mesh, body, threshold, lo, hi);
+                case Kind::Other:
+                    break;
+            }
+            return detail::ShapeVerdict::Unsure;
+        }
+
+        /// Free when the field's bound at the centre exceeds the reach by the threshold, else the
+        /// triangles of the voxels that the body's box [lo, hi] (grown by the threshold) overlaps,
+        /// one by one: every mesh point within the threshold of the body lies in that box.
+        static detail::ShapeVerdict judgeMesh(const detail::MeshDistanceField &field, const detail::BodyAtPose &body,
+                                              double threshold, const Vec3 &lo, const Vec3 &hi)
+        {
+            const Vec3 &p = body.centre();
+            const double allowance = 1e-9 * (1.0 + p.cwiseAbs().maxCoeff() + body.reach());
+            if (field.clearanceBound(p) - body.reach() > threshold + allowance)
+                return detail::ShapeVerdict::Free;
+            detail::ShapeVerdict verdict = detail::ShapeVerdict::Free;
+            field.forEachTriangleIn(lo, hi,
+                                    [&](const detail::TriangleShape &t)
+                                    {
+                                        const Vec3 tlo = t.a.cwiseMin(t.b).cwiseMin(t.c);
+                                        const Vec3 thi = t.a.cwiseMax(t.b).cwiseMax(t.c);
+                                        if ((tlo.array() > hi.array()).any() || (thi.array() < lo.array()).any())
+                                            return true;
+                                        switch (detail::judgeTriangle(body, t, threshold))
+                                        {
+                                            case detail::ShapeVerdict::Near:
+                                                verdict = detail::ShapeVerdict::Near;
+                                                return false;
+                                            case detail::ShapeVerdict::Unsure:
+                                                verdict = detail::ShapeVerdict::Unsure;
+                                                return true;
+                                            case detail::ShapeVerdict::Free:
+                                                break;
+                                        }
+                                        return true;
+                                    });
+            return verdict;
         }
     };
 
     FclObstacles::FclObstacles() : impl_(std::make_unique<Impl>()) {}
+
+    FclObstacles::FclObstacles(const FclSettings &settings) : impl_(std::make_unique<Impl>())
+    {
+        detail::requirePositive("FclSettings::meshFieldResolution", settings.meshFieldResolution);
+        detail::requireNonNegative("FclSettings::meshFieldPadding", settings.meshFieldPadding);
+        if (settings.maxMeshFieldVoxels < 1)
+            throw std::invalid_argument("flatlattice: FclSettings::maxMeshFieldVoxels must be >= 1");
+        impl_->settings = settings;
+    }
 
     FclObstacles::~FclObstacles() = default;
 
@@ -1093,7 +1180,9 @@ namespace flatlattice
             detail::requirePositive("box size", size[i]);
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
-        impl_->add(std::make_shared<fcl::Boxd>(size), tf, "box");
+        Impl::Object &o = impl_->add(std::make_shared<fcl::Boxd>(size), tf, "box");
+        o.kind = Impl::Kind::Box;
+        o.box = {center - 0.5 * size, center + 0.5 * size};
     }
 
     void FclObstacles::addCylinder(const Vec3 &center, double radius, double height)
@@ -1103,7 +1192,9 @@ namespace flatlattice
         detail::requirePositive("cylinder height", height);
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
-        impl_->add(std::make_shared<fcl::Cylinderd>(radius, height), tf, "cylinder");
+        Impl::Object &o = impl_->add(std::make_shared<fcl::Cylinderd>(radius, height), tf, "cylinder");
+        o.kind = Impl::Kind::Cylinder;
+        o.cylinder = {center, radius, 0.5 * height};
     }
 
     void FclObstacles::addSphere(const Vec3 &center, double radius)
@@ -1112,7 +1203,9 @@ namespace flatlattice
         detail::requirePositive("sphere radius", radius);
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
-        impl_->add(std::make_shared<fcl::Sphered>(radius), tf, "sphere");
+        Impl::Object &o = impl_->add(std::make_shared<fcl::Sphered>(radius), tf, "sphere");
+        o.kind = Impl::Kind::Ball;
+        o.ball = {center, radius};
     }
 
     void FclObstacles::addMesh(const TriangleMesh &mesh)
@@ -1142,7 +1235,19 @@ namespace flatlattice
         model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(mesh.vertices.size()));
         model->addSubModel(mesh.vertices, triangles);
         model->endModel();
-        impl_->add(model, fcl::Transform3d::Identity(), "mesh of " + std::to_string(triangles.size()) + " triangles");
+        std::vector<detail::TriangleShape> shapes;
+        shapes.reserve(triangles.size());
+        for (const fcl::Triangle &t : triangles)
+        {
+            const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+            shapes.push_back({a, b, c, (b - a).cross(c - a).normalized()});
+        }
+        Impl::Object &o = impl_->add(model, fcl::Transform3d::Identity(),
+                                     "mesh of " + std::to_string(triangles.size()) + " triangles");
+        o.kind = Impl::Kind::Mesh;
+        o.mesh = std::make_shared<const detail::MeshDistanceField>(
+            std::move(shapes), impl_->settings.meshFieldResolution, impl_->settings.meshFieldPadding,
+            impl_->settings.maxMeshFieldVoxels);
     }
 
     void FclObstacles::addMeshFile(const std::string &path, const ModelPlacement &placement)
@@ -1221,10 +1326,21 @@ namespace flatlattice
         const Vec3 half = body.halfExtents(pose.zAxis).array() + grow;
         const Vec3 lo = pose.position - half, hi = pose.position + half;
         std::shared_ptr<fcl::CollisionObjectd> query, outer;
+        std::optional<detail::BodyAtPose> analytic;
         for (const auto &o : impl_->objects)
         {
             if ((lo.array() > o.hi.array()).any() || (hi.array() < o.lo.array()).any())
                 continue;
+            if (impl_->settings.analytic && o.kind != Impl::Kind::Other)
+            {
+                if (!analytic)
+                    analytic.emplace(body, pose);
+                const detail::ShapeVerdict verdict = impl_->judge(o, *analytic, grow, lo, hi);
+                if (verdict == detail::ShapeVerdict::Free)
+                    continue;
+                if (verdict == detail::ShapeVerdict::Near)
+                    return true;
+            }
             if (margin > 0.0)
             {
                 // The body scaled by s = 1 + grow / min(r, h) holds the body grown by `grow` (the
@@ -1260,8 +1376,21 @@ namespace flatlattice
     double FclObstacles::clearanceBound(const Vec3 &q) const
     {
         double bound = kInfiniteClearance;
+        const double allowance = 1e-9 * (1.0 + q.cwiseAbs().maxCoeff());
         for (const auto &o : impl_->objects)
-            bound = std::min(bound, (o.lo - q).cwiseMax(q - o.hi).cwiseMax(0.0).norm());
+        {
+            double b = (o.lo - q).cwiseMax(q - o.hi).cwiseMax(0.0).norm();
+            if (impl_->settings.analytic)
+            {
+                if (o.kind == Impl::Kind::Ball)
+                    b = std::max(b, (q - o.ball.centre).norm() - o.ball.radius - allowance);
+                else if (o.kind == Impl::Kind::Cylinder)
+                    b = std::max(b, (q - o.cylinder.project(q)).norm() - allowance);
+                else if (o.kind == Impl::Kind::Mesh)
+                    b = std::max(b, o.mesh->clearanceBound(q));
+            }
+            bound = std::min(bound, b);
+        }
         return bound;
     }
 

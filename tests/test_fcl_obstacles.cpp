@@ -1,14 +1,19 @@
 #include "flatlattice/FclObstacles.h"
 
+#include "flatlattice/EllipsoidValidityChecker.h"
+#include "flatlattice/FlatStateSpace.h"
+
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
+#include <ompl/base/SpaceInformation.h>
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -934,4 +939,326 @@ TEST(FclObstacles, DistanceOverestimatesByFarLessThanTheSlack)
     }
     EXPECT_GT(measured, 15000);
     EXPECT_LT(worst, 1e-5) << "FCL's distance exceeded the exact gap by " << worst << " m";
+}
+
+namespace
+{
+    /// Distance from q to the closed triangle abc, by its plane or its three edges (independent of
+    /// the library's closest-point code).
+    double pointTriangleDistance(const Vec3 &q, const Vec3 &a, const Vec3 &b, const Vec3 &c)
+    {
+        const Vec3 n = (b - a).cross(c - a);
+        const Vec3 foot = q - n * (n.dot(q - a) / n.squaredNorm());
+        auto inside = [&](const Vec3 &u, const Vec3 &v) { return (v - u).cross(foot - u).dot(n) >= 0.0; };
+        if (inside(a, b) && inside(b, c) && inside(c, a))
+            return (q - foot).norm();
+        auto segment = [&](const Vec3 &u, const Vec3 &v)
+        {
+            const double t = std::clamp((q - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+            return (q - (u + t * (v - u))).norm();
+        };
+        return std::min({segment(a, b), segment(b, c), segment(c, a)});
+    }
+
+    /// The shapes of the closed-form tests, one set of each, with dense samples of their surfaces
+    /// (every surface point within `spacing` of a sample) and an inside test.
+    struct ShapeCase
+    {
+        std::string name;
+        std::function<void(FclObstacles &)> add;
+        std::vector<Vec3> surface;
+        std::function<bool(const Vec3 &)> inside;
+        Vec3 lo, hi;
+    };
+
+    std::vector<ShapeCase> shapeCases(double spacing)
+    {
+        std::vector<ShapeCase> cases;
+        {
+            ShapeCase box;
+            box.name = "box";
+            const Vec3 c(1, 2, 0.5), size(0.8, 0.04, 1.2);  // a thin wall, as the window's
+            box.add = [=](FclObstacles &o) { o.addBox(c, size); };
+            const TriangleMesh m = boxMesh(c - size / 2, c + size / 2);
+            for (const auto &t : m.triangles)
+                sampleTriangle(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], spacing, box.surface);
+            box.inside = [=](const Vec3 &q) { return ((q - c).cwiseAbs() - size / 2).maxCoeff() <= 0.0; };
+            box.lo = c - size / 2;
+            box.hi = c + size / 2;
+            cases.push_back(box);
+        }
+        {
+            ShapeCase ball;
+            ball.name = "sphere";
+            const Vec3 c(-1, 0.5, 1);
+            const double r = 0.3;
+            ball.add = [=](FclObstacles &o) { o.addSphere(c, r); };
+            const int k = static_cast<int>(std::ceil(kPi * r / spacing));
+            for (int i = 0; i <= k; ++i)
+            {
+                const double polar = kPi * i / k;
+                const int m = std::max(1, static_cast<int>(std::ceil(2 * kPi * r * std::sin(polar) / spacing)));
+                for (int j = 0; j < m; ++j)
+                {
+                    const double az = 2 * kPi * j / m;
+                    ball.surface.push_back(
+                        c + r * Vec3(std::sin(polar) * std::cos(az), std::sin(polar) * std::sin(az), std::cos(polar)));
+                }
+            }
+            ball.inside = [=](const Vec3 &q) { return (q - c).norm() <= r; };
+            ball.lo = c.array() - r;
+            ball.hi = c.array() + r;
+            cases.push_back(ball);
+        }
+        {
+            ShapeCase cyl;
+            cyl.name = "cylinder";
+            const Vec3 c(0.5, -1, 1);
+            const double r = 0.25, height = 0.9;
+            cyl.add = [=](FclObstacles &o) { o.addCylinder(c, r, height); };
+            const int m = static_cast<int>(std::ceil(2 * kPi * r / spacing));
+            for (int j = 0; j < m; ++j)
+            {
+                const Vec3 dir(std::cos(2 * kPi * j / m), std::sin(2 * kPi * j / m), 0);
+                for (double z = -height / 2; z <= height / 2 + 1e-12; z += spacing)
+                    cyl.surface.push_back(c + r * dir + Vec3(0, 0, z));
+                for (double rho = 0; rho <= r + 1e-12; rho += spacing)
+                    for (double z : {-height / 2, height / 2})
+                        cyl.surface.push_back(c + rho * dir + Vec3(0, 0, z));
+            }
+            cyl.inside = [=](const Vec3 &q)
+            { return std::hypot(q.x() - c.x(), q.y() - c.y()) <= r && std::abs(q.z() - c.z()) <= height / 2; };
+            cyl.lo = c - Vec3(r, r, height / 2);
+            cyl.hi = c + Vec3(r, r, height / 2);
+            cases.push_back(cyl);
+        }
+        return cases;
+    }
+}  // namespace
+
+TEST(FclObstacles, ShapesWithoutFclNeverMissAContactOfTheDenseOracleNorOfFcl)
+{
+    // 4,000 random poses per shape, a third within 0.4 m of its surface, margins 0 and 0-0.1 m:
+    // the closed-form answers against dense surface samples (never free when a sample is within the
+    // margin or the centre is inside; never near when every sample is farther than margin + slack +
+    // the sampling error) and against FCL (FclSettings::analytic false): they may differ only for
+    // a body within FCL's GJK tolerance of the threshold.
+    const double spacing = 0.02;
+    flatlattice::FclSettings fclOnly;
+    fclOnly.analytic = false;
+    for (const ShapeCase &shape : shapeCases(spacing))
+    {
+        FclObstacles analytic, reference(fclOnly);
+        shape.add(analytic);
+        shape.add(reference);
+        flatlattice::test::Random rng(71);
+        int hits = 0, decided = 0, disagreements = 0, moreConservative = 0;
+        double worstDisagreement = 0.0;
+        for (int i = 0; i < 4000; ++i)
+        {
+            const EllipsoidBody body(rng.uniform(0.1, 0.5), rng.uniform(0.05, 0.3));
+            BodyPose pose = randomPose(rng, shape.lo.array() - 0.8, shape.hi.array() + 0.8);
+            if (i % 3 == 0)
+                pose.position =
+                    shape
+                        .surface[static_cast<std::size_t>(rng.integer(0, static_cast<int>(shape.surface.size()) - 1))] +
+                    rng.vector(0.4, 3);
+            const double margin = i % 2 == 0 ? 0.0 : rng.uniform(0.0, 0.1);
+            const bool answer = analytic.collides(body, pose, margin);
+            const bool fcl = reference.collides(body, pose, margin);
+            if (answer != fcl)
+            {
+                ++disagreements;
+                moreConservative += answer;
+                // the threshold FCL applies, and its own distance (plus the slack it took off)
+                const double threshold = margin > 0.0 ? margin + FclObstacles::kDistanceSlack : 0.0;
+                const double off = std::abs(reference.distance(body, pose) + FclObstacles::kDistanceSlack - threshold);
+                worstDisagreement = std::max(worstDisagreement, margin > 0.0 ? off : 0.0);
+            }
+            const double relevant = body.reach() + margin + 2 * spacing;
+            double d = 1e9;
+            for (const Vec3 &s : shape.surface)
+                if ((s - pose.position).squaredNorm() <= relevant * relevant)
+                    d = std::min(d, body.distance(pose, s));
+            const bool within = d <= margin || shape.inside(pose.position);
+            if (within)
+            {
+                ++decided;
+                ++hits;
+                EXPECT_TRUE(answer) << shape.name << " case " << i << ": free, but a sample is within the margin";
+            }
+            else if (d > margin + FclObstacles::kDistanceSlack + spacing)
+            {
+                ++decided;
+                EXPECT_FALSE(answer) << shape.name << " case " << i << ": near, but every sample is " << d << " away";
+            }
+        }
+        std::cout << shape.name << ": " << decided << " of 4000 decided by the samples (" << hits << " in contact); "
+                  << disagreements << " answers differ from FCL's (" << moreConservative
+                  << " more conservative), at most " << worstDisagreement << " m from the threshold\n";
+        EXPECT_GT(decided, 3000) << shape.name;
+        EXPECT_GT(hits, 400) << shape.name;
+        EXPECT_LE(disagreements, 8) << shape.name;
+        EXPECT_LT(worstDisagreement, 1e-4) << shape.name;
+    }
+}
+
+TEST(FclObstacles, ShapeClearanceBoundsNeverExceedTheDistance)
+{
+    const double spacing = 0.01;
+    for (const ShapeCase &shape : shapeCases(spacing))
+    {
+        FclObstacles obstacles;
+        shape.add(obstacles);
+        flatlattice::test::Random rng(72);
+        int tight = 0;
+        for (int i = 0; i < 2000; ++i)
+        {
+            const Vec3 q(rng.uniform(shape.lo.x() - 1, shape.hi.x() + 1),
+                         rng.uniform(shape.lo.y() - 1, shape.hi.y() + 1),
+                         rng.uniform(shape.lo.z() - 1, shape.hi.z() + 1));
+            double d = 1e9;
+            for (const Vec3 &s : shape.surface)
+                d = std::min(d, (s - q).norm());
+            if (shape.inside(q))
+                d = 0.0;
+            const double bound = obstacles.clearanceBound(q);
+            EXPECT_LE(bound, d + 1e-12) << shape.name << " at " << q.transpose();
+            tight += bound >= d - spacing;
+        }
+        EXPECT_EQ(tight, 2000) << shape.name << ": the bound is the exact distance to the shape";
+    }
+}
+
+TEST(FclObstacles, MeshFieldAndTrianglesNeverMissAContactOfFcl)
+{
+    // the bundled skir mesh and the OBJ test mesh of two boxes and a slope, 4,000 random poses each
+    // (half within 0.4 m of a vertex): the mesh's distance field and closed-form triangle tests
+    // against FCL, and clearanceBound against the exact distance to every triangle
+    TriangleMesh slope = boxMesh(Vec3(0, 0, 0), Vec3(1, 0.5, 0.5));
+    slope.vertices.emplace_back(0, 1, 0);
+    slope.vertices.emplace_back(2, 1, 0.5);
+    slope.vertices.emplace_back(1, 2, 1.5);
+    slope.triangles.push_back({{8, 9, 10}});
+    const std::vector<TriangleMesh> meshes = {
+        flatlattice::loadTriangleMesh(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/mpl/skir.stl"), slope};
+    flatlattice::FclSettings fclOnly;
+    fclOnly.analytic = false;
+    for (std::size_t m = 0; m < meshes.size(); ++m)
+    {
+        const TriangleMesh &mesh = meshes[m];
+        FclObstacles analytic, reference(fclOnly);
+        analytic.addMesh(mesh);
+        reference.addMesh(mesh);
+        Vec3 lo = mesh.vertices.front(), hi = lo;
+        for (const Vec3 &v : mesh.vertices)
+        {
+            lo = lo.cwiseMin(v);
+            hi = hi.cwiseMax(v);
+        }
+        flatlattice::test::Random rng(73 + static_cast<unsigned int>(m));
+        int hits = 0, disagreements = 0, moreConservative = 0, skippable = 0;
+        double worstDisagreement = 0.0, slackSum = 0.0;
+        for (int i = 0; i < 4000; ++i)
+        {
+            const EllipsoidBody body(rng.uniform(0.1, 0.5), rng.uniform(0.05, 0.3));
+            BodyPose pose = randomPose(rng, lo.array() - 0.5, hi.array() + 0.5);
+            if (i % 2 == 0)
+                pose.position = mesh.vertices[static_cast<std::size_t>(
+                                    rng.integer(0, static_cast<int>(mesh.vertices.size()) - 1))] +
+                                rng.vector(0.4, 3);
+            const double margin = i % 2 == 0 ? 0.0 : rng.uniform(0.0, 0.1);
+            const bool answer = analytic.collides(body, pose, margin);
+            const bool fcl = reference.collides(body, pose, margin);
+            hits += fcl;
+            if (answer != fcl)
+            {
+                ++disagreements;
+                moreConservative += answer;
+                const double threshold = margin > 0.0 ? margin + FclObstacles::kDistanceSlack : 0.0;
+                worstDisagreement = std::max(worstDisagreement, std::abs(reference.distance(body, pose) +
+                                                                         FclObstacles::kDistanceSlack - threshold));
+            }
+            double d = 1e9;
+            for (const auto &t : mesh.triangles)
+                d = std::min(d, pointTriangleDistance(pose.position, mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                                      mesh.vertices[t[2]]));
+            const double bound = analytic.clearanceBound(pose.position);
+            EXPECT_LE(bound, d + 1e-12) << "mesh " << m << " at " << pose.position.transpose();
+            slackSum += d - bound;
+            skippable += bound > body.reach();
+        }
+        std::cout << "mesh " << m << ": " << hits << " of 4000 in contact (FCL); " << disagreements
+                  << " answers differ from FCL's (" << moreConservative << " more conservative), at most "
+                  << worstDisagreement << " m from the threshold; clearanceBound below the distance by "
+                  << slackSum / 4000 << " m on average, " << skippable << " centres cleared by it\n";
+        EXPECT_GT(hits, 800);
+        EXPECT_LE(disagreements, 8);
+        EXPECT_LT(worstDisagreement, 1e-4);
+    }
+}
+
+TEST(FclObstacles, CertifiedPrimitivesThroughShapesAndMeshesNeverTouchThemUnderAnFclOracle)
+{
+    // 1,200 random primitives of orders 1-4 through boxes, cylinders, spheres and a mesh, checked by
+    // the certified EllipsoidValidityChecker on the closed-form tests; the oracle is FCL alone
+    // (FclSettings::analytic false) at 1 ms steps. No valid primitive may touch an object, and the
+    // checker's answers equal those it gives on FCL alone.
+    flatlattice::test::Random rng(74);
+    flatlattice::FclSettings fclOnly;
+    fclOnly.analytic = false;
+    auto analytic = std::make_shared<FclObstacles>();
+    auto reference = std::make_shared<FclObstacles>(fclOnly);
+    for (FclObstacles *o : {analytic.get(), reference.get()})
+    {
+        o->addBox(Vec3(2.02, -1.6, 2), Vec3(0.04, 2.7, 4));  // the window's wall, a slot at y = 0
+        o->addBox(Vec3(2.02, 1.6, 2), Vec3(0.04, 2.7, 4));
+        o->addCylinder(Vec3(1, 3, 2), 0.2, 2.5);
+        o->addSphere(Vec3(3, 1, 1), 0.4);
+        o->addMesh(boxMesh(Vec3(0.5, 0.5, 0.5), Vec3(1.2, 1.5, 0.9)));
+    }
+    const EllipsoidBody body(0.35, 0.1);
+    int colliding = 0, valid = 0, differ = 0;
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        auto space =
+            std::make_shared<flatlattice::FlatStateSpace>(3, order, flatlattice::FlatLimits{10.0, 20.0, 100.0});
+        space->setPositionBounds(Vec3(-6, -6, -6), Vec3(6, 6, 6));
+        auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+        const flatlattice::EllipsoidValidityChecker checker(si, body, analytic);
+        const flatlattice::EllipsoidValidityChecker fclChecker(si, body, reference);
+        for (int i = 0; i < 300; ++i)
+        {
+            flatlattice::FlatState s;
+            s.p() = Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4));
+            if (order > 1)
+                s.v() = rng.vector(3.0, 3);
+            if (order > 2)
+                s.a() = rng.vector(6.0, 3);
+            if (order > 3)
+                s.j() = rng.vector(20.0, 3);
+            const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
+            const flatlattice::Primitive p(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
+            bool truth = false;
+            for (double t = 0.0;; t = std::min(p.duration(), t + 1e-3))
+            {
+                truth = truth || reference->collides(body, checker.poseAt(p, t));
+                if (truth || t >= p.duration())
+                    break;
+            }
+            const bool ok = checker.isPrimitiveValid(p);
+            colliding += truth;
+            valid += ok;
+            differ += ok != fclChecker.isPrimitiveValid(p);
+            if (truth)
+            {
+                EXPECT_FALSE(ok) << "order " << order << " case " << i;
+            }
+        }
+    }
+    std::cout << colliding << " of 1200 primitives touch an object (FCL at 1 ms), " << valid << " valid, " << differ
+              << " answers differ from the check on FCL alone\n";
+    EXPECT_GT(colliding, 200);
+    EXPECT_GT(valid, 200);
+    EXPECT_LE(differ, 2);
 }

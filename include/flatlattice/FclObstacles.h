@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,26 @@ namespace flatlattice
     /// only degenerate ones
     TriangleMesh loadTriangleMesh(const std::string &path, const ModelPlacement &placement = {});
 
+    /// Settings of FclObstacles (each with its unit and default).
+    struct FclSettings
+    {
+        /// Boxes, spheres, cylinders and meshes answered by flatlattice's own certified tests
+        /// (separating directions of the shapes' features; a mesh's distance field and triangle
+        /// buckets), FCL only for the queries they leave unsettled; false sends every query to FCL
+        /// (default true). Answers are the same either way but within FCL's GJK tolerance of a
+        /// threshold.
+        bool analytic = true;
+        /// Edge of a mesh's distance-field voxels, metres (default 0.1); coarsened to fit
+        /// maxMeshFieldVoxels.
+        double meshFieldResolution = 0.1;
+        /// Margin around a mesh's bounding box covered by its field, metres (default 0.5); beyond
+        /// the field the bound is the distance to the mesh's bounding box.
+        double meshFieldPadding = 0.5;
+        /// Most voxels of one mesh's field (default 2^23: 4 bytes each kept, 8 more while building,
+        /// plus 4 per triangle entry of its buckets).
+        std::size_t maxMeshFieldVoxels = std::size_t{1} << 23;
+    };
+
     /// @brief FCL collision geometry.
     ///
     /// The body is an fcl::Ellipsoid with radii (r, r, h) at the pose (rotation with yaw 0: the
@@ -51,12 +72,23 @@ namespace flatlattice
     /// leaves are boxes (fcl::OcTree with the map's occupancy threshold). collides() with
     /// margin > 0 also reports a body whose FCL distance to an object is <= margin.
     ///
+    /// With FclSettings::analytic (the default), boxes, spheres, cylinders and meshes are first
+    /// asked of closed-form tests that prove either answer or leave the query unsettled, and only
+    /// unsettled queries reach FCL (doc/collision.md, "Shapes and meshes without FCL"): the
+    /// body's distance to a box, a sphere or a cylinder's side or end is computed from the
+    /// shape's features; a mesh has a distance field (a lower bound on the distance to its
+    /// triangles per voxel) and per-voxel triangle lists, and the body is tested against each
+    /// triangle near it. They never answer "free" for a body within the margin of an object.
+    ///
     /// Build it, then share it as const: const queries are thread-safe (each builds its own
     /// query object; the geometry is read-only). Adding geometry is not thread-safe.
     class FclObstacles : public Obstacles
     {
     public:
         FclObstacles();
+        /// @throws std::invalid_argument for a mesh field resolution not finite and > 0, a
+        /// negative or non-finite padding, or a voxel budget below 1
+        explicit FclObstacles(const FclSettings &settings);
         ~FclObstacles() override;
         FclObstacles(const FclObstacles &) = delete;
         FclObstacles &operator=(const FclObstacles &) = delete;
@@ -100,10 +132,15 @@ namespace flatlattice
         /// exceeded it by 3.5e-3 m there, and aborts on an exact touch).
         static constexpr double kDistanceSlack = 1e-3;
 
-        /// Margin 0: FCL's collision test. Margin > 0: also true when FCL's distance is within
-        /// margin + kDistanceSlack (so a certified check never trusts GJK's overestimate).
+        /// Margin 0: whether the body touches an object. Margin > 0: whether an object lies within
+        /// margin + kDistanceSlack of the body (the slack keeps FCL's answers, whose distances may
+        /// exceed the truth, conservative; the closed-form tests apply the same threshold, so both
+        /// give one answer). Objects a closed-form test cannot settle go to FCL: its collision
+        /// test, and for margin > 0 its distance within margin + kDistanceSlack.
         bool collides(const EllipsoidBody &body, const BodyPose &pose, double margin = 0.0) const override;
-        /// Distance from q to the nearest object's bounding box (a lower bound).
+        /// A lower bound on the distance from q to the nearest object: the exact distance to a
+        /// sphere or a cylinder and to an axis-aligned box, a mesh's distance field (analytic),
+        /// the distance to the object's bounding box otherwise (each less a rounding allowance).
         double clearanceBound(const Vec3 &q) const override;
         /// FCL's distance less kDistanceSlack (at least 0): a lower bound on the true distance.
         double distance(const EllipsoidBody &body, const BodyPose &pose) const override;

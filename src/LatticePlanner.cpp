@@ -8,6 +8,7 @@
 #include "flatlattice/FlightLimits.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
 
+#include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
@@ -267,6 +268,9 @@ namespace flatlattice
                                &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
         declareChecked<int>(*this, "goal_position_norm", &LatticePlanner::setGoalPositionNorm,
                             &LatticePlanner::getGoalPositionNorm, "0,2");
+        declareChecked<bool>(*this, "anytime", &LatticePlanner::setAnytime, &LatticePlanner::isAnytime, "0,1");
+        declareChecked<double>(*this, "anytime_factor", &LatticePlanner::setAnytimeFactor,
+                               &LatticePlanner::getAnytimeFactor, "0.1:0.1:0.9");
         declareChecked<bool>(*this, "hierarchical", &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
                              "0,1");
         declareChecked<double>(*this, "hierarchical_patience", &LatticePlanner::setHierarchicalPatience,
@@ -349,6 +353,8 @@ namespace flatlattice
         setGoalVelocityTolerance(settings.goalVelocityTolerance);
         setGoalAccelerationTolerance(settings.goalAccelerationTolerance);
         setGoalPositionNorm(settings.goalPerAxis ? 0 : 2);
+        setAnytime(settings.anytime);
+        setAnytimeFactor(settings.anytimeFactor);
         setHierarchical(settings.hierarchical);
         setHierarchicalPatience(settings.hierarchicalPatience);
         setHierarchicalShare(settings.hierarchicalShare);
@@ -478,6 +484,19 @@ namespace flatlattice
         if (norm != 0 && norm != 2)
             checked([&] { detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm); });
         settings_.goalPerAxis = norm == 0;
+        clear();
+    }
+    void LatticePlanner::setAnytime(bool on)
+    {
+        settings_.anytime = on;
+        specs_.optimizingPaths = on;
+        clear();
+    }
+    void LatticePlanner::setAnytimeFactor(double factor)
+    {
+        if (!(factor > 0.0 && factor < 1.0))
+            checked([&] { detail::fail("anytime_factor", "in (0, 1) (each round lowers epsilon)", factor); });
+        settings_.anytimeFactor = factor;
         clear();
     }
     void LatticePlanner::setHierarchical(bool on)
@@ -657,6 +676,7 @@ namespace flatlattice
         last_.reset();
         lastProblem_ = {};
         solved_ = false;
+        published_ = -1;
         progress_->reset();
         exhausted_ = false;
         bestCost_ = std::numeric_limits<double>::infinity();
@@ -674,6 +694,35 @@ namespace flatlattice
         const double difference = exact ? 0.0 : search.closestDistance();
         pdef_->addSolutionPath(path, !exact, difference, getName());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+
+    bool LatticePlanner::publish(int node, double epsilon)
+    {
+        // each solution of the anytime search: into the problem definition (which keeps the
+        // cheapest), the progress property, OMPL's intermediate-solution callback
+        const detail::LatticeSearch &search = *last_;
+        finish(search, node, true);
+        published_ = node;
+        const double cost = search.nodes()[static_cast<std::size_t>(node)].g;
+        OMPL_INFORM("%s: anytime solution of cost %g at epsilon %g after %llu expansions", getName().c_str(), cost,
+                    epsilon, expansions());
+        const ob::PathPtr path = pdef_->getSolutionPath();
+        if (const auto &report = pdef_->getIntermediateSolutionCallback())
+        {
+            std::vector<const ob::State *> states;
+            if (auto *geometric = dynamic_cast<ompl::geometric::PathGeometric *>(path.get()))
+                states.assign(geometric->getStates().begin(), geometric->getStates().end());
+            else if (auto *control = dynamic_cast<oc::PathControl *>(path.get()))
+                states.assign(control->getStates().begin(), control->getStates().end());
+            report(this, states, ob::Cost(cost));
+        }
+        // OMPL's convention: an optimizing planner stops once the objective is satisfied (the
+        // objective's cost of a geometric path; a control path's is not measured)
+        if (pdef_->hasOptimizationObjective())
+            if (const auto *geometric = dynamic_cast<const ompl::geometric::PathGeometric *>(path.get()))
+                return pdef_->getOptimizationObjective()->isSatisfied(
+                    geometric->cost(pdef_->getOptimizationObjective()));
+        return false;
     }
 
     ompl::geometric::PathGeometric LatticePlanner::denseGeometricPath(const detail::PrimitiveChecks &checks) const
@@ -878,6 +927,7 @@ namespace flatlattice
                                                                                             : lastProblem_.startIndex;
         last_.reset();
         solved_ = false;
+        published_ = -1;
         exhausted_ = false;
         progress_->reset();
         priorExpansions_ = 0;
@@ -900,6 +950,8 @@ namespace flatlattice
                              priorExpansions_.load());
         if (settings_.geodesicBound && settings_.epsilon > 0.0 && goal->hasGoalState)
             search->setHopField(hopFieldFor(search->checks(), goal->state, goal->radius));
+        if (settings_.anytime)
+            search->setSolutionCallback([this](int node, double epsilon) { return publish(node, epsilon); });
         search->start(*start);
         last_ = std::move(search);
         lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
@@ -914,9 +966,11 @@ namespace flatlattice
         {
             case Outcome::Found:
                 solved_ = true;
-                OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)", getName().c_str(),
+                OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)%s", getName().c_str(),
                             search.nodes()[static_cast<std::size_t>(search.found())].g, expansions(),
-                            search.nodes().size());
+                            search.nodes().size(), search.proven() ? ", the lattice optimum" : "");
+                if (settings_.anytime && published_ == search.found())
+                    return ob::PlannerStatus::EXACT_SOLUTION;  // (already in the problem definition)
                 return finish(search, search.found(), true);
             case Outcome::Exhausted:
                 exhausted_ = true;
@@ -930,6 +984,13 @@ namespace flatlattice
                 break;
             case Outcome::Stopped:
                 break;
+        }
+        if (search.found() >= 0)
+        {
+            // the anytime search stopped between improvements: its best solution stands
+            OMPL_INFORM("%s: stopped after %llu expansions at epsilon %g; best cost %g", getName().c_str(),
+                        expansions(), search.epsilon(), search.nodes()[static_cast<std::size_t>(search.found())].g);
+            return ob::PlannerStatus::EXACT_SOLUTION;
         }
         if (search.closest() <= 0)
             return ob::PlannerStatus::TIMEOUT;

@@ -179,6 +179,8 @@ namespace flatlattice::detail
       , goal_(goal)
       , progress_(progress)
       , open_(kReservedOpenEntries)
+      , epsilon_(settings.epsilon)
+      , incumbent_(std::numeric_limits<double>::infinity())
       , closestDistance_(std::numeric_limits<double>::infinity())
     {
     }
@@ -242,7 +244,7 @@ namespace flatlattice::detail
 
     double LatticeSearch::heuristic(const FlatState &s, double t) const
     {
-        if (!goal_.hasGoalState || settings_.epsilon == 0.0)
+        if (!goal_.hasGoalState || epsilon_ == 0.0)
             return 0.0;
         if (prior_ && t < prior_->duration())
         {
@@ -312,7 +314,7 @@ namespace flatlattice::detail
     inline void LatticeSearch::queue(int id)
     {
         auto &n = nodes_[static_cast<std::size_t>(id)];
-        open_.push({n.g + settings_.epsilon * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
+        open_.push({n.g + epsilon_ * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
     }
 
     inline int LatticeSearch::addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g,
@@ -384,14 +386,15 @@ namespace flatlattice::detail
         // per-axis goal of EpsilonOneMatchesDijkstraWithGoalRegions A* that never re-opens returns
         // 34 against Dijkstra's 33), so at epsilon <= 1 without a prior a cheaper path to an
         // expanded state re-opens it: the plan is then the lattice optimum. (Inflated or
-        // prior-guided searches claim no optimality: no re-opening.)
-        reopen_ = settings_.epsilon <= 1.0 && !prior_;
+        // prior-guided searches claim no optimality: no re-opening. The anytime search re-opens at
+        // every inflation, so that its last round, at epsilon 1, is the optimal search.)
+        reopen_ = (epsilon_ <= 1.0 || settings_.anytime) && !prior_;
         // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
         // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
         // would with the heuristic computed at once, but the states never reached (on the corridor
         // more than half) cost only the quick bound.
-        lazy_ = goal_.hasGoalState && settings_.epsilon > 0.0;
+        lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
         // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
@@ -402,7 +405,7 @@ namespace flatlattice::detail
         // that of its best checked path. (Dijkstra reaches nearly every state it makes: there lazy
         // edges would only queue more and cost more than checking children when made, so they are
         // off at epsilon 0.)
-        lazyEdges_ = !prior_ && settings_.epsilon > 0.0;
+        lazyEdges_ = !prior_ && epsilon_ > 0.0;
 
         nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
@@ -563,7 +566,7 @@ namespace flatlattice::detail
                                  nodes_[current].t + tau);
                 }
                 const auto &n = nodes_[static_cast<std::size_t>(id)];
-                open_.push({g + cost + settings_.epsilon * n.h, g + cost, id, static_cast<int>(c),
+                open_.push({g + cost + epsilon_ * n.h, g + cost, id, static_cast<int>(c),
                             static_cast<unsigned int>(current), true, n.exact, inside});
                 continue;
             }
@@ -625,20 +628,46 @@ namespace flatlattice::detail
                 continue;
             }
             const Entry top = open_.top();
+            if (found_ >= 0 && top.f >= incumbent_)
+            {
+                // (anytime) no open entry is below the incumbent at this inflation: the round ends
+                if (epsilon_ <= 1.0)
+                {
+                    proven_ = true;  // nor below it at epsilon 1: the incumbent is the optimum
+                    return Outcome::Found;
+                }
+                lowerEpsilon();
+                continue;
+            }
             if (std::isinf(top.f))
             {
                 open_.clear();  // every open state has an infinite bound: none leads to the goal
                 break;
             }
             open_.pop();
+            if (found_ >= 0 && !prior_ && top.g + nodes_[static_cast<std::size_t>(top.node)].h >= incumbent_)
+                continue;  // (anytime) a lower bound no cheaper than the incumbent
             const int current = settle(top);
             if (current < 0)
                 continue;
             if (isGoal(nodes_[current].s))
             {
-                found_ = closest_ = current;
-                closestDistance_ = 0.0;
-                return Outcome::Found;
+                const double g = nodes_[current].g;
+                if (!settings_.anytime)
+                {
+                    found_ = closest_ = current;
+                    closestDistance_ = 0.0;
+                    return Outcome::Found;
+                }
+                if (g < incumbent_)
+                {
+                    incumbent_ = g;
+                    found_ = closest_ = current;
+                    closestDistance_ = 0.0;
+                    if (onSolution_ && onSolution_(current, epsilon_))
+                        return Outcome::Found;
+                }
+                continue;  // a goal state is not expanded
             }
             ++expansions_;
             const double dist = goalDistance(nodes_[current].s);
@@ -659,7 +688,28 @@ namespace flatlattice::detail
             }
         }
         publishProgress();
+        if (found_ >= 0)
+        {
+            proven_ = !prior_;  // (anytime) every cheaper candidate was ruled out
+            return Outcome::Found;
+        }
         return Outcome::Exhausted;
+    }
+
+    void LatticeSearch::lowerEpsilon()
+    {
+        const double next = 1.0 + (epsilon_ - 1.0) * settings_.anytimeFactor;
+        epsilon_ = next - 1.0 < 0.01 ? 1.0 : next;
+        OMPL_DEBUG("LatticePlanner: anytime search: epsilon %g (best cost %g)", epsilon_, incumbent_);
+        for (Entry &e : open_.drain())
+        {
+            const Node &n = nodes_[static_cast<std::size_t>(e.node)];
+            if (!e.candidate && (n.closed || e.link != n.version))
+                continue;  // stale
+            e.f = e.g + epsilon_ * n.h;
+            e.exactKey = n.exact;
+            open_.push(e);
+        }
     }
 
     Trajectory LatticeSearch::trajectoryTo(int node) const

@@ -17,6 +17,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <unordered_map>
@@ -173,6 +174,9 @@ namespace flatlattice::detail
         }
         /// The geodesic bound's grid (null: none); before start().
         void setHopField(const HopField *hops) { hops_ = hops; }
+        /// Called with each solution of the anytime search (the goal node and the inflation it was
+        /// found at); returning true ends the search there (found).
+        void setSolutionCallback(std::function<bool(int, double)> onSolution) { onSolution_ = std::move(onSolution); }
         /// Places the start state (once).
         void start(const FlatState &s);
         /// Searches on (see the class); expansions count across calls.
@@ -184,8 +188,13 @@ namespace flatlattice::detail
         const FlatState &startState() const { return nodes_.front().s; }
         const SearchGoal &goal() const { return goal_; }
         bool hasPrior() const { return prior_.has_value(); }
-        /// The goal state reached (-1: none yet).
+        /// The goal state reached (-1: none yet); with `anytime`, the cheapest one so far.
         int found() const { return found_; }
+        /// The inflation the search runs at now (the anytime search lowers it).
+        double epsilon() const { return epsilon_; }
+        /// True when the solution found is the lattice optimum (the anytime search at epsilon 1
+        /// ran out of cheaper candidates).
+        bool proven() const { return proven_; }
         /// The expanded state closest to the goal, and its distance (0 once one is reached).
         int closest() const { return closest_; }
         double closestDistance() const { return closestDistance_; }
@@ -272,6 +281,8 @@ namespace flatlattice::detail
         /// Generates and queues the successors of an expanded state.
         Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
         void publishProgress();
+        /// The anytime search's next round: epsilon lowered, every open entry re-keyed.
+        void lowerEpsilon();
 
         const LatticePlannerSettings &settings_;
         ompl::base::SpaceInformationPtr si_;
@@ -303,6 +314,10 @@ namespace flatlattice::detail
         bool lazy_ = false;
         bool lazyEdges_ = false;
 
+        double epsilon_;    ///< the current inflation
+        double incumbent_;  ///< the anytime search's best solution cost
+        bool proven_ = false;
+        std::function<bool(int, double)> onSolution_;
         int found_ = -1;
         int closest_ = 0;
         double closestDistance_;

@@ -27,6 +27,14 @@ namespace flatlattice::detail
         std::size_t size() const { return heap_.size(); }
         const T &top() const { return heap_.front(); }
         void clear() { heap_.clear(); }
+        /// Every entry, in no particular order; the list is left empty.
+        std::vector<T> drain()
+        {
+            std::vector<T> out;
+            out.swap(heap_);
+            heap_.reserve(out.capacity());
+            return out;
+        }
 
         void push(const T &value)
         {

@@ -1431,6 +1431,8 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"hierarchical", "1"},
                                                     {"hierarchical_patience", "3"},
                                                     {"hierarchical_share", "0.5"},
+                                                    {"anytime", "1"},
+                                                    {"anytime_factor", "0.25"},
                                                     {"geodesic_bound", "1"},
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},
@@ -1503,4 +1505,96 @@ TEST(LatticePlanner, PriorsUseTheirShareOfTheBudgetOnly)
     EXPECT_THROW(starved->setHierarchicalShare(0.0), ompl::Exception);
     EXPECT_THROW(starved->setHierarchicalShare(1.5), ompl::Exception);
     EXPECT_FALSE(starved->params().setParam("hierarchical_share", "2"));
+}
+
+// The anytime search against Dijkstra on random disc problems with goal balls: its solutions come
+// cheaper each time, through OMPL's intermediate-solution callback and the "best cost" property,
+// and the last one, proven at epsilon 1, has Dijkstra's cost.
+TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
+{
+    flatlattice::test::Random rng(11);
+    int compared = 0, improved = 0;
+    for (int trial = 0; trial < 12; ++trial)
+    {
+        const unsigned int order = 1 + trial % 3;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        const Obstacles obstacles = randomDiscs(rng);
+        const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
+        if (!obstacles.free(goal))
+            continue;
+        auto plan = [&](bool anytime, std::vector<double> *reported)
+        {
+            const auto [si, pdef] = discProblem(space, obstacles, goal, 0.4);
+            LatticePlanner planner(si);
+            planner.setTau(0.5);
+            planner.setUMax(1.0);
+            planner.setEpsilon(anytime ? 6.0 : 0.0);
+            planner.setAnytime(anytime);
+            planner.setMaxExpansions(300000);
+            planner.setProblemDefinition(pdef);
+            if (reported != nullptr)
+                pdef->setIntermediateSolutionCallback(
+                    [&](const ob::Planner *p, const std::vector<const ob::State *> &states, const ob::Cost c)
+                    {
+                        EXPECT_EQ(p, &planner);
+                        EXPECT_FALSE(states.empty());
+                        reported->push_back(c.value());
+                        EXPECT_EQ(std::stod(planner.getPlannerProgressProperties().at("best cost REAL")()), c.value());
+                    });
+            planner.setup();
+            const auto status = planner.solve(neverTerminate());
+            return status == ob::PlannerStatus::EXACT_SOLUTION ? planner.getTrajectory()->cost(planner.getRho()) : -1.0;
+        };
+        const double dijkstra = plan(false, nullptr);
+        if (dijkstra < 0.0)
+            continue;
+        std::vector<double> reported;
+        const double anytime = plan(true, &reported);
+        ++compared;
+        ASSERT_FALSE(reported.empty());
+        for (std::size_t i = 1; i < reported.size(); ++i)
+            EXPECT_LT(reported[i], reported[i - 1]) << "trial " << trial;
+        improved += reported.size() > 1 ? 1 : 0;
+        EXPECT_EQ(anytime, reported.back());
+        EXPECT_NEAR(anytime, dijkstra, 1e-9 * dijkstra) << "order " << order << " trial " << trial;
+    }
+    EXPECT_GE(compared, 8);
+    EXPECT_GE(improved, 2);  // (the first solution is not always the optimum: the test has teeth)
+}
+
+// Stopped between improvements, the anytime search returns its best solution as exact, and a
+// second solve() goes on to the optimum.
+TEST(LatticePlanner, AnytimeStopsWithItsBestAndResumes)
+{
+    const auto reference = jerkPillarPlanner();  // epsilon 1: the lattice optimum (Dijkstra's cost)
+    reference->setup();
+    ASSERT_EQ(reference->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const double optimum = reference->getTrajectory()->cost(reference->getRho());
+
+    const auto planner = jerkPillarPlanner();
+    planner->setEpsilon(8.0);
+    planner->setAnytime(true);
+    planner->setup();
+    std::vector<double> costs;
+    planner->getProblemDefinition()->setIntermediateSolutionCallback(
+        [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost c)
+        { costs.push_back(c.value()); });
+    unsigned int solves = 0;
+    do
+    {
+        int polls = 0;
+        const auto status = planner->solve(ob::PlannerTerminationCondition([&] { return ++polls > 3000; }));
+        if (!costs.empty())
+        {
+            EXPECT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+        }
+        ++solves;
+    } while ((costs.empty() || costs.back() > optimum * (1 + 1e-9)) && solves < 10000);
+    EXPECT_GT(solves, 3u);
+    EXPECT_GE(costs.size(), 2u);
+    EXPECT_NEAR(costs.back(), optimum, 1e-9 * optimum);
+    EXPECT_THROW(planner->setAnytimeFactor(1.0), ompl::Exception);
+    EXPECT_THROW(planner->setAnytimeFactor(0.0), ompl::Exception);
+    EXPECT_FALSE(planner->params().setParam("anytime_factor", "-0.5"));
 }

@@ -179,6 +179,24 @@ namespace flatlattice
         /// library tests its goal)
         void setGoalPositionNorm(int norm);
         int getGoalPositionNorm() const { return settings_.goalPerAxis ? 0 : 2; }
+        /// [anytime] anytime search (ARA*-style): the first solution at `epsilon`, then rounds of
+        /// decreasing inflation (epsilon - 1 scaled by anytime_factor each round, 1 below 1.01)
+        /// that reuse the search graph and re-open states a round reaches more cheaply; a round ends
+        /// when no open entry is below the best cost at its inflation, and entries whose g + h is no
+        /// cheaper than the best cost are dropped. Each better solution is added to the problem
+        /// definition, reported through its intermediate-solution callback and the "best cost"
+        /// property. solve() returns at the termination condition (EXACT_SOLUTION with the best so
+        /// far; a further solve() goes on improving it), when the round at epsilon 1 ends (the
+        /// lattice optimum, the same cost as Dijkstra's with an admissible heuristic), or when the
+        /// problem's optimization objective is satisfied by a geometric solution. Sets the planner's
+        /// specs().optimizingPaths. Without a GoalState (no heuristic) the first solution is already
+        /// optimal. (default false: one search at `epsilon`, as the paper)
+        void setAnytime(bool on);
+        bool isAnytime() const { return settings_.anytime; }
+        /// [anytime_factor] the factor of epsilon - 1 from one anytime round to the next, in (0, 1)
+        /// (default 0.5: 10, 5.5, 3.25, 2.13, 1.56, ...)
+        void setAnytimeFactor(double factor);
+        double getAnytimeFactor() const { return settings_.anytimeFactor; }
         /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
         /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
         /// LQMT cost to the prior's state at t (position and the derivatives the prior holds
@@ -286,6 +304,8 @@ namespace flatlattice
         /// The planner status of a search's outcome, the solution added to pdef_.
         ompl::base::PlannerStatus report(detail::SearchOutcome outcome);
         ompl::base::PlannerStatus finish(const detail::LatticeSearch &search, int node, bool exact);
+        /// An anytime solution published (see setAnytime); true when the objective is satisfied.
+        bool publish(int node, double epsilon);
         /// trajectory_ as a geometric path, dense enough for PathGeometric::check().
         ompl::geometric::PathGeometric denseGeometricPath(const detail::PrimitiveChecks &checks) const;
 
@@ -306,6 +326,7 @@ namespace flatlattice
             unsigned int startIndex = 0;  ///< the one it planned from
         } lastProblem_;
         bool solved_{false};
+        int published_{-1};  ///< the node of the last anytime solution added to pdef_
         std::unique_ptr<detail::SearchProgress> progress_;
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};

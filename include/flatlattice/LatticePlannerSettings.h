@@ -55,6 +55,11 @@ namespace flatlattice
         /// [goal_position_norm] false: within the GoalState's threshold in the Euclidean norm (2);
         /// true: per axis (0)
         bool goalPerAxis{false};
+        /// [anytime] after a first solution at `epsilon`, go on with decreasing inflation until
+        /// epsilon 1 proves the lattice optimum (or the termination condition)
+        bool anytime{false};
+        /// [anytime_factor] each round of the anytime search scales epsilon - 1 by this, in (0, 1)
+        double anytimeFactor{0.5};
         /// [hierarchical] plan one order lower first and use that plan as the heuristic
         bool hierarchical{false};
         /// [hierarchical_patience] expansions without progress (x the priors' expansions) before the

@@ -6,6 +6,7 @@
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Flatness.h"
 #include "flatlattice/FlightLimits.h"
+#include "flatlattice/Primitive.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
 
 #include <ompl/base/OptimizationObjective.h>
@@ -659,6 +660,7 @@ namespace flatlattice
                 }
             }
             const unsigned int need = static_cast<unsigned int>(steps);
+            requireLatticePropagator(*csi, need);
             if (csi->getMaxControlDuration() < need)
                 throw ompl::Exception(getName(), "a primitive of tau = " + shortNumber(tau) + " s takes " +
                                                      std::to_string(need) +
@@ -666,6 +668,64 @@ namespace flatlattice
                                                      "control duration of " +
                                                      std::to_string(csi->getMaxControlDuration()) + " steps");
         }
+    }
+
+    void LatticePlanner::requireLatticePropagator(const oc::SpaceInformation &csi, unsigned int steps) const
+    {
+        // The returned controls are checked by PathControl::check() with this propagator, which
+        // must end where the lattice's primitives end: a few propagations from the centre of the
+        // bounds at rest, each axis's extreme input and the diagonal, compared with the primitives.
+        const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(csi.getControlSpace().get());
+        if (cspace == nullptr || cspace->getDimension() != dim_)
+            return;  // (Trajectory::toPathControl refuses such a control space with its reason)
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        const auto &bounds = space->as<ob::RealVectorStateSpace>()->getBounds();
+        FlatState start;
+        for (unsigned int a = 0; a < dim_; ++a)
+            start.p()[a] = 0.5 * (bounds.low[a] + bounds.high[a]);
+        std::vector<Vec3> inputs;
+        const Vec3 bound(getUMax(), getUMax(), getUMaxZ());
+        for (unsigned int a = 0; a < dim_; ++a)
+            for (double sign : {1.0, -1.0})
+            {
+                Vec3 u = Vec3::Zero();
+                u[a] = sign * bound[a];
+                inputs.push_back(u);
+            }
+        Vec3 diagonal = Vec3::Zero();
+        diagonal.head(dim_) = bound.head(dim_);
+        inputs.push_back(diagonal);
+        ob::State *from = csi.allocState(), *to = csi.allocState();
+        oc::Control *control = csi.allocControl();
+        writeFlatState(space, start, from);
+        std::string problem;
+        for (const Vec3 &u : inputs)
+        {
+            double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+            for (unsigned int a = 0; a < dim_; ++a)
+                values[a] = u[a];
+            csi.propagate(from, control, static_cast<int>(steps), to);
+            const FlatState got = readFlatState(space, to);
+            const FlatState want = Primitive(start, u, settings_.tau, settings_.order, dim_).end();
+            for (unsigned int m = 0; m < settings_.order && problem.empty(); ++m)
+                for (unsigned int a = 0; a < dim_ && problem.empty(); ++a)
+                    if (!(std::abs(got.d[m][a] - want.d[m][a]) <= 1e-9 * (1.0 + std::abs(want.d[m][a]))))
+                        problem = "input (" + shortNumber(u[0]) + ", " + shortNumber(u[1]) +
+                                  (dim_ == 3 ? ", " + shortNumber(u[2]) : std::string()) +
+                                  ") held for tau = " + shortNumber(settings_.tau) + " s moves derivative " +
+                                  std::to_string(m) + " of axis " + std::to_string(a) + " to " +
+                                  shortNumber(got.d[m][a]) + " by the propagator and to " + shortNumber(want.d[m][a]) +
+                                  " on the lattice";
+        }
+        csi.freeState(from);
+        csi.freeState(to);
+        csi.freeControl(control);
+        if (!problem.empty())
+            throw ompl::Exception(getName(),
+                                  "the SpaceInformation's state propagator does not integrate the "
+                                  "lattice's primitives (a chain of " +
+                                      std::to_string(settings_.order) + " integrators): " + problem +
+                                      "; use FlatStatePropagator (makeFlatControlSpaceInformation)");
     }
 
     void LatticePlanner::clear()
@@ -688,12 +748,47 @@ namespace flatlattice
         bestCost_ = search.nodes()[static_cast<std::size_t>(node)].g;
         ob::PathPtr path;
         if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
-            path = std::make_shared<oc::PathControl>(trajectory_->toPathControl(csi));
+        {
+            trajectory_->toPathControl(csi);  // (refuses a control space that cannot hold the inputs)
+            path = std::make_shared<oc::PathControl>(controlPath(search, node, csi));
+        }
         else
             path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search.checks()));
         const double difference = exact ? 0.0 : search.closestDistance();
         pdef_->addSolutionPath(path, !exact, difference, getName());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+
+    oc::PathControl LatticePlanner::controlPath(const detail::LatticeSearch &search, int node,
+                                                const oc::SpaceInformationPtr &csi) const
+    {
+        // The search's own states, from which each primitive was checked (by the propagator, for
+        // a plain checker): PathControl::check() then propagates from exactly those states.
+        std::vector<int> chain;
+        for (int i = node; i >= 0; i = search.nodes()[static_cast<std::size_t>(i)].parent)
+            chain.push_back(i);
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        oc::PathControl path(csi);
+        ob::State *state = csi->allocState();
+        oc::Control *control = csi->allocControl();
+        double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+        {
+            const auto &n = search.nodes()[static_cast<std::size_t>(*it)];
+            writeFlatState(space, n.s, state);
+            if (n.parent < 0)
+            {
+                path.append(state);
+                continue;
+            }
+            const Vec3 &u = search.inputs()[static_cast<std::size_t>(n.control)];
+            for (unsigned int a = 0; a < dim_; ++a)
+                values[a] = u[a];
+            path.append(state, control, settings_.tau);
+        }
+        csi->freeState(state);
+        csi->freeControl(control);
+        return path;
     }
 
     bool LatticePlanner::publish(int node, double epsilon)

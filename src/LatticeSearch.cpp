@@ -7,6 +7,7 @@
 #include "flatlattice/PrimitiveValidityChecker.h"
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/util/Console.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 namespace flatlattice::detail
 {
     namespace ob = ompl::base;
+    namespace oc = ompl::control;
 
     namespace
     {
@@ -72,11 +74,27 @@ namespace flatlattice::detail
             extent += (bounds.high[i] - bounds.low[i]) * (bounds.high[i] - bounds.low[i]);
         }
         sampleSpacing_ = si_->getStateValidityCheckingResolution() * std::sqrt(extent);
+        const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get());
+        const auto *cspace =
+            csi != nullptr ? dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get()) : nullptr;
+        if (whole_ == nullptr && cspace != nullptr && cspace->getDimension() == dim_ && settings_.collisionSamples == 0)
+        {
+            control_ = csi;
+            input_ = csi->allocControl();
+            propagated_ = si_->allocState();
+            steps_ =
+                static_cast<unsigned int>(std::max(1.0, std::round(settings_.tau / csi->getPropagationStepSize())));
+        }
     }
 
     PrimitiveChecks::~PrimitiveChecks()
     {
         si_->freeState(scratch_);
+        if (control_ != nullptr)
+        {
+            control_->freeControl(input_);
+            si_->freeState(propagated_);
+        }
     }
 
     ob::State *PrimitiveChecks::scratchFor(const FlatState &s) const
@@ -137,7 +155,7 @@ namespace flatlattice::detail
         return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
-    Verdict PrimitiveChecks::check(const Primitive &p, bool insideBounds) const
+    Verdict PrimitiveChecks::check(const Primitive &p, bool insideBounds, const FlatState *end) const
     {
         // Position bounds exactly: the primitive's bounding box (per-axis extrema).
         if (!insideBounds)
@@ -150,6 +168,17 @@ namespace flatlattice::detail
         }
         if (whole_ != nullptr)
             return whole_->isPrimitiveValid(p) ? Verdict::Valid : Verdict::Collides;
+        if (control_ != nullptr)
+        {
+            double *u = input_->as<oc::RealVectorControlSpace::ControlType>()->values;
+            for (unsigned int a = 0; a < dim_; ++a)
+                u[a] = p.input()[a];
+            if (control_->propagateWhileValid(scratchFor(p.start()), input_, steps_, propagated_) != steps_)
+                return Verdict::Collides;
+            // the state the search keeps for the end (it may differ from the propagated one by
+            // rounding), which PathControl::check() also tests
+            return end == nullptr || si_->isValid(scratchFor(*end)) ? Verdict::Valid : Verdict::Collides;
+        }
         const unsigned int n = samplesFor(p);
         for (unsigned int i = 1; i <= n; ++i)
             if (!si_->isValid(scratchFor(p.stateAt(p.duration() * i / n))))
@@ -291,7 +320,7 @@ namespace flatlattice::detail
         return static_cast<int>(first);
     }
 
-    inline Verdict LatticeSearch::candidateValid(const Node &parent, int control, bool inside)
+    inline Verdict LatticeSearch::candidateValid(const Node &parent, int control, bool inside, const FlatState &end)
     {
         // through the shape's token, the shape's work is done once per search, not once per candidate
         const std::size_t c = static_cast<std::size_t>(control);
@@ -308,7 +337,7 @@ namespace flatlattice::detail
                 if (const std::optional<bool> answer = whole->isTranslatedValid(child.token, parent.s.p()))
                     return *answer ? Verdict::Valid : Verdict::Collides;
         }
-        return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_), inside);
+        return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_), inside, &end);
     }
 
     inline void LatticeSearch::queue(int id)
@@ -453,7 +482,7 @@ namespace flatlattice::detail
             // checked first: a candidate that fails costs no heuristic
             const int parentId = static_cast<int>(top.link);
             const auto &parent = nodes_[static_cast<std::size_t>(parentId)];
-            if (const Verdict v = candidateValid(parent, top.control, top.inside); v != Verdict::Valid)
+            if (const Verdict v = candidateValid(parent, top.control, top.inside, node.s); v != Verdict::Valid)
             {
                 ++pruned_[static_cast<std::size_t>(v)];
                 return -1;
@@ -576,7 +605,10 @@ namespace flatlattice::detail
                 ++pruned_[static_cast<std::size_t>(Verdict::BeyondLimits)];
                 continue;
             }
-            if (const Verdict v = checks_.check(p, inside); v != Verdict::Valid)
+            std::optional<FlatState> end;  // (only a propagating check tests it)
+            if (checks_.checksEnds())
+                end = known >= 0 ? nodes_[static_cast<std::size_t>(known)].s : p.end();
+            if (const Verdict v = checks_.check(p, inside, end ? &*end : nullptr); v != Verdict::Valid)
             {
                 ++pruned_[static_cast<std::size_t>(v)];
                 continue;

@@ -13,6 +13,7 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/goals/GoalRegion.h>
+#include <ompl/control/SpaceInformation.h>
 
 #include <array>
 #include <atomic>
@@ -63,8 +64,11 @@ namespace flatlattice::detail
         /// The limits at a start state (and its thrust and tilt where it holds an acceleration).
         bool startWithinLimits(const FlatState &s) const;
         /// Position bounds (exactly, unless `insideBounds` says they are already known to hold),
-        /// then the checker.
-        Verdict check(const Primitive &p, bool insideBounds = false) const;
+        /// then the checker; with the SI's propagator (see control_), also `end`, the state the
+        /// search keeps for the primitive's end, when given.
+        Verdict check(const Primitive &p, bool insideBounds = false, const FlatState *end = nullptr) const;
+        /// True when check() propagates with the SI's propagator and tests the end it is given.
+        bool checksEnds() const { return control_ != nullptr; }
         /// States checked along p when the checker samples them (end included).
         unsigned int samplesFor(const Primitive &p) const;
 
@@ -84,6 +88,13 @@ namespace flatlattice::detail
         double sampleSpacing_;  ///< metres between collision samples
         Vec3 low_{Vec3::Zero()}, high_{Vec3::Zero()};
         ompl::base::State *scratch_;
+        /// With a control::SpaceInformation and a plain state checker: the primitive is checked
+        /// by the SI's own propagateWhileValid over tau (as PathControl::check() will), so the
+        /// returned controls pass check() even where the propagator rounds differently.
+        const ompl::control::SpaceInformation *control_ = nullptr;
+        ompl::control::Control *input_ = nullptr;
+        ompl::base::State *propagated_ = nullptr;
+        unsigned int steps_ = 0;
     };
 
     /// The goal of a search: a GoalState's ball or box (with velocity and acceleration
@@ -267,7 +278,7 @@ namespace flatlattice::detail
         /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
         int shapeOf(const LatticeKey &key, const FlatState &s);
         /// A candidate's check: translated through its shape's token when the checker has one.
-        Verdict candidateValid(const Node &parent, int control, bool inside);
+        Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);
         void queue(int id);
         int addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g, int parent, int control,
                     double t);

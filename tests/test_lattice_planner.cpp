@@ -10,6 +10,7 @@
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/SimpleSetup.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/tools/benchmark/Benchmark.h>
@@ -23,6 +24,7 @@
 #include <map>
 #include <mutex>
 #include <queue>
+#include <set>
 #include <sstream>
 
 namespace ob = ompl::base;
@@ -1597,4 +1599,111 @@ TEST(LatticePlanner, AnytimeStopsWithItsBestAndResumes)
     EXPECT_THROW(planner->setAnytimeFactor(1.0), ompl::Exception);
     EXPECT_THROW(planner->setAnytimeFactor(0.0), ompl::Exception);
     EXPECT_FALSE(planner->params().setParam("anytime_factor", "-0.5"));
+}
+
+namespace
+{
+    /// An app's own propagator for a 2-D RealVectorStateSpace: x += scale u dt per step.
+    class EulerPropagator : public oc::StatePropagator
+    {
+    public:
+        EulerPropagator(const oc::SpaceInformationPtr &si, double scale) : oc::StatePropagator(si), scale_(scale) {}
+        void propagate(const ob::State *state, const oc::Control *control, double duration,
+                       ob::State *result) const override
+        {
+            const double *u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+            const auto *from = state->as<ob::RealVectorStateSpace::StateType>();
+            auto *to = result->as<ob::RealVectorStateSpace::StateType>();
+            for (int a = 0; a < 2; ++a)
+                to->values[a] = from->values[a] + scale_ * u[a] * duration;
+        }
+
+    private:
+        double scale_;
+    };
+
+    /// The app: a 2-D RealVectorStateSpace, its propagator, step 0.1 s, controls in [-1, 1]^2, 1 to
+    /// 20 steps, and a wall at x in [1.95, 2.05] with an opening whose edges lie on lattice rows.
+    using SeenStates = std::set<std::pair<double, double>>;
+    std::shared_ptr<oc::SimpleSetup> controlApp(double propagatorScale, std::shared_ptr<SeenStates> seen = nullptr)
+    {
+        auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+        space->setBounds(0.0, 4.0);
+        auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 2);
+        ob::RealVectorBounds controlBounds(2);
+        controlBounds.setLow(-1.0);
+        controlBounds.setHigh(1.0);
+        controls->setBounds(controlBounds);
+        auto ss = std::make_shared<oc::SimpleSetup>(controls);
+        auto si = ss->getSpaceInformation();
+        si->setPropagationStepSize(0.1);
+        si->setMinMaxControlDuration(1, 20);
+        ss->setStatePropagator(std::make_shared<EulerPropagator>(si, propagatorScale));
+        // the opening's edges at 0.3 + 0.5 k as the lattice computes them, the app's states drift
+        // from those by rounding
+        const double low = 0.3 + 0.5 + 0.5 + 0.5, high = low + 0.5 + 0.5;
+        ss->setStateValidityChecker(
+            [low, high, seen](const ob::State *s)
+            {
+                const double *x = s->as<ob::RealVectorStateSpace::StateType>()->values;
+                if (seen)
+                    seen->insert({x[0], x[1]});
+                return !(x[0] >= 1.95 && x[0] <= 2.05 && (x[1] < low || x[1] > high));
+            });
+        ob::ScopedState<> start(space), goal(space);
+        start[0] = 0.3;
+        start[1] = 0.3;
+        goal[0] = 3.8;
+        goal[1] = 0.3;
+        ss->setStartAndGoalStates(start, goal, 0.2);
+        auto planner = std::make_shared<LatticePlanner>(si);
+        planner->params().setParam("tau", "0.5");
+        planner->params().setParam("u_max", "1");
+        ss->setPlanner(planner);
+        return ss;
+    }
+}  // namespace
+
+TEST(LatticePlanner, AControlAppsPropagatorChecksTheReturnedControls)
+{
+    // the lattice's integrator chain, rounded differently: the returned controls pass check()
+    // with the app's propagator (each primitive is checked by it)
+    auto ss = controlApp(1.0);
+    ss->setup();
+    ASSERT_EQ(ss->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(ss->getSolutionPath().check());
+    EXPECT_GE(ss->getSolutionPath().getControlCount(), 7u);
+
+    // every state check() asks about was validated while planning, bit for bit; with sampled
+    // lattice states (collision_samples) some that check() sees were never asked about
+    auto missedByCheck = [](const std::string &samples)
+    {
+        auto seen = std::make_shared<SeenStates>();
+        auto app = controlApp(1.0, seen);
+        if (!samples.empty())
+            app->getPlanner()->params().setParam("collision_samples", samples);
+        app->setup();
+        EXPECT_EQ(app->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        const SeenStates planned = *seen;
+        seen->clear();
+        EXPECT_TRUE(app->getSolutionPath().check());
+        std::size_t missed = 0;
+        for (const auto &state : *seen)
+            missed += planned.count(state) == 0 ? 1 : 0;
+        return missed;
+    };
+    EXPECT_EQ(missedByCheck(""), 0u);
+    EXPECT_GT(missedByCheck("5"), 0u);
+
+    // a propagator that is not the lattice's (twice the speed) is refused at setup, named
+    auto wrong = controlApp(2.0);
+    try
+    {
+        wrong->setup();
+        ADD_FAILURE() << "setup() accepted a propagator that doubles the inputs";
+    }
+    catch (const ompl::Exception &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("state propagator"), std::string::npos) << e.what();
+    }
 }

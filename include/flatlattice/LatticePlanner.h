@@ -8,6 +8,8 @@
 #include "flatlattice/Trajectory.h"
 
 #include <ompl/base/Planner.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
 #include <ompl/geometric/PathGeometric.h>
 
 #include <atomic>
@@ -51,7 +53,12 @@ namespace flatlattice
     /// the solution is a control::PathControl whose controls are the lattice inputs (a
     /// RealVectorControlSpace of the spatial dimension) and whose durations are tau, which must be a
     /// whole multiple of the propagation step; otherwise a dense geometric::PathGeometric. The exact
-    /// trajectory is getTrajectory().
+    /// trajectory is getTrajectory(). With a control SpaceInformation, setup() propagates a few
+    /// inputs with its StatePropagator and refuses one that does not end where the primitives end
+    /// (the lattice is a chain of integrators); with a plain state checker (and collision_samples
+    /// 0) each primitive is checked by that propagator's propagateWhileValid over tau, and the path
+    /// holds the search's own states, so PathControl::check() tests exactly the states the search
+    /// tested.
     ///
     /// Duplicate detection: states are keyed by exact integer lattice coordinates. The input grid has
     /// spacing du per axis, so after any sequence of primitives derivative m equals
@@ -285,6 +292,8 @@ namespace flatlattice
 
     private:
         double defaultUMax() const;
+        /// Throws unless the control SpaceInformation's propagator ends where the primitives end.
+        void requireLatticePropagator(const ompl::control::SpaceInformation &csi, unsigned int steps) const;
         /// The goal of pdef_ (none: an unrecognized type); `valid` is false when its state is out of
         /// bounds, invalid or not finite.
         std::optional<detail::SearchGoal> readGoal(bool &valid) const;
@@ -304,6 +313,9 @@ namespace flatlattice
         /// The planner status of a search's outcome, the solution added to pdef_.
         ompl::base::PlannerStatus report(detail::SearchOutcome outcome);
         ompl::base::PlannerStatus finish(const detail::LatticeSearch &search, int node, bool exact);
+        /// The control path of the search's states and inputs up to `node`.
+        ompl::control::PathControl controlPath(const detail::LatticeSearch &search, int node,
+                                               const ompl::control::SpaceInformationPtr &csi) const;
         /// An anytime solution published (see setAnytime); true when the objective is satisfied.
         bool publish(int node, double epsilon);
         /// trajectory_ as a geometric path, dense enough for PathGeometric::check().

@@ -2,6 +2,7 @@
 
 #include "flatlattice/Flatness.h"
 
+#include "ShapeDistance.h"
 #include "Validate.h"
 
 #include <algorithm>
@@ -10,39 +11,6 @@
 
 namespace flatlattice
 {
-    namespace
-    {
-        /// Bisection steps of the ellipse root. The bracket is at most |q| / min(e) wide, so 100
-        /// halvings leave an error below 1e-30 of it: far below rounding for any real scene. (Left to
-        /// run to adjacent doubles, the bisection takes ~1000 steps for points on the surface.)
-        constexpr int kMaxBisections = 100;
-
-        /// Root s of (n0 / (s + r0))^2 + (z1 / (s + 1))^2 = 1 (Eberly's GetRoot), r0 >= 1.
-        double ellipseRoot(double r0, double z0, double z1, double g)
-        {
-            const double n0 = r0 * z0;
-            double s0 = z1 - 1.0;
-            double s1 = g < 0.0 ? 0.0 : std::sqrt(n0 * n0 + z1 * z1) - 1.0;
-            double s = 0.0;
-            for (int i = 0; i < kMaxBisections; ++i)
-            {
-                s = 0.5 * (s0 + s1);
-                if (s == s0 || s == s1)
-                    break;
-                const double ratio0 = n0 / (s + r0);
-                const double ratio1 = z1 / (s + 1.0);
-                const double value = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
-                if (value > 0.0)
-                    s0 = s;
-                else if (value < 0.0)
-                    s1 = s;
-                else
-                    break;
-            }
-            return s;
-        }
-    }  // namespace
-
     double distanceToEllipse(double e0, double e1, double y0, double y1)
     {
         if (e0 < e1)
@@ -60,7 +28,7 @@ namespace flatlattice
             if (y0 > 0.0)
             {
                 const double r0 = (e0 / e1) * (e0 / e1);
-                const double s = ellipseRoot(r0, z0, z1, g);
+                const double s = detail::shapeEllipseRoot(r0, z0, z1, g);
                 const double x0 = r0 * y0 / (s + r0);
                 const double x1 = y1 / (s + 1.0);
                 return std::sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1));

@@ -40,8 +40,9 @@ namespace flatlattice::detail
         Unsure
     };
 
-    /// Bisection steps of the ellipse root, as in EllipsoidBody::distance (a bracket at most
-    /// |q| / min(e) wide halved 100 times: far below rounding).
+    /// Bisection steps of the ellipse root (EllipsoidBody::distance uses the same root): the bracket
+    /// is at most |q| / min(e) wide, so 100 halvings leave an error below 1e-30 of it, far below
+    /// rounding (left to run to adjacent doubles, it takes ~1000 steps for points on the surface).
     constexpr int kShapeBisections = 100;
 
     /// Root s of (n0 / (s + r0))^2 + (z1 / (s + 1))^2 = 1, r0 >= 1 (Eberly, "Distance from a point

@@ -53,6 +53,25 @@ find_package(octomap REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nanoflann REQUIRED)
 include(FlatlatticeOmpl) # defines ompl::ompl from OMPL_INCLUDE_DIRS / OMPL_LIBRARIES
+# The OMPL found (any from 1.5 to 2.0; CMAKE_PREFIX_PATH=PREFIX picks a user's own) is recorded in
+# the installed flatlattice-config.cmake, which finds that same one for consumers.
+message(STATUS "flatlattice: OMPL ${FLATLATTICE_OMPL_VERSION} in ${FLATLATTICE_OMPL_PREFIX} (${FLATLATTICE_OMPL_LIBRARY})")
+if(FLATLATTICE_OMPL_VERSION VERSION_LESS 1.5 OR FLATLATTICE_OMPL_VERSION VERSION_GREATER_EQUAL 2.1)
+  message(WARNING "flatlattice: OMPL ${FLATLATTICE_OMPL_VERSION} is untested (supported: 1.5 to 2.0)")
+endif()
+# scripts/test --ompl sets it: the configure fails unless OMPL comes from that prefix
+set(FLATLATTICE_EXPECT_OMPL_PREFIX "" CACHE PATH "Fail unless OMPL is found in this prefix")
+if(FLATLATTICE_EXPECT_OMPL_PREFIX)
+  get_filename_component(_expected "${FLATLATTICE_EXPECT_OMPL_PREFIX}" REALPATH)
+  if(NOT FLATLATTICE_OMPL_PREFIX STREQUAL _expected)
+    message(FATAL_ERROR "flatlattice: OMPL found in ${FLATLATTICE_OMPL_PREFIX} (${ompl_DIR}), not in "
+      "FLATLATTICE_EXPECT_OMPL_PREFIX=${_expected}: set CMAKE_PREFIX_PATH or ompl_DIR")
+  endif()
+  string(FIND "${FLATLATTICE_OMPL_LIBRARY}" "${_expected}/" _at)
+  if(NOT _at EQUAL 0)
+    message(FATAL_ERROR "flatlattice: the OMPL of ${_expected} links ${FLATLATTICE_OMPL_LIBRARY}, outside it")
+  endif()
+endif()
 
 add_library(flatlattice
   src/Body.cpp

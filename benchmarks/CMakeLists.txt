@@ -10,6 +10,7 @@ target_link_libraries(flatlattice-micro PRIVATE flatlattice::flatlattice benchma
 target_compile_definitions(flatlattice-micro PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(flatlattice-experiments experiments.cpp)
 target_link_libraries(flatlattice-experiments PRIVATE flatlattice::flatlattice flatlattice_warnings)
+target_include_directories(flatlattice-experiments PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
 # LatticePlanner against OMPL's planners in ompl::tools::Benchmark (doc/benchmarks.md)
 find_package(Boost REQUIRED COMPONENTS program_options)
 add_executable(flatlattice-benchmark benchmark.cpp)

@@ -10,6 +10,8 @@
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
 //   3. ellipsoid vs sphere through slots of decreasing width;  4. a sweep of rho.
 // Budgets are in expansions (100,000) with a 30 s time limit per run.
+#include "OmplCompat.h"
+
 #include <flatlattice/FclObstacles.h>
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/Scene.h>
@@ -88,9 +90,9 @@ namespace
         row << run.experiment << "," << run.scene << "," << run.variant << "," << scene.order << ","
             << (lattice.isHierarchical() ? 1 : 0) << "," << lattice.getRho() << ","
             << (scene.hasBody ? (scene.sphereBody ? "sphere" : "ellipsoid") : "point") << "," << run.width << ","
-            << (exact                                ? "solved"
-                : status == ob::PlannerStatus::ABORT ? "exhausted"
-                                                     : "unsolved")
+            << (exact                                      ? "solved"
+                : flatlattice::detail::isExhausted(status) ? "exhausted"
+                                                           : "unsolved")
             << "," << lattice.expansions() << "," << lattice.priorExpansions() << "," << seconds << ",";
         if (exact && t)
             row << t->controlEffort() << "," << t->duration() << "," << t->cost(lattice.getRho());

@@ -17,6 +17,7 @@ file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/flatlattice)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/examples/scenes ${PROJECT_BINARY_DIR}/share/flatlattice/scenes SYMBOLIC)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/plot.py ${PROJECT_BINARY_DIR}/share/flatlattice/plot.py SYMBOLIC)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/view.py ${PROJECT_BINARY_DIR}/share/flatlattice/view.py SYMBOLIC)
+target_include_directories(flatlattice-plan PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
 install(TARGETS flatlattice-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice/scenes)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)

@@ -8,6 +8,8 @@
 //
 // Exit status: 0 a solution reaching the goal; 1 no solution (summary.json says why); 2 bad input
 // (one message on stderr, nothing written).
+#include "OmplCompat.h"
+
 #include <flatlattice/EllipsoidValidityChecker.h>
 #include <flatlattice/Flatness.h>
 #include <flatlattice/LatticePlanner.h>
@@ -435,7 +437,7 @@ int main(int argc, char **argv)
         summary["scene"] = scenePath;
         summary["planner"] = planning.planner->getName();
         // OMPL 1.5.2's asString() has no text for ABORT, the planner's "lattice exhausted"
-        summary["status"] = status == ob::PlannerStatus::ABORT ? "Search exhausted" : status.asString();
+        summary["status"] = flatlattice::detail::isExhausted(status) ? "Search exhausted" : status.asString();
         summary["solve_time_s"] = solveTime;
         summary["setup_time_s"] = setupTime;
         summary["order"] = scene.order;
@@ -475,14 +477,14 @@ int main(int argc, char **argv)
             const auto *ellipsoid = dynamic_cast<const flatlattice::EllipsoidValidityChecker *>(
                 planning.si->getStateValidityChecker().get());
             const std::uint64_t unchecked = ellipsoid != nullptr ? ellipsoid->uncheckedPrimitives() : 0;
-            if (status == ob::PlannerStatus::ABORT && unchecked > 0)
+            if (flatlattice::detail::isExhausted(status) && unchecked > 0)
                 why = "the search ran out of states, but " + std::to_string(unchecked) +
                       " primitives were refused unchecked: certifying them needs more than " +
                       std::to_string(ellipsoid->settings().maxSamples) +
                       " instants (a body this small against the speed: radius " +
                       shortNumber(ellipsoid->body().radius()) + " m, half_height " +
                       shortNumber(ellipsoid->body().halfHeight()) + " m) or they pass through free fall";
-            else if (status == ob::PlannerStatus::ABORT)
+            else if (flatlattice::detail::isExhausted(status))
             {
                 why = "no solution exists on this lattice: the search ran out of states";
                 if (lattice != nullptr)

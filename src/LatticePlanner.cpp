@@ -2,6 +2,7 @@
 
 #include "HopField.h"
 #include "LatticeSearch.h"
+#include "OmplCompat.h"
 #include "Validate.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/Flatness.h"
@@ -904,10 +905,10 @@ namespace flatlattice
         priorExpansions_ = lower.expansions() + lower.priorExpansions();
         if (status != ob::PlannerStatus::EXACT_SOLUTION || !lower.getTrajectory())
         {
-            // (OMPL 1.5.2's asString() has no text for ABORT, our "lattice exhausted")
+            // (OMPL 1.5.2's asString() has no text for ABORT: ours, "lattice exhausted", on every version)
             OMPL_WARN("%s: the order-%u prior found no solution (%s); planning with the plain heuristic",
                       getName().c_str(), order - 1,
-                      status == ob::PlannerStatus::ABORT ? "lattice exhausted" : status.asString().c_str());
+                      detail::isExhausted(status) ? "lattice exhausted" : status.asString().c_str());
             return std::nullopt;
         }
         OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order - 1,
@@ -1073,7 +1074,7 @@ namespace flatlattice
                     "%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
                     "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
                     getName().c_str(), expansions(), prunedBeyondLimits(), prunedOutOfBounds(), prunedInCollision());
-                return ob::PlannerStatus::ABORT;
+                return detail::exhaustedStatus();
             case Outcome::Full:
                 OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), settings_.maxStates);
                 break;

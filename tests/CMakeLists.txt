@@ -37,6 +37,9 @@ target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchm
 target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
 target_include_directories(test_open_list PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OpenList.h
 target_include_directories(test_hop_field PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HopField.h
+foreach(name test_lattice_planner test_ellipsoid_checker test_slot)  # internal OmplCompat.h
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endforeach()
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -59,8 +62,33 @@ add_test(NAME consumer_project
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test
     -DGENERATOR=${CMAKE_GENERATOR}
+    -DOMPL_PREFIX=${FLATLATTICE_OMPL_PREFIX}
+    -DOMPL_DIR=${FLATLATTICE_OMPL_DIR}
+    -DOMPL_VERSION=${FLATLATTICE_OMPL_VERSION}
+    -DOMPL_LIBRARY=${FLATLATTICE_OMPL_LIBRARY}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_project PROPERTIES LABELS install)
+
+# Every test uses the OMPL configured (FLATLATTICE_OMPL_*, cmake/FlatlatticeOmpl.cmake) and no
+# other: the compatibility header's checks, compiled against its headers and run with its library,
+# and ldd on the tools and a unit test.
+add_executable(test_ompl_compat test_ompl_compat.cpp)
+target_link_libraries(test_ompl_compat PRIVATE ompl::ompl GTest::gtest_main flatlattice_warnings)
+target_include_directories(test_ompl_compat PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
+target_compile_definitions(test_ompl_compat PRIVATE
+  FLATLATTICE_EXPECTED_OMPL_VERSION="${FLATLATTICE_OMPL_VERSION}"
+  FLATLATTICE_EXPECTED_OMPL_LIBRARY="${FLATLATTICE_OMPL_LIBRARY}")
+set_target_properties(test_ompl_compat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_ompl_compat DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+set(FLATLATTICE_OMPL_LINKED $<TARGET_FILE:test_lattice_planner>)
+foreach(tool flatlattice-plan flatlattice-quadrotor flatlattice-benchmark flatlattice-corridor)
+  if(TARGET ${tool})
+    list(APPEND FLATLATTICE_OMPL_LINKED $<TARGET_FILE:${tool}>)
+  endif()
+endforeach()
+add_test(NAME ompl_linkage
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ompl_linkage.sh ${FLATLATTICE_OMPL_LIBRARY} ${FLATLATTICE_OMPL_LINKED})
+set_tests_properties(ompl_linkage PROPERTIES LABELS ompl)
 
 # The command end to end on every bundled scene, bad input and a scene without a solution.
 if(FLATLATTICE_BUILD_EXAMPLES)

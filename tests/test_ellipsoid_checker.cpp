@@ -14,6 +14,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/util/Console.h>
+#include "OmplCompat.h"
 
 #include <cmath>
 #include <cstdio>
@@ -466,8 +467,8 @@ TEST(EllipsoidValidityChecker, GeodesicBoundKeepsEpsilonOneOptimal)
         ring.emplace_back(4.5 + 0.8 * std::cos(a), 0.8 * std::sin(a), 0.0);
     const auto walled = std::make_shared<PointCloudObstacles>(ring);
     unsigned long long bounded = 0, unbounded = 0;
-    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, true, bounded).first, ob::PlannerStatus::ABORT);
-    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, false, unbounded).first, ob::PlannerStatus::ABORT);
+    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, true, bounded).first, flatlattice::detail::kExhaustedStatus);
+    EXPECT_EQ(plan(walled, Vec3(4.5, 0, 0), 1.0, false, unbounded).first, flatlattice::detail::kExhaustedStatus);
     EXPECT_EQ(bounded, 0u);
     EXPECT_GT(unbounded, 100u);
 }

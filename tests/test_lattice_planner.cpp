@@ -16,6 +16,7 @@
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
+#include "OmplCompat.h"
 
 #include <cmath>
 #include <cstdio>
@@ -863,7 +864,8 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
             const auto status = planner.solve(neverTerminate());
             if (std::isinf(expected))
             {
-                EXPECT_EQ(status, ob::PlannerStatus::ABORT) << "trial " << trial;  // the graph is exhausted
+                EXPECT_EQ(status, flatlattice::detail::kExhaustedStatus)
+                    << "trial " << trial;  // the graph is exhausted
                 // one state per lattice point: Dijkstra expands each reachable one once
                 if (epsilon == 0.0)
                 {
@@ -925,7 +927,7 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         setLikeBruteForce(planner, order, 0.0);
         planner.setProblemDefinition(pdef);
         planner.setup();
-        EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT) << "trial " << trial;
+        EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
         EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
         EXPECT_GT(reachable, order == 2 ? 1000u : 100u) << "trial " << trial;
         std::printf("trial %d, order %u: %zu lattice points reached\n", trial, order, reachable);
@@ -1232,7 +1234,7 @@ TEST(LatticePlanner, ReportsAnExhaustedGraphDistinctlyFromATimeout)
     LatticePlanner planner(si);
     planner.setProblemDefinition(pdef);
     planner.setTau(0.5);
-    EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::ABORT);
+    EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus);
     EXPECT_EQ(planner.getPlannerProgressProperties().at("search exhausted BOOLEAN")(), "1");
     // and it says what pruned the children: the ring, and the bounds around it
     EXPECT_GT(planner.prunedInCollision(), 0u);
@@ -1274,7 +1276,7 @@ TEST(LatticePlanner, DefaultsSolveTheReadmeSetup)
     old.setProblemDefinition(pdef);
     old.setUMax(60.0);
     old.setup();
-    EXPECT_EQ(old.solve(neverTerminate()), ob::PlannerStatus::ABORT);
+    EXPECT_EQ(old.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus);
     EXPECT_EQ(old.expansions(), 1u);
     EXPECT_EQ(old.prunedBeyondLimits(), 26u);  // every input but 0; the zero input is the start again
     EXPECT_EQ(old.getPlannerProgressProperties().at("pruned beyond limits INTEGER")(), "26");

@@ -10,6 +10,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/util/Console.h>
+#include "OmplCompat.h"
 
 #include <cmath>
 #include <cstdio>
@@ -124,7 +125,7 @@ TEST(Slot, EllipsoidRollsThroughAndTheSphereCannot)
         EXPECT_TRUE(crossed);
     }
     const Outcome sphere = plan(flatlattice::SphereBody(kR), flatlattice::PrimitiveCheck::Certified, 200000);
-    // no solution exists on this lattice: the search runs out of states (ABORT), not of budget
-    EXPECT_EQ(sphere.status, ob::PlannerStatus::ABORT);
+    // no solution exists on this lattice: the search runs out of states (exhausted), not of budget
+    EXPECT_EQ(sphere.status, flatlattice::detail::kExhaustedStatus);
     std::printf("sphere: lattice exhausted after %llu expansions, no solution\n", sphere.expansions);
 }

@@ -82,8 +82,8 @@ namespace flatlattice
     /// thrust and tilt of its acceleration included);
     /// INVALID_GOAL; UNRECOGNIZED_GOAL_TYPE; APPROXIMATE_SOLUTION (path to the expanded state closest to
     /// the goal) when the termination condition, max_expansions or max_states ends the search after at least one
-    /// expansion, TIMEOUT when it ends it before; ABORT when the graph is exhausted (no solution exists
-    /// on this lattice; logged as such, and the progress property "search exhausted" is 1).
+    /// expansion, TIMEOUT when it ends it before; INFEASIBLE (OMPL >= 1.6; ABORT on 1.5) when the graph is exhausted
+    /// (no solution exists on this lattice; logged as such, and the progress property "search exhausted" is 1).
     ///
     /// The termination condition is polled before each expansion and before every 8th successor
     /// within one, so solve() returns promptly even in the middle of an expansion with a large

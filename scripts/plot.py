@@ -21,7 +21,6 @@ The body E = p + R diag(r, r, h) B is symmetric about z_B = (a + g e3) / |a + g 
 matrix is r^2 I + (h^2 - r^2) z_B z_B^T; a view's outline is the projection of that matrix.
 Uses Debian's python3-matplotlib and python3-numpy (scripts/install-deps installs them).
 """
-import json
 import os
 import sys
 
@@ -35,7 +34,9 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Ellipse, Patch, Rectangle  # noqa: E402
 from mpl_toolkits.axes_grid1 import make_axes_locatable  # noqa: E402
 
-GRAVITY = 9.81
+import flatlattice_outputs as outputs  # noqa: E402 (beside this script)
+from flatlattice_outputs import GRAVITY, columns, facts, scene_name, shape_matrix  # noqa: E402
+
 BODIES = 20  # bodies drawn along the path, evenly spaced in distance
 MAX_3D_TRIANGLES = 4000  # mesh triangles drawn in the 3-D picture (a uniform subsample)
 OBSTACLE = "0.6"
@@ -46,8 +47,7 @@ ORDER_NAMES = {1: "velocity", 2: "acceleration", 3: "jerk", 4: "snap"}
 
 
 def fail(message):
-    sys.stderr.write("plot.py: " + message + "\n")
-    sys.exit(2)
+    outputs.fail("plot.py", message)
 
 
 def save(fig, path):
@@ -57,51 +57,18 @@ def save(fig, path):
     os.replace(tmp, path)
 
 
-def load(out):
-    """scene.json, the CSV's columns by name, and summary.json (empty when absent)."""
-    try:
-        with open(os.path.join(out, "scene.json")) as f:
-            scene = json.load(f)
-        data = np.atleast_1d(np.genfromtxt(os.path.join(out, "trajectory.csv"), delimiter=",", names=True))
-        summary = {}
-        if os.path.exists(os.path.join(out, "summary.json")):
-            with open(os.path.join(out, "summary.json")) as f:
-                summary = json.load(f)
-    except (OSError, ValueError) as e:
-        fail(str(e))
-    return scene, data, summary
-
-
-def columns(data, *names):
-    return np.stack([data[n] for n in names], axis=1)
-
-
 def title(summary, what):
     """`what`, then the summary's status, cost, duration and solve time on a second line."""
-    facts = []
-    if "status" in summary:
-        facts.append(str(summary["status"]))
-    if "cost" in summary:
-        facts.append(f"cost {summary['cost']:.4g}")
-    if "duration" in summary:
-        facts.append(f"duration {summary['duration']:.3g} s")
-    if "solve_time_s" in summary:
-        facts.append(f"solve {summary['solve_time_s']:.3g} s")
-    scene = os.path.basename(str(summary.get("scene", "")))
+    phrases = facts(summary)
+    scene = scene_name(summary)
     head = f"{scene}: {what}" if scene else what
-    return head + ("\n" + ", ".join(facts) if facts else "")
+    return head + ("\n" + ", ".join(phrases) if phrases else "")
 
 
 def reach(scene):
     """How far the body reaches from its centre: its largest semi-axis (0 for a point robot)."""
     body = scene.get("body")
     return max(body["radius"], body["half_height"]) if body else 0.0
-
-
-def shape_matrix(r, h, acc):
-    n = acc + np.array([0.0, 0.0, GRAVITY])
-    z = n / max(np.linalg.norm(n), 1e-12)
-    return r * r * np.eye(3) + (h * h - r * r) * np.outer(z, z)
 
 
 def outline(ax, centre, S, axes, **style):
@@ -351,7 +318,7 @@ def main():
     if len(sys.argv) != 2:
         fail("usage: plot.py DIR")
     out = sys.argv[1]
-    scene, data, summary = load(out)
+    scene, data, summary = outputs.load(out, "plot.py")
     t = data["t"]
     p = columns(data, "px", "py", "pz")
     a = columns(data, "ax", "ay", "az")

@@ -11,11 +11,13 @@ and goal; it can be rotated and zoomed, and a time slider (or Play) moves a body
 trajectory, the title giving its time, speed and tilt. The title gives the summary's status,
 cost, duration and solve time.
 """
-import json
 import os
 import sys
 
 import numpy as np
+
+import flatlattice_outputs as outputs  # (beside this script)
+from flatlattice_outputs import columns, facts, scene_name, shape_matrix
 
 try:
     import plotly.graph_objects as go
@@ -23,7 +25,6 @@ except ImportError as e:
     sys.stderr.write(f"view.py: {e} (Debian's python3-plotly; scripts/install-deps installs it)\n")
     sys.exit(2)
 
-GRAVITY = 9.81
 BODIES = 10  # ellipsoids drawn along the path, evenly spaced in distance
 FRAMES = 100  # most slider positions (evenly spaced in time)
 MAX_PATH_POINTS = 5000  # most path vertices on the page
@@ -39,40 +40,12 @@ def rounded(x):
 
 
 def fail(message):
-    sys.stderr.write("view.py: " + message + "\n")
-    sys.exit(2)
-
-
-def load(out):
-    try:
-        with open(os.path.join(out, "scene.json")) as f:
-            scene = json.load(f)
-        data = np.atleast_1d(np.genfromtxt(os.path.join(out, "trajectory.csv"), delimiter=",", names=True))
-        summary = {}
-        if os.path.exists(os.path.join(out, "summary.json")):
-            with open(os.path.join(out, "summary.json")) as f:
-                summary = json.load(f)
-    except (OSError, ValueError) as e:
-        fail(str(e))
-    return scene, data, summary
-
-
-def columns(data, *names):
-    return np.stack([data[n] for n in names], axis=1)
+    outputs.fail("view.py", message)
 
 
 def heading(summary):
-    facts = []
-    if "status" in summary:
-        facts.append(str(summary["status"]))
-    if "cost" in summary:
-        facts.append(f"cost {summary['cost']:.4g}")
-    if "duration" in summary:
-        facts.append(f"duration {summary['duration']:.3g} s")
-    if "solve_time_s" in summary:
-        facts.append(f"solve {summary['solve_time_s']:.3g} s")
-    scene = os.path.basename(str(summary.get("scene", "")))
-    return (scene + ": " if scene else "") + ", ".join(facts)
+    scene = scene_name(summary)
+    return (scene + ": " if scene else "") + ", ".join(facts(summary))
 
 
 class Mesh:
@@ -135,12 +108,6 @@ def ellipsoid(centre, shape):
     return rounded(SPHERE[0] @ L.T + centre), SPHERE[1]
 
 
-def shape_matrix(r, h, acc):
-    n = acc + np.array([0.0, 0.0, GRAVITY])
-    z = n / max(np.linalg.norm(n), 1e-12)
-    return r * r * np.eye(3) + (h * h - r * r) * np.outer(z, z)
-
-
 def cell_runs(cells, res):
     """Occupied cells merged into runs along x: (x0, x1, y) rectangles, far fewer than the cells."""
     runs = []
@@ -196,7 +163,7 @@ def main():
     if len(sys.argv) != 2:
         fail("usage: view.py DIR")
     out = sys.argv[1]
-    scene, data, summary = load(out)
+    scene, data, summary = outputs.load(out, "view.py")
     t = data["t"]
     p = rounded(columns(data, "px", "py", "pz"))
     a = columns(data, "ax", "ay", "az")

@@ -646,19 +646,22 @@ namespace flatlattice
                 throw ompl::Exception(getName(), "tau = " + shortNumber(tau) +
                                                      " s is not a whole multiple of the propagation step size " +
                                                      shortNumber(step) + " s");
-            // the returned controls must lie in the control space: its bounds hold the inputs
-            if (const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get()))
+            // the returned controls are the inputs: a RealVectorControlSpace of the spatial
+            // dimension whose bounds hold them
+            const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
+            if (rv == nullptr || rv->getDimension() != dim_)
+                throw ompl::Exception(getName(), "the control space '" + csi->getControlSpace()->getName() +
+                                                     "' is not a RealVectorControlSpace of dimension " +
+                                                     std::to_string(dim_) + " (the lattice's inputs)");
+            const auto &b = rv->getBounds();
+            for (unsigned int a = 0; a < dim_; ++a)
             {
-                const auto &b = rv->getBounds();
-                for (unsigned int a = 0; a < dim_ && a < b.low.size(); ++a)
-                {
-                    const double u = a == 2 ? getUMaxZ() : getUMax();
-                    if (b.low[a] > -u || b.high[a] < u)
-                        throw ompl::Exception(getName(), "the control space's bounds [" + shortNumber(b.low[a]) + ", " +
-                                                             shortNumber(b.high[a]) + "] on axis " + std::to_string(a) +
-                                                             " do not hold the lattice's inputs +-" + shortNumber(u) +
-                                                             " (" + (a == 2 ? "u_max_z" : "u_max") + ")");
-                }
+                const double u = a == 2 ? getUMaxZ() : getUMax();
+                if (b.low[a] > -u || b.high[a] < u)
+                    throw ompl::Exception(getName(), "the control space's bounds [" + shortNumber(b.low[a]) + ", " +
+                                                         shortNumber(b.high[a]) + "] on axis " + std::to_string(a) +
+                                                         " do not hold the lattice's inputs +-" + shortNumber(u) +
+                                                         " (" + (a == 2 ? "u_max_z" : "u_max") + ")");
             }
             const unsigned int need = static_cast<unsigned int>(steps);
             requireLatticePropagator(*csi, need);
@@ -676,9 +679,7 @@ namespace flatlattice
         // The returned controls are checked by PathControl::check() with this propagator, which
         // must end where the lattice's primitives end: a few propagations from the centre of the
         // bounds at rest, each axis's extreme input and the diagonal, compared with the primitives.
-        const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(csi.getControlSpace().get());
-        if (cspace == nullptr || cspace->getDimension() != dim_)
-            return;  // (Trajectory::toPathControl refuses such a control space with its reason)
+        // (setup() has checked the control space: a RealVectorControlSpace of the dimension)
         const ob::StateSpace *space = si_->getStateSpace().get();
         const auto &bounds = space->as<ob::RealVectorStateSpace>()->getBounds();
         FlatState start;
@@ -750,7 +751,6 @@ namespace flatlattice
         ob::PathPtr path;
         if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
         {
-            trajectory_->toPathControl(csi);  // (refuses a control space that cannot hold the inputs)
             path = std::make_shared<oc::PathControl>(controlPath(search, node, csi));
         }
         else
@@ -1108,8 +1108,7 @@ namespace flatlattice
             const auto &n = nodes[i];
             if (n.parent < 0)
                 continue;
-            const Vec3 &u = last_->inputs()[static_cast<std::size_t>(n.control)];
-            const double cost = (u.squaredNorm() + settings_.rho) * settings_.tau;
+            const double cost = last_->inputCost(n.control);
             data.addEdge(ob::PlannerDataVertex(states[static_cast<std::size_t>(n.parent)]),
                          ob::PlannerDataVertex(states[i]), ob::PlannerDataEdge(), ob::Cost(cost));
         }

@@ -195,6 +195,8 @@ namespace flatlattice::detail
 
         const PrimitiveChecks &checks() const { return checks_; }
         const ControlSet &inputs() const { return U_; }
+        /// (|u|^2 + rho) tau of input c (Primitive::cost, without the primitive).
+        double inputCost(int c) const { return inputCosts_[static_cast<std::size_t>(c)]; }
         const std::vector<Node> &nodes() const { return nodes_; }
         const FlatState &startState() const { return nodes_.front().s; }
         const SearchGoal &goal() const { return goal_; }

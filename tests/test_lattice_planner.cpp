@@ -1333,6 +1333,15 @@ TEST(LatticePlanner, SetupRefusesInputsNoPrimitiveCanUse)
     EXPECT_NE(message(control).find("beyond the SpaceInformation's maximum control duration of 10 steps"),
               std::string::npos)
         << message(control);
+    // controls that cannot hold the 3-D inputs: refused at setup, before any search
+    auto narrow = std::make_shared<oc::SpaceInformation>(accel, std::make_shared<oc::RealVectorControlSpace>(accel, 2));
+    narrow->setStatePropagator([](const ob::State *, const oc::Control *, double, ob::State *) {});
+    narrow->setPropagationStepSize(0.1);
+    narrow->setStateValidityChecker([](const ob::State *) { return true; });
+    narrow->setup();
+    LatticePlanner onNarrow(narrow);
+    EXPECT_NE(message(onNarrow).find("is not a RealVectorControlSpace of dimension 3"), std::string::npos)
+        << message(onNarrow);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 0, 10), std::invalid_argument);
     EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(accel, 1.0, 1.0, 0.1, 5, 4), std::invalid_argument);
 }

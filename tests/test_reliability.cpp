@@ -10,8 +10,8 @@
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
-#include <ompl/util/Exception.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/Exception.h>
 
 #include <malloc.h>
 

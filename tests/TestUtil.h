@@ -2,6 +2,7 @@
 /// @brief Seeded random generators and the scratch folder shared by the tests.
 #pragma once
 
+#include "flatlattice/Primitive.h"
 #include "flatlattice/Types.h"
 
 #include <gtest/gtest.h>
@@ -76,4 +77,21 @@ namespace flatlattice::test
     private:
         std::mt19937 gen_;
     };
+
+    /// A random 3-D primitive of the given order around the box [0, 4]^3 (velocity up to 3,
+    /// acceleration 6, jerk 20 per axis, an input of the order's scale, 0.1-1 s): the poses of the
+    /// collision-checking tests.
+    inline Primitive randomPrimitive(Random &rng, unsigned int order)
+    {
+        FlatState s;
+        s.p() = Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4));
+        if (order > 1)
+            s.v() = rng.vector(3.0, 3);
+        if (order > 2)
+            s.a() = rng.vector(6.0, 3);
+        if (order > 3)
+            s.j() = rng.vector(20.0, 3);
+        const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
+        return Primitive(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
+    }
 }  // namespace flatlattice::test

@@ -71,20 +71,6 @@ namespace
         return false;
     }
 
-    Primitive randomPrimitive(flatlattice::test::Random &rng, unsigned int order)
-    {
-        FlatState s;
-        s.p() = Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4));
-        if (order > 1)
-            s.v() = rng.vector(3.0, 3);
-        if (order > 2)
-            s.a() = rng.vector(6.0, 3);
-        if (order > 3)
-            s.j() = rng.vector(20.0, 3);
-        const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
-        return Primitive(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
-    }
-
     struct Rates
     {
         int colliding = 0, free = 0, missed = 0, rejectedFree = 0;
@@ -112,7 +98,7 @@ namespace
                 EllipsoidValidityChecker checker(makeSi(order), body, cloud, settings);
                 for (int i = 0; i < perCloud / 4; ++i)
                 {
-                    const Primitive p = randomPrimitive(rng, order);
+                    const Primitive p = flatlattice::test::randomPrimitive(rng, order);
                     const bool truth = collidesDense(p, body, pts);
                     const bool valid = checker.isPrimitiveValid(p);
                     if (truth)
@@ -188,7 +174,7 @@ TEST(EllipsoidChecker, CertifiedModeAgainstFclSpheresWithAnExactOracle)
         EllipsoidValidityChecker checker(makeSi(order), body, fcl);
         for (int i = 0; i < 150; ++i)
         {
-            const Primitive p = randomPrimitive(rng, order);
+            const Primitive p = flatlattice::test::randomPrimitive(rng, order);
             bool truth = false;
             for (double t = 0; t <= p.duration() && !truth; t += kOracleStep)
             {
@@ -213,7 +199,7 @@ TEST(EllipsoidChecker, SamplingBoundCoversTheMotion)
     for (unsigned int order = 3; order <= 4; ++order)
         for (int i = 0; i < 300; ++i)
         {
-            const Primitive p = randomPrimitive(rng, order);
+            const Primitive p = flatlattice::test::randomPrimitive(rng, order);
             const double w = EllipsoidValidityChecker::attitudeRateBound(p);
             const double dt = 1e-4;
             for (double t = 0; t + dt <= p.duration(); t += 0.01)
@@ -300,7 +286,7 @@ TEST(EllipsoidChecker, SharedByThreadsGivesTheSerialAnswers)
     const EllipsoidValidityChecker checker(makeSi(3), EllipsoidBody(0.3, 0.1), group);
     std::vector<Primitive> prims;
     for (int i = 0; i < 600; ++i)
-        prims.push_back(randomPrimitive(rng, 3));
+        prims.push_back(flatlattice::test::randomPrimitive(rng, 3));
     std::vector<char> serial(prims.size());
     for (std::size_t i = 0; i < prims.size(); ++i)
         serial[i] = checker.isPrimitiveValid(prims[i]);

@@ -1229,16 +1229,7 @@ TEST(FclObstacles, CertifiedPrimitivesThroughShapesAndMeshesNeverTouchThemUnderA
         const flatlattice::EllipsoidValidityChecker fclChecker(si, body, reference);
         for (int i = 0; i < 300; ++i)
         {
-            flatlattice::FlatState s;
-            s.p() = Vec3(rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(0, 4));
-            if (order > 1)
-                s.v() = rng.vector(3.0, 3);
-            if (order > 2)
-                s.a() = rng.vector(6.0, 3);
-            if (order > 3)
-                s.j() = rng.vector(20.0, 3);
-            const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
-            const flatlattice::Primitive p(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
+            const flatlattice::Primitive p = flatlattice::test::randomPrimitive(rng, order);
             bool truth = false;
             for (double t = 0.0;; t = std::min(p.duration(), t + 1e-3))
             {

@@ -1155,6 +1155,12 @@ namespace flatlattice
         }
     };
 
+    std::size_t FclObstacles::meshFieldVoxelBudget(std::size_t triangles)
+    {
+        // like a point cloud's field: a few triangles far apart get no more than 2^20 voxels
+        return std::max<std::size_t>(std::size_t{1} << 20, 1024 * triangles);
+    }
+
     FclObstacles::FclObstacles() : impl_(std::make_unique<Impl>()) {}
 
     FclObstacles::FclObstacles(const FclSettings &settings) : impl_(std::make_unique<Impl>())
@@ -1247,7 +1253,7 @@ namespace flatlattice
         o.kind = Impl::Kind::Mesh;
         o.mesh = std::make_shared<const detail::MeshDistanceField>(
             std::move(shapes), impl_->settings.meshFieldResolution, impl_->settings.meshFieldPadding,
-            impl_->settings.maxMeshFieldVoxels);
+            std::min(impl_->settings.maxMeshFieldVoxels, meshFieldVoxelBudget(triangles.size())));
     }
 
     void FclObstacles::addMeshFile(const std::string &path, const ModelPlacement &placement)

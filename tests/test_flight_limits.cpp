@@ -87,7 +87,7 @@ namespace
 
     /// Random primitives of orders 2-4, some tilted past 90 degrees (a_z < -g), none near free fall
     /// (the oracle's refinement assumes a smooth quantity).
-    Primitive randomPrimitive(flatlattice::test::Random &rnd, unsigned int order)
+    Primitive randomFlightPrimitive(flatlattice::test::Random &rnd, unsigned int order)
     {
         for (;;)
         {
@@ -123,7 +123,7 @@ TEST(FlightLimits, ExactExtremaMatchDenseSampling)
     for (int i = 0; i < 2000; ++i)
     {
         const unsigned int order = 2 + static_cast<unsigned int>(i % 3);
-        const Primitive p = randomPrimitive(rnd, order);
+        const Primitive p = randomFlightPrimitive(rnd, order);
         const flatlattice::ThrustRange r = flatlattice::thrustRange(p);
         expectClose(r.min,
                     extremum(
@@ -152,7 +152,7 @@ TEST(FlightLimits, ChecksNeverPassAViolationNorFailAClearPass)
     for (int i = 0; i < 2000; ++i)
     {
         const unsigned int order = 2 + static_cast<unsigned int>(i % 3);
-        const Primitive p = randomPrimitive(rnd, order);
+        const Primitive p = randomFlightPrimitive(rnd, order);
         // a limit near the sampled extremum: either side of it
         const Sampled fmin = extremum(
             p, [&](double t) { return thrustAt(p, t); }, -1.0);

@@ -60,7 +60,8 @@ namespace flatlattice
         /// the field the bound is the distance to the mesh's bounding box.
         double meshFieldPadding = 0.5;
         /// Most voxels of one mesh's field (default 2^23: 4 bytes each kept, 8 more while building,
-        /// plus 4 per triangle entry of its buckets).
+        /// plus 4 per triangle entry of its buckets); a mesh's field has at most
+        /// FclObstacles::meshFieldVoxelBudget(triangles) voxels as well.
         std::size_t maxMeshFieldVoxels = std::size_t{1} << 23;
     };
 
@@ -89,6 +90,10 @@ namespace flatlattice
         /// @throws std::invalid_argument for a mesh field resolution not finite and > 0, a
         /// negative or non-finite padding, or a voxel budget below 1
         explicit FclObstacles(const FclSettings &settings);
+        /// The most voxels of the distance field of a mesh of this many triangles:
+        /// max(2^20, 1,024 per triangle) (a small mesh spread far apart gets a coarser field, not
+        /// seconds of building).
+        static std::size_t meshFieldVoxelBudget(std::size_t triangles);
         ~FclObstacles() override;
         FclObstacles(const FclObstacles &) = delete;
         FclObstacles &operator=(const FclObstacles &) = delete;

@@ -29,6 +29,40 @@ namespace flatlattice
 {
     namespace
     {
+        /// The coarsest OctoMap whose 2^16 cells per axis around the origin all lie within
+        /// FclObstacles::kMaxCoordinate.
+        constexpr double kMaxOctomapResolution = FclObstacles::kMaxCoordinate / 32768.0;
+
+        bool withinExtent(const Vec3 &p)
+        {
+            return p.cwiseAbs().maxCoeff() <= FclObstacles::kMaxCoordinate;
+        }
+
+        std::string describeExtent()
+        {
+            std::ostringstream out;
+            out << FclObstacles::kMaxCoordinate;
+            return out.str();
+        }
+
+        std::string describePoint(const Vec3 &p)
+        {
+            std::ostringstream out;
+            out.precision(6);
+            out << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+            return out.str();
+        }
+
+        /// A shape centred at `center` reaching `halfExtent` along each axis lies within
+        /// FclObstacles::kMaxCoordinate of the origin. @throws std::invalid_argument naming it
+        void requireWithinExtent(const char *what, const Vec3 &center, const Vec3 &halfExtent)
+        {
+            if (!withinExtent(center.cwiseAbs() + halfExtent))
+                throw std::invalid_argument(std::string("flatlattice: a ") + what + " at " + describePoint(center) +
+                                            " m reaching " + describePoint(halfExtent) + " m lies beyond the " +
+                                            describeExtent() + " m from the origin that obstacles may reach");
+        }
+
         std::string lowerExtension(const std::string &path)
         {
             const std::size_t slash = path.find_last_of('/');
@@ -988,6 +1022,10 @@ namespace flatlattice
                 bad("OctoMap read " + std::to_string(tree->size()) + " nodes of " + std::to_string(size));
             if (!std::isfinite(tree->getResolution()) || !(tree->getResolution() > 0.0))
                 bad("the resolution must be finite and > 0");
+            if (!(tree->getResolution() <= kMaxOctomapResolution))
+                bad("the resolution " + std::to_string(tree->getResolution()) + " m is above the " +
+                    std::to_string(kMaxOctomapResolution) + " m at which every cell lies within " + describeExtent() +
+                    " m of the origin");
             return tree;
         }
 
@@ -1045,6 +1083,9 @@ namespace flatlattice
             v = R * (placement.scale * v) + placement.translation;
             if (!v.allFinite())
                 throw std::runtime_error("flatlattice: mesh '" + path + "' has a vertex that is not finite");
+            if (!withinExtent(v))
+                throw std::runtime_error("flatlattice: mesh '" + path + "' has a vertex at " + describePoint(v) +
+                                         " m, beyond the " + describeExtent() + " m that obstacles may reach");
         }
         std::size_t kept = 0;
         try
@@ -1184,6 +1225,7 @@ namespace flatlattice
         detail::requireFiniteVector("box center", center);
         for (int i = 0; i < 3; ++i)
             detail::requirePositive("box size", size[i]);
+        requireWithinExtent("box", center, 0.5 * size);
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
         Impl::Object &o = impl_->add(std::make_shared<fcl::Boxd>(size), tf, "box");
@@ -1196,6 +1238,7 @@ namespace flatlattice
         detail::requireFiniteVector("cylinder center", center);
         detail::requirePositive("cylinder radius", radius);
         detail::requirePositive("cylinder height", height);
+        requireWithinExtent("cylinder", center, Vec3(radius, radius, 0.5 * height));
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
         Impl::Object &o = impl_->add(std::make_shared<fcl::Cylinderd>(radius, height), tf, "cylinder");
@@ -1207,6 +1250,7 @@ namespace flatlattice
     {
         detail::requireFiniteVector("sphere center", center);
         detail::requirePositive("sphere radius", radius);
+        requireWithinExtent("sphere", center, Vec3::Constant(radius));
         fcl::Transform3d tf = fcl::Transform3d::Identity();
         tf.translation() = center;
         Impl::Object &o = impl_->add(std::make_shared<fcl::Sphered>(radius), tf, "sphere");
@@ -1224,8 +1268,14 @@ namespace flatlattice
                     throw std::invalid_argument("flatlattice: mesh triangle " + std::to_string(t) + " names vertex " +
                                                 std::to_string(v) + " of " + std::to_string(mesh.vertices.size()));
         for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+        {
             if (!mesh.vertices[v].allFinite())
                 throw std::invalid_argument("flatlattice: mesh vertex " + std::to_string(v) + " is not finite");
+            if (!withinExtent(mesh.vertices[v]))
+                throw std::invalid_argument("flatlattice: mesh vertex " + std::to_string(v) + " lies at " +
+                                            describePoint(mesh.vertices[v]) + " m, beyond the " + describeExtent() +
+                                            " m that obstacles may reach");
+        }
         std::vector<fcl::Triangle> triangles;
         triangles.reserve(mesh.triangles.size());
         for (std::size_t t = 0; t < mesh.triangles.size(); ++t)

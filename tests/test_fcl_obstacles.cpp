@@ -329,6 +329,40 @@ TEST(FclObstacles, BadInputNamesTheCulprit)
     EXPECT_EQ(o.objectCount(), 0u);
 }
 
+// FCL's MPR did not return for a triangle with vertices near 1e31 m (a fuzzer's STL): geometry
+// beyond FclObstacles::kMaxCoordinate is refused, naming what and where; geometry just inside is kept.
+TEST(FclObstacles, GeometryBeyondTheSupportedExtentIsRefused)
+{
+    const double far = FclObstacles::kMaxCoordinate;
+    FclObstacles o;
+    EXPECT_NE(errorOf([&] { o.addBox(Vec3(far, 0, 0), Vec3(1, 1, 1)); }).find("a box at (1e+06, 0, 0)"),
+              std::string::npos);
+    EXPECT_NE(errorOf([&] { o.addBox(Vec3::Zero(), Vec3(1, 1, 1e300)); }).find("a box at"), std::string::npos);
+    EXPECT_NE(errorOf([&] { o.addSphere(Vec3(0, -far, 0), 0.5); }).find("a sphere at"), std::string::npos);
+    EXPECT_NE(errorOf([&] { o.addCylinder(Vec3(0, 0, 1e31), 0.5, 1); }).find("a cylinder at"), std::string::npos);
+    TriangleMesh mesh = boxMesh(Vec3::Zero(), Vec3::Ones());
+    mesh.vertices[5] = Vec3(1.0, 1.8e31, 1.0);
+    EXPECT_NE(errorOf([&] { o.addMesh(mesh); }).find("mesh vertex 5 lies at (1, 1.8e+31, 1)"), std::string::npos);
+    const std::string triangle = flatlattice::test::tempDir() + "far.obj";
+    std::ofstream(triangle) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    flatlattice::ModelPlacement shifted;
+    shifted.translation = Vec3(0, 0, 2 * far);
+    const std::string message = errorOf([&] { flatlattice::loadTriangleMesh(triangle, shifted); });
+    EXPECT_NE(message.find(triangle), std::string::npos) << message;
+    EXPECT_NE(message.find("beyond the 1e+06 m"), std::string::npos) << message;
+    EXPECT_EQ(o.objectCount(), 0u);
+
+    o.addBox(Vec3(far - 1, 0, 0), Vec3(2, 2, 2));
+    o.addSphere(Vec3(0, 0, -far + 1), 1);
+    o.addMesh(boxMesh(Vec3(0, far - 2, 0), Vec3(1, far - 1, 1)));
+    EXPECT_EQ(o.objectCount(), 3u);
+    flatlattice::BodyPose pose;
+    pose.position = Vec3(far - 1, 0, 0);
+    EXPECT_TRUE(o.collides(EllipsoidBody(0.3, 0.1), pose));
+    pose.position = Vec3(0, 0, 0);
+    EXPECT_FALSE(o.collides(EllipsoidBody(0.3, 0.1), pose));
+}
+
 namespace
 {
     using flatlattice::OccupancyGrid;
@@ -668,6 +702,8 @@ TEST(FclObstacles, BadOctomapFilesGiveOneMessageAndPrintNothing)
         {"res-zero.bt", binary("OcTree", size, "0", b)},
         {"res-nan.bt", binary("OcTree", size, "nan", b)},
         {"res-negative.bt", binary("OcTree", size, "-0.1", b)},
+        {"res-huge.bt", binary("OcTree", size, "1e30", b)},
+        {"res-above-extent.bt", binary("OcTree", size, "31", b)},
         {"size-more.bt", binary("OcTree", more, "0.1", b)},
         {"size-fewer.bt", binary("OcTree", fewer, "0.1", b)},
         {"size-zero.bt", binary("OcTree", "0", "0.1", "")},
@@ -680,6 +716,7 @@ TEST(FclObstacles, BadOctomapFilesGiveOneMessageAndPrintNothing)
         {"empty.ot", ""},
         {"res-zero.ot", full("OcTree", size, "0", f)},
         {"res-nan.ot", full("OcTree", size, "nan", f)},
+        {"res-huge.ot", full("OcTree", size, "1e30", f)},
         {"size-more.ot", full("OcTree", more, "0.1", f)},
         {"size-fewer.ot", full("OcTree", fewer, "0.1", f)},
         {"truncated.ot", full("OcTree", size, "0.1", f.substr(0, f.size() / 2))},

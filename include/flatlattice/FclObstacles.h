@@ -40,8 +40,9 @@ namespace flatlattice
     /// post-processing; the files a model names (an OBJ's mtllib, a glTF's buffers) are opened
     /// only when they are regular files, so a FIFO never blocks the load. Polygons become fans of
     /// triangles; degenerate triangles (see FclObstacles::addMesh) are dropped from the result.
-    /// @throws std::runtime_error naming the file when it cannot be read, holds no triangles, or
-    /// only degenerate ones
+    /// @throws std::runtime_error naming the file when it cannot be read, holds no triangles, only
+    /// degenerate ones, or a placed vertex that is not finite or lies beyond
+    /// FclObstacles::kMaxCoordinate
     TriangleMesh loadTriangleMesh(const std::string &path, const ModelPlacement &placement = {});
 
     /// Settings of FclObstacles (each with its unit and default).
@@ -94,29 +95,37 @@ namespace flatlattice
         /// max(2^20, 1,024 per triangle) (a small mesh spread far apart gets a coarser field, not
         /// seconds of building).
         static std::size_t meshFieldVoxelBudget(std::size_t triangles);
+        /// Every coordinate of the geometry is at most this far from the world's origin, metres
+        /// (1,000 km): a box's or a cylinder's corners, a sphere's extreme points, a mesh's
+        /// vertices, an OctoMap's cells. FCL's GJK and MPR iterations need not end for geometry
+        /// near 1e30 m, so such input is refused rather than queried.
+        static constexpr double kMaxCoordinate = 1e6;
         ~FclObstacles() override;
         FclObstacles(const FclObstacles &) = delete;
         FclObstacles &operator=(const FclObstacles &) = delete;
 
-        /// Axis-aligned box. @throws std::invalid_argument for a non-positive or non-finite size
+        /// Axis-aligned box. @throws std::invalid_argument for a non-positive or non-finite size, a
+        /// centre that is not finite, or a corner beyond kMaxCoordinate
         void addBox(const Vec3 &center, const Vec3 &size);
         /// Vertical cylinder (axis along world z) of the given height centred at `center`.
+        /// @throws std::invalid_argument as addBox does
         void addCylinder(const Vec3 &center, double radius, double height);
+        /// @throws std::invalid_argument as addBox does
         void addSphere(const Vec3 &center, double radius);
         /// Degenerate triangles are left out: those with |(b - a) x (c - a)| <= 1e-12 L^2, L the
         /// longest edge (a height over that edge of at most 1e-12 L: coincident or collinear
         /// vertices). They cover no surface, and FCL's GJK does not handle them robustly.
         /// @throws std::invalid_argument for an empty mesh, an index out of range, a vertex that is
-        /// not finite, or a mesh whose triangles are all degenerate
+        /// not finite or beyond kMaxCoordinate, or a mesh whose triangles are all degenerate
         void addMesh(const TriangleMesh &mesh);
         /// loadTriangleMesh(path, placement), then addMesh.
         void addMeshFile(const std::string &path, const ModelPlacement &placement = {});
         /// An OctoMap binary (.bt) or full (.ot) file, told apart by its first line. The header
-        /// and the whole tree are checked before OctoMap reads them: id OcTree, a resolution finite
-        /// and > 0, a size equal to the nodes in the data, at most OctoMap's 16 levels, no byte
-        /// missing, finite log-odds (.ot). While OctoMap reads, std::cerr is captured (its buffer
-        /// swapped, restored on every path), so OctoMap prints nothing; do not write to std::cerr
-        /// from another thread meanwhile.
+        /// and the whole tree are checked before OctoMap reads them: id OcTree, a resolution finite,
+        /// > 0 and at most kMaxCoordinate / 32768 (so that every cell lies within kMaxCoordinate), a size equal to the
+        /// nodes in the data, at most OctoMap's 16 levels, no byte missing, finite log-odds (.ot). While OctoMap reads,
+        /// std::cerr is captured (its buffer swapped, restored on every path), so OctoMap prints nothing; do not write
+        /// to std::cerr from another thread meanwhile.
         /// @throws std::runtime_error naming the file and what is wrong, with nothing printed
         void addOctomapFile(const std::string &path);
 

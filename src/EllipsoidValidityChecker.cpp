@@ -187,6 +187,16 @@ namespace flatlattice
         const double dt = T / n;
         const double step = sampled.speed * dt;  // the centre moves at most this far between instants
         const double reach = body_.reach() + delta;
+        // Once the walk cannot clear the rest of the primitive at once, its end is tried: a
+        // primitive that ends in an obstacle (most of those a search tries next to one) then fails
+        // in one query instead of a walk up to it. The verdict is the walk's either way.
+        bool endTried = false;
+        auto endCollides = [&]
+        {
+            endTried = true;
+            const BodyPose pose = poseAt(primitive, T);
+            return obstacles_->clearanceBound(pose.position) - reach <= 0.0 && obstacles_->collides(body_, pose, delta);
+        };
         for (unsigned int i = 0; i <= n;)
         {
             const BodyPose pose = poseAt(primitive, T * i / n);
@@ -199,8 +209,12 @@ namespace flatlattice
                 if (step <= 0.0)
                     break;
                 i += detail::instantsToAdvance(clear, step, n);
+                if (!endTried && i < n && endCollides())
+                    return false;
                 continue;
             }
+            if (!endTried && i < n && endCollides())
+                return false;
             if (obstacles_->collides(body_, pose, delta))
                 return false;
             ++i;

@@ -146,6 +146,7 @@ namespace flatlattice::bench
         planner.setUMax(q.uMax);
         planner.setRho(q.rho);
         planner.setEpsilon(q.epsilon);
+        planner.setAnytime(false);
         planner.setHierarchical(q.order >= 3);
         planner.setMaxExpansions(maxExpansions);
         FlatState goal;

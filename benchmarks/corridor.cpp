@@ -92,6 +92,7 @@ int main(int argc, char **argv)
                     flatlattice::LatticePlanner planner(si);
                     const auto pdef = flatlattice::bench::corridorQuery(si, *grid, planner);
                     planner.setEpsilon(epsilon);
+                    planner.setAnytime(false);
                     planner.setGoalPositionNorm(variant_.goalNorm);
                     planner.setup();
                     const auto a = std::chrono::steady_clock::now();

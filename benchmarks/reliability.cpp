@@ -107,7 +107,7 @@ namespace
         for (const bool hierarchical : {false, true})
         {
             auto planning = flatlattice::makeScenePlanning(
-                scene, "", {{"hierarchical", hierarchical ? "1" : "0"}, {"epsilon", "1"}});
+                scene, "", {{"hierarchical", hierarchical ? "1" : "0"}, {"epsilon", "1"}, {"anytime", "0"}});
             std::vector<double> latency;
             for (unsigned int i = 0; i < n; ++i)
             {

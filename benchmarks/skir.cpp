@@ -167,6 +167,7 @@ int main(int argc, char **argv)
                 const auto pdef = flatlattice::bench::skirQuery(si, planner);
                 planner.setGoalPositionNorm(0);
                 planner.setEpsilon(epsilon);
+                planner.setAnytime(false);
                 planner.setup();
                 if (planner.solve(ob::plannerNonTerminatingCondition()) != ob::PlannerStatus::EXACT_SOLUTION)
                     throw std::runtime_error("the authors' acceptance rule: no solution");

@@ -415,6 +415,16 @@ int main(int argc, char **argv)
                      scenePath.c_str(), setupTime, scene.obstacleEntries.size(), timeLimit);
 
         const auto t1 = Clock::now();
+        // each solution of an anytime search as it is found: seconds, expansions, cost
+        nlohmann::json solutions = nlohmann::json::array();
+        planning.planner->getProblemDefinition()->setIntermediateSolutionCallback(
+            [&](const ob::Planner *planner, const std::vector<const ob::State *> &, const ob::Cost cost)
+            {
+                const auto *searching = dynamic_cast<const flatlattice::LatticePlanner *>(planner);
+                solutions.push_back({{"time_s", since(t1)},
+                                     {"expansions", searching != nullptr ? searching->expansions() : 0},
+                                     {"cost", cost.value()}});
+            });
         ob::PlannerStatus status;
         {
             // the progress properties are thread-safe to read while the planner runs
@@ -465,6 +475,10 @@ int main(int argc, char **argv)
                 tilt = std::max(tilt, flatlattice::Flatness::tilt(s.state.a()));
             summary["max_tilt_deg"] = tilt * 180.0 / kPi;
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
+            if (solutions.empty() && status == ob::PlannerStatus::EXACT_SOLUTION)
+                solutions.push_back({{"time_s", solveTime},
+                                     {"expansions", lattice->expansions()},
+                                     {"cost", t.cost(lattice->getRho())}});
             std::ostringstream csv;
             t.writeCsv(csv, sampleDt);
             files["trajectory.csv"] = csv.str();
@@ -501,6 +515,7 @@ int main(int argc, char **argv)
             summary["reason"] = why;
             std::fprintf(stderr, "flatlattice-plan: no solution: %s\n", why.c_str());
         }
+        summary["solutions"] = solutions;
         files["summary.json"] = summary.dump(2) + "\n";
         files["scene.json"] = sceneForPlots(scene).dump() + "\n";
         {

@@ -85,7 +85,8 @@ int main(int argc, char **argv)
         planner->setUMax(50.0);    // m/s^3 per axis: 0.2 s of it moves a by 10, the limit
         planner->setUSamples(1);   // {-50, 0, 50} per axis: 27 inputs
         planner->setRho(100.0);    // cost = effort + 100 x duration
-        planner->setEpsilon(2.0);  // at most twice the lattice optimum, found much sooner
+        planner->setEpsilon(2.0);  // the first plan: at most twice the lattice optimum, found sooner;
+                                   // anytime (the default) then improves it with the time left
         planner->setMaxExpansions(200000);
         ss.setPlanner(planner);
         ss.setup();

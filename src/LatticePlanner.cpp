@@ -209,6 +209,7 @@ namespace flatlattice
         LatticePlannerSettings lower = s;
         lower.order = s.order - 1;
         lower.hierarchical = lower.order >= 2;  // a chain down to velocity control
+        lower.anytime = false;                  // a prior guides: its first plan is all it needs
         lower.maxExpansions = static_cast<unsigned int>(
             std::max(1.0, std::floor(s.hierarchicalShare * static_cast<double>(s.maxExpansions))));
         lower.uMax.reset();
@@ -227,7 +228,7 @@ namespace flatlattice
       , bestCost_(std::numeric_limits<double>::infinity())
     {
         specs_.approximateSolutions = true;
-        specs_.optimizingPaths = false;
+        specs_.optimizingPaths = settings_.anytime;  // (setAnytime keeps it so)
         specs_.directed = true;
         specs_.provingSolutionNonExistence = false;
 

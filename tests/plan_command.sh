@@ -37,7 +37,32 @@ PY
     json "$out/summary.json" "$k" >/dev/null 2>&1 || fail "$scene: summary has no $k"
   done
   ls "$out" | grep -q '\.tmp' && fail "$scene: temporary files left"
+  # solutions: in the order found, each cheaper, the last the trajectory's cost
+  /usr/bin/python3 - "$out/summary.json" <<'PY' || fail "$scene: solutions"
+import json, sys
+d = json.load(open(sys.argv[1]))
+s = d["solutions"]
+assert s and all(set(x) == {"time_s", "expansions", "cost"} for x in s), s
+assert all(a["cost"] > b["cost"] and a["time_s"] <= b["time_s"] and a["expansions"] <= b["expansions"]
+           for a, b in zip(s, s[1:])), s
+assert s[-1]["cost"] == d["cost"] and s[-1]["time_s"] <= d["solve_time_s"], (s, d["cost"])
+PY
 done
+# the window without its search settings plans with the defaults (anytime from epsilon 5): more
+# than one solution, the first sooner than the scene's epsilon 1, the last that one's optimum
+mkdir "$work/scenes"
+sed -e 's/ epsilon: 1,//' -e 's/ anytime: false,//' "$src/examples/scenes/window.yaml" >"$work/scenes/window.yaml"
+grep -v '^#' "$work/scenes/window.yaml" | grep -q 'epsilon\|anytime' && fail "window: the search settings were not removed"
+"$bin" "$work/scenes/window.yaml" --out "$work/defaults" --no-plot 2>"$work/defaults.err" ||
+  fail "window with the defaults: $(cat "$work/defaults.err")"
+/usr/bin/python3 - "$work/defaults/summary.json" "$work/window/summary.json" <<'PY' || fail "window: anytime by default"
+import json, sys
+anytime, plain = (json.load(open(p)) for p in sys.argv[1:])
+assert len(anytime["solutions"]) >= 2, anytime["solutions"]
+assert anytime["solutions"][0]["expansions"] < plain["expansions"], (anytime["solutions"], plain["expansions"])
+assert abs(anytime["cost"] - plain["cost"]) <= 1e-9 * plain["cost"], (anytime["cost"], plain["cost"])
+assert len(plain["solutions"]) == 1, plain["solutions"]
+PY
 
 # the pictures and the 3-D page of the default scene (no scene argument: the bundled window)
 (cd "$work" && "$bin" --out "$work/default" 2>"$work/default.err") || fail "default scene"

@@ -154,6 +154,8 @@ namespace
         planner->setUMax(10.0);
         planner->setUSamples(2);
         planner->setRho(20.0);
+        planner->setEpsilon(1.0);  // the paper's A*, one solve to the lattice optimum
+        planner->setAnytime(false);
         planner->setProblemDefinition(pdef);
         return planner;
     }
@@ -1444,7 +1446,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"hierarchical", "1"},
                                                     {"hierarchical_patience", "3"},
                                                     {"hierarchical_share", "0.5"},
-                                                    {"anytime", "1"},
+                                                    {"anytime", "0"},
                                                     {"anytime_factor", "0.25"},
                                                     {"geodesic_bound", "1"},
                                                     {"max_expansions", "12345"},
@@ -1483,6 +1485,10 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
         EXPECT_EQ(lowerParams.at(name), lowered.count(name) ? lowered.at(name) : value) << name;
     }
     EXPECT_FALSE(lower.settings().uMax.has_value());
+    // a prior returns its first plan, whether or not the planner goes on improving its own
+    flatlattice::LatticePlannerSettings improving = planner.settings();
+    improving.anytime = true;
+    EXPECT_FALSE(flatlattice::lowerOrderSettings(improving).anytime);
     // the chain ends at velocity control
     EXPECT_FALSE(flatlattice::lowerOrderSettings(lower.settings()).hierarchical);
     EXPECT_THROW(flatlattice::lowerOrderSettings(flatlattice::lowerOrderSettings(lower.settings())), ompl::Exception);
@@ -1574,6 +1580,37 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
     }
     EXPECT_GE(compared, 8);
     EXPECT_GE(improved, 2);  // (the first solution is not always the optimum: the test has teeth)
+}
+
+// With every search setting left at its default (anytime from epsilon 5), the jerk pillar problem
+// gets a first solution after fewer expansions than the paper's A* at epsilon 1 needs, and solve()
+// returns that search's optimum (its cost), proven.
+TEST(LatticePlanner, DefaultsGiveAFirstSolutionSoonAndEndAtTheOptimum)
+{
+    const flatlattice::LatticePlannerSettings defaults;
+    EXPECT_TRUE(defaults.anytime);
+    EXPECT_EQ(defaults.epsilon, 5.0);
+    const auto reference = jerkPillarPlanner();  // epsilon 1, anytime off
+    reference->setup();
+    ASSERT_EQ(reference->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const double optimum = reference->getTrajectory()->cost(reference->getRho());
+
+    const auto planner = jerkPillarPlanner();
+    planner->setEpsilon(defaults.epsilon);
+    planner->setAnytime(defaults.anytime);
+    std::vector<std::pair<double, unsigned long long>> solutions;  // cost, expansions
+    planner->getProblemDefinition()->setIntermediateSolutionCallback(
+        [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost c)
+        { solutions.emplace_back(c.value(), planner->expansions()); });
+    planner->setup();
+    ASSERT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_FALSE(solutions.empty());
+    std::printf("first solution after %llu expansions (cost %g); the optimum %g after %llu; epsilon 1: %llu\n",
+                solutions.front().second, solutions.front().first, solutions.back().first, planner->expansions(),
+                reference->expansions());
+    EXPECT_LT(solutions.front().second, reference->expansions() / 2);
+    EXPECT_NEAR(planner->getTrajectory()->cost(planner->getRho()), optimum, 1e-9 * optimum);
+    EXPECT_NEAR(solutions.back().first, optimum, 1e-9 * optimum);
 }
 
 // Stopped between improvements, the anytime search returns its best solution as exact, and a

@@ -6,5 +6,5 @@ obstacles:
 limits: {velocity: 1, acceleration: 1, jerk: 1, norm: inf}
 start: {position: [2.5, -3.5]}
 goal: {position: [37, 2.5], tolerance: 0.5}
-planner: {name: LatticePlanner, order: 3, tau: 1, u_max: 1, u_samples: 1, rho: 10, epsilon: 2, goal_position_norm: 0,
+planner: {name: LatticePlanner, order: 3, tau: 1, u_max: 1, u_samples: 1, rho: 10, epsilon: 2, anytime: false, goal_position_norm: 0,
           time_limit: 10}

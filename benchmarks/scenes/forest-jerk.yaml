@@ -30,4 +30,5 @@ body: {type: ellipsoid, radius: 0.3, half_height: 0.1}
 limits: {velocity: 4, acceleration: 6, jerk: 40, norm: inf}
 start: {position: [0.5, 0, 1.5]}
 goal: {position: [11.5, 0, 1.5], tolerance: 0.5}
-planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 20, u_samples: 1, rho: 50, epsilon: 2, time_limit: 10}
+planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 20, u_samples: 1, rho: 50, epsilon: 2, anytime: false,
+          time_limit: 10}

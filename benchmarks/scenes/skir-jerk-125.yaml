@@ -11,4 +11,4 @@ limits: {velocity: 10, acceleration: 10, jerk: 60, norm: inf}
 start: {position: [5.5, 5.5, 0.5], velocity: [1, 0, 0]}
 goal: {position: [1.5, 1.5, 5.5], tolerance: 0.5}
 planner: {name: LatticePlanner, order: 3, tau: 0.2, u_max: 60, u_max_z: 20, u_samples: 2, rho: 10000,
-          epsilon: 2, hierarchical: true, max_expansions: 100000, time_limit: 120}
+          epsilon: 2, anytime: false, hierarchical: true, max_expansions: 100000, time_limit: 120}

@@ -8,4 +8,4 @@ limits: {velocity: 10, acceleration: 10, jerk: 30, norm: inf}
 start: {position: [5.5, 5.5, 0.5], velocity: [1, 0, 0]}
 goal: {position: [1.5, 1.5, 5.5], tolerance: 0.5}
 planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 30, u_max_z: 10, u_samples: 1, rho: 10000,
-          epsilon: 2, max_expansions: 200000, time_limit: 120}
+          epsilon: 2, anytime: false, max_expansions: 200000, time_limit: 120}

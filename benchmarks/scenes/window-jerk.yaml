@@ -8,4 +8,5 @@ body: {type: ellipsoid, radius: 0.35, half_height: 0.1}
 limits: {velocity: 5, acceleration: 10, jerk: 100, norm: inf}
 start: {position: [0.5, 0, 1.5]}
 goal: {position: [3.5, 0, 1.5], tolerance: 0.3}
-planner: {name: LatticePlanner, order: 3, tau: 0.2, u_max: 50, u_samples: 2, epsilon: 10, rho: 100, time_limit: 60}
+planner: {name: LatticePlanner, order: 3, tau: 0.2, u_max: 50, u_samples: 2, epsilon: 10, anytime: false, rho: 100,
+          time_limit: 60}

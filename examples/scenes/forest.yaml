@@ -29,4 +29,7 @@ body: {type: ellipsoid, radius: 0.3, half_height: 0.1}
 limits: {velocity: 4, acceleration: 6, jerk: 40, norm: inf}
 start: {position: [0.5, 0, 1.5]}
 goal: {position: [11.5, 0, 1.5], tolerance: 0.5}
-planner: {name: LatticePlanner, order: 2, tau: 0.3, u_max: 6, u_samples: 1, rho: 50, time_limit: 10}
+# epsilon 1 without anytime: the paper's A*, one search to the lattice optimum (the figures of the
+# docs); without these two keys the planner's defaults apply (anytime from epsilon 5)
+planner: {name: LatticePlanner, order: 2, tau: 0.3, u_max: 6, u_samples: 1, rho: 50, epsilon: 1,
+          anytime: false, time_limit: 10}

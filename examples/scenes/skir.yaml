@@ -7,4 +7,5 @@ body: {type: ellipsoid, radius: 0.3, half_height: 0.1}
 limits: {velocity: 2, acceleration: 1, norm: inf}
 start: {position: [5.5, 5.5, 0.5], velocity: [1, 0, 0]}
 goal: {position: [1.5, 1.5, 5.5], tolerance: 0.5}
-planner: {name: LatticePlanner, order: 2, tau: 1, u_max: 1, u_samples: 1, rho: 10, time_limit: 20}
+planner: {name: LatticePlanner, order: 2, tau: 1, u_max: 1, u_samples: 1, rho: 10, epsilon: 1, anytime: false,
+          time_limit: 20}

@@ -8,4 +8,7 @@ body: {type: ellipsoid, radius: 0.35, half_height: 0.1}
 limits: {velocity: 5, acceleration: 10, norm: inf}
 start: {position: [0.5, 0, 1.5]}
 goal: {position: [3.5, 0, 1.5], tolerance: 0.3}
-planner: {name: LatticePlanner, order: 2, tau: 0.2, u_max: 10, u_samples: 1, rho: 100, time_limit: 10}
+# epsilon 1 without anytime: the paper's A*, one search to the lattice optimum (the figures of the
+# docs); without these two keys the planner's defaults apply (anytime from epsilon 5)
+planner: {name: LatticePlanner, order: 2, tau: 0.2, u_max: 10, u_samples: 1, rho: 100, epsilon: 1,
+          anytime: false, time_limit: 10}

@@ -141,7 +141,8 @@ namespace flatlattice
         /// [rho] weight of time in the cost (|u|^2 + rho) tau (default 10)
         void setRho(double rho);
         double getRho() const { return settings_.rho; }
-        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 1)
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 5; with `anytime`, the
+        /// first round's inflation; set 1 and anytime off for the paper's A*)
         void setEpsilon(double epsilon);
         double getEpsilon() const { return settings_.epsilon; }
         /// [v_max], [a_max], [j_max] dynamic limits (default: the FlatStateSpace's limits)
@@ -197,7 +198,8 @@ namespace flatlattice
         /// lattice optimum, the same cost as Dijkstra's with an admissible heuristic), or when the
         /// problem's optimization objective is satisfied by a geometric solution. Sets the planner's
         /// specs().optimizingPaths. Without a GoalState (no heuristic) the first solution is already
-        /// optimal. (default false: one search at `epsilon`, as the paper)
+        /// optimal. (default true: a first solution soon at epsilon 5, then the optimum; false:
+        /// one search at `epsilon`, as the paper)
         void setAnytime(bool on);
         bool isAnytime() const { return settings_.anytime; }
         /// [anytime_factor] the factor of epsilon - 1 from one anytime round to the next, in (0, 1)

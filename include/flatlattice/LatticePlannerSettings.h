@@ -33,8 +33,10 @@ namespace flatlattice
         unsigned int uSamples{1};
         /// [rho] weight of time in the cost (|u|^2 + rho) tau, >= 0 (the authors' demos weigh time by 10)
         double rho{10.0};
-        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra
-        double epsilon{1.0};
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra: the plan costs at most epsilon
+        /// times the lattice optimum; with `anytime`, the inflation of the first round (default 5:
+        /// a first solution fast, improved to the proven optimum with the time that remains)
+        double epsilon{5.0};
         /// [v_max], [a_max], [j_max] dynamic limits, index m for derivative m (index 0 unused); the
         /// planner's constructor takes them from the FlatStateSpace's FlatLimits
         std::array<double, kMaxOrder> limits{0.0, FlatLimits{}.velocity, FlatLimits{}.acceleration, FlatLimits{}.jerk};
@@ -56,8 +58,10 @@ namespace flatlattice
         /// true: per axis (0)
         bool goalPerAxis{false};
         /// [anytime] after a first solution at `epsilon`, go on with decreasing inflation until
-        /// epsilon 1 proves the lattice optimum (or the termination condition)
-        bool anytime{false};
+        /// epsilon 1 proves the lattice optimum (or the termination condition; the best solution so
+        /// far is returned). Off: solve() returns the first solution found at `epsilon`. The prior
+        /// searches of hierarchical mode return their first solution either way.
+        bool anytime{true};
         /// [anytime_factor] each round of the anytime search scales epsilon - 1 by this, in (0, 1)
         double anytimeFactor{0.5};
         /// [hierarchical] plan one order lower first and use that plan as the heuristic
@@ -92,9 +96,9 @@ namespace flatlattice
     /// The settings of the prior search of hierarchical mode (one order lower): a copy of `s` with
     /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
     /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
-    /// share of that),
-    /// the input bounds left to the lower order's default, and the thrust, tilt and body-rate
-    /// limits unset (a lower order holds no body rate and a piecewise-constant attitude; the prior
-    /// is a heuristic only). Needs s.order >= 2.
+    /// share of that), `anytime` off (a prior's first plan is its guide), the input bounds left to
+    /// the lower order's default, and the thrust, tilt and body-rate limits unset (a lower order
+    /// holds no body rate and a piecewise-constant attitude; the prior is a heuristic only). Needs
+    /// s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

@@ -4,11 +4,15 @@ include(GoogleTest)
 set(FLATLATTICE_UNIT_TESTS
   test_body
   test_control_set
+  test_distance_transform
   test_ellipsoid_checker
   test_fcl_obstacles
+  test_flat_goal
   test_flat_state_space
   test_flatness
   test_flight_limits
+  test_grid_validity_checker
+  test_hash_index
   test_hop_field
   test_lattice_planner
   test_lqmt
@@ -37,6 +41,8 @@ target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchm
 target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
 target_include_directories(test_open_list PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OpenList.h
 target_include_directories(test_hop_field PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HopField.h
+target_include_directories(test_hash_index PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HashIndex.h
+target_include_directories(test_distance_transform PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal DistanceTransform.h
 foreach(name test_lattice_planner test_ellipsoid_checker test_slot)  # internal OmplCompat.h
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
 endforeach()

@@ -10,7 +10,9 @@
 #include <stdlib.h>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -93,5 +95,25 @@ namespace flatlattice::test
             s.j() = rng.vector(20.0, 3);
         const double uScale = order == 1 ? 3.0 : order == 2 ? 8.0 : order == 3 ? 30.0 : 100.0;
         return Primitive(s, rng.vector(uScale, 3), rng.uniform(0.1, 1.0), order, 3);
+    }
+
+    /// Writes `text` as an occupancy map file named after `name` in the test's folder; its path.
+    inline std::string writeGrid(const std::string &name, const std::string &text)
+    {
+        const std::string path = flatlattice::test::tempDir() + "grid_" + name + ".yaml";
+        std::ofstream(path) << text;
+        return path;
+    }
+
+    /// A random 3-D grid in the authors' format.
+    inline std::string randomGrid3d(flatlattice::test::Random &rng, int nx, int ny, int nz, double fill)
+    {
+        std::ostringstream s;
+        s << "- start: [0.25, 0.25, 0.25]\n- goal: [1, 1, 1]\n- origin: [-0.5, 0.25, 0]\n- dim: [" << nx << ", " << ny
+          << ", " << nz << "]\n- resolution: 0.1\n- data: [";
+        for (int i = 0; i < nx * ny * nz; ++i)
+            s << (i ? ", " : "") << (rng.uniform(0, 1) < fill ? 100 : (rng.uniform(0, 1) < 0.5 ? 0 : -1));
+        s << "]\n";
+        return s.str();
     }
 }  // namespace flatlattice::test

@@ -1,61 +1,43 @@
 #include "flatlattice/EllipsoidValidityChecker.h"
 #include "flatlattice/FclObstacles.h"
-#include "flatlattice/FlatGoal.h"
 #include "flatlattice/FlatStatePropagator.h"
 #include "flatlattice/Flatness.h"
 #include "flatlattice/LatticePlanner.h"
 #include "flatlattice/MotionMetrics.h"
 #include "flatlattice/PointCloudObstacles.h"
 
+#include "OmplTestUtil.h"
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/control/SimpleSetup.h>
-#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/PathControl.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <cmath>
 #include <fstream>
-#include <limits>
 
 namespace ob = ompl::base;
 namespace oc = ompl::control;
 namespace og = ompl::geometric;
 using flatlattice::DenseMotionOracle;
 using flatlattice::EllipsoidBody;
-using flatlattice::FlatGoalRegion;
 using flatlattice::FlatLimits;
 using flatlattice::FlatState;
 using flatlattice::FlatStateSpace;
 using flatlattice::LimitNorm;
 using flatlattice::Trajectory;
 using flatlattice::Vec3;
+using flatlattice::test::controlSi;
+using flatlattice::test::flat;
 
 namespace
 {
     // OMPL's seed must be set before its first generator exists: before main()
     const bool kSeeded = (ompl::RNG::setSeed(flatlattice::test::kSeed), true);
-
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-
-    FlatStateSpace *flat(const ob::SpaceInformationPtr &si)
-    {
-        return si->getStateSpace()->as<FlatStateSpace>();
-    }
-
-    oc::SpaceInformationPtr controlSi(unsigned int order, double bound, double step)
-    {
-        auto space = std::make_shared<FlatStateSpace>(3, order, FlatLimits{10.0, 20.0, 100.0});
-        space->setPositionBounds(Vec3(-50, -50, -50), Vec3(50, 50, 50));
-        auto si = flatlattice::makeFlatControlSpaceInformation(space, bound, bound, step);
-        si->setStateValidityChecker([](const ob::State *) { return true; });
-        si->setup();
-        return si;
-    }
 
     /// Oracle of the oracle: every point at every instant, no sorting or windows.
     double firstContactNaive(const Trajectory &trajectory, const EllipsoidBody &body, const std::vector<Vec3> &points,
@@ -319,90 +301,4 @@ TEST(MotionMetrics, MeasureReportsEffortTiltSpeedBoundsAndLimits)
     EXPECT_FALSE(flatlattice::measureMotion(jerk, oracle, limits, LimitNorm::Infinity, low, high).limitsRespected);
     EXPECT_TRUE(
         flatlattice::measureMotion(jerk, oracle, {4.0, 5.0, 40.0}, LimitNorm::Infinity, low, high).limitsRespected);
-}
-
-TEST(FlatGoalRegion, PositionBallAndDerivativeTolerances)
-{
-    auto si = controlSi(3, 1.0, 0.1);
-    FlatState goal;
-    goal.p() = Vec3(1, 2, 3);
-    goal.v() = Vec3(1, 0, 0);
-    const FlatGoalRegion region(si, goal, 0.5, 0.2, 1.0);
-    EXPECT_DOUBLE_EQ(region.positionTolerance(), 0.5);
-    ob::ScopedState<> s(si->getStateSpace());
-    FlatState x = goal;
-    x.p() += Vec3(0.5, 0, 0);  // on the boundary: closed ball
-    flat(si)->setFlatState(s.get(), x);
-    double d = -1.0;
-    EXPECT_TRUE(region.isSatisfied(s.get(), &d));
-    EXPECT_DOUBLE_EQ(d, 0.5);
-    x.v() += Vec3(0, 0.3, 0);  // 0.1 over the velocity tolerance
-    flat(si)->setFlatState(s.get(), x);
-    EXPECT_FALSE(region.isSatisfied(s.get(), &d));
-    EXPECT_NEAR(d, 0.6, 1e-12);
-    EXPECT_NEAR(region.distanceGoal(s.get()), 0.6, 1e-12);
-    x.v() = goal.v();
-    x.a() = Vec3(0, 0, 1.5);
-    flat(si)->setFlatState(s.get(), x);
-    EXPECT_FALSE(region.isSatisfied(s.get()));
-    x.a() = Vec3(0, 0, 0.9);
-    flat(si)->setFlatState(s.get(), x);
-    EXPECT_TRUE(region.isSatisfied(s.get()));
-    x.v() = Vec3(std::nan(""), 0, 0);
-    flat(si)->setFlatState(s.get(), x);
-    EXPECT_FALSE(region.isSatisfied(s.get()));  // NaN never satisfies
-
-    // the goal state OMPL's planners sample is the goal itself
-    ob::ScopedState<> sampled(si->getStateSpace());
-    region.sampleGoal(sampled.get());
-    EXPECT_EQ(flat(si)->getFlatState(sampled.get()).p(), goal.p());
-
-    EXPECT_THROW(FlatGoalRegion(si, goal, -0.1), std::invalid_argument);
-    EXPECT_THROW(FlatGoalRegion(si, goal, kInf), std::invalid_argument);
-    EXPECT_THROW(FlatGoalRegion(si, goal, 0.5, std::nan("")), std::invalid_argument);
-    EXPECT_THROW(FlatGoalRegion(si, goal, 0.5, 1.0, -1.0), std::invalid_argument);
-    FlatState bad = goal;
-    bad.v().x() = kInf;
-    EXPECT_THROW(FlatGoalRegion(si, bad, 0.5), std::invalid_argument);
-}
-
-TEST(FlatGoalRegion, LatticePlannerAndOmplPlannersEndInsideIt)
-{
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-    for (const bool lattice : {true, false})
-    {
-        auto si = controlSi(2, 2.0, 0.1);
-        flat(si)->setPositionBounds(Vec3(-1, -1, -1), Vec3(4, 4, 4));
-        si->setup();
-        oc::SimpleSetup ss(si);
-        ob::ScopedState<> start(si->getStateSpace());
-        flat(si)->setFlatState(start.get(), FlatState{});
-        ss.setStartState(start);
-        FlatState goal;
-        goal.p() = Vec3(2, 1, 0.5);
-        // the velocity tolerance is the goal's only: the lattice's own parameter is left at infinity
-        auto region = std::make_shared<FlatGoalRegion>(si, goal, 0.4, 0.5);
-        ss.setGoal(region);
-        if (lattice)
-        {
-            auto planner = std::make_shared<flatlattice::LatticePlanner>(si);
-            planner->setTau(0.5);
-            planner->setUMax(2.0);
-            ss.setPlanner(planner);
-        }
-        else
-            ss.setPlanner(std::make_shared<oc::RRT>(si));
-        ss.setup();
-        // a budget in iterations (RRT polls the condition once per iteration), not seconds
-        auto calls = std::make_shared<unsigned long>(0);
-        const ob::PlannerStatus status =
-            ss.solve(ob::PlannerTerminationCondition([calls] { return ++*calls > 200000; }));
-        ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << (lattice ? "lattice" : "RRT");
-        const oc::PathControl &path = ss.getSolutionPath();
-        const ob::State *end = path.getState(path.getStateCount() - 1);
-        EXPECT_TRUE(region->isSatisfied(end)) << (lattice ? "lattice" : "RRT");
-        EXPECT_LE((flat(si)->getFlatState(end).v()).norm(), 0.5 + 1e-12);
-        const Trajectory t = flatlattice::trajectoryOfControlPath(path);
-        EXPECT_LE((t.end().p() - goal.p()).norm(), 0.4 + 1e-9);
-    }
 }

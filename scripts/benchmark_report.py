@@ -110,11 +110,14 @@ def load(db):
 def summarise(runs):
     exact = [r for r in runs if r["solved"] and not r["approximate_solution"]]
     measured = [r for r in runs if r["dense_collision_free"] is not None]
+    # safe: exact, and free of contact and within the limits under the dense checks
+    safe = [r for r in exact if r["dense_collision_free"] and r["limits_respected"]]
     s = {
         "runs": len(runs),
         "exact": len(exact),
+        "safe": len(safe),
         "time": quartiles([r["time"] for r in runs]),
-        "time_exact": quartiles([r["time"] for r in exact]),
+        "time_safe": quartiles([r["time"] for r in safe]),
         "effort": quartiles([r["control_effort"] for r in exact if r["control_effort"] is not None]),
         "duration": quartiles([r["trajectory_duration"] for r in exact if r["trajectory_duration"] is not None]),
         "tilt": quartiles([r["max_tilt"] for r in exact if r["max_tilt"] is not None]),
@@ -132,9 +135,10 @@ def rate(k, n):
 
 
 def table(group):
-    out = ["| planner | exact solutions | time, median [q1, q3] | median time of exact | effort J (median) | "
-           "duration T (median) | max tilt (deg) | collision free (dense) | limits respected | expansions (+prior) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| planner | exact solutions | safe exact | time, median [q1, q3] | median time of safe exact | "
+           "effort J (median) | duration T (median) | max tilt (deg) | collision free (dense) | limits respected | "
+           "expansions (+prior) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for planner, runs in group["planners"].items():
         s = summarise(runs)
         t = s["time"]
@@ -144,8 +148,9 @@ def table(group):
             if s["prior"] and s["prior"][1]:
                 exp += f" (+{fmt(s['prior'][1])})"
         out.append(
-            f"| {planner} | {s['exact']}/{s['runs']} | {fmt_time(t[1])} [{fmt_time(t[0])}, {fmt_time(t[2])}] | "
-            f"{fmt_time(s['time_exact'][1]) if s['time_exact'] else '-'} | "
+            f"| {planner} | {s['exact']}/{s['runs']} | {s['safe']}/{s['runs']} | "
+            f"{fmt_time(t[1])} [{fmt_time(t[0])}, {fmt_time(t[2])}] | "
+            f"{fmt_time(s['time_safe'][1]) if s['time_safe'] else '-'} | "
             f"{fmt(s['effort'][1]) if s['effort'] else '-'} | {fmt(s['duration'][1]) if s['duration'] else '-'} | "
             f"{fmt(s['tilt'][1]) if s['tilt'] else '-'} | {rate(s['free'], s['measured'])} | "
             f"{rate(s['limits'], s['measured'])} | {exp} |")
@@ -226,14 +231,14 @@ def micro_table(path):
 
 
 def authors_table(groups):
-    out = ["| query | ours | our median time (exact runs) | our expansions (+prior) | authors' expansions | "
+    out = ["| query | ours | our median time (safe exact runs) | our expansions (+prior) | authors' expansions | "
            "authors' time | speed-up |", "|---|---|---|---|---|---|---|"]
     for scene, kind, planner, what, their_exp, their_time in AUTHORS:
         group = groups.get((kind, scene))
         if not group or planner not in group["planners"]:
             continue
         s = summarise(group["planners"][planner])
-        ours = s["time_exact"][1] if s["time_exact"] else None
+        ours = s["time_safe"][1] if s["time_safe"] else None
         exp = fmt(s["expansions"][1]) if s["expansions"] else "-"
         if s["prior"] and s["prior"][1]:
             exp += f" (+{fmt(s['prior'][1])})"
@@ -242,7 +247,7 @@ def authors_table(groups):
         else:
             theirs = fmt_time(their_time)
             speed = f"{their_time / ours:.1f}x" if ours else "-"
-        out.append(f"| {what} | {planner} ({s['exact']}/{s['runs']} exact) | {fmt_time(ours)} | {exp} | "
+        out.append(f"| {what} | {planner} ({s['safe']}/{s['runs']} safe exact) | {fmt_time(ours)} | {exp} | "
                    f"{their_exp:,} | {theirs} | {speed} |")
     return out
 
@@ -312,7 +317,9 @@ def write(args, db, report, image_dir, groups):
         producer = "Written by `flatlattice-report` from the database"
     lines = [BEGIN, "", f"{producer} `{where}` (opens in [Planner Arena](http://plannerarena.org)).", ""]
     lines += ["Times are wall-clock per run including failures (which use the whole limit); *exact* means "
-              "OMPL's solved and not approximate. Effort, duration and tilt are medians over exact solutions. "
+              "OMPL's solved and not approximate, *safe exact* exact and both collision free and within the "
+              "limits under the dense checks (only these count as solved). Effort, duration and tilt are medians "
+              "over exact solutions. "
               "*Collision free (dense)* and *limits respected* count every run that returned a path, exact or "
               "approximate, checked by `flatlattice::measureMotion` (brute force over all cloud points and "
               "FCL at 1 ms steps; exact bounds and limits per primitive). Geometric paths are timed at constant "
@@ -331,10 +338,12 @@ def write(args, db, report, image_dir, groups):
         image = boxplots(groups, kind, image_dir, args.prefix)
         if image:
             lines += [f"![{title}: time and effort per planner]({rel}/{image})", ""]
-    lines += ["### Against the authors' library", ""]
-    lines += authors_table(groups) + [""]
-    lines += ["### Micro-benchmarks (Google Benchmark)", ""]
-    lines += micro_table(args.micro) + ["", END]
+    authors = authors_table(groups)
+    if len(authors) > 2:  # (rows beyond the header: the database holds one of the authors' queries)
+        lines += ["### Against the authors' library", ""] + authors + [""]
+    if args.micro:
+        lines += ["### Micro-benchmarks (Google Benchmark)", ""] + micro_table(args.micro) + [""]
+    lines += [END]
     section = "\n".join(lines) + "\n"
 
     text = ""

@@ -73,6 +73,59 @@ TEST(Scene, BundledScenesLoadAndBuild)
     EXPECT_DOUBLE_EQ(window.bodyRadius, 0.35);
 }
 
+// Every benchmark scene loads and builds its planner; the hard set's gaps are as their comments
+// say, for a body swept across the wall at a fixed attitude (every 5 mm within 0.5 m of it): the
+// slalom's slots pass it rolled by 45 degrees (a_y = +-10, or 5 with a_z = -5), not level nor
+// rolled by 27 (a_y = 5);
+// the letterbox passes it level and pitched by 17 degrees (a_x = 3), not by 25 (a_x = 4.6), and
+// not at the start's height.
+TEST(Scene, BenchmarkScenesLoadAndTheHardGapsAreAsDescribed)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    const std::string dir = std::string(FLATLATTICE_SOURCE_DIR) + "/benchmarks/scenes/";
+    int scenes = 0;
+    for (const auto &entry : std::filesystem::directory_iterator(dir))
+    {
+        const Scene scene = Scene::load(entry.path().string());
+        const auto planning = flatlattice::makeScenePlanning(scene);
+        EXPECT_TRUE(planning.planner) << entry.path();
+        EXPECT_EQ(planning.space->getOrder(), scene.order) << entry.path();
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 10);
+    using flatlattice::Vec3;
+    auto passes = [&](const std::string &name, double wall, double y, double z, const Vec3 &a)
+    {
+        const Scene scene = Scene::load(dir + name);
+        const auto planning = flatlattice::makeScenePlanning(scene);
+        ompl::base::ScopedState<> state(planning.space);
+        for (int i = -100; i <= 100; ++i)
+        {
+            flatlattice::FlatState s;
+            s.p() = Vec3(wall + 0.005 * i, y, z);
+            s.d[2] = a;
+            planning.space->setFlatState(state.get(), s);
+            if (!planning.si->isValid(state.get()))
+                return false;
+        }
+        return true;
+    };
+    for (const double wall : {1.7, 3.3})
+    {
+        const double y = wall < 2.0 ? 0.35 : -0.35;
+        EXPECT_FALSE(passes("hard-slalom-jerk.yaml", wall, y, 1.5, Vec3::Zero())) << wall;
+        EXPECT_TRUE(passes("hard-slalom-jerk.yaml", wall, y, 1.5, Vec3(0, 10, 0))) << wall;
+        EXPECT_TRUE(passes("hard-slalom-jerk.yaml", wall, y, 1.5, Vec3(0, -10, 0))) << wall;
+        EXPECT_FALSE(passes("hard-slalom-jerk.yaml", wall, y, 1.5, Vec3(0, 5, 0))) << wall;
+        EXPECT_TRUE(passes("hard-slalom-jerk.yaml", wall, y, 1.5, Vec3(0, 5, -5))) << wall;    // 46 degrees
+        EXPECT_FALSE(passes("hard-slalom-jerk.yaml", wall, -y, 1.5, Vec3(0, 10, 0))) << wall;  // no slot there
+    }
+    EXPECT_TRUE(passes("hard-letterbox-jerk.yaml", 2.02, 0, 1.0, Vec3::Zero()));
+    EXPECT_TRUE(passes("hard-letterbox-jerk.yaml", 2.02, 0, 1.0, Vec3(3.0, 0, 0)));
+    EXPECT_FALSE(passes("hard-letterbox-jerk.yaml", 2.02, 0, 1.0, Vec3(4.6, 0, 0)));
+    EXPECT_FALSE(passes("hard-letterbox-jerk.yaml", 2.02, 0, 1.5, Vec3::Zero()));
+}
+
 TEST(Scene, EveryKeyIsReadAndParametersReachThePlanner)
 {
     // a point cloud and a mesh beside the scene, relative paths

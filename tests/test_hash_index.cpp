@@ -53,10 +53,13 @@ TEST(HashIndex, FindsWhatAMapFinds)
         }
     }
     EXPECT_GT(keys.size(), 20000u);
-    for (const auto &[k, id] : oracle)
+    for (const auto &entry : oracle)
+    {
+        const Key &k = entry.first;
         EXPECT_EQ(index.find(hashWords(k.data(), k.size()),
                              [&](int other) { return keys[static_cast<std::size_t>(other)] == k; }),
-                  id);
+                  entry.second);
+    }
 }
 
 // Every id is found although all of them share one hash (the probe runs past equal hashes and asks

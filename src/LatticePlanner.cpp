@@ -756,9 +756,30 @@ namespace flatlattice
         }
         else
             path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search.checks()));
-        const double difference = exact ? 0.0 : search.closestDistance();
-        pdef_->addSolutionPath(path, !exact, difference, getName());
+        replaceSolution(path, exact, exact ? 0.0 : search.closestDistance());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+
+    void LatticePlanner::replaceSolution(const ob::PathPtr &path, bool exact, double difference)
+    {
+        if (added_)
+        {
+            std::vector<ob::PlannerSolution> solutions = pdef_->getSolutions();
+            const auto ours = [&](const ob::PlannerSolution &s) { return s.path_ == added_; };
+            if (std::any_of(solutions.begin(), solutions.end(), ours))
+            {
+                // (no way to remove one: the others go back, in the order they were found)
+                std::sort(solutions.begin(), solutions.end(),
+                          [](const ob::PlannerSolution &a, const ob::PlannerSolution &b)
+                          { return a.index_ < b.index_; });
+                pdef_->clearSolutionPaths();
+                for (const ob::PlannerSolution &s : solutions)
+                    if (!ours(s))
+                        pdef_->addSolutionPath(s);
+            }
+        }
+        pdef_->addSolutionPath(path, !exact, difference, getName());
+        added_ = path;
     }
 
     oc::PathControl LatticePlanner::controlPath(const detail::LatticeSearch &search, int node,

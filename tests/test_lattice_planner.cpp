@@ -1,6 +1,7 @@
 #include "flatlattice/FlatStatePropagator.h"
 #include "flatlattice/FlatStateSpace.h"
 #include "flatlattice/LatticePlanner.h"
+#include "flatlattice/OmplPaths.h"
 #include "flatlattice/PrimitiveValidityChecker.h"
 
 #include "TestUtil.h"
@@ -43,10 +44,11 @@ namespace
     struct Obstacles
     {
         std::vector<std::pair<Vec3, double>> balls;
-        bool free(const Vec3 &p) const
+        /// Outside every disc; with an allowance, outside every disc shrunk by allowance * r^-1.
+        bool free(const Vec3 &p, double allowance = 0.0) const
         {
             for (const auto &[c, r] : balls)
-                if ((p - c).head<2>().norm() <= r)
+                if ((p - c).head<2>().norm() <= r - allowance / r)
                     return false;
             return true;
         }
@@ -80,14 +82,27 @@ namespace
     }
 
     /// Independent checks of a returned trajectory: continuity, limits and collisions at 1 ms.
+    /// A plain state checker is called at most `spacing` metres apart along each primitive (the
+    /// SI's resolution times the diagonal of the position bounds); a path through two free samples
+    /// that close penetrates a disc of radius r by at most about spacing^2 / (8 r), so the discs
+    /// are shrunk by twice that (the path's bend included).
     void expectSound(const flatlattice::Trajectory &traj, const Obstacles &obstacles, const LatticePlanner &planner,
                      const Vec3 &goal, double tolerance)
     {
+        const auto *space = dynamic_cast<const FlatStateSpace *>(planner.getSpaceInformation()->getStateSpace().get());
+        ASSERT_NE(space, nullptr);
+        const ob::RealVectorBounds bounds = space->getPositionBounds();
+        double diagonal = 0.0;
+        for (std::size_t i = 0; i < bounds.low.size(); ++i)
+            diagonal += (bounds.high[i] - bounds.low[i]) * (bounds.high[i] - bounds.low[i]);
+        const double spacing =
+            planner.getSpaceInformation()->getStateValidityCheckingResolution() * std::sqrt(diagonal);
+        const double allowance = spacing * spacing / 4.0;
         const double dt = 1e-3;
         for (double t = 0.0; t <= traj.duration(); t += dt)
         {
             const FlatState s = traj.evaluate(t);
-            ASSERT_TRUE(obstacles.free(s.p())) << "collision at t = " << t;
+            ASSERT_TRUE(obstacles.free(s.p(), allowance)) << "collision at t = " << t;
             if (traj.order() >= 2)
             {
                 ASSERT_LE(s.v().cwiseAbs().maxCoeff(), planner.getVMax() * (1 + 1e-9)) << "t = " << t;
@@ -252,6 +267,69 @@ TEST(LatticePlanner, ControlSetupReturnsACheckedPathControl)
         // tau must be a multiple of the propagation step
         planner->setTau(0.3);
         EXPECT_THROW(planner->setup(), ompl::Exception);
+    }
+}
+
+// The anytime search adds each improvement to the problem definition; OMPL ranks exact solutions
+// without an objective by length, so the planner replaces its earlier, dearer ones: the problem
+// definition's solution is the planner's last, and another planner's solution stays.
+TEST(LatticePlanner, TheProblemDefinitionHoldsTheLatestSolutionOnly)
+{
+    for (const bool control : {false, true})
+    {
+        auto space = makeSpace(2, 2);
+        ob::SpaceInformationPtr si;
+        if (control)
+            si = flatlattice::makeFlatControlSpaceInformation(space, 2.0, 2.0, 0.25);
+        else
+            si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([&](const ob::State *s) { return kPillar.free(space->getPosition(s)); });
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+        // another planner's solution, shorter than any of ours
+        auto foreign = std::make_shared<og::PathGeometric>(si, pdef->getStartState(0));
+        pdef->addSolutionPath(foreign, false, 0.0, "Other");
+        LatticePlanner planner(si);
+        planner.setTau(0.5);
+        planner.setEpsilon(5.0);
+        planner.setAnytime(true);
+        std::vector<double> costs;
+        pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
+                                                  const ob::Cost &c) { costs.push_back(c.value()); });
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION) << "control " << control;
+        ASSERT_GE(costs.size(), 2u) << "the anytime search improved on its first solution";
+        EXPECT_LT(costs.back(), costs.front());
+        const double last = planner.getTrajectory()->cost(planner.getRho());
+        EXPECT_DOUBLE_EQ(costs.back(), last);
+        const std::vector<ob::PlannerSolution> solutions = pdef->getSolutions();
+        ASSERT_EQ(solutions.size(), 2u) << "control " << control;
+        const auto ours = std::find_if(solutions.begin(), solutions.end(),
+                                       [](const ob::PlannerSolution &s) { return s.plannerName_ == "LatticePlanner"; });
+        ASSERT_NE(ours, solutions.end());
+        EXPECT_TRUE(std::any_of(solutions.begin(), solutions.end(),
+                                [&](const ob::PlannerSolution &s) { return s.path_ == foreign; }));
+        if (control)
+        {
+            const auto *path = dynamic_cast<const oc::PathControl *>(ours->path_.get());
+            ASSERT_NE(path, nullptr);
+            EXPECT_NEAR(flatlattice::trajectoryOfControlPath(*path).cost(planner.getRho()), last, 1e-9 * last);
+        }
+        else
+        {
+            // the dense path starts and ends where the trajectory does
+            const auto *path = dynamic_cast<const og::PathGeometric *>(ours->path_.get());
+            ASSERT_NE(path, nullptr);
+            EXPECT_TRUE(flatlattice::readFlatState(space.get(), path->getState(0))
+                            .equalTo(planner.getTrajectory()->start(), 2));
+            EXPECT_TRUE(flatlattice::readFlatState(space.get(), path->getState(path->getStateCount() - 1))
+                            .equalTo(planner.getTrajectory()->end(), 2));
+        }
+        // solving again without clear() adds the same solution again, in place of itself
+        ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        EXPECT_EQ(pdef->getSolutionCount(), 2u);
     }
 }
 

@@ -114,7 +114,10 @@ namespace flatlattice
         void setup() override;
         void getPlannerData(ompl::base::PlannerData &data) const override;
 
-        /// The exact trajectory of the last solution (exact or approximate), if any.
+        /// The exact trajectory of the last solution (exact or approximate), if any. The problem
+        /// definition holds its path, and no earlier solution of this planner: each solution added
+        /// (an anytime improvement, a solve() after a timeout) replaces the one added before it,
+        /// which OMPL would otherwise rank by length, ahead of a cheaper but longer path.
         const std::optional<Trajectory> &getTrajectory() const { return trajectory_; }
 
         /// @name Parameters (each also declared with declareParam under the name in brackets)
@@ -315,6 +318,8 @@ namespace flatlattice
         /// The planner status of a search's outcome, the solution added to pdef_.
         ompl::base::PlannerStatus report(detail::SearchOutcome outcome);
         ompl::base::PlannerStatus finish(const detail::LatticeSearch &search, int node, bool exact);
+        /// Adds `path` to pdef_ in place of the last path this planner added, if pdef_ still holds it.
+        void replaceSolution(const ompl::base::PathPtr &path, bool exact, double difference);
         /// The control path of the search's states and inputs up to `node`.
         ompl::control::PathControl controlPath(const detail::LatticeSearch &search, int node,
                                                const ompl::control::SpaceInformationPtr &csi) const;
@@ -340,7 +345,8 @@ namespace flatlattice
             unsigned int startIndex = 0;  ///< the one it planned from
         } lastProblem_;
         bool solved_{false};
-        int published_{-1};  ///< the node of the last anytime solution added to pdef_
+        int published_{-1};          ///< the node of the last anytime solution added to pdef_
+        ompl::base::PathPtr added_;  ///< the last path added to a problem definition
         std::unique_ptr<detail::SearchProgress> progress_;
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};

@@ -455,6 +455,8 @@ int main(int argc, char **argv)
         summary["prior_expansions"] = lattice != nullptr ? lattice->priorExpansions() : 0;
         summary["limit_norm"] = scene.limitNorm == flatlattice::LimitNorm::Infinity ? "inf" : "2";
         if (lattice != nullptr)
+            summary["rho"] = lattice->getRho();
+        if (lattice != nullptr)
             summary["pruned"] = {{"beyond_limits", lattice->prunedBeyondLimits()},
                                  {"out_of_bounds", lattice->prunedOutOfBounds()},
                                  {"in_collision", lattice->prunedInCollision()}};

@@ -201,6 +201,29 @@ namespace flatlattice
         };
     }  // namespace
 
+    double inputBound(const LatticePlannerSettings &s)
+    {
+        if (s.uMax)
+            return *s.uMax;
+        // The input is the order-th derivative: bounded by its own limit where there is one, and
+        // so that one step of tau along an axis moves the derivative below by at most its limit
+        // (with the input's own limit alone, a jerk of 60 for 0.2 s moves the acceleration by 12,
+        // beyond a limit of 10, and from rest every child breaks it).
+        const auto &limits = s.limits;
+        if (s.order == 1)
+            return limits[1];
+        const double below = limits[s.order - 1] / s.tau;
+        return s.order <= 3 ? std::min(limits[s.order], below) : below;
+    }
+
+    double timeWeight(const LatticePlannerSettings &s)
+    {
+        if (s.rho)
+            return *s.rho;
+        const double u = inputBound(s);
+        return u * u;
+    }
+
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s)
     {
         if (s.order < 2)
@@ -212,6 +235,7 @@ namespace flatlattice
         lower.anytime = false;                  // a prior guides: its first plan is all it needs
         lower.maxExpansions = static_cast<unsigned int>(
             std::max(1.0, std::floor(s.hierarchicalShare * static_cast<double>(s.maxExpansions))));
+        lower.rho = timeWeight(s);
         lower.uMax.reset();
         lower.uMaxZ.reset();
         const LatticePlannerSettings unset;
@@ -343,7 +367,8 @@ namespace flatlattice
         if (settings.uMaxZ)
             setUMaxZ(*settings.uMaxZ);
         setUSamples(settings.uSamples);
-        setRho(settings.rho);
+        if (settings.rho)
+            setRho(*settings.rho);
         setEpsilon(settings.epsilon);
         setVMax(settings.limits[1]);
         setAMax(settings.limits[2]);
@@ -368,6 +393,7 @@ namespace flatlattice
         setPathResolution(settings.pathResolution);
         settings_.uMax = settings.uMax;  // (unset again when unset there)
         settings_.uMaxZ = settings.uMaxZ;
+        settings_.rho = settings.rho;
     }
 
     void LatticePlanner::setOrder(unsigned int order)
@@ -391,7 +417,7 @@ namespace flatlattice
     }
     double LatticePlanner::getUMax() const
     {
-        return settings_.uMax ? *settings_.uMax : defaultUMax();
+        return inputBound(settings_);
     }
     void LatticePlanner::setUMaxZ(double uMaxZ)
     {
@@ -595,20 +621,6 @@ namespace flatlattice
                    cache->field->resolution(), cache->field->closedVoxels());
         hopCache_ = std::move(cache);
         return hopCache_->field.get();
-    }
-
-    double LatticePlanner::defaultUMax() const
-    {
-        // The input is the order-th derivative: bounded by its own limit where there is one, and
-        // so that one step of tau along an axis moves the derivative below by at most its limit
-        // (with the input's own limit alone, a jerk of 60 for 0.2 s moves the acceleration by 12,
-        // beyond a limit of 10, and from rest every child breaks it).
-        const unsigned int order = settings_.order;
-        const auto &limits = settings_.limits;
-        if (order == 1)
-            return limits[1];
-        const double below = limits[order - 1] / settings_.tau;
-        return order <= 3 ? std::min(limits[order], below) : below;
     }
 
     void LatticePlanner::setup()
@@ -934,8 +946,7 @@ namespace flatlattice
             return std::nullopt;
         }
         OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order - 1,
-                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(settings_.rho),
-                    priorExpansions_.load());
+                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(getRho()), priorExpansions_.load());
         return lower.getTrajectory();
     }
 
@@ -1025,7 +1036,7 @@ namespace flatlattice
             order == 2 ? Vec3(inputBound.cwiseMin(limits[2])) : Vec3(Vec3::Constant(limits[2]));
         return std::make_unique<detail::LatticeSearch>(
             settings_, si_, dim_, ControlSet(dim_, getUMax(), settings_.uSamples, getUMaxZ()),
-            Lqmt(order, settings_.rho, speedBound, accelerationBound), goal, *progress_);
+            Lqmt(order, getRho(), speedBound, accelerationBound), goal, *progress_);
     }
 
     ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)

@@ -263,7 +263,7 @@ namespace flatlattice::detail
     {
         if (std::isinf(tMin))
             return tMin;  // no valid path reaches the goal from here (the geodesic bound)
-        const double quick = settings_.rho * tMin;
+        const double quick = lqmt_.rho() * tMin;
         // admissible LQMT bound to the goal ball or box, target derivatives free; never below the
         // quick bound (the relaxed effort may be negative)
         if (settings_.goalPerAxis)
@@ -279,7 +279,7 @@ namespace flatlattice::detail
         {
             // RA-L 2018 eq. 23-25: LQMT to the prior's state at t (its continuous derivatives
             // fixed), plus the prior's remaining time cost
-            return lqmt_.cost(s, prior_->evaluate(t), settings_.order - 2) + settings_.rho * (prior_->duration() - t);
+            return lqmt_.cost(s, prior_->evaluate(t), settings_.order - 2) + lqmt_.rho() * (prior_->duration() - t);
         }
         return plainHeuristic(s, leastTime(s));
     }
@@ -353,8 +353,7 @@ namespace flatlattice::detail
         const bool quick = lazy_ && !prior_;
         const double tMin = quick ? leastTime(e) : 0.0;
         const int id = static_cast<int>(nodes_.size());
-        nodes_.emplace_back(e, key, g, quick ? settings_.rho * tMin : heuristic(e, t), parent, control, t, !quick,
-                            tMin);
+        nodes_.emplace_back(e, key, g, quick ? lqmt_.rho() * tMin : heuristic(e, t), parent, control, t, !quick, tMin);
         index_.insert(hash, id);
         return id;
     }
@@ -394,7 +393,7 @@ namespace flatlattice::detail
         const std::size_t inputs = U_.size();
         inputCosts_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
-            inputCosts_[c] = (U_[c].squaredNorm() + settings_.rho) * tau;  // Primitive::cost, before it is built
+            inputCosts_[c] = (U_[c].squaredNorm() + lqmt_.rho()) * tau;  // Primitive::cost, before it is built
         childOffsets_.assign(inputs, LatticeKey{});
         childOffsetHashes_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
@@ -501,7 +500,7 @@ namespace flatlattice::detail
                 node.h = plainHeuristic(node.s, node.tMin);  // (only states made without a prior wait)
                 node.exact = true;
             }
-            if (node.h > settings_.rho * node.tMin)
+            if (node.h > lqmt_.rho() * node.tMin)
             {
                 queue(current);  // (a candidate that passed is now the node's checked entry)
                 return -1;

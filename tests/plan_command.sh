@@ -33,7 +33,7 @@ assert ("norm: inf" in text) == (l["norm"] == "inf"), l
 PY
   [ "$(json "$out/summary.json" status)" = "Exact solution" ] || fail "$scene: status"
   for k in solve_time_s setup_time_s expansions cost control_effort duration max_speed max_acceleration \
-           max_tilt_deg order planner; do
+           max_tilt_deg order planner rho; do
     json "$out/summary.json" "$k" >/dev/null 2>&1 || fail "$scene: summary has no $k"
   done
   ls "$out" | grep -q '\.tmp' && fail "$scene: temporary files left"
@@ -62,6 +62,21 @@ assert len(anytime["solutions"]) >= 2, anytime["solutions"]
 assert anytime["solutions"][0]["expansions"] < plain["expansions"], (anytime["solutions"], plain["expansions"])
 assert abs(anytime["cost"] - plain["cost"]) <= 1e-9 * plain["cost"], (anytime["cost"], plain["cost"])
 assert len(plain["solutions"]) == 1, plain["solutions"]
+PY
+
+# the time weight is the scene's rho (the window's 100), and without one u_max^2 (the forest's u_max
+# 6: 36); the cost weighs the duration by it
+sed -e 's/ rho: 50,//' "$src/examples/scenes/forest.yaml" >"$work/scenes/forest.yaml"
+grep -v '^#' "$work/scenes/forest.yaml" | grep -q 'rho' && fail "forest: rho was not removed"
+"$bin" "$work/scenes/forest.yaml" --out "$work/forest-rho" --no-plot 2>"$work/forest-rho.err" ||
+  fail "forest without rho: $(cat "$work/forest-rho.err")"
+/usr/bin/python3 - "$work/forest-rho/summary.json" "$work/window/summary.json" <<'PY' || fail "rho in summary.json"
+import json, sys
+unset, window = (json.load(open(p)) for p in sys.argv[1:])
+assert window["rho"] == 100, window["rho"]
+assert unset["rho"] == 36, unset["rho"]
+for d in (unset, window):
+    assert abs(d["cost"] - (d["control_effort"] + d["rho"] * d["duration"])) <= 1e-9 * d["cost"], d
 PY
 
 # the pictures and the 3-D page of the default scene (no scene argument: the bundled window)

@@ -1363,6 +1363,53 @@ TEST(LatticePlanner, DefaultsSolveTheReadmeSetup)
     EXPECT_EQ(old.prunedInCollision(), 0u);
 }
 
+// Unset, rho is u_max^2: effort and time weigh alike in a primitive at the input's bound, whatever
+// the order and units. The prior searches weigh time as the planner they guide.
+TEST(LatticePlanner, RhoDefaultsToTheInputBoundSquared)
+{
+    EXPECT_FALSE(flatlattice::LatticePlannerSettings{}.rho.has_value());
+    auto space = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{5.0, 10.0, 60.0});
+    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(12, 3, 3));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    LatticePlanner planner(si);
+    EXPECT_DOUBLE_EQ(planner.getRho(), 2500.0);  // u_max = min(j_max, a_max / tau) = 50
+    EXPECT_EQ(planner.params().getParam("rho")->getValue(), "2500");
+    planner.setUMax(7.0);
+    EXPECT_DOUBLE_EQ(planner.getRho(), 49.0);
+    planner.setTau(0.5);  // (u_max is set: rho follows it, not the default input bound)
+    EXPECT_DOUBLE_EQ(planner.getRho(), 49.0);
+    planner.setRho(3.0);
+    EXPECT_DOUBLE_EQ(planner.getRho(), 3.0);
+    flatlattice::LatticePlannerSettings unset = planner.settings();
+    unset.uMax.reset();
+    unset.rho.reset();
+    unset.tau = 0.2;
+    planner.setSettings(unset);
+    EXPECT_FALSE(planner.settings().rho.has_value());
+    EXPECT_DOUBLE_EQ(planner.getRho(), 2500.0);
+    // the order-2 prior's own default would be 10^2 (u_max = a_max): it takes the guided 2,500
+    EXPECT_DOUBLE_EQ(*flatlattice::lowerOrderSettings(planner.settings()).rho, 2500.0);
+    EXPECT_DOUBLE_EQ(flatlattice::timeWeight(flatlattice::lowerOrderSettings(planner.settings())), 2500.0);
+
+    // the search's costs are (|u|^2 + 2500) tau
+    FlatState start, goal;
+    start.p() = Vec3(0, 0, 1);
+    goal.p() = Vec3(11, 0, 1);
+    auto pdef = flatlattice::makeProblemDefinition(si, start, goal, 0.5);
+    std::vector<double> costs;
+    pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
+                                              const ob::Cost &c) { costs.push_back(c.value()); });
+    planner.setProblemDefinition(pdef);
+    planner.setMaxExpansions(20000);
+    planner.setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const flatlattice::Trajectory &t = *planner.getTrajectory();
+    ASSERT_FALSE(costs.empty());
+    EXPECT_NEAR(costs.back(), t.controlEffort() + 2500.0 * t.duration(), 1e-9 * costs.back());
+}
+
 // Settings that can only end in an exhausted search, or in controls outside the control space, are
 // refused at setup with the cause.
 TEST(LatticePlanner, SetupRefusesInputsNoPrimitiveCanUse)

@@ -11,6 +11,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -484,6 +485,40 @@ TEST(Scene, SkirJerk125SolvesHierarchicallyWithinFiveThousandJerkExpansions)
         }
         EXPECT_LE((traj.end().p() - flatlattice::Vec3(1.5, 1.5, 5.5)).norm(), 0.5);
     }
+}
+
+// The bundled forest at jerk without its rho: the default time weight u_max^2 (400) reaches a first
+// solution at the default epsilon in a fraction of the expansions a light weight (the authors' 10)
+// needs, where the heuristic's effort term, which it underestimates most, would dominate.
+TEST(Scene, TheDefaultTimeWeightFindsAFirstSolutionSoonAtJerk)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    Scene s = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/benchmarks/scenes/forest-jerk.yaml");
+    auto &params = s.plannerParams;
+    const auto named = [](const std::string &key)
+    { return [key](const std::pair<std::string, std::string> &p) { return p.first == key; }; };
+    ASSERT_EQ(std::count_if(params.begin(), params.end(), named("rho")), 1);
+    params.erase(std::remove_if(params.begin(), params.end(), named("rho")), params.end());
+    params.erase(std::remove_if(params.begin(), params.end(), named("epsilon")), params.end());
+    unsigned long long expansions[2] = {0, 0};
+    for (const bool light : {false, true})
+    {
+        std::vector<std::pair<std::string, std::string>> overrides{{"max_expansions", "20000"}};
+        if (light)
+            overrides.emplace_back("rho", "10");
+        const auto planning = flatlattice::makeScenePlanning(s, "", overrides);
+        auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+        ASSERT_NE(lattice, nullptr);
+        EXPECT_DOUBLE_EQ(lattice->getRho(), light ? 10.0 : 400.0);  // u_max 20
+        EXPECT_DOUBLE_EQ(lattice->getEpsilon(), 5.0);
+        EXPECT_FALSE(lattice->isAnytime());  // (the scene's)
+        planning.planner->setup();
+        ASSERT_EQ(planning.planner->solve(ompl::base::plannerNonTerminatingCondition()),
+                  ompl::base::PlannerStatus::EXACT_SOLUTION);
+        expansions[light] = lattice->expansions();
+    }
+    std::printf("first solution: rho u_max^2 %llu expansions, rho 10 %llu\n", expansions[0], expansions[1]);
+    EXPECT_LT(10 * expansions[0], expansions[1]);
 }
 
 TEST(Scene, FlightLimitsAreReadAndReachThePlanner)

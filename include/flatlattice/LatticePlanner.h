@@ -141,9 +141,9 @@ namespace flatlattice
         /// [u_samples] n: 2n+1 input values per axis (default 1)
         void setUSamples(unsigned int n);
         unsigned int getUSamples() const { return settings_.uSamples; }
-        /// [rho] weight of time in the cost (|u|^2 + rho) tau (default 10)
+        /// [rho] weight of time in the cost (|u|^2 + rho) tau; unset: u_max^2 (timeWeight())
         void setRho(double rho);
-        double getRho() const { return settings_.rho; }
+        double getRho() const { return timeWeight(settings_); }
         /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 5; with `anytime`, the
         /// first round's inflation; set 1 and anytime off for the paper's A*)
         void setEpsilon(double epsilon);
@@ -291,12 +291,11 @@ namespace flatlattice
         unsigned long long prunedInCollision() const;
 
         /// Every setting at once (each field checked by its setter; ompl::Exception naming the
-        /// first one out of range). Unset input bounds stay unset.
+        /// first one out of range). Unset input bounds and rho stay unset.
         void setSettings(const LatticePlannerSettings &settings);
         const LatticePlannerSettings &settings() const { return settings_; }
 
     private:
-        double defaultUMax() const;
         /// Throws unless the control SpaceInformation's propagator ends where the primitives end.
         void requireLatticePropagator(const ompl::control::SpaceInformation &csi, unsigned int steps) const;
         /// The goal of pdef_ (none: an unrecognized type); `valid` is false when its state is out of

@@ -31,8 +31,10 @@ namespace flatlattice
         std::optional<double> uMaxZ;
         /// [u_samples] n: 2n+1 input values per axis, 1..50
         unsigned int uSamples{1};
-        /// [rho] weight of time in the cost (|u|^2 + rho) tau, >= 0 (the authors' demos weigh time by 10)
-        double rho{10.0};
+        /// [rho] weight of time in the cost (|u|^2 + rho) tau, >= 0; unset: u_max^2 (inputBound()),
+        /// so that effort and time weigh alike in a primitive at the input's bound whatever the
+        /// order and units (the authors' demos weigh time by 10)
+        std::optional<double> rho;
         /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra: the plan costs at most epsilon
         /// times the lattice optimum; with `anytime`, the inflation of the first round (default 5:
         /// a first solution fast, improved to the proven optimum with the time that remains)
@@ -93,12 +95,19 @@ namespace flatlattice
         }
     };
 
+    /// u_max, or its default when unset: the limit of the input's derivative (orders 1-3), at most
+    /// the limit of the derivative below divided by tau (orders >= 2), so that one step of tau
+    /// along an axis moves the derivative below by at most its limit.
+    double inputBound(const LatticePlannerSettings &s);
+    /// rho, or its default when unset: inputBound(s)^2.
+    double timeWeight(const LatticePlannerSettings &s);
+
     /// The settings of the prior search of hierarchical mode (one order lower): a copy of `s` with
     /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
     /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
-    /// share of that), `anytime` off (a prior's first plan is its guide), the input bounds left to
-    /// the lower order's default, and the thrust, tilt and body-rate limits unset (a lower order
-    /// holds no body rate and a piecewise-constant attitude; the prior is a heuristic only). Needs
-    /// s.order >= 2.
+    /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` off (a
+    /// prior's first plan is its guide), the input bounds left to the lower order's default, and
+    /// the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
+    /// piecewise-constant attitude; the prior is a heuristic only). Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

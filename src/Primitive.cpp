@@ -201,8 +201,25 @@ namespace flatlattice
             return u_.norm();
         if (m + 1 == order_)  // linear in t: |q(t)|^2 is a convex quadratic, largest at an end
             return std::max(derivative(m, 0.0).norm(), derivative(m, tau_).norm());
-        // |q(t)|^2 = sum over axes of q_axis(t)^2, degree <= 2 (order - m) <= 8.
+        // q on [0, tau] lies in the convex hull of its Bernstein coefficients (b_0 = q(0) and b_deg =
+        // q(tau)): when none of them is longer than the longer end, neither is any q(t)
         const unsigned int deg = order_ - m;
+        if (deg == 2)  // (the speed at jerk, the acceleration at snap: most calls)
+        {
+            double ends0 = 0.0, endsT = 0.0, middle = 0.0;
+            for (unsigned int axis = 0; axis < dim_; ++axis)
+            {
+                const auto &c = c_[m][axis];
+                const double q0 = c[0], qT = c[0] + (c[1] + c[2] * tau_) * tau_, b1 = c[0] + 0.5 * c[1] * tau_;
+                ends0 += q0 * q0;
+                endsT += qT * qT;
+                middle += b1 * b1;
+            }
+            const double ends = std::max(ends0, endsT);
+            if (middle <= ends)
+                return std::sqrt(ends);
+        }
+        // |q(t)|^2 = sum over axes of q_axis(t)^2, degree <= 2 (order - m) <= 8.
         std::array<double, 2 * kMaxOrder + 1> sq{};
         for (unsigned int axis = 0; axis < dim_; ++axis)
             for (unsigned int i = 0; i <= deg; ++i)

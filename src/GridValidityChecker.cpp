@@ -42,6 +42,7 @@ namespace flatlattice
         constexpr double kMaxKeyTerm = 4.0e18;
         /// order, duration, the start's place in its cell (3), derivatives 1..k-1 and the input (4 x 3)
         using FootprintKey = std::array<long long, 2 + 3 + kMaxOrder * 3>;
+        static_assert(std::tuple_size<FootprintKey>::value <= detail::kHashWeights, "a weight per word of the key");
 
         struct FootprintKeyHash
         {

@@ -3,23 +3,42 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace flatlattice::detail
 {
-    /// The weighted sum of n words that hashWords() mixes, without its constant: it is linear, so
-    /// hashSum(a + b) = hashSum(a) + hashDelta(b) (mod 2^64) for keys a, b of n words.
+    /// The weights of hashDelta(): odd constants with no structure (splitmix64's outputs), so that
+    /// two small integer keys get the same sum only by chance (weights in an arithmetic sequence
+    /// would make the sum depend on two moments of the key only, sum k_i and sum i k_i, which
+    /// lattice keys share by the thousand: every look-up would compare keys along a run).
+    constexpr std::size_t kHashWeights = 32;
+    constexpr std::array<std::uint64_t, kHashWeights> hashWeights()
+    {
+        std::array<std::uint64_t, kHashWeights> w{};
+        std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+        for (std::size_t i = 0; i < kHashWeights; ++i)
+        {
+            x += 0x9e3779b97f4a7c15ULL;
+            std::uint64_t z = x;
+            z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+            z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+            w[i] = (z ^ (z >> 31)) | 1ULL;
+        }
+        return w;
+    }
+
+    /// The weighted sum of n <= kHashWeights words that hashWords() mixes, without its constant:
+    /// it is linear, so hashSum(a + b) = hashSum(a) + hashDelta(b) (mod 2^64) for keys a, b of n
+    /// words.
     inline std::uint64_t hashDelta(const long long *words, std::size_t n)
     {
+        static constexpr std::array<std::uint64_t, kHashWeights> kWeights = hashWeights();
         std::uint64_t h = 0;
-        std::uint64_t weight = 0xff51afd7ed558ccdULL;
         for (std::size_t i = 0; i < n; ++i)
-        {
-            h += static_cast<std::uint64_t>(words[i]) * weight;
-            weight += 0x9e3779b97f4a7c16ULL;  // even: the weights stay odd
-        }
+            h += static_cast<std::uint64_t>(words[i]) * kWeights[i];
         return h;
     }
 
@@ -42,10 +61,10 @@ namespace flatlattice::detail
 
     /// @brief A 64-bit hash of n integer words.
     ///
-    /// Each word is multiplied by its own odd constant (an arithmetic sequence, so the products do
-    /// not wait on each other as the steps of a chained hash do) and the products summed, then
-    /// murmur3's final mix makes every bit depend on every word. Lattice keys are small integers: two of them collide
-    /// only if the constants weighted by their differences sum to 0 mod 2^64.
+    /// Each word is multiplied by its own odd constant (independent products, which do not wait on
+    /// each other as the steps of a chained hash do) and the products summed, then murmur3's final
+    /// mix makes every bit depend on every word. Two keys collide only if the constants weighted by
+    /// their differences sum to 0 mod 2^64.
     inline std::uint64_t hashWords(const long long *words, std::size_t n)
     {
         return hashMix(hashSum(words, n));

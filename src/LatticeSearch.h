@@ -37,6 +37,7 @@ namespace flatlattice::detail
     /// Integer lattice coordinates: 4 derivatives x 3 axes, then the step count n.
     constexpr std::size_t kKeySize = kMaxOrder * 3 + 1;
     using LatticeKey = std::array<long long, kKeySize>;
+    static_assert(kKeySize <= kHashWeights, "a weight per word of the key");
 
     /// A primitive's check, and why it fails (the index of the pruned counters).
     enum class Verdict : unsigned char

@@ -62,6 +62,31 @@ TEST(HashIndex, FindsWhatAMapFinds)
     }
 }
 
+// Lattice keys are small integers: distinct keys whose coordinates differ by small amounts get
+// distinct hashes (with weights in an arithmetic sequence, keys equal in sum k_i and sum i k_i
+// collide: (1, -2, 1, 0, ...) and 0, for one; a search then compared keys along runs of equal hashes).
+TEST(HashIndex, SmallKeysDoNotCollide)
+{
+    std::set<std::uint64_t> hashes;
+    std::size_t keys = 0;
+    // every key with coordinates in -3..3 in the first four words and in two of the last ones
+    for (long long a = -3; a <= 3; ++a)
+        for (long long b = -3; b <= 3; ++b)
+            for (long long c = -3; c <= 3; ++c)
+                for (long long d = -3; d <= 3; ++d)
+                    for (long long e = -3; e <= 3; ++e)
+                        for (long long f = -3; f <= 3; ++f)
+                        {
+                            const Key k{a, b, c, d, 0, 0, 0, 0, 0, 0, e, 0, f};
+                            hashes.insert(hashWords(k.data(), k.size()));
+                            ++keys;
+                        }
+    EXPECT_EQ(hashes.size(), keys);
+    const Key zero{};
+    const Key secondDifference{1, -2, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    EXPECT_NE(hashWords(zero.data(), zero.size()), hashWords(secondDifference.data(), secondDifference.size()));
+}
+
 // Every id is found although all of them share one hash (the probe runs past equal hashes and asks
 // the caller); reserve() keeps what is there.
 TEST(HashIndex, EqualHashesAreToldApartByTheCaller)

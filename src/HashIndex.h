@@ -99,6 +99,24 @@ namespace flatlattice::detail
                     return slot.id;
             }
         }
+        /// Prefetches the table's slot for `hash` (a find() of it soon then waits on no memory).
+        void prefetch(std::uint64_t hash) const
+        {
+            if (!slots_.empty())
+                __builtin_prefetch(&slots_[hash & mask_]);
+        }
+        /// The first id stored under `hash` (whose key find() compares first), or -1.
+        int firstWithHash(std::uint64_t hash) const
+        {
+            if (slots_.empty())
+                return -1;
+            for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
+            {
+                const Slot &slot = slots_[i];
+                if (slot.id < 0 || slot.hash == hash)
+                    return slot.id;
+            }
+        }
         /// Adds `id` (whose key is not present yet) under `hash`.
         void insert(std::uint64_t hash, int id)
         {

@@ -557,6 +557,25 @@ namespace flatlattice::detail
             boxHigh[a] = high[a] - s.p()[a] - kShapeBoxSlack * (scale + std::abs(high[a]));
         }
         const std::size_t inputs = U_.size();
+        // The children's look-ups go to random places in the index and in the states: their
+        // memory is asked for first, all of it, so that the loads overlap instead of waiting in
+        // turn (the slots first, then the states the slots name).
+        childHashes_.resize(inputs);
+        for (std::size_t c = 0; c < inputs; ++c)
+        {
+            childHashes_[c] = hashMix(carriedHash + childOffsetHashes_[c]);
+            if (shape == nullptr || shape[c].withinLimits)
+                index_.prefetch(childHashes_[c]);
+        }
+        for (std::size_t c = 0; c < inputs; ++c)
+            if (shape == nullptr || shape[c].withinLimits)
+                if (const int id = index_.firstWithHash(childHashes_[c]); id >= 0)
+                {
+                    const Node &n = nodes_[static_cast<std::size_t>(id)];
+                    __builtin_prefetch(&n.key);
+                    __builtin_prefetch(&n.key[kKeySize - 1]);
+                    __builtin_prefetch(&n.closed);
+                }
         for (std::size_t c = 0; c < inputs; ++c)
         {
             if (c % kTerminationStride == 0 && c > 0 && ptc())
@@ -572,7 +591,7 @@ namespace flatlattice::detail
             if (mayOverflow &&
                 std::any_of(next.begin(), next.end() - 1, [](long long v) { return std::llabs(v) > kMaxCoordinate; }))
                 continue;
-            const std::uint64_t nextHash = hashMix(carriedHash + childOffsetHashes_[c]);
+            const std::uint64_t nextHash = childHashes_[c];
             const int known = find(next, nextHash);
             const double cost = inputCosts_[c];
             if (known >= 0 && ((nodes_[known].closed && !reopen_) || nodes_[known].g <= g + cost))

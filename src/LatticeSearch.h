@@ -323,6 +323,7 @@ namespace flatlattice::detail
         std::vector<double> inputCosts_;
         std::vector<LatticeKey> childOffsets_;
         std::vector<std::uint64_t> childOffsetHashes_;
+        std::vector<std::uint64_t> childHashes_;  ///< expand()'s scratch: the children's hashes
         long long maxOffset_ = 0;
         bool reopen_ = false;
         bool lazy_ = false;

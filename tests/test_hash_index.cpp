@@ -62,6 +62,26 @@ TEST(HashIndex, FindsWhatAMapFinds)
     }
 }
 
+// firstWithHash() names the id find() compares first (the search prefetches its state): the first
+// inserted under a hash, past other hashes in the probe, and -1 for an absent hash.
+TEST(HashIndex, FirstWithHashIsTheFirstInserted)
+{
+    flatlattice::detail::HashIndex index;
+    EXPECT_EQ(index.firstWithHash(5), -1);
+    index.reserve(8);  // 16 slots: hashes 5, 21 and 37 share a probe
+    index.insert(21, 0);
+    index.insert(5, 1);
+    index.insert(5, 2);
+    index.insert(37, 3);
+    EXPECT_EQ(index.firstWithHash(5), 1);
+    EXPECT_EQ(index.firstWithHash(21), 0);
+    EXPECT_EQ(index.firstWithHash(37), 3);
+    EXPECT_EQ(index.firstWithHash(53), -1);
+    EXPECT_EQ(index.find(5, [](int id) { return id == 2; }), 2);
+    index.prefetch(5);  // (a hint: no effect on the answers)
+    EXPECT_EQ(index.firstWithHash(5), 1);
+}
+
 // Lattice keys are small integers: distinct keys whose coordinates differ by small amounts get
 // distinct hashes (with weights in an arithmetic sequence, keys equal in sum k_i and sum i k_i
 // collide: (1, -2, 1, 0, ...) and 0, for one; a search then compared keys along runs of equal hashes).

@@ -92,7 +92,7 @@ namespace flatlattice
     }  // namespace
 
     /// The cells a primitive meets, as offsets of the linear cell index from its start cell's.
-    struct GridValidityChecker::Footprint
+    struct GridValidityChecker::Footprint : ShapeTokenData
     {
         std::vector<long long> offsets;  ///< linear index offsets of the cells, from the start cell's
         Eigen::Vector3i lo, hi;          ///< the cells' bounding box, in cell offsets
@@ -385,7 +385,7 @@ namespace flatlattice
         return true;
     }
 
-    const void *GridValidityChecker::shapeToken(const Primitive &primitive) const
+    ShapeToken GridValidityChecker::shapeToken(const Primitive &primitive) const
     {
         if (!cache_)
             return nullptr;
@@ -396,7 +396,7 @@ namespace flatlattice
         return cache_->obtain(key, primitive, grid_->dim(), start.place, grid_->resolution(), false);
     }
 
-    std::optional<bool> GridValidityChecker::isTranslatedValid(const void *token, const Vec3 &p0) const
+    std::optional<bool> GridValidityChecker::isTranslatedValid(ShapeToken token, const Vec3 &p0) const
     {
         if (token == nullptr || !cache_)
             return std::nullopt;

@@ -190,8 +190,8 @@ namespace flatlattice
             {
                 return whole_->isPrimitiveValid(primitive);
             }
-            const void *shapeToken(const Primitive &primitive) const override { return whole_->shapeToken(primitive); }
-            std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override
+            ShapeToken shapeToken(const Primitive &primitive) const override { return whole_->shapeToken(primitive); }
+            std::optional<bool> isTranslatedValid(ShapeToken token, const Vec3 &start) const override
             {
                 return whole_->isTranslatedValid(token, start);
             }

@@ -8,6 +8,7 @@
 #include "flatlattice/LatticePlannerSettings.h"
 #include "flatlattice/Lqmt.h"
 #include "flatlattice/Primitive.h"
+#include "flatlattice/PrimitiveValidityChecker.h"
 #include "flatlattice/Trajectory.h"
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -229,7 +230,7 @@ namespace flatlattice::detail
             std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
             FlatState end;                ///< the end state from position 0
             /// the checker's shapeToken(), asked for when the child is first checked
-            const void *token = nullptr;
+            ShapeToken token = nullptr;
             bool tokenAsked = false;
             /// the shape of the child's own children (its derivatives' key), once looked up: -2 not
             /// yet, -1 none (the cache is full)

@@ -201,7 +201,7 @@ namespace
         int answered = 0, blocked = 0, free = 0, wholeInside = 0, wholeAnswered = 0;
         for (const Primitive &q : prims)
         {
-            const void *token = cached.shapeToken(q);
+            const flatlattice::ShapeToken token = cached.shapeToken(q);
             ASSERT_NE(token, nullptr);
             EXPECT_EQ(plain.shapeToken(q), nullptr);
             EXPECT_FALSE(plain.isTranslatedValid(token, q.start().p()).has_value());

@@ -1108,7 +1108,7 @@ namespace
     {
     public:
         using CountingDiscChecker::CountingDiscChecker;
-        const void *shapeToken(const flatlattice::Primitive &p) const override
+        flatlattice::ShapeToken shapeToken(const flatlattice::Primitive &p) const override
         {
             auto shape = std::make_unique<Shape>();
             shape->start = p.start();
@@ -1119,7 +1119,7 @@ namespace
             shapes_.push_back(std::move(shape));
             return shapes_.back().get();
         }
-        std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override
+        std::optional<bool> isTranslatedValid(flatlattice::ShapeToken token, const Vec3 &start) const override
         {
             const auto &shape = *static_cast<const Shape *>(token);
             {
@@ -1149,7 +1149,7 @@ namespace
         }
 
     private:
-        struct Shape
+        struct Shape : flatlattice::ShapeTokenData
         {
             FlatState start;
             Vec3 input;

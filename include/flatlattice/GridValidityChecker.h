@@ -76,8 +76,8 @@ namespace flatlattice
         /// footprint cache or when the primitive cannot be keyed (outside the grid, huge terms).
         /// Its answers are cachedCheck's for the primitive moved to starts with the same place in
         /// their cells (to the key's rounding); elsewhere isTranslatedValid() returns nothing.
-        const void *shapeToken(const Primitive &primitive) const override;
-        std::optional<bool> isTranslatedValid(const void *token, const Vec3 &start) const override;
+        ShapeToken shapeToken(const Primitive &primitive) const override;
+        std::optional<bool> isTranslatedValid(ShapeToken token, const Vec3 &start) const override;
 
         const OccupancyGrid &grid() const { return *grid_; }
         double spacing() const { return spacing_; }

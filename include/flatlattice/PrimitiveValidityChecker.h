@@ -8,6 +8,18 @@
 
 namespace flatlattice
 {
+    /// @brief The base of a checker's data for one primitive shape (see
+    /// PrimitiveValidityChecker::shapeToken()). A checker derives its own type from it and casts
+    /// back, with static_cast, the tokens it made: only its own tokens ever reach it.
+    class ShapeTokenData
+    {
+    protected:
+        ShapeTokenData() = default;
+        ~ShapeTokenData() = default;
+    };
+    /// A checker's token of a primitive shape, or null.
+    using ShapeToken = const ShapeTokenData *;
+
     /// @brief Validates a whole motion primitive at once.
     ///
     /// LatticePlanner looks for this interface on the SpaceInformation's StateValidityChecker
@@ -31,13 +43,13 @@ namespace flatlattice
         /// A token of `primitive`'s shape (its order, duration, input and start derivatives), valid
         /// as long as this checker; null when the checker has none (the default). It may do the
         /// shape's work now, so callers ask for it only for shapes they check again.
-        virtual const void *shapeToken(const Primitive & /*primitive*/) const { return nullptr; }
+        virtual ShapeToken shapeToken(const Primitive & /*primitive*/) const { return nullptr; }
 
         /// isPrimitiveValid() of the token's primitive moved to start at position `start`, or
         /// nothing when the token does not apply there (the caller then checks the primitive in
         /// full). Primitives whose derivatives differ from the token's by rounding only (their
         /// displacements by far less than a nanometre) share its answer.
-        virtual std::optional<bool> isTranslatedValid(const void * /*token*/, const Vec3 & /*start*/) const
+        virtual std::optional<bool> isTranslatedValid(ShapeToken /*token*/, const Vec3 & /*start*/) const
         {
             return std::nullopt;
         }

@@ -1329,6 +1329,14 @@ namespace flatlattice
         // dropped or moved by rounding, however far from the origin.
         constexpr long long kOffset = 32768, kKeys = 65536;
         const double res = grid.resolution();
+        if (!(res <= kMaxOctomapResolution))
+        {
+            std::ostringstream msg;
+            msg.precision(12);
+            msg << "flatlattice: the occupancy grid's resolution " << res << " m is above the " << kMaxOctomapResolution
+                << " m at which every cell of an OctoMap lies within " << describeExtent() << " m of the origin";
+            throw std::invalid_argument(msg.str());
+        }
         const auto &n = grid.cells();
         long long k0[3];
         for (int a = 0; a < 3; ++a)

@@ -555,6 +555,26 @@ TEST(FclObstacles, OccupancyGridBeyondOctomapsRangeIsRefusedNamingTheExtent)
         }
         EXPECT_EQ(o.objectCount(), 0u);
     }
+    // a resolution above kMaxCoordinate / 32768 (30.5 m), as for OctoMap files: refused at any origin
+    {
+        const OccupancyGrid coarse = OccupancyGrid::load(writeGrid("coarse.yaml", Vec3::Zero(), n, 100.0, data));
+        FclObstacles o;
+        try
+        {
+            o.addOccupancyGrid(coarse);
+            ADD_FAILURE() << "a grid of 100 m cells was accepted";
+        }
+        catch (const std::invalid_argument &e)
+        {
+            const std::string what = e.what();
+            EXPECT_NE(what.find("resolution 100 m"), std::string::npos) << what;
+            EXPECT_NE(what.find("30.5"), std::string::npos) << what;
+        }
+        EXPECT_EQ(o.objectCount(), 0u);
+        FclObstacles fine;
+        fine.addOccupancyGrid(OccupancyGrid::load(writeGrid("coarse30.yaml", Vec3::Zero(), n, 30.0, data)));
+        expectCellsAsInTheGrid(fine, Vec3::Zero(), n, 30.0, data);
+    }
     // the first and the last cells of the range (keys 0 and 65535) hold
     for (const Vec3 &origin : {Vec3(-3276.8, 0, 0), Vec3(0, 3276.4, 0), Vec3(0, 0, 3276.6)})
     {

@@ -131,7 +131,8 @@ namespace flatlattice
 
         /// The occupied cells of a 3-D OccupancyGrid as an OctoMap of the grid's resolution (exact
         /// boxes, each cell inserted by its integer key, so none is dropped or moved).
-        /// @throws std::invalid_argument for a 2-D grid, an origin that is not a whole multiple of
+        /// @throws std::invalid_argument for a 2-D grid, a resolution above kMaxCoordinate / 32768
+        /// (as for OctoMap files), an origin that is not a whole multiple of
         /// the resolution (OctoMap's cells are aligned with the world's origin), or a grid that
         /// reaches beyond the cells -32768..32767 around the origin that an OctoMap holds (3276.8 m
         /// at 0.1 m), naming the axis and the extent

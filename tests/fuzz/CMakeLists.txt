@@ -4,6 +4,9 @@
 # driver.cpp gives them a main() that replays inputs. Either way `fuzz_replay_NAME` runs the seed
 # corpus and every regression (regressions/NAME: inputs that once crashed) once, as an ordinary test.
 set(FLATLATTICE_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs in the fuzz tests")
+# A fixed seed, so that a run that finds something can be run again (only the number of inputs a
+# run reaches in its time varies with the machine's speed).
+set(FLATLATTICE_FUZZ_SEED 1 CACHE STRING "libFuzzer's -seed in the fuzz tests")
 foreach(name IN ITEMS scene point_cloud trajectory mesh)
   if(FLATLATTICE_FUZZ)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
@@ -13,7 +16,7 @@ foreach(name IN ITEMS scene point_cloud trajectory mesh)
     file(MAKE_DIRECTORY ${work})
     # new inputs go to the build tree's corpus; -timeout: one input taking 10 s is a hang
     add_test(NAME fuzz_${name}
-      COMMAND fuzz_${name} -max_total_time=${FLATLATTICE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+      COMMAND fuzz_${name} -seed=${FLATLATTICE_FUZZ_SEED} -max_total_time=${FLATLATTICE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
               -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
     set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz)
     set(replay -runs=0)

@@ -99,6 +99,7 @@ add_library(flatlattice
   src/Primitive.cpp
   src/Scene.cpp
   src/Trajectory.cpp
+  src/TrajectoryIO.cpp
 )
 add_library(flatlattice::flatlattice ALIAS flatlattice)
 target_include_directories(flatlattice PUBLIC

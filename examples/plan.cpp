@@ -14,6 +14,7 @@
 #include <flatlattice/Flatness.h>
 #include <flatlattice/LatticePlanner.h>
 #include <flatlattice/Scene.h>
+#include <flatlattice/TrajectoryIO.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/util/Console.h>
@@ -482,9 +483,9 @@ int main(int argc, char **argv)
                                      {"expansions", lattice->expansions()},
                                      {"cost", t.cost(lattice->getRho())}});
             std::ostringstream csv;
-            t.writeCsv(csv, sampleDt);
+            flatlattice::writeTrajectoryCsv(csv, t, sampleDt);
             files["trajectory.csv"] = csv.str();
-            files["trajectory.json"] = t.toJson();
+            files["trajectory.json"] = flatlattice::trajectoryToJson(t);
         }
         if (status != ob::PlannerStatus::EXACT_SOLUTION)
         {

@@ -6,6 +6,8 @@
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -68,5 +70,80 @@ namespace flatlattice
                 trajectory.append(step * (speed / length), length / speed);
         }
         return trajectory;
+    }
+    namespace
+    {
+        /// A duration is a whole number of propagation steps when it is within this relative
+        /// tolerance of one.
+        constexpr double kStepMultipleTolerance = 1e-9;
+    }  // namespace
+
+    ompl::geometric::PathGeometric toPathGeometric(const Trajectory &trajectory,
+                                                   const ompl::base::SpaceInformationPtr &si, double dt)
+    {
+        detail::requirePositive("dt", dt);
+        const ompl::base::StateSpace *space = si->getStateSpace().get();
+        if (flatDimensionOf(space) != trajectory.dim())
+            throw std::invalid_argument("flatlattice: state space '" + space->getName() + "' does not hold " +
+                                        std::to_string(trajectory.dim()) + "-D flat states");
+        ompl::geometric::PathGeometric path(si);
+        ompl::base::State *state = si->allocState();
+        auto add = [&](const FlatState &s)
+        {
+            writeFlatState(space, s, state);
+            path.append(state);
+        };
+        add(trajectory.start());
+        for (std::size_t i = 0; i < trajectory.primitives().size(); ++i)
+        {
+            const Primitive &p = trajectory.primitives()[i];
+            const auto steps = static_cast<std::size_t>(std::ceil(p.duration() / dt));
+            for (std::size_t s = 1; s <= steps; ++s)
+                add(p.evaluate(p.duration() * static_cast<double>(s) / static_cast<double>(steps)));
+        }
+        si->freeState(state);
+        return path;
+    }
+
+    ompl::control::PathControl toPathControl(const Trajectory &trajectory, const ompl::control::SpaceInformationPtr &si)
+    {
+        const ompl::base::StateSpace *space = si->getStateSpace().get();
+        if (flatDimensionOf(space) != trajectory.dim())
+            throw std::invalid_argument("flatlattice: state space '" + space->getName() + "' does not hold " +
+                                        std::to_string(trajectory.dim()) + "-D flat states");
+        const auto *cspace = dynamic_cast<const ompl::control::RealVectorControlSpace *>(si->getControlSpace().get());
+        if (cspace == nullptr || cspace->getDimension() != trajectory.dim())
+            throw std::invalid_argument("flatlattice: control space '" + si->getControlSpace()->getName() +
+                                        "' is not a RealVectorControlSpace of dimension " +
+                                        std::to_string(trajectory.dim()));
+        const double step = si->getPropagationStepSize();
+        ompl::control::PathControl path(si);
+        ompl::base::State *state = si->allocState();
+        ompl::control::Control *control = si->allocControl();
+        writeFlatState(space, trajectory.start(), state);
+        path.append(state);
+        for (std::size_t i = 0; i < trajectory.primitives().size(); ++i)
+        {
+            const Primitive &p = trajectory.primitives()[i];
+            const double steps = std::round(p.duration() / step);
+            if (steps < 1.0 || std::abs(steps * step - p.duration()) > kStepMultipleTolerance * p.duration())
+            {
+                si->freeState(state);
+                si->freeControl(control);
+                std::ostringstream msg;
+                msg.precision(17);
+                msg << "flatlattice: primitive " << i << " lasts " << p.duration()
+                    << " s, not a whole multiple of the propagation step size " << step << " s";
+                throw std::invalid_argument(msg.str());
+            }
+            double *values = control->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
+            for (unsigned int a = 0; a < trajectory.dim(); ++a)
+                values[a] = p.input()[a];
+            writeFlatState(space, p.end(), state);
+            path.append(state, control, p.duration());
+        }
+        si->freeState(state);
+        si->freeControl(control);
+        return path;
     }
 }  // namespace flatlattice

@@ -27,6 +27,8 @@ set(FLATLATTICE_UNIT_TESTS
   test_scene
   test_slot
   test_trajectory
+  test_trajectory_io
+  test_ompl_paths
 )
 foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "flatlattice/Primitive.h"
+#include "flatlattice/Trajectory.h"
 #include "flatlattice/Types.h"
 
 #include <gtest/gtest.h>
@@ -79,6 +80,16 @@ namespace flatlattice::test
     private:
         std::mt19937 gen_;
     };
+
+    /// A trajectory of `pieces` random inputs (|u_i| <= 3) from a random state, each held for tau
+    /// seconds (random in [0.1, 0.8] when tau <= 0).
+    inline Trajectory randomTrajectory(Random &rng, unsigned int dim, unsigned int order, int pieces, double tau = -1.0)
+    {
+        Trajectory traj(dim, order, rng.state(order, dim, 1.0));
+        for (int i = 0; i < pieces; ++i)
+            traj.append(rng.vector(3.0, dim), tau > 0.0 ? tau : rng.uniform(0.1, 0.8));
+        return traj;
+    }
 
     /// A random 3-D primitive of the given order around the box [0, 4]^3 (velocity up to 3,
     /// acceleration 6, jerk 20 per axis, an input of the order's scale, 0.1-1 s): the poses of the

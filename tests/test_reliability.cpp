@@ -5,6 +5,7 @@
 #include "flatlattice/LatticePlanner.h"
 #include "flatlattice/MotionMetrics.h"
 #include "flatlattice/PointCloudObstacles.h"
+#include "flatlattice/TrajectoryIO.h"
 
 #include "RandomQueries.h"
 #include "TestUtil.h"
@@ -82,7 +83,7 @@ namespace
         {
             const auto status = p.solve(ob::plannerNonTerminatingCondition());
             EXPECT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
-            return p.getTrajectory() ? p.getTrajectory()->toJson() : std::string();
+            return p.getTrajectory() ? flatlattice::trajectoryToJson(*p.getTrajectory()) : std::string();
         }
     };
 }  // namespace

@@ -1,16 +1,10 @@
 /// @file Trajectory.h
 /// @brief A piecewise-polynomial trajectory: a sequence of motion primitives, exact and C^{k-1}.
+/// Eigen only; its OMPL paths are in OmplPaths.h, its files in TrajectoryIO.h.
 #pragma once
 
 #include "flatlattice/Primitive.h"
 
-#include <ompl/base/SpaceInformation.h>
-#include <ompl/control/PathControl.h>
-#include <ompl/control/SpaceInformation.h>
-#include <ompl/geometric/PathGeometric.h>
-
-#include <iosfwd>
-#include <string>
 #include <vector>
 
 namespace flatlattice
@@ -70,38 +64,6 @@ namespace flatlattice
 
         /// Samples at t = 0, dt, 2 dt, ... and always at T. @throws std::invalid_argument if dt <= 0
         std::vector<TrajectorySample> sample(double dt) const;
-
-        /// Dense geometric path with a state every dt seconds (and at every junction), in the state
-        /// space of si (a FlatStateSpace, or a RealVectorStateSpace for position only).
-        ompl::geometric::PathGeometric toPathGeometric(const ompl::base::SpaceInformationPtr &si, double dt) const;
-        /// Control path: the states at the junctions, the inputs as RealVectorControlSpace controls,
-        /// the durations. @throws std::invalid_argument if a duration is not a whole multiple of the
-        /// propagation step size, or the spaces do not fit
-        ompl::control::PathControl toPathControl(const ompl::control::SpaceInformationPtr &si) const;
-
-        /// The header of writeCsv.
-        static constexpr const char *kCsvHeader =
-            "t,px,py,pz,vx,vy,vz,ax,ay,az,jx,jy,jz,roll,pitch,yaw,thrust,wx,wy,wz,tilt_deg";
-        /// CSV with header kCsvHeader: a row at the times of sample(dt). Position and derivatives 1..3
-        /// (m, s); roll, pitch, yaw (rad, Z-X-Y Euler angles) and thrust (collective, m/s^2) from
-        /// Flatness with the yaw fixed at `yaw`; body rates wx, wy, wz (rad/s, body frame, from the
-        /// jerk with the yaw rate 0) and the tilt of the thrust from the vertical (degrees).
-        /// The rows before T hold evaluate(t) (inside a primitive, its input included); the row at T
-        /// holds end(), the state where the input stops, so derivatives of the order and above are
-        /// zero there (a trajectory that comes to rest ends with zero body rates). Below jerk control
-        /// (order 1 or 2) the jerk is not defined (the input, velocity or acceleration, jumps at the
-        /// junctions): the jerk columns are those of evaluate (0) and the body rates are written as 0.
-        void writeCsv(std::ostream &out, double dt, double yaw = 0.0) const;
-        /// JSON with the exact primitives: {"format": "flatlattice-trajectory", "version": 1, "dim",
-        /// "order", "primitives": [{"start": [[p], [v], ...], "input": [u], "duration": tau}, ...]}.
-        /// Doubles are written so that they read back bit for bit.
-        void writeJson(std::ostream &out) const;
-        std::string toJson() const;
-        /// Reads writeJson's format. @throws std::runtime_error naming what is wrong (malformed JSON
-        /// with its byte offset, a missing or unknown key, a wrong type, a value out of range, a
-        /// primitive that does not start where the previous one ended)
-        static Trajectory fromJson(const std::string &text);
-        static Trajectory readJson(std::istream &in);
 
     private:
         unsigned int dim_;

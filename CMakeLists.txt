@@ -73,60 +73,16 @@ if(FLATLATTICE_EXPECT_OMPL_PREFIX)
   endif()
 endif()
 
-add_library(flatlattice
-  src/Body.cpp
-  src/ControlSet.cpp
-  src/DistanceTransform.cpp
-  src/EllipsoidValidityChecker.cpp
-  src/FclObstacles.cpp
-  src/FlatStatePropagator.cpp
-  src/FlatStateSpace.cpp
-  src/GridValidityChecker.cpp
-  src/HopField.cpp
-  src/Flatness.cpp
-  src/FlatGoal.cpp
-  src/FlightLimits.cpp
-  src/LatticePlanner.cpp
-  src/LatticeSearch.cpp
-  src/Lqmt.cpp
-  src/MotionMetrics.cpp
-  src/Obstacles.cpp
-  src/OccupancyGrid.cpp
-  src/OmplPaths.cpp
-  src/PointCloudIO.cpp
-  src/PointCloudObstacles.cpp
-  src/Polynomial.cpp
-  src/Primitive.cpp
-  src/Scene.cpp
-  src/Trajectory.cpp
-  src/TrajectoryIO.cpp
-)
-add_library(flatlattice::flatlattice ALIAS flatlattice)
-target_include_directories(flatlattice PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(flatlattice
-  PUBLIC ompl::ompl Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json yaml-cpp fcl octomap assimp::assimp nanoflann::nanoflann)
-target_compile_features(flatlattice PUBLIC cxx_std_17)
-set_target_properties(flatlattice PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
 # Strict warnings for our own code only (dependencies' headers are SYSTEM includes).
 add_library(flatlattice_warnings INTERFACE)
 target_compile_options(flatlattice_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Wunused -Woverloaded-virtual -Wdouble-promotion -Wformat=2
   $<$<BOOL:${FLATLATTICE_WERROR}>:-Werror>)
-target_link_libraries(flatlattice PRIVATE $<BUILD_INTERFACE:flatlattice_warnings>)
 
-install(TARGETS flatlattice EXPORT flatlattice-targets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/flatlattice DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(FLATLATTICE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/flatlattice)
-install(EXPORT flatlattice-targets NAMESPACE flatlattice:: DESTINATION ${FLATLATTICE_CMAKE_DIR})
+add_subdirectory(src)  # the rooms: flatlattice::core, ompl, planner, collision, io; flatlattice::flatlattice
+install(DIRECTORY include/flatlattice DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 configure_package_config_file(cmake/flatlattice-config.cmake.in
   ${PROJECT_BINARY_DIR}/flatlattice-config.cmake
   INSTALL_DESTINATION ${FLATLATTICE_CMAKE_DIR})
@@ -138,6 +94,9 @@ install(FILES
   cmake/FlatlatticeOmpl.cmake
   DESTINATION ${FLATLATTICE_CMAKE_DIR})
 
+if(FLATLATTICE_BUILD_BENCHMARKS OR FLATLATTICE_BUILD_TESTS)
+  add_subdirectory(benchmarks/metrics)  # flatlattice_metrics: the dense oracle and path measures
+endif()
 if(FLATLATTICE_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

@@ -2,10 +2,10 @@
 /// @brief A replica of the authors' acceptance rule for primitives, the reference for costs.
 #pragma once
 
-#include <flatlattice/Body.h>
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/Obstacles.h>
-#include <flatlattice/PrimitiveValidityChecker.h>
+#include <flatlattice/collision/Body.h>
+#include <flatlattice/collision/Obstacles.h>
+#include <flatlattice/core/PrimitiveValidityChecker.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
 
 #include <ompl/base/StateValidityChecker.h>
 

@@ -2,9 +2,9 @@
 /// @brief The authors' demo queries, shared by the benchmark programs.
 #pragma once
 
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/OccupancyGrid.h>
+#include <flatlattice/collision/OccupancyGrid.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 namespace flatlattice::bench
 {

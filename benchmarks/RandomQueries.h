@@ -3,11 +3,11 @@
 /// test runs a fixed-seed subset, flatlattice-reliability the full set (doc/reliability.md).
 #pragma once
 
-#include <flatlattice/Body.h>
-#include <flatlattice/EllipsoidValidityChecker.h>
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/PointCloudObstacles.h>
+#include <flatlattice/collision/Body.h>
+#include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/collision/PointCloudObstacles.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/SpaceInformation.h>

@@ -28,11 +28,11 @@
 // with the log's temporary name). The logs are written only at the end, under temporary names
 // renamed onto the targets; SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporaries and then
 // end the program as the signal would.
-#include <flatlattice/FlatGoal.h>
-#include <flatlattice/FlatStatePropagator.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/MotionMetrics.h>
-#include <flatlattice/Scene.h>
+#include <flatlattice/io/Scene.h>
+#include <flatlattice/ompl/FlatGoal.h>
+#include <flatlattice/ompl/FlatStatePropagator.h>
+#include <flatlattice/planner/LatticePlanner.h>
+#include "MotionMetrics.h"
 
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/control/SimpleSetup.h>

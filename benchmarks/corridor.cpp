@@ -9,10 +9,10 @@
 //   flatlattice-corridor MAP.yaml [runs [variant [spacing]]]
 // variant 1-6 runs only that one (0: all), e.g. to profile; spacing: metres of path between checked
 // positions (default half a cell).
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/GridValidityChecker.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/OccupancyGrid.h>
+#include <flatlattice/collision/GridValidityChecker.h>
+#include <flatlattice/collision/OccupancyGrid.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include "Queries.h"
 

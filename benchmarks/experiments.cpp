@@ -10,11 +10,11 @@
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
 //   3. ellipsoid vs sphere through slots of decreasing width;  4. a sweep of rho.
 // Budgets are in expansions (100,000) with a 30 s time limit per run.
-#include "OmplCompat.h"
+#include "ompl/OmplCompat.h"
 
-#include <flatlattice/FclObstacles.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/Scene.h>
+#include <flatlattice/collision/FclObstacles.h>
+#include <flatlattice/io/Scene.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/util/Console.h>

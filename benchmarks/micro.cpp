@@ -2,12 +2,12 @@
 // whole-primitive checks in both modes, primitive generation with limit checks, and the planner's
 // expansions per second on the authors' corridor.
 //   flatlattice-micro [--benchmark_filter=...]   (the corridor map: FLATLATTICE_CORRIDOR or examples/scenes/mpl)
-#include <flatlattice/EllipsoidValidityChecker.h>
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/GridValidityChecker.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/OccupancyGrid.h>
-#include <flatlattice/PointCloudObstacles.h>
+#include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/collision/GridValidityChecker.h>
+#include <flatlattice/collision/OccupancyGrid.h>
+#include <flatlattice/collision/PointCloudObstacles.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include "Queries.h"
 

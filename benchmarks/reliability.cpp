@@ -11,9 +11,9 @@
 // 2 bad input.
 #include "RandomQueries.h"
 
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/MotionMetrics.h>
-#include <flatlattice/Scene.h>
+#include <flatlattice/io/Scene.h>
+#include <flatlattice/planner/LatticePlanner.h>
+#include "MotionMetrics.h"
 
 #include <ompl/util/Console.h>
 

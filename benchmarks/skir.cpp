@@ -10,11 +10,11 @@
 // variant 1-8 runs only that one (0: all), e.g. to profile; resolution: the distance field's, m (0.1).
 // Variant 9 (also run with 0) is the reference for the cost: the lattice optimum under a replica of the
 // authors' acceptance rule for primitives (AuthorsRuleChecker), which their A* cannot undercut.
-#include <flatlattice/EllipsoidValidityChecker.h>
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/PointCloudIO.h>
-#include <flatlattice/PointCloudObstacles.h>
+#include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/collision/PointCloudObstacles.h>
+#include <flatlattice/io/PointCloudIO.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include "AuthorsRule.h"
 #include "Queries.h"

@@ -8,13 +8,13 @@
 //
 // Exit status: 0 a solution reaching the goal; 1 no solution (summary.json says why); 2 bad input
 // (one message on stderr, nothing written).
-#include "OmplCompat.h"
+#include "ompl/OmplCompat.h"
 
-#include <flatlattice/EllipsoidValidityChecker.h>
-#include <flatlattice/Flatness.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/Scene.h>
-#include <flatlattice/TrajectoryIO.h>
+#include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/core/Flatness.h>
+#include <flatlattice/io/Scene.h>
+#include <flatlattice/io/TrajectoryIO.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/util/Console.h>

@@ -4,10 +4,10 @@
 // exactly, and ranks the successors by f = g + h with the LQMT heuristic to a goal; the core of
 // what LatticePlanner does at every expansion. Usage:
 //   flatlattice-primitives [order (1..4, default 3)]
-#include <flatlattice/ControlSet.h>
-#include <flatlattice/Flatness.h>
-#include <flatlattice/Lqmt.h>
-#include <flatlattice/Primitive.h>
+#include <flatlattice/core/ControlSet.h>
+#include <flatlattice/core/Flatness.h>
+#include <flatlattice/core/Lqmt.h>
+#include <flatlattice/core/Primitive.h>
 
 #include <algorithm>
 #include <cmath>

@@ -6,15 +6,15 @@
 //
 // Without a file it builds its own cloud: a wall at x = 4 m with a window 1.2 m wide and 1 m
 // high, points every 5 cm. Exit status: 0 with a plan, 1 without one, 2 for bad input.
-#include <flatlattice/EllipsoidValidityChecker.h>
-#include <flatlattice/FlatGoal.h>
-#include <flatlattice/FlatStatePropagator.h>
-#include <flatlattice/FlatStateSpace.h>
-#include <flatlattice/Flatness.h>
-#include <flatlattice/LatticePlanner.h>
-#include <flatlattice/OmplPaths.h>
-#include <flatlattice/PointCloudIO.h>
-#include <flatlattice/PointCloudObstacles.h>
+#include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/collision/PointCloudObstacles.h>
+#include <flatlattice/core/Flatness.h>
+#include <flatlattice/io/PointCloudIO.h>
+#include <flatlattice/ompl/FlatGoal.h>
+#include <flatlattice/ompl/FlatStatePropagator.h>
+#include <flatlattice/ompl/FlatStateSpace.h>
+#include <flatlattice/ompl/OmplPaths.h>
+#include <flatlattice/planner/LatticePlanner.h>
 
 #include <ompl/control/SimpleSetup.h>
 #include <ompl/util/Console.h>

@@ -1,61 +1,68 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The unit tests mirror the rooms of src/ (tests/ROOM/test_CLASS.cpp); metrics/ tests the
+# benchmarks' oracle, system/ the whole planner under it. Internal headers come from src/.
 set(FLATLATTICE_UNIT_TESTS
-  test_body
-  test_control_set
-  test_distance_transform
-  test_ellipsoid_checker
-  test_fcl_obstacles
-  test_flat_goal
-  test_flat_state_space
-  test_flatness
-  test_flight_limits
-  test_grid_validity_checker
-  test_hash_index
-  test_hop_field
-  test_lattice_planner
-  test_lqmt
-  test_motion_metrics
-  test_occupancy_grid
-  test_open_list
-  test_point_cloud
-  test_point_cloud_io
-  test_polynomial
-  test_primitive
-  test_reliability
-  test_scene
-  test_slot
-  test_trajectory
-  test_trajectory_io
-  test_ompl_paths
+  core/test_control_set
+  core/test_flatness
+  core/test_flight_limits
+  core/test_hash_index
+  core/test_lqmt
+  core/test_polynomial
+  core/test_primitive
+  core/test_trajectory
+  ompl/test_flat_goal
+  ompl/test_flat_state_space
+  ompl/test_ompl_paths
+  planner/test_hop_field
+  planner/test_lattice_planner
+  planner/test_open_list
+  collision/test_body
+  collision/test_distance_transform
+  collision/test_ellipsoid_checker
+  collision/test_fcl_obstacles
+  collision/test_grid_validity_checker
+  collision/test_occupancy_grid
+  collision/test_point_cloud
+  collision/test_slot
+  io/test_point_cloud_io
+  io/test_scene
+  io/test_trajectory_io
+  metrics/test_motion_metrics
+  system/test_reliability
 )
-foreach(name IN LISTS FLATLATTICE_UNIT_TESTS)
-  add_executable(${name} ${name}.cpp)
+foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE flatlattice::flatlattice GTest::gtest_main flatlattice_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   # test data lives in the clone: examples/scenes (the authors' files in mpl/ with their licence)
   target_compile_definitions(${name} PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
+target_link_libraries(test_motion_metrics PRIVATE flatlattice_metrics)
+target_link_libraries(test_reliability PRIVATE flatlattice_metrics)
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
 target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
-target_include_directories(test_open_list PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OpenList.h
-target_include_directories(test_hop_field PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HopField.h
-target_include_directories(test_hash_index PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal HashIndex.h
-target_include_directories(test_distance_transform PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal DistanceTransform.h
-foreach(name test_lattice_planner test_ellipsoid_checker test_slot)  # internal OmplCompat.h
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-endforeach()
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(FLATLATTICE_DEBIAN_PYTHON)
   add_test(NAME lqmt_derivation
     COMMAND ${FLATLATTICE_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/doc/derivations/lqmt.py
-            --check ${PROJECT_SOURCE_DIR}/src/LqmtTable.inc)
+            --check ${PROJECT_SOURCE_DIR}/src/core/LqmtTable.inc)
   set_tests_properties(lqmt_derivation PROPERTIES LABELS derivation)
+endif()
+
+# No room includes one it must not (src/CMakeLists.txt draws the arrows); the check's self-test
+# proves it fails on a core file that includes OMPL, among others.
+if(FLATLATTICE_DEBIAN_PYTHON)
+  add_test(NAME room_check COMMAND ${FLATLATTICE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/room_check.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME room_check_self_test COMMAND ${FLATLATTICE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/room_check.py --self-test)
+  set_tests_properties(room_check room_check_self_test PROPERTIES LABELS rooms)
 endif()
 
 # The clone needs nothing beside it, and installed binaries hold no path of this machine's tree.
@@ -80,7 +87,7 @@ set_tests_properties(consumer_project PROPERTIES LABELS install)
 # Every test uses the OMPL configured (FLATLATTICE_OMPL_*, cmake/FlatlatticeOmpl.cmake) and no
 # other: the compatibility header's checks, compiled against its headers and run with its library,
 # and ldd on the tools and a unit test.
-add_executable(test_ompl_compat test_ompl_compat.cpp)
+add_executable(test_ompl_compat ompl/test_ompl_compat.cpp)
 target_link_libraries(test_ompl_compat PRIVATE ompl::ompl GTest::gtest_main flatlattice_warnings)
 target_include_directories(test_ompl_compat PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
 target_compile_definitions(test_ompl_compat PRIVATE

@@ -2,8 +2,8 @@
 /// @brief Test helpers that need OMPL's control layer: a FlatStateSpace's SpaceInformation.
 #pragma once
 
-#include "flatlattice/FlatStatePropagator.h"
-#include "flatlattice/FlatStateSpace.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
+#include "flatlattice/ompl/FlatStateSpace.h"
 
 #include <ompl/control/SpaceInformation.h>
 

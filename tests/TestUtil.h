@@ -2,9 +2,9 @@
 /// @brief Seeded random generators and the scratch folder shared by the tests.
 #pragma once
 
-#include "flatlattice/Primitive.h"
-#include "flatlattice/Trajectory.h"
-#include "flatlattice/Types.h"
+#include "flatlattice/core/Primitive.h"
+#include "flatlattice/core/Trajectory.h"
+#include "flatlattice/core/Types.h"
 
 #include <gtest/gtest.h>
 

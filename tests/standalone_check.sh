@@ -51,13 +51,13 @@ case "$type" in
     check_binaries=0
     echo "standalone: binaries not checked in a $type build (its debug information names the folders)" ;;
 esac
-[ "$check_binaries" = 1 ] && for f in "$build"/libflatlattice.* "$build"/bin/flatlattice-plan "$build"/bin/flatlattice-primitives; do
+[ "$check_binaries" = 1 ] && for f in "$build"/lib/libflatlattice_* "$build"/bin/flatlattice-plan "$build"/bin/flatlattice-primitives; do
   [ -e "$f" ] || continue
   if grep -qaF -- "$src" "$f"; then
     fail "$(basename "$f") embeds the source path $src"
   fi
 done
-[ "$check_binaries" = 1 ] && { ls "$build"/libflatlattice.* >/dev/null 2>&1 || fail "no library in $build"; }
+[ "$check_binaries" = 1 ] && { ls "$build"/lib/libflatlattice_* >/dev/null 2>&1 || fail "no library in $build/lib"; }
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures failures"

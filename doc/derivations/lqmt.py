@@ -13,11 +13,11 @@ and Liu et al. IROS 2017 give the same forms for k <= 3).
 
 J(T) is a sum of c_n / T^n, n = 1 .. 2k-1, each c_n a quadratic form in
 z = (dp, x0[1..k-1], x1[1..f]).  Summed over the axes, each product z_i z_j
-becomes a dot product of vectors, which is what src/LqmtTable.inc lists and
-src/Lqmt.cpp evaluates.
+becomes a dot product of vectors, which is what src/core/LqmtTable.inc lists and
+src/core/Lqmt.cpp evaluates.
 
 Usage:
-  lqmt.py            print the table as C++ initialisers (src/LqmtTable.inc)
+  lqmt.py            print the table as C++ initialisers (src/core/LqmtTable.inc)
   lqmt.py --check F  exit 1 unless file F holds exactly that table
 It also checks the derivation against the closed forms in the reference
 (shared/reference/formulas.md), and exits 1 if any differs.

@@ -49,3 +49,26 @@ if(NOT found_real STREQUAL recorded_real)
     "not the recorded ${recorded_real}")
 endif()
 message(STATUS "consumer: without the OMPL prefix the package finds the recorded OMPL ${recorded_real}")
+
+# The planner room alone (find_package(flatlattice COMPONENTS planner)): it solves, and neither its
+# configuration nor its link line touches FCL, octomap, assimp, yaml-cpp or nlohmann.
+step(${CMAKE_COMMAND} -E env CMAKE_PREFIX_PATH=${OMPL_PREFIX}
+     ${CMAKE_COMMAND} -S ${SOURCE_DIR}/planner -B ${WORK_DIR}/build-planner -G ${GENERATOR}
+     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
+step(${CMAKE_COMMAND} --build ${WORK_DIR}/build-planner)
+step(${WORK_DIR}/build-planner/planner_consumer)
+file(STRINGS ${WORK_DIR}/build-planner/CMakeCache.txt searched REGEX "^(fcl|octomap|assimp|yaml-cpp|nlohmann_json)_DIR:")
+if(searched)
+  message(FATAL_ERROR "the planner-only consumer searched for ${searched}")
+endif()
+file(GLOB_RECURSE link_files ${WORK_DIR}/build-planner/*link.txt ${WORK_DIR}/build-planner/build.ninja)
+foreach(f IN LISTS link_files)
+  file(READ ${f} text)
+  if(text MATCHES "(fcl|octomap|assimp|yaml-cpp|flatlattice_collision|flatlattice_io)")
+    message(FATAL_ERROR "the planner-only consumer links ${CMAKE_MATCH_1} (${f})")
+  endif()
+endforeach()
+if(NOT link_files)
+  message(FATAL_ERROR "no link line found in ${WORK_DIR}/build-planner")
+endif()
+message(STATUS "consumer: the planner room alone solves without FCL, octomap, assimp, yaml-cpp or nlohmann")

@@ -4,7 +4,7 @@
 /// inputs may refer to (cloud.ply, grid.yaml).
 #pragma once
 
-#include <flatlattice/PointCloudIO.h>
+#include <flatlattice/io/PointCloudIO.h>
 
 #include <unistd.h>
 

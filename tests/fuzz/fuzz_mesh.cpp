@@ -8,7 +8,7 @@
 // (the FIFO included) or an allocation beyond the limit.
 #include "FuzzFiles.h"
 
-#include <flatlattice/FclObstacles.h>
+#include <flatlattice/collision/FclObstacles.h>
 
 #include <sys/stat.h>
 

@@ -3,7 +3,7 @@
 // a cloud that reads is accepted or rejected (non-finite points) by PointCloudObstacles.
 #include "FuzzFiles.h"
 
-#include <flatlattice/PointCloudObstacles.h>
+#include <flatlattice/collision/PointCloudObstacles.h>
 
 #include <ompl/util/Console.h>
 

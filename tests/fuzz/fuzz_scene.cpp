@@ -3,8 +3,8 @@
 // reader: 'G' an occupancy map (OccupancyGrid::load, std::runtime_error), anything else a scene.
 #include "FuzzFiles.h"
 
-#include <flatlattice/OccupancyGrid.h>
-#include <flatlattice/Scene.h>
+#include <flatlattice/collision/OccupancyGrid.h>
+#include <flatlattice/io/Scene.h>
 
 #include <ompl/util/Console.h>
 

@@ -1,7 +1,7 @@
 // Fuzz target: trajectoryFromJson on arbitrary text. The contract: std::runtime_error naming the
 // problem, never another exception, a crash or a hang; a trajectory that reads writes back to JSON
 // that reads again to the same primitives, bit for bit.
-#include <flatlattice/TrajectoryIO.h>
+#include <flatlattice/io/TrajectoryIO.h>
 
 #include <cstddef>
 #include <cstdint>

@@ -1,0 +1,81 @@
+/// @file MotionMetrics.h
+/// @brief What a benchmark reports about a returned motion, whichever planner produced it: the
+/// exact trajectory behind an OMPL path, its effort, duration, tilt and speed, and an independent
+/// dense check of collisions, bounds and limits.
+#pragma once
+
+#include "flatlattice/collision/Body.h"
+#include "flatlattice/collision/Obstacles.h"
+#include "flatlattice/collision/OccupancyGrid.h"
+#include "flatlattice/core/Trajectory.h"
+#include "flatlattice/ompl/FlatStateSpace.h"
+#include "flatlattice/ompl/OmplPaths.h"
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace flatlattice
+{
+    /// @brief A brute-force collision check of a whole trajectory at small fixed time steps, built
+    /// independently of the planners' own checks.
+    ///
+    /// The body's pose at t is its position with z_B from the acceleration (order >= 2; the input
+    /// itself for order 2), hover for order 1, as EllipsoidValidityChecker poses it. At every
+    /// instant i dt and at the end: point clouds (PointCloudObstacles, alone or in an
+    /// ObstacleGroup) by the exact point-in-ellipsoid test over every point within the body's
+    /// reach along x (all points, sorted once, no KD-tree or distance field); every other obstacle
+    /// set by its own exact `collides` (FCL for meshes, OctoMaps and shapes); an occupancy grid by
+    /// the cell of the position (a point robot, as GridValidityChecker).
+    ///
+    /// Thread-safe once built.
+    class DenseMotionOracle
+    {
+    public:
+        /// @param body       the body, or none for a point robot (then `grid` is required)
+        /// @param obstacles  the obstacles (may be null when there are none)
+        /// @param grid       the occupancy grid of a 2-D scene (may be null)
+        /// @param dt         time step, seconds (default 1 ms)
+        /// @param planeHeight height of a 2-D trajectory's plane, metres
+        /// @throws std::invalid_argument for dt not finite and > 0, or neither a body nor a grid
+        DenseMotionOracle(std::optional<EllipsoidBody> body, ObstaclesPtr obstacles,
+                          std::shared_ptr<const OccupancyGrid> grid, double dt = 1e-3, double planeHeight = 0.0);
+
+        /// The first instant (a multiple of dt, or the end) at which the body touches an obstacle;
+        /// a negative value when there is none.
+        double firstContact(const Trajectory &trajectory) const;
+        bool collisionFree(const Trajectory &trajectory) const { return firstContact(trajectory) < 0.0; }
+
+        double timeStep() const { return dt_; }
+        /// The number of point-cloud points the oracle tests against.
+        std::size_t pointCount() const { return points_.size(); }
+
+    private:
+        bool contact(const Vec3 &position, const Vec3 &acceleration, bool tilted) const;
+
+        std::optional<EllipsoidBody> body_;
+        std::vector<ObstaclesPtr> others_;  // obstacle sets that are not point clouds
+        std::vector<Vec3> points_;          // every cloud point, sorted by x
+        std::shared_ptr<const OccupancyGrid> grid_;
+        double dt_, planeHeight_;
+    };
+
+    /// The figures logged per run (units: SI, angles in radians).
+    struct MotionMetrics
+    {
+        double controlEffort = 0.0;  ///< J_k, the integral of |u|^2 of the trajectory's order k
+        double duration = 0.0;       ///< T, seconds
+        double maxTilt = 0.0;        ///< largest angle between z_B and the vertical (0 for order 1)
+        double maxSpeed = 0.0;       ///< largest |v|, exact
+        bool collisionFree = false;  ///< DenseMotionOracle found no contact
+        /// Every position within the bounds, and |v|, |a|, |j| (those the order defines, the
+        /// input's included) within the limits in the given norm, all exact per primitive (1e-9
+        /// relative slack for rounding).
+        bool limitsRespected = false;
+    };
+
+    /// @brief Measures a trajectory. `limits` and `norm` as the planner was given them; `low` and
+    /// `high` the position bounds (only the first dim() entries are used).
+    MotionMetrics measureMotion(const Trajectory &trajectory, const DenseMotionOracle &oracle, const FlatLimits &limits,
+                                LimitNorm norm, const Vec3 &low, const Vec3 &high);
+}  // namespace flatlattice

@@ -1,0 +1,357 @@
+/// @file LatticePlanner.h
+/// @brief Motion-primitive A* (Liu et al., IROS 2017 and RA-L 2018) as an OMPL planner.
+#pragma once
+
+#include "flatlattice/core/ControlSet.h"
+#include "flatlattice/core/Lqmt.h"
+#include "flatlattice/core/Trajectory.h"
+#include "flatlattice/planner/LatticePlannerSettings.h"
+
+#include <ompl/base/Planner.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <atomic>
+#include <limits>
+#include <memory>
+#include <optional>
+
+namespace flatlattice
+{
+    class FlatStateSpace;
+    class PrimitiveValidityChecker;
+    namespace detail
+    {
+        class HopField;
+        class LatticeSearch;
+        class PrimitiveChecks;
+        struct SearchGoal;
+        struct SearchProgress;
+        enum class SearchOutcome : int;
+    }  // namespace detail
+
+    /// @anchor LatticePlanner
+    /// @brief Search-based planning over a lattice of motion primitives.
+    ///
+    /// Every state of the search holds position and its first k-1 derivatives; its successors apply
+    /// each input of a ControlSet for tau seconds (Primitive). A primitive is kept when it respects
+    /// the dynamic limits exactly (per axis or in the Euclidean norm; and the thrust, tilt and
+    /// body-rate limits when set, FlightLimits.h), stays inside the position
+    /// bounds (exact per-axis extrema, Primitive::range) and is collision-free: through
+    /// the StateValidityChecker on states sampled along it (how many: the `collision_samples`
+    /// parameter, or derived from the primitive's maximum speed and the SpaceInformation's
+    /// validity-checking resolution), or through PrimitiveValidityChecker when the checker offers it.
+    /// A* with inflation epsilon orders the search by g + epsilon h, h the LQMT cost-to-go
+    /// (epsilon = 0: Dijkstra; epsilon = 1 with an admissible h: resolution-optimal). The LQMT
+    /// bounds to goal regions are admissible but not always consistent, so at epsilon <= 1 (without
+    /// a hierarchical prior) a cheaper path to an expanded state re-opens it; `expansions` counts
+    /// such re-expansions too.
+    ///
+    /// State space: a FlatStateSpace of any order (the lattice has the space's order), or a 2-D/3-D
+    /// RealVectorStateSpace (a velocity-control lattice, order 1). With a control::SpaceInformation
+    /// the solution is a control::PathControl whose controls are the lattice inputs (a
+    /// RealVectorControlSpace of the spatial dimension) and whose durations are tau, which must be a
+    /// whole multiple of the propagation step; otherwise a dense geometric::PathGeometric. The exact
+    /// trajectory is getTrajectory(). With a control SpaceInformation, setup() propagates a few
+    /// inputs with its StatePropagator and refuses one that does not end where the primitives end
+    /// (the lattice is a chain of integrators); with a plain state checker (and collision_samples
+    /// 0) each primitive is checked by that propagator's propagateWhileValid over tau, and the path
+    /// holds the search's own states, so PathControl::check() tests exactly the states the search
+    /// tested.
+    ///
+    /// Duplicate detection: states are keyed by exact integer lattice coordinates. The input grid has
+    /// spacing du per axis, so after any sequence of primitives derivative m equals
+    /// anchor_m(n) + du tau^{k-m}/(k-m)! I_m with integers I_m that follow
+    /// I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (z the input's grid coordinate); see doc/design.md.
+    /// When the start's derivatives are multiples of those spacings (e.g. a start at rest) the anchor
+    /// is the start position and the key is I alone; otherwise the anchor drifts with the number of
+    /// steps n and the key is (n, I). Two states share a key only when they are the same continuous
+    /// state, so the trajectory is exactly C^{k-1} (it is rebuilt from the start by
+    /// Trajectory::append, each primitive from the previous end).
+    ///
+    /// Goals: GoalState (position within the goal's threshold of the goal position, the closed ball,
+    /// or per axis with `goal_position_norm` 0; with `goal_velocity_tolerance` and
+    /// `goal_acceleration_tolerance`, velocity and acceleration within those distances of the goal's)
+    /// with an admissible LQMT bound to the goal ball or box as heuristic (Lqmt::costToBall,
+    /// Lqmt::costToBox; a subclass of GoalState, such as FlatGoalRegion, must
+    /// also satisfy its own isSatisfied()); any other GoalRegion is tested with isSatisfied() and
+    /// searched with h = 0. Other goal types: UNRECOGNIZED_GOAL_TYPE.
+    ///
+    /// Outcomes: EXACT_SOLUTION; INVALID_START (outside bounds, invalid, or beyond the limits, the
+    /// thrust and tilt of its acceleration included);
+    /// INVALID_GOAL; UNRECOGNIZED_GOAL_TYPE; APPROXIMATE_SOLUTION (path to the expanded state closest to
+    /// the goal) when the termination condition, max_expansions or max_states ends the search after at least one
+    /// expansion, TIMEOUT when it ends it before; INFEASIBLE (OMPL >= 1.6; ABORT on 1.5) when the graph is exhausted
+    /// (no solution exists on this lattice; logged as such, and the progress property "search exhausted" is 1).
+    ///
+    /// The termination condition is polled before each expansion and before every 8th successor
+    /// within one, so solve() returns promptly even in the middle of an expansion with a large
+    /// control set.
+    ///
+    /// Calling solve() again for the same problem continues: after a success it returns the same
+    /// solution; after a stop (termination condition, max_expansions or max_states) the search
+    /// goes on where it stopped, its open list kept (a state interrupted in the middle of its
+    /// expansion is expanded again; `expansions` counts across the calls). max_expansions,
+    /// max_states, hierarchical_patience and path_resolution may be changed in between; every
+    /// other setter starts afresh, as clear() does. A problem whose goal (object, state or
+    /// threshold) or start state has changed, or that has start states added, is planned afresh:
+    /// from the first valid start state added since the last search, else from the one that
+    /// search planned from.
+    ///
+    /// @par External documentation
+    /// S. Liu, N. Atanasov, K. Mohta, V. Kumar, Search-based motion planning for quadrotors using
+    /// linear quadratic minimum time control, IROS 2017. S. Liu, K. Mohta, N. Atanasov, V. Kumar,
+    /// Search-based motion planning for aggressive flight in SE(3), IEEE RA-L 3(3), 2018.
+    class LatticePlanner : public ompl::base::Planner
+    {
+    public:
+        explicit LatticePlanner(const ompl::base::SpaceInformationPtr &si);
+        ~LatticePlanner() override;
+
+        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
+        void clear() override;
+        void setup() override;
+        void getPlannerData(ompl::base::PlannerData &data) const override;
+
+        /// The exact trajectory of the last solution (exact or approximate), if any. The problem
+        /// definition holds its path, and no earlier solution of this planner: each solution added
+        /// (an anytime improvement, a solve() after a timeout) replaces the one added before it,
+        /// which OMPL would otherwise rank by length, ahead of a cheaper but longer path.
+        const std::optional<Trajectory> &getTrajectory() const { return trajectory_; }
+
+        /// @name Parameters (each also declared with declareParam under the name in brackets)
+        /// @{
+        /// [order] control order; must equal the FlatStateSpace's order (1 for a RealVectorStateSpace)
+        void setOrder(unsigned int order);
+        unsigned int getOrder() const { return settings_.order; }
+        /// [tau] duration of every primitive, s (default 0.2, as in RA-L 2018)
+        void setTau(double tau);
+        double getTau() const { return settings_.tau; }
+        /// [u_max] bound of the input per axis (default: the limit of the input's derivative, at
+        /// most the limit of the derivative below divided by tau, so that one step along an axis
+        /// keeps it; j_max / tau for snap). At setup, an input bound beyond the limit of the
+        /// derivative it sets is refused (ompl::Exception naming both): every such primitive would
+        /// break it.
+        void setUMax(double uMax);
+        double getUMax() const;
+        /// [u_max_z] bound of the z input (default: u_max)
+        void setUMaxZ(double uMaxZ);
+        double getUMaxZ() const;
+        /// [u_samples] n: 2n+1 input values per axis (default 1)
+        void setUSamples(unsigned int n);
+        unsigned int getUSamples() const { return settings_.uSamples; }
+        /// [rho] weight of time in the cost (|u|^2 + rho) tau; unset: u_max^2 (timeWeight())
+        void setRho(double rho);
+        double getRho() const { return timeWeight(settings_); }
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 5; with `anytime`, the
+        /// first round's inflation; set 1 and anytime off for the paper's A*)
+        void setEpsilon(double epsilon);
+        double getEpsilon() const { return settings_.epsilon; }
+        /// [v_max], [a_max], [j_max] dynamic limits (default: the FlatStateSpace's limits)
+        void setVMax(double v);
+        double getVMax() const { return settings_.limits[1]; }
+        void setAMax(double a);
+        double getAMax() const { return settings_.limits[2]; }
+        void setJMax(double j);
+        double getJMax() const { return settings_.limits[3]; }
+        /// [thrust_min], [thrust_max] bounds of the mass-normalised thrust |a + g e3| along every
+        /// primitive and at the start, m/s^2 (exact, FlightLimits.h). thrust_min >= 0 (default 0:
+        /// no lower bound); thrust_max > 0 or infinity (default infinity: unset, no upper bound).
+        /// thrust_min > thrust_max is refused at setup.
+        void setThrustMin(double f);
+        double getThrustMin() const { return settings_.thrustMin; }
+        void setThrustMax(double f);
+        double getThrustMax() const { return settings_.thrustMax; }
+        /// [tilt_max] the largest angle between the thrust and the vertical, degrees, in (0, 180],
+        /// or infinity (default: unset, no bound); along every primitive and at the start (exact).
+        void setTiltMax(double degrees);
+        double getTiltMax() const { return settings_.tiltMaxDeg; }
+        /// [body_rate_max] the largest roll/pitch rate |omega_xy| = |j - (j . z_B) z_B| / |a + g e3|,
+        /// rad/s, > 0, or infinity (default: unset, no bound); along every primitive (exact). Needs
+        /// order >= 3 (below it the attitude jumps between primitives): refused at setup otherwise.
+        /// The prior searches of hierarchical mode ignore these four limits (a heuristic only; the
+        /// lower orders hold no body rate and a piecewise-constant attitude).
+        void setBodyRateMax(double rate);
+        double getBodyRateMax() const { return settings_.bodyRateMax; }
+        /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
+        /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
+        void setLimitNorm(int norm);
+        int getLimitNorm() const { return settings_.limitNorm == LimitNorm::Infinity ? 0 : 2; }
+        /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
+        void setGoalVelocityTolerance(double tolerance);
+        double getGoalVelocityTolerance() const { return settings_.goalVelocityTolerance; }
+        /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2, orders >= 3 (whose
+        /// states hold acceleration; default: infinite, free)
+        void setGoalAccelerationTolerance(double tolerance);
+        double getGoalAccelerationTolerance() const { return settings_.goalAccelerationTolerance; }
+        /// [goal_position_norm] how the GoalState's threshold bounds the position: 2, within that
+        /// Euclidean distance (default); 0, per axis (|p_i - g_i| <= threshold, as the authors'
+        /// library tests its goal)
+        void setGoalPositionNorm(int norm);
+        int getGoalPositionNorm() const { return settings_.goalPerAxis ? 0 : 2; }
+        /// [anytime] anytime search (ARA*-style): the first solution at `epsilon`, then rounds of
+        /// decreasing inflation (epsilon - 1 scaled by anytime_factor each round, 1 below 1.01)
+        /// that reuse the search graph and re-open states a round reaches more cheaply; a round ends
+        /// when no open entry is below the best cost at its inflation, and entries whose g + h is no
+        /// cheaper than the best cost are dropped. Each better solution is added to the problem
+        /// definition, reported through its intermediate-solution callback and the "best cost"
+        /// property. solve() returns at the termination condition (EXACT_SOLUTION with the best so
+        /// far; a further solve() goes on improving it), when the round at epsilon 1 ends (the
+        /// lattice optimum, the same cost as Dijkstra's with an admissible heuristic), or when the
+        /// problem's optimization objective is satisfied by a geometric solution. Sets the planner's
+        /// specs().optimizingPaths. Without a GoalState (no heuristic) the first solution is already
+        /// optimal. (default true: a first solution soon at epsilon 5, then the optimum; false:
+        /// one search at `epsilon`, as the paper)
+        void setAnytime(bool on);
+        bool isAnytime() const { return settings_.anytime; }
+        /// [anytime_factor] the factor of epsilon - 1 from one anytime round to the next, in (0, 1)
+        /// (default 0.5: 10, 5.5, 3.25, 2.13, 1.56, ...)
+        void setAnytimeFactor(double factor);
+        double getAnytimeFactor() const { return settings_.anytimeFactor; }
+        /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
+        /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
+        /// LQMT cost to the prior's state at t (position and the derivatives the prior holds
+        /// continuously fixed) plus rho times the prior's remaining duration; past the prior's end,
+        /// the plain heuristic. Not admissible: epsilon's bound and resolution optimality no longer
+        /// hold. The prior shares the termination condition; if it fails, the plain heuristic is
+        /// used (logged). The goal stays the real goal region. (default false)
+        void setHierarchical(bool on);
+        bool isHierarchical() const { return settings_.hierarchical; }
+        /// [hierarchical_patience] hierarchical mode: when the guided search has come no closer to
+        /// the goal for max(1,000, patience x the priors' expansions) expansions, it drops the prior
+        /// and goes on with the plain heuristic, keeping its graph (every open state re-queued;
+        /// logged). A prior that leads into a dead end (e.g. a bang-bang manoeuvre the higher order
+        /// cannot follow in time) then costs a bounded detour; but a search that must move away from
+        /// the goal for long (around obstacles) may drop a prior it needed (measured in
+        /// doc/design.md). Applies at every level of the chain. (default 0: keep the prior to the end)
+        void setHierarchicalPatience(double patience);
+        double getHierarchicalPatience() const { return settings_.hierarchicalPatience; }
+        /// [hierarchical_share] the share of max_expansions the prior searches may use together, in
+        /// (0, 1]: the order k-1 prior gets this share of max_expansions, its own prior this share
+        /// of that, and so on. A prior that is not found within it is abandoned (logged) and the
+        /// search uses the plain heuristic with the whole budget, so a chain of priors never starves
+        /// the search of its expansions. Time is shared through the termination condition.
+        /// (default 0.1)
+        void setHierarchicalShare(double share);
+        double getHierarchicalShare() const { return settings_.hierarchicalShare; }
+        /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
+        /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
+        /// order is >= 2 (velocity control has nothing to fix at the prior's states).
+        void setPriorTrajectory(std::optional<Trajectory> prior);
+        /// Expansions of the prior searches of the last solve() (0 without hierarchical mode).
+        unsigned long long priorExpansions() const { return priorExpansions_; }
+        /// [geodesic_bound] an obstacle-aware lower bound on the time to the goal: when the
+        /// validity checker certifies free space (PrimitiveValidityChecker::freeSpaceScale(), e.g.
+        /// EllipsoidValidityChecker in Certified mode), breadth-first hop counts to the goal over a
+        /// voxel grid of the bounds (voxels that cannot hold the body's centre closed) bound the
+        /// L-infinity length of any valid path, so its duration at the speed limit; the LQMT bound
+        /// is then minimised over durations at least that long, which keeps it admissible. A state
+        /// from which no open voxels lead to the goal gets an infinite bound, and a search whose
+        /// open states all have one ends as exhausted. The grid is built once per goal and bounds,
+        /// at most 2^20 voxels of the checker's scale / sqrt(dim), one free-space query each
+        /// (fast against clouds and shapes, seconds against large meshes). On the bundled scenes
+        /// it saves at most 15 % of the expansions (the cost there is mostly effort, which the
+        /// bound does not see; doc/design.md). (default false)
+        void setGeodesicBound(bool on);
+        bool isGeodesicBound() const { return settings_.geodesicBound; }
+        /// [max_expansions] expansions before the search stops with an approximate solution
+        /// (default 1,000,000)
+        void setMaxExpansions(unsigned int n);
+        unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
+        /// [max_states] states the search may hold (generated, open or closed) before it stops with
+        /// an approximate solution: the bound on its memory, about 0.5 kB per state with its index
+        /// and queue entries (default 10,000,000, about 5 GB). The prior searches of hierarchical
+        /// mode have the same bound, each.
+        void setMaxStates(unsigned int n);
+        unsigned int getMaxStates() const { return settings_.maxStates; }
+        /// Most collision_samples per primitive (a larger value is refused).
+        static constexpr unsigned int kMaxCollisionSamples = 10000;
+        /// Least non-zero path_resolution, seconds (a finer one is refused: the path's size).
+        static constexpr double kMinPathResolution = 1e-4;
+        /// [collision_samples] states checked per primitive, end included; 0 derives the number from
+        /// the primitive's maximum speed and the validity-checking resolution (default 0; at most
+        /// kMaxCollisionSamples)
+        void setCollisionSamples(unsigned int n);
+        unsigned int getCollisionSamples() const { return settings_.collisionSamples; }
+        /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
+        /// collision samples of each primitive, so PathGeometric::check() sees the checked states
+        /// (default 0; otherwise at least kMinPathResolution)
+        void setPathResolution(double dt);
+        double getPathResolution() const { return settings_.pathResolution; }
+        /// @}
+
+        /// Expansions of the last solve().
+        unsigned long long expansions() const;
+        /// Successors the last solve() pruned (also the progress properties "pruned beyond limits",
+        /// "pruned out of bounds", "pruned in collision"): what an exhausted search ran into. A
+        /// successor is counted each time it is pruned, from every parent.
+        unsigned long long prunedBeyondLimits() const;
+        unsigned long long prunedOutOfBounds() const;
+        unsigned long long prunedInCollision() const;
+
+        /// Every setting at once (each field checked by its setter; ompl::Exception naming the
+        /// first one out of range). Unset input bounds and rho stay unset.
+        void setSettings(const LatticePlannerSettings &settings);
+        const LatticePlannerSettings &settings() const { return settings_; }
+
+    private:
+        /// Throws unless the control SpaceInformation's propagator ends where the primitives end.
+        void requireLatticePropagator(const ompl::control::SpaceInformation &csi, unsigned int steps) const;
+        /// The goal of pdef_ (none: an unrecognized type); `valid` is false when its state is out of
+        /// bounds, invalid or not finite.
+        std::optional<detail::SearchGoal> readGoal(bool &valid) const;
+        /// The first of pdef_'s start states from index `from` that is valid and within the limits,
+        /// and its index.
+        std::optional<FlatState> firstValidStart(const detail::PrimitiveChecks &checks, unsigned int from,
+                                                 unsigned int &index) const;
+        /// True when pdef_ still poses the problem of the last search.
+        bool sameProblem() const;
+        std::unique_ptr<detail::LatticeSearch> makeSearch(const detail::SearchGoal &goal) const;
+        /// The geodesic bound's grid for this goal (built, or the cached one), or null without one.
+        const detail::HopField *hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
+                                            double radius);
+        std::optional<Trajectory> priorFor(const detail::PrimitiveChecks &checks, const FlatState &start,
+                                           const FlatState &goal, double radius,
+                                           const ompl::base::PlannerTerminationCondition &ptc);
+        /// The planner status of a search's outcome, the solution added to pdef_.
+        ompl::base::PlannerStatus report(detail::SearchOutcome outcome);
+        ompl::base::PlannerStatus finish(const detail::LatticeSearch &search, int node, bool exact);
+        /// Adds `path` to pdef_ in place of the last path this planner added, if pdef_ still holds it.
+        void replaceSolution(const ompl::base::PathPtr &path, bool exact, double difference);
+        /// The control path of the search's states and inputs up to `node`.
+        ompl::control::PathControl controlPath(const detail::LatticeSearch &search, int node,
+                                               const ompl::control::SpaceInformationPtr &csi) const;
+        /// An anytime solution published (see setAnytime); true when the objective is satisfied.
+        bool publish(int node, double epsilon);
+        /// trajectory_ as a geometric path, dense enough for PathGeometric::check().
+        ompl::geometric::PathGeometric denseGeometricPath(const detail::PrimitiveChecks &checks) const;
+
+        LatticePlannerSettings settings_;
+        unsigned int dim_{0};
+        std::optional<Trajectory> givenPrior_;
+        struct HopCache;
+        std::shared_ptr<HopCache> hopCache_;  // the geodesic bound's grid, for one goal and bounds
+
+        std::optional<Trajectory> trajectory_;
+        std::unique_ptr<detail::LatticeSearch> last_;
+        /// what the last search was for (see sameProblem())
+        struct Problem
+        {
+            const ompl::base::ProblemDefinition *pdef = nullptr;
+            const ompl::base::Goal *goal = nullptr;
+            unsigned int starts = 0;      ///< start states it had
+            unsigned int startIndex = 0;  ///< the one it planned from
+        } lastProblem_;
+        bool solved_{false};
+        int published_{-1};          ///< the node of the last anytime solution added to pdef_
+        ompl::base::PathPtr added_;  ///< the last path added to a problem definition
+        std::unique_ptr<detail::SearchProgress> progress_;
+        std::atomic<unsigned long long> priorExpansions_{0};
+        std::atomic<bool> exhausted_{false};
+        std::atomic<double> bestCost_;
+    };
+
+    /// Fits ompl::base::PlannerAllocator.
+    ompl::base::PlannerPtr allocLatticePlanner(const ompl::base::SpaceInformationPtr &si);
+}  // namespace flatlattice

@@ -1,0 +1,113 @@
+/// @file LatticePlannerSettings.h
+/// @brief Every setting of LatticePlanner in one struct (each also a declared OMPL parameter).
+#pragma once
+
+#include "flatlattice/core/Types.h"
+
+#include <array>
+#include <limits>
+#include <optional>
+
+namespace flatlattice
+{
+    /// @brief The settings of a LatticePlanner; the declared parameter of each field is in brackets.
+    ///
+    /// LatticePlanner::setSettings() checks every field (ompl::Exception naming the first one out of
+    /// range); each setter of LatticePlanner checks and sets one. The prior searches of hierarchical
+    /// mode run with a copy of these (lowerOrderSettings()), so a field reaches every level of the
+    /// chain unless that function says otherwise.
+    struct LatticePlannerSettings
+    {
+        static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+        /// [order] control order: the FlatStateSpace's order (1 for a RealVectorStateSpace)
+        unsigned int order{1};
+        /// [tau] duration of every primitive, s (RA-L 2018's primitives last 0.2 s)
+        double tau{0.2};
+        /// [u_max] bound of the input per axis; unset: the limit of the input's derivative, at most
+        /// the limit of the derivative below divided by tau (LatticePlanner::setUMax)
+        std::optional<double> uMax;
+        /// [u_max_z] bound of the z input; unset: u_max
+        std::optional<double> uMaxZ;
+        /// [u_samples] n: 2n+1 input values per axis, 1..50
+        unsigned int uSamples{1};
+        /// [rho] weight of time in the cost (|u|^2 + rho) tau, >= 0; unset: u_max^2 (inputBound()),
+        /// so that effort and time weigh alike in a primitive at the input's bound whatever the
+        /// order and units (the authors' demos weigh time by 10)
+        std::optional<double> rho;
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra: the plan costs at most epsilon
+        /// times the lattice optimum; with `anytime`, the inflation of the first round (default 5:
+        /// a first solution fast, improved to the proven optimum with the time that remains)
+        double epsilon{5.0};
+        /// [v_max], [a_max], [j_max] dynamic limits, index m for derivative m (index 0 unused); the
+        /// planner's constructor takes them from the FlatStateSpace's FlatLimits
+        std::array<double, kMaxOrder> limits{0.0, FlatLimits{}.velocity, FlatLimits{}.acceleration, FlatLimits{}.jerk};
+        /// [limit_norm] how `limits` bound a derivative (the FlatStateSpace's norm by default)
+        LimitNorm limitNorm{LimitNorm::Euclidean};
+        /// [thrust_min], [thrust_max] bounds of the mass-normalised thrust |a + g e3|, m/s^2
+        /// (0 and infinity: unset)
+        double thrustMin{0.0};
+        double thrustMax{kInf};
+        /// [tilt_max] the largest angle between the thrust and the vertical, degrees (infinity: unset)
+        double tiltMaxDeg{kInf};
+        /// [body_rate_max] the largest roll/pitch rate, rad/s, orders >= 3 (infinity: unset)
+        double bodyRateMax{kInf};
+        /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (infinity: free)
+        double goalVelocityTolerance{kInf};
+        /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2 (infinity: free)
+        double goalAccelerationTolerance{kInf};
+        /// [goal_position_norm] false: within the GoalState's threshold in the Euclidean norm (2);
+        /// true: per axis (0)
+        bool goalPerAxis{false};
+        /// [anytime] after a first solution at `epsilon`, go on with decreasing inflation until
+        /// epsilon 1 proves the lattice optimum (or the termination condition; the best solution so
+        /// far is returned). Off: solve() returns the first solution found at `epsilon`. The prior
+        /// searches of hierarchical mode return their first solution either way.
+        bool anytime{true};
+        /// [anytime_factor] each round of the anytime search scales epsilon - 1 by this, in (0, 1)
+        double anytimeFactor{0.5};
+        /// [hierarchical] plan one order lower first and use that plan as the heuristic
+        bool hierarchical{false};
+        /// [hierarchical_patience] expansions without progress (x the priors' expansions) before the
+        /// guided search drops its prior; 0 keeps it to the end (the order-2 level of the skir query
+        /// with 125 inputs stalls for long, then solves guided; it fails within the budget without
+        /// its prior)
+        double hierarchicalPatience{0.0};
+        /// [hierarchical_share] the share of max_expansions the prior searches may use together, in
+        /// (0, 1]; a prior that needs more is abandoned and the plain heuristic used
+        double hierarchicalShare{0.1};
+        /// [geodesic_bound] the obstacle-aware lower bound on the time to the goal
+        bool geodesicBound{false};
+        /// [max_expansions] expansions before the search stops with an approximate solution, >= 1
+        unsigned int maxExpansions{1000000};
+        /// [max_states] states the search may hold, >= 1 (about 0.5 kB each)
+        unsigned int maxStates{10000000};
+        /// [collision_samples] states checked per primitive; 0 derives them from the speed
+        unsigned int collisionSamples{0};
+        /// [path_resolution] seconds between the returned geometric path's states; 0: the
+        /// collision samples
+        double pathResolution{0.0};
+
+        /// True when a thrust, tilt or body-rate limit is set.
+        bool flightLimited() const
+        {
+            return thrustMin > 0.0 || thrustMax < kInf || tiltMaxDeg < kInf || bodyRateMax < kInf;
+        }
+    };
+
+    /// u_max, or its default when unset: the limit of the input's derivative (orders 1-3), at most
+    /// the limit of the derivative below divided by tau (orders >= 2), so that one step of tau
+    /// along an axis moves the derivative below by at most its limit.
+    double inputBound(const LatticePlannerSettings &s);
+    /// rho, or its default when unset: inputBound(s)^2.
+    double timeWeight(const LatticePlannerSettings &s);
+
+    /// The settings of the prior search of hierarchical mode (one order lower): a copy of `s` with
+    /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
+    /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
+    /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` off (a
+    /// prior's first plan is its guide), the input bounds left to the lower order's default, and
+    /// the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
+    /// piecewise-constant attitude; the prior is a heuristic only). Needs s.order >= 2.
+    LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
+}  // namespace flatlattice

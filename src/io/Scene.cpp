@@ -1,0 +1,838 @@
+#include "flatlattice/io/Scene.h"
+
+#include "core/Files.h"
+
+#include "flatlattice/collision/EllipsoidValidityChecker.h"
+#include "flatlattice/collision/FclObstacles.h"
+#include "flatlattice/collision/GridValidityChecker.h"
+#include "flatlattice/collision/PointCloudObstacles.h"
+#include "flatlattice/io/PointCloudIO.h"
+#include "flatlattice/planner/LatticePlanner.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/util/Console.h>
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace flatlattice
+{
+    namespace
+    {
+        constexpr double kPi = 3.14159265358979323846;
+        /// A scene is a small text; its data (clouds, meshes, maps) lives in the files it names.
+        constexpr std::size_t kMaxSceneBytes = std::size_t{16} << 20;
+
+        /// Reads one scene file; every error names the file and the node's position.
+        class Reader
+        {
+        public:
+            explicit Reader(std::string path) : path_(std::move(path))
+            {
+                const auto slash = path_.find_last_of('/');
+                dir_ = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+            }
+
+            [[noreturn]] void fail(const YAML::Node &node, const std::string &what) const
+            {
+                std::ostringstream s;
+                s << "flatlattice: scene '" << path_ << "'";
+                if (node.IsDefined() && node.Mark().line >= 0)
+                    s << " line " << node.Mark().line + 1 << ", column " << node.Mark().column + 1;
+                s << ": " << what;
+                throw SceneError(s.str());
+            }
+
+            [[noreturn]] void fail(const std::string &what) const
+            {
+                throw SceneError("flatlattice: scene '" + path_ + "': " + what);
+            }
+
+            /// A map whose keys are all in `allowed`; `what` names it in messages.
+            void requireMap(const YAML::Node &node, const std::string &what, const std::set<std::string> &allowed) const
+            {
+                if (!node.IsMap())
+                    fail(node, what + " must be a map");
+                requireUniqueKeys(node, what);
+                for (const auto &kv : node)
+                {
+                    const std::string key = keyOf(kv.first, what);
+                    if (allowed.count(key) == 0)
+                    {
+                        std::string list;
+                        for (const auto &a : allowed)
+                            list += (list.empty() ? "" : ", ") + a;
+                        fail(kv.first,
+                             "unknown key '" + detail::excerpt(key) + "' in " + what + " (known: " + list + ")");
+                    }
+                }
+            }
+
+            /// A map's key: a plain name (YAML also allows lists and maps as keys).
+            std::string keyOf(const YAML::Node &key, const std::string &what) const
+            {
+                if (!key.IsScalar())
+                    fail(key, "the keys of " + what + " must be plain names");
+                return key.Scalar();
+            }
+
+            /// yaml-cpp keeps the first of two equal keys silently: a scene must not say a thing twice.
+            void requireUniqueKeys(const YAML::Node &node, const std::string &what) const
+            {
+                std::set<std::string> seen;
+                for (const auto &kv : node)
+                {
+                    const std::string key = keyOf(kv.first, what);
+                    if (!seen.insert(key).second)
+                        fail(kv.first, "key '" + detail::excerpt(key) + "' appears twice in " + what);
+                }
+            }
+
+            YAML::Node required(const YAML::Node &map, const std::string &key, const std::string &what) const
+            {
+                const YAML::Node n = map[key];
+                if (!n)
+                    fail(map, what + " needs '" + key + "'");
+                return n;
+            }
+
+            double number(const YAML::Node &n, const std::string &what) const
+            {
+                if (!n.IsScalar())
+                    fail(n, what + " must be a number");
+                double v = 0.0;
+                try
+                {
+                    v = n.as<double>();
+                }
+                catch (const YAML::Exception &)
+                {
+                    fail(n, what + " must be a number (got '" + detail::excerpt(n.Scalar()) + "')");
+                }
+                if (!std::isfinite(v))
+                    fail(n, what + " must be finite (got '" + detail::excerpt(n.Scalar()) + "')");
+                return v;
+            }
+
+            double positive(const YAML::Node &n, const std::string &what) const
+            {
+                const double v = number(n, what);
+                if (v <= 0.0)
+                    fail(n, what + " must be > 0 (got " + detail::excerpt(n.Scalar()) + ")");
+                return v;
+            }
+
+            Vec3 vector(const YAML::Node &n, const std::string &what, unsigned int size) const
+            {
+                if (!n.IsSequence() || n.size() != size)
+                    fail(n, what + " must be a list of " + std::to_string(size) + " numbers");
+                Vec3 v = Vec3::Zero();
+                for (unsigned int i = 0; i < size; ++i)
+                    v[static_cast<int>(i)] = number(n[i], what + "[" + std::to_string(i) + "]");
+                return v;
+            }
+
+            std::string text(const YAML::Node &n, const std::string &what) const
+            {
+                if (!n.IsScalar())
+                    fail(n, what + " must be a string");
+                return n.Scalar();
+            }
+
+            std::string file(const YAML::Node &n, const std::string &what) const
+            {
+                const std::string f = text(n, what);
+                if (f.empty())
+                    fail(n, what + " must name a file");
+                return f.front() == '/' ? f : dir_ + f;
+            }
+
+            const std::string &path() const { return path_; }
+
+        private:
+            std::string path_;
+            std::string dir_;
+        };
+
+        /// Keeps the first warning or error OMPL logs while it lives (OMPL's parameter setter
+        /// warns with the reason and then logs the unchanged value at debug level), and restores
+        /// the previous handler.
+        class CaptureLog : public ompl::msg::OutputHandler
+        {
+        public:
+            CaptureLog() { ompl::msg::useOutputHandler(this); }
+            ~CaptureLog() override { ompl::msg::restorePreviousOutputHandler(); }
+            CaptureLog(const CaptureLog &) = delete;
+            CaptureLog &operator=(const CaptureLog &) = delete;
+            void log(const std::string &message, ompl::msg::LogLevel level, const char * /*filename*/,
+                     int /*line*/) override
+            {
+                if (text.empty() && level >= ompl::msg::LOG_WARN)
+                    text = message;
+            }
+            std::string text;
+        };
+
+        Eigen::Matrix3d rotationFromDegrees(const Vec3 &rpy)
+        {
+            const Vec3 r = rpy * (kPi / 180.0);
+            return (Eigen::AngleAxisd(r.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(r.y(), Vec3::UnitY()) *
+                    Eigen::AngleAxisd(r.x(), Vec3::UnitX()))
+                .toRotationMatrix();
+        }
+
+        std::string scalarText(const YAML::Node &n)
+        {
+            if (n.IsScalar())
+                return n.Scalar();
+            return YAML::Dump(n);
+        }
+
+        void readObstacles(const Reader &r, const YAML::Node &list, Scene &scene, FclObstacles &fcl)
+        {
+            if (!list.IsSequence())
+                r.fail(list, "'obstacles' must be a list");
+            const unsigned int d = scene.dim;
+            for (std::size_t i = 0; i < list.size(); ++i)
+            {
+                const YAML::Node o = list[i];
+                const std::string what = "obstacle " + std::to_string(i + 1);
+                if (!o.IsMap())
+                    r.fail(o, what + " must be a map");
+                SceneObstacle entry;
+                try
+                {
+                    if (o["point_cloud"])
+                    {
+                        r.requireMap(o, what, {"point_cloud"});
+                        entry.kind = "point_cloud";
+                        entry.file = r.file(o["point_cloud"], what + " point_cloud");
+                        auto pts = readPointCloud(entry.file);
+                        scene.cloudPoints.insert(scene.cloudPoints.end(), pts.begin(), pts.end());
+                        scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
+                    }
+                    else if (o["mesh"])
+                    {
+                        r.requireMap(o, what, {"mesh", "scale", "translation", "rotation"});
+                        entry.kind = "mesh";
+                        entry.file = r.file(o["mesh"], what + " mesh");
+                        ModelPlacement placement;
+                        if (o["scale"])
+                            placement.scale = r.positive(o["scale"], what + " scale");
+                        if (o["translation"])
+                            placement.translation = r.vector(o["translation"], what + " translation", 3);
+                        if (o["rotation"])
+                            placement.rotation = rotationFromDegrees(
+                                r.vector(o["rotation"], what + " rotation (roll, pitch, yaw in degrees)", 3));
+                        const TriangleMesh mesh = loadTriangleMesh(entry.file, placement);
+                        for (const auto &t : mesh.triangles)
+                            for (unsigned int v : t)
+                                scene.meshTriangles.push_back(mesh.vertices[v]);
+                        fcl.addMesh(mesh);
+                    }
+                    else if (o["octomap"])
+                    {
+                        r.requireMap(o, what, {"octomap"});
+                        entry.kind = "octomap";
+                        entry.file = r.file(o["octomap"], what + " octomap");
+                        fcl.addOctomapFile(entry.file);
+                    }
+                    else if (o["occupancy_map"])
+                    {
+                        r.requireMap(o, what, {"occupancy_map"});
+                        entry.kind = "occupancy_map";
+                        entry.file = r.file(o["occupancy_map"], what + " occupancy_map");
+                        auto grid = std::make_shared<OccupancyGrid>(OccupancyGrid::load(entry.file));
+                        if (grid->dim() != d)
+                            r.fail(o, what + ": the occupancy map is " + std::to_string(grid->dim()) +
+                                          "-D, the scene " + std::to_string(d) + "-D");
+                        if (d == 3)
+                        {
+                            // the body against the occupied cells (an OctoMap of exact boxes)
+                            fcl.addOccupancyGrid(*grid);
+                            for (int z = 0; z < grid->cells().z(); ++z)
+                                for (int y = 0; y < grid->cells().y(); ++y)
+                                    for (int x = 0; x < grid->cells().x(); ++x)
+                                    {
+                                        const Vec3 c = grid->origin() +
+                                                       (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
+                                        if (grid->blocked(c))
+                                            scene.cloudPoints.push_back(c);  // drawn as points
+                                    }
+                        }
+                        else
+                        {
+                            if (scene.grid)
+                                r.fail(o, what + ": a scene holds at most one occupancy map");
+                            scene.grid = grid;
+                        }
+                    }
+                    else if (o["box"])
+                    {
+                        r.requireMap(o, what, {"box"});
+                        const YAML::Node b = o["box"];
+                        r.requireMap(b, what + " box", {"center", "size"});
+                        entry.kind = "box";
+                        entry.center = r.vector(r.required(b, "center", what + " box"), what + " box center", 3);
+                        entry.size = r.vector(r.required(b, "size", what + " box"), what + " box size", 3);
+                        for (int a = 0; a < 3; ++a)
+                            if (entry.size[a] <= 0.0)
+                                r.fail(b["size"], what + " box size must be > 0 in every axis");
+                        fcl.addBox(entry.center, entry.size);
+                    }
+                    else if (o["cylinder"])
+                    {
+                        r.requireMap(o, what, {"cylinder"});
+                        const YAML::Node c = o["cylinder"];
+                        r.requireMap(c, what + " cylinder", {"center", "radius", "height"});
+                        entry.kind = "cylinder";
+                        entry.center =
+                            r.vector(r.required(c, "center", what + " cylinder"), what + " cylinder center", 3);
+                        const double radius =
+                            r.positive(r.required(c, "radius", what + " cylinder"), what + " cylinder radius");
+                        const double height =
+                            r.positive(r.required(c, "height", what + " cylinder"), what + " cylinder height");
+                        entry.size = Vec3(2 * radius, 2 * radius, height);
+                        fcl.addCylinder(entry.center, radius, height);
+                    }
+                    else if (o["sphere"])
+                    {
+                        r.requireMap(o, what, {"sphere"});
+                        const YAML::Node s = o["sphere"];
+                        r.requireMap(s, what + " sphere", {"center", "radius"});
+                        entry.kind = "sphere";
+                        entry.center = r.vector(r.required(s, "center", what + " sphere"), what + " sphere center", 3);
+                        const double radius =
+                            r.positive(r.required(s, "radius", what + " sphere"), what + " sphere radius");
+                        entry.size = Vec3::Constant(2 * radius);
+                        fcl.addSphere(entry.center, radius);
+                    }
+                    else
+                        r.fail(o, what +
+                                      " must be one of point_cloud, mesh, octomap, occupancy_map, box, cylinder, "
+                                      "sphere");
+                }
+                catch (const SceneError &)
+                {
+                    throw;
+                }
+                catch (const std::exception &e)
+                {
+                    // the readers' messages name the file and what is wrong
+                    r.fail(o, what + ": " + e.what());
+                }
+                scene.obstacleEntries.push_back(entry);
+            }
+        }
+
+        /// An OMPL.app problem file's [problem] section: world mesh, start, goal, volume.
+        struct OmplAppProblem
+        {
+            std::string world;
+            Vec3 start = Vec3::Zero(), goal = Vec3::Zero(), low = Vec3::Zero(), high = Vec3::Zero();
+            bool hasVolume = false;
+        };
+
+        OmplAppProblem readOmplAppProblem(const std::string &path, double scale)
+        {
+            auto bad = [&](const std::string &what)
+            { throw SceneError("flatlattice: OMPL.app problem '" + path + "': " + what); };
+            std::istringstream in;
+            try
+            {
+                in.str(detail::readWholeFile(path));
+            }
+            catch (const std::runtime_error &e)
+            {
+                bad(e.what());
+            }
+            std::map<std::string, std::string> values;
+            std::string line, section;
+            for (int lineNo = 1; std::getline(in, line); ++lineNo)
+            {
+                const auto comment = line.find_first_of("#;");
+                if (comment != std::string::npos)
+                    line.erase(comment);
+                const auto first = line.find_first_not_of(" \t\r");
+                if (first == std::string::npos)
+                    continue;
+                line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+                if (line.front() == '[')
+                {
+                    if (line.back() != ']')
+                        bad("line " + std::to_string(lineNo) + ": a section needs ']'");
+                    section = line.substr(1, line.size() - 2);
+                    continue;
+                }
+                const auto eq = line.find('=');
+                if (eq == std::string::npos)
+                    bad("line " + std::to_string(lineNo) + ": expected key = value");
+                auto trim = [](std::string t)
+                {
+                    const auto a = t.find_first_not_of(" \t");
+                    const auto b = t.find_last_not_of(" \t");
+                    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+                };
+                if (section == "problem")
+                    values[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
+            }
+            auto number = [&](const std::string &key, bool required, double fallback)
+            {
+                const auto it = values.find(key);
+                if (it == values.end())
+                {
+                    if (required)
+                        bad("[problem] needs '" + key + "'");
+                    return fallback;
+                }
+                std::size_t used = 0;
+                double v = 0.0;
+                try
+                {
+                    v = std::stod(it->second, &used);
+                }
+                catch (const std::exception &)
+                {
+                    used = 0;
+                }
+                if (used != it->second.size() || !std::isfinite(v))
+                    bad("'" + key + "' must be a finite number (got '" + detail::excerpt(it->second) + "')");
+                return v;
+            };
+            OmplAppProblem p;
+            const auto world = values.find("world");
+            if (world == values.end() || world->second.empty())
+                bad("[problem] needs 'world' (the environment mesh)");
+            const auto slash = path.find_last_of('/');
+            p.world = world->second.front() == '/' || slash == std::string::npos
+                          ? world->second
+                          : path.substr(0, slash + 1) + world->second;
+            for (int a = 0; a < 3; ++a)
+            {
+                const std::string axis(1, "xyz"[a]);
+                p.start[a] = scale * number("start." + axis, true, 0.0);
+                p.goal[a] = scale * number("goal." + axis, true, 0.0);
+            }
+            p.hasVolume = values.count("volume.min.x") > 0;
+            if (p.hasVolume)
+                for (int a = 0; a < 3; ++a)
+                {
+                    const std::string axis(1, "xyz"[a]);
+                    p.low[a] = scale * number("volume.min." + axis, true, 0.0);
+                    p.high[a] = scale * number("volume.max." + axis, true, 0.0);
+                }
+            return p;
+        }
+
+        FlatState readState(const Reader &r, const YAML::Node &n, const std::string &what, unsigned int dim,
+                            const Vec3 *defaultPosition = nullptr)
+        {
+            FlatState s;
+            if (defaultPosition != nullptr && !n["position"])
+                s.p() = *defaultPosition;
+            else
+                s.p() = r.vector(r.required(n, "position", what), what + " position", dim);
+            if (n["velocity"])
+                s.v() = r.vector(n["velocity"], what + " velocity", dim);
+            if (n["acceleration"])
+                s.a() = r.vector(n["acceleration"], what + " acceleration", dim);
+            return s;
+        }
+    }  // namespace
+
+    EllipsoidBody Scene::body() const
+    {
+        if (!hasBody)
+            throw std::logic_error("flatlattice: this scene plans a point robot and has no body");
+        return EllipsoidBody(bodyRadius, bodyHalfHeight);
+    }
+
+    Scene Scene::load(const std::string &path)
+    {
+        const Reader r(path);
+        std::string text;
+        try
+        {
+            text = detail::readWholeFile(path);
+        }
+        catch (const std::runtime_error &e)
+        {
+            r.fail(e.what());
+        }
+        if (text.size() > kMaxSceneBytes)
+            r.fail("is " + std::to_string(text.size()) + " bytes; a scene file holds at most " +
+                   std::to_string(kMaxSceneBytes) + " (large data belongs in the files it names)");
+        YAML::Node root;
+        try
+        {
+            root = YAML::Load(text);
+        }
+        catch (const YAML::DeepRecursion &e)
+        {
+            // yaml-cpp bounds its recursion, but its message for it says "bad file"
+            r.fail("nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
+                   ")");
+        }
+        catch (const YAML::ParserException &e)
+        {
+            r.fail("malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+        }
+        catch (const YAML::Exception &e)
+        {
+            r.fail(std::string("cannot be read: ") + e.what());
+        }
+        if (!root || root.IsNull())
+            r.fail("is empty");
+        r.requireMap(root, "the scene",
+                     {"bounds", "ompl_app", "obstacles", "body", "limits", "start", "goal", "planner"});
+
+        Scene scene;
+        scene.path = path;
+        scene.obstacles = std::make_shared<ObstacleGroup>();
+        try
+        {
+            // An OMPL.app problem gives the environment mesh, the start, the goal and the volume.
+            std::optional<OmplAppProblem> app;
+            auto fcl = std::make_shared<FclObstacles>();
+            if (root["ompl_app"])
+            {
+                const YAML::Node a = root["ompl_app"];
+                r.requireMap(a, "ompl_app", {"problem", "scale"});
+                const double scale = a["scale"] ? r.positive(a["scale"], "ompl_app scale") : 1.0;
+                try
+                {
+                    app = readOmplAppProblem(r.file(r.required(a, "problem", "ompl_app"), "ompl_app problem"), scale);
+                }
+                catch (const SceneError &e)
+                {
+                    if (std::string(e.what()).find(r.path()) != std::string::npos)
+                        throw;
+                    r.fail(a, std::string("ompl_app: ") + e.what());
+                }
+                SceneObstacle entry;
+                entry.kind = "mesh";
+                entry.file = app->world;
+                ModelPlacement placement;
+                placement.scale = scale;
+                try
+                {
+                    const TriangleMesh mesh = loadTriangleMesh(app->world, placement);
+                    for (const auto &t : mesh.triangles)
+                        for (unsigned int v : t)
+                            scene.meshTriangles.push_back(mesh.vertices[v]);
+                    fcl->addMesh(mesh);
+                    if (!app->hasVolume)
+                    {
+                        app->low = app->high = mesh.vertices.front();
+                        for (const Vec3 &v : mesh.vertices)
+                        {
+                            app->low = app->low.cwiseMin(v);
+                            app->high = app->high.cwiseMax(v);
+                        }
+                    }
+                }
+                catch (const std::exception &e)
+                {
+                    r.fail(a, std::string("ompl_app world: ") + e.what());
+                }
+                scene.obstacleEntries.push_back(entry);
+            }
+
+            // bounds fix the dimension: 2-vectors make a planar scene
+            if (root["bounds"] || !app)
+            {
+                const YAML::Node bounds = r.required(root, "bounds", "the scene");
+                r.requireMap(bounds, "bounds", {"min", "max"});
+                const YAML::Node lo = r.required(bounds, "min", "bounds");
+                if (!lo.IsSequence() || (lo.size() != 2 && lo.size() != 3))
+                    r.fail(lo, "bounds min must be a list of 2 or 3 numbers");
+                scene.dim = static_cast<unsigned int>(lo.size());
+                if (app && scene.dim != 3)
+                    r.fail(lo, "a scene with an OMPL.app problem is 3-D");
+                scene.boundsLow = r.vector(lo, "bounds min", scene.dim);
+                scene.boundsHigh = r.vector(r.required(bounds, "max", "bounds"), "bounds max", scene.dim);
+            }
+            else
+            {
+                scene.dim = 3;
+                scene.boundsLow = app->low;
+                scene.boundsHigh = app->high;
+            }
+            for (unsigned int i = 0; i < scene.dim; ++i)
+                if (!(scene.boundsLow[static_cast<int>(i)] < scene.boundsHigh[static_cast<int>(i)]))
+                    r.fail(root["bounds"],
+                           "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
+
+            if (root["body"])
+            {
+                const YAML::Node b = root["body"];
+                r.requireMap(b, "body", {"type", "radius", "half_height"});
+                const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
+                if (type != "ellipsoid" && type != "sphere")
+                    r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + detail::excerpt(type) + "')");
+                scene.hasBody = true;
+                scene.sphereBody = type == "sphere";
+                scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
+                if (scene.sphereBody)
+                {
+                    if (b["half_height"])
+                        r.fail(b["half_height"], "a sphere body has no half_height");
+                    scene.bodyHalfHeight = scene.bodyRadius;
+                }
+                else
+                    scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
+            }
+
+            if (root["limits"])
+            {
+                const YAML::Node l = root["limits"];
+                r.requireMap(l, "limits",
+                             {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max",
+                              "body_rate_max"});
+                if (l["velocity"])
+                    scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
+                if (l["acceleration"])
+                    scene.limits.acceleration = r.positive(l["acceleration"], "limits acceleration");
+                if (l["jerk"])
+                    scene.limits.jerk = r.positive(l["jerk"], "limits jerk");
+                if (l["norm"])
+                {
+                    const std::string norm = r.text(l["norm"], "limits norm");
+                    if (norm == "inf")
+                        scene.limitNorm = LimitNorm::Infinity;
+                    else if (norm == "2")
+                        scene.limitNorm = LimitNorm::Euclidean;
+                    else
+                        r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
+                }
+                scene.limits.norm = scene.limitNorm;
+                if (l["thrust_min"])
+                {
+                    scene.thrustMin = r.number(l["thrust_min"], "limits thrust_min");
+                    if (scene.thrustMin < 0.0)
+                        r.fail(l["thrust_min"], "limits thrust_min must be >= 0 (got " +
+                                                    detail::excerpt(l["thrust_min"].Scalar()) + ")");
+                }
+                if (l["thrust_max"])
+                    scene.thrustMax = r.positive(l["thrust_max"], "limits thrust_max");
+                if (scene.thrustMin > scene.thrustMax)
+                    r.fail(l["thrust_min"], "limits thrust_min must not exceed thrust_max (got " +
+                                                detail::excerpt(l["thrust_min"].Scalar()) + " > " +
+                                                detail::excerpt(l["thrust_max"].Scalar()) + ")");
+                if (l["tilt_max"])
+                {
+                    scene.tiltMax = r.positive(l["tilt_max"], "limits tilt_max");
+                    if (scene.tiltMax > 180.0)
+                        r.fail(l["tilt_max"], "limits tilt_max must be in (0, 180] degrees (got " +
+                                                  detail::excerpt(l["tilt_max"].Scalar()) + ")");
+                }
+                if (l["body_rate_max"])
+                    scene.bodyRateMax = r.positive(l["body_rate_max"], "limits body_rate_max");
+            }
+
+            const YAML::Node start =
+                app && !root["start"] ? YAML::Node(YAML::NodeType::Map) : r.required(root, "start", "the scene");
+            r.requireMap(start, "start", {"position", "velocity", "acceleration"});
+            scene.start = readState(r, start, "start", scene.dim, app ? &app->start : nullptr);
+
+            const YAML::Node goal = r.required(root, "goal", "the scene");
+            r.requireMap(
+                goal, "goal",
+                {"position", "tolerance", "velocity", "velocity_tolerance", "acceleration", "acceleration_tolerance"});
+            scene.goalState = readState(r, goal, "goal", scene.dim, app ? &app->goal : nullptr);
+            scene.goal = scene.goalState.p();
+            scene.goalTolerance = r.positive(r.required(goal, "tolerance", "goal"), "goal tolerance");
+            if (goal["velocity_tolerance"])
+            {
+                scene.goalVelocityTolerance = r.number(goal["velocity_tolerance"], "goal velocity_tolerance");
+                if (scene.goalVelocityTolerance < 0.0)
+                    r.fail(goal["velocity_tolerance"], "goal velocity_tolerance must be >= 0");
+            }
+            if (goal["acceleration_tolerance"])
+            {
+                scene.goalAccelerationTolerance =
+                    r.number(goal["acceleration_tolerance"], "goal acceleration_tolerance");
+                if (scene.goalAccelerationTolerance < 0.0)
+                    r.fail(goal["acceleration_tolerance"], "goal acceleration_tolerance must be >= 0");
+            }
+
+            if (root["planner"])
+            {
+                const YAML::Node p = root["planner"];
+                if (!p.IsMap())
+                    r.fail(p, "planner must be a map");
+                r.requireUniqueKeys(p, "planner");
+                for (const auto &kv : p)
+                {
+                    const std::string key = r.keyOf(kv.first, "planner");
+                    if (key == "name")
+                        scene.plannerName = r.text(kv.second, "planner name");
+                    else if (key == "time_limit")
+                        scene.timeLimit = r.positive(kv.second, "planner time_limit");
+                    else
+                    {
+                        if (!kv.second.IsScalar())
+                            r.fail(kv.second, "planner " + detail::excerpt(key) + " must be a single value");
+                        if (key == "order")
+                        {
+                            const double o = r.number(kv.second, "planner order");
+                            if (o != std::floor(o) || o < 1 || o > kMaxOrder)
+                                r.fail(kv.second, "planner order must be 1, 2, 3 or 4");
+                            scene.order = static_cast<unsigned int>(o);
+                        }
+                        scene.plannerParams.emplace_back(key, scalarText(kv.second));
+                    }
+                }
+            }
+
+            // A state of order k holds position and k - 1 derivatives: what it cannot hold is
+            // refused, never ignored (a goal velocity at order 1 would be "reached" at any speed).
+            const auto refuseBeyondOrder =
+                [&](const YAML::Node &map, const std::string &where, const char *key, unsigned int least)
+            {
+                if (map[key] && scene.order < least)
+                    r.fail(map[key], where + " " + key + " needs planner order >= " + std::to_string(least) +
+                                         ": the states of order " + std::to_string(scene.order) + " hold " +
+                                         (scene.order == 1 ? "position only" : "position and velocity only"));
+            };
+            refuseBeyondOrder(start, "start", "velocity", 2);
+            refuseBeyondOrder(start, "start", "acceleration", 3);
+            refuseBeyondOrder(goal, "goal", "velocity", 2);
+            refuseBeyondOrder(goal, "goal", "velocity_tolerance", 2);
+            refuseBeyondOrder(goal, "goal", "acceleration", 3);
+            refuseBeyondOrder(goal, "goal", "acceleration_tolerance", 3);
+            // body rates need jerk: below order 3 the attitude jumps between primitives
+            if (root["limits"] && root["limits"]["body_rate_max"] && scene.order < 3)
+                r.fail(root["limits"]["body_rate_max"],
+                       "limits body_rate_max needs planner order >= 3 (got " + std::to_string(scene.order) +
+                           "): below jerk control the attitude jumps between primitives");
+
+            // The query is checked before the obstacles are read and their structures built (a
+            // large cloud's field takes seconds): a start or goal outside the bounds fails first.
+            for (const auto &[what, p] : {std::pair<const char *, Vec3>{"start", scene.start.p()},
+                                          std::pair<const char *, Vec3>{"goal", scene.goal}})
+                for (unsigned int i = 0; i < scene.dim; ++i)
+                    if (!(p[i] >= scene.boundsLow[i] && p[i] <= scene.boundsHigh[i]))
+                        r.fail(root[what],
+                               std::string("the ") + what + " is outside the bounds (axis " + std::to_string(i) + ")");
+
+            if (root["obstacles"])
+                readObstacles(r, root["obstacles"], scene, *fcl);
+            if (fcl->objectCount() > 0)
+                scene.obstacles->add(fcl);
+            if (scene.grid && !scene.obstacles->members().empty())
+                r.fail(root["obstacles"], "an occupancy map cannot be combined with other obstacles (so far)");
+            if (scene.grid && scene.hasBody)
+                r.fail(root["body"],
+                       "a scene with an occupancy map plans a point robot (inflate the map instead of a body)");
+            if (!scene.grid && !scene.hasBody)
+                r.fail(root, "the scene needs 'body' (or a 2-D occupancy map, for a point robot)");
+        }
+        catch (const SceneError &)
+        {
+            throw;
+        }
+        catch (const YAML::Exception &e)
+        {
+            r.fail("line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ": " +
+                   e.msg);
+        }
+        return scene;
+    }
+
+    ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
+                                                                 const ompl::base::SpaceInformationPtr &si)
+    {
+        if (scene.grid)
+            return std::make_shared<GridValidityChecker>(si, scene.grid);
+        return std::make_shared<EllipsoidValidityChecker>(si, scene.body(), scene.obstacles);
+    }
+
+    void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,
+                                 const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        auto fail = [&](const std::string &what)
+        { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
+        planner.setLimitNorm(scene.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        planner.setThrustMin(scene.thrustMin);
+        planner.setThrustMax(scene.thrustMax);
+        planner.setTiltMax(scene.tiltMax);
+        planner.setBodyRateMax(scene.bodyRateMax);
+        planner.setGoalVelocityTolerance(scene.goalVelocityTolerance);
+        planner.setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
+        auto set = [&](const std::string &key, const std::string &value)
+        {
+            if (!planner.params().hasParam(key))
+                fail("the planner " + planner.getName() + " has no parameter '" + detail::excerpt(key) + "'");
+            // OMPL's ParamSet logs why a value is rejected and returns false: keep that text for
+            // the one error message instead of letting it reach the log
+            CaptureLog capture;
+            bool ok = false;
+            try
+            {
+                ok = planner.params().setParam(key, value);
+            }
+            catch (const std::exception &e)
+            {
+                capture.text = e.what();
+            }
+            if (!ok)
+                fail("planner parameter " + detail::excerpt(key) + " = " + detail::excerpt(value) + " was rejected" +
+                     (capture.text.empty() ? "" : ": " + capture.text));
+        };
+        for (const auto &[key, value] : scene.plannerParams)
+            set(key, value);
+        for (const auto &[key, value] : overrides)
+        {
+            if (key == "order" && value != std::to_string(scene.order))
+                fail("the order is the scene's (" + std::to_string(scene.order) + "); change it in the scene file");
+            set(key, value);
+        }
+    }
+
+    ScenePlanning makeScenePlanning(const Scene &scene, const std::string &plannerName,
+                                    const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        auto fail = [&](const std::string &what)
+        { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
+        ScenePlanning out;
+        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        out.space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+        out.si = std::make_shared<ompl::base::SpaceInformation>(out.space);
+        out.si->setStateValidityChecker(makeSceneValidityChecker(scene, out.si));
+        out.si->setup();
+
+        const std::string name = plannerName.empty() ? scene.plannerName : plannerName;
+        if (name != "LatticePlanner")
+            fail("unknown planner '" + detail::excerpt(name) + "' (known: LatticePlanner)");
+        auto planner = std::make_shared<LatticePlanner>(out.si);
+        configureLatticePlanner(scene, *planner, overrides);
+        out.planner = planner;
+
+        ompl::base::ScopedState<FlatStateSpace> start(out.space), goal(out.space);
+        out.space->setFlatState(start.get(), scene.start);
+        out.space->setFlatState(goal.get(), scene.goalState);
+        if (!out.si->satisfiesBounds(start.get()))
+            fail("the start is outside the bounds or beyond the limits");
+        if (!out.si->isValid(start.get()))
+            fail("the start is in collision");
+        if (!out.si->satisfiesBounds(goal.get()))
+            fail("the goal is outside the bounds or beyond the limits");
+        if (!out.si->isValid(goal.get()))
+            fail("the goal is in collision");
+        out.pdef = makeProblemDefinition(out.si, scene.start, scene.goalState, scene.goalTolerance);
+        planner->setProblemDefinition(out.pdef);
+        return out;
+    }
+}  // namespace flatlattice

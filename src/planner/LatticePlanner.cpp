@@ -1,0 +1,1154 @@
+#include "flatlattice/planner/LatticePlanner.h"
+
+#include "core/Validate.h"
+#include "flatlattice/core/Flatness.h"
+#include "flatlattice/core/FlightLimits.h"
+#include "flatlattice/core/Primitive.h"
+#include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/ompl/FlatStateSpace.h"
+#include "ompl/OmplCompat.h"
+#include "planner/HopField.h"
+#include "planner/LatticeSearch.h"
+
+#include <ompl/base/OptimizationObjective.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Exception.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <typeinfo>
+#include <unordered_map>
+
+namespace flatlattice
+{
+    namespace ob = ompl::base;
+    namespace oc = ompl::control;
+
+    namespace
+    {
+        /// A number for a message, as printf's %g writes it.
+        std::string shortNumber(double v)
+        {
+            char text[32];
+            std::snprintf(text, sizeof text, "%g", v);
+            return text;
+        }
+
+        /// The planner's one error channel is ompl::Exception (as OMPL's planners throw): the shared
+        /// argument checks' std::invalid_argument is rethrown as one, with its message.
+        template <class F>
+        auto checked(F &&f) -> decltype(f())
+        {
+            try
+            {
+                return f();
+            }
+            catch (const std::invalid_argument &e)
+            {
+                throw ompl::Exception(e.what());
+            }
+        }
+
+        /// A setter called by OMPL's ParamSet, whose setParam() returns false (and logs the message)
+        /// for a std::invalid_argument: the planner's ompl::Exception is passed on as one.
+        template <class F>
+        void throughParamSet(F &&f)
+        {
+            try
+            {
+                f();
+            }
+            catch (const ompl::Exception &e)
+            {
+                throw std::invalid_argument(e.what());
+            }
+        }
+
+        /// Declares a parameter of type T through its setter and getter (see throughParamSet).
+        template <class T, class Setter, class Getter>
+        void declareChecked(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                            const std::string &range)
+        {
+            planner.params().declareParam<T>(
+                name, [&planner, set](T v) { throughParamSet([&] { (planner.*set)(v); }); },
+                [&planner, get] { return (planner.*get)(); });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
+        /// Declares a count parameter. OMPL parses integers with std::stol and friends, which read
+        /// a leading number only ("3e30" is 3, "2.9" is 2) and take "-1" as 4294967295 for an
+        /// unsigned type; a count is parsed here in full, as a whole number in 0..UINT_MAX, and
+        /// refused otherwise with a message naming it, before the setter's own range check.
+        template <class Setter, class Getter>
+        void declareCount(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                          const std::string &range)
+        {
+            planner.params().declareParam<std::string>(
+                name,
+                [&planner, name, set](const std::string &text)
+                {
+                    const auto first = text.find_first_not_of(" \t");
+                    const auto last = text.find_last_not_of(" \t");
+                    const std::string t = first == std::string::npos ? "" : text.substr(first, last - first + 1);
+                    const bool digits = !t.empty() && t.size() <= 20 &&
+                                        t.find_first_not_of("0123456789", t[0] == '-' ? 1 : 0) == std::string::npos &&
+                                        t != "-";
+                    if (!digits)
+                        throw std::invalid_argument("flatlattice: " + name + " must be a whole number (got '" +
+                                                    t.substr(0, 40) + "')");
+                    const long double v = std::stold(t);  // exact below 2^64: the range test is exact
+                    const long long n = v > 1e18L    ? std::numeric_limits<long long>::max()
+                                        : v < -1e18L ? std::numeric_limits<long long>::min()
+                                                     : static_cast<long long>(v);
+                    if (n < 0 || n > static_cast<long long>(std::numeric_limits<unsigned int>::max()))
+                        detail::requireRange(name, n, 0, std::numeric_limits<unsigned int>::max());  // throws
+                    throughParamSet([&] { (planner.*set)(static_cast<unsigned int>(n)); });
+                },
+                [&planner, get] { return std::to_string((planner.*get)()); });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
+        /// Declares a limit whose "unset" is infinity. OMPL's real-number parameters refuse "inf"
+        /// (an exception, not false), so the text is parsed here with std::strtod, which reads
+        /// "inf" and "infinity", in full; the setter then checks the value's range.
+        template <class Setter, class Getter>
+        void declareLimit(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
+                          const std::string &range)
+        {
+            planner.params().declareParam<std::string>(
+                name,
+                [&planner, name, set](const std::string &text)
+                {
+                    const char *begin = text.c_str();
+                    char *end = nullptr;
+                    const double v = std::strtod(begin, &end);
+                    while (end != nullptr && (*end == ' ' || *end == '\t'))
+                        ++end;
+                    if (end == begin || end == nullptr || *end != '\0')
+                        throw std::invalid_argument("flatlattice: " + name + " must be a number or inf (got '" +
+                                                    text.substr(0, 40) + "')");
+                    throughParamSet([&] { (planner.*set)(v); });
+                },
+                [&planner, get]
+                {
+                    std::ostringstream s;
+                    s.precision(17);
+                    s << (planner.*get)();
+                    return s.str();
+                });
+            planner.params()[name].setRangeSuggestion(range);
+        }
+
+        constexpr std::size_t kMaxHopVoxels = std::size_t{1} << 20;  // the geodesic grid: 5 MB at most
+        /// Relative slack of the input-bound check against the limits.
+        constexpr double kLimitSlack = 1e-12;
+
+        /// The validity of a lower-order state (the prior search of hierarchical mode): the state
+        /// padded with zero derivatives, checked by the original SpaceInformation's checker.
+        class LowerOrderChecker : public ob::StateValidityChecker
+        {
+        public:
+            LowerOrderChecker(const ob::SpaceInformationPtr &lower, ob::SpaceInformationPtr original)
+              : ob::StateValidityChecker(lower), original_(std::move(original))
+            {
+            }
+            bool isValid(const ob::State *state) const override
+            {
+                const FlatState s = readFlatState(si_->getStateSpace().get(), state);
+                ob::ScopedState<> padded(original_);
+                writeFlatState(original_->getStateSpace().get(), s, padded.get());
+                return original_->isValid(padded.get());
+            }
+
+        private:
+            ob::SpaceInformationPtr original_;
+        };
+
+        /// The same, for an original checker that validates whole primitives: primitives of any
+        /// order go to it unchanged.
+        class LowerOrderWholeChecker : public LowerOrderChecker, public PrimitiveValidityChecker
+        {
+        public:
+            LowerOrderWholeChecker(const ob::SpaceInformationPtr &lower, ob::SpaceInformationPtr original,
+                                   const PrimitiveValidityChecker *whole)
+              : LowerOrderChecker(lower, std::move(original)), whole_(whole)
+            {
+            }
+            bool isPrimitiveValid(const Primitive &primitive) const override
+            {
+                return whole_->isPrimitiveValid(primitive);
+            }
+            ShapeToken shapeToken(const Primitive &primitive) const override { return whole_->shapeToken(primitive); }
+            std::optional<bool> isTranslatedValid(ShapeToken token, const Vec3 &start) const override
+            {
+                return whole_->isTranslatedValid(token, start);
+            }
+
+        private:
+            const PrimitiveValidityChecker *whole_;
+        };
+    }  // namespace
+
+    double inputBound(const LatticePlannerSettings &s)
+    {
+        if (s.uMax)
+            return *s.uMax;
+        // The input is the order-th derivative: bounded by its own limit where there is one, and
+        // so that one step of tau along an axis moves the derivative below by at most its limit
+        // (with the input's own limit alone, a jerk of 60 for 0.2 s moves the acceleration by 12,
+        // beyond a limit of 10, and from rest every child breaks it).
+        const auto &limits = s.limits;
+        if (s.order == 1)
+            return limits[1];
+        const double below = limits[s.order - 1] / s.tau;
+        return s.order <= 3 ? std::min(limits[s.order], below) : below;
+    }
+
+    double timeWeight(const LatticePlannerSettings &s)
+    {
+        if (s.rho)
+            return *s.rho;
+        const double u = inputBound(s);
+        return u * u;
+    }
+
+    LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s)
+    {
+        if (s.order < 2)
+            throw ompl::Exception("flatlattice: lowerOrderSettings needs order >= 2 (got " + std::to_string(s.order) +
+                                  ")");
+        LatticePlannerSettings lower = s;
+        lower.order = s.order - 1;
+        lower.hierarchical = lower.order >= 2;  // a chain down to velocity control
+        lower.anytime = false;                  // a prior guides: its first plan is all it needs
+        lower.maxExpansions = static_cast<unsigned int>(
+            std::max(1.0, std::floor(s.hierarchicalShare * static_cast<double>(s.maxExpansions))));
+        lower.rho = timeWeight(s);
+        lower.uMax.reset();
+        lower.uMaxZ.reset();
+        const LatticePlannerSettings unset;
+        lower.thrustMin = unset.thrustMin;
+        lower.thrustMax = unset.thrustMax;
+        lower.tiltMaxDeg = unset.tiltMaxDeg;
+        lower.bodyRateMax = unset.bodyRateMax;
+        return lower;
+    }
+
+    LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
+      : ob::Planner(si, "LatticePlanner")
+      , progress_(std::make_unique<detail::SearchProgress>())
+      , bestCost_(std::numeric_limits<double>::infinity())
+    {
+        specs_.approximateSolutions = true;
+        specs_.optimizingPaths = settings_.anytime;  // (setAnytime keeps it so)
+        specs_.directed = true;
+        specs_.provingSolutionNonExistence = false;
+
+        const ob::StateSpace *space = si->getStateSpace().get();
+        dim_ = flatDimensionOf(space);
+        if (dim_ == 0)
+            throw ompl::Exception(
+                getName(), "needs a FlatStateSpace or a 2-D/3-D RealVectorStateSpace, got '" + space->getName() + "'");
+        if (const auto *flat = dynamic_cast<const FlatStateSpace *>(space))
+        {
+            settings_.order = flat->getOrder();
+            settings_.limits = {0.0, flat->getLimits().velocity, flat->getLimits().acceleration,
+                                flat->getLimits().jerk};
+            settings_.limitNorm = flat->getLimits().norm;
+        }
+
+        declareCount(*this, "order", &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
+        declareChecked<double>(*this, "tau", &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
+        declareChecked<double>(*this, "u_max", &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
+        declareChecked<double>(*this, "u_max_z", &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ,
+                               "0.1:0.1:1000.0");
+        declareCount(*this, "u_samples", &LatticePlanner::setUSamples, &LatticePlanner::getUSamples, "1:10");
+        declareChecked<double>(*this, "rho", &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
+        declareChecked<double>(*this, "epsilon", &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon,
+                               "0.0:0.5:10.0");
+        declareChecked<double>(*this, "v_max", &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
+        declareChecked<double>(*this, "a_max", &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
+        declareChecked<double>(*this, "j_max", &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
+        declareLimit(*this, "thrust_min", &LatticePlanner::setThrustMin, &LatticePlanner::getThrustMin,
+                     "0.0:0.5:100.0");
+        declareLimit(*this, "thrust_max", &LatticePlanner::setThrustMax, &LatticePlanner::getThrustMax,
+                     "0.5:0.5:100.0");
+        declareLimit(*this, "tilt_max", &LatticePlanner::setTiltMax, &LatticePlanner::getTiltMax, "1.0:1.0:180.0");
+        declareLimit(*this, "body_rate_max", &LatticePlanner::setBodyRateMax, &LatticePlanner::getBodyRateMax,
+                     "0.1:0.1:100.0");
+        declareChecked<int>(*this, "limit_norm", &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
+        declareChecked<double>(*this, "goal_velocity_tolerance", &LatticePlanner::setGoalVelocityTolerance,
+                               &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
+        declareChecked<double>(*this, "goal_acceleration_tolerance", &LatticePlanner::setGoalAccelerationTolerance,
+                               &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
+        declareChecked<int>(*this, "goal_position_norm", &LatticePlanner::setGoalPositionNorm,
+                            &LatticePlanner::getGoalPositionNorm, "0,2");
+        declareChecked<bool>(*this, "anytime", &LatticePlanner::setAnytime, &LatticePlanner::isAnytime, "0,1");
+        declareChecked<double>(*this, "anytime_factor", &LatticePlanner::setAnytimeFactor,
+                               &LatticePlanner::getAnytimeFactor, "0.1:0.1:0.9");
+        declareChecked<bool>(*this, "hierarchical", &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
+                             "0,1");
+        declareChecked<double>(*this, "hierarchical_patience", &LatticePlanner::setHierarchicalPatience,
+                               &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
+        declareChecked<double>(*this, "hierarchical_share", &LatticePlanner::setHierarchicalShare,
+                               &LatticePlanner::getHierarchicalShare, "0.01:0.01:1.0");
+        declareChecked<bool>(*this, "geodesic_bound", &LatticePlanner::setGeodesicBound,
+                             &LatticePlanner::isGeodesicBound, "0,1");
+        declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
+                     "1:1000:100000000");
+        declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
+                     "1:1000:1000000000");
+        declareCount(*this, "collision_samples", &LatticePlanner::setCollisionSamples,
+                     &LatticePlanner::getCollisionSamples, "0:1:1000");
+        declareChecked<double>(*this, "path_resolution", &LatticePlanner::setPathResolution,
+                               &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
+
+        const detail::SearchProgress &progress = *progress_;
+        addPlannerProgressProperty("expansions INTEGER", [&progress] { return std::to_string(progress.expansions); });
+        addPlannerProgressProperty("open states INTEGER", [&progress] { return std::to_string(progress.openStates); });
+        addPlannerProgressProperty("states INTEGER", [&progress] { return std::to_string(progress.states); });
+        addPlannerProgressProperty("best cost REAL",
+                                   [this]
+                                   {
+                                       std::ostringstream s;
+                                       s.precision(17);
+                                       s << bestCost_.load();
+                                       return s.str();
+                                   });
+        addPlannerProgressProperty("search exhausted BOOLEAN", [this] { return exhausted_.load() ? "1" : "0"; });
+        addPlannerProgressProperty("pruned beyond limits INTEGER",
+                                   [this] { return std::to_string(prunedBeyondLimits()); });
+        addPlannerProgressProperty("pruned out of bounds INTEGER",
+                                   [this] { return std::to_string(prunedOutOfBounds()); });
+        addPlannerProgressProperty("pruned in collision INTEGER",
+                                   [this] { return std::to_string(prunedInCollision()); });
+        addPlannerProgressProperty("prior expansions INTEGER",
+                                   [this] { return std::to_string(priorExpansions_.load()); });
+    }
+
+    LatticePlanner::~LatticePlanner() = default;
+
+    unsigned long long LatticePlanner::expansions() const
+    {
+        return progress_->expansions;
+    }
+    unsigned long long LatticePlanner::prunedBeyondLimits() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::BeyondLimits)];
+    }
+    unsigned long long LatticePlanner::prunedOutOfBounds() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::OutOfBounds)];
+    }
+    unsigned long long LatticePlanner::prunedInCollision() const
+    {
+        return progress_->pruned[static_cast<std::size_t>(detail::Verdict::Collides)];
+    }
+
+    void LatticePlanner::setSettings(const LatticePlannerSettings &settings)
+    {
+        // every field through its setter: the same checks, the same order of messages
+        setOrder(settings.order);
+        setTau(settings.tau);
+        if (settings.uMax)
+            setUMax(*settings.uMax);
+        if (settings.uMaxZ)
+            setUMaxZ(*settings.uMaxZ);
+        setUSamples(settings.uSamples);
+        if (settings.rho)
+            setRho(*settings.rho);
+        setEpsilon(settings.epsilon);
+        setVMax(settings.limits[1]);
+        setAMax(settings.limits[2]);
+        setJMax(settings.limits[3]);
+        setLimitNorm(settings.limitNorm == LimitNorm::Infinity ? 0 : 2);
+        setThrustMin(settings.thrustMin);
+        setThrustMax(settings.thrustMax);
+        setTiltMax(settings.tiltMaxDeg);
+        setBodyRateMax(settings.bodyRateMax);
+        setGoalVelocityTolerance(settings.goalVelocityTolerance);
+        setGoalAccelerationTolerance(settings.goalAccelerationTolerance);
+        setGoalPositionNorm(settings.goalPerAxis ? 0 : 2);
+        setAnytime(settings.anytime);
+        setAnytimeFactor(settings.anytimeFactor);
+        setHierarchical(settings.hierarchical);
+        setHierarchicalPatience(settings.hierarchicalPatience);
+        setHierarchicalShare(settings.hierarchicalShare);
+        setGeodesicBound(settings.geodesicBound);
+        setMaxExpansions(settings.maxExpansions);
+        setMaxStates(settings.maxStates);
+        setCollisionSamples(settings.collisionSamples);
+        setPathResolution(settings.pathResolution);
+        settings_.uMax = settings.uMax;  // (unset again when unset there)
+        settings_.uMaxZ = settings.uMaxZ;
+        settings_.rho = settings.rho;
+    }
+
+    void LatticePlanner::setOrder(unsigned int order)
+    {
+        checked([&] { return detail::requireRange("order", order, 1, kMaxOrder); });
+        const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
+        const unsigned int spaceOrder = flat != nullptr ? flat->getOrder() : 1;
+        if (order != spaceOrder)
+            checked([&] { detail::fail("order", "the state space's order " + std::to_string(spaceOrder), order); });
+        settings_.order = order;
+    }
+    void LatticePlanner::setTau(double tau)
+    {
+        settings_.tau = checked([&] { return detail::requirePositive("tau", tau); });
+        clear();
+    }
+    void LatticePlanner::setUMax(double uMax)
+    {
+        settings_.uMax = checked([&] { return detail::requirePositive("u_max", uMax); });
+        clear();
+    }
+    double LatticePlanner::getUMax() const
+    {
+        return inputBound(settings_);
+    }
+    void LatticePlanner::setUMaxZ(double uMaxZ)
+    {
+        settings_.uMaxZ = checked([&] { return detail::requirePositive("u_max_z", uMaxZ); });
+        clear();
+    }
+    double LatticePlanner::getUMaxZ() const
+    {
+        return settings_.uMaxZ ? *settings_.uMaxZ : getUMax();
+    }
+    void LatticePlanner::setUSamples(unsigned int n)
+    {
+        settings_.uSamples = checked([&] { return detail::requireRange("u_samples", n, 1, 50); });
+        clear();
+    }
+    void LatticePlanner::setRho(double rho)
+    {
+        settings_.rho = checked([&] { return detail::requireNonNegative("rho", rho); });
+        clear();
+    }
+    void LatticePlanner::setEpsilon(double epsilon)
+    {
+        checked([&] { return detail::requireFinite("epsilon", epsilon); });
+        if (epsilon != 0.0 && epsilon < 1.0)
+            checked([&] { detail::fail("epsilon", ">= 1, or 0 for Dijkstra", epsilon); });
+        settings_.epsilon = epsilon;
+        clear();
+    }
+    void LatticePlanner::setVMax(double v)
+    {
+        settings_.limits[1] = checked([&] { return detail::requirePositive("v_max", v); });
+        clear();
+    }
+    void LatticePlanner::setAMax(double a)
+    {
+        settings_.limits[2] = checked([&] { return detail::requirePositive("a_max", a); });
+        clear();
+    }
+    void LatticePlanner::setJMax(double j)
+    {
+        settings_.limits[3] = checked([&] { return detail::requirePositive("j_max", j); });
+        clear();
+    }
+    void LatticePlanner::setThrustMin(double f)
+    {
+        settings_.thrustMin = checked([&] { return detail::requireNonNegative("thrust_min", f); });
+        clear();
+    }
+    void LatticePlanner::setThrustMax(double f)
+    {
+        if (std::isnan(f) || f <= 0.0)
+            checked([&] { detail::fail("thrust_max", "> 0 (infinity: unset)", f); });
+        settings_.thrustMax = f;
+        clear();
+    }
+    void LatticePlanner::setTiltMax(double degrees)
+    {
+        if (!(degrees > 0.0 && (degrees <= 180.0 || std::isinf(degrees))))
+            checked([&] { detail::fail("tilt_max", "in (0, 180] degrees (infinity: unset)", degrees); });
+        settings_.tiltMaxDeg = degrees;
+        clear();
+    }
+    void LatticePlanner::setBodyRateMax(double rate)
+    {
+        if (std::isnan(rate) || rate <= 0.0)
+            checked([&] { detail::fail("body_rate_max", "> 0 rad/s (infinity: unset)", rate); });
+        settings_.bodyRateMax = rate;
+        clear();
+    }
+    void LatticePlanner::setLimitNorm(int norm)
+    {
+        if (norm != 0 && norm != 2)
+            checked([&] { detail::fail("limit_norm", "0 (per axis) or 2 (Euclidean)", norm); });
+        settings_.limitNorm = norm == 0 ? LimitNorm::Infinity : LimitNorm::Euclidean;
+        clear();
+    }
+    void LatticePlanner::setGoalVelocityTolerance(double tolerance)
+    {
+        if (std::isnan(tolerance) || tolerance < 0.0)
+            checked([&] { detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance); });
+        settings_.goalVelocityTolerance = tolerance;
+        clear();
+    }
+    void LatticePlanner::setGoalAccelerationTolerance(double tolerance)
+    {
+        if (std::isnan(tolerance) || tolerance < 0.0)
+            checked([&] { detail::fail("goal_acceleration_tolerance", ">= 0 (infinite: free)", tolerance); });
+        settings_.goalAccelerationTolerance = tolerance;
+        clear();
+    }
+    void LatticePlanner::setGoalPositionNorm(int norm)
+    {
+        if (norm != 0 && norm != 2)
+            checked([&] { detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm); });
+        settings_.goalPerAxis = norm == 0;
+        clear();
+    }
+    void LatticePlanner::setAnytime(bool on)
+    {
+        settings_.anytime = on;
+        specs_.optimizingPaths = on;
+        clear();
+    }
+    void LatticePlanner::setAnytimeFactor(double factor)
+    {
+        if (!(factor > 0.0 && factor < 1.0))
+            checked([&] { detail::fail("anytime_factor", "in (0, 1) (each round lowers epsilon)", factor); });
+        settings_.anytimeFactor = factor;
+        clear();
+    }
+    void LatticePlanner::setHierarchical(bool on)
+    {
+        settings_.hierarchical = on;
+        clear();
+    }
+    void LatticePlanner::setHierarchicalPatience(double patience)
+    {
+        if (std::isnan(patience) || patience < 0.0)
+            checked([&] { detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience); });
+        settings_.hierarchicalPatience = patience;
+    }
+    void LatticePlanner::setHierarchicalShare(double share)
+    {
+        if (!(share > 0.0 && share <= 1.0))
+            checked([&] { detail::fail("hierarchical_share", "in (0, 1]", share); });
+        settings_.hierarchicalShare = share;
+        clear();
+    }
+    void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
+    {
+        givenPrior_ = std::move(prior);
+        clear();
+    }
+    void LatticePlanner::setGeodesicBound(bool on)
+    {
+        settings_.geodesicBound = on;
+        clear();
+    }
+    void LatticePlanner::setMaxExpansions(unsigned int n)
+    {
+        if (n == 0)
+            checked([&] { detail::fail("max_expansions", ">= 1", n); });
+        settings_.maxExpansions = n;
+    }
+    void LatticePlanner::setMaxStates(unsigned int n)
+    {
+        if (n == 0)
+            checked([&] { detail::fail("max_states", ">= 1", n); });
+        settings_.maxStates = n;
+    }
+    void LatticePlanner::setCollisionSamples(unsigned int n)
+    {
+        settings_.collisionSamples =
+            checked([&] { return detail::requireRange("collision_samples", n, 0, kMaxCollisionSamples); });
+        clear();
+    }
+    void LatticePlanner::setPathResolution(double dt)
+    {
+        checked([&] { return detail::requireNonNegative("path_resolution", dt); });
+        if (dt > 0.0 && dt < kMinPathResolution)
+            checked([&]
+                    { detail::fail("path_resolution", "0 or >= " + std::to_string(kMinPathResolution) + " s", dt); });
+        settings_.pathResolution = dt;
+    }
+
+    struct LatticePlanner::HopCache
+    {
+        Vec3 goal, low, high;
+        double radius;
+        bool perAxis;
+        const PrimitiveValidityChecker *checker;
+        std::unique_ptr<detail::HopField> field;
+    };
+
+    const detail::HopField *LatticePlanner::hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
+                                                        double radius)
+    {
+        const PrimitiveValidityChecker *checker = checks.wholeChecker();
+        const double scale = checker != nullptr ? checker->freeSpaceScale() : 0.0;
+        if (!(scale > 0.0))
+            return nullptr;
+        const Vec3 &low = checks.positionLow(), &high = checks.positionHigh();
+        if (hopCache_ && hopCache_->goal == goal.p() && hopCache_->radius == radius &&
+            hopCache_->perAxis == settings_.goalPerAxis && hopCache_->low == low && hopCache_->high == high &&
+            hopCache_->checker == checker)
+            return hopCache_->field.get();
+        // voxels whose half diagonal is half the scale: a voxel is closed when an obstacle lies
+        // within half the scale of its centre
+        const double res = scale / std::sqrt(static_cast<double>(dim_));
+        auto cache = std::make_shared<HopCache>();
+        cache->goal = goal.p();
+        cache->low = low;
+        cache->high = high;
+        cache->radius = radius;
+        cache->perAxis = settings_.goalPerAxis;
+        cache->checker = checker;
+        cache->field = std::make_unique<detail::HopField>(
+            low, high, dim_, res, [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(),
+            radius, settings_.goalPerAxis, kMaxHopVoxels);
+        OMPL_DEBUG("%s: geodesic bound over %zu voxels of %g m, %zu closed", getName().c_str(), cache->field->voxels(),
+                   cache->field->resolution(), cache->field->closedVoxels());
+        hopCache_ = std::move(cache);
+        return hopCache_->field.get();
+    }
+
+    void LatticePlanner::setup()
+    {
+        ob::Planner::setup();
+        const unsigned int order = settings_.order;
+        const auto &limits = settings_.limits;
+        // An input beyond the limit of the derivative it sets breaks that limit along every
+        // primitive it drives: a lattice of such inputs can only be searched into "exhausted".
+        static const char *const kInputNames[] = {"", "velocity", "acceleration", "jerk"};
+        auto requireWithinLimit = [&](const char *name, double bound)
+        {
+            if (order <= 3 && bound > limits[order] * (1.0 + kLimitSlack))
+                throw ompl::Exception(getName(), std::string(name) + " = " + shortNumber(bound) + " exceeds the " +
+                                                     kInputNames[order] + " limit " + shortNumber(limits[order]) +
+                                                     " (the input of order " + std::to_string(order) +
+                                                     "): every primitive of such an input breaks it; lower " + name +
+                                                     " or raise the limit");
+        };
+        if (!std::isinf(settings_.bodyRateMax) && order < 3)
+            throw ompl::Exception(getName(), "body_rate_max = " + shortNumber(settings_.bodyRateMax) +
+                                                 " needs order >= 3 (got " + std::to_string(order) +
+                                                 "): below jerk control the attitude jumps between primitives");
+        if (settings_.thrustMin > settings_.thrustMax)
+            throw ompl::Exception(getName(), "thrust_min = " + shortNumber(settings_.thrustMin) +
+                                                 " exceeds thrust_max = " + shortNumber(settings_.thrustMax));
+        requireWithinLimit("u_max", getUMax());
+        if (dim_ == 3)
+            requireWithinLimit("u_max_z", getUMaxZ());
+        if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get()))
+        {
+            const double tau = settings_.tau;
+            const double step = csi->getPropagationStepSize();
+            const double steps = std::round(tau / step);
+            if (steps < 1.0 || std::abs(steps * step - tau) > 1e-9 * tau)
+                throw ompl::Exception(getName(), "tau = " + shortNumber(tau) +
+                                                     " s is not a whole multiple of the propagation step size " +
+                                                     shortNumber(step) + " s");
+            // the returned controls are the inputs: a RealVectorControlSpace of the spatial
+            // dimension whose bounds hold them
+            const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
+            if (rv == nullptr || rv->getDimension() != dim_)
+                throw ompl::Exception(getName(), "the control space '" + csi->getControlSpace()->getName() +
+                                                     "' is not a RealVectorControlSpace of dimension " +
+                                                     std::to_string(dim_) + " (the lattice's inputs)");
+            const auto &b = rv->getBounds();
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                const double u = a == 2 ? getUMaxZ() : getUMax();
+                if (b.low[a] > -u || b.high[a] < u)
+                    throw ompl::Exception(getName(), "the control space's bounds [" + shortNumber(b.low[a]) + ", " +
+                                                         shortNumber(b.high[a]) + "] on axis " + std::to_string(a) +
+                                                         " do not hold the lattice's inputs +-" + shortNumber(u) +
+                                                         " (" + (a == 2 ? "u_max_z" : "u_max") + ")");
+            }
+            const unsigned int need = static_cast<unsigned int>(steps);
+            requireLatticePropagator(*csi, need);
+            if (csi->getMaxControlDuration() < need)
+                throw ompl::Exception(getName(), "a primitive of tau = " + shortNumber(tau) + " s takes " +
+                                                     std::to_string(need) +
+                                                     " propagation steps, beyond the SpaceInformation's maximum "
+                                                     "control duration of " +
+                                                     std::to_string(csi->getMaxControlDuration()) + " steps");
+        }
+    }
+
+    void LatticePlanner::requireLatticePropagator(const oc::SpaceInformation &csi, unsigned int steps) const
+    {
+        // The returned controls are checked by PathControl::check() with this propagator, which
+        // must end where the lattice's primitives end: a few propagations from the centre of the
+        // bounds at rest, each axis's extreme input and the diagonal, compared with the primitives.
+        // (setup() has checked the control space: a RealVectorControlSpace of the dimension)
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        const auto &bounds = space->as<ob::RealVectorStateSpace>()->getBounds();
+        FlatState start;
+        for (unsigned int a = 0; a < dim_; ++a)
+            start.p()[a] = 0.5 * (bounds.low[a] + bounds.high[a]);
+        std::vector<Vec3> inputs;
+        const Vec3 bound(getUMax(), getUMax(), getUMaxZ());
+        for (unsigned int a = 0; a < dim_; ++a)
+            for (double sign : {1.0, -1.0})
+            {
+                Vec3 u = Vec3::Zero();
+                u[a] = sign * bound[a];
+                inputs.push_back(u);
+            }
+        Vec3 diagonal = Vec3::Zero();
+        diagonal.head(dim_) = bound.head(dim_);
+        inputs.push_back(diagonal);
+        ob::State *from = csi.allocState(), *to = csi.allocState();
+        oc::Control *control = csi.allocControl();
+        writeFlatState(space, start, from);
+        std::string problem;
+        for (const Vec3 &u : inputs)
+        {
+            double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+            for (unsigned int a = 0; a < dim_; ++a)
+                values[a] = u[a];
+            csi.propagate(from, control, static_cast<int>(steps), to);
+            const FlatState got = readFlatState(space, to);
+            const FlatState want = Primitive(start, u, settings_.tau, settings_.order, dim_).end();
+            for (unsigned int m = 0; m < settings_.order && problem.empty(); ++m)
+                for (unsigned int a = 0; a < dim_ && problem.empty(); ++a)
+                    if (!(std::abs(got.d[m][a] - want.d[m][a]) <= 1e-9 * (1.0 + std::abs(want.d[m][a]))))
+                        problem = "input (" + shortNumber(u[0]) + ", " + shortNumber(u[1]) +
+                                  (dim_ == 3 ? ", " + shortNumber(u[2]) : std::string()) +
+                                  ") held for tau = " + shortNumber(settings_.tau) + " s moves derivative " +
+                                  std::to_string(m) + " of axis " + std::to_string(a) + " to " +
+                                  shortNumber(got.d[m][a]) + " by the propagator and to " + shortNumber(want.d[m][a]) +
+                                  " on the lattice";
+        }
+        csi.freeState(from);
+        csi.freeState(to);
+        csi.freeControl(control);
+        if (!problem.empty())
+            throw ompl::Exception(getName(),
+                                  "the SpaceInformation's state propagator does not integrate the "
+                                  "lattice's primitives (a chain of " +
+                                      std::to_string(settings_.order) + " integrators): " + problem +
+                                      "; use FlatStatePropagator (makeFlatControlSpaceInformation)");
+    }
+
+    void LatticePlanner::clear()
+    {
+        ob::Planner::clear();
+        hopCache_.reset();
+        trajectory_.reset();
+        last_.reset();
+        lastProblem_ = {};
+        solved_ = false;
+        published_ = -1;
+        progress_->reset();
+        exhausted_ = false;
+        bestCost_ = std::numeric_limits<double>::infinity();
+    }
+
+    ob::PlannerStatus LatticePlanner::finish(const detail::LatticeSearch &search, int node, bool exact)
+    {
+        trajectory_ = search.trajectoryTo(node);
+        bestCost_ = search.nodes()[static_cast<std::size_t>(node)].g;
+        ob::PathPtr path;
+        if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
+        {
+            path = std::make_shared<oc::PathControl>(controlPath(search, node, csi));
+        }
+        else
+            path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search.checks()));
+        replaceSolution(path, exact, exact ? 0.0 : search.closestDistance());
+        return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+
+    void LatticePlanner::replaceSolution(const ob::PathPtr &path, bool exact, double difference)
+    {
+        if (added_)
+        {
+            std::vector<ob::PlannerSolution> solutions = pdef_->getSolutions();
+            const auto ours = [&](const ob::PlannerSolution &s) { return s.path_ == added_; };
+            if (std::any_of(solutions.begin(), solutions.end(), ours))
+            {
+                // (no way to remove one: the others go back, in the order they were found)
+                std::sort(solutions.begin(), solutions.end(),
+                          [](const ob::PlannerSolution &a, const ob::PlannerSolution &b)
+                          { return a.index_ < b.index_; });
+                pdef_->clearSolutionPaths();
+                for (const ob::PlannerSolution &s : solutions)
+                    if (!ours(s))
+                        pdef_->addSolutionPath(s);
+            }
+        }
+        pdef_->addSolutionPath(path, !exact, difference, getName());
+        added_ = path;
+    }
+
+    oc::PathControl LatticePlanner::controlPath(const detail::LatticeSearch &search, int node,
+                                                const oc::SpaceInformationPtr &csi) const
+    {
+        // The search's own states, from which each primitive was checked (by the propagator, for
+        // a plain checker): PathControl::check() then propagates from exactly those states.
+        std::vector<int> chain;
+        for (int i = node; i >= 0; i = search.nodes()[static_cast<std::size_t>(i)].parent)
+            chain.push_back(i);
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        oc::PathControl path(csi);
+        ob::State *state = csi->allocState();
+        oc::Control *control = csi->allocControl();
+        double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+        {
+            const auto &n = search.nodes()[static_cast<std::size_t>(*it)];
+            writeFlatState(space, n.s, state);
+            if (n.parent < 0)
+            {
+                path.append(state);
+                continue;
+            }
+            const Vec3 &u = search.inputs()[static_cast<std::size_t>(n.control)];
+            for (unsigned int a = 0; a < dim_; ++a)
+                values[a] = u[a];
+            path.append(state, control, settings_.tau);
+        }
+        csi->freeState(state);
+        csi->freeControl(control);
+        return path;
+    }
+
+    bool LatticePlanner::publish(int node, double epsilon)
+    {
+        // each solution of the anytime search: into the problem definition (which keeps the
+        // cheapest), the progress property, OMPL's intermediate-solution callback
+        const detail::LatticeSearch &search = *last_;
+        finish(search, node, true);
+        published_ = node;
+        const double cost = search.nodes()[static_cast<std::size_t>(node)].g;
+        OMPL_INFORM("%s: anytime solution of cost %g at epsilon %g after %llu expansions", getName().c_str(), cost,
+                    epsilon, expansions());
+        const ob::PathPtr path = pdef_->getSolutionPath();
+        if (const auto &report = pdef_->getIntermediateSolutionCallback())
+        {
+            std::vector<const ob::State *> states;
+            if (auto *geometric = dynamic_cast<ompl::geometric::PathGeometric *>(path.get()))
+                states.assign(geometric->getStates().begin(), geometric->getStates().end());
+            else if (auto *control = dynamic_cast<oc::PathControl *>(path.get()))
+                states.assign(control->getStates().begin(), control->getStates().end());
+            report(this, states, ob::Cost(cost));
+        }
+        // OMPL's convention: an optimizing planner stops once the objective is satisfied (the
+        // objective's cost of a geometric path; a control path's is not measured)
+        if (pdef_->hasOptimizationObjective())
+            if (const auto *geometric = dynamic_cast<const ompl::geometric::PathGeometric *>(path.get()))
+                return pdef_->getOptimizationObjective()->isSatisfied(
+                    geometric->cost(pdef_->getOptimizationObjective()));
+        return false;
+    }
+
+    ompl::geometric::PathGeometric LatticePlanner::denseGeometricPath(const detail::PrimitiveChecks &checks) const
+    {
+        // states every path_resolution seconds, or the collision samples of each primitive, so that
+        // PathGeometric::check() sees the checked states
+        ompl::geometric::PathGeometric geometric(si_);
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        const FlatStateSpace *flat = checks.flatSpace();
+        // the path owns (and frees) the states handed to it: written in place, not cloned, and on a
+        // FlatStateSpace made in one allocation
+        std::vector<ob::State *> &states = geometric.getStates();
+        std::vector<unsigned int> counts;
+        counts.reserve(trajectory_->primitives().size());
+        std::size_t total = 1;
+        for (const Primitive &p : trajectory_->primitives())
+        {
+            counts.push_back(settings_.pathResolution > 0.0
+                                 ? static_cast<unsigned int>(std::ceil(p.duration() / settings_.pathResolution))
+                                 : checks.samplesFor(p));
+            total += counts.back();
+        }
+        if (flat != nullptr)
+            flat->allocStates(total, states);
+        else
+            for (std::size_t i = 0; i < total; ++i)
+                states.push_back(si_->allocState());
+        std::size_t next = 0;
+        auto write = [&](const FlatState &f)
+        {
+            if (flat != nullptr)
+                flat->setFlatState(states[next++], f);
+            else
+                writeFlatState(space, f, states[next++]);
+        };
+        write(trajectory_->start());
+        for (std::size_t k = 0; k < counts.size(); ++k)
+        {
+            const Primitive &p = trajectory_->primitives()[k];
+            for (unsigned int i = 1; i <= counts[k]; ++i)
+                write(p.stateAt(p.duration() * i / counts[k]));
+        }
+        return geometric;
+    }
+
+    std::optional<Trajectory> LatticePlanner::priorFor(const detail::PrimitiveChecks &checks, const FlatState &start,
+                                                       const FlatState &goal, double radius,
+                                                       const ob::PlannerTerminationCondition &ptc)
+    {
+        const unsigned int order = settings_.order;
+        if (givenPrior_ && givenPrior_->dim() != dim_)
+            throw ompl::Exception(getName(), "the prior trajectory's dimension differs from the space's");
+        if (givenPrior_ && order >= 2)
+            return givenPrior_;
+        if (order < 2 || checks.flatSpace() == nullptr || settings_.epsilon == 0.0)
+        {
+            OMPL_WARN(
+                "%s: hierarchical planning needs order >= 2 on a FlatStateSpace and epsilon > 0; planning "
+                "with the plain heuristic",
+                getName().c_str());
+            return std::nullopt;
+        }
+        // the same problem one order lower, through the same obstacles and limits
+        const LatticePlannerSettings lowerSettings = lowerOrderSettings(settings_);
+        const auto &limits = settings_.limits;
+        auto space = std::make_shared<FlatStateSpace>(dim_, order - 1,
+                                                      FlatLimits{limits[1], limits[2], limits[3], settings_.limitNorm});
+        space->setPositionBounds(checks.positionLow(), checks.positionHigh());
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        if (checks.wholeChecker() != nullptr)
+            si->setStateValidityChecker(std::make_shared<LowerOrderWholeChecker>(si, si_, checks.wholeChecker()));
+        else
+            si->setStateValidityChecker(std::make_shared<LowerOrderChecker>(si, si_));
+        si->setStateValidityCheckingResolution(si_->getStateValidityCheckingResolution());
+        si->setup();
+        FlatState s = start, g = goal;
+        for (unsigned int m = order - 1; m < kMaxOrder; ++m)
+            s.d[m] = g.d[m] = Vec3::Zero();
+        LatticePlanner lower(si);
+        lower.setSettings(lowerSettings);
+        lower.setProblemDefinition(makeProblemDefinition(si, s, g, radius));
+        lower.setup();
+        const ob::PlannerStatus status = lower.solve(ptc);
+        priorExpansions_ = lower.expansions() + lower.priorExpansions();
+        if (status != ob::PlannerStatus::EXACT_SOLUTION || !lower.getTrajectory())
+        {
+            // (OMPL 1.5.2's asString() has no text for ABORT: ours, "lattice exhausted", on every version)
+            OMPL_WARN("%s: the order-%u prior found no solution (%s); planning with the plain heuristic",
+                      getName().c_str(), order - 1,
+                      detail::isExhausted(status) ? "lattice exhausted" : status.asString().c_str());
+            return std::nullopt;
+        }
+        OMPL_INFORM("%s: order-%u prior: duration %g s, cost %g, %llu expansions", getName().c_str(), order - 1,
+                    lower.getTrajectory()->duration(), lower.getTrajectory()->cost(getRho()), priorExpansions_.load());
+        return lower.getTrajectory();
+    }
+
+    std::optional<detail::SearchGoal> LatticePlanner::readGoal(bool &valid) const
+    {
+        const ob::Goal *goal = pdef_->getGoal().get();
+        const auto *region = dynamic_cast<const ob::GoalRegion *>(goal);
+        if (region == nullptr)
+        {
+            OMPL_ERROR("%s: unknown goal type (a GoalRegion or GoalState is needed)", getName().c_str());
+            return std::nullopt;
+        }
+        detail::SearchGoal out;
+        out.region = region;
+        valid = true;
+        if (const auto *gs = dynamic_cast<const ob::GoalState *>(goal))
+        {
+            const ob::State *g = gs->getState();
+            out.state = readFlatState(si_->getStateSpace().get(), g);
+            out.hasGoalState = true;
+            out.subclass = typeid(*gs) != typeid(ob::GoalState);
+            out.radius = gs->getThreshold();
+            bool finite = true;
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                finite = finite && out.state.d[m].allFinite();
+            valid = finite && si_->satisfiesBounds(g) && si_->isValid(g);
+        }
+        return out;
+    }
+
+    std::optional<FlatState> LatticePlanner::firstValidStart(const detail::PrimitiveChecks &checks, unsigned int from,
+                                                             unsigned int &index) const
+    {
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        for (unsigned int i = from; i < pdef_->getStartStateCount(); ++i)
+        {
+            const ob::State *s = pdef_->getStartState(i);
+            const FlatState fs = readFlatState(space, s);
+            bool finite = true;
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                finite = finite && fs.d[m].allFinite();
+            if (finite && si_->satisfiesBounds(s) && si_->isValid(s) && checks.startWithinLimits(fs))
+            {
+                index = i;
+                return fs;
+            }
+            OMPL_WARN("%s: skipping a start state that is out of bounds, invalid, not finite or beyond the limits",
+                      getName().c_str());
+        }
+        OMPL_ERROR("%s: no valid start state", getName().c_str());
+        return std::nullopt;
+    }
+
+    bool LatticePlanner::sameProblem() const
+    {
+        // the problem of the last search: the same definition, start state and goal (its state and
+        // threshold unchanged), and no start state added since
+        if (!last_ || lastProblem_.pdef != pdef_.get() || lastProblem_.goal != pdef_->getGoal().get() ||
+            pdef_->getStartStateCount() != lastProblem_.starts)
+            return false;
+        const FlatState start =
+            readFlatState(si_->getStateSpace().get(), pdef_->getStartState(lastProblem_.startIndex));
+        for (unsigned int m = 0; m < settings_.order; ++m)
+            if (start.d[m] != last_->startState().d[m])
+                return false;  // the start states were replaced
+        if (const auto *gs = dynamic_cast<const ob::GoalState *>(pdef_->getGoal().get()))
+        {
+            const FlatState g = readFlatState(si_->getStateSpace().get(), gs->getState());
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                if (g.d[m] != last_->goal().state.d[m])
+                    return false;
+            if (gs->getThreshold() != last_->goal().radius)
+                return false;
+        }
+        return true;
+    }
+
+    std::unique_ptr<detail::LatticeSearch> LatticePlanner::makeSearch(const detail::SearchGoal &goal) const
+    {
+        // the heuristic's duration bound: per-axis speed and acceleration limits that hold along
+        // every primitive (the limits, and the input's bound for the derivative it sets)
+        const unsigned int order = settings_.order;
+        const auto &limits = settings_.limits;
+        const Vec3 inputBound(getUMax(), getUMax(), getUMaxZ());
+        const Vec3 speedBound = order == 1 ? Vec3(inputBound.cwiseMin(limits[1])) : Vec3(Vec3::Constant(limits[1]));
+        const Vec3 accelerationBound =
+            order == 2 ? Vec3(inputBound.cwiseMin(limits[2])) : Vec3(Vec3::Constant(limits[2]));
+        return std::make_unique<detail::LatticeSearch>(
+            settings_, si_, dim_, ControlSet(dim_, getUMax(), settings_.uSamples, getUMaxZ()),
+            Lqmt(order, getRho(), speedBound, accelerationBound), goal, *progress_);
+    }
+
+    ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
+    {
+        checkValidity();
+        if (sameProblem())
+        {
+            if (solved_)
+                return finish(*last_, last_->found(), true);  // the solution already found
+            return report(last_->run(ptc));                   // the search goes on where it stopped
+        }
+        // a new problem: planned from the start states added since the last search, if any, else
+        // from the one it planned from (any start state, for another problem definition)
+        const bool samePdef = last_ && lastProblem_.pdef == pdef_.get();
+        const unsigned int firstStart = !samePdef                                           ? 0
+                                        : pdef_->getStartStateCount() > lastProblem_.starts ? lastProblem_.starts
+                                                                                            : lastProblem_.startIndex;
+        last_.reset();
+        solved_ = false;
+        published_ = -1;
+        exhausted_ = false;
+        progress_->reset();
+        priorExpansions_ = 0;
+        bool goalValid = false;
+        const std::optional<detail::SearchGoal> goal = readGoal(goalValid);
+        if (!goal)
+            return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+        auto search = makeSearch(*goal);
+        unsigned int startIndex = 0;
+        const std::optional<FlatState> start = firstValidStart(search->checks(), firstStart, startIndex);
+        if (!start)
+            return ob::PlannerStatus::INVALID_START;
+        if (!goalValid)
+        {
+            OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
+            return ob::PlannerStatus::INVALID_GOAL;
+        }
+        if (settings_.hierarchical && goal->hasGoalState)
+            search->setPrior(priorFor(search->checks(), *start, goal->state, goal->radius, ptc),
+                             priorExpansions_.load());
+        if (settings_.geodesicBound && settings_.epsilon > 0.0 && goal->hasGoalState)
+            search->setHopField(hopFieldFor(search->checks(), goal->state, goal->radius));
+        if (settings_.anytime)
+            search->setSolutionCallback([this](int node, double epsilon) { return publish(node, epsilon); });
+        search->start(*start);
+        last_ = std::move(search);
+        lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
+        return report(last_->run(ptc));
+    }
+
+    ob::PlannerStatus LatticePlanner::report(detail::SearchOutcome outcome)
+    {
+        using Outcome = detail::SearchOutcome;
+        const detail::LatticeSearch &search = *last_;
+        switch (outcome)
+        {
+            case Outcome::Found:
+                solved_ = true;
+                OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)%s", getName().c_str(),
+                            search.nodes()[static_cast<std::size_t>(search.found())].g, expansions(),
+                            search.nodes().size(), search.proven() ? ", the lattice optimum" : "");
+                if (settings_.anytime && published_ == search.found())
+                    return ob::PlannerStatus::EXACT_SOLUTION;  // (already in the problem definition)
+                return finish(search, search.found(), true);
+            case Outcome::Exhausted:
+                exhausted_ = true;
+                OMPL_WARN(
+                    "%s: no solution on this lattice: the search graph is exhausted after %llu expansions "
+                    "(successors pruned: %llu beyond the limits, %llu outside the bounds, %llu in collision)",
+                    getName().c_str(), expansions(), prunedBeyondLimits(), prunedOutOfBounds(), prunedInCollision());
+                return detail::exhaustedStatus();
+            case Outcome::Full:
+                OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), settings_.maxStates);
+                break;
+            case Outcome::Stopped:
+                break;
+        }
+        if (search.found() >= 0)
+        {
+            // the anytime search stopped between improvements: its best solution stands
+            OMPL_INFORM("%s: stopped after %llu expansions at epsilon %g; best cost %g", getName().c_str(),
+                        expansions(), search.epsilon(), search.nodes()[static_cast<std::size_t>(search.found())].g);
+            return ob::PlannerStatus::EXACT_SOLUTION;
+        }
+        if (search.closest() <= 0)
+            return ob::PlannerStatus::TIMEOUT;
+        OMPL_INFORM("%s: stopped after %llu expansions; approximate solution %g from the goal", getName().c_str(),
+                    expansions(), search.closestDistance());
+        return finish(search, search.closest(), false);
+    }
+
+    void LatticePlanner::getPlannerData(ob::PlannerData &data) const
+    {
+        ob::Planner::getPlannerData(data);
+        if (!last_)
+            return;
+        const auto &states = last_->omplStates();
+        const auto &nodes = last_->nodes();
+        data.addStartVertex(ob::PlannerDataVertex(states[0]));
+        for (std::size_t i = 1; i < nodes.size(); ++i)
+        {
+            const auto &n = nodes[i];
+            if (n.parent < 0)
+                continue;
+            const double cost = last_->inputCost(n.control);
+            data.addEdge(ob::PlannerDataVertex(states[static_cast<std::size_t>(n.parent)]),
+                         ob::PlannerDataVertex(states[i]), ob::PlannerDataEdge(), ob::Cost(cost));
+        }
+    }
+
+    ob::PlannerPtr allocLatticePlanner(const ob::SpaceInformationPtr &si)
+    {
+        return std::make_shared<LatticePlanner>(si);
+    }
+}  // namespace flatlattice

@@ -1,0 +1,788 @@
+#include "planner/LatticeSearch.h"
+
+#include "flatlattice/core/Flatness.h"
+#include "flatlattice/core/FlightLimits.h"
+#include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/ompl/FlatStateSpace.h"
+#include "planner/HopField.h"
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flatlattice::detail
+{
+    namespace ob = ompl::base;
+    namespace oc = ompl::control;
+
+    namespace
+    {
+        /// Relative slack of the limit checks: exact maxima may round one ulp above a limit they meet.
+        constexpr double kLimitSlack = 1e-12;
+        constexpr double kPi = 3.14159265358979323846;
+        /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
+        constexpr double kOnLatticeTolerance = 1e-9;
+        /// Lattice coordinates beyond this magnitude would lose exactness.
+        constexpr long long kMaxCoordinate = 1LL << 52;
+        /// Hierarchical mode with patience: the guided search keeps the prior while it comes closer
+        /// to the goal at least once in this many expansions (or patience x the priors' expansions).
+        constexpr double kMinGuidedExpansions = 1000.0;
+        /// Largest memory of the shape cache; beyond it, children are checked as if uncached.
+        constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
+        /// States the search reserves room for up front (grown as needed): enough for a small query
+        /// such as the corridor's A*, which growing from empty would reallocate repeatedly.
+        constexpr std::size_t kReservedStates = 2048;
+        /// Open-list entries reserved up front (grown as needed), for the same reason.
+        constexpr std::size_t kReservedOpenEntries = 2048;
+        /// Inside an expansion the termination condition is polled before every this many
+        /// successors (and before each expansion): a poll is a call through std::function, too
+        /// costly to make before every successor, and eight successors take a small fraction of a
+        /// millisecond even with 125 inputs (doc/reliability.md measures the latency).
+        constexpr std::size_t kTerminationStride = 8;
+        /// ShapeChild::next before it is looked up.
+        constexpr int kShapeUnknown = -2;
+        /// Slack of the cached bounding box against the position bounds (relative to the position and
+        /// the bound): it covers the rounding of p + (box at p = 0) against the box at p.
+        constexpr double kShapeBoxSlack = 1e-9;
+        /// kBinomial[n][k] = C(n, k) for n <= 4.
+        constexpr long long kBinomial[kMaxOrder + 1][kMaxOrder + 1] = {
+            {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+    }  // namespace
+
+    // ---- PrimitiveChecks -------------------------------------------------------------------
+
+    PrimitiveChecks::PrimitiveChecks(const LatticePlannerSettings &settings, ob::SpaceInformationPtr si,
+                                     unsigned int dim)
+      : settings_(settings)
+      , si_(std::move(si))
+      , dim_(dim)
+      , flatSpace_(dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get()))
+      , whole_(dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get()))
+      , scratch_(si_->allocState())
+    {
+        // Both supported spaces are RealVectorStateSpaces whose first dim values are position.
+        const auto &bounds = si_->getStateSpace()->as<ob::RealVectorStateSpace>()->getBounds();
+        double extent = 0.0;
+        for (unsigned int i = 0; i < dim_; ++i)
+        {
+            low_[i] = bounds.low[i];
+            high_[i] = bounds.high[i];
+            extent += (bounds.high[i] - bounds.low[i]) * (bounds.high[i] - bounds.low[i]);
+        }
+        sampleSpacing_ = si_->getStateValidityCheckingResolution() * std::sqrt(extent);
+        const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get());
+        const auto *cspace =
+            csi != nullptr ? dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get()) : nullptr;
+        if (whole_ == nullptr && cspace != nullptr && cspace->getDimension() == dim_ && settings_.collisionSamples == 0)
+        {
+            control_ = csi;
+            input_ = csi->allocControl();
+            propagated_ = si_->allocState();
+            steps_ =
+                static_cast<unsigned int>(std::max(1.0, std::round(settings_.tau / csi->getPropagationStepSize())));
+        }
+    }
+
+    PrimitiveChecks::~PrimitiveChecks()
+    {
+        si_->freeState(scratch_);
+        if (control_ != nullptr)
+        {
+            control_->freeControl(input_);
+            si_->freeState(propagated_);
+        }
+    }
+
+    ob::State *PrimitiveChecks::scratchFor(const FlatState &s) const
+    {
+        if (flatSpace_ != nullptr)
+            flatSpace_->setFlatState(scratch_, s);
+        else
+            writeFlatState(si_->getStateSpace().get(), s, scratch_);
+        return scratch_;
+    }
+
+    bool PrimitiveChecks::withinLimits(const Primitive &p) const
+    {
+        const auto &limits = settings_.limits;
+        for (unsigned int m = 1; m <= std::min(settings_.order, 3u); ++m)
+            if (p.maxMagnitude(m, settings_.limitNorm) > limits[m] * (1.0 + kLimitSlack))
+                return false;
+        if (!settings_.flightLimited())
+            return true;
+        // derivatives only, like the limits above: the shape cache holds the verdict
+        if ((settings_.thrustMin > 0.0 || !std::isinf(settings_.thrustMax)) &&
+            !withinThrust(p, settings_.thrustMin, settings_.thrustMax))
+            return false;
+        if (!std::isinf(settings_.tiltMaxDeg) && !withinTilt(p, std::min(kPi, settings_.tiltMaxDeg * (kPi / 180.0))))
+            return false;
+        return std::isinf(settings_.bodyRateMax) || withinBodyRate(p, settings_.bodyRateMax);
+    }
+
+    bool PrimitiveChecks::startWithinLimits(const FlatState &s) const
+    {
+        for (unsigned int m = 1; m < settings_.order; ++m)
+        {
+            const double mag =
+                settings_.limitNorm == LimitNorm::Infinity ? s.d[m].cwiseAbs().maxCoeff() : s.d[m].norm();
+            if (mag > settings_.limits[m] * (1.0 + kLimitSlack))
+                return false;
+        }
+        // Thrust and tilt of the start's acceleration, where the state holds one (order >= 3; below
+        // it the first primitive sets the acceleration and its own check covers t = 0). The body
+        // rate needs the jerk of a primitive: the first one's check covers it.
+        if (settings_.order >= 3)
+        {
+            const double f = (s.a() + Vec3(0.0, 0.0, kGravity)).norm();
+            if (f < settings_.thrustMin * (1.0 - kLimitSlack) || f > settings_.thrustMax * (1.0 + kLimitSlack))
+                return false;
+            if (!std::isinf(settings_.tiltMaxDeg) &&
+                Flatness::tilt(s.a()) > settings_.tiltMaxDeg * (kPi / 180.0) * (1.0 + kLimitSlack))
+                return false;
+        }
+        return true;
+    }
+
+    unsigned int PrimitiveChecks::samplesFor(const Primitive &p) const
+    {
+        if (settings_.collisionSamples > 0)
+            return settings_.collisionSamples;
+        const double speed = settings_.order == 1 ? p.input().norm() : p.maxNorm(1);
+        return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
+    }
+
+    Verdict PrimitiveChecks::check(const Primitive &p, bool insideBounds, const FlatState *end) const
+    {
+        // Position bounds exactly: the primitive's bounding box (per-axis extrema).
+        if (!insideBounds)
+        {
+            Vec3 lo, hi;
+            p.range(0, lo, hi);
+            for (unsigned int i = 0; i < dim_; ++i)
+                if (lo[i] < low_[i] || hi[i] > high_[i])
+                    return Verdict::OutOfBounds;
+        }
+        if (whole_ != nullptr)
+            return whole_->isPrimitiveValid(p) ? Verdict::Valid : Verdict::Collides;
+        if (control_ != nullptr)
+        {
+            double *u = input_->as<oc::RealVectorControlSpace::ControlType>()->values;
+            for (unsigned int a = 0; a < dim_; ++a)
+                u[a] = p.input()[a];
+            if (control_->propagateWhileValid(scratchFor(p.start()), input_, steps_, propagated_) != steps_)
+                return Verdict::Collides;
+            // the state the search keeps for the end (it may differ from the propagated one by
+            // rounding), which PathControl::check() also tests
+            return end == nullptr || si_->isValid(scratchFor(*end)) ? Verdict::Valid : Verdict::Collides;
+        }
+        const unsigned int n = samplesFor(p);
+        for (unsigned int i = 1; i <= n; ++i)
+            if (!si_->isValid(scratchFor(p.stateAt(p.duration() * i / n))))
+                return Verdict::Collides;
+        return Verdict::Valid;
+    }
+
+    void SearchProgress::reset()
+    {
+        expansions = 0;
+        openStates = 0;
+        states = 0;
+        for (auto &p : pruned)
+            p = 0;
+    }
+
+    // ---- LatticeSearch ---------------------------------------------------------------------
+
+    LatticeSearch::LatticeSearch(const LatticePlannerSettings &settings, ob::SpaceInformationPtr si, unsigned int dim,
+                                 ControlSet inputs, Lqmt lqmt, SearchGoal goal, SearchProgress &progress)
+      : settings_(settings)
+      , si_(std::move(si))
+      , dim_(dim)
+      , checks_(settings, si_, dim)
+      , U_(std::move(inputs))
+      , lqmt_(std::move(lqmt))
+      , goal_(goal)
+      , progress_(progress)
+      , open_(kReservedOpenEntries)
+      , epsilon_(settings.epsilon)
+      , incumbent_(std::numeric_limits<double>::infinity())
+      , closestDistance_(std::numeric_limits<double>::infinity())
+    {
+    }
+
+    LatticeSearch::~LatticeSearch()
+    {
+        for (ob::State *s : omplStates_)
+            si_->freeState(s);
+    }
+
+    inline int LatticeSearch::find(const LatticeKey &key, std::uint64_t hash) const
+    {
+        return index_.find(hash, [&](int id) { return nodes_[static_cast<std::size_t>(id)].key == key; });
+    }
+
+    inline double LatticeSearch::goalDistance(const FlatState &s) const
+    {
+        if (goal_.hasGoalState)
+        {
+            const Vec3 d = s.p() - goal_.state.p();
+            return settings_.goalPerAxis ? d.cwiseAbs().maxCoeff() : d.norm();
+        }
+        return goal_.region->distanceGoal(checks_.scratchFor(s));
+    }
+
+    inline bool LatticeSearch::isGoal(const FlatState &s) const
+    {
+        if (!goal_.hasGoalState)
+            return goal_.region->isSatisfied(checks_.scratchFor(s));
+        if (goalDistance(s) > goal_.radius)
+            return false;
+        if (settings_.order >= 2 && (s.v() - goal_.state.v()).norm() > settings_.goalVelocityTolerance)
+            return false;
+        if (settings_.order >= 3 && (s.a() - goal_.state.a()).norm() > settings_.goalAccelerationTolerance)
+            return false;
+        // a GoalState subclass (e.g. FlatGoalRegion) has its own test too: both must hold, so the
+        // goal set only shrinks and the heuristic to the ball stays admissible
+        return !goal_.subclass || goal_.region->isSatisfied(checks_.scratchFor(s));
+    }
+
+    inline double LatticeSearch::leastTime(const FlatState &s) const
+    {
+        // rho times this is a lower bound on the plain heuristic, and far cheaper to compute; with
+        // the geodesic bound, also the hop field's path length at the largest speed along a
+        // primitive on any axis (the limits hold to kLimitSlack): either is a least duration
+        const double t = lqmt_.timeToBox(s, goal_.state.p(), goal_.radius, settings_.goalPerAxis ? dim_ : 3);
+        return hops_ != nullptr ? std::max(t, hops_->lowerBound(s.p()) / hopSpeed_) : t;
+    }
+
+    inline double LatticeSearch::plainHeuristic(const FlatState &s, double tMin) const
+    {
+        if (std::isinf(tMin))
+            return tMin;  // no valid path reaches the goal from here (the geodesic bound)
+        const double quick = lqmt_.rho() * tMin;
+        // admissible LQMT bound to the goal ball or box, target derivatives free; never below the
+        // quick bound (the relaxed effort may be negative)
+        if (settings_.goalPerAxis)
+            return std::max(quick, lqmt_.costToBox(s, goal_.state.p(), goal_.radius, dim_, tMin));
+        return std::max(quick, lqmt_.costToBall(s, goal_.state.p(), goal_.radius, tMin));
+    }
+
+    double LatticeSearch::heuristic(const FlatState &s, double t) const
+    {
+        if (!goal_.hasGoalState || epsilon_ == 0.0)
+            return 0.0;
+        if (prior_ && t < prior_->duration())
+        {
+            // RA-L 2018 eq. 23-25: LQMT to the prior's state at t (its continuous derivatives
+            // fixed), plus the prior's remaining time cost
+            return lqmt_.cost(s, prior_->evaluate(t), settings_.order - 2) + lqmt_.rho() * (prior_->duration() - t);
+        }
+        return plainHeuristic(s, leastTime(s));
+    }
+
+    int LatticeSearch::shapeOf(const LatticeKey &key, const FlatState &s)
+    {
+        if (!anchored_)
+            return -1;
+        LatticeKey shapeKey = key;
+        for (unsigned int a = 0; a < 3; ++a)
+            shapeKey[a] = 0;  // the position's coordinates (the step count is 0 when anchored)
+        const auto it = shapes_.find(shapeKey);
+        if (it != shapes_.end())
+            return static_cast<int>(it->second);
+        if ((shapeChildren_.size() + U_.size()) * sizeof(ShapeChild) > kMaxShapeCacheBytes)
+            return -1;
+        FlatState origin = s;
+        origin.p().setZero();
+        const std::size_t first = shapeChildren_.size();
+        for (std::size_t c = 0; c < U_.size(); ++c)
+        {
+            const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_);
+            ShapeChild child{checks_.withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
+            Vec3 lo, hi;
+            q.range(0, lo, hi);
+            for (unsigned int a = 0; a < 3; ++a)
+            {
+                child.lo[a] = static_cast<float>(lo[a]);
+                if (static_cast<double>(child.lo[a]) > lo[a])
+                    child.lo[a] = std::nextafter(child.lo[a], -std::numeric_limits<float>::infinity());
+                child.hi[a] = static_cast<float>(hi[a]);
+                if (static_cast<double>(child.hi[a]) < hi[a])
+                    child.hi[a] = std::nextafter(child.hi[a], std::numeric_limits<float>::infinity());
+            }
+            shapeChildren_.push_back(child);
+        }
+        shapes_.emplace(shapeKey, first);
+        return static_cast<int>(first);
+    }
+
+    inline Verdict LatticeSearch::candidateValid(const Node &parent, int control, bool inside, const FlatState &end)
+    {
+        // through the shape's token, the shape's work is done once per search, not once per candidate
+        const std::size_t c = static_cast<std::size_t>(control);
+        const PrimitiveValidityChecker *whole = checks_.wholeChecker();
+        if (inside && whole != nullptr)
+        {
+            ShapeChild &child = shapeChildren_[static_cast<std::size_t>(parent.shape) + c];
+            if (!child.tokenAsked)
+            {
+                child.tokenAsked = true;
+                child.token = whole->shapeToken(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_));
+            }
+            if (child.token != nullptr)
+                if (const std::optional<bool> answer = whole->isTranslatedValid(child.token, parent.s.p()))
+                    return *answer ? Verdict::Valid : Verdict::Collides;
+        }
+        return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_), inside, &end);
+    }
+
+    inline void LatticeSearch::queue(int id)
+    {
+        auto &n = nodes_[static_cast<std::size_t>(id)];
+        open_.push({n.g + epsilon_ * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
+    }
+
+    inline int LatticeSearch::addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g,
+                                      int parent, int control, double t)
+    {
+        // its heuristic at once, or only the quick bound (see lazy_)
+        const bool quick = lazy_ && !prior_;
+        const double tMin = quick ? leastTime(e) : 0.0;
+        const int id = static_cast<int>(nodes_.size());
+        nodes_.emplace_back(e, key, g, quick ? lqmt_.rho() * tMin : heuristic(e, t), parent, control, t, !quick, tMin);
+        index_.insert(hash, id);
+        return id;
+    }
+
+    void LatticeSearch::start(const FlatState &start)
+    {
+        if (goal_.hasGoalState && hops_ != nullptr)
+            for (unsigned int a = 0; a < dim_; ++a)
+                hopSpeed_ = std::max(hopSpeed_, lqmt_.vMax()[a] * (1.0 + kLimitSlack));
+        const unsigned int order = settings_.order;
+        const double tau = settings_.tau;
+        // Lattice coordinates: derivative m has spacing du tau^{k-m} / (k-m)! per axis.
+        const Vec3 du = U_.step();
+        std::array<Vec3, kMaxOrder> spacing;
+        double fact = 1.0;
+        for (unsigned int m = order; m-- > 0;)
+        {
+            fact *= static_cast<double>(order - m);
+            spacing[m] = du * std::pow(tau, order - m) / fact;
+        }
+        LatticeKey startKey{};
+        for (unsigned int m = 1; m < order; ++m)
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                const double x = start.d[m][a] / spacing[m][a];
+                if (std::abs(x - std::round(x)) > kOnLatticeTolerance * std::max(1.0, std::abs(x)))
+                    anchored_ = false;
+                else
+                    startKey[m * 3 + a] = std::llround(x);
+            }
+        if (!anchored_)
+            startKey.fill(0);
+        // A child's key is the parent's carried forward (I_m -> sum_{j=m}^{k-1} C(k-m, j-m) I_j per
+        // axis, once per expansion) plus an offset of its input alone: z on every derivative, 1 on
+        // the step count when not anchored. The hash's sum is linear, so the offset's share of it
+        // is computed here once per input too.
+        const std::size_t inputs = U_.size();
+        inputCosts_.resize(inputs);
+        for (std::size_t c = 0; c < inputs; ++c)
+            inputCosts_[c] = (U_[c].squaredNorm() + lqmt_.rho()) * tau;  // Primitive::cost, before it is built
+        childOffsets_.assign(inputs, LatticeKey{});
+        childOffsetHashes_.resize(inputs);
+        for (std::size_t c = 0; c < inputs; ++c)
+        {
+            const Eigen::Vector3i &z = U_.gridCoordinates(c);
+            for (unsigned int m = 0; m < order; ++m)
+                for (unsigned int a = 0; a < dim_; ++a)
+                {
+                    childOffsets_[c][m * 3 + a] = z[static_cast<int>(a)];
+                    maxOffset_ = std::max(maxOffset_, std::llabs(z[static_cast<int>(a)]));
+                }
+            childOffsets_[c][kKeySize - 1] = anchored_ ? 0 : 1;
+            childOffsetHashes_[c] = hashDelta(childOffsets_[c].data(), kKeySize);
+        }
+
+        // A* expands each state once only when the heuristic is consistent. The LQMT bounds are
+        // admissible but, each choosing its relaxation per state, not always consistent (on a
+        // per-axis goal of EpsilonOneMatchesDijkstraWithGoalRegions A* that never re-opens returns
+        // 34 against Dijkstra's 33), so at epsilon <= 1 without a prior a cheaper path to an
+        // expanded state re-opens it: the plan is then the lattice optimum. (Inflated or
+        // prior-guided searches claim no optimality: no re-opening. The anytime search re-opens at
+        // every inflation, so that its last round, at epsilon 1, is the optimal search.)
+        reopen_ = (epsilon_ <= 1.0 || settings_.anytime) && !prior_;
+        // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
+        // quick bound, and its heuristic is computed when it first reaches the top (then it is
+        // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
+        // would with the heuristic computed at once, but the states never reached (on the corridor
+        // more than half) cost only the quick bound.
+        lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
+        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
+        // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
+        // state from the cache; its collision check runs when the candidate reaches the top. A
+        // state is expanded through its cheapest candidate that passes, so the expansions are those
+        // of checking every child at once (up to ties), but the children never reached are never
+        // checked (LatticePlanner.ChecksAChildOnlyWhenItReachesTheTop requires fewer than two checks
+        // per expansion; checking each child when made takes about twice as many). A state's g is
+        // that of its best checked path. (Dijkstra reaches nearly every state it makes: there lazy
+        // edges would only queue more and cost more than checking children when made, so they are
+        // off at epsilon 0.)
+        lazyEdges_ = !prior_ && epsilon_ > 0.0;
+
+        nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
+        index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
+        queue(addNode(start, startKey, hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
+        closestDistance_ = goalDistance(start);
+        progress_.states = 1;
+    }
+
+    inline bool LatticeSearch::priorStalled() const
+    {
+        return prior_ && settings_.hierarchicalPatience > 0.0 &&
+               static_cast<double>(expansions_ - closestAt_) >=
+                   std::max(kMinGuidedExpansions,
+                            settings_.hierarchicalPatience * static_cast<double>(priorExpansions_));
+    }
+
+    void LatticeSearch::dropPrior()
+    {
+        OMPL_INFORM(
+            "LatticePlanner: no state closer to the goal in the last %llu expansions guided by the prior: going on "
+            "with the plain heuristic",
+            expansions_ - closestAt_);
+        prior_.reset();
+        open_.clear();
+        for (std::size_t i = 0; i < nodes_.size(); ++i)
+        {
+            auto &n = nodes_[i];
+            if (n.closed)
+                continue;
+            n.h = heuristic(n.s, n.t);
+            n.exact = true;
+            queue(static_cast<int>(i));
+        }
+    }
+
+    inline int LatticeSearch::settle(const Entry &top)
+    {
+        const int current = top.node;
+        auto &node = nodes_[static_cast<std::size_t>(current)];
+        const bool candidate = top.candidate;
+        if (candidate ? top.g >= node.g || (node.closed && !reopen_) : node.closed || top.link != node.version)
+            return -1;  // a path as cheap is checked, the state is expanded, or it was queued again since
+        if (candidate)
+        {
+            // checked first: a candidate that fails costs no heuristic
+            const int parentId = static_cast<int>(top.link);
+            const auto &parent = nodes_[static_cast<std::size_t>(parentId)];
+            if (const Verdict v = candidateValid(parent, top.control, top.inside, node.s); v != Verdict::Valid)
+            {
+                ++pruned_[static_cast<std::size_t>(v)];
+                return -1;
+            }
+            node.g = top.g;
+            node.parent = parentId;
+            node.control = top.control;
+            node.t = parent.t + settings_.tau;
+            node.closed = false;  // (re-opened, when it was expanded: see reopen_)
+            ++node.version;       // its older checked entries are stale
+        }
+        if (!top.exactKey)
+        {
+            if (!node.exact)
+            {
+                node.h = plainHeuristic(node.s, node.tMin);  // (only states made without a prior wait)
+                node.exact = true;
+            }
+            if (node.h > lqmt_.rho() * node.tMin)
+            {
+                queue(current);  // (a candidate that passed is now the node's checked entry)
+                return -1;
+            }
+        }
+        node.closed = true;
+        return current;
+    }
+
+    LatticeSearch::Step LatticeSearch::expand(int current, const ob::PlannerTerminationCondition &ptc)
+    {
+        const unsigned int order = settings_.order;
+        const double tau = settings_.tau;
+        const FlatState s = nodes_[current].s;
+        const LatticeKey key = nodes_[current].key;
+        const double g = nodes_[current].g;
+        // its shape: through the link from its parent's shape once that link is known (a state's
+        // derivatives are its parent's moved by its input), else looked up by key
+        const int parentId = nodes_[current].parent;
+        const int parentShape = parentId >= 0 ? nodes_[static_cast<std::size_t>(parentId)].shape : -1;
+        const std::size_t link = parentShape >= 0 ? static_cast<std::size_t>(parentShape + nodes_[current].control) : 0;
+        int shapeIndex = parentShape >= 0 ? shapeChildren_[link].next : kShapeUnknown;
+        if (shapeIndex == kShapeUnknown)
+        {
+            shapeIndex = shapeOf(key, s);
+            if (parentShape >= 0)
+                shapeChildren_[link].next = shapeIndex;  // (shapeOf may have moved the vector)
+        }
+        nodes_[current].shape = shapeIndex;
+        const ShapeChild *shape = shapeIndex < 0 ? nullptr : &shapeChildren_[static_cast<std::size_t>(shapeIndex)];
+        // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
+        LatticeKey carried{};
+        long long maxCarried = 0;
+        for (unsigned int m = 0; m < order; ++m)
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                long long v = 0;
+                for (unsigned int j = m; j < order; ++j)
+                    v += kBinomial[order - m][j - m] * key[j * 3 + a];
+                carried[m * 3 + a] = v;
+                maxCarried = std::max(maxCarried, std::llabs(v));
+            }
+        carried[kKeySize - 1] = key[kKeySize - 1];
+        const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset_;
+        const std::uint64_t carriedHash = hashSum(carried.data(), kKeySize);
+        // a cached box from here lies within the bounds when it lies within these (the slack
+        // covers the rounding of p + box against the box at p, and of these differences)
+        const Vec3 &low = checks_.positionLow(), &high = checks_.positionHigh();
+        Vec3 boxLow, boxHigh;
+        for (unsigned int a = 0; a < dim_; ++a)
+        {
+            const double scale = 1.0 + std::abs(s.p()[a]);
+            boxLow[a] = low[a] - s.p()[a] + kShapeBoxSlack * (scale + std::abs(low[a]));
+            boxHigh[a] = high[a] - s.p()[a] - kShapeBoxSlack * (scale + std::abs(high[a]));
+        }
+        const std::size_t inputs = U_.size();
+        // The children's look-ups go to random places in the index and in the states: their
+        // memory is asked for first, all of it, so that the loads overlap instead of waiting in
+        // turn (the slots first, then the states the slots name).
+        childHashes_.resize(inputs);
+        for (std::size_t c = 0; c < inputs; ++c)
+        {
+            childHashes_[c] = hashMix(carriedHash + childOffsetHashes_[c]);
+            if (shape == nullptr || shape[c].withinLimits)
+                index_.prefetch(childHashes_[c]);
+        }
+        for (std::size_t c = 0; c < inputs; ++c)
+            if (shape == nullptr || shape[c].withinLimits)
+                if (const int id = index_.firstWithHash(childHashes_[c]); id >= 0)
+                {
+                    const Node &n = nodes_[static_cast<std::size_t>(id)];
+                    __builtin_prefetch(&n.key);
+                    __builtin_prefetch(&n.key[kKeySize - 1]);
+                    __builtin_prefetch(&n.closed);
+                }
+        for (std::size_t c = 0; c < inputs; ++c)
+        {
+            if (c % kTerminationStride == 0 && c > 0 && ptc())
+                return Step::Stopped;
+            if (shape != nullptr && !shape[c].withinLimits)
+            {
+                ++pruned_[static_cast<std::size_t>(Verdict::BeyondLimits)];
+                continue;
+            }
+            LatticeKey next;
+            for (std::size_t i = 0; i < kKeySize; ++i)
+                next[i] = carried[i] + childOffsets_[c][i];
+            if (mayOverflow &&
+                std::any_of(next.begin(), next.end() - 1, [](long long v) { return std::llabs(v) > kMaxCoordinate; }))
+                continue;
+            const std::uint64_t nextHash = childHashes_[c];
+            const int known = find(next, nextHash);
+            const double cost = inputCosts_[c];
+            if (known >= 0 && ((nodes_[known].closed && !reopen_) || nodes_[known].g <= g + cost))
+                continue;
+            bool inside = shape != nullptr;  // the cached box lies within the bounds
+            for (unsigned int a = 0; inside && a < dim_; ++a)
+                inside = static_cast<double>(shape[c].lo[a]) >= boxLow[a] &&
+                         static_cast<double>(shape[c].hi[a]) <= boxHigh[a];
+            if (shape != nullptr && lazyEdges_)
+            {
+                int id = known;
+                if (id < 0)
+                {
+                    if (nodes_.size() >= settings_.maxStates)
+                        return Step::Full;
+                    FlatState e = shape[c].end;
+                    e.p() += s.p();
+                    id = addNode(e, next, nextHash, std::numeric_limits<double>::infinity(), -1, -1,
+                                 nodes_[current].t + tau);
+                }
+                const auto &n = nodes_[static_cast<std::size_t>(id)];
+                open_.push({g + cost + epsilon_ * n.h, g + cost, id, static_cast<int>(c),
+                            static_cast<unsigned int>(current), true, n.exact, inside});
+                continue;
+            }
+            const Primitive p(s, U_[c], tau, order, dim_);
+            if (shape == nullptr && !checks_.withinLimits(p))
+            {
+                ++pruned_[static_cast<std::size_t>(Verdict::BeyondLimits)];
+                continue;
+            }
+            std::optional<FlatState> end;  // (only a propagating check tests it)
+            if (checks_.checksEnds())
+                end = known >= 0 ? nodes_[static_cast<std::size_t>(known)].s : p.end();
+            if (const Verdict v = checks_.check(p, inside, end ? &*end : nullptr); v != Verdict::Valid)
+            {
+                ++pruned_[static_cast<std::size_t>(v)];
+                continue;
+            }
+            if (known >= 0)
+            {
+                auto &n = nodes_[known];
+                n.g = g + cost;
+                n.parent = current;
+                n.control = static_cast<int>(c);
+                n.t = nodes_[current].t + tau;
+                n.closed = false;  // (re-opened, when it was expanded: see reopen_)
+                if (prior_)
+                {
+                    n.h = heuristic(n.s, n.t);  // it depends on the time
+                    n.exact = true;
+                }
+                queue(known);
+            }
+            else
+            {
+                if (nodes_.size() >= settings_.maxStates)
+                    return Step::Full;
+                queue(
+                    addNode(p.end(), next, nextHash, g + cost, current, static_cast<int>(c), nodes_[current].t + tau));
+            }
+        }
+        return Step::Continue;
+    }
+
+    inline void LatticeSearch::publishProgress()
+    {
+        progress_.expansions = expansions_;
+        progress_.openStates = open_.size();
+        progress_.states = nodes_.size();
+        for (std::size_t v = 1; v < pruned_.size(); ++v)
+            progress_.pruned[v] = pruned_[v];
+    }
+
+    LatticeSearch::Outcome LatticeSearch::run(const ob::PlannerTerminationCondition &ptc)
+    {
+        while (!open_.empty())
+        {
+            if (ptc() || expansions_ >= settings_.maxExpansions)
+                return Outcome::Stopped;
+            if (priorStalled())
+            {
+                dropPrior();
+                continue;
+            }
+            const Entry top = open_.top();
+            if (found_ >= 0 && top.f >= incumbent_)
+            {
+                // (anytime) no open entry is below the incumbent at this inflation: the round ends
+                if (epsilon_ <= 1.0)
+                {
+                    proven_ = true;  // nor below it at epsilon 1: the incumbent is the optimum
+                    return Outcome::Found;
+                }
+                lowerEpsilon();
+                continue;
+            }
+            if (std::isinf(top.f))
+            {
+                open_.clear();  // every open state has an infinite bound: none leads to the goal
+                break;
+            }
+            open_.pop();
+            if (found_ >= 0 && !prior_ && top.g + nodes_[static_cast<std::size_t>(top.node)].h >= incumbent_)
+                continue;  // (anytime) a lower bound no cheaper than the incumbent
+            const int current = settle(top);
+            if (current < 0)
+                continue;
+            if (isGoal(nodes_[current].s))
+            {
+                const double g = nodes_[current].g;
+                if (!settings_.anytime)
+                {
+                    found_ = closest_ = current;
+                    closestDistance_ = 0.0;
+                    return Outcome::Found;
+                }
+                if (g < incumbent_)
+                {
+                    incumbent_ = g;
+                    found_ = closest_ = current;
+                    closestDistance_ = 0.0;
+                    if (onSolution_ && onSolution_(current, epsilon_))
+                        return Outcome::Found;
+                }
+                continue;  // a goal state is not expanded
+            }
+            ++expansions_;
+            const double dist = goalDistance(nodes_[current].s);
+            if (dist < closestDistance_)
+            {
+                closestDistance_ = dist;
+                closest_ = current;
+                closestAt_ = expansions_;
+            }
+            const Step step = expand(current, ptc);
+            publishProgress();
+            if (step != Step::Continue)
+            {
+                // expanded again when the search goes on: its children made so far are found by key
+                nodes_[current].closed = false;
+                queue(current);
+                return step == Step::Full ? Outcome::Full : Outcome::Stopped;
+            }
+        }
+        publishProgress();
+        if (found_ >= 0)
+        {
+            proven_ = !prior_;  // (anytime) every cheaper candidate was ruled out
+            return Outcome::Found;
+        }
+        return Outcome::Exhausted;
+    }
+
+    void LatticeSearch::lowerEpsilon()
+    {
+        const double next = 1.0 + (epsilon_ - 1.0) * settings_.anytimeFactor;
+        epsilon_ = next - 1.0 < 0.01 ? 1.0 : next;
+        OMPL_DEBUG("LatticePlanner: anytime search: epsilon %g (best cost %g)", epsilon_, incumbent_);
+        for (Entry &e : open_.drain())
+        {
+            const Node &n = nodes_[static_cast<std::size_t>(e.node)];
+            if (!e.candidate && (n.closed || e.link != n.version))
+                continue;  // stale
+            e.f = e.g + epsilon_ * n.h;
+            e.exactKey = n.exact;
+            open_.push(e);
+        }
+    }
+
+    Trajectory LatticeSearch::trajectoryTo(int node) const
+    {
+        std::vector<int> chain;
+        for (int i = node; nodes_[i].parent >= 0; i = nodes_[i].parent)
+            chain.push_back(i);
+        Trajectory traj(dim_, settings_.order, nodes_[0].s);
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+            traj.append(U_[static_cast<std::size_t>(nodes_[*it].control)], settings_.tau);
+        return traj;
+    }
+
+    const std::vector<ob::State *> &LatticeSearch::omplStates() const
+    {
+        // PlannerData keeps pointers to the states: they live as long as the search.
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        for (std::size_t i = omplStates_.size(); i < nodes_.size(); ++i)
+        {
+            ob::State *s = si_->allocState();
+            writeFlatState(space, nodes_[i].s, s);
+            omplStates_.push_back(s);
+        }
+        return omplStates_;
+    }
+}  // namespace flatlattice::detail

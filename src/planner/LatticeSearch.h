@@ -1,0 +1,345 @@
+/// @file LatticeSearch.h
+/// @brief The A* search over the lattice of motion primitives behind LatticePlanner (internal header).
+#pragma once
+
+#include "core/HashIndex.h"
+#include "flatlattice/core/ControlSet.h"
+#include "flatlattice/core/Lqmt.h"
+#include "flatlattice/core/Primitive.h"
+#include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/core/Trajectory.h"
+#include "flatlattice/planner/LatticePlannerSettings.h"
+#include "planner/OpenList.h"
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalRegion.h>
+#include <ompl/control/SpaceInformation.h>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+namespace flatlattice
+{
+    class FlatStateSpace;
+    class PrimitiveValidityChecker;
+}  // namespace flatlattice
+
+namespace flatlattice::detail
+{
+    class HopField;
+
+    /// Integer lattice coordinates: 4 derivatives x 3 axes, then the step count n.
+    constexpr std::size_t kKeySize = kMaxOrder * 3 + 1;
+    using LatticeKey = std::array<long long, kKeySize>;
+    static_assert(kKeySize <= kHashWeights, "a weight per word of the key");
+
+    /// A primitive's check, and why it fails (the index of the pruned counters).
+    enum class Verdict : unsigned char
+    {
+        Valid,
+        BeyondLimits,
+        OutOfBounds,
+        Collides
+    };
+
+    /// The checks a primitive of the search must pass: the dynamic and flight limits, the position
+    /// bounds and the SpaceInformation's validity checker (whole primitives through
+    /// PrimitiveValidityChecker when it offers that, else sampled states). Not thread-safe: it
+    /// writes a scratch state.
+    class PrimitiveChecks
+    {
+    public:
+        PrimitiveChecks(const LatticePlannerSettings &settings, ompl::base::SpaceInformationPtr si, unsigned int dim);
+        ~PrimitiveChecks();
+        PrimitiveChecks(const PrimitiveChecks &) = delete;
+        PrimitiveChecks &operator=(const PrimitiveChecks &) = delete;
+
+        /// The limits along the primitive (exact extrema; the flight limits when set).
+        bool withinLimits(const Primitive &p) const;
+        /// The limits at a start state (and its thrust and tilt where it holds an acceleration).
+        bool startWithinLimits(const FlatState &s) const;
+        /// Position bounds (exactly, unless `insideBounds` says they are already known to hold),
+        /// then the checker; with the SI's propagator (see control_), also `end`, the state the
+        /// search keeps for the primitive's end, when given.
+        Verdict check(const Primitive &p, bool insideBounds = false, const FlatState *end = nullptr) const;
+        /// True when check() propagates with the SI's propagator and tests the end it is given.
+        bool checksEnds() const { return control_ != nullptr; }
+        /// States checked along p when the checker samples them (end included).
+        unsigned int samplesFor(const Primitive &p) const;
+
+        const PrimitiveValidityChecker *wholeChecker() const { return whole_; }
+        const FlatStateSpace *flatSpace() const { return flatSpace_; }
+        const Vec3 &positionLow() const { return low_; }
+        const Vec3 &positionHigh() const { return high_; }
+        /// s written into the checks' scratch state (valid until the next call).
+        ompl::base::State *scratchFor(const FlatState &s) const;
+
+    private:
+        const LatticePlannerSettings &settings_;
+        ompl::base::SpaceInformationPtr si_;
+        unsigned int dim_;
+        const FlatStateSpace *flatSpace_;
+        const PrimitiveValidityChecker *whole_;
+        double sampleSpacing_;  ///< metres between collision samples
+        Vec3 low_{Vec3::Zero()}, high_{Vec3::Zero()};
+        ompl::base::State *scratch_;
+        /// With a control::SpaceInformation and a plain state checker: the primitive is checked
+        /// by the SI's own propagateWhileValid over tau (as PathControl::check() will), so the
+        /// returned controls pass check() even where the propagator rounds differently.
+        const ompl::control::SpaceInformation *control_ = nullptr;
+        ompl::control::Control *input_ = nullptr;
+        ompl::base::State *propagated_ = nullptr;
+        unsigned int steps_ = 0;
+    };
+
+    /// The goal of a search: a GoalState's ball or box (with velocity and acceleration
+    /// tolerances), or any GoalRegion tested with isSatisfied().
+    struct SearchGoal
+    {
+        const ompl::base::GoalRegion *region = nullptr;
+        bool hasGoalState = false;
+        bool subclass = false;  ///< the GoalState is of a derived type: its isSatisfied() applies too
+        FlatState state;
+        double radius = 0.0;
+    };
+
+    /// How LatticeSearch::run() ends.
+    enum class SearchOutcome : int
+    {
+        Found,      ///< a goal state was reached: found()
+        Exhausted,  ///< no open state leads to the goal: no solution on this lattice
+        Stopped,    ///< the termination condition or max_expansions
+        Full        ///< max_states
+    };
+
+    /// Counters the planner's progress properties read while a search runs.
+    struct SearchProgress
+    {
+        std::atomic<unsigned long long> expansions{0};
+        std::atomic<unsigned long long> openStates{0};
+        std::atomic<unsigned long long> states{0};
+        std::array<std::atomic<unsigned long long>, 4> pruned{};  ///< by Verdict (0 unused)
+        void reset();
+    };
+
+    /// @brief A* with inflation over the primitive lattice (LatticePlanner's search).
+    ///
+    /// start() places the start state; run() searches until a goal state is expanded, the graph
+    /// is exhausted, or the termination condition, max_expansions or max_states stops it. A
+    /// stopped search can run() again and continues where it stopped.
+    class LatticeSearch
+    {
+    public:
+        struct Node
+        {
+            Node(const FlatState &state, const LatticeKey &k, double cost, double heuristic, int from, int input,
+                 double time, bool exactHeuristic, double leastTime)
+              : s(state)
+              , key(k)
+              , g(cost)
+              , h(heuristic)
+              , parent(from)
+              , control(input)
+              , closed(false)
+              , shape(-1)
+              , t(time)
+              , exact(exactHeuristic)
+              , version(0)
+              , tMin(leastTime)
+            {
+            }
+            FlatState s;
+            LatticeKey key;
+            double g;
+            double h;
+            int parent;
+            int control;
+            bool closed;
+            int shape;             // its first child in shapeChildren_ once expanded (-1: none)
+            double t;              // time along the best path found so far (the hierarchical heuristic uses it)
+            bool exact;            // h is the heuristic, not yet only its quick lower bound (see lazy_)
+            unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
+            double tMin;           // the least duration to the goal's box (the lazy heuristic's quick bound / rho)
+        };
+
+        using Outcome = SearchOutcome;
+
+        /// The search's settings, checks, goal and progress counters must outlive it.
+        LatticeSearch(const LatticePlannerSettings &settings, ompl::base::SpaceInformationPtr si, unsigned int dim,
+                      ControlSet inputs, Lqmt lqmt, SearchGoal goal, SearchProgress &progress);
+        ~LatticeSearch();
+        LatticeSearch(const LatticeSearch &) = delete;
+        LatticeSearch &operator=(const LatticeSearch &) = delete;
+
+        /// Guide the search with a lower-order plan (RA-L 2018, section V) that took `expansions`
+        /// to find (the measure of hierarchical_patience); before start().
+        void setPrior(std::optional<Trajectory> prior, unsigned long long expansions)
+        {
+            prior_ = std::move(prior);
+            priorExpansions_ = expansions;
+        }
+        /// The geodesic bound's grid (null: none); before start().
+        void setHopField(const HopField *hops) { hops_ = hops; }
+        /// Called with each solution of the anytime search (the goal node and the inflation it was
+        /// found at); returning true ends the search there (found).
+        void setSolutionCallback(std::function<bool(int, double)> onSolution) { onSolution_ = std::move(onSolution); }
+        /// Places the start state (once).
+        void start(const FlatState &s);
+        /// Searches on (see the class); expansions count across calls.
+        Outcome run(const ompl::base::PlannerTerminationCondition &ptc);
+
+        const PrimitiveChecks &checks() const { return checks_; }
+        const ControlSet &inputs() const { return U_; }
+        /// (|u|^2 + rho) tau of input c (Primitive::cost, without the primitive).
+        double inputCost(int c) const { return inputCosts_[static_cast<std::size_t>(c)]; }
+        const std::vector<Node> &nodes() const { return nodes_; }
+        const FlatState &startState() const { return nodes_.front().s; }
+        const SearchGoal &goal() const { return goal_; }
+        bool hasPrior() const { return prior_.has_value(); }
+        /// The goal state reached (-1: none yet); with `anytime`, the cheapest one so far.
+        int found() const { return found_; }
+        /// The inflation the search runs at now (the anytime search lowers it).
+        double epsilon() const { return epsilon_; }
+        /// True when the solution found is the lattice optimum (the anytime search at epsilon 1
+        /// ran out of cheaper candidates).
+        bool proven() const { return proven_; }
+        /// The expanded state closest to the goal, and its distance (0 once one is reached).
+        int closest() const { return closest_; }
+        double closestDistance() const { return closestDistance_; }
+        unsigned long long expansions() const { return expansions_; }
+        /// The path of primitives from the start to a node.
+        Trajectory trajectoryTo(int node) const;
+        /// The nodes as OMPL states (made on first use, owned by the search), for getPlannerData().
+        const std::vector<ompl::base::State *> &omplStates() const;
+
+    private:
+        /// What a child primitive's validity owes to the parent's derivatives and the input alone.
+        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
+        /// children of every state with the same coordinates share these (the limits and the shape
+        /// of the bounding box) whatever its position: computed once, looked up per expansion.
+        struct ShapeChild
+        {
+            bool withinLimits;
+            std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
+            FlatState end;                ///< the end state from position 0
+            /// the checker's shapeToken(), asked for when the child is first checked
+            ShapeToken token = nullptr;
+            bool tokenAsked = false;
+            /// the shape of the child's own children (its derivatives' key), once looked up: -2 not
+            /// yet, -1 none (the cache is full)
+            int next = -2;
+        };
+        struct KeyHash
+        {
+            std::size_t operator()(const LatticeKey &k) const
+            {
+                return static_cast<std::size_t>(hashWords(k.data(), k.size()));
+            }
+        };
+        /// An open-list entry: a checked state, or an unchecked candidate edge (parent, input, g).
+        struct Entry
+        {
+            double f;
+            double g;  // the candidate's cost to come
+            int node;
+            int control;
+            /// an unchecked candidate's parent, or a checked entry's version of the node when queued
+            unsigned int link;
+            bool candidate;
+            bool exactKey;  // f holds the heuristic, not only its quick bound
+            bool inside;    // the candidate's cached box lies within the position bounds
+        };
+        struct EntryLess
+        {
+            bool operator()(const Entry &a, const Entry &b) const
+            {
+                return a.f < b.f || (a.f == b.f && a.node < b.node);
+            }
+        };
+        enum class Step
+        {
+            Continue,
+            Stopped,
+            Full
+        };
+
+        int find(const LatticeKey &key, std::uint64_t hash) const;
+        double goalDistance(const FlatState &s) const;
+        bool isGoal(const FlatState &s) const;
+        /// The least duration to the goal's box from s (and the geodesic bound's, when set).
+        double leastTime(const FlatState &s) const;
+        /// The plain heuristic, given the least duration to the box of s.
+        double plainHeuristic(const FlatState &s, double tMin) const;
+        /// The heuristic at s reached at time t (the prior's, while there is one).
+        double heuristic(const FlatState &s, double t) const;
+        /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
+        int shapeOf(const LatticeKey &key, const FlatState &s);
+        /// A candidate's check: translated through its shape's token when the checker has one.
+        Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);
+        void queue(int id);
+        int addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g, int parent, int control,
+                    double t);
+        /// True when the prior-guided search has come no closer to the goal for too long.
+        bool priorStalled() const;
+        /// Drops the prior: every open state re-queued under the plain heuristic.
+        void dropPrior();
+        /// The state an entry leaves the open list for, checked and closed, or -1 when the entry is
+        /// stale, its candidate fails, or it was queued again under its full heuristic.
+        int settle(const Entry &top);
+        /// Generates and queues the successors of an expanded state.
+        Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        void publishProgress();
+        /// The anytime search's next round: epsilon lowered, every open entry re-keyed.
+        void lowerEpsilon();
+
+        const LatticePlannerSettings &settings_;
+        ompl::base::SpaceInformationPtr si_;
+        unsigned int dim_;
+        PrimitiveChecks checks_;
+        ControlSet U_;
+        Lqmt lqmt_;
+        SearchGoal goal_;
+        SearchProgress &progress_;
+        std::optional<Trajectory> prior_;
+        unsigned long long priorExpansions_ = 0;
+        const HopField *hops_ = nullptr;
+        double hopSpeed_ = 0.0;
+
+        std::vector<Node> nodes_;
+        /// The nodes by key: open addressing over node ids, the keys kept once, in the nodes (a
+        /// std::unordered_map would allocate a node per state and copy its 13-word key into it).
+        HashIndex index_;
+        bool anchored_ = true;  // start on the lattice: key without the step count
+        std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child
+        std::vector<ShapeChild> shapeChildren_;                        ///< |U| per shape, in the order of U
+        OpenList<Entry, EntryLess> open_;
+        // per input, fixed at start()
+        std::vector<double> inputCosts_;
+        std::vector<LatticeKey> childOffsets_;
+        std::vector<std::uint64_t> childOffsetHashes_;
+        std::vector<std::uint64_t> childHashes_;  ///< expand()'s scratch: the children's hashes
+        long long maxOffset_ = 0;
+        bool reopen_ = false;
+        bool lazy_ = false;
+        bool lazyEdges_ = false;
+
+        double epsilon_;    ///< the current inflation
+        double incumbent_;  ///< the anytime search's best solution cost
+        bool proven_ = false;
+        std::function<bool(int, double)> onSolution_;
+        int found_ = -1;
+        int closest_ = 0;
+        double closestDistance_;
+        unsigned long long expansions_ = 0;
+        unsigned long long closestAt_ = 0;            // the expansion that found the state closest to the goal
+        std::array<unsigned long long, 4> pruned_{};  ///< successors pruned, by Verdict
+        mutable std::vector<ompl::base::State *> omplStates_;
+    };
+}  // namespace flatlattice::detail

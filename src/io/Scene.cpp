@@ -198,129 +198,167 @@ namespace flatlattice
             return YAML::Dump(n);
         }
 
+        /// Where an obstacle's reader puts what it reads: the scene (its entries, the points and
+        /// triangles drawn, the obstacle group, a 2-D grid) and the FCL set of its shapes.
+        struct ObstacleSink
+        {
+            Scene &scene;
+            FclObstacles &fcl;
+        };
+
+        /// One kind of obstacle of a scene's `obstacles` list: the key that names it, the other keys
+        /// its entry may hold, and its reader (`node` is the kind's value, `entry` is filled).
+        struct ObstacleKind
+        {
+            const char *key;
+            std::initializer_list<const char *> extraKeys;
+            void (*read)(const Reader &r, const YAML::Node &entryNode, const YAML::Node &node, const std::string &what,
+                         ObstacleSink &sink, SceneObstacle &entry);
+        };
+
+        void readPointCloudObstacle(const Reader &r, const YAML::Node &, const YAML::Node &node,
+                                    const std::string &what, ObstacleSink &sink, SceneObstacle &entry)
+        {
+            entry.file = r.file(node, what + " point_cloud");
+            auto pts = readPointCloud(entry.file);
+            sink.scene.cloudPoints.insert(sink.scene.cloudPoints.end(), pts.begin(), pts.end());
+            sink.scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
+        }
+
+        void readMeshObstacle(const Reader &r, const YAML::Node &o, const YAML::Node &node, const std::string &what,
+                              ObstacleSink &sink, SceneObstacle &entry)
+        {
+            entry.file = r.file(node, what + " mesh");
+            ModelPlacement placement;
+            if (o["scale"])
+                placement.scale = r.positive(o["scale"], what + " scale");
+            if (o["translation"])
+                placement.translation = r.vector(o["translation"], what + " translation", 3);
+            if (o["rotation"])
+                placement.rotation =
+                    rotationFromDegrees(r.vector(o["rotation"], what + " rotation (roll, pitch, yaw in degrees)", 3));
+            const TriangleMesh mesh = loadTriangleMesh(entry.file, placement);
+            for (const auto &t : mesh.triangles)
+                for (unsigned int v : t)
+                    sink.scene.meshTriangles.push_back(mesh.vertices[v]);
+            sink.fcl.addMesh(mesh);
+        }
+
+        void readOctomapObstacle(const Reader &r, const YAML::Node &, const YAML::Node &node, const std::string &what,
+                                 ObstacleSink &sink, SceneObstacle &entry)
+        {
+            entry.file = r.file(node, what + " octomap");
+            sink.fcl.addOctomapFile(entry.file);
+        }
+
+        void readOccupancyMapObstacle(const Reader &r, const YAML::Node &o, const YAML::Node &node,
+                                      const std::string &what, ObstacleSink &sink, SceneObstacle &entry)
+        {
+            Scene &scene = sink.scene;
+            entry.file = r.file(node, what + " occupancy_map");
+            auto grid = std::make_shared<OccupancyGrid>(OccupancyGrid::load(entry.file));
+            if (grid->dim() != scene.dim)
+                r.fail(o, what + ": the occupancy map is " + std::to_string(grid->dim()) + "-D, the scene " +
+                              std::to_string(scene.dim) + "-D");
+            if (scene.dim == 3)
+            {
+                // the body against the occupied cells (an OctoMap of exact boxes)
+                sink.fcl.addOccupancyGrid(*grid);
+                for (int z = 0; z < grid->cells().z(); ++z)
+                    for (int y = 0; y < grid->cells().y(); ++y)
+                        for (int x = 0; x < grid->cells().x(); ++x)
+                        {
+                            const Vec3 c = grid->origin() + (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
+                            if (grid->blocked(c))
+                                scene.cloudPoints.push_back(c);  // drawn as points
+                        }
+            }
+            else
+            {
+                if (scene.grid)
+                    r.fail(o, what + ": a scene holds at most one occupancy map");
+                scene.grid = grid;
+            }
+        }
+
+        void readBoxObstacle(const Reader &r, const YAML::Node &, const YAML::Node &b, const std::string &what,
+                             ObstacleSink &sink, SceneObstacle &entry)
+        {
+            r.requireMap(b, what + " box", {"center", "size"});
+            entry.center = r.vector(r.required(b, "center", what + " box"), what + " box center", 3);
+            entry.size = r.vector(r.required(b, "size", what + " box"), what + " box size", 3);
+            for (int a = 0; a < 3; ++a)
+                if (entry.size[a] <= 0.0)
+                    r.fail(b["size"], what + " box size must be > 0 in every axis");
+            sink.fcl.addBox(entry.center, entry.size);
+        }
+
+        void readCylinderObstacle(const Reader &r, const YAML::Node &, const YAML::Node &c, const std::string &what,
+                                  ObstacleSink &sink, SceneObstacle &entry)
+        {
+            r.requireMap(c, what + " cylinder", {"center", "radius", "height"});
+            entry.center = r.vector(r.required(c, "center", what + " cylinder"), what + " cylinder center", 3);
+            const double radius = r.positive(r.required(c, "radius", what + " cylinder"), what + " cylinder radius");
+            const double height = r.positive(r.required(c, "height", what + " cylinder"), what + " cylinder height");
+            entry.size = Vec3(2 * radius, 2 * radius, height);
+            sink.fcl.addCylinder(entry.center, radius, height);
+        }
+
+        void readSphereObstacle(const Reader &r, const YAML::Node &, const YAML::Node &s, const std::string &what,
+                                ObstacleSink &sink, SceneObstacle &entry)
+        {
+            r.requireMap(s, what + " sphere", {"center", "radius"});
+            entry.center = r.vector(r.required(s, "center", what + " sphere"), what + " sphere center", 3);
+            const double radius = r.positive(r.required(s, "radius", what + " sphere"), what + " sphere radius");
+            entry.size = Vec3::Constant(2 * radius);
+            sink.fcl.addSphere(entry.center, radius);
+        }
+
+        /// The obstacle kinds a scene names, in the order an entry's keys are matched: a new kind is
+        /// one row here and its reader above.
+        const ObstacleKind kObstacleKinds[] = {
+            {"point_cloud", {}, readPointCloudObstacle},
+            {"mesh", {"scale", "translation", "rotation"}, readMeshObstacle},
+            {"octomap", {}, readOctomapObstacle},
+            {"occupancy_map", {}, readOccupancyMapObstacle},
+            {"box", {}, readBoxObstacle},
+            {"cylinder", {}, readCylinderObstacle},
+            {"sphere", {}, readSphereObstacle},
+        };
+
         void readObstacles(const Reader &r, const YAML::Node &list, Scene &scene, FclObstacles &fcl)
         {
             if (!list.IsSequence())
                 r.fail(list, "'obstacles' must be a list");
-            const unsigned int d = scene.dim;
+            ObstacleSink sink{scene, fcl};
             for (std::size_t i = 0; i < list.size(); ++i)
             {
                 const YAML::Node o = list[i];
                 const std::string what = "obstacle " + std::to_string(i + 1);
                 if (!o.IsMap())
                     r.fail(o, what + " must be a map");
+                const ObstacleKind *kind = nullptr;
+                for (const ObstacleKind &k : kObstacleKinds)
+                    if (o[k.key])
+                    {
+                        kind = &k;
+                        break;
+                    }
+                if (kind == nullptr)
+                {
+                    std::string names;
+                    for (const ObstacleKind &k : kObstacleKinds)
+                        names += (names.empty() ? "" : ", ") + std::string(k.key);
+                    r.fail(o, what + " must be one of " + names);
+                }
+                std::set<std::string> allowed{kind->key};
+                allowed.insert(kind->extraKeys.begin(), kind->extraKeys.end());
+                r.requireMap(o, what, allowed);
                 SceneObstacle entry;
+                entry.kind = kind->key;
                 try
                 {
-                    if (o["point_cloud"])
-                    {
-                        r.requireMap(o, what, {"point_cloud"});
-                        entry.kind = "point_cloud";
-                        entry.file = r.file(o["point_cloud"], what + " point_cloud");
-                        auto pts = readPointCloud(entry.file);
-                        scene.cloudPoints.insert(scene.cloudPoints.end(), pts.begin(), pts.end());
-                        scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
-                    }
-                    else if (o["mesh"])
-                    {
-                        r.requireMap(o, what, {"mesh", "scale", "translation", "rotation"});
-                        entry.kind = "mesh";
-                        entry.file = r.file(o["mesh"], what + " mesh");
-                        ModelPlacement placement;
-                        if (o["scale"])
-                            placement.scale = r.positive(o["scale"], what + " scale");
-                        if (o["translation"])
-                            placement.translation = r.vector(o["translation"], what + " translation", 3);
-                        if (o["rotation"])
-                            placement.rotation = rotationFromDegrees(
-                                r.vector(o["rotation"], what + " rotation (roll, pitch, yaw in degrees)", 3));
-                        const TriangleMesh mesh = loadTriangleMesh(entry.file, placement);
-                        for (const auto &t : mesh.triangles)
-                            for (unsigned int v : t)
-                                scene.meshTriangles.push_back(mesh.vertices[v]);
-                        fcl.addMesh(mesh);
-                    }
-                    else if (o["octomap"])
-                    {
-                        r.requireMap(o, what, {"octomap"});
-                        entry.kind = "octomap";
-                        entry.file = r.file(o["octomap"], what + " octomap");
-                        fcl.addOctomapFile(entry.file);
-                    }
-                    else if (o["occupancy_map"])
-                    {
-                        r.requireMap(o, what, {"occupancy_map"});
-                        entry.kind = "occupancy_map";
-                        entry.file = r.file(o["occupancy_map"], what + " occupancy_map");
-                        auto grid = std::make_shared<OccupancyGrid>(OccupancyGrid::load(entry.file));
-                        if (grid->dim() != d)
-                            r.fail(o, what + ": the occupancy map is " + std::to_string(grid->dim()) +
-                                          "-D, the scene " + std::to_string(d) + "-D");
-                        if (d == 3)
-                        {
-                            // the body against the occupied cells (an OctoMap of exact boxes)
-                            fcl.addOccupancyGrid(*grid);
-                            for (int z = 0; z < grid->cells().z(); ++z)
-                                for (int y = 0; y < grid->cells().y(); ++y)
-                                    for (int x = 0; x < grid->cells().x(); ++x)
-                                    {
-                                        const Vec3 c = grid->origin() +
-                                                       (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
-                                        if (grid->blocked(c))
-                                            scene.cloudPoints.push_back(c);  // drawn as points
-                                    }
-                        }
-                        else
-                        {
-                            if (scene.grid)
-                                r.fail(o, what + ": a scene holds at most one occupancy map");
-                            scene.grid = grid;
-                        }
-                    }
-                    else if (o["box"])
-                    {
-                        r.requireMap(o, what, {"box"});
-                        const YAML::Node b = o["box"];
-                        r.requireMap(b, what + " box", {"center", "size"});
-                        entry.kind = "box";
-                        entry.center = r.vector(r.required(b, "center", what + " box"), what + " box center", 3);
-                        entry.size = r.vector(r.required(b, "size", what + " box"), what + " box size", 3);
-                        for (int a = 0; a < 3; ++a)
-                            if (entry.size[a] <= 0.0)
-                                r.fail(b["size"], what + " box size must be > 0 in every axis");
-                        fcl.addBox(entry.center, entry.size);
-                    }
-                    else if (o["cylinder"])
-                    {
-                        r.requireMap(o, what, {"cylinder"});
-                        const YAML::Node c = o["cylinder"];
-                        r.requireMap(c, what + " cylinder", {"center", "radius", "height"});
-                        entry.kind = "cylinder";
-                        entry.center =
-                            r.vector(r.required(c, "center", what + " cylinder"), what + " cylinder center", 3);
-                        const double radius =
-                            r.positive(r.required(c, "radius", what + " cylinder"), what + " cylinder radius");
-                        const double height =
-                            r.positive(r.required(c, "height", what + " cylinder"), what + " cylinder height");
-                        entry.size = Vec3(2 * radius, 2 * radius, height);
-                        fcl.addCylinder(entry.center, radius, height);
-                    }
-                    else if (o["sphere"])
-                    {
-                        r.requireMap(o, what, {"sphere"});
-                        const YAML::Node s = o["sphere"];
-                        r.requireMap(s, what + " sphere", {"center", "radius"});
-                        entry.kind = "sphere";
-                        entry.center = r.vector(r.required(s, "center", what + " sphere"), what + " sphere center", 3);
-                        const double radius =
-                            r.positive(r.required(s, "radius", what + " sphere"), what + " sphere radius");
-                        entry.size = Vec3::Constant(2 * radius);
-                        fcl.addSphere(entry.center, radius);
-                    }
-                    else
-                        r.fail(o, what +
-                                      " must be one of point_cloud, mesh, octomap, occupancy_map, box, cylinder, "
-                                      "sphere");
+                    kind->read(r, o, o[kind->key], what, sink, entry);
                 }
                 catch (const SceneError &)
                 {
@@ -457,99 +495,105 @@ namespace flatlattice
         return EllipsoidBody(bodyRadius, bodyHalfHeight);
     }
 
-    Scene Scene::load(const std::string &path)
+    namespace
     {
-        const Reader r(path);
-        std::string text;
-        try
+        /// The scene file's YAML, refused when unreadable, too large, malformed or empty.
+        YAML::Node parseScene(const Reader &r)
         {
-            text = detail::readWholeFile(path);
-        }
-        catch (const std::runtime_error &e)
-        {
-            r.fail(e.what());
-        }
-        if (text.size() > kMaxSceneBytes)
-            r.fail("is " + std::to_string(text.size()) + " bytes; a scene file holds at most " +
-                   std::to_string(kMaxSceneBytes) + " (large data belongs in the files it names)");
-        YAML::Node root;
-        try
-        {
-            root = YAML::Load(text);
-        }
-        catch (const YAML::DeepRecursion &e)
-        {
-            // yaml-cpp bounds its recursion, but its message for it says "bad file"
-            r.fail("nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
-                   ")");
-        }
-        catch (const YAML::ParserException &e)
-        {
-            r.fail("malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
-                   std::to_string(e.mark.column + 1) + ": " + e.msg);
-        }
-        catch (const YAML::Exception &e)
-        {
-            r.fail(std::string("cannot be read: ") + e.what());
-        }
-        if (!root || root.IsNull())
-            r.fail("is empty");
-        r.requireMap(root, "the scene",
-                     {"bounds", "ompl_app", "obstacles", "body", "limits", "start", "goal", "planner"});
-
-        Scene scene;
-        scene.path = path;
-        scene.obstacles = std::make_shared<ObstacleGroup>();
-        try
-        {
-            // An OMPL.app problem gives the environment mesh, the start, the goal and the volume.
-            std::optional<OmplAppProblem> app;
-            auto fcl = std::make_shared<FclObstacles>();
-            if (root["ompl_app"])
+            std::string text;
+            try
             {
-                const YAML::Node a = root["ompl_app"];
-                r.requireMap(a, "ompl_app", {"problem", "scale"});
-                const double scale = a["scale"] ? r.positive(a["scale"], "ompl_app scale") : 1.0;
-                try
+                text = detail::readWholeFile(r.path());
+            }
+            catch (const std::runtime_error &e)
+            {
+                r.fail(e.what());
+            }
+            if (text.size() > kMaxSceneBytes)
+                r.fail("is " + std::to_string(text.size()) + " bytes; a scene file holds at most " +
+                       std::to_string(kMaxSceneBytes) + " (large data belongs in the files it names)");
+            YAML::Node root;
+            try
+            {
+                root = YAML::Load(text);
+            }
+            catch (const YAML::DeepRecursion &e)
+            {
+                // yaml-cpp bounds its recursion, but its message for it says "bad file"
+                r.fail("nests collections deeper than the YAML reader allows (line " + std::to_string(e.mark.line + 1) +
+                       ")");
+            }
+            catch (const YAML::ParserException &e)
+            {
+                r.fail("malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                       std::to_string(e.mark.column + 1) + ": " + e.msg);
+            }
+            catch (const YAML::Exception &e)
+            {
+                r.fail(std::string("cannot be read: ") + e.what());
+            }
+            if (!root || root.IsNull())
+                r.fail("is empty");
+            r.requireMap(root, "the scene",
+                         {"bounds", "ompl_app", "obstacles", "body", "limits", "start", "goal", "planner"});
+            return root;
+        }
+
+        /// `ompl_app`: an OMPL.app problem gives the environment mesh (added to `fcl`), the start,
+        /// the goal and the volume.
+        std::optional<OmplAppProblem> readOmplApp(const Reader &r, const YAML::Node &root, Scene &scene,
+                                                  FclObstacles &fcl)
+        {
+            if (!root["ompl_app"])
+                return std::nullopt;
+            std::optional<OmplAppProblem> app;
+            const YAML::Node a = root["ompl_app"];
+            r.requireMap(a, "ompl_app", {"problem", "scale"});
+            const double scale = a["scale"] ? r.positive(a["scale"], "ompl_app scale") : 1.0;
+            try
+            {
+                app = readOmplAppProblem(r.file(r.required(a, "problem", "ompl_app"), "ompl_app problem"), scale);
+            }
+            catch (const SceneError &e)
+            {
+                if (std::string(e.what()).find(r.path()) != std::string::npos)
+                    throw;
+                r.fail(a, std::string("ompl_app: ") + e.what());
+            }
+            SceneObstacle entry;
+            entry.kind = "mesh";
+            entry.file = app->world;
+            ModelPlacement placement;
+            placement.scale = scale;
+            try
+            {
+                const TriangleMesh mesh = loadTriangleMesh(app->world, placement);
+                for (const auto &t : mesh.triangles)
+                    for (unsigned int v : t)
+                        scene.meshTriangles.push_back(mesh.vertices[v]);
+                fcl.addMesh(mesh);
+                if (!app->hasVolume)
                 {
-                    app = readOmplAppProblem(r.file(r.required(a, "problem", "ompl_app"), "ompl_app problem"), scale);
-                }
-                catch (const SceneError &e)
-                {
-                    if (std::string(e.what()).find(r.path()) != std::string::npos)
-                        throw;
-                    r.fail(a, std::string("ompl_app: ") + e.what());
-                }
-                SceneObstacle entry;
-                entry.kind = "mesh";
-                entry.file = app->world;
-                ModelPlacement placement;
-                placement.scale = scale;
-                try
-                {
-                    const TriangleMesh mesh = loadTriangleMesh(app->world, placement);
-                    for (const auto &t : mesh.triangles)
-                        for (unsigned int v : t)
-                            scene.meshTriangles.push_back(mesh.vertices[v]);
-                    fcl->addMesh(mesh);
-                    if (!app->hasVolume)
+                    app->low = app->high = mesh.vertices.front();
+                    for (const Vec3 &v : mesh.vertices)
                     {
-                        app->low = app->high = mesh.vertices.front();
-                        for (const Vec3 &v : mesh.vertices)
-                        {
-                            app->low = app->low.cwiseMin(v);
-                            app->high = app->high.cwiseMax(v);
-                        }
+                        app->low = app->low.cwiseMin(v);
+                        app->high = app->high.cwiseMax(v);
                     }
                 }
-                catch (const std::exception &e)
-                {
-                    r.fail(a, std::string("ompl_app world: ") + e.what());
-                }
-                scene.obstacleEntries.push_back(entry);
             }
+            catch (const std::exception &e)
+            {
+                r.fail(a, std::string("ompl_app world: ") + e.what());
+            }
+            scene.obstacleEntries.push_back(entry);
+            return app;
+        }
 
-            // bounds fix the dimension: 2-vectors make a planar scene
+        /// `bounds` (or the OMPL.app problem's volume); they fix the dimension: 2-vectors make a
+        /// planar scene.
+        void readBounds(const Reader &r, const YAML::Node &root, const std::optional<OmplAppProblem> &app, Scene &scene)
+        {
             if (root["bounds"] || !app)
             {
                 const YAML::Node bounds = r.required(root, "bounds", "the scene");
@@ -573,79 +617,96 @@ namespace flatlattice
                 if (!(scene.boundsLow[static_cast<int>(i)] < scene.boundsHigh[static_cast<int>(i)]))
                     r.fail(root["bounds"],
                            "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
+        }
 
-            if (root["body"])
+        /// `body`: an ellipsoid (radius, half_height) or a sphere (radius).
+        void readBody(const Reader &r, const YAML::Node &root, Scene &scene)
+        {
+            if (!root["body"])
+                return;
+            const YAML::Node b = root["body"];
+            r.requireMap(b, "body", {"type", "radius", "half_height"});
+            const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
+            if (type != "ellipsoid" && type != "sphere")
+                r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + detail::excerpt(type) + "')");
+            scene.hasBody = true;
+            scene.sphereBody = type == "sphere";
+            scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
+            if (scene.sphereBody)
             {
-                const YAML::Node b = root["body"];
-                r.requireMap(b, "body", {"type", "radius", "half_height"});
-                const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
-                if (type != "ellipsoid" && type != "sphere")
-                    r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + detail::excerpt(type) + "')");
-                scene.hasBody = true;
-                scene.sphereBody = type == "sphere";
-                scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
-                if (scene.sphereBody)
-                {
-                    if (b["half_height"])
-                        r.fail(b["half_height"], "a sphere body has no half_height");
-                    scene.bodyHalfHeight = scene.bodyRadius;
-                }
+                if (b["half_height"])
+                    r.fail(b["half_height"], "a sphere body has no half_height");
+                scene.bodyHalfHeight = scene.bodyRadius;
+            }
+            else
+                scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
+        }
+
+        /// `limits`: the derivatives' bounds and norm, the thrust range, the tilt and body-rate limits.
+        void readLimits(const Reader &r, const YAML::Node &root, Scene &scene)
+        {
+            if (!root["limits"])
+                return;
+            const YAML::Node l = root["limits"];
+            r.requireMap(
+                l, "limits",
+                {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max", "body_rate_max"});
+            if (l["velocity"])
+                scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
+            if (l["acceleration"])
+                scene.limits.acceleration = r.positive(l["acceleration"], "limits acceleration");
+            if (l["jerk"])
+                scene.limits.jerk = r.positive(l["jerk"], "limits jerk");
+            if (l["norm"])
+            {
+                const std::string norm = r.text(l["norm"], "limits norm");
+                if (norm == "inf")
+                    scene.limitNorm = LimitNorm::Infinity;
+                else if (norm == "2")
+                    scene.limitNorm = LimitNorm::Euclidean;
                 else
-                    scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
+                    r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
             }
-
-            if (root["limits"])
+            scene.limits.norm = scene.limitNorm;
+            if (l["thrust_min"])
             {
-                const YAML::Node l = root["limits"];
-                r.requireMap(l, "limits",
-                             {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max",
-                              "body_rate_max"});
-                if (l["velocity"])
-                    scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
-                if (l["acceleration"])
-                    scene.limits.acceleration = r.positive(l["acceleration"], "limits acceleration");
-                if (l["jerk"])
-                    scene.limits.jerk = r.positive(l["jerk"], "limits jerk");
-                if (l["norm"])
-                {
-                    const std::string norm = r.text(l["norm"], "limits norm");
-                    if (norm == "inf")
-                        scene.limitNorm = LimitNorm::Infinity;
-                    else if (norm == "2")
-                        scene.limitNorm = LimitNorm::Euclidean;
-                    else
-                        r.fail(l["norm"], "limits norm must be inf or 2 (got '" + detail::excerpt(norm) + "')");
-                }
-                scene.limits.norm = scene.limitNorm;
-                if (l["thrust_min"])
-                {
-                    scene.thrustMin = r.number(l["thrust_min"], "limits thrust_min");
-                    if (scene.thrustMin < 0.0)
-                        r.fail(l["thrust_min"], "limits thrust_min must be >= 0 (got " +
-                                                    detail::excerpt(l["thrust_min"].Scalar()) + ")");
-                }
-                if (l["thrust_max"])
-                    scene.thrustMax = r.positive(l["thrust_max"], "limits thrust_max");
-                if (scene.thrustMin > scene.thrustMax)
-                    r.fail(l["thrust_min"], "limits thrust_min must not exceed thrust_max (got " +
-                                                detail::excerpt(l["thrust_min"].Scalar()) + " > " +
-                                                detail::excerpt(l["thrust_max"].Scalar()) + ")");
-                if (l["tilt_max"])
-                {
-                    scene.tiltMax = r.positive(l["tilt_max"], "limits tilt_max");
-                    if (scene.tiltMax > 180.0)
-                        r.fail(l["tilt_max"], "limits tilt_max must be in (0, 180] degrees (got " +
-                                                  detail::excerpt(l["tilt_max"].Scalar()) + ")");
-                }
-                if (l["body_rate_max"])
-                    scene.bodyRateMax = r.positive(l["body_rate_max"], "limits body_rate_max");
+                scene.thrustMin = r.number(l["thrust_min"], "limits thrust_min");
+                if (scene.thrustMin < 0.0)
+                    r.fail(l["thrust_min"],
+                           "limits thrust_min must be >= 0 (got " + detail::excerpt(l["thrust_min"].Scalar()) + ")");
             }
+            if (l["thrust_max"])
+                scene.thrustMax = r.positive(l["thrust_max"], "limits thrust_max");
+            if (scene.thrustMin > scene.thrustMax)
+                r.fail(l["thrust_min"], "limits thrust_min must not exceed thrust_max (got " +
+                                            detail::excerpt(l["thrust_min"].Scalar()) + " > " +
+                                            detail::excerpt(l["thrust_max"].Scalar()) + ")");
+            if (l["tilt_max"])
+            {
+                scene.tiltMax = r.positive(l["tilt_max"], "limits tilt_max");
+                if (scene.tiltMax > 180.0)
+                    r.fail(l["tilt_max"], "limits tilt_max must be in (0, 180] degrees (got " +
+                                              detail::excerpt(l["tilt_max"].Scalar()) + ")");
+            }
+            if (l["body_rate_max"])
+                scene.bodyRateMax = r.positive(l["body_rate_max"], "limits body_rate_max");
+        }
 
+        /// `start`: a state (position from the OMPL.app problem when it has one and the scene none).
+        YAML::Node readStart(const Reader &r, const YAML::Node &root, const std::optional<OmplAppProblem> &app,
+                             Scene &scene)
+        {
             const YAML::Node start =
                 app && !root["start"] ? YAML::Node(YAML::NodeType::Map) : r.required(root, "start", "the scene");
             r.requireMap(start, "start", {"position", "velocity", "acceleration"});
             scene.start = readState(r, start, "start", scene.dim, app ? &app->start : nullptr);
+            return start;
+        }
 
+        /// `goal`: a state and its tolerances.
+        YAML::Node readGoal(const Reader &r, const YAML::Node &root, const std::optional<OmplAppProblem> &app,
+                            Scene &scene)
+        {
             const YAML::Node goal = r.required(root, "goal", "the scene");
             r.requireMap(
                 goal, "goal",
@@ -666,39 +727,47 @@ namespace flatlattice
                 if (scene.goalAccelerationTolerance < 0.0)
                     r.fail(goal["acceleration_tolerance"], "goal acceleration_tolerance must be >= 0");
             }
+            return goal;
+        }
 
-            if (root["planner"])
+        /// `planner`: its name and time limit; every other key is a planner parameter, kept as text.
+        void readPlanner(const Reader &r, const YAML::Node &root, Scene &scene)
+        {
+            if (!root["planner"])
+                return;
+            const YAML::Node p = root["planner"];
+            if (!p.IsMap())
+                r.fail(p, "planner must be a map");
+            r.requireUniqueKeys(p, "planner");
+            for (const auto &kv : p)
             {
-                const YAML::Node p = root["planner"];
-                if (!p.IsMap())
-                    r.fail(p, "planner must be a map");
-                r.requireUniqueKeys(p, "planner");
-                for (const auto &kv : p)
+                const std::string key = r.keyOf(kv.first, "planner");
+                if (key == "name")
+                    scene.plannerName = r.text(kv.second, "planner name");
+                else if (key == "time_limit")
+                    scene.timeLimit = r.positive(kv.second, "planner time_limit");
+                else
                 {
-                    const std::string key = r.keyOf(kv.first, "planner");
-                    if (key == "name")
-                        scene.plannerName = r.text(kv.second, "planner name");
-                    else if (key == "time_limit")
-                        scene.timeLimit = r.positive(kv.second, "planner time_limit");
-                    else
+                    if (!kv.second.IsScalar())
+                        r.fail(kv.second, "planner " + detail::excerpt(key) + " must be a single value");
+                    if (key == "order")
                     {
-                        if (!kv.second.IsScalar())
-                            r.fail(kv.second, "planner " + detail::excerpt(key) + " must be a single value");
-                        if (key == "order")
-                        {
-                            const double o = r.number(kv.second, "planner order");
-                            if (o != std::floor(o) || o < 1 || o > kMaxOrder)
-                                r.fail(kv.second, "planner order must be 1, 2, 3 or 4");
-                            scene.order = static_cast<unsigned int>(o);
-                        }
-                        scene.plannerParams.emplace_back(key, scalarText(kv.second));
+                        const double o = r.number(kv.second, "planner order");
+                        if (o != std::floor(o) || o < 1 || o > kMaxOrder)
+                            r.fail(kv.second, "planner order must be 1, 2, 3 or 4");
+                        scene.order = static_cast<unsigned int>(o);
                     }
+                    scene.plannerParams.emplace_back(key, scalarText(kv.second));
                 }
             }
+        }
 
-            // A state of order k holds position and k - 1 derivatives: what it cannot hold is
-            // refused, never ignored (a goal velocity at order 1 would be "reached" at any speed).
-            const auto refuseBeyondOrder =
+        /// A state of order k holds position and k - 1 derivatives: what it cannot hold is refused,
+        /// never ignored (a goal velocity at order 1 would be "reached" at any speed).
+        void refuseBeyondTheOrder(const Reader &r, const YAML::Node &root, const YAML::Node &start,
+                                  const YAML::Node &goal, const Scene &scene)
+        {
+            const auto refuse =
                 [&](const YAML::Node &map, const std::string &where, const char *key, unsigned int least)
             {
                 if (map[key] && scene.order < least)
@@ -706,31 +775,33 @@ namespace flatlattice
                                          ": the states of order " + std::to_string(scene.order) + " hold " +
                                          (scene.order == 1 ? "position only" : "position and velocity only"));
             };
-            refuseBeyondOrder(start, "start", "velocity", 2);
-            refuseBeyondOrder(start, "start", "acceleration", 3);
-            refuseBeyondOrder(goal, "goal", "velocity", 2);
-            refuseBeyondOrder(goal, "goal", "velocity_tolerance", 2);
-            refuseBeyondOrder(goal, "goal", "acceleration", 3);
-            refuseBeyondOrder(goal, "goal", "acceleration_tolerance", 3);
+            refuse(start, "start", "velocity", 2);
+            refuse(start, "start", "acceleration", 3);
+            refuse(goal, "goal", "velocity", 2);
+            refuse(goal, "goal", "velocity_tolerance", 2);
+            refuse(goal, "goal", "acceleration", 3);
+            refuse(goal, "goal", "acceleration_tolerance", 3);
             // body rates need jerk: below order 3 the attitude jumps between primitives
             if (root["limits"] && root["limits"]["body_rate_max"] && scene.order < 3)
                 r.fail(root["limits"]["body_rate_max"],
                        "limits body_rate_max needs planner order >= 3 (got " + std::to_string(scene.order) +
                            "): below jerk control the attitude jumps between primitives");
+        }
 
-            // The query is checked before the obstacles are read and their structures built (a
-            // large cloud's field takes seconds): a start or goal outside the bounds fails first.
+        /// The start and the goal inside the bounds.
+        void requireQueryInBounds(const Reader &r, const YAML::Node &root, const Scene &scene)
+        {
             for (const auto &[what, p] : {std::pair<const char *, Vec3>{"start", scene.start.p()},
                                           std::pair<const char *, Vec3>{"goal", scene.goal}})
                 for (unsigned int i = 0; i < scene.dim; ++i)
                     if (!(p[i] >= scene.boundsLow[i] && p[i] <= scene.boundsHigh[i]))
                         r.fail(root[what],
                                std::string("the ") + what + " is outside the bounds (axis " + std::to_string(i) + ")");
+        }
 
-            if (root["obstacles"])
-                readObstacles(r, root["obstacles"], scene, *fcl);
-            if (fcl->objectCount() > 0)
-                scene.obstacles->add(fcl);
+        /// What the obstacles and the body may be together: an occupancy map alone, for a point robot.
+        void requireACollisionModel(const Reader &r, const YAML::Node &root, const Scene &scene)
+        {
             if (scene.grid && !scene.obstacles->members().empty())
                 r.fail(root["obstacles"], "an occupancy map cannot be combined with other obstacles (so far)");
             if (scene.grid && scene.hasBody)
@@ -738,6 +809,35 @@ namespace flatlattice
                        "a scene with an occupancy map plans a point robot (inflate the map instead of a body)");
             if (!scene.grid && !scene.hasBody)
                 r.fail(root, "the scene needs 'body' (or a 2-D occupancy map, for a point robot)");
+        }
+    }  // namespace
+
+    Scene Scene::load(const std::string &path)
+    {
+        const Reader r(path);
+        const YAML::Node root = parseScene(r);
+        Scene scene;
+        scene.path = path;
+        scene.obstacles = std::make_shared<ObstacleGroup>();
+        try
+        {
+            auto fcl = std::make_shared<FclObstacles>();
+            const std::optional<OmplAppProblem> app = readOmplApp(r, root, scene, *fcl);
+            readBounds(r, root, app, scene);
+            readBody(r, root, scene);
+            readLimits(r, root, scene);
+            const YAML::Node start = readStart(r, root, app, scene);
+            const YAML::Node goal = readGoal(r, root, app, scene);
+            readPlanner(r, root, scene);
+            refuseBeyondTheOrder(r, root, start, goal, scene);
+            // The query is checked before the obstacles are read and their structures built (a
+            // large cloud's field takes seconds): a start or goal outside the bounds fails first.
+            requireQueryInBounds(r, root, scene);
+            if (root["obstacles"])
+                readObstacles(r, root["obstacles"], scene, *fcl);
+            if (fcl->objectCount() > 0)
+                scene.obstacles->add(fcl);
+            requireACollisionModel(r, root, scene);
         }
         catch (const SceneError &)
         {

@@ -95,7 +95,7 @@ install(FILES
   DESTINATION ${FLATLATTICE_CMAKE_DIR})
 
 if(FLATLATTICE_BUILD_BENCHMARKS OR FLATLATTICE_BUILD_TESTS)
-  add_subdirectory(benchmarks/metrics)  # flatlattice_metrics: the dense oracle and path measures
+  add_subdirectory(benchmarks/support)  # flatlattice_bench_support: the dense oracle, the queries
 endif()
 if(FLATLATTICE_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -1,8 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The unit tests mirror the rooms of src/ (tests/ROOM/test_CLASS.cpp); metrics/ tests the
-# benchmarks' oracle, system/ the whole planner under it. Internal headers come from src/.
+# The unit tests mirror the rooms of src/ (tests/ROOM/test_CLASS.cpp); support/ tests the
+# benchmarks' oracle (benchmarks/support), system/ the whole planner under it. Internal headers come from src/.
 set(FLATLATTICE_UNIT_TESTS
   core/test_control_set
   core/test_flatness
@@ -29,7 +29,7 @@ set(FLATLATTICE_UNIT_TESTS
   io/test_point_cloud_io
   io/test_scene
   io/test_trajectory_io
-  metrics/test_motion_metrics
+  support/test_motion_metrics
   system/test_reliability
 )
 foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
@@ -43,10 +43,9 @@ foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
-target_link_libraries(test_motion_metrics PRIVATE flatlattice_metrics)
-target_link_libraries(test_reliability PRIVATE flatlattice_metrics)
-target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # RandomQueries.h
-target_include_directories(test_ellipsoid_checker PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)  # AuthorsRule.h, Queries.h
+foreach(name test_motion_metrics test_reliability test_ellipsoid_checker)  # benchmarks/support
+  target_link_libraries(${name} PRIVATE flatlattice_bench_support)
+endforeach()
 
 # The committed LQMT table must be what the sympy derivation produces.
 find_program(FLATLATTICE_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -42,7 +42,7 @@ foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
   target_compile_definitions(${name} PRIVATE FLATLATTICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
-target_link_libraries(test_fcl_obstacles PRIVATE octomap)  # builds its own OctoMap
+target_link_libraries(test_fcl_obstacles PRIVATE octomap assimp::assimp)  # its own OctoMap; assimp, the OBJ oracle
 foreach(name test_motion_metrics test_reliability test_ellipsoid_checker)  # benchmarks/support
   target_link_libraries(${name} PRIVATE flatlattice_bench_support)
 endforeach()

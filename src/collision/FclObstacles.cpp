@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -22,6 +23,7 @@
 #include <mutex>
 #include <new>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -285,6 +287,109 @@ namespace flatlattice
             if (mesh.vertices.size() < vertices || face < faces)
                 bad("truncated: " + std::to_string(mesh.vertices.size()) + " of " + std::to_string(vertices) +
                     " vertices and " + std::to_string(face) + " of " + std::to_string(faces) + " faces");
+            return mesh;
+        }
+
+        /// OBJ is read here, not by assimp (whose parser reads past the end of a file that breaks
+        /// off inside a statement: a heap overflow its fuzzing found). Geometry only, by the OBJ
+        /// specification: lines, '\' at a line's end continues it, '#' starts a comment; "v x y z
+        /// [w]" a vertex (w, a rational weight of free-form geometry, ignored); "f i i i ..." a
+        /// polygon of three or more vertices, each "v", "v/t", "v//n" or "v/t/n" with v 1-based, or
+        /// negative counting back from the last vertex read; polygons become fans. The statements
+        /// of attributes and grouping (vt, vn, vp, g, o, s, mg, usemtl, mtllib, usemap, maplib,
+        /// lod, bevel, c_interp, d_interp, shadow_obj, trace_obj, ctech, stech) and of points and
+        /// lines (p, l) hold no surface and are skipped; no side file is opened. Free-form
+        /// geometry (cstype ... end) and any other keyword are errors naming the line.
+        TriangleMesh readObj(const std::string &path, const std::string &text)
+        {
+            static const std::set<std::string> skipped{
+                "vt",       "vn",         "vp",        "g",      "o",     "s",     "mg",
+                "usemtl",   "mtllib",     "usemap",    "maplib", "lod",   "bevel", "c_interp",
+                "d_interp", "shadow_obj", "trace_obj", "ctech",  "stech", "p",     "l"};
+            static const std::set<std::string> freeForm{"cstype", "deg",  "bmat", "step", "curv", "curv2", "surf",
+                                                        "parm",   "trim", "hole", "scrv", "sp",   "end",   "con"};
+            TriangleMesh mesh;
+            std::vector<unsigned int> polygon;
+            std::size_t line = 0, next = 1, i = 0;
+            std::string statement, token;
+            auto bad = [&](const std::string &what)
+            {
+                throw std::runtime_error("flatlattice: cannot read mesh '" + path + "': OBJ line " +
+                                         std::to_string(line) + ": " + what);
+            };
+            while (i < text.size())
+            {
+                // one statement: physical lines joined where one ends in '\'
+                line = next;
+                statement.clear();
+                for (;;)
+                {
+                    const std::size_t end = std::min(text.find('\n', i), text.size());
+                    std::size_t stop = end;
+                    if (stop > i && text[stop - 1] == '\r')
+                        --stop;
+                    ++next;
+                    const bool continued = stop > i && text[stop - 1] == '\\';
+                    statement.append(text, i, (continued ? stop - 1 : stop) - i);
+                    i = end + 1;
+                    if (!continued || i >= text.size())
+                        break;
+                    statement += ' ';
+                }
+                const std::size_t hash = statement.find('#');
+                if (hash != std::string::npos)
+                    statement.erase(hash);
+                std::istringstream in(statement);
+                std::string keyword;
+                if (!(in >> keyword))
+                    continue;
+                if (keyword == "v")
+                {
+                    Vec3 v;
+                    for (int k = 0; k < 3; ++k)
+                    {
+                        if (!(in >> token))
+                            bad("a vertex needs three coordinates");
+                        char *stopAt = nullptr;
+                        const double x = std::strtod(token.c_str(), &stopAt);
+                        if (stopAt != token.c_str() + token.size() || stopAt == token.c_str())
+                            bad("'" + detail::excerpt(token) + "' is not a number");
+                        if (!std::isfinite(x))
+                            bad("a vertex coordinate is not finite ('" + detail::excerpt(token) + "')");
+                        v[k] = x;
+                    }
+                    if (mesh.vertices.size() >= std::numeric_limits<unsigned int>::max())
+                        bad("more vertices than a mesh holds");
+                    mesh.vertices.push_back(v);
+                }
+                else if (keyword == "f")
+                {
+                    polygon.clear();
+                    while (in >> token)
+                    {
+                        const std::string index = token.substr(0, token.find('/'));
+                        char *stopAt = nullptr;
+                        errno = 0;
+                        const long long n = std::strtoll(index.c_str(), &stopAt, 10);
+                        if (index.empty() || stopAt != index.c_str() + index.size() || errno == ERANGE)
+                            bad("'" + detail::excerpt(token) + "' is not a vertex reference");
+                        const auto count = static_cast<long long>(mesh.vertices.size());
+                        const long long at = n > 0 ? n - 1 : count + n;
+                        if (n == 0 || at < 0 || at >= count)
+                            bad("a face names vertex " + std::to_string(n) + " of the " + std::to_string(count) +
+                                " read so far");
+                        polygon.push_back(static_cast<unsigned int>(at));
+                    }
+                    if (polygon.size() < 3)
+                        bad("a face needs three vertices or more");
+                    for (std::size_t k = 2; k < polygon.size(); ++k)
+                        mesh.triangles.push_back({{polygon[0], polygon[k - 1], polygon[k]}});
+                }
+                else if (freeForm.count(keyword) != 0)
+                    bad("free-form geometry ('" + keyword + "') is not read: export the model as polygons");
+                else if (skipped.count(keyword) == 0)
+                    bad("unknown statement '" + detail::excerpt(keyword) + "'");
+            }
             return mesh;
         }
 
@@ -1069,12 +1174,13 @@ namespace flatlattice
         std::string format = ext;
         if (text.rfind("ply\n", 0) == 0 || text.rfind("ply\r\n", 0) == 0)
             format = "ply";
-        else if (format != "ply" && format != "stl" && format != "off" &&
+        else if (format != "ply" && format != "stl" && format != "off" && format != "obj" &&
                  (ext.empty() || !Assimp::Importer().IsExtensionSupported("." + ext)))
             format = byContent(text);
         TriangleMesh mesh = format == "ply"   ? PlyReader(path, text).read()
                             : format == "stl" ? readStl(path, text)
                             : format == "off" ? readOff(path, text)
+                            : format == "obj" ? readObj(path, text)
                                               : readWithAssimp(path);
         if (mesh.triangles.empty())
             throw std::runtime_error("flatlattice: mesh '" + path + "' has no triangles");

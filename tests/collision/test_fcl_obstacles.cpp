@@ -6,15 +6,18 @@
 #include "TestUtil.h"
 #include "collision/EllipsoidCheckerProbe.h"
 
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 #include <ompl/base/SpaceInformation.h>
+#include <assimp/Importer.hpp>
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -26,6 +29,7 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -1311,4 +1315,185 @@ TEST(FclObstacles, CertifiedPrimitivesThroughShapesAndMeshesNeverTouchThemUnderA
     EXPECT_GT(colliding, 200);
     EXPECT_GT(valid, 200);
     EXPECT_LE(differ, 2);
+}
+
+namespace
+{
+    /// Every triangle of a model as assimp reads it (no post-processing; polygons as fans, as
+    /// loadTriangleMesh makes them), each as its three corners in order.
+    std::multiset<std::array<double, 9>> assimpTriangles(const std::string &path)
+    {
+        Assimp::Importer importer;
+        const aiScene *scene = importer.ReadFile(path, 0);
+        EXPECT_NE(scene, nullptr) << importer.GetErrorString();
+        std::multiset<std::array<double, 9>> out;
+        if (scene == nullptr)
+            return out;
+        std::function<void(const aiNode *, const aiMatrix4x4 &)> visit = [&](const aiNode *node, const aiMatrix4x4 &up)
+        {
+            const aiMatrix4x4 transform = up * node->mTransformation;
+            for (unsigned int m = 0; m < node->mNumMeshes; ++m)
+            {
+                const aiMesh *mesh = scene->mMeshes[node->mMeshes[m]];
+                for (unsigned int f = 0; f < mesh->mNumFaces; ++f)
+                {
+                    const aiFace &face = mesh->mFaces[f];
+                    for (unsigned int k = 2; k < face.mNumIndices; ++k)
+                    {
+                        std::array<double, 9> t{};
+                        const unsigned int corners[3] = {face.mIndices[0], face.mIndices[k - 1], face.mIndices[k]};
+                        for (int c = 0; c < 3; ++c)
+                        {
+                            const aiVector3D p = transform * mesh->mVertices[corners[c]];
+                            t[3 * c] = p.x;
+                            t[3 * c + 1] = p.y;
+                            t[3 * c + 2] = p.z;
+                        }
+                        out.insert(t);
+                    }
+                }
+            }
+            for (unsigned int c = 0; c < node->mNumChildren; ++c)
+                visit(node->mChildren[c], transform);
+        };
+        visit(scene->mRootNode, aiMatrix4x4());
+        return out;
+    }
+
+    /// The same of loadTriangleMesh's result.
+    std::multiset<std::array<double, 9>> ourTriangles(const TriangleMesh &mesh)
+    {
+        std::multiset<std::array<double, 9>> out;
+        for (const auto &t : mesh.triangles)
+        {
+            std::array<double, 9> corners{};
+            for (int c = 0; c < 3; ++c)
+                for (int a = 0; a < 3; ++a)
+                    corners[3 * c + a] = mesh.vertices[t[c]][a];
+            out.insert(corners);
+        }
+        return out;
+    }
+}  // namespace
+
+// The oracle is assimp's OBJ importer, which loadTriangleMesh no longer uses: on random models
+// with every vertex-reference form, negative references, polygons, attributes, groups, materials,
+// comments and CRLF line ends, both read the same triangles.
+TEST(FclObstacles, ObjReaderReadsWhatAssimpReads)
+{
+    flatlattice::test::Random rng;
+    const std::string dir = flatlattice::test::tempDir();
+    for (int model = 0; model < 60; ++model)
+    {
+        std::ostringstream obj;
+        obj.precision(7);
+        const char *eol = model % 3 == 0 ? "\r\n" : "\n";
+        obj << "# model " << model << eol << "o thing" << eol;
+        int vertices = 0;
+        for (int block = 0; block < 4; ++block)
+        {
+            obj << "g part" << block << eol << "usemtl m" << block % 2 << eol << "s " << block % 2 << eol;
+            const int add = 3 + static_cast<int>(rng.uniform(0, 6));
+            for (int v = 0; v < add; ++v)
+            {
+                obj << "v " << rng.uniform(-5, 5) << " " << rng.uniform(-5, 5) << " " << rng.uniform(-5, 5);
+                if (v % 4 == 1)
+                    obj << " 1.0";  // a weight
+                obj << eol << "vt " << rng.uniform(0, 1) << " " << rng.uniform(0, 1) << eol << "vn 0 0 1" << eol;
+            }
+            vertices += add;
+            for (int f = 0; f < 3; ++f)
+            {
+                const int corners = 3 + static_cast<int>(rng.uniform(0, 3));
+                const int form = static_cast<int>(rng.uniform(0, 4));
+                obj << "f";
+                std::vector<int> chosen;  // distinct corners (a repeated one makes a degenerate triangle,
+                                          // which loadTriangleMesh drops and assimp keeps)
+                while (static_cast<int>(chosen.size()) < std::min(corners, vertices))
+                {
+                    const int at = 1 + static_cast<int>(rng.uniform(0, vertices - 0.001));
+                    if (std::find(chosen.begin(), chosen.end(), at) == chosen.end())
+                        chosen.push_back(at);
+                }
+                for (const int at : chosen)
+                {
+                    const int ref = rng.uniform(0, 1) < 0.3 ? at - vertices - 1 : at;  // negative: from the end
+                    obj << " " << ref;
+                    if (form == 1)
+                        obj << "/" << std::abs(ref);
+                    else if (form == 2)
+                        obj << "//" << std::abs(ref);
+                    else if (form == 3)
+                        obj << "/" << std::abs(ref) << "/" << std::abs(ref);
+                }
+                obj << eol << "# a comment line (assimp reads no comment after a face)" << eol;
+            }
+        }
+        const std::string path = dir + "model" + std::to_string(model) + ".obj";
+        std::ofstream(path, std::ios::binary) << obj.str();
+        const TriangleMesh ours = flatlattice::loadTriangleMesh(path);
+        // the same triangles, corners in the same order, to assimp's float parsing (not correctly
+        // rounded: it differs in the last digit)
+        std::vector<std::array<double, 9>> theirs;
+        for (const auto &t : assimpTriangles(path))
+            theirs.push_back(t);
+        ASSERT_EQ(ours.triangles.size(), theirs.size()) << obj.str();
+        for (const auto &t : ourTriangles(ours))
+        {
+            const auto match = std::find_if(theirs.begin(), theirs.end(),
+                                            [&](const std::array<double, 9> &u)
+                                            {
+                                                for (int k = 0; k < 9; ++k)
+                                                    if (std::abs(t[k] - u[k]) > 1e-5)
+                                                        return false;
+                                                return true;
+                                            });
+            ASSERT_NE(match, theirs.end()) << obj.str();
+            theirs.erase(match);
+        }
+    }
+}
+
+TEST(FclObstacles, ObjReaderNamesTheLineOfWhatIsWrong)
+{
+    const std::string dir = flatlattice::test::tempDir();
+    int n = 0;
+    auto load = [&](const std::string &text)
+    {
+        const std::string path = dir + "case" + std::to_string(n++) + ".obj";
+        std::ofstream(path, std::ios::binary) << text;
+        return flatlattice::loadTriangleMesh(path);
+    };
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    // what the specification allows beyond assimp's tests: a statement continued with '\', extra
+    // numbers after a vertex (colours, as MeshLab writes them), points and lines (no surface)
+    const TriangleMesh continued = load("v 0 0 \\\n 0\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0\np 1\nl 1 2\nf 1 \\\n2 3\n");
+    ASSERT_EQ(continued.triangles.size(), 1u);
+    EXPECT_EQ(continued.vertices[continued.triangles[0][1]], Vec3(1, 0, 0));
+    EXPECT_EQ(load(tri + "f -3 -2 -1\n").triangles.size(), 1u);
+    EXPECT_EQ(load(tri + "v 1 1 0\nf 1 2 4 3\n").triangles.size(), 2u);
+
+    const std::pair<std::string, std::string> cases[] = {
+        {tri + "f 1 2 0\n", "OBJ line 4: a face names vertex 0 of the 3 read so far"},
+        {tri + "f 1 2 4\n", "OBJ line 4: a face names vertex 4 of the 3 read so far"},
+        {tri + "f -4 1 2\n", "OBJ line 4: a face names vertex -4"},
+        {tri + "f 1 2\n", "OBJ line 4: a face needs three vertices or more"},
+        {tri + "f 1 x 3\n", "OBJ line 4: 'x' is not a vertex reference"},
+        {tri + "f 1 2 99999999999999999999\n", "is not a vertex reference"},
+        {"v 0 0\n", "OBJ line 1: a vertex needs three coordinates"},
+        {"# c\nv 0 one 0\n", "OBJ line 2: 'one' is not a number"},
+        {"v 0 0 1e999\n", "OBJ line 1: a vertex coordinate is not finite"},
+        {"v 0 0 nan\n", "not finite"},
+        {tri + "vv 1 2 3\n", "OBJ line 4: unknown statement 'vv'"},
+        {"cstype bspline\n", "OBJ line 1: free-form geometry ('cstype') is not read"},
+        {"format%tllib missmn\n", "OBJ line 1: unknown statement 'format%tllib'"},  // fuzz_mesh's find
+        {"v 0 0 \\\n0\nvv\n", "OBJ line 3: unknown statement 'vv'"},  // lines counted through a continuation
+        {tri, "has no triangles"},
+    };
+    for (const auto &[text, expected] : cases)
+    {
+        const std::string message = errorOf([&] { load(text); });
+        EXPECT_NE(message.find(expected), std::string::npos) << text << " -> " << message;
+        EXPECT_NE(message.find(dir), std::string::npos) << message;
+    }
 }

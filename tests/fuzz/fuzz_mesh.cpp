@@ -3,7 +3,7 @@
 // 'B' .bt, 'T' .ot (FclObstacles::addOctomapFile); any other byte by its value mod 6 in that order.
 // The rest is the file. What reads is queried: collides() with and without a margin and distance()
 // at a few poses, one of them touching the first vertex exactly along +x (where FCL's libccd GJK
-// aborts). The scratch folder holds a FIFO named "fifo" for an OBJ input to name (mtllib).
+// aborts). The scratch folder holds a FIFO named "fifo" for an input to name (an OBJ's mtllib).
 // The contract: std::runtime_error naming the problem, never another exception, a crash, a hang
 // (the FIFO included) or an allocation beyond the limit.
 #include "FuzzFiles.h"

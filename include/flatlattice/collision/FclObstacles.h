@@ -33,12 +33,13 @@ namespace flatlattice
 
     /// @brief Reads every triangle of a model file, node transforms applied, then the placement.
     ///
-    /// PLY, STL and OFF (by the extension; PLY also by its first line, and a file of an extension
-    /// assimp does not know by its content) are read here, with every count a header states
-    /// checked against the file's size before anything is stored, so memory stays proportional to
-    /// the file. Every other format is read by assimp (.obj, .dae, .gltf, .3ds, ...), no
-    /// post-processing; the files a model names (an OBJ's mtllib, a glTF's buffers) are opened
-    /// only when they are regular files, so a FIFO never blocks the load. Polygons become fans of
+    /// PLY, STL, OFF and OBJ (by the extension; PLY also by its first line, and a file of an
+    /// extension assimp does not know by its content) are read here, with every count a header
+    /// states checked against the file's size before anything is stored, so memory stays
+    /// proportional to the file; an OBJ's geometry only (its materials are not opened; free-form
+    /// geometry is refused). Every other format is read by assimp (.dae, .gltf, .3ds, ...), no
+    /// post-processing; the files a model names (a glTF's buffers) are opened only when they are
+    /// regular files, so a FIFO never blocks the load. Polygons become fans of
     /// triangles; degenerate triangles (see FclObstacles::addMesh) are dropped from the result.
     /// @throws std::runtime_error naming the file when it cannot be read, holds no triangles, only
     /// degenerate ones, or a placed vertex that is not finite or lies beyond

@@ -12,6 +12,7 @@
 
 #include <flatlattice/collision/EllipsoidValidityChecker.h>
 #include <flatlattice/core/Flatness.h>
+#include <flatlattice/core/FlightLimits.h>
 #include <flatlattice/io/Scene.h>
 #include <flatlattice/io/TrajectoryIO.h>
 #include <flatlattice/planner/LatticePlanner.h>
@@ -27,6 +28,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -39,6 +41,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -236,6 +239,39 @@ namespace
         return a;
     }
 
+    /// The exact flight extrema of a trajectory (FlightLimits on every primitive): thrust range,
+    /// tilt (rad) and, at jerk control and above, the roll/pitch rate (rad/s; infinite through free
+    /// fall, written as null). An empty trajectory holds its start state.
+    struct FlightExtrema
+    {
+        bool attitudeContinuous = false;
+        double minThrust = 0.0, maxThrust = 0.0, maxTilt = 0.0, maxBodyRate = 0.0;
+    };
+
+    FlightExtrema flightExtrema(const flatlattice::Trajectory &t)
+    {
+        FlightExtrema e;
+        e.attitudeContinuous = t.order() >= 3;
+        const flatlattice::Vec3 a0 = t.order() >= 3 ? t.start().a() : flatlattice::Vec3::Zero();
+        e.minThrust = e.maxThrust = (a0 + flatlattice::Vec3(0, 0, flatlattice::kGravity)).norm();
+        e.maxTilt = flatlattice::Flatness::tilt(a0);
+        if (!t.empty())
+        {
+            e.minThrust = std::numeric_limits<double>::infinity();
+            e.maxThrust = 0.0;
+        }
+        for (const auto &p : t.primitives())
+        {
+            const flatlattice::ThrustRange range = flatlattice::thrustRange(p);
+            e.minThrust = std::min(e.minThrust, range.min);
+            e.maxThrust = std::max(e.maxThrust, range.max);
+            e.maxTilt = std::max(e.maxTilt, flatlattice::maxTilt(p));
+            if (e.attitudeContinuous)
+                e.maxBodyRate = std::max(e.maxBodyRate, flatlattice::maxBodyRate(p));
+        }
+        return e;
+    }
+
     /// What the drawing scripts need: bounds, obstacles, body, start and goal, and the limits with
     /// the norm they bound ("inf": each axis, "2": the vector's length).
     nlohmann::json sceneForPlots(const flatlattice::Scene &scene)
@@ -247,6 +283,15 @@ namespace
                        {"acceleration", scene.limits.acceleration},
                        {"jerk", scene.limits.jerk},
                        {"norm", scene.limitNorm == flatlattice::LimitNorm::Infinity ? "inf" : "2"}};
+        // the flight limits the scene sets (thrust m/s^2, tilt degrees, body rate rad/s)
+        if (scene.thrustMin > 0.0)
+            j["limits"]["thrust_min"] = scene.thrustMin;
+        if (std::isfinite(scene.thrustMax))
+            j["limits"]["thrust_max"] = scene.thrustMax;
+        if (std::isfinite(scene.tiltMax))
+            j["limits"]["tilt_max"] = scene.tiltMax;
+        if (std::isfinite(scene.bodyRateMax))
+            j["limits"]["body_rate_max"] = scene.bodyRateMax;
         j["bounds"] = {{"min", vec(scene.boundsLow, 3)}, {"max", vec(scene.boundsHigh, 3)}};
         j["start"] = vec(scene.start.p(), 3);
         j["goal"] = vec(scene.goal, 3);
@@ -473,10 +518,15 @@ int main(int argc, char **argv)
             summary["duration"] = t.duration();
             summary["max_speed"] = t.maxMagnitude(1, flatlattice::LimitNorm::Euclidean);
             summary["max_acceleration"] = t.maxMagnitude(2, flatlattice::LimitNorm::Euclidean);
-            double tilt = 0.0;
-            for (const auto &s : t.sample(1e-3))
-                tilt = std::max(tilt, flatlattice::Flatness::tilt(s.state.a()));
-            summary["max_tilt_deg"] = tilt * 180.0 / kPi;
+            const FlightExtrema flight = flightExtrema(t);
+            summary["attitude_continuous"] = flight.attitudeContinuous;
+            summary["min_thrust"] = flight.minThrust;
+            summary["max_thrust"] = flight.maxThrust;
+            summary["max_tilt_deg"] = flight.maxTilt * 180.0 / kPi;
+            // below jerk control the attitude jumps at the junctions: no body rate exists
+            summary["max_body_rate"] =
+                flight.attitudeContinuous ? nlohmann::json(flight.maxBodyRate) : nlohmann::json();
+            summary["max_yaw_rate"] = 0.0;  // the yaw is held (not planned)
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
             if (solutions.empty() && status == ob::PlannerStatus::EXACT_SOLUTION)
                 solutions.push_back({{"time_s", solveTime},

@@ -8,7 +8,8 @@ place:
   DIR/top.png      top view (x, y), the body's outline at intervals
   DIR/side.png     side view (x, z), 3-D scenes only
   DIR/profiles.png velocity, acceleration and jerk (per axis and their norm, with the limits),
-                   thrust, body rates and tilt over time
+                   thrust, body rates and tilt over time, with the scene's thrust, body-rate
+                   and tilt limits
 Every picture is titled with the summary's status, cost, duration and solve time. In the top and
 side views of a 3-D scene an obstacle (a shape, a mesh triangle, a cloud point) that would cover
 the path is drawn only when it is near it: when, at some sample of the path inside the obstacle's
@@ -294,13 +295,23 @@ def profiles(scene, summary, data, out):
                     continue
                 ax.plot(t, values[:, axis], color=colour, lw=0.9, label=name.strip("|") + "xyz"[axis])
             ax.plot(t, np.linalg.norm(values, axis=1), color="black", lw=1.6, label=name)
+        if name == "|ω|" and values is not None:
+            # the body-rate limit bounds the roll/pitch rate
+            ax.plot(t, np.linalg.norm(values[:, :2], axis=1), color="0.35", lw=1.2, ls="-.", label="|ω_xy|")
+            if "body_rate_max" in limits:
+                ax.axhline(limits["body_rate_max"], color="tab:red", ls="--", lw=1.0, label="limit of |ω_xy|")
         elif name == "thrust":
             ax.plot(t, data["thrust"], color="black", lw=1.6, label="thrust")
             ax.axhline(GRAVITY, color="0.4", ls=":", lw=1.0, label="hover (g)")
-        else:
+            for key, text in (("thrust_min", "thrust_min"), ("thrust_max", "thrust_max")):
+                if key in limits:
+                    ax.axhline(limits[key], color="tab:red", ls="--", lw=1.0, label=text)
+        elif name == "tilt":
             tilt = data["tilt_deg"] if "tilt_deg" in data.dtype.names else np.degrees(
                 np.arctan2(np.linalg.norm(a[:, :2], axis=1), a[:, 2] + GRAVITY))
             ax.plot(t, tilt, color="black", lw=1.6, label="tilt")
+            if "tilt_max" in limits:
+                ax.axhline(limits["tilt_max"], color="tab:red", ls="--", lw=1.0, label="tilt_max")
         if limit and limit in limits and order >= lowest:
             value = limits[limit]
             if per_axis:

@@ -33,7 +33,7 @@ assert ("norm: inf" in text) == (l["norm"] == "inf"), l
 PY
   [ "$(json "$out/summary.json" status)" = "Exact solution" ] || fail "$scene: status"
   for k in solve_time_s setup_time_s expansions cost control_effort duration max_speed max_acceleration \
-           max_tilt_deg order planner rho; do
+           max_tilt_deg min_thrust max_thrust max_body_rate max_yaw_rate attitude_continuous order planner rho; do
     json "$out/summary.json" "$k" >/dev/null 2>&1 || fail "$scene: summary has no $k"
   done
   ls "$out" | grep -q '\.tmp' && fail "$scene: temporary files left"
@@ -77,6 +77,41 @@ assert window["rho"] == 100, window["rho"]
 assert unset["rho"] == 36, unset["rho"]
 for d in (unset, window):
     assert abs(d["cost"] - (d["control_effort"] + d["rho"] * d["duration"])) <= 1e-9 * d["cost"], d
+PY
+
+# flight extrema in summary.json: exact (FlightLimits) bounds of what the CSV samples, within the
+# scene's thrust, tilt and body-rate limits at jerk control (a pillar, limits near the plan's
+# extremes); below jerk the attitude is discontinuous and no body rate is reported
+cat >"$work/scenes/pillar-jerk.yaml" <<'YAML'
+bounds: {min: [0, -2, 0.5], max: [6, 2, 2.5]}
+obstacles:
+  - cylinder: {center: [3, 0, 1.5], radius: 0.4, height: 2}
+body: {type: ellipsoid, radius: 0.3, half_height: 0.1}
+limits: {velocity: 4, acceleration: 6, jerk: 40, thrust_min: 4, thrust_max: 16, tilt_max: 35, body_rate_max: 3}
+start: {position: [0.5, 0, 1.5]}
+goal: {position: [5.5, 0, 1.5], tolerance: 0.3}
+planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 20, u_samples: 1}
+YAML
+"$bin" "$work/scenes/pillar-jerk.yaml" --out "$work/pillar" --no-plot 2>"$work/pillar.err" ||
+  fail "pillar at jerk: $(cat "$work/pillar.err")"
+/usr/bin/python3 - "$work/pillar" "$work/window" <<'PY' || fail "flight extrema in summary.json"
+import csv, json, math, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "trajectory.csv"))))
+limits = json.load(open(os.path.join(sys.argv[1], "scene.json")))["limits"]
+assert (limits["thrust_min"], limits["thrust_max"], limits["tilt_max"], limits["body_rate_max"]) == (4, 16, 35, 3), limits
+assert d["attitude_continuous"] is True and d["max_yaw_rate"] == 0.0, d
+thrust = [float(r["thrust"]) for r in rows]
+tilt = [float(r["tilt_deg"]) for r in rows]
+rate = [math.hypot(float(r["wx"]), float(r["wy"])) for r in rows]
+slack = 1e-9
+assert 4 <= d["min_thrust"] <= min(thrust) + slack and max(thrust) - slack <= d["max_thrust"] <= 16, (d, min(thrust), max(thrust))
+assert max(tilt) - slack <= d["max_tilt_deg"] <= 35, (d["max_tilt_deg"], max(tilt))
+assert max(rate) - slack <= d["max_body_rate"] <= 3, (d["max_body_rate"], max(rate))
+assert d["max_tilt_deg"] > 25 and d["max_body_rate"] > 2, d  # the limits are near what the plan uses
+w = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+assert w["order"] == 2 and w["attitude_continuous"] is False and w["max_body_rate"] is None, w
+assert w["min_thrust"] <= w["max_thrust"] and w["max_tilt_deg"] > 45, w  # the window rolls
 PY
 
 # the pictures and the 3-D page of the default scene (no scene argument: the bundled window)

@@ -34,7 +34,8 @@ flatlattice_room(core
           core/Primitive.cpp core/Trajectory.cpp
   PUBLIC Eigen3::Eigen)
 flatlattice_room(ompl
-  SOURCES ompl/FlatGoal.cpp ompl/FlatStatePropagator.cpp ompl/FlatStateSpace.cpp ompl/OmplPaths.cpp
+  SOURCES ompl/ControlEffortObjective.cpp ompl/FlatGoal.cpp ompl/FlatStatePropagator.cpp ompl/FlatStateSpace.cpp
+          ompl/OmplPaths.cpp
   PUBLIC flatlattice_core ompl::ompl)
 flatlattice_room(planner
   SOURCES planner/HopField.cpp planner/LatticePlanner.cpp planner/LatticeSearch.cpp

@@ -12,6 +12,7 @@ set(FLATLATTICE_UNIT_TESTS
   core/test_polynomial
   core/test_primitive
   core/test_trajectory
+  ompl/test_control_effort_objective
   ompl/test_flat_goal
   ompl/test_flat_state_space
   ompl/test_ompl_paths
@@ -87,7 +88,7 @@ set_tests_properties(consumer_project PROPERTIES LABELS install)
 # other: the compatibility header's checks, compiled against its headers and run with its library,
 # and ldd on the tools and a unit test.
 add_executable(test_ompl_compat ompl/test_ompl_compat.cpp)
-target_link_libraries(test_ompl_compat PRIVATE ompl::ompl GTest::gtest_main flatlattice_warnings)
+target_link_libraries(test_ompl_compat PRIVATE flatlattice::ompl GTest::gtest_main flatlattice_warnings)
 target_include_directories(test_ompl_compat PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
 target_compile_definitions(test_ompl_compat PRIVATE
   FLATLATTICE_EXPECTED_OMPL_VERSION="${FLATLATTICE_OMPL_VERSION}"

@@ -125,7 +125,7 @@ namespace flatlattice
         const std::array<long long, 3> strides;
         mutable std::shared_mutex mutex;
         /// The footprints and their keys, indexed by the keys' hashes: the planner's table
-        /// (src/HashIndex.h) in place of std::unordered_map, so a look-up needs no division and
+        /// (src/core/HashIndex.h) in place of std::unordered_map, so a look-up needs no division and
         /// follows no chained buckets
         struct Entry
         {

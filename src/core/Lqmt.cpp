@@ -25,7 +25,7 @@ namespace flatlattice
         constexpr int kRootBoundSteps = 64;
         /// timeToBox's relative margin for rounding (as the planner's limit checks allow).
         constexpr double kTimeMargin = 1e-12;
-        /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/LqmtTable.inc` runs in ctest.
+        /// Derived by doc/derivations/lqmt.py; `lqmt.py --check src/core/LqmtTable.inc` runs in ctest.
         constexpr TableRow kTable[] = {
 #include "core/LqmtTable.inc"
         };

@@ -2,8 +2,9 @@
 /// @brief Where the OMPL versions flatlattice supports differ, and nowhere else (internal header).
 ///
 /// Tested in CI: Debian's OMPL 1.5.2 and OMPL 2.0.2 built from source (`scripts/test --ompl`).
-/// Every `#if` on OMPL's version in the project is in this file; the code elsewhere calls these
-/// helpers. What differs, and what this file does about it:
+/// Every `#if` on OMPL's version in the project is in this file but one (ControlEffortObjective.h,
+/// a public header, declares the overrides of 2.0's controlCost and controlMotionCost); the code
+/// elsewhere calls these helpers. What differs, and what this file does about it:
 ///  - An exhausted search: OMPL >= 1.6 has `PlannerStatus::INFEASIBLE` (no solution exists); 1.5 has
 ///    no such status and the planner returns ABORT. `exhaustedStatus()`, `isExhausted()`.
 ///  - `control::StatePropagator::steer`: 1.5 declares `bool steer(from, to, result, double &duration)`,
@@ -13,15 +14,20 @@
 ///    OMPL's declaration, not guessed from the version.
 ///  - `ProblemDefinition::addSolutionPath(path, ...)` computes the path's cost with the objective on
 ///    2.0 (`control::PathControl::cost()` is real there, through `controlMotionCost`); on 1.5 a
-///    control path costs the identity. `solutionCostIsComputed` says which.
+///    control path costs the identity. `solutionCostIsComputed` says which; `objectiveCost()` is
+///    a control path's cost under an objective on either (ControlEffortObjective's own sum on 1.5).
 ///  - `tools::Benchmark::RunProperties` is a struct deriving from std::map on 2.0 and an alias of the
 ///    map on 1.5: name the type (`Benchmark::RunProperties &`), never `std::map<...> &`, and both work.
 #pragma once
 
+#include "flatlattice/ompl/ControlEffortObjective.h"
+
 #include <ompl/base/PlannerStatus.h>
 #include <ompl/config.h>
+#include <ompl/control/PathControl.h>
 #include <ompl/control/StatePropagator.h>
 
+#include <optional>
 #include <type_traits>
 
 /// True when the OMPL compiled against is at least MAJOR.MINOR.PATCH.
@@ -62,6 +68,21 @@ namespace flatlattice::detail
     /// Whether ProblemDefinition::addSolutionPath(path, ...) computes the solution's cost with the
     /// optimization objective (OMPL 2.0), or leaves it unset (1.5; the caller sets it if it must).
     inline constexpr bool solutionCostIsComputed = FLATLATTICE_OMPL_AT_LEAST(2, 0, 0);
+
+    /// A control path's cost under an objective, where it can be measured: on 2.0 by
+    /// PathControl::cost() (any objective); on 1.5, whose PathControl::cost() returns the identity,
+    /// only a ControlEffortObjective's (its own sum over the controls); otherwise none.
+    inline std::optional<ompl::base::Cost> objectiveCost(const ompl::control::PathControl &path,
+                                                         const ompl::base::OptimizationObjectivePtr &objective)
+    {
+#if FLATLATTICE_OMPL_AT_LEAST(2, 0, 0)
+        return path.cost(objective);
+#else
+        if (const auto *effort = dynamic_cast<const ControlEffortObjective *>(objective.get()))
+            return effort->pathCost(path);
+        return std::nullopt;
+#endif
+    }
 
     /// True when StatePropagator::steer returns the duration (OMPL 2.0's `double steer(from, to,
     /// result)`), false for 1.5's `bool steer(from, to, result, double &duration)`.

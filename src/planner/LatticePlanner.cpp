@@ -20,6 +20,8 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Exception.h>
 
+#include <optional>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -847,11 +849,17 @@ namespace flatlattice
             report(this, states, ob::Cost(cost));
         }
         // OMPL's convention: an optimizing planner stops once the objective is satisfied (the
-        // objective's cost of a geometric path; a control path's is not measured)
+        // objective's cost of a geometric path; of a control path where it can be measured,
+        // detail::objectiveCost)
         if (pdef_->hasOptimizationObjective())
+        {
+            const ob::OptimizationObjectivePtr &objective = pdef_->getOptimizationObjective();
             if (const auto *geometric = dynamic_cast<const ompl::geometric::PathGeometric *>(path.get()))
-                return pdef_->getOptimizationObjective()->isSatisfied(
-                    geometric->cost(pdef_->getOptimizationObjective()));
+                return objective->isSatisfied(geometric->cost(objective));
+            if (const auto *control = dynamic_cast<const oc::PathControl *>(path.get()))
+                if (const std::optional<ob::Cost> measured = detail::objectiveCost(*control, objective))
+                    return objective->isSatisfied(*measured);
+        }
         return false;
     }
 

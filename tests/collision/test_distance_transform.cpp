@@ -1,4 +1,4 @@
-// The box-gap distance transform (src/DistanceTransform.h) against brute force, the oracle: on
+// The box-gap distance transform (src/collision/DistanceTransform.h) against brute force, the oracle: on
 // random occupancy in grids of 1, 2 and 3 dimensions, every cell's squared gap to the nearest
 // occupied cell's box is the minimum over all occupied cells, exactly.
 #include "collision/DistanceTransform.h"

@@ -1,4 +1,4 @@
-// The search's state index (src/HashIndex.h) against std::map, the oracle, on random keys; the
+// The search's state index (src/core/HashIndex.h) against std::map, the oracle, on random keys; the
 // linearity of the key hash that lets a child's hash be its parent's plus a per-input delta.
 #include "core/HashIndex.h"
 

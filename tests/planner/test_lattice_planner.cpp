@@ -1,4 +1,5 @@
 #include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/ompl/ControlEffortObjective.h"
 #include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "flatlattice/ompl/OmplPaths.h"
@@ -1879,4 +1880,53 @@ TEST(LatticePlanner, AControlAppsPropagatorChecksTheReturnedControls)
     {
         EXPECT_NE(std::string(e.what()).find("state propagator"), std::string::npos) << e.what();
     }
+}
+
+// OMPL's convention for an optimizing planner, on control paths: the anytime search stops at the
+// first solution that satisfies the problem's objective (a ControlEffortObjective, which either
+// OMPL measures on a control path), and goes on while none does.
+TEST(LatticePlanner, AnytimeStopsOnceAControlPathSatisfiesTheObjective)
+{
+    auto space = std::make_shared<FlatStateSpace>(2, 3, FlatLimits{3.0, 4.0, 30.0});
+    space->setPositionBounds(Vec3(-1, -3, 0), Vec3(7, 3, 0));
+    const auto csi = flatlattice::makeFlatControlSpaceInformation(space, 10.0, 10.0, 0.1, 1, 3);
+    csi->setStateValidityChecker([space](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+    csi->setup();
+    auto run = [&](double threshold)
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(csi);
+        setStartGoal(csi, pdef, Vec3::Zero(), Vec3(6, 0, 0), 0.5);
+        if (threshold > 0.0)
+        {
+            auto objective = std::make_shared<flatlattice::ControlEffortObjective>(csi, 20.0);
+            objective->setCostThreshold(ob::Cost(threshold));
+            pdef->setOptimizationObjective(objective);
+        }
+        std::vector<double> costs;
+        pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
+                                                  const ob::Cost c) { costs.push_back(c.value()); });
+        LatticePlanner planner(csi);
+        planner.setTau(0.3);
+        planner.setUMax(10.0);
+        planner.setUSamples(2);
+        planner.setRho(20.0);
+        planner.setEpsilon(8.0);
+        planner.setAnytime(true);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        // OMPL 2.0 costs a solution with the objective: the lattice's cost of it
+        if (flatlattice::detail::solutionCostIsComputed && threshold > 0.0)
+        {
+            EXPECT_NEAR(pdef->getSolutions().front().cost_.value(), planner.getTrajectory()->cost(20.0),
+                        1e-9 * planner.getTrajectory()->cost(20.0));
+        }
+        return costs;
+    };
+    const std::vector<double> all = run(0.0);
+    ASSERT_GE(all.size(), 2u);
+    const std::vector<double> first = run(all.front() * (1 + 1e-9));
+    ASSERT_EQ(first.size(), 1u);
+    EXPECT_EQ(first.front(), all.front());
+    EXPECT_EQ(run(all.back() * (1 - 1e-6)), all);  // below the optimum: never satisfied
 }

@@ -22,7 +22,7 @@ namespace flatlattice
     /// duration exactly T from `from` to a target whose position and first `fixed` derivatives are
     /// prescribed, the others free. It is a sum of c_n / T^n, n = 1..2k-1, with c_n quadratic forms
     /// in dp and the boundary derivatives, derived by doc/derivations/lqmt.py (table in
-    /// src/LqmtTable.inc; the script checks the table and the reference forms). The minimum over T is
+    /// src/core/LqmtTable.inc; the script checks the table and the reference forms). The minimum over T is
     /// taken over T_min and every real root >= T_min of T^{2k} dC/dT, a polynomial of degree 2k
     /// (6 for jerk, 8 for snap; Polynomial::realRoots finds all of them).
     ///

@@ -3,12 +3,16 @@
 //   flatlattice-reliability safety [N]      N random queries (forests and slots, RandomQueries.h),
 //                                           each planned in certified and in sampled mode; every
 //                                           exact solution checked by the brute-force oracle
+//   flatlattice-reliability flight [N]      the same queries with a real quadrotor's flight limits
+//                                           (withFlightLimits), certified mode; every exact
+//                                           solution's thrust, tilt and body rate recomputed every
+//                                           millisecond against its limits, and its body checked
 //   flatlattice-reliability promptness [N]  N solves of the skir query with 125 jerk inputs, the
 //                                           termination condition fired at a random instant; the
 //                                           latency from firing to solve() returning
 //
-// Exit status: 0 done (the figures are printed as Markdown); 1 a certified trajectory was unsafe;
-// 2 bad input.
+// Exit status: 0 done (the figures are printed as Markdown); 1 a certified trajectory was unsafe
+// or broke a limit; 2 bad input.
 #include "RandomQueries.h"
 
 #include <flatlattice/io/Scene.h>
@@ -20,6 +24,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <iostream>
@@ -83,6 +88,84 @@ namespace
             std::printf("| %s | %u | %u (%.2f %%) | %u | %llu |\n", name, c->exact, c->unsafe,
                         c->exact ? 100.0 * c->unsafe / c->exact : 0.0, c->limits, c->expansions);
         return certified.unsafe == 0 && certified.limits == 0 ? 0 : 1;
+    }
+
+    /// Flight limits against the dense oracle: each query planned without and with withFlightLimits
+    /// (certified mode); every exact solution's thrust, tilt and roll/pitch rate recomputed every
+    /// millisecond (sampleFlight) and compared with its limits, its body checked with
+    /// DenseMotionOracle. A plan the limits changed costs more than the one without them, or exists
+    /// only without them: the limits bind there.
+    int flight(unsigned int n)
+    {
+        struct Count
+        {
+            unsigned int queries = 0, free = 0, exact = 0, unsafe = 0, thrust = 0, tilt = 0, rate = 0, changed = 0;
+            double tiltWith = 0.0, tiltWithout = 0.0, rateWith = 0.0, rateWithout = 0.0;
+            unsigned long long expansions = 0;
+        };
+        Count forest, slot;
+        const auto t0 = Clock::now();
+        for (unsigned int i = 0; i < n; ++i)
+        {
+            const auto plain = flatlattice::bench::reliabilityQuery(i);
+            const auto q = flatlattice::bench::withFlightLimits(plain);
+            Count &c = q.kind == "forest" ? forest : slot;
+            ++c.queries;
+            auto cloud = std::make_shared<flatlattice::PointCloudObstacles>(q.points);
+            const auto mode = flatlattice::PrimitiveCheck::Certified;
+            const auto without = flatlattice::bench::planQuery(plain, cloud, mode, 30000);
+            const bool freeSolved = without.status == ob::PlannerStatus::EXACT_SOLUTION && without.trajectory;
+            if (freeSolved)
+            {
+                ++c.free;
+                const flatlattice::SampledFlight f = flatlattice::sampleFlight(*without.trajectory);
+                c.tiltWithout = std::max(c.tiltWithout, f.maxTiltDeg);
+                c.rateWithout = std::max(c.rateWithout, f.maxBodyRate);
+            }
+            const auto r = flatlattice::bench::planQuery(q, cloud, mode, 30000);
+            c.expansions += r.expansions;
+            if (r.status != ob::PlannerStatus::EXACT_SOLUTION || !r.trajectory)
+            {
+                c.changed += freeSolved;
+                continue;
+            }
+            ++c.exact;
+            if (freeSolved && r.trajectory->cost(q.rho) > without.trajectory->cost(q.rho) * (1 + 1e-9))
+                ++c.changed;
+            const flatlattice::DenseMotionOracle oracle(q.body, cloud, nullptr);
+            if (!oracle.collisionFree(*r.trajectory))
+                ++c.unsafe;
+            const flatlattice::SampledFlight f = flatlattice::sampleFlight(*r.trajectory);
+            const double slack = 1e-9;
+            const bool thrust = f.minThrust < q.thrustMin * (1 - slack) || f.maxThrust > q.thrustMax * (1 + slack);
+            const bool tilt = f.maxTiltDeg > q.tiltMaxDeg * (1 + slack);
+            const bool rate = f.maxBodyRate > q.bodyRateMax * (1 + slack);
+            c.thrust += thrust;
+            c.tilt += tilt;
+            c.rate += rate;
+            if (thrust || tilt || rate)
+                std::fprintf(stderr, "%s query %u: thrust [%.6g, %.6g], tilt %.6g deg, rate %.6g rad/s\n",
+                             q.kind.c_str(), i, f.minThrust, f.maxThrust, f.maxTiltDeg, f.maxBodyRate);
+            c.tiltWith = std::max(c.tiltWith, f.maxTiltDeg);
+            c.rateWith = std::max(c.rateWith, f.maxBodyRate);
+            if ((i + 1) % 50 == 0)
+                std::fprintf(stderr, "flight: %u/%u queries\n", i + 1, n);
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::printf("%u queries, certified mode, 30,000 expansions each at most, %.0f s\n\n", n, seconds);
+        std::printf(
+            "| queries | solved without limits | with | in contact | thrust broken | tilt broken | "
+            "body rate broken | plans the limits changed | largest tilt with (without) | largest roll/pitch "
+            "rate with (without) | expansions with |\n");
+        std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for (auto [name, c] : {std::pair{"forests (thrust 0.5-1.6 g, tilt 35 deg, rate 2.5 rad/s at jerk)", &forest},
+                               std::pair{"slots (thrust 0.3-2.5 g, tilt 70 deg)", &slot}})
+            std::printf("| %u %s | %u | %u | %u | %u | %u | %u | %u | %.1f deg (%.1f) | %.2f rad/s (%.2f) | %llu |\n",
+                        c->queries, name, c->free, c->exact, c->unsafe, c->thrust, c->tilt, c->rate, c->changed,
+                        c->tiltWith, c->tiltWithout, c->rateWith, c->rateWithout, c->expansions);
+        const unsigned int broken = forest.unsafe + forest.thrust + forest.tilt + forest.rate + slot.unsafe +
+                                    slot.thrust + slot.tilt + slot.rate;
+        return broken == 0 ? 0 : 1;
     }
 
     double quantile(std::vector<double> v, double q)
@@ -176,6 +259,8 @@ int main(int argc, char **argv)
     {
         if (what == "safety" && argc <= 3)
             return safety(n ? static_cast<unsigned int>(n) : 1000u);
+        if (what == "flight" && argc <= 3)
+            return flight(n ? static_cast<unsigned int>(n) : 1000u);
         if (what == "promptness" && argc <= 4)
             return promptness(n ? static_cast<unsigned int>(n) : 100u,
                               argc > 3 ? argv[3] : FLATLATTICE_SOURCE_DIR "/benchmarks/scenes/skir-jerk-125.yaml");
@@ -185,6 +270,6 @@ int main(int argc, char **argv)
         std::cerr << "flatlattice-reliability: " << e.what() << "\n";
         return 2;
     }
-    std::cerr << "usage: flatlattice-reliability safety [N] | promptness [N [SCENE]]\n";
+    std::cerr << "usage: flatlattice-reliability safety [N] | flight [N] | promptness [N [SCENE]]\n";
     return 2;
 }

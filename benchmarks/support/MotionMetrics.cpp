@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ob = ompl::base;
 namespace oc = ompl::control;
@@ -120,5 +121,26 @@ namespace flatlattice
                 ok = ok && trajectory.maxMagnitude(d, norm) <= limit[d] * (1.0 + 1e-9);
         m.limitsRespected = ok;
         return m;
+    }
+
+    SampledFlight sampleFlight(const Trajectory &trajectory, double dt)
+    {
+        constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
+        SampledFlight out;
+        out.minThrust = std::numeric_limits<double>::infinity();
+        for (const TrajectorySample &s : trajectory.sample(dt))
+        {
+            const Vec3 n = s.state.a() + Vec3(0, 0, kGravity);
+            const double f = n.norm();
+            out.minThrust = std::min(out.minThrust, f);
+            out.maxThrust = std::max(out.maxThrust, f);
+            out.maxTiltDeg = std::max(out.maxTiltDeg, std::acos(std::clamp(n.z() / f, -1.0, 1.0)) * kDegreesPerRadian);
+            if (trajectory.order() >= 3)
+            {
+                const Vec3 z = n / f, j = s.state.j();
+                out.maxBodyRate = std::max(out.maxBodyRate, (j - j.dot(z) * z).norm() / f);
+            }
+        }
+        return out;
     }
 }  // namespace flatlattice

@@ -78,4 +78,15 @@ namespace flatlattice
     /// `high` the position bounds (only the first dim() entries are used).
     MotionMetrics measureMotion(const Trajectory &trajectory, const DenseMotionOracle &oracle, const FlatLimits &limits,
                                 LimitNorm norm, const Vec3 &low, const Vec3 &high);
+
+    /// The flight quantities of a trajectory at its samples every dt seconds (Trajectory::sample),
+    /// recomputed from the sampled acceleration and jerk: the dense oracle of the flight limits,
+    /// independent of FlightLimits' exact extrema. Thrust f = |a + g e3| (m/s^2), tilt acos(n_z / f)
+    /// (degrees), roll/pitch rate |j - (j . z_B) z_B| / f (rad/s; 0 below jerk control, where it
+    /// is not defined).
+    struct SampledFlight
+    {
+        double minThrust = 0.0, maxThrust = 0.0, maxTiltDeg = 0.0, maxBodyRate = 0.0;
+    };
+    SampledFlight sampleFlight(const Trajectory &trajectory, double dt = 1e-3);
 }  // namespace flatlattice

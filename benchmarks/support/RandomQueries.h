@@ -13,6 +13,7 @@
 #include <ompl/base/SpaceInformation.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -35,6 +36,10 @@ namespace flatlattice::bench
         FlatState start;
         Vec3 goal = Vec3::Zero();
         double tolerance = 0.5;
+        /// Flight limits (none by default; withFlightLimits sets those of a real quadrotor).
+        double thrustMin = 0.0, thrustMax = std::numeric_limits<double>::infinity();
+        double tiltMaxDeg = std::numeric_limits<double>::infinity();
+        double bodyRateMax = std::numeric_limits<double>::infinity();
     };
 
     namespace detail
@@ -121,6 +126,22 @@ namespace flatlattice::bench
         return q;
     }
 
+    /// The query with the flight limits of a real quadrotor: in a forest thrust 0.5 g to 1.6 g, tilt
+    /// 35 degrees (an acceleration lattice's single-axis inputs tilt 31.5 degrees, its diagonal ones
+    /// 41) and, at jerk control, a roll/pitch rate of 2.5 rad/s; in a slot thrust 0.3 g to 2.5 g
+    /// and tilt 70 degrees (the narrowest slots need a roll of 53 degrees). Without them the set's
+    /// plans tilt up to 58 degrees in the forests and turn over in the slots (doc/reliability.md).
+    inline RandomQuery withFlightLimits(RandomQuery q)
+    {
+        const bool forest = q.kind == "forest";
+        q.thrustMin = (forest ? 0.5 : 0.3) * kGravity;
+        q.thrustMax = (forest ? 1.6 : 2.5) * kGravity;
+        q.tiltMaxDeg = forest ? 35.0 : 70.0;
+        if (forest && q.order >= 3)
+            q.bodyRateMax = 2.5;
+        return q;
+    }
+
     /// What planning a query gave.
     struct QueryResult
     {
@@ -149,6 +170,14 @@ namespace flatlattice::bench
         planner.setAnytime(false);
         planner.setHierarchical(q.order >= 3);
         planner.setMaxExpansions(maxExpansions);
+        if (q.thrustMin > 0.0)
+            planner.setThrustMin(q.thrustMin);
+        if (std::isfinite(q.thrustMax))
+            planner.setThrustMax(q.thrustMax);
+        if (std::isfinite(q.tiltMaxDeg))
+            planner.setTiltMax(q.tiltMaxDeg);
+        if (std::isfinite(q.bodyRateMax))
+            planner.setBodyRateMax(q.bodyRateMax);
         FlatState goal;
         goal.p() = q.goal;
         planner.setProblemDefinition(makeProblemDefinition(si, q.start, goal, q.tolerance));

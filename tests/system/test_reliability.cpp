@@ -16,6 +16,7 @@
 
 #include <malloc.h>
 
+#include <cmath>
 #include <string>
 #include <thread>
 #include <vector>
@@ -114,6 +115,67 @@ TEST(Reliability, CertifiedTrajectoriesAreCollisionFreeAndWithinLimitsUnderTheDe
     RecordProperty("queries", queries);
     RecordProperty("solved", solved);
     EXPECT_GE(solved, queries / 2) << "too few solutions to test anything";
+}
+
+// Issue 22's dense oracle of the flight limits on a fixed-seed subset of flatlattice-reliability's
+// flight set: with a real quadrotor's thrust, tilt and body-rate limits (withFlightLimits), every
+// plan's thrust, tilt and roll/pitch rate recomputed every millisecond from its derivatives stay
+// within them, its body touches nothing, and the limits bind (some plans change).
+TEST(Reliability, FlightLimitsHoldUnderTheDenseOracle)
+{
+    Quiet quiet;
+    int solved = 0, changed = 0;
+    for (unsigned int i = 0; i < 24; ++i)
+    {
+        const RandomQuery plain = flatlattice::bench::reliabilityQuery(i);
+        const RandomQuery q = flatlattice::bench::withFlightLimits(plain);
+        auto cloud = std::make_shared<PointCloudObstacles>(q.points);
+        const auto without = flatlattice::bench::planQuery(plain, cloud, PrimitiveCheck::Certified, 30000);
+        const auto result = flatlattice::bench::planQuery(q, cloud, PrimitiveCheck::Certified, 30000);
+        if (result.status != ob::PlannerStatus::EXACT_SOLUTION)
+        {
+            changed += without.status == ob::PlannerStatus::EXACT_SOLUTION;
+            continue;
+        }
+        ++solved;
+        ASSERT_TRUE(result.trajectory);
+        const flatlattice::SampledFlight f = flatlattice::sampleFlight(*result.trajectory);
+        EXPECT_GE(f.minThrust, q.thrustMin * (1 - 1e-9)) << q.kind << " query " << i;
+        EXPECT_LE(f.maxThrust, q.thrustMax * (1 + 1e-9)) << q.kind << " query " << i;
+        EXPECT_LE(f.maxTiltDeg, q.tiltMaxDeg * (1 + 1e-9)) << q.kind << " query " << i;
+        EXPECT_LE(f.maxBodyRate, q.bodyRateMax * (1 + 1e-9)) << q.kind << " query " << i;
+        const DenseMotionOracle oracle(q.body, cloud, nullptr);
+        EXPECT_TRUE(oracle.collisionFree(*result.trajectory)) << q.kind << " query " << i;
+        if (without.trajectory && result.trajectory->cost(q.rho) > without.trajectory->cost(q.rho) * (1 + 1e-9))
+            ++changed;
+    }
+    RecordProperty("solved", solved);
+    RecordProperty("changed", changed);
+    EXPECT_GE(solved, 12) << "too few solutions to test anything";
+    EXPECT_GE(changed, 4) << "the limits hardly bind";
+}
+
+// The oracle itself: a hover has the hover thrust and no tilt; a constant horizontal acceleration a
+// tilts atan(a / g) at thrust sqrt(a^2 + g^2); a jerk from hover turns at |j_xy| / g.
+TEST(Reliability, TheFlightOracleMeasuresWhatItShould)
+{
+    const double g = flatlattice::kGravity;
+    flatlattice::Trajectory hover(3, 3, flatlattice::FlatState{});
+    hover.append(flatlattice::Vec3::Zero(), 1.0);
+    const auto h = flatlattice::sampleFlight(hover);
+    EXPECT_DOUBLE_EQ(h.minThrust, g);
+    EXPECT_DOUBLE_EQ(h.maxThrust, g);
+    EXPECT_EQ(h.maxTiltDeg, 0.0);
+    EXPECT_EQ(h.maxBodyRate, 0.0);
+    flatlattice::Trajectory accelerate(3, 2, flatlattice::FlatState{});
+    accelerate.append(flatlattice::Vec3(3, 4, 0), 1.0);  // |a_xy| = 5
+    const auto a = flatlattice::sampleFlight(accelerate);
+    EXPECT_NEAR(a.maxTiltDeg, std::atan(5.0 / g) * 180.0 / M_PI, 1e-9);
+    EXPECT_NEAR(a.maxThrust, std::hypot(5.0, g), 1e-12);
+    EXPECT_EQ(a.maxBodyRate, 0.0);  // not defined below jerk
+    flatlattice::Trajectory turn(3, 3, flatlattice::FlatState{});
+    turn.append(flatlattice::Vec3(2, 0, 0), 1e-3);
+    EXPECT_NEAR(flatlattice::sampleFlight(turn, 1e-4).maxBodyRate, 2.0 / g, 1e-5);
 }
 
 TEST(Reliability, MaxStatesBoundsTheSearch)

@@ -410,7 +410,7 @@ int main(int argc, char **argv)
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
             "no-plot", po::bool_switch(&noPlot), "do not draw the pictures nor the 3-D page (view.html)")(
-            "scene", po::value(&scenePath), "scene file (default: the bundled window scene)");
+            "scene", po::value(&scenePath), "scene file (default: the bundled window at jerk control with flight limits)");
         po::positional_options_description positional;
         positional.add("scene", 1);
         po::variables_map vm;
@@ -433,7 +433,7 @@ int main(int argc, char **argv)
         if (vm.count("time-limit") && (!(timeLimit > 0.0) || !std::isfinite(timeLimit)))
             throw UsageError("--time-limit must be > 0");
         if (scenePath.empty())
-            scenePath = shipped("scenes/window.yaml");
+            scenePath = shipped("scenes/window-flight.yaml");
         const auto overrides = parseSets(sets);
 
         ompl::msg::setLogLevel(ompl::msg::LOG_WARN);

@@ -12,7 +12,7 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
 
-for scene in window forest corridor skir; do
+for scene in window-flight window forest corridor skir; do
   out="$work/$scene"
   "$bin" "$src/examples/scenes/$scene.yaml" --out "$out" --no-plot 2>"$work/$scene.err"
   code=$?
@@ -26,9 +26,11 @@ for scene in window forest corridor skir; do
   /usr/bin/python3 - "$out/scene.json" "$src/examples/scenes/$scene.yaml" <<'PY' || fail "$scene: scene.json limits"
 import json, sys
 l = json.load(open(sys.argv[1]))["limits"]
-assert set(l) == {"velocity", "acceleration", "jerk", "norm"} and l["norm"] in ("2", "inf"), l
+assert {"velocity", "acceleration", "jerk", "norm"} <= set(l) <= {"velocity", "acceleration", "jerk", "norm",
+    "thrust_min", "thrust_max", "tilt_max", "body_rate_max"} and l["norm"] in ("2", "inf"), l
 assert all(l[k] > 0 for k in ("velocity", "acceleration", "jerk")), l
 text = open(sys.argv[2]).read()
+assert ("thrust_min" in l) == ("thrust_min" in text) and ("tilt_max" in l) == ("tilt_max" in text), l
 assert ("norm: inf" in text) == (l["norm"] == "inf"), l
 PY
   [ "$(json "$out/summary.json" status)" = "Exact solution" ] || fail "$scene: status"
@@ -114,16 +116,31 @@ assert w["order"] == 2 and w["attitude_continuous"] is False and w["max_body_rat
 assert w["min_thrust"] <= w["max_thrust"] and w["max_tilt_deg"] > 45, w  # the window rolls
 PY
 
-# the pictures and the 3-D page of the default scene (no scene argument: the bundled window)
+# the pictures and the 3-D page of the default scene (no scene argument: the bundled window-flight)
 (cd "$work" && "$bin" --out "$work/default" 2>"$work/default.err") || fail "default scene"
 grep -q warning "$work/default.err" && fail "default: $(cat "$work/default.err")"
 for f in view3d.png top.png side.png profiles.png view.html; do
   [ -s "$work/default/$f" ] || fail "default: no $f"
 done
 grep -q 'plotly.js v' "$work/default/view.html" || fail "default: plotly's JavaScript is not inlined in view.html"
+cmp -s "$work/default/trajectory.json" "$work/window-flight/trajectory.json" || fail "default: not the window-flight plan"
+# what a user sees first flies: jerk control (continuous attitude), the thrust and tilt within the
+# scene's limits, the body rolled through the slot; its last row is the end state, where the input
+# stops (no jerk), with the acceleration it ends with
+/usr/bin/python3 - "$work/default/trajectory.csv" "$work/default/summary.json" <<'PY' || fail "default: a flyable plan"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+d = json.load(open(sys.argv[2]))
+assert d["order"] == 3 and d["attitude_continuous"] is True and d["status"] == "Exact solution", d
+assert 0.3 * 9.81 <= d["min_thrust"] <= d["max_thrust"] <= 2.5 * 9.81 and 33 <= d["max_tilt_deg"] <= 60, d
+assert max(float(r["tilt_deg"]) for r in rows) <= 60 + 1e-9, "tilt"
+last = rows[-1]
+assert abs(float(last["t"]) - d["duration"]) < 1e-12, last
+assert all(float(last[k]) == 0.0 for k in ("jx", "jy", "jz")), last
+PY
 # the window (acceleration control) ends moving; its last row is the end state, where the input
 # stops: no acceleration (hover thrust), no jerk, no body rates
-/usr/bin/python3 - "$work/default/trajectory.csv" "$work/default/summary.json" <<'PY' || fail "default: last CSV row"
+/usr/bin/python3 - "$work/window/trajectory.csv" "$work/window/summary.json" <<'PY' || fail "window: last CSV row"
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 last = rows[-1]

@@ -1345,9 +1345,9 @@ namespace
                         for (int c = 0; c < 3; ++c)
                         {
                             const aiVector3D p = transform * mesh->mVertices[corners[c]];
-                            t[3 * c] = p.x;
-                            t[3 * c + 1] = p.y;
-                            t[3 * c + 2] = p.z;
+                            t[3 * c] = static_cast<double>(p.x);
+                            t[3 * c + 1] = static_cast<double>(p.y);
+                            t[3 * c + 2] = static_cast<double>(p.z);
                         }
                         out.insert(t);
                     }
@@ -1490,8 +1490,9 @@ TEST(FclObstacles, ObjReaderNamesTheLineOfWhatIsWrong)
         {"v 0 0 \\\n0\nvv\n", "OBJ line 3: unknown statement 'vv'"},  // lines counted through a continuation
         {tri, "has no triangles"},
     };
-    for (const auto &[text, expected] : cases)
+    for (const auto &[bad, expected] : cases)
     {
+        const std::string text = bad;  // (a structured binding cannot be captured in C++17)
         const std::string message = errorOf([&] { load(text); });
         EXPECT_NE(message.find(expected), std::string::npos) << text << " -> " << message;
         EXPECT_NE(message.find(dir), std::string::npos) << message;

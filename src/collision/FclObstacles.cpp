@@ -90,8 +90,8 @@ namespace flatlattice
             }
         }
 
-        /// assimp opens the model and every file it names (an OBJ's mtllib, a glTF's buffers and
-        /// images, ...) through this: anything that is not a regular file is reported missing, so
+        /// assimp opens the model and every file it names (a glTF's buffers and images, a DAE's
+        /// textures, ...) through this: anything that is not a regular file is reported missing, so
         /// a FIFO or a device never blocks the load. The names refused are kept for the message.
         class RegularFilesOnly : public Assimp::DefaultIOSystem
         {

@@ -8,7 +8,8 @@
 // CSV row per planning run: experiment, scene, variant, order, hierarchical, rho, body, width, status, expansions,
 // prior_expansions, solve_time_s, effort, duration, cost.
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
-//   3. ellipsoid vs sphere through slots of decreasing width;  4. a sweep of rho.
+//   3. ellipsoid vs sphere through slots of decreasing width, at acceleration control and at jerk
+//      with flight limits (examples/scenes/window-flight.yaml);  4. a sweep of rho.
 // Budgets are in expansions (100,000) with a 30 s time limit per run.
 #include "ompl/OmplCompat.h"
 
@@ -153,24 +154,32 @@ int main(int argc, char **argv)
                 plan(csv, {"hierarchy", name, h ? "hierarchical" : "plain"}, s);
             }
 
-        // 3. ellipsoid vs sphere through a slot of decreasing width (the window scene's wall)
-        for (int w = 100; w >= 40; w -= 5)
-            for (int sphere = 0; sphere < 2; ++sphere)
-            {
-                flatlattice::Scene s = window;
-                const double width = w / 100.0, half = (6.0 - width) / 4.0;  // wall y in [-3, 3]
-                auto fcl = std::make_shared<flatlattice::FclObstacles>();
-                fcl->addBox(flatlattice::Vec3(2.02, -3.0 + half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
-                fcl->addBox(flatlattice::Vec3(2.02, 3.0 - half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
-                s.obstacles = std::make_shared<flatlattice::ObstacleGroup>(std::vector<flatlattice::ObstaclesPtr>{fcl});
-                if (sphere)
+        // 3. ellipsoid vs sphere through a slot of decreasing width (the window scene's wall), at
+        //    acceleration control (window.yaml) and at jerk within a real quadrotor's thrust and tilt
+        //    limits (window-flight.yaml)
+        const auto windowFlight = flatlattice::Scene::load(src + "/examples/scenes/window-flight.yaml");
+        for (const auto &[experiment, base] :
+             {std::pair<const char *, const flatlattice::Scene *>{"gaps", &window}, {"gaps-flight", &windowFlight}})
+            for (int w = 100; w >= 40; w -= 5)
+                for (int sphere = 0; sphere < 2; ++sphere)
                 {
-                    s.sphereBody = true;
-                    s.bodyHalfHeight = s.bodyRadius;
+                    flatlattice::Scene s = *base;
+                    const double width = w / 100.0, half = (6.0 - width) / 4.0;  // wall y in [-3, 3]
+                    auto fcl = std::make_shared<flatlattice::FclObstacles>();
+                    fcl->addBox(flatlattice::Vec3(2.02, -3.0 + half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
+                    fcl->addBox(flatlattice::Vec3(2.02, 3.0 - half, 1.5), flatlattice::Vec3(0.04, 2 * half, 4));
+                    s.obstacles =
+                        std::make_shared<flatlattice::ObstacleGroup>(std::vector<flatlattice::ObstaclesPtr>{fcl});
+                    if (sphere)
+                    {
+                        s.sphereBody = true;
+                        s.bodyHalfHeight = s.bodyRadius;
+                    }
+                    setParam(s, "anytime", "0");  // passable or not: the first plan (window-flight's epsilon 5)
+                    Run run{experiment, base == &window ? "window" : "window-flight", sphere ? "sphere" : "ellipsoid",
+                            width};
+                    plan(csv, run, s);
                 }
-                Run run{"gaps", "window", sphere ? "sphere" : "ellipsoid", width};
-                plan(csv, run, s);
-            }
 
         // 4. the weight of time, at each scene's own order and inputs (acceleration; skir at jerk)
         for (const auto &[sceneName, sc] : scenes)

@@ -160,34 +160,47 @@ def main():
     save(fig, os.path.join(images, "experiment-hierarchy.png"))
     md += [f"![hierarchical vs plain]({rel}/experiment-hierarchy.png)", ""]
 
-    # 3. gaps
-    g = by("gaps")
-    md += ["## 3. Ellipsoid vs sphere through gaps of decreasing width", "",
-           "The window scene's wall with a slot of the given width; body r = 0.35 (sphere) or r = 0.35,",
-           "h = 0.1 (ellipsoid), acceleration control, certified collision check (margin min(r, h)/4).", ""]
-    widths = sorted({float(r["width"]) for r in g}, reverse=True)
-    lines = []
-    for w in widths:
-        e = next(r for r in g if float(r["width"]) == w and r["body"] == "ellipsoid")
-        s = next(r for r in g if float(r["width"]) == w and r["body"] == "sphere")
-        lines.append([f"{w:.2f}", e["status"], s["status"]])
-    md.append(table(["slot width (m)", "ellipsoid", "sphere"], lines))
-    e_min = min((float(r["width"]) for r in g if r["body"] == "ellipsoid" and r["status"] == "solved"), default=None)
-    s_min = min((float(r["width"]) for r in g if r["body"] == "sphere" and r["status"] == "solved"), default=None)
-    md += ["", f"**Claim: the ellipsoid passes gaps the sphere cannot.** Confirmed: the sphere's narrowest passed slot is "
-           f"{fmt(s_min, 2)} m (its diameter 0.70 m plus the certified margin on each side), the ellipsoid's "
-           f"{fmt(e_min, 2)} m (the narrowest tried), by rolling.", ""]
-    fig, ax = plt.subplots(figsize=(6, 2.5))
-    for body, y in (("ellipsoid", 1), ("sphere", 0)):
-        pts = [(float(r["width"]), r["status"] == "solved") for r in g if r["body"] == body]
-        ax.scatter([w for w, ok in pts if ok], [y] * sum(ok for _, ok in pts), marker="o", color="tab:green")
-        ax.scatter([w for w, ok in pts if not ok], [y] * sum(not ok for _, ok in pts), marker="x", color="tab:red")
-    ax.set_yticks([0, 1])
-    ax.set_yticklabels(["sphere", "ellipsoid"])
-    ax.set_xlabel("slot width (m); o solved, x no solution")
-    ax.axvline(0.7, color="0.5", ls="--", lw=0.8)
-    save(fig, os.path.join(images, "experiment-gaps.png"))
-    md += [f"![gaps]({rel}/experiment-gaps.png)", ""]
+    # 3. gaps, at acceleration control and at jerk with flight limits
+    specs = [("gaps", "## 3. Ellipsoid vs sphere through gaps of decreasing width",
+              ["The window scene's wall with a slot of the given width; body r = 0.35 (sphere) or r = 0.35,",
+               "h = 0.1 (ellipsoid), acceleration control (examples/scenes/window.yaml), certified collision",
+               "check (margin min(r, h)/4)."], "experiment-gaps.png"),
+             ("gaps-flight", "### 3b. The same at jerk control within a real quadrotor's limits",
+              ["examples/scenes/window-flight.yaml's settings: jerk control (continuous attitude), thrust 0.3-2.5 g,",
+               "tilt at most 60 degrees, the search's first plan (epsilon 5), 100,000 expansions and 30 s at most."],
+              "experiment-gaps-flight.png")]
+    for name, heading, text, picture in specs:
+        g = by(name)
+        if not g:
+            continue
+        md += [heading, ""] + text + [""]
+        widths = sorted({float(r["width"]) for r in g}, reverse=True)
+        lines = []
+        for w in widths:
+            e = next(r for r in g if float(r["width"]) == w and r["body"] == "ellipsoid")
+            s = next(r for r in g if float(r["width"]) == w and r["body"] == "sphere")
+            lines.append([f"{w:.2f}", e["status"], fmt(num(e, "expansions"), 0), s["status"], fmt(num(s, "expansions"), 0)])
+        md.append(table(["slot width (m)", "ellipsoid", "its expansions", "sphere", "its expansions"], lines))
+        e_min = min((float(r["width"]) for r in g if r["body"] == "ellipsoid" and r["status"] == "solved"), default=None)
+        s_min = min((float(r["width"]) for r in g if r["body"] == "sphere" and r["status"] == "solved"), default=None)
+        narrowest = min(widths)
+        e_text = (f"{fmt(e_min, 2)} m (the narrowest tried)" if e_min is not None and e_min <= narrowest
+                  else f"{fmt(e_min, 2)} m")
+        confirmed = e_min is not None and (s_min is None or e_min < s_min)
+        md += ["", f"**Claim: the ellipsoid passes gaps the sphere cannot.** {'Confirmed' if confirmed else 'Not confirmed'}: "
+               f"the sphere's narrowest passed slot is {fmt(s_min, 2)} m (its diameter 0.70 m plus the certified margin on "
+               f"each side), the ellipsoid's {e_text}, by rolling.", ""]
+        fig, ax = plt.subplots(figsize=(6, 2.5))
+        for body, y in (("ellipsoid", 1), ("sphere", 0)):
+            pts = [(float(r["width"]), r["status"] == "solved") for r in g if r["body"] == body]
+            ax.scatter([w for w, ok in pts if ok], [y] * sum(ok for _, ok in pts), marker="o", color="tab:green")
+            ax.scatter([w for w, ok in pts if not ok], [y] * sum(not ok for _, ok in pts), marker="x", color="tab:red")
+        ax.set_yticks([0, 1])
+        ax.set_yticklabels(["sphere", "ellipsoid"])
+        ax.set_xlabel("slot width (m); o solved, x no solution")
+        ax.axvline(0.7, color="0.5", ls="--", lw=0.8)
+        save(fig, os.path.join(images, picture))
+        md += [f"![{name}]({rel}/{picture})", ""]
 
     # 4. rho
     r4 = [r for r in by("rho") if r["status"] == "solved"]

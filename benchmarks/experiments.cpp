@@ -9,7 +9,8 @@
 // prior_expansions, solve_time_s, effort, duration, cost.
 //   1. orders 1-4 on the same scenes;  2. hierarchical vs plain at order 3;
 //   3. ellipsoid vs sphere through slots of decreasing width, at acceleration control and at jerk
-//      with flight limits (examples/scenes/window-flight.yaml);  4. a sweep of rho.
+//      with flight limits (examples/scenes/window-flight.yaml), and through a horizontal slot of
+//      decreasing height at jerk with those limits;  4. a sweep of rho.
 // Budgets are in expansions (100,000) with a 30 s time limit per run.
 #include "ompl/OmplCompat.h"
 
@@ -180,6 +181,26 @@ int main(int argc, char **argv)
                             width};
                     plan(csv, run, s);
                 }
+
+        // 3c. a horizontal slot (a letterbox) of decreasing height at jerk within the same limits: the
+        //     ellipsoid passes level, a sphere of its radius cannot
+        for (int h = 100; h >= 20; h -= 5)
+            for (int sphere = 0; sphere < 2; ++sphere)
+            {
+                flatlattice::Scene s = windowFlight;
+                const double height = h / 100.0, below = 1.5 - height / 2, above = 1.5 + height / 2;
+                auto fcl = std::make_shared<flatlattice::FclObstacles>();
+                fcl->addBox(flatlattice::Vec3(2.02, 0, (below - 2.0) / 2), flatlattice::Vec3(0.04, 6, below + 2.0));
+                fcl->addBox(flatlattice::Vec3(2.02, 0, (above + 5.0) / 2), flatlattice::Vec3(0.04, 6, 5.0 - above));
+                s.obstacles = std::make_shared<flatlattice::ObstacleGroup>(std::vector<flatlattice::ObstaclesPtr>{fcl});
+                if (sphere)
+                {
+                    s.sphereBody = true;
+                    s.bodyHalfHeight = s.bodyRadius;
+                }
+                setParam(s, "anytime", "0");
+                plan(csv, Run{"gaps-horizontal", "letterbox-flight", sphere ? "sphere" : "ellipsoid", height}, s);
+            }
 
         // 4. the weight of time, at each scene's own order and inputs (acceleration; skir at jerk)
         for (const auto &[sceneName, sc] : scenes)

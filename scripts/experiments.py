@@ -164,12 +164,16 @@ def main():
     specs = [("gaps", "## 3. Ellipsoid vs sphere through gaps of decreasing width",
               ["The window scene's wall with a slot of the given width; body r = 0.35 (sphere) or r = 0.35,",
                "h = 0.1 (ellipsoid), acceleration control (examples/scenes/window.yaml), certified collision",
-               "check (margin min(r, h)/4)."], "experiment-gaps.png"),
+               "check (margin min(r, h)/4)."], "experiment-gaps.png", "by rolling"),
              ("gaps-flight", "### 3b. The same at jerk control within a real quadrotor's limits",
               ["examples/scenes/window-flight.yaml's settings: jerk control (continuous attitude), thrust 0.3-2.5 g,",
                "tilt at most 60 degrees, the search's first plan (epsilon 5), 100,000 expansions and 30 s at most."],
-              "experiment-gaps-flight.png")]
-    for name, heading, text, picture in specs:
+              "experiment-gaps-flight.png", "by rolling"),
+             ("gaps-horizontal", "### 3c. A horizontal slot at jerk control within a real quadrotor's limits",
+              ["The same wall with a horizontal slot (a letterbox) of the given height instead, window-flight.yaml's",
+               "settings: the ellipsoid (0.2 m tall when level) passes level; the column \"slot width\" is the height."],
+              "experiment-gaps-horizontal.png", "level")]
+    for name, heading, text, picture, how in specs:
         g = by(name)
         if not g:
             continue
@@ -189,7 +193,7 @@ def main():
         confirmed = e_min is not None and (s_min is None or e_min < s_min)
         md += ["", f"**Claim: the ellipsoid passes gaps the sphere cannot.** {'Confirmed' if confirmed else 'Not confirmed'}: "
                f"the sphere's narrowest passed slot is {fmt(s_min, 2)} m (its diameter 0.70 m plus the certified margin on "
-               f"each side), the ellipsoid's {e_text}, by rolling.", ""]
+               f"each side), the ellipsoid's {e_text}, {how}.", ""]
         fig, ax = plt.subplots(figsize=(6, 2.5))
         for body, y in (("ellipsoid", 1), ("sphere", 0)):
             pts = [(float(r["width"]), r["status"] == "solved") for r in g if r["body"] == body]
@@ -197,7 +201,7 @@ def main():
             ax.scatter([w for w, ok in pts if not ok], [y] * sum(not ok for _, ok in pts), marker="x", color="tab:red")
         ax.set_yticks([0, 1])
         ax.set_yticklabels(["sphere", "ellipsoid"])
-        ax.set_xlabel("slot width (m); o solved, x no solution")
+        ax.set_xlabel(("slot height" if name == "gaps-horizontal" else "slot width") + " (m); o solved, x no solution")
         ax.axvline(0.7, color="0.5", ls="--", lw=0.8)
         save(fig, os.path.join(images, picture))
         md += [f"![{name}]({rel}/{picture})", ""]

@@ -171,7 +171,7 @@ def main():
               "experiment-gaps-flight.png", "by rolling"),
              ("gaps-horizontal", "### 3c. A horizontal slot at jerk control within a real quadrotor's limits",
               ["The same wall with a horizontal slot (a letterbox) of the given height instead, window-flight.yaml's",
-               "settings: the ellipsoid (0.2 m tall when level) passes level; the column \"slot width\" is the height."],
+               "settings: the ellipsoid (0.2 m tall when level) passes level."],
               "experiment-gaps-horizontal.png", "level")]
     for name, heading, text, picture, how in specs:
         g = by(name)
@@ -184,7 +184,8 @@ def main():
             e = next(r for r in g if float(r["width"]) == w and r["body"] == "ellipsoid")
             s = next(r for r in g if float(r["width"]) == w and r["body"] == "sphere")
             lines.append([f"{w:.2f}", e["status"], fmt(num(e, "expansions"), 0), s["status"], fmt(num(s, "expansions"), 0)])
-        md.append(table(["slot width (m)", "ellipsoid", "its expansions", "sphere", "its expansions"], lines))
+        size = "slot height (m)" if name == "gaps-horizontal" else "slot width (m)"
+        md.append(table([size, "ellipsoid", "its expansions", "sphere", "its expansions"], lines))
         e_min = min((float(r["width"]) for r in g if r["body"] == "ellipsoid" and r["status"] == "solved"), default=None)
         s_min = min((float(r["width"]) for r in g if r["body"] == "sphere" and r["status"] == "solved"), default=None)
         narrowest = min(widths)

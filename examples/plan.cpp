@@ -410,7 +410,8 @@ int main(int argc, char **argv)
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
             "no-plot", po::bool_switch(&noPlot), "do not draw the pictures nor the 3-D page (view.html)")(
-            "scene", po::value(&scenePath), "scene file (default: the bundled window at jerk control with flight limits)");
+            "scene", po::value(&scenePath),
+            "scene file (default: the bundled window at jerk control with flight limits)");
         po::positional_options_description positional;
         positional.add("scene", 1);
         po::variables_map vm;

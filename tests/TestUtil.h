@@ -81,6 +81,21 @@ namespace flatlattice::test
         std::mt19937 gen_;
     };
 
+    /// The message of the std::invalid_argument that f throws, or "no exception".
+    template <typename F>
+    std::string invalidArgumentOf(F &&f)
+    {
+        try
+        {
+            f();
+        }
+        catch (const std::invalid_argument &e)
+        {
+            return e.what();
+        }
+        return "no exception";
+    }
+
     /// A trajectory of `pieces` random inputs (|u_i| <= 3) from a random state, each held for tau
     /// seconds (random in [0.1, 0.8] when tau <= 0).
     inline Trajectory randomTrajectory(Random &rng, unsigned int dim, unsigned int order, int pieces, double tau = -1.0)

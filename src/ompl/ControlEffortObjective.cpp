@@ -1,7 +1,5 @@
 #include "flatlattice/ompl/ControlEffortObjective.h"
 
-#include "flatlattice/core/Lqmt.h"
-
 #include "core/Validate.h"
 
 #include <ompl/control/SpaceInformation.h>
@@ -16,17 +14,32 @@ namespace oc = ompl::control;
 
 namespace flatlattice
 {
+    namespace
+    {
+        const FlatStateSpace *flatSpaceOf(const ob::SpaceInformationPtr &si)
+        {
+            const auto *space = dynamic_cast<const FlatStateSpace *>(si->getStateSpace().get());
+            if (space == nullptr)
+                throw std::invalid_argument("flatlattice: ControlEffortObjective needs a FlatStateSpace (got '" +
+                                            si->getStateSpace()->getName() + "')");
+            return space;
+        }
+
+        double checkedRho(double rho)
+        {
+            if (!std::isfinite(rho) || rho < 0.0)
+                throw std::invalid_argument("flatlattice: ControlEffortObjective rho must be finite and >= 0 (got " +
+                                            std::to_string(rho) + ")");
+            return rho;
+        }
+    }  // namespace
+
     ControlEffortObjective::ControlEffortObjective(const ob::SpaceInformationPtr &si, double rho)
       : ob::OptimizationObjective(si)
-      , space_(dynamic_cast<const FlatStateSpace *>(si->getStateSpace().get()))
-      , rho_(rho)
+      , space_(flatSpaceOf(si))
+      , rho_(checkedRho(rho))
+      , lqmt_(space_->getOrder(), rho_, space_->getLimits().velocity)
     {
-        if (space_ == nullptr)
-            throw std::invalid_argument("flatlattice: ControlEffortObjective needs a FlatStateSpace (got '" +
-                                        si->getStateSpace()->getName() + "')");
-        if (!std::isfinite(rho) || rho < 0.0)
-            throw std::invalid_argument("flatlattice: ControlEffortObjective rho must be finite and >= 0 (got " +
-                                        std::to_string(rho) + ")");
         if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si.get()))
         {
             const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
@@ -73,9 +86,7 @@ namespace flatlattice
 
     ob::Cost ControlEffortObjective::motionCost(const ob::State *s1, const ob::State *s2) const
     {
-        const FlatLimits &limits = space_->getLimits();
-        const Lqmt lqmt(space_->getOrder(), rho_, limits.velocity);
-        return ob::Cost(lqmt.solve(space_->getFlatState(s1), space_->getFlatState(s2), space_->getOrder() - 1).cost);
+        return ob::Cost(lqmt_.solve(space_->getFlatState(s1), space_->getFlatState(s2), space_->getOrder() - 1).cost);
     }
 
 #if OMPL_VERSION_VALUE >= 2000000

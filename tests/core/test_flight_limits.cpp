@@ -221,18 +221,7 @@ TEST(FlightLimits, TiltBeyondNinetyDegrees)
 TEST(FlightLimits, MisuseNamesTheArgument)
 {
     const Primitive p2(FlatState{}, Vec3(1, 0, 0), 0.2, 2, 3);
-    auto message = [](const std::function<void()> &f)
-    {
-        try
-        {
-            f();
-        }
-        catch (const std::invalid_argument &e)
-        {
-            return std::string(e.what());
-        }
-        return std::string("no exception");
-    };
+    auto message = [](const std::function<void()> &f) { return flatlattice::test::invalidArgumentOf(f); };
     EXPECT_NE(message([&] { flatlattice::maxBodyRate(p2); }).find("order"), std::string::npos);
     EXPECT_NE(message([&] { flatlattice::withinBodyRate(p2, 1.0); }).find("order"), std::string::npos);
     const Primitive p3(FlatState{}, Vec3(1, 0, 0), 0.2, 3, 3);

@@ -122,18 +122,7 @@ TEST(ControlEffortObjective, MisuseIsRefusedNamingTheCulprit)
     auto si = std::make_shared<ob::SpaceInformation>(space);
     si->setStateValidityChecker([](const ob::State *) { return true; });
     si->setup();
-    auto message = [](auto &&f)
-    {
-        try
-        {
-            f();
-        }
-        catch (const std::invalid_argument &e)
-        {
-            return std::string(e.what());
-        }
-        return std::string("no exception");
-    };
+    auto message = [](auto &&f) { return flatlattice::test::invalidArgumentOf(f); };
     EXPECT_NE(message([&] { ControlEffortObjective(si, -1.0); }).find("rho must be finite and >= 0"),
               std::string::npos);
     EXPECT_NE(message([&] { ControlEffortObjective(si, std::nan("")); }).find("rho"), std::string::npos);

@@ -3,6 +3,7 @@
 /// optimization objective.
 #pragma once
 
+#include "flatlattice/core/Lqmt.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 
 #include <ompl/base/OptimizationObjective.h>
@@ -45,7 +46,8 @@ namespace flatlattice
 
         ompl::base::Cost stateCost(const ompl::base::State *state) const override;
         /// The LQMT cost from s1 to s2, all derivatives of s2 fixed, over durations at least the
-        /// least time the speed limit allows: no motion within the limit costs less.
+        /// least time the space's speed limit (when the objective was made) allows: no motion
+        /// within that limit costs less.
         ompl::base::Cost motionCost(const ompl::base::State *s1, const ompl::base::State *s2) const override;
 
 #if OMPL_VERSION_VALUE >= 2000000  // OMPL 2.0 measures controls (see src/ompl/OmplCompat.h)
@@ -59,6 +61,7 @@ namespace flatlattice
     private:
         const FlatStateSpace *space_;
         double rho_;
+        Lqmt lqmt_;                    ///< the motion bound, with the space's speed limit when the objective was made
         double step_ = 0.0;            ///< the propagation step, 0 without a control SpaceInformation
         unsigned int controlDim_ = 0;  ///< the control space's dimension, 0 without one
     };

@@ -108,14 +108,7 @@ namespace flatlattice::detail
         /// The first id stored under `hash` (whose key find() compares first), or -1.
         int firstWithHash(std::uint64_t hash) const
         {
-            if (slots_.empty())
-                return -1;
-            for (std::size_t i = hash & mask_;; i = (i + 1) & mask_)
-            {
-                const Slot &slot = slots_[i];
-                if (slot.id < 0 || slot.hash == hash)
-                    return slot.id;
-            }
+            return find(hash, [](int) { return true; });
         }
         /// Adds `id` (whose key is not present yet) under `hash`.
         void insert(std::uint64_t hash, int id)

@@ -39,6 +39,7 @@ flatlattice_room(ompl
   PUBLIC flatlattice_core ompl::ompl)
 flatlattice_room(planner
   SOURCES planner/HopField.cpp planner/LatticePlanner.cpp planner/LatticeSearch.cpp
+          planner/PlannerParameters.cpp
   PUBLIC flatlattice_ompl)
 flatlattice_room(collision
   SOURCES collision/Body.cpp collision/DistanceTransform.cpp collision/EllipsoidValidityChecker.cpp

@@ -19,6 +19,7 @@ set(FLATLATTICE_UNIT_TESTS
   planner/test_hop_field
   planner/test_lattice_planner
   planner/test_open_list
+  planner/test_planner_parameters
   collision/test_body
   collision/test_distance_transform
   collision/test_ellipsoid_checker

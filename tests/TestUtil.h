@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flatlattice::test
@@ -81,19 +82,27 @@ namespace flatlattice::test
         std::mt19937 gen_;
     };
 
-    /// The message of the std::invalid_argument that f throws, or "no exception".
-    template <typename F>
-    std::string invalidArgumentOf(F &&f)
+    /// The message of the exception of type E that f throws, or "" when it throws none.
+    template <class E, class F>
+    std::string messageOf(F &&f)
     {
         try
         {
             f();
         }
-        catch (const std::invalid_argument &e)
+        catch (const E &e)
         {
             return e.what();
         }
-        return "no exception";
+        return "";
+    }
+
+    /// The message of the std::invalid_argument that f throws, or "no exception".
+    template <typename F>
+    std::string invalidArgumentOf(F &&f)
+    {
+        const std::string message = messageOf<std::invalid_argument>(std::forward<F>(f));
+        return message.empty() ? "no exception" : message;
     }
 
     /// A trajectory of `pieces` random inputs (|u_i| <= 3) from a random state, each held for tau

@@ -9,6 +9,7 @@
 #include "ompl/OmplCompat.h"
 #include "planner/HopField.h"
 #include "planner/LatticeSearch.h"
+#include "planner/PlannerParameters.h"
 
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/ScopedState.h>
@@ -76,81 +77,6 @@ namespace flatlattice
             {
                 throw std::invalid_argument(e.what());
             }
-        }
-
-        /// Declares a parameter of type T through its setter and getter (see throughParamSet).
-        template <class T, class Setter, class Getter>
-        void declareChecked(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
-                            const std::string &range)
-        {
-            planner.params().declareParam<T>(
-                name, [&planner, set](T v) { throughParamSet([&] { (planner.*set)(v); }); },
-                [&planner, get] { return (planner.*get)(); });
-            planner.params()[name].setRangeSuggestion(range);
-        }
-
-        /// Declares a count parameter. OMPL parses integers with std::stol and friends, which read
-        /// a leading number only ("3e30" is 3, "2.9" is 2) and take "-1" as 4294967295 for an
-        /// unsigned type; a count is parsed here in full, as a whole number in 0..UINT_MAX, and
-        /// refused otherwise with a message naming it, before the setter's own range check.
-        template <class Setter, class Getter>
-        void declareCount(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
-                          const std::string &range)
-        {
-            planner.params().declareParam<std::string>(
-                name,
-                [&planner, name, set](const std::string &text)
-                {
-                    const auto first = text.find_first_not_of(" \t");
-                    const auto last = text.find_last_not_of(" \t");
-                    const std::string t = first == std::string::npos ? "" : text.substr(first, last - first + 1);
-                    const bool digits = !t.empty() && t.size() <= 20 &&
-                                        t.find_first_not_of("0123456789", t[0] == '-' ? 1 : 0) == std::string::npos &&
-                                        t != "-";
-                    if (!digits)
-                        throw std::invalid_argument("flatlattice: " + name + " must be a whole number (got '" +
-                                                    t.substr(0, 40) + "')");
-                    const long double v = std::stold(t);  // exact below 2^64: the range test is exact
-                    const long long n = v > 1e18L    ? std::numeric_limits<long long>::max()
-                                        : v < -1e18L ? std::numeric_limits<long long>::min()
-                                                     : static_cast<long long>(v);
-                    if (n < 0 || n > static_cast<long long>(std::numeric_limits<unsigned int>::max()))
-                        detail::requireRange(name, n, 0, std::numeric_limits<unsigned int>::max());  // throws
-                    throughParamSet([&] { (planner.*set)(static_cast<unsigned int>(n)); });
-                },
-                [&planner, get] { return std::to_string((planner.*get)()); });
-            planner.params()[name].setRangeSuggestion(range);
-        }
-
-        /// Declares a limit whose "unset" is infinity. OMPL's real-number parameters refuse "inf"
-        /// (an exception, not false), so the text is parsed here with std::strtod, which reads
-        /// "inf" and "infinity", in full; the setter then checks the value's range.
-        template <class Setter, class Getter>
-        void declareLimit(LatticePlanner &planner, const std::string &name, Setter set, Getter get,
-                          const std::string &range)
-        {
-            planner.params().declareParam<std::string>(
-                name,
-                [&planner, name, set](const std::string &text)
-                {
-                    const char *begin = text.c_str();
-                    char *end = nullptr;
-                    const double v = std::strtod(begin, &end);
-                    while (end != nullptr && (*end == ' ' || *end == '\t'))
-                        ++end;
-                    if (end == begin || end == nullptr || *end != '\0')
-                        throw std::invalid_argument("flatlattice: " + name + " must be a number or inf (got '" +
-                                                    text.substr(0, 40) + "')");
-                    throughParamSet([&] { (planner.*set)(v); });
-                },
-                [&planner, get]
-                {
-                    std::ostringstream s;
-                    s.precision(17);
-                    s << (planner.*get)();
-                    return s.str();
-                });
-            planner.params()[name].setRangeSuggestion(range);
         }
 
         constexpr std::size_t kMaxHopVoxels = std::size_t{1} << 20;  // the geodesic grid: 5 MB at most
@@ -271,51 +197,16 @@ namespace flatlattice
             settings_.limitNorm = flat->getLimits().norm;
         }
 
-        declareCount(*this, "order", &LatticePlanner::setOrder, &LatticePlanner::getOrder, "1:4");
-        declareChecked<double>(*this, "tau", &LatticePlanner::setTau, &LatticePlanner::getTau, "0.01:0.01:10.0");
-        declareChecked<double>(*this, "u_max", &LatticePlanner::setUMax, &LatticePlanner::getUMax, "0.1:0.1:1000.0");
-        declareChecked<double>(*this, "u_max_z", &LatticePlanner::setUMaxZ, &LatticePlanner::getUMaxZ,
-                               "0.1:0.1:1000.0");
-        declareCount(*this, "u_samples", &LatticePlanner::setUSamples, &LatticePlanner::getUSamples, "1:10");
-        declareChecked<double>(*this, "rho", &LatticePlanner::setRho, &LatticePlanner::getRho, "0.0:1.0:100000.0");
-        declareChecked<double>(*this, "epsilon", &LatticePlanner::setEpsilon, &LatticePlanner::getEpsilon,
-                               "0.0:0.5:10.0");
-        declareChecked<double>(*this, "v_max", &LatticePlanner::setVMax, &LatticePlanner::getVMax, "0.1:0.1:100.0");
-        declareChecked<double>(*this, "a_max", &LatticePlanner::setAMax, &LatticePlanner::getAMax, "0.1:0.1:100.0");
-        declareChecked<double>(*this, "j_max", &LatticePlanner::setJMax, &LatticePlanner::getJMax, "0.1:0.1:1000.0");
-        declareLimit(*this, "thrust_min", &LatticePlanner::setThrustMin, &LatticePlanner::getThrustMin,
-                     "0.0:0.5:100.0");
-        declareLimit(*this, "thrust_max", &LatticePlanner::setThrustMax, &LatticePlanner::getThrustMax,
-                     "0.5:0.5:100.0");
-        declareLimit(*this, "tilt_max", &LatticePlanner::setTiltMax, &LatticePlanner::getTiltMax, "1.0:1.0:180.0");
-        declareLimit(*this, "body_rate_max", &LatticePlanner::setBodyRateMax, &LatticePlanner::getBodyRateMax,
-                     "0.1:0.1:100.0");
-        declareChecked<int>(*this, "limit_norm", &LatticePlanner::setLimitNorm, &LatticePlanner::getLimitNorm, "0,2");
-        declareChecked<double>(*this, "goal_velocity_tolerance", &LatticePlanner::setGoalVelocityTolerance,
-                               &LatticePlanner::getGoalVelocityTolerance, "0.0:0.1:100.0");
-        declareChecked<double>(*this, "goal_acceleration_tolerance", &LatticePlanner::setGoalAccelerationTolerance,
-                               &LatticePlanner::getGoalAccelerationTolerance, "0.0:0.1:100.0");
-        declareChecked<int>(*this, "goal_position_norm", &LatticePlanner::setGoalPositionNorm,
-                            &LatticePlanner::getGoalPositionNorm, "0,2");
-        declareChecked<bool>(*this, "anytime", &LatticePlanner::setAnytime, &LatticePlanner::isAnytime, "0,1");
-        declareChecked<double>(*this, "anytime_factor", &LatticePlanner::setAnytimeFactor,
-                               &LatticePlanner::getAnytimeFactor, "0.1:0.1:0.9");
-        declareChecked<bool>(*this, "hierarchical", &LatticePlanner::setHierarchical, &LatticePlanner::isHierarchical,
-                             "0,1");
-        declareChecked<double>(*this, "hierarchical_patience", &LatticePlanner::setHierarchicalPatience,
-                               &LatticePlanner::getHierarchicalPatience, "0.0:1.0:1000.0");
-        declareChecked<double>(*this, "hierarchical_share", &LatticePlanner::setHierarchicalShare,
-                               &LatticePlanner::getHierarchicalShare, "0.01:0.01:1.0");
-        declareChecked<bool>(*this, "geodesic_bound", &LatticePlanner::setGeodesicBound,
-                             &LatticePlanner::isGeodesicBound, "0,1");
-        declareCount(*this, "max_expansions", &LatticePlanner::setMaxExpansions, &LatticePlanner::getMaxExpansions,
-                     "1:1000:100000000");
-        declareCount(*this, "max_states", &LatticePlanner::setMaxStates, &LatticePlanner::getMaxStates,
-                     "1:1000:1000000000");
-        declareCount(*this, "collision_samples", &LatticePlanner::setCollisionSamples,
-                     &LatticePlanner::getCollisionSamples, "0:1:1000");
-        declareChecked<double>(*this, "path_resolution", &LatticePlanner::setPathResolution,
-                               &LatticePlanner::getPathResolution, "0.0:0.01:1.0");
+        for (const detail::PlannerParameter &p : detail::plannerParameters())
+        {
+            params().declareParam<std::string>(
+                p.name,
+                [this, &p](const std::string &text) {
+                    throughParamSet([&] { setParameter(p, checked([&] { return detail::parseParameter(p, text); })); });
+                },
+                [this, &p] { return detail::formatParameter(p, p.reported(settings_)); });
+            params()[p.name].setRangeSuggestion(p.rangeSuggestion);
+        }
 
         const detail::SearchProgress &progress = *progress_;
         addPlannerProgressProperty("expansions INTEGER", [&progress] { return std::to_string(progress.expansions); });
@@ -359,230 +250,49 @@ namespace flatlattice
         return progress_->pruned[static_cast<std::size_t>(detail::Verdict::Collides)];
     }
 
-    void LatticePlanner::setSettings(const LatticePlannerSettings &settings)
+    detail::ParameterContext LatticePlanner::parameterContext() const
     {
-        // every field through its setter: the same checks, the same order of messages
-        setOrder(settings.order);
-        setTau(settings.tau);
-        if (settings.uMax)
-            setUMax(*settings.uMax);
-        if (settings.uMaxZ)
-            setUMaxZ(*settings.uMaxZ);
-        setUSamples(settings.uSamples);
-        if (settings.rho)
-            setRho(*settings.rho);
-        setEpsilon(settings.epsilon);
-        setVMax(settings.limits[1]);
-        setAMax(settings.limits[2]);
-        setJMax(settings.limits[3]);
-        setLimitNorm(settings.limitNorm == LimitNorm::Infinity ? 0 : 2);
-        setThrustMin(settings.thrustMin);
-        setThrustMax(settings.thrustMax);
-        setTiltMax(settings.tiltMaxDeg);
-        setBodyRateMax(settings.bodyRateMax);
-        setGoalVelocityTolerance(settings.goalVelocityTolerance);
-        setGoalAccelerationTolerance(settings.goalAccelerationTolerance);
-        setGoalPositionNorm(settings.goalPerAxis ? 0 : 2);
-        setAnytime(settings.anytime);
-        setAnytimeFactor(settings.anytimeFactor);
-        setHierarchical(settings.hierarchical);
-        setHierarchicalPatience(settings.hierarchicalPatience);
-        setHierarchicalShare(settings.hierarchicalShare);
-        setGeodesicBound(settings.geodesicBound);
-        setMaxExpansions(settings.maxExpansions);
-        setMaxStates(settings.maxStates);
-        setCollisionSamples(settings.collisionSamples);
-        setPathResolution(settings.pathResolution);
-        settings_.uMax = settings.uMax;  // (unset again when unset there)
-        settings_.uMaxZ = settings.uMaxZ;
-        settings_.rho = settings.rho;
+        const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
+        return {flat != nullptr ? flat->getOrder() : 1};
     }
 
-    void LatticePlanner::setOrder(unsigned int order)
+    void LatticePlanner::setParameter(const detail::PlannerParameter &p, double value)
     {
-        checked([&] { return detail::requireRange("order", order, 1, kMaxOrder); });
-        const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
-        const unsigned int spaceOrder = flat != nullptr ? flat->getOrder() : 1;
-        if (order != spaceOrder)
-            checked([&] { detail::fail("order", "the state space's order " + std::to_string(spaceOrder), order); });
-        settings_.order = order;
+        checked([&] { p.check(parameterContext(), p.name, value); });
+        p.assign(settings_, value);
+        specs_.optimizingPaths = settings_.anytime;
+        if (p.restartsSearch)
+            clear();
     }
-    void LatticePlanner::setTau(double tau)
+
+    void LatticePlanner::setParameter(const char *name, double value)
     {
-        settings_.tau = checked([&] { return detail::requirePositive("tau", tau); });
+        setParameter(detail::plannerParameter(name), value);
+    }
+
+    void LatticePlanner::setSettings(const LatticePlannerSettings &settings)
+    {
+        const detail::ParameterContext context = parameterContext();
+        for (const detail::PlannerParameter &p : detail::plannerParameters())
+            if (const std::optional<double> value = p.field(settings))  // (unset optional fields stay unset)
+                checked([&] { p.check(context, p.name, *value); });
+        settings_ = settings;
+        specs_.optimizingPaths = settings_.anytime;
         clear();
     }
-    void LatticePlanner::setUMax(double uMax)
-    {
-        settings_.uMax = checked([&] { return detail::requirePositive("u_max", uMax); });
-        clear();
-    }
+
     double LatticePlanner::getUMax() const
     {
         return inputBound(settings_);
-    }
-    void LatticePlanner::setUMaxZ(double uMaxZ)
-    {
-        settings_.uMaxZ = checked([&] { return detail::requirePositive("u_max_z", uMaxZ); });
-        clear();
     }
     double LatticePlanner::getUMaxZ() const
     {
         return settings_.uMaxZ ? *settings_.uMaxZ : getUMax();
     }
-    void LatticePlanner::setUSamples(unsigned int n)
-    {
-        settings_.uSamples = checked([&] { return detail::requireRange("u_samples", n, 1, 50); });
-        clear();
-    }
-    void LatticePlanner::setRho(double rho)
-    {
-        settings_.rho = checked([&] { return detail::requireNonNegative("rho", rho); });
-        clear();
-    }
-    void LatticePlanner::setEpsilon(double epsilon)
-    {
-        checked([&] { return detail::requireFinite("epsilon", epsilon); });
-        if (epsilon != 0.0 && epsilon < 1.0)
-            checked([&] { detail::fail("epsilon", ">= 1, or 0 for Dijkstra", epsilon); });
-        settings_.epsilon = epsilon;
-        clear();
-    }
-    void LatticePlanner::setVMax(double v)
-    {
-        settings_.limits[1] = checked([&] { return detail::requirePositive("v_max", v); });
-        clear();
-    }
-    void LatticePlanner::setAMax(double a)
-    {
-        settings_.limits[2] = checked([&] { return detail::requirePositive("a_max", a); });
-        clear();
-    }
-    void LatticePlanner::setJMax(double j)
-    {
-        settings_.limits[3] = checked([&] { return detail::requirePositive("j_max", j); });
-        clear();
-    }
-    void LatticePlanner::setThrustMin(double f)
-    {
-        settings_.thrustMin = checked([&] { return detail::requireNonNegative("thrust_min", f); });
-        clear();
-    }
-    void LatticePlanner::setThrustMax(double f)
-    {
-        if (std::isnan(f) || f <= 0.0)
-            checked([&] { detail::fail("thrust_max", "> 0 (infinity: unset)", f); });
-        settings_.thrustMax = f;
-        clear();
-    }
-    void LatticePlanner::setTiltMax(double degrees)
-    {
-        if (!(degrees > 0.0 && (degrees <= 180.0 || std::isinf(degrees))))
-            checked([&] { detail::fail("tilt_max", "in (0, 180] degrees (infinity: unset)", degrees); });
-        settings_.tiltMaxDeg = degrees;
-        clear();
-    }
-    void LatticePlanner::setBodyRateMax(double rate)
-    {
-        if (std::isnan(rate) || rate <= 0.0)
-            checked([&] { detail::fail("body_rate_max", "> 0 rad/s (infinity: unset)", rate); });
-        settings_.bodyRateMax = rate;
-        clear();
-    }
-    void LatticePlanner::setLimitNorm(int norm)
-    {
-        if (norm != 0 && norm != 2)
-            checked([&] { detail::fail("limit_norm", "0 (per axis) or 2 (Euclidean)", norm); });
-        settings_.limitNorm = norm == 0 ? LimitNorm::Infinity : LimitNorm::Euclidean;
-        clear();
-    }
-    void LatticePlanner::setGoalVelocityTolerance(double tolerance)
-    {
-        if (std::isnan(tolerance) || tolerance < 0.0)
-            checked([&] { detail::fail("goal_velocity_tolerance", ">= 0 (infinite: free)", tolerance); });
-        settings_.goalVelocityTolerance = tolerance;
-        clear();
-    }
-    void LatticePlanner::setGoalAccelerationTolerance(double tolerance)
-    {
-        if (std::isnan(tolerance) || tolerance < 0.0)
-            checked([&] { detail::fail("goal_acceleration_tolerance", ">= 0 (infinite: free)", tolerance); });
-        settings_.goalAccelerationTolerance = tolerance;
-        clear();
-    }
-    void LatticePlanner::setGoalPositionNorm(int norm)
-    {
-        if (norm != 0 && norm != 2)
-            checked([&] { detail::fail("goal_position_norm", "0 (per axis) or 2 (Euclidean)", norm); });
-        settings_.goalPerAxis = norm == 0;
-        clear();
-    }
-    void LatticePlanner::setAnytime(bool on)
-    {
-        settings_.anytime = on;
-        specs_.optimizingPaths = on;
-        clear();
-    }
-    void LatticePlanner::setAnytimeFactor(double factor)
-    {
-        if (!(factor > 0.0 && factor < 1.0))
-            checked([&] { detail::fail("anytime_factor", "in (0, 1) (each round lowers epsilon)", factor); });
-        settings_.anytimeFactor = factor;
-        clear();
-    }
-    void LatticePlanner::setHierarchical(bool on)
-    {
-        settings_.hierarchical = on;
-        clear();
-    }
-    void LatticePlanner::setHierarchicalPatience(double patience)
-    {
-        if (std::isnan(patience) || patience < 0.0)
-            checked([&] { detail::fail("hierarchical_patience", ">= 0 (0: keep the prior to the end)", patience); });
-        settings_.hierarchicalPatience = patience;
-    }
-    void LatticePlanner::setHierarchicalShare(double share)
-    {
-        if (!(share > 0.0 && share <= 1.0))
-            checked([&] { detail::fail("hierarchical_share", "in (0, 1]", share); });
-        settings_.hierarchicalShare = share;
-        clear();
-    }
     void LatticePlanner::setPriorTrajectory(std::optional<Trajectory> prior)
     {
         givenPrior_ = std::move(prior);
         clear();
-    }
-    void LatticePlanner::setGeodesicBound(bool on)
-    {
-        settings_.geodesicBound = on;
-        clear();
-    }
-    void LatticePlanner::setMaxExpansions(unsigned int n)
-    {
-        if (n == 0)
-            checked([&] { detail::fail("max_expansions", ">= 1", n); });
-        settings_.maxExpansions = n;
-    }
-    void LatticePlanner::setMaxStates(unsigned int n)
-    {
-        if (n == 0)
-            checked([&] { detail::fail("max_states", ">= 1", n); });
-        settings_.maxStates = n;
-    }
-    void LatticePlanner::setCollisionSamples(unsigned int n)
-    {
-        settings_.collisionSamples =
-            checked([&] { return detail::requireRange("collision_samples", n, 0, kMaxCollisionSamples); });
-        clear();
-    }
-    void LatticePlanner::setPathResolution(double dt)
-    {
-        checked([&] { return detail::requireNonNegative("path_resolution", dt); });
-        if (dt > 0.0 && dt < kMinPathResolution)
-            checked([&]
-                    { detail::fail("path_resolution", "0 or >= " + std::to_string(kMinPathResolution) + " s", dt); });
-        settings_.pathResolution = dt;
     }
 
     struct LatticePlanner::HopCache

@@ -26,6 +26,8 @@ namespace flatlattice
         class HopField;
         class LatticeSearch;
         class PrimitiveChecks;
+        struct ParameterContext;
+        struct PlannerParameter;
         struct SearchGoal;
         struct SearchProgress;
         enum class SearchOutcome : int;
@@ -123,72 +125,72 @@ namespace flatlattice
         /// @name Parameters (each also declared with declareParam under the name in brackets)
         /// @{
         /// [order] control order; must equal the FlatStateSpace's order (1 for a RealVectorStateSpace)
-        void setOrder(unsigned int order);
+        void setOrder(unsigned int order) { setParameter("order", static_cast<double>(order)); }
         unsigned int getOrder() const { return settings_.order; }
         /// [tau] duration of every primitive, s (default 0.2, as in RA-L 2018)
-        void setTau(double tau);
+        void setTau(double tau) { setParameter("tau", tau); }
         double getTau() const { return settings_.tau; }
         /// [u_max] bound of the input per axis (default: the limit of the input's derivative, at
         /// most the limit of the derivative below divided by tau, so that one step along an axis
         /// keeps it; j_max / tau for snap). At setup, an input bound beyond the limit of the
         /// derivative it sets is refused (ompl::Exception naming both): every such primitive would
         /// break it.
-        void setUMax(double uMax);
+        void setUMax(double uMax) { setParameter("u_max", uMax); }
         double getUMax() const;
         /// [u_max_z] bound of the z input (default: u_max)
-        void setUMaxZ(double uMaxZ);
+        void setUMaxZ(double uMaxZ) { setParameter("u_max_z", uMaxZ); }
         double getUMaxZ() const;
         /// [u_samples] n: 2n+1 input values per axis (default 1)
-        void setUSamples(unsigned int n);
+        void setUSamples(unsigned int n) { setParameter("u_samples", static_cast<double>(n)); }
         unsigned int getUSamples() const { return settings_.uSamples; }
         /// [rho] weight of time in the cost (|u|^2 + rho) tau; unset: u_max^2 (timeWeight())
-        void setRho(double rho);
+        void setRho(double rho) { setParameter("rho", rho); }
         double getRho() const { return timeWeight(settings_); }
         /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra (default 5; with `anytime`, the
         /// first round's inflation; set 1 and anytime off for the paper's A*)
-        void setEpsilon(double epsilon);
+        void setEpsilon(double epsilon) { setParameter("epsilon", epsilon); }
         double getEpsilon() const { return settings_.epsilon; }
         /// [v_max], [a_max], [j_max] dynamic limits (default: the FlatStateSpace's limits)
-        void setVMax(double v);
+        void setVMax(double v) { setParameter("v_max", v); }
         double getVMax() const { return settings_.limits[1]; }
-        void setAMax(double a);
+        void setAMax(double a) { setParameter("a_max", a); }
         double getAMax() const { return settings_.limits[2]; }
-        void setJMax(double j);
+        void setJMax(double j) { setParameter("j_max", j); }
         double getJMax() const { return settings_.limits[3]; }
         /// [thrust_min], [thrust_max] bounds of the mass-normalised thrust |a + g e3| along every
         /// primitive and at the start, m/s^2 (exact, FlightLimits.h). thrust_min >= 0 (default 0:
         /// no lower bound); thrust_max > 0 or infinity (default infinity: unset, no upper bound).
         /// thrust_min > thrust_max is refused at setup.
-        void setThrustMin(double f);
+        void setThrustMin(double f) { setParameter("thrust_min", f); }
         double getThrustMin() const { return settings_.thrustMin; }
-        void setThrustMax(double f);
+        void setThrustMax(double f) { setParameter("thrust_max", f); }
         double getThrustMax() const { return settings_.thrustMax; }
         /// [tilt_max] the largest angle between the thrust and the vertical, degrees, in (0, 180],
         /// or infinity (default: unset, no bound); along every primitive and at the start (exact).
-        void setTiltMax(double degrees);
+        void setTiltMax(double degrees) { setParameter("tilt_max", degrees); }
         double getTiltMax() const { return settings_.tiltMaxDeg; }
         /// [body_rate_max] the largest roll/pitch rate |omega_xy| = |j - (j . z_B) z_B| / |a + g e3|,
         /// rad/s, > 0, or infinity (default: unset, no bound); along every primitive (exact). Needs
         /// order >= 3 (below it the attitude jumps between primitives): refused at setup otherwise.
         /// The prior searches of hierarchical mode ignore these four limits (a heuristic only; the
         /// lower orders hold no body rate and a piecewise-constant attitude).
-        void setBodyRateMax(double rate);
+        void setBodyRateMax(double rate) { setParameter("body_rate_max", rate); }
         double getBodyRateMax() const { return settings_.bodyRateMax; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
         /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
-        void setLimitNorm(int norm);
+        void setLimitNorm(int norm) { setParameter("limit_norm", static_cast<double>(norm)); }
         int getLimitNorm() const { return settings_.limitNorm == LimitNorm::Infinity ? 0 : 2; }
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (default: infinite, free)
-        void setGoalVelocityTolerance(double tolerance);
+        void setGoalVelocityTolerance(double tolerance) { setParameter("goal_velocity_tolerance", tolerance); }
         double getGoalVelocityTolerance() const { return settings_.goalVelocityTolerance; }
         /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2, orders >= 3 (whose
         /// states hold acceleration; default: infinite, free)
-        void setGoalAccelerationTolerance(double tolerance);
+        void setGoalAccelerationTolerance(double tolerance) { setParameter("goal_acceleration_tolerance", tolerance); }
         double getGoalAccelerationTolerance() const { return settings_.goalAccelerationTolerance; }
         /// [goal_position_norm] how the GoalState's threshold bounds the position: 2, within that
         /// Euclidean distance (default); 0, per axis (|p_i - g_i| <= threshold, as the authors'
         /// library tests its goal)
-        void setGoalPositionNorm(int norm);
+        void setGoalPositionNorm(int norm) { setParameter("goal_position_norm", static_cast<double>(norm)); }
         int getGoalPositionNorm() const { return settings_.goalPerAxis ? 0 : 2; }
         /// [anytime] anytime search (ARA*-style): the first solution at `epsilon`, then rounds of
         /// decreasing inflation (epsilon - 1 scaled by anytime_factor each round, 1 below 1.01)
@@ -203,11 +205,11 @@ namespace flatlattice
         /// specs().optimizingPaths. Without a GoalState (no heuristic) the first solution is already
         /// optimal. (default true: a first solution soon at epsilon 5, then the optimum; false:
         /// one search at `epsilon`, as the paper)
-        void setAnytime(bool on);
+        void setAnytime(bool on) { setParameter("anytime", on ? 1.0 : 0.0); }
         bool isAnytime() const { return settings_.anytime; }
         /// [anytime_factor] the factor of epsilon - 1 from one anytime round to the next, in (0, 1)
         /// (default 0.5: 10, 5.5, 3.25, 2.13, 1.56, ...)
-        void setAnytimeFactor(double factor);
+        void setAnytimeFactor(double factor) { setParameter("anytime_factor", factor); }
         double getAnytimeFactor() const { return settings_.anytimeFactor; }
         /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
         /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
@@ -216,7 +218,7 @@ namespace flatlattice
         /// the plain heuristic. Not admissible: epsilon's bound and resolution optimality no longer
         /// hold. The prior shares the termination condition; if it fails, the plain heuristic is
         /// used (logged). The goal stays the real goal region. (default false)
-        void setHierarchical(bool on);
+        void setHierarchical(bool on) { setParameter("hierarchical", on ? 1.0 : 0.0); }
         bool isHierarchical() const { return settings_.hierarchical; }
         /// [hierarchical_patience] hierarchical mode: when the guided search has come no closer to
         /// the goal for max(1,000, patience x the priors' expansions) expansions, it drops the prior
@@ -225,7 +227,7 @@ namespace flatlattice
         /// cannot follow in time) then costs a bounded detour; but a search that must move away from
         /// the goal for long (around obstacles) may drop a prior it needed (measured in
         /// doc/design.md). Applies at every level of the chain. (default 0: keep the prior to the end)
-        void setHierarchicalPatience(double patience);
+        void setHierarchicalPatience(double patience) { setParameter("hierarchical_patience", patience); }
         double getHierarchicalPatience() const { return settings_.hierarchicalPatience; }
         /// [hierarchical_share] the share of max_expansions the prior searches may use together, in
         /// (0, 1]: the order k-1 prior gets this share of max_expansions, its own prior this share
@@ -233,7 +235,7 @@ namespace flatlattice
         /// search uses the plain heuristic with the whole budget, so a chain of priors never starves
         /// the search of its expansions. Time is shared through the termination condition.
         /// (default 0.1)
-        void setHierarchicalShare(double share);
+        void setHierarchicalShare(double share) { setParameter("hierarchical_share", share); }
         double getHierarchicalShare() const { return settings_.hierarchicalShare; }
         /// Use this trajectory as the prior of hierarchical mode instead of planning one (std::nullopt
         /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
@@ -253,17 +255,17 @@ namespace flatlattice
         /// (fast against clouds and shapes, seconds against large meshes). On the bundled scenes
         /// it saves at most 15 % of the expansions (the cost there is mostly effort, which the
         /// bound does not see; doc/design.md). (default false)
-        void setGeodesicBound(bool on);
+        void setGeodesicBound(bool on) { setParameter("geodesic_bound", on ? 1.0 : 0.0); }
         bool isGeodesicBound() const { return settings_.geodesicBound; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
-        void setMaxExpansions(unsigned int n);
+        void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
         unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
         /// [max_states] states the search may hold (generated, open or closed) before it stops with
         /// an approximate solution: the bound on its memory, about 0.5 kB per state with its index
         /// and queue entries (default 10,000,000, about 5 GB). The prior searches of hierarchical
         /// mode have the same bound, each.
-        void setMaxStates(unsigned int n);
+        void setMaxStates(unsigned int n) { setParameter("max_states", static_cast<double>(n)); }
         unsigned int getMaxStates() const { return settings_.maxStates; }
         /// Most collision_samples per primitive (a larger value is refused).
         static constexpr unsigned int kMaxCollisionSamples = 10000;
@@ -272,12 +274,12 @@ namespace flatlattice
         /// [collision_samples] states checked per primitive, end included; 0 derives the number from
         /// the primitive's maximum speed and the validity-checking resolution (default 0; at most
         /// kMaxCollisionSamples)
-        void setCollisionSamples(unsigned int n);
+        void setCollisionSamples(unsigned int n) { setParameter("collision_samples", static_cast<double>(n)); }
         unsigned int getCollisionSamples() const { return settings_.collisionSamples; }
         /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
         /// collision samples of each primitive, so PathGeometric::check() sees the checked states
         /// (default 0; otherwise at least kMinPathResolution)
-        void setPathResolution(double dt);
+        void setPathResolution(double dt) { setParameter("path_resolution", dt); }
         double getPathResolution() const { return settings_.pathResolution; }
         /// @}
 
@@ -290,12 +292,18 @@ namespace flatlattice
         unsigned long long prunedOutOfBounds() const;
         unsigned long long prunedInCollision() const;
 
-        /// Every setting at once (each field checked by its setter; ompl::Exception naming the
-        /// first one out of range). Unset input bounds and rho stay unset.
+        /// Every setting at once: each field checked as its setter checks it (ompl::Exception naming
+        /// the first one out of range, in the order of the struct's fields; nothing is set then).
+        /// Unset input bounds and rho stay unset. Starts afresh, as clear() does.
         void setSettings(const LatticePlannerSettings &settings);
         const LatticePlannerSettings &settings() const { return settings_; }
 
     private:
+        /// Checks `value` by the parameter's row and sets it (ompl::Exception naming it when out of
+        /// range); a row that restarts the search clears the planner.
+        void setParameter(const detail::PlannerParameter &parameter, double value);
+        void setParameter(const char *name, double value);
+        detail::ParameterContext parameterContext() const;
         /// Throws unless the control SpaceInformation's propagator ends where the primitives end.
         void requireLatticePropagator(const ompl::control::SpaceInformation &csi, unsigned int steps) const;
         /// The goal of pdef_ (none: an unrecognized type); `valid` is false when its state is out of

@@ -13,7 +13,8 @@ namespace flatlattice
     /// @brief The settings of a LatticePlanner; the declared parameter of each field is in brackets.
     ///
     /// LatticePlanner::setSettings() checks every field (ompl::Exception naming the first one out of
-    /// range); each setter of LatticePlanner checks and sets one. The prior searches of hierarchical
+    /// range, nothing set then); each setter of LatticePlanner, and each declared parameter set by
+    /// name, checks and sets one, with the same check. The prior searches of hierarchical
     /// mode run with a copy of these (lowerOrderSettings()), so a field reaches every level of the
     /// chain unless that function says otherwise.
     struct LatticePlannerSettings

@@ -176,14 +176,18 @@ namespace
     {
         if (scene.grid)
             return scene.grid->resolution() / 2.0;
-        return scene.body().minSemiAxis();
+        double smallest = std::numeric_limits<double>::infinity();
+        const flatlattice::CompoundBody body = scene.compoundBody();
+        for (const flatlattice::BodyPart &part : body.parts())
+            smallest = std::min(smallest, part.shape.minSemiAxis());
+        return smallest;
     }
 
-    std::optional<flatlattice::EllipsoidBody> bodyOf(const flatlattice::Scene &scene)
+    std::optional<flatlattice::CompoundBody> bodyOf(const flatlattice::Scene &scene)
     {
         if (!scene.hasBody)
             return std::nullopt;
-        return scene.body();
+        return scene.compoundBody();
     }
 
     /// What the post-run event needs to measure a run.

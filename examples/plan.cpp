@@ -297,7 +297,19 @@ namespace
         j["goal"] = vec(scene.goal, 3);
         j["goal_tolerance"] = scene.goalTolerance;
         if (scene.hasBody)
-            j["body"] = {{"radius", scene.bodyRadius}, {"half_height", scene.bodyHalfHeight}};
+        {
+            // every body as its parts (one at the centre for an ellipsoid), offsets in the body frame
+            nlohmann::json parts = nlohmann::json::array();
+            const flatlattice::CompoundBody body = scene.compoundBody();
+            for (const flatlattice::BodyPart &part : body.parts())
+                parts.push_back({{"radius", part.shape.radius()},
+                                 {"half_height", part.shape.halfHeight()},
+                                 {"offset", vec(part.offset, 3)}});
+            j["body"] = {{"radius", scene.bodyRadius},
+                         {"half_height", scene.bodyHalfHeight},
+                         {"compound", !scene.bodyParts.empty()},
+                         {"parts", parts}};
+        }
         nlohmann::json shapes = nlohmann::json::array();
         for (const auto &o : scene.obstacleEntries)
             if (o.kind == "box" || o.kind == "cylinder" || o.kind == "sphere")
@@ -551,7 +563,10 @@ int main(int argc, char **argv)
                       std::to_string(ellipsoid->settings().maxSamples) +
                       " instants (a body this small against the speed: radius " +
                       shortNumber(ellipsoid->body().radius()) + " m, half_height " +
-                      shortNumber(ellipsoid->body().halfHeight()) + " m) or they pass through free fall";
+                      shortNumber(ellipsoid->body().halfHeight()) + " m" +
+                      (ellipsoid->shape().isSingleEllipsoid() ? "" : " in its first part") +
+                      ") or they pass through free fall" +
+                      (ellipsoid->shape().hasOffAxisParts() ? " or tilt 90 degrees with parts off the body axis" : "");
             else if (flatlattice::detail::isExhausted(status))
             {
                 why = "no solution exists on this lattice: the search ran out of states";

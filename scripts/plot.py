@@ -36,7 +36,7 @@ from matplotlib.patches import Circle, Ellipse, Patch, Rectangle  # noqa: E402
 from mpl_toolkits.axes_grid1 import make_axes_locatable  # noqa: E402
 
 import flatlattice_outputs as outputs  # noqa: E402 (beside this script)
-from flatlattice_outputs import GRAVITY, columns, facts, scene_name, shape_matrix  # noqa: E402
+from flatlattice_outputs import GRAVITY, body_parts, columns, facts, scene_name  # noqa: E402
 
 BODIES = 20  # bodies drawn along the path, evenly spaced in distance
 MAX_3D_TRIANGLES = 4000  # mesh triangles drawn in the 3-D picture (a uniform subsample)
@@ -160,8 +160,8 @@ def views(scene, summary, p, a, speed, picks, out):
         lc = speed_path_2d(ax, p, speed, norm, axes)
         if body:
             for i in picks:
-                outline(ax, p[i], shape_matrix(body["radius"], body["half_height"], a[i]), axes, color=BODY, lw=0.8,
-                        zorder=4)
+                for c, S in body_parts(body, p[i], a[i]):
+                    outline(ax, c, S, axes, color=BODY, lw=0.8, zorder=4)
         start, goal = np.array(scene["start"]), np.array(scene["goal"])
         ax.plot(start[axes[0]], start[axes[1]], "o", color=GOAL, zorder=5)
         ax.plot(goal[axes[0]], goal[axes[1]], "x", color=GOAL, zorder=5)
@@ -244,10 +244,10 @@ def view3d(scene, summary, p, a, speed, picks, out):
         u, w = np.meshgrid(np.linspace(0, 2 * np.pi, 16), np.linspace(0, np.pi, 9))
         sphere = np.stack([np.cos(u) * np.sin(w), np.sin(u) * np.sin(w), np.cos(w)], axis=-1)
         for i in picks[::2]:
-            S = shape_matrix(body["radius"], body["half_height"], a[i])
-            L = np.linalg.cholesky(S + 1e-12 * np.eye(3))
-            e = sphere @ L.T + p[i]
-            ax.plot_wireframe(e[..., 0], e[..., 1], e[..., 2], color=BODY, lw=0.25, alpha=0.7)
+            for c, S in body_parts(body, p[i], a[i]):
+                L = np.linalg.cholesky(S + 1e-12 * np.eye(3))
+                e = sphere @ L.T + c
+                ax.plot_wireframe(e[..., 0], e[..., 1], e[..., 2], color=BODY, lw=0.25, alpha=0.7)
     start, goal = np.array(scene["start"]), np.array(scene["goal"])
     ax.scatter(*start, color=GOAL, marker="o", s=25, label="start")
     ax.scatter(*goal, color=GOAL, marker="x", s=35, label="goal")

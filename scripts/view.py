@@ -17,7 +17,7 @@ import sys
 import numpy as np
 
 import flatlattice_outputs as outputs  # (beside this script)
-from flatlattice_outputs import columns, facts, scene_name, shape_matrix
+from flatlattice_outputs import body_parts, columns, facts, scene_name
 
 try:
     import plotly.graph_objects as go
@@ -60,10 +60,12 @@ class Mesh:
         self.faces.append(np.asarray(faces, dtype=int) + self.count)
         self.count += len(vertices)
 
+    def joined(self):
+        """The vertices and faces of every triangle added, as one mesh."""
+        return rounded(np.concatenate(self.vertices)), np.concatenate(self.faces)
+
     def trace(self, **style):
-        v = np.concatenate(self.vertices)
-        f = np.concatenate(self.faces)
-        v = rounded(v)
+        v, f = self.joined()
         return go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], **style)
 
 
@@ -201,15 +203,21 @@ def main():
     frames_at = np.unique(np.linspace(0, len(t) - 1, min(FRAMES, len(t))).astype(int))
     moving = []
     if body:
-        r, h = body["radius"], body["half_height"]
+        def body_mesh(i):
+            mesh = Mesh()
+            for c, S in body_parts(body, p[i], a[i]):
+                mesh.add(*ellipsoid(c, S))
+            return mesh
+
         distance = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
         picks = np.unique(np.searchsorted(distance, np.linspace(0.0, distance[-1], min(BODIES, len(t)))))
         bodies = Mesh()
         for i in np.minimum(picks, len(t) - 1):
-            bodies.add(*ellipsoid(p[i], shape_matrix(r, h, a[i])))
+            for c, S in body_parts(body, p[i], a[i]):
+                bodies.add(*ellipsoid(c, S))
         traces.append(bodies.trace(color=BODY, opacity=0.25, name=f"body at {len(picks)} places", showlegend=True,
                                    hoverinfo="skip"))
-        moving = [ellipsoid(p[i], shape_matrix(r, h, a[i])) for i in frames_at]
+        moving = [body_mesh(i).joined() for i in frames_at]
         v, f = moving[0]
         f = np.asarray(f)
         traces.append(go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], color=BODY,

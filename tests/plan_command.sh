@@ -12,7 +12,7 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
 
-for scene in window-flight window forest corridor skir; do
+for scene in window-flight window-quadrotor window forest corridor skir; do
   out="$work/$scene"
   "$bin" "$src/examples/scenes/$scene.yaml" --out "$out" --no-plot 2>"$work/$scene.err"
   code=$?
@@ -138,6 +138,23 @@ last = rows[-1]
 assert abs(float(last["t"]) - d["duration"]) < 1e-12, last
 assert all(float(last[k]) == 0.0 for k in ("jx", "jy", "jz")), last
 PY
+# a compound body: scene.json lists its parts (an ellipsoid is one part at the centre), and the
+# pictures and the 3-D page draw every part
+/usr/bin/python3 - "$work/window-quadrotor/scene.json" "$work/window/scene.json" <<'PY' || fail "window-quadrotor: body parts"
+import json, sys
+quad = json.load(open(sys.argv[1]))["body"]
+assert quad["compound"] is True and len(quad["parts"]) == 5, quad
+assert quad["parts"][0] == {"radius": 0.1, "half_height": 0.1, "offset": [0.0, 0.0, 0.0]}, quad
+assert quad["parts"][1]["offset"] == [0.1768, 0.1768, 0.02] and abs(quad["radius"] - (0.25 + 0.12)) < 0.01, quad
+one = json.load(open(sys.argv[2]))["body"]
+assert one["compound"] is False and one["parts"] == [{"radius": 0.35, "half_height": 0.1, "offset": [0.0, 0.0, 0.0]}], one
+PY
+"$bin" "$src/examples/scenes/window-quadrotor.yaml" --out "$work/quad-pictures" 2>"$work/quad-pictures.err" ||
+  fail "window-quadrotor with pictures: $(cat "$work/quad-pictures.err")"
+grep -q warning "$work/quad-pictures.err" && fail "window-quadrotor pictures: $(cat "$work/quad-pictures.err")"
+for f in view3d.png top.png side.png profiles.png view.html; do
+  [ -s "$work/quad-pictures/$f" ] || fail "window-quadrotor: no $f"
+done
 # the window (acceleration control) ends moving; its last row is the end state, where the input
 # stops: no acceleration (hover thrust), no jerk, no body rates
 /usr/bin/python3 - "$work/window/trajectory.csv" "$work/window/summary.json" <<'PY' || fail "window: last CSV row"

@@ -35,7 +35,7 @@ namespace flatlattice
         }
     }  // namespace
 
-    DenseMotionOracle::DenseMotionOracle(std::optional<EllipsoidBody> body, ObstaclesPtr obstacles,
+    DenseMotionOracle::DenseMotionOracle(std::optional<CompoundBody> body, ObstaclesPtr obstacles,
                                          std::shared_ptr<const OccupancyGrid> grid, double dt, double planeHeight)
       : body_(std::move(body))
       , grid_(std::move(grid))
@@ -54,16 +54,18 @@ namespace flatlattice
             return true;
         if (!body_)
             return false;
-        const BodyPose pose = EllipsoidBody::pose(position, acceleration, tilted);
+        // every part at its own pose: the body's rotation from the acceleration (yaw 0)
+        const Eigen::Matrix3d R = CompoundBody::rotation(acceleration, tilted);
         const double reach = body_->reach();
         auto first = std::lower_bound(points_.begin(), points_.end(), position.x() - reach,
                                       [](const Vec3 &q, double x) { return q.x() < x; });
         for (auto it = first; it != points_.end() && it->x() <= position.x() + reach; ++it)
-            if (body_->contains(pose, *it))
+            if (body_->contains(position, R, *it))
                 return true;
         for (const ObstaclesPtr &set : others_)
-            if (set->collides(*body_, pose, 0.0))
-                return true;
+            for (std::size_t i = 0; i < body_->parts().size(); ++i)
+                if (set->collides(body_->parts()[i].shape, body_->partPose(i, position, R), 0.0))
+                    return true;
         return false;
     }
 

@@ -38,7 +38,7 @@ namespace flatlattice
         /// @param dt         time step, seconds (default 1 ms)
         /// @param planeHeight height of a 2-D trajectory's plane, metres
         /// @throws std::invalid_argument for dt not finite and > 0, or neither a body nor a grid
-        DenseMotionOracle(std::optional<EllipsoidBody> body, ObstaclesPtr obstacles,
+        DenseMotionOracle(std::optional<CompoundBody> body, ObstaclesPtr obstacles,
                           std::shared_ptr<const OccupancyGrid> grid, double dt = 1e-3, double planeHeight = 0.0);
 
         /// The first instant (a multiple of dt, or the end) at which the body touches an obstacle;
@@ -53,7 +53,7 @@ namespace flatlattice
     private:
         bool contact(const Vec3 &position, const Vec3 &acceleration, bool tilted) const;
 
-        std::optional<EllipsoidBody> body_;
+        std::optional<CompoundBody> body_;
         std::vector<ObstaclesPtr> others_;  // obstacle sets that are not point clouds
         std::vector<Vec3> points_;          // every cloud point, sorted by x
         std::shared_ptr<const OccupancyGrid> grid_;

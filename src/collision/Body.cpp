@@ -8,6 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace flatlattice
@@ -95,6 +98,63 @@ namespace flatlattice
         h2_ = 1.0 / (body.halfHeight() * body.halfHeight());
         const double scale = 1.0 + margin / body.minSemiAxis();
         scale2_ = scale * scale;
+    }
+
+    CompoundBody::CompoundBody(const EllipsoidBody &body) : CompoundBody(std::vector<BodyPart>{BodyPart{body}}) {}
+
+    CompoundBody::CompoundBody(std::vector<BodyPart> parts) : parts_(std::move(parts))
+    {
+        if (parts_.empty())
+            throw std::invalid_argument("flatlattice: a compound body needs at least one part (got none)");
+        for (std::size_t i = 0; i < parts_.size(); ++i)
+        {
+            const BodyPart &part = parts_[i];
+            detail::requireFiniteVector("body part " + std::to_string(i) + " offset", part.offset);
+            reach_ = std::max(reach_, part.offset.norm() + part.shape.reach());
+            if (part.offset.isZero(0.0))
+                centralRadius_ = std::max(centralRadius_, part.shape.minSemiAxis());
+            offAxis_ = offAxis_ || part.offset.x() != 0.0 || part.offset.y() != 0.0;
+        }
+        single_ = parts_.size() == 1 && parts_[0].offset.isZero(0.0);
+    }
+
+    bool CompoundBody::contains(const Vec3 &position, const Eigen::Matrix3d &R, const Vec3 &q) const
+    {
+        for (std::size_t i = 0; i < parts_.size(); ++i)
+            if (parts_[i].shape.contains(partPose(i, position, R), q))
+                return true;
+        return false;
+    }
+
+    namespace
+    {
+        /// cos(tilt) at or below this is a tilt of 90 degrees (cos(pi/2) rounds to 6e-17).
+        constexpr double kLevelCosine = 1e-12;
+    }  // namespace
+
+    double CompoundBody::pointSpeedBound(double speed, double zRate, double maxTilt) const
+    {
+        if (zRate == 0.0)
+            return speed;  // a fixed attitude: every point moves with the centre
+        // the yaw-holding frame turns about z_B at |x_B . (dz_B/dt x x_C)| / |z_B x x_C| <= zRate /
+        // cos(tilt), since |z_B . x_C| <= sin(tilt); about the axes normal to z_B at |dz_B/dt|
+        const double c = std::cos(maxTilt);
+        const double turn = offAxis_ ? (c > kLevelCosine ? zRate * std::sqrt(1.0 + 1.0 / (c * c))
+                                                         : std::numeric_limits<double>::infinity())
+                                     : zRate;
+        double bound = speed;
+        for (const BodyPart &part : parts_)
+        {
+            const bool onAxis = part.offset.x() == 0.0 && part.offset.y() == 0.0;
+            const double centre = onAxis ? zRate * std::abs(part.offset.z()) : turn * part.offset.norm();
+            bound = std::max(bound, speed + centre + zRate * part.shape.reach());
+        }
+        return bound;
+    }
+
+    Eigen::Matrix3d CompoundBody::rotation(const Vec3 &acceleration, bool hasAcceleration)
+    {
+        return hasAcceleration ? Flatness::rotation(acceleration) : Eigen::Matrix3d::Identity();
     }
 
     BodyPose EllipsoidBody::pose(const Vec3 &position, const Vec3 &acceleration, bool hasAcceleration)

@@ -1,6 +1,7 @@
 #include "flatlattice/collision/EllipsoidValidityChecker.h"
 
 #include "flatlattice/core/Flatness.h"
+#include "flatlattice/core/FlightLimits.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 
 #include "collision/SkipAhead.h"
@@ -22,12 +23,18 @@ namespace flatlattice
     {
         /// Default certified margin as a fraction of the smallest semi-axis.
         constexpr double kDefaultMarginFraction = 0.25;
+        /// Added to the exact largest tilt of a primitive for rounding (rad).
+        constexpr double kTiltSlack = 1e-9;
     }  // namespace
 
     EllipsoidValidityChecker::EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si,
-                                                       const EllipsoidBody &body, ObstaclesPtr obstacles,
+                                                       const CompoundBody &body, ObstaclesPtr obstacles,
                                                        const EllipsoidCheckSettings &settings)
-      : ompl::base::StateValidityChecker(si), body_(body), obstacles_(std::move(obstacles)), settings_(settings)
+      : ompl::base::StateValidityChecker(si)
+      , shape_(body)
+      , body_(body.parts().front().shape)
+      , obstacles_(std::move(obstacles))
+      , settings_(settings)
     {
         if (!obstacles_)
             throw std::invalid_argument("flatlattice: EllipsoidValidityChecker needs obstacles (got null)");
@@ -45,8 +52,11 @@ namespace flatlattice
                 space->getName() + "')");
         const auto *flat = dynamic_cast<const FlatStateSpace *>(space);
         order_ = flat != nullptr ? flat->getOrder() : 1;
-        margin_ =
-            settings.certifiedMargin > 0.0 ? settings.certifiedMargin : kDefaultMarginFraction * body_.minSemiAxis();
+        double smallest = body_.minSemiAxis();
+        for (const BodyPart &part : shape_.parts())
+            smallest = std::min(smallest, part.shape.minSemiAxis());
+        minSemiAxis_ = smallest;
+        margin_ = settings.certifiedMargin > 0.0 ? settings.certifiedMargin : kDefaultMarginFraction * smallest;
         specs_.clearanceComputationType = obstacles_->hasExactDistance()
                                               ? ompl::base::StateValidityCheckerSpecs::EXACT
                                               : ompl::base::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
@@ -73,7 +83,7 @@ namespace flatlattice
 
     bool EllipsoidValidityChecker::blocksCentre(const Vec3 &centre, double radius) const
     {
-        const double reach = body_.minSemiAxis() - radius;
+        const double reach = shape_.centralRadius() - radius;
         if (freeSpaceScale() == 0.0 || !(reach > 0.0))
             return false;
         Vec3 c = centre;
@@ -90,12 +100,41 @@ namespace flatlattice
         for (const Vec3 &d : s.d)
             if (!d.allFinite())
                 return false;
-        return !obstacles_->collides(body_, poseOf(state));
+        const BodyPose pose = poseOf(state);
+        return shape_.isSingleEllipsoid() ? !obstacles_->collides(body_, pose)
+                                          : !partsTouch(pose.position, CompoundBody::rotation(s.a(), order_ >= 3), 0.0);
     }
 
     double EllipsoidValidityChecker::clearance(const ompl::base::State *state) const
     {
-        return obstacles_->distance(body_, poseOf(state));
+        const BodyPose pose = poseOf(state);
+        if (shape_.isSingleEllipsoid())
+            return obstacles_->distance(body_, pose);
+        const FlatState s = readFlatState(si_->getStateSpace().get(), state);
+        const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), order_ >= 3);
+        double least = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < shape_.parts().size(); ++i)
+            least =
+                std::min(least, obstacles_->distance(shape_.parts()[i].shape, shape_.partPose(i, pose.position, R)));
+        return least;
+    }
+
+    bool EllipsoidValidityChecker::partsTouch(const Vec3 &position, const Eigen::Matrix3d &R, double margin) const
+    {
+        for (std::size_t i = 0; i < shape_.parts().size(); ++i)
+            if (obstacles_->collides(shape_.parts()[i].shape, shape_.partPose(i, position, R), margin))
+                return true;
+        return false;
+    }
+
+    bool EllipsoidValidityChecker::touches(const Primitive &primitive, double t, const BodyPose &pose,
+                                           double margin) const
+    {
+        if (shape_.isSingleEllipsoid())
+            return obstacles_->collides(body_, pose, margin);
+        const bool tilted = primitive.order() >= 2;
+        return partsTouch(pose.position,
+                          CompoundBody::rotation(tilted ? primitive.derivative(2, t) : Vec3::Zero(), tilted), margin);
     }
 
     double EllipsoidValidityChecker::attitudeRateBound(const Primitive &primitive)
@@ -140,7 +179,13 @@ namespace flatlattice
         const double T = primitive.duration();
         out.speed = primitive.order() == 1 ? primitive.input().norm() : primitive.maxNorm(1);
         const double rate = attitudeRateBound(primitive);
-        const double motion = (out.speed + rate * body_.reach()) * T;  // bound on any body point's path length
+        // a bound on any body point's path length
+        const double motion =
+            shape_.isSingleEllipsoid()
+                ? (out.speed + rate * body_.reach()) * T
+                : shape_.pointSpeedBound(
+                      out.speed, rate, shape_.hasOffAxisParts() && rate > 0.0 ? maxTilt(primitive) + kTiltSlack : 0.0) *
+                      T;
         const unsigned int tooMany = settings_.maxSamples + 1;
         if (!std::isfinite(motion))
         {
@@ -149,8 +194,8 @@ namespace flatlattice
         }
         double intervals;
         if (settings_.mode == PrimitiveCheck::Sampled)
-            intervals = settings_.samples >= 2 ? settings_.samples - 1.0
-                                               : std::max(1.0, std::ceil(motion / body_.minSemiAxis()));
+            intervals =
+                settings_.samples >= 2 ? settings_.samples - 1.0 : std::max(1.0, std::ceil(motion / minSemiAxis_));
         else
             intervals = std::max(1.0, std::ceil(motion / (2.0 * margin_)));
         if (intervals + 1.0 > settings_.maxSamples)
@@ -187,7 +232,7 @@ namespace flatlattice
         const unsigned int n = sampled.instants - 1;
         const double dt = T / n;
         const double step = sampled.speed * dt;  // the centre moves at most this far between instants
-        const double reach = body_.reach() + delta;
+        const double reach = shape_.reach() + delta;
         // Once the walk cannot clear the rest of the primitive at once, its end is tried: a
         // primitive that ends in an obstacle (most of those a search tries next to one) then fails
         // in one query instead of a walk up to it. The verdict is the walk's either way.
@@ -196,7 +241,7 @@ namespace flatlattice
         {
             endTried = true;
             const BodyPose pose = poseAt(primitive, T);
-            return obstacles_->clearanceBound(pose.position) - reach <= 0.0 && obstacles_->collides(body_, pose, delta);
+            return obstacles_->clearanceBound(pose.position) - reach <= 0.0 && touches(primitive, T, pose, delta);
         };
         for (unsigned int i = 0; i <= n;)
         {
@@ -216,7 +261,7 @@ namespace flatlattice
             }
             if (!endTried && i < n && endCollides())
                 return false;
-            if (obstacles_->collides(body_, pose, delta))
+            if (touches(primitive, T * i / n, pose, delta))
                 return false;
             ++i;
         }

@@ -492,7 +492,16 @@ namespace flatlattice
     {
         if (!hasBody)
             throw std::logic_error("flatlattice: this scene plans a point robot and has no body");
+        if (!bodyParts.empty())
+            throw std::logic_error("flatlattice: this scene's body is compound: use Scene::compoundBody()");
         return EllipsoidBody(bodyRadius, bodyHalfHeight);
+    }
+
+    CompoundBody Scene::compoundBody() const
+    {
+        if (!bodyParts.empty())
+            return CompoundBody(bodyParts);
+        return body();
     }
 
     namespace
@@ -619,27 +628,68 @@ namespace flatlattice
                            "bounds min must be below max in every axis (axis " + std::to_string(i) + ")");
         }
 
-        /// `body`: an ellipsoid (radius, half_height) or a sphere (radius).
+        /// An ellipsoid (radius, half_height) or a sphere (radius) of a `body` or of one of its parts.
+        EllipsoidBody readEllipsoid(const Reader &r, const YAML::Node &b, const std::string &what,
+                                    const std::string &type)
+        {
+            const double radius = r.positive(r.required(b, "radius", what), what + " radius");
+            if (type == "sphere")
+            {
+                if (b["half_height"])
+                    r.fail(b["half_height"], "a sphere " + what + " has no half_height");
+                return EllipsoidBody(radius, radius);
+            }
+            return EllipsoidBody(radius, r.positive(r.required(b, "half_height", what), what + " half_height"));
+        }
+
+        /// The most parts a compound body may have (every part is checked at every instant).
+        constexpr std::size_t kMaxBodyParts = 64;
+
+        /// `body`: an ellipsoid (radius, half_height), a sphere (radius), or a compound body
+        /// (`parts`: ellipsoids and spheres with an `offset` in the body frame).
         void readBody(const Reader &r, const YAML::Node &root, Scene &scene)
         {
             if (!root["body"])
                 return;
             const YAML::Node b = root["body"];
-            r.requireMap(b, "body", {"type", "radius", "half_height"});
+            if (!b.IsMap())
+                r.fail(b, "body must be a map");
             const std::string type = b["type"] ? r.text(b["type"], "body type") : "ellipsoid";
-            if (type != "ellipsoid" && type != "sphere")
-                r.fail(b["type"], "body type must be ellipsoid or sphere (got '" + detail::excerpt(type) + "')");
+            if (type != "ellipsoid" && type != "sphere" && type != "compound")
+                r.fail(b["type"],
+                       "body type must be ellipsoid, sphere or compound (got '" + detail::excerpt(type) + "')");
             scene.hasBody = true;
-            scene.sphereBody = type == "sphere";
-            scene.bodyRadius = r.positive(r.required(b, "radius", "body"), "body radius");
-            if (scene.sphereBody)
+            if (type != "compound")
             {
-                if (b["half_height"])
-                    r.fail(b["half_height"], "a sphere body has no half_height");
-                scene.bodyHalfHeight = scene.bodyRadius;
+                r.requireMap(b, "body", {"type", "radius", "half_height"});
+                const EllipsoidBody body = readEllipsoid(r, b, "body", type);
+                scene.sphereBody = type == "sphere";
+                scene.bodyRadius = body.radius();
+                scene.bodyHalfHeight = body.halfHeight();
+                return;
             }
-            else
-                scene.bodyHalfHeight = r.positive(r.required(b, "half_height", "body"), "body half_height");
+            r.requireMap(b, "compound body", {"type", "parts"});
+            const YAML::Node list = r.required(b, "parts", "compound body");
+            if (!list.IsSequence() || list.size() == 0 || list.size() > kMaxBodyParts)
+                r.fail(list, "compound body parts must be a list of 1 to " + std::to_string(kMaxBodyParts) + " parts");
+            for (std::size_t i = 0; i < list.size(); ++i)
+            {
+                const YAML::Node part = list[i];
+                const std::string what = "body part " + std::to_string(i + 1);
+                if (!part.IsMap())
+                    r.fail(part, what + " must be a map");
+                r.requireMap(part, what, {"type", "radius", "half_height", "offset"});
+                const std::string partType = part["type"] ? r.text(part["type"], what + " type") : "ellipsoid";
+                if (partType != "ellipsoid" && partType != "sphere")
+                    r.fail(part["type"],
+                           what + " type must be ellipsoid or sphere (got '" + detail::excerpt(partType) + "')");
+                const EllipsoidBody shape = readEllipsoid(r, part, what, partType);
+                const Vec3 offset = part["offset"] ? r.vector(part["offset"], what + " offset", 3) : Vec3::Zero();
+                scene.bodyParts.push_back({shape, offset});
+            }
+            const CompoundBody body(scene.bodyParts);
+            scene.bodyRadius = body.reach();  // (what a sphere around it would need)
+            scene.bodyHalfHeight = body.reach();
         }
 
         /// `limits`: the derivatives' bounds and norm, the thrust range, the tilt and body-rate limits.
@@ -856,7 +906,7 @@ namespace flatlattice
     {
         if (scene.grid)
             return std::make_shared<GridValidityChecker>(si, scene.grid);
-        return std::make_shared<EllipsoidValidityChecker>(si, scene.body(), scene.obstacles);
+        return std::make_shared<EllipsoidValidityChecker>(si, scene.compoundBody(), scene.obstacles);
     }
 
     void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,

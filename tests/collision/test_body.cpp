@@ -1,12 +1,16 @@
 #include "flatlattice/collision/Body.h"
 #include "flatlattice/core/Flatness.h"
+#include "flatlattice/core/Primitive.h"
 
 #include "TestUtil.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 using flatlattice::BodyPose;
 using flatlattice::EllipsoidBody;
@@ -164,4 +168,140 @@ TEST(Body, RejectsBadSemiAxes)
     {
         EXPECT_NE(std::string(e.what()).find("half height"), std::string::npos) << e.what();
     }
+}
+
+namespace
+{
+    using flatlattice::BodyPart;
+    using flatlattice::CompoundBody;
+
+    /// A quadrotor frame: rotor discs at the ends of four arms of 0.25 m (X configuration) around a
+    /// central sphere.
+    CompoundBody quadrotor()
+    {
+        const double arm = 0.25 / std::sqrt(2.0);
+        std::vector<BodyPart> parts{{SphereBody(0.1), Vec3::Zero()}};
+        for (const double sx : {-1.0, 1.0})
+            for (const double sy : {-1.0, 1.0})
+                parts.push_back({EllipsoidBody(0.12, 0.04), Vec3(sx * arm, sy * arm, 0.02)});
+        return CompoundBody(parts);
+    }
+
+    /// The angle of the rotation R0^T R1 (rad).
+    double turnAngle(const Eigen::Matrix3d &R0, const Eigen::Matrix3d &R1)
+    {
+        const double c = 0.5 * ((R0.transpose() * R1).trace() - 1.0);
+        return std::acos(std::max(-1.0, std::min(1.0, c)));
+    }
+}  // namespace
+
+TEST(CompoundBody, ReachCentreAndPartsFollowTheAttitude)
+{
+    const CompoundBody body = quadrotor();
+    EXPECT_NEAR(body.reach(), std::hypot(0.25, 0.02) + 0.12, 1e-12);
+    double farthest = 0.0;
+    for (const BodyPart &p : body.parts())
+        farthest = std::max(farthest, p.offset.norm() + p.shape.reach());
+    EXPECT_DOUBLE_EQ(body.reach(), farthest);
+    EXPECT_DOUBLE_EQ(body.centralRadius(), 0.1);
+    EXPECT_FALSE(body.isSingleEllipsoid());
+    EXPECT_TRUE(body.hasOffAxisParts());
+    // an ellipsoid is the compound of one part at the centre
+    const CompoundBody one = EllipsoidBody(0.3, 0.1);
+    EXPECT_TRUE(one.isSingleEllipsoid());
+    EXPECT_DOUBLE_EQ(one.reach(), 0.3);
+    EXPECT_DOUBLE_EQ(one.centralRadius(), 0.1);
+    // no part at the centre: no central ball
+    const CompoundBody ring({{SphereBody(0.1), Vec3(0.2, 0, 0)}, {SphereBody(0.1), Vec3(-0.2, 0, 0)}});
+    EXPECT_EQ(ring.centralRadius(), 0.0);
+    const CompoundBody stack({{SphereBody(0.1), Vec3(0, 0, 0.2)}});
+    EXPECT_FALSE(stack.isSingleEllipsoid());
+    EXPECT_FALSE(stack.hasOffAxisParts());
+
+    // contains(): some part holds the point, each part at p + R o with its axis along z_B
+    flatlattice::test::Random rng(21);
+    for (int i = 0; i < 2000; ++i)
+    {
+        const Vec3 p = rng.vector(1.0, 3), a = rng.vector(8.0, 3), q = p + rng.vector(0.45, 3);
+        const Eigen::Matrix3d R = CompoundBody::rotation(a);
+        ASSERT_TRUE(R.col(2).isApprox(flatlattice::Flatness::thrustDirection(a)));
+        bool inSome = false;
+        for (const BodyPart &part : body.parts())
+        {
+            // the definition: q = p + R (o + diag(r, r, h) x), |x| <= 1
+            const Vec3 x = R.transpose() * (q - p) - part.offset;
+            const double r = part.shape.radius(), h = part.shape.halfHeight();
+            inSome = inSome || (x.x() / r) * (x.x() / r) + (x.y() / r) * (x.y() / r) + (x.z() / h) * (x.z() / h) <= 1.0;
+        }
+        EXPECT_EQ(body.contains(p, R, q), inSome) << i;
+    }
+    // at hover the arms lie level along the diagonals
+    EXPECT_TRUE(body.contains(Vec3::Zero(), CompoundBody::rotation(Vec3::Zero(), false), Vec3(0.25, 0.25, 0.02)));
+    EXPECT_FALSE(body.contains(Vec3::Zero(), CompoundBody::rotation(Vec3::Zero(), false), Vec3(0.3, 0.0, 0.0)));
+}
+
+TEST(CompoundBody, RejectsBadParts)
+{
+    EXPECT_THROW(CompoundBody(std::vector<BodyPart>{}), std::invalid_argument);
+    const std::string message = flatlattice::test::invalidArgumentOf(
+        [] {
+            CompoundBody({{SphereBody(0.1), Vec3::Zero()}, {SphereBody(0.1), Vec3(0, std::nan(""), 0)}});
+        });
+    EXPECT_NE(message.find("body part 1 offset"), std::string::npos) << message;
+}
+
+TEST(CompoundBody, TheRateBoundCoversTheTurnOfTheWholeBody)
+{
+    // With yaw held, the frame turns at |omega| <= w sqrt(1 + 1/cos^2 tilt), w the rate of z_B:
+    // finite differences of R along random jerk and snap primitives stay below the bound, and a
+    // part's centre moves no faster than pointSpeedBound says.
+    flatlattice::test::Random rng(8);
+    const CompoundBody body = quadrotor();
+    double worst = 0.0;
+    int checked = 0;
+    for (unsigned int order = 3; order <= 4; ++order)
+        for (int i = 0; i < 400; ++i)
+        {
+            const flatlattice::Primitive p = flatlattice::test::randomPrimitive(rng, order);
+            const double T = p.duration();
+            // the exact rate and tilt bounds along the primitive, from dense samples
+            double w = 0.0, tilt = 0.0, speed = 0.0;
+            const double dt = 1e-5;
+            for (double t = 0.0; t + dt <= T; t += 0.002)
+            {
+                const Vec3 a = p.derivative(2, t), j = p.derivative(3, t);
+                const Vec3 n = a + Vec3(0, 0, flatlattice::kGravity);
+                w = std::max(w, (j - n.normalized() * n.normalized().dot(j)).norm() / n.norm());
+                tilt = std::max(tilt, flatlattice::Flatness::tilt(a));
+                speed = std::max(speed, p.derivative(1, t).norm());
+            }
+            if (tilt > 1.4)  // near 90 degrees the bound grows without limit (and is then not used)
+                continue;
+            const double turn = w * 1.01 * std::sqrt(1.0 + 1.0 / std::pow(std::cos(tilt + 0.01), 2));
+            const double bound = body.pointSpeedBound(speed * 1.01, w * 1.01, tilt + 0.01);
+            for (double t = 0.0; t + dt <= T; t += 0.002)
+            {
+                const Eigen::Matrix3d R0 = CompoundBody::rotation(p.derivative(2, t));
+                const Eigen::Matrix3d R1 = CompoundBody::rotation(p.derivative(2, t + dt));
+                const double rate = turnAngle(R0, R1) / dt;
+                ASSERT_LE(rate, turn + 1e-6) << "order " << order << " t " << t;
+                worst = std::max(worst, rate / std::max(turn, 1e-12));
+                for (std::size_t k = 0; k < body.parts().size(); ++k)
+                {
+                    const Vec3 c0 = body.partPose(k, p.derivative(0, t), R0).position;
+                    const Vec3 c1 = body.partPose(k, p.derivative(0, t + dt), R1).position;
+                    ASSERT_LE((c1 - c0).norm() / dt, bound + 1e-6) << "part " << k;
+                }
+                ++checked;
+            }
+        }
+    std::printf("rate of turn against its bound: at most %.3f of it, %d instants\n", worst, checked);
+    EXPECT_GT(checked, 10000);
+    EXPECT_GT(worst, 0.5);  // the bound is not loose by orders of magnitude
+    // a fixed attitude (w = 0): every point moves with the centre; a tilt of 90 degrees while
+    // turning cannot be bounded for parts off the axis
+    EXPECT_EQ(body.pointSpeedBound(2.0, 0.0, 3.0), 2.0);
+    EXPECT_TRUE(std::isinf(body.pointSpeedBound(2.0, 1.0, 0.5 * kPi)));
+    const CompoundBody stack({{SphereBody(0.1), Vec3(0, 0, 0.2)}});
+    EXPECT_DOUBLE_EQ(stack.pointSpeedBound(2.0, 1.0, 0.5 * kPi), 2.0 + 0.2 + 0.1);
 }

@@ -48,8 +48,9 @@ namespace
         return si;
     }
 
-    /// Oracle: brute force over every point of the cloud near the primitive, body at 1 ms steps.
-    bool collidesDense(const Primitive &p, const EllipsoidBody &body, const std::vector<Vec3> &cloud)
+    /// Oracle: brute force over every point of the cloud near the primitive, every part of the body
+    /// (an ellipsoid is one part) at 1 ms steps.
+    bool collidesDense(const Primitive &p, const flatlattice::CompoundBody &body, const std::vector<Vec3> &cloud)
     {
         Vec3 lo, hi;
         p.range(0, lo, hi);
@@ -57,16 +58,14 @@ namespace
         for (const Vec3 &q : cloud)
             if (((q - lo).array() >= -body.reach()).all() && ((hi - q).array() >= -body.reach()).all())
                 near.push_back(q);
-        if (near.empty())
-            return false;
         const int steps = static_cast<int>(std::ceil(p.duration() / kOracleStep));
-        for (int i = 0; i <= steps; ++i)
+        for (int i = 0; i <= steps && !near.empty(); ++i)
         {
             const double t = std::min(p.duration(), i * kOracleStep);
             const bool tilted = p.order() >= 2;
-            const BodyPose pose = EllipsoidBody::pose(p.derivative(0, t), p.derivative(2, t), tilted);
+            const Eigen::Matrix3d R = flatlattice::CompoundBody::rotation(p.derivative(2, t), tilted);
             for (const Vec3 &q : near)
-                if (body.contains(pose, q))
+                if (body.contains(p.derivative(0, t), R, q))
                     return true;
         }
         return false;
@@ -254,6 +253,144 @@ TEST(EllipsoidChecker, StatesUseTheirAttitudeOrHover)
         space->setFlatState(s.get(), fs);
         EXPECT_FALSE(si->isValid(s.get()));
     }
+}
+
+namespace
+{
+    using flatlattice::BodyPart;
+    using flatlattice::CompoundBody;
+
+    /// Four rotor discs at the ends of 0.25 m arms (X configuration) around a central sphere.
+    CompoundBody quadrotorFrame()
+    {
+        const double arm = 0.25 / std::sqrt(2.0);
+        std::vector<BodyPart> parts{{flatlattice::SphereBody(0.1), Vec3::Zero()}};
+        for (const double sx : {-1.0, 1.0})
+            for (const double sy : {-1.0, 1.0})
+                parts.push_back({EllipsoidBody(0.12, 0.04), Vec3(sx * arm, sy * arm, 0.02)});
+        return CompoundBody(parts);
+    }
+
+}  // namespace
+
+TEST(EllipsoidChecker, CompoundBodyCertifiedModeMissesNothing)
+{
+    // The quadrotor frame along random primitives of every order through random clouds: no
+    // primitive the dense oracle sees touch a point is called valid.
+    flatlattice::test::Random rng(5150);
+    const CompoundBody body = quadrotorFrame();
+    int colliding = 0, missed = 0, free = 0, rejectedFree = 0;
+    for (int c = 0; c < 8; ++c)
+    {
+        std::vector<Vec3> pts;
+        for (int i = 0; i < 150; ++i)
+            pts.emplace_back(rng.uniform(-1, 5), rng.uniform(-1, 5), rng.uniform(-1, 5));
+        auto cloud = std::make_shared<PointCloudObstacles>(pts);
+        for (unsigned int order = 1; order <= 4; ++order)
+        {
+            ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);  // (primitives through free fall are refused, logged)
+            EllipsoidValidityChecker checker(makeSi(order), body, cloud);
+            for (int i = 0; i < 125; ++i)
+            {
+                const Primitive p = flatlattice::test::randomPrimitive(rng, order);
+                const bool truth = collidesDense(p, body, pts);
+                const bool valid = checker.isPrimitiveValid(p);
+                colliding += truth;
+                missed += truth && valid;
+                free += !truth;
+                rejectedFree += !truth && !valid;
+            }
+        }
+    }
+    std::printf("compound certified: %d colliding (dense oracle), %d missed; %d free, %d of them rejected\n", colliding,
+                missed, free, rejectedFree);
+    EXPECT_EQ(missed, 0);
+    EXPECT_GT(colliding, 500);
+    EXPECT_GT(free, 500);
+    EXPECT_LT(rejectedFree, free / 3);  // conservative, not useless
+}
+
+TEST(EllipsoidChecker, CompoundBodyCatchesEveryPointItPassesThrough)
+{
+    // Adversarial: one obstacle point just inside a random part of the body at a random instant
+    // (mostly between the checker's instants, where only the growth by the motion bound covers
+    // it). Every such primitive must be refused, whatever the part and the attitude.
+    flatlattice::test::Random rng(31337);
+    const CompoundBody body = quadrotorFrame();
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    int tried = 0;
+    for (unsigned int order = 2; order <= 4; ++order)
+        for (int i = 0; i < 1500; ++i)
+        {
+            const Primitive p = flatlattice::test::randomPrimitive(rng, order);
+            // a coarse certified margin (few instants, much growth): halfway between two instants
+            // the growth alone has to cover the body
+            EllipsoidCheckSettings settings;
+            settings.certifiedMargin = 0.05;
+            auto empty = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{});
+            unsigned int instants = 0;
+            double delta = 0.0;
+            flatlattice::detail::EllipsoidCheckerProbe::samplingFor(
+                EllipsoidValidityChecker(makeSi(order, 50.0), body, empty, settings), p, instants, delta);
+            if (instants < 2 || instants > settings.maxSamples)
+                continue;
+            const double interval = p.duration() / (instants - 1);
+            const double t = interval * (std::floor(rng.uniform(0.0, instants - 1.0)) + 0.5);
+            const Eigen::Matrix3d R = CompoundBody::rotation(p.derivative(2, t));
+            const std::size_t k = static_cast<std::size_t>(rng.uniform(0.0, 4.999));
+            const BodyPart &part = body.parts()[k];
+            Vec3 x = rng.vector(1.0, 3);
+            if (x.norm() < 1e-3)
+                continue;
+            x *= 0.999 / std::max(1.0, x.norm());
+            const Vec3 local(part.shape.radius() * x.x(), part.shape.radius() * x.y(), part.shape.halfHeight() * x.z());
+            const Vec3 q = p.derivative(0, t) + R * (part.offset + local);
+            ASSERT_TRUE(body.contains(p.derivative(0, t), R, q));
+            auto cloud = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{q});
+            EllipsoidValidityChecker checker(makeSi(order, 50.0), body, cloud, settings);
+            EXPECT_FALSE(checker.isPrimitiveValid(p)) << "order " << order << " case " << i << " part " << k;
+            ++tried;
+        }
+    std::printf("compound, one point inside a part halfway between instants: %d primitives, all to be refused\n",
+                tried);
+    EXPECT_GT(tried, 3500);
+}
+
+TEST(EllipsoidChecker, CompoundBodyStatesAndTheCentralBall)
+{
+    // states: valid exactly when no cloud point lies in a part at the state's attitude (yaw 0)
+    flatlattice::test::Random rng(99);
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 400; ++i)
+        pts.emplace_back(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    auto cloud = std::make_shared<PointCloudObstacles>(pts);
+    const CompoundBody body = quadrotorFrame();
+    auto si = makeSi(3);
+    auto checker = std::make_shared<EllipsoidValidityChecker>(si, body, cloud);
+    auto space = si->getStateSpace()->as<FlatStateSpace>();
+    ob::ScopedState<FlatStateSpace> s(si->getStateSpace());
+    int invalid = 0;
+    for (int i = 0; i < 3000; ++i)
+    {
+        FlatState fs;
+        fs.p() = rng.vector(1.0, 3);
+        fs.a() = rng.vector(8.0, 3);
+        space->setFlatState(s.get(), fs);
+        const Eigen::Matrix3d R = CompoundBody::rotation(fs.a());
+        bool touching = false;
+        for (const Vec3 &q : pts)
+            touching = touching || body.contains(fs.p(), R, q);
+        ASSERT_EQ(checker->isValid(s.get()), !touching) << i;
+        invalid += touching;
+        EXPECT_EQ(checker->clearance(s.get()) == 0.0, touching) << i;
+    }
+    EXPECT_GT(invalid, 300);
+    EXPECT_LT(invalid, 2700);
+    // the geodesic bound's ball is the central part's; a body with no part at its centre has none
+    EXPECT_DOUBLE_EQ(checker->freeSpaceScale(), 0.1);
+    const CompoundBody ring(
+        {{flatlattice::SphereBody(0.1), Vec3(0.2, 0, 0)}, {flatlattice::SphereBody(0.1), Vec3(-0.2, 0, 0)}});
+    EXPECT_EQ(EllipsoidValidityChecker(si, ring, cloud).freeSpaceScale(), 0.0);
 }
 
 TEST(EllipsoidChecker, BadInput)

@@ -1,3 +1,4 @@
+#include "flatlattice/collision/EllipsoidValidityChecker.h"
 #include "flatlattice/collision/FclObstacles.h"
 #include "flatlattice/core/Trajectory.h"
 #include "flatlattice/io/PointCloudIO.h"
@@ -573,4 +574,94 @@ TEST(Scene, BadFlightLimitsNameTheKey)
         EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
         EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
     }
+}
+
+TEST(Scene, CompoundBodiesAreReadAndChecked)
+{
+    const Scene quad = Scene::load(kScenes + "window-quadrotor.yaml");
+    ASSERT_EQ(quad.bodyParts.size(), 5u);
+    EXPECT_EQ(quad.bodyParts[0].offset, flatlattice::Vec3::Zero());
+    EXPECT_DOUBLE_EQ(quad.bodyParts[0].shape.radius(), 0.1);
+    EXPECT_DOUBLE_EQ(quad.bodyParts[0].shape.halfHeight(), 0.1);  // a sphere
+    EXPECT_EQ(quad.bodyParts[4].offset, flatlattice::Vec3(-0.1768, -0.1768, 0.02));
+    EXPECT_DOUBLE_EQ(quad.bodyParts[4].shape.halfHeight(), 0.04);
+    EXPECT_THROW(quad.body(), std::logic_error);  // not one ellipsoid
+    const flatlattice::CompoundBody body = quad.compoundBody();
+    EXPECT_DOUBLE_EQ(body.reach(), quad.bodyRadius);
+    const auto planning = flatlattice::makeScenePlanning(quad);
+    const auto *checker =
+        dynamic_cast<const flatlattice::EllipsoidValidityChecker *>(planning.si->getStateValidityChecker().get());
+    ASSERT_NE(checker, nullptr);
+    EXPECT_EQ(checker->shape().parts().size(), 5u);
+    // an ellipsoid body is the compound of one part
+    EXPECT_TRUE(Scene::load(kScenes + "window.yaml").compoundBody().isSingleEllipsoid());
+
+    // the frame flies the slot rolled: its first plan, checked again every millisecond part by part
+    auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+    ASSERT_NE(lattice, nullptr);
+    lattice->setAnytime(false);
+    lattice->setMaxExpansions(3000);
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ASSERT_EQ(planning.planner->solve(ompl::base::plannerNonTerminatingCondition()),
+              ompl::base::PlannerStatus::EXACT_SOLUTION);
+    const flatlattice::Trajectory &plan = *lattice->getTrajectory();
+    double maxRoll = 0.0;
+    for (double t = 0.0; t <= plan.duration(); t += 1e-3)
+    {
+        const flatlattice::FlatState st = plan.evaluate(t);
+        const Eigen::Matrix3d R = flatlattice::CompoundBody::rotation(st.a());
+        for (std::size_t i = 0; i < body.parts().size(); ++i)
+            ASSERT_FALSE(quad.obstacles->collides(body.parts()[i].shape, body.partPose(i, st.p(), R))) << t;
+        if (std::abs(st.p().x() - 2.02) < 0.02 + body.reach())
+            maxRoll = std::max(maxRoll, std::abs(std::asin(R(2, 1))));
+    }
+    EXPECT_GT(maxRoll, 0.4);  // about 27 degrees at least, at the wall
+}
+
+TEST(Scene, BadCompoundBodiesNameTheCulprit)
+{
+    const std::string head =
+        "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\n"
+        "start: {position: [0.5, 0, 1.5]}\n"
+        "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n";
+    struct Case
+    {
+        std::string name, body, expect;
+    };
+    const std::vector<Case> cases{
+        {"noparts", "{type: compound}", "compound body needs 'parts'"},
+        {"empty", "{type: compound, parts: []}", "compound body parts must be a list of 1 to 64 parts"},
+        {"notalist", "{type: compound, parts: 3}", "compound body parts must be a list"},
+        {"partmap", "{type: compound, parts: [3]}", "body part 1 must be a map"},
+        {"parttype", "{type: compound, parts: [{type: cube, radius: 1}]}",
+         "body part 1 type must be ellipsoid or sphere (got 'cube')"},
+        {"nested", "{type: compound, parts: [{type: compound}]}", "body part 1 type must be ellipsoid or sphere"},
+        {"partradius", "{type: compound, parts: [{type: sphere, radius: 0.1}, {type: sphere, radius: -1}]}",
+         "body part 2 radius must be"},
+        {"sphereheight", "{type: compound, parts: [{type: sphere, radius: 0.1, half_height: 0.2}]}",
+         "a sphere body part 1 has no half_height"},
+        {"noheight", "{type: compound, parts: [{radius: 0.1}]}", "body part 1 needs 'half_height'"},
+        {"offset", "{type: compound, parts: [{type: sphere, radius: 0.1, offset: [1, 2]}]}",
+         "body part 1 offset must be a list of 3 numbers"},
+        {"offsetnan", "{type: compound, parts: [{type: sphere, radius: 0.1, offset: [0, .nan, 0]}]}",
+         "body part 1 offset[1] must be finite"},
+        {"partkey", "{type: compound, parts: [{type: sphere, radius: 0.1, colour: red}]}",
+         "unknown key 'colour' in body part 1"},
+        {"compoundkey", "{type: compound, radius: 0.3, parts: [{type: sphere, radius: 0.1}]}",
+         "unknown key 'radius' in compound body"},
+        {"bodytype", "{type: blob, radius: 0.3}", "body type must be ellipsoid, sphere or compound (got 'blob')"},
+    };
+    for (const Case &c : cases)
+    {
+        const std::string path = write("compound-" + c.name + ".yaml", head + "body: " + c.body + "\n");
+        const std::string err = errorOf(path);
+        EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
+        EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+    }
+    // 65 parts: refused, not checked at every instant
+    std::string many = "{type: compound, parts: [";
+    for (int i = 0; i < 65; ++i)
+        many += std::string(i ? ", " : "") + "{type: sphere, radius: 0.1}";
+    const std::string path = write("compound-many.yaml", head + "body: " + many + "]}\n");
+    EXPECT_NE(errorOf(path).find("1 to 64 parts"), std::string::npos) << errorOf(path);
 }

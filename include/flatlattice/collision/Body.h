@@ -5,6 +5,11 @@
 
 #include "flatlattice/core/Types.h"
 
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <vector>
+
 namespace flatlattice
 {
     /// @brief Where the body is: the centre and the body z axis (thrust direction z_B, unit length).
@@ -59,6 +64,68 @@ namespace flatlattice
     {
     public:
         explicit SphereBody(double radius) : EllipsoidBody(radius, radius) {}
+    };
+
+    /// @brief One part of a compound body: an ellipsoid (or sphere) with its axis along body z,
+    /// centred at `offset` in the body frame (metres).
+    struct BodyPart
+    {
+        EllipsoidBody shape;
+        Vec3 offset = Vec3::Zero();
+    };
+
+    /// @brief A body of several parts fixed in the body frame R = [x_B y_B z_B] = Flatness::rotation(a)
+    /// (z_B the thrust direction, x_B from yaw 0): part i occupies
+    /// { p + R (o_i + diag(r_i, r_i, h_i) x) : |x| <= 1 }, so its offset turns with the attitude. A
+    /// quadrotor frame is four arm ellipsoids around a central sphere.
+    ///
+    /// One ellipsoid at the centre is the body of Liu et al. (EllipsoidBody converts to it); its set
+    /// depends on z_B alone. A value type; every query is const and thread-safe.
+    class CompoundBody
+    {
+    public:
+        /// @throws std::invalid_argument for no parts, or an offset that is not finite (naming the part)
+        explicit CompoundBody(std::vector<BodyPart> parts);
+        /// One ellipsoid at the centre (implicit: every body that takes a compound takes an ellipsoid).
+        CompoundBody(const EllipsoidBody &body);  // NOLINT(google-explicit-constructor)
+
+        const std::vector<BodyPart> &parts() const { return parts_; }
+        /// True for one part centred at the body's centre: the ellipsoid of Liu et al.
+        bool isSingleEllipsoid() const { return single_; }
+        /// Largest distance from the centre to a point of the body: max_i |o_i| + reach_i.
+        double reach() const { return reach_; }
+        /// Radius of the largest ball about the centre that lies in a part centred there (the
+        /// smallest semi-axis of such a part), 0 when no part is centred there.
+        double centralRadius() const { return centralRadius_; }
+
+        /// The pose of part i when the body is at `position` with rotation R.
+        BodyPose partPose(std::size_t i, const Vec3 &position, const Eigen::Matrix3d &R) const
+        {
+            return {position + R * parts_[i].offset, R.col(2)};
+        }
+        /// True when q lies in the closed body at the position and rotation.
+        bool contains(const Vec3 &position, const Eigen::Matrix3d &R, const Vec3 &q) const;
+
+        /// A bound on the speed of every point of the body (on how fast the set it occupies moves)
+        /// when its centre moves at most `speed`, z_B turns at most `zRate` rad/s and the tilt
+        /// stays at most `maxTilt` rad, with yaw held: a part centred on the body z axis moves at
+        /// most speed + zRate (|o_z| + reach_i); another one at most
+        /// speed + zRate (|o_i| sqrt(1 + 1/cos^2 tilt) + reach_i), the body's whole rate of turn
+        /// being bounded by zRate sqrt(1 + 1/cos^2 tilt) (the yaw-holding frame turns about z_B
+        /// at most zRate / cos(tilt); doc/collision.md). +infinity when an off-axis part meets a
+        /// tilt of 90 degrees while z_B turns. `maxTilt` matters for off-axis parts only.
+        double pointSpeedBound(double speed, double zRate, double maxTilt) const;
+        /// True when a part lies off the body z axis (its set then depends on the whole attitude).
+        bool hasOffAxisParts() const { return offAxis_; }
+
+        /// The body's rotation at an acceleration (yaw 0), or the identity at hover
+        /// (hasAcceleration false: a state of order below 3, or a velocity primitive).
+        static Eigen::Matrix3d rotation(const Vec3 &acceleration, bool hasAcceleration = true);
+
+    private:
+        std::vector<BodyPart> parts_;
+        bool single_ = false, offAxis_ = false;
+        double reach_ = 0.0, centralRadius_ = 0.0;
     };
 
     /// Distance from the point (x, y), x, y >= 0, to the ellipse x^2/e0^2 + y^2/e1^2 = 1 (any order

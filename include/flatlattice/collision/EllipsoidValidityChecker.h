@@ -48,7 +48,8 @@ namespace flatlattice
         struct EllipsoidCheckerProbe;
     }
 
-    /// @brief Validity of flat-output states and primitives for an ellipsoid (or sphere) body.
+    /// @brief Validity of flat-output states and primitives for an ellipsoid (or sphere) body, or a
+    /// compound body of several (CompoundBody: parts fixed in the body frame, yaw 0).
     ///
     /// isValid(state): inside the space's bounds, and the body at the state's pose does not touch
     /// an obstacle. The pose is the position with z_B from the acceleration; a state of order
@@ -61,8 +62,12 @@ namespace flatlattice
     /// t_i = i T / n. With v the primitive's largest speed and w a bound on the rate of z_B
     /// (w = max|j| / min|a + g e3| for order >= 3, 0 below), no body point moves more than
     /// (v + w reach) |t - s| between instants t and s, so in Certified mode each sampled body is
-    /// grown by delta = (v + w reach) T / (2 n) <= certifiedMargin. A primitive along which
-    /// |a + g e3| reaches 0 (free fall: attitude undefined) is invalid.
+    /// grown by delta = (v + w reach) T / (2 n) <= certifiedMargin. A compound body's parts are
+    /// checked each at its own pose, grown by delta = s T / (2 n) with s
+    /// CompoundBody::pointSpeedBound (w, and for parts off the body z axis the primitive's exact
+    /// largest tilt); one whose off-axis parts meet a tilt of 90 degrees while turning cannot be
+    /// certified and is invalid. A primitive along which |a + g e3| reaches 0 (free fall: attitude
+    /// undefined) is invalid.
     ///
     /// Obstacles are shared (const); queries are thread-safe if the obstacles' are (all of
     /// flatlattice's are), so two planners may share one checker.
@@ -70,7 +75,7 @@ namespace flatlattice
     {
     public:
         /// @throws std::invalid_argument for null obstacles or settings out of range
-        EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si, const EllipsoidBody &body,
+        EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si, const CompoundBody &body,
                                  ObstaclesPtr obstacles, const EllipsoidCheckSettings &settings = {});
 
         bool isValid(const ompl::base::State *state) const override;
@@ -78,12 +83,14 @@ namespace flatlattice
         /// the obstacles' distance is not exact).
         double clearance(const ompl::base::State *state) const override;
         bool isPrimitiveValid(const Primitive &primitive) const override;
-        /// In Certified mode: every body holds the ball of its smallest semi-axis m, so a centre
-        /// within `radius` of `centre` is invalid when a sphere of m - radius there touches an
-        /// obstacle. The sampled mode certifies nothing between samples and answers false.
+        /// In Certified mode: every body holds the ball of radius m = CompoundBody::centralRadius()
+        /// about its centre (an ellipsoid's smallest semi-axis), so a centre within `radius` of
+        /// `centre` is invalid when a sphere of m - radius there touches an obstacle. The sampled
+        /// mode certifies nothing between samples, and a body with no part at its centre holds no
+        /// such ball: they answer false.
         double freeSpaceScale() const override
         {
-            return settings_.mode == PrimitiveCheck::Certified ? body_.minSemiAxis() : 0.0;
+            return settings_.mode == PrimitiveCheck::Certified ? shape_.centralRadius() : 0.0;
         }
         bool blocksCentre(const Vec3 &centre, double radius) const override;
 
@@ -95,7 +102,9 @@ namespace flatlattice
         /// with this count above 0 may have missed paths the check could not certify.
         std::uint64_t uncheckedPrimitives() const { return unchecked_.load(std::memory_order_relaxed); }
 
+        /// The body's first part (the whole body when shape().isSingleEllipsoid()).
         const EllipsoidBody &body() const { return body_; }
+        const CompoundBody &shape() const { return shape_; }
         const Obstacles &obstacles() const { return *obstacles_; }
         const EllipsoidCheckSettings &settings() const { return settings_; }
 
@@ -118,11 +127,18 @@ namespace flatlattice
             double speed = 0.0;  ///< largest speed along the primitive
         };
         Sampling sampling(const Primitive &primitive) const;
+        /// True when an obstacle lies within `margin` of the body at the primitive's instant t,
+        /// whose pose (centre, z_B) is `pose`.
+        bool touches(const Primitive &primitive, double t, const BodyPose &pose, double margin) const;
+        /// True when an obstacle lies within `margin` of a part of the body at the position and rotation.
+        bool partsTouch(const Vec3 &position, const Eigen::Matrix3d &R, double margin) const;
 
+        CompoundBody shape_;
         EllipsoidBody body_;
         ObstaclesPtr obstacles_;
         EllipsoidCheckSettings settings_;
         double margin_;                                    // certified margin actually used
+        double minSemiAxis_;                               // the smallest semi-axis of any part
         mutable std::atomic<std::uint64_t> unchecked_{0};  // primitives refused unchecked
         unsigned int order_;
     };

@@ -57,7 +57,11 @@ namespace flatlattice
 
         bool hasBody = false;  ///< false: a point robot (2-D occupancy-map scenes)
         bool sphereBody = false;
+        /// The ellipsoid's semi-axes; for a compound body both its reach (the radius of the
+        /// smallest sphere about its centre that holds it)
         double bodyRadius = 0.0, bodyHalfHeight = 0.0;
+        /// The parts of a compound body (`body: {type: compound, parts: [...]}`); empty otherwise.
+        std::vector<BodyPart> bodyParts;
 
         FlatLimits limits;
         LimitNorm limitNorm = LimitNorm::Euclidean;
@@ -81,8 +85,10 @@ namespace flatlattice
         /// Every other key under `planner:`, in file order, as text for ompl::base::ParamSet.
         std::vector<std::pair<std::string, std::string>> plannerParams;
 
-        /// The body, when there is one.
+        /// The body, when there is one and it is one ellipsoid (std::logic_error otherwise).
         EllipsoidBody body() const;
+        /// The body, compound or one ellipsoid (std::logic_error for a point robot).
+        CompoundBody compoundBody() const;
 
         /// @brief Reads and validates a scene; builds its obstacle structures.
         /// @throws SceneError for every problem (unknown or missing keys, wrong types, NaN or

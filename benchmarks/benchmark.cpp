@@ -14,8 +14,11 @@
 //                checker and goal. Planners: lattice (velocity order), rrtstar, rrtconnect, kpiece,
 //                bitstar, prmstar, fmt. No path simplification.
 // Every run gets the columns of flatlattice::measureMotion (control effort, trajectory duration,
-// max tilt, max speed, dense collision free, limits respected); LatticePlanner also logs its
-// expansions.
+// max tilt, max speed, dense collision free, limits respected), and kinodynamic runs the exact
+// flight extrema (min thrust, max thrust, max body rate at jerk and above) and whether they keep
+// the scene's thrust, tilt and body-rate limits (flight limits respected); LatticePlanner also
+// logs its expansions. The scene's thrust and tilt limits reach OMPL's planners through the
+// validity checker, at their states; the body rate, a function of the control, does not.
 //
 // Bounds: --runs 1..1000000, --seed 1..4294967295 (whole numbers), --time-limit > 0 and at most
 // 1e6 s (OMPL's deadline, now + the limit in nanoseconds, overflows a little above 9e9 s),
@@ -28,6 +31,7 @@
 // with the log's temporary name). The logs are written only at the end, under temporary names
 // renamed onto the targets; SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporaries and then
 // end the program as the signal would.
+#include <flatlattice/core/FlightLimits.h>
 #include <flatlattice/io/Scene.h>
 #include <flatlattice/ompl/FlatGoal.h>
 #include <flatlattice/ompl/FlatStatePropagator.h>
@@ -83,6 +87,8 @@ namespace po = boost::program_options;
 
 namespace
 {
+    constexpr double kPi = 3.14159265358979323846;
+
     /// Bad input: exit code 2, one message.
     struct UsageError : std::runtime_error
     {
@@ -231,10 +237,27 @@ namespace
             *trajectory, *m.oracle, m.limits, m.scene->limitNorm, m.scene->boundsLow, m.scene->boundsHigh);
         run["control effort REAL"] = text(metrics.controlEffort);
         run["trajectory duration REAL"] = text(metrics.duration);
-        run["max tilt REAL"] = text(metrics.maxTilt * 180.0 / 3.14159265358979323846);
+        run["max tilt REAL"] = text(metrics.maxTilt * 180.0 / kPi);
         run["max speed REAL"] = text(metrics.maxSpeed);
         run["dense collision free BOOLEAN"] = metrics.collisionFree ? "1" : "0";
         run["limits respected BOOLEAN"] = metrics.limitsRespected ? "1" : "0";
+        if (!m.geometric)
+        {
+            // the scene's thrust, tilt and body-rate limits, exact along every primitive (OMPL's
+            // planners are held to thrust and tilt at their states only, through the checker)
+            const flatlattice::Scene &scene = *m.scene;
+            const flatlattice::FlightExtrema flight = flatlattice::flightExtrema(*trajectory);
+            const double slack = flatlattice::kFlightLimitSlack;
+            const bool rateOk = !flight.attitudeContinuous || flight.maxBodyRate <= scene.bodyRateMax * (1.0 + slack);
+            const bool flightOk = flight.minThrust >= scene.thrustMin * (1.0 - slack) &&
+                                  flight.maxThrust <= scene.thrustMax * (1.0 + slack) &&
+                                  flight.maxTilt * 180.0 / kPi <= scene.tiltMax * (1.0 + slack) && rateOk;
+            run["min thrust REAL"] = text(flight.minThrust);
+            run["max thrust REAL"] = text(flight.maxThrust);
+            if (flight.attitudeContinuous)
+                run["max body rate REAL"] = text(flight.maxBodyRate);
+            run["flight limits respected BOOLEAN"] = flightOk ? "1" : "0";
+        }
     }
 
     bool wanted(const Options &o, const std::string &name)

@@ -239,39 +239,6 @@ namespace
         return a;
     }
 
-    /// The exact flight extrema of a trajectory (FlightLimits on every primitive): thrust range,
-    /// tilt (rad) and, at jerk control and above, the roll/pitch rate (rad/s; infinite through free
-    /// fall, written as null). An empty trajectory holds its start state.
-    struct FlightExtrema
-    {
-        bool attitudeContinuous = false;
-        double minThrust = 0.0, maxThrust = 0.0, maxTilt = 0.0, maxBodyRate = 0.0;
-    };
-
-    FlightExtrema flightExtrema(const flatlattice::Trajectory &t)
-    {
-        FlightExtrema e;
-        e.attitudeContinuous = t.order() >= 3;
-        const flatlattice::Vec3 a0 = t.order() >= 3 ? t.start().a() : flatlattice::Vec3::Zero();
-        e.minThrust = e.maxThrust = (a0 + flatlattice::Vec3(0, 0, flatlattice::kGravity)).norm();
-        e.maxTilt = flatlattice::Flatness::tilt(a0);
-        if (!t.empty())
-        {
-            e.minThrust = std::numeric_limits<double>::infinity();
-            e.maxThrust = 0.0;
-        }
-        for (const auto &p : t.primitives())
-        {
-            const flatlattice::ThrustRange range = flatlattice::thrustRange(p);
-            e.minThrust = std::min(e.minThrust, range.min);
-            e.maxThrust = std::max(e.maxThrust, range.max);
-            e.maxTilt = std::max(e.maxTilt, flatlattice::maxTilt(p));
-            if (e.attitudeContinuous)
-                e.maxBodyRate = std::max(e.maxBodyRate, flatlattice::maxBodyRate(p));
-        }
-        return e;
-    }
-
     /// What the drawing scripts need: bounds, obstacles, body, start and goal, and the limits with
     /// the norm they bound ("inf": each axis, "2": the vector's length).
     nlohmann::json sceneForPlots(const flatlattice::Scene &scene)
@@ -531,7 +498,7 @@ int main(int argc, char **argv)
             summary["duration"] = t.duration();
             summary["max_speed"] = t.maxMagnitude(1, flatlattice::LimitNorm::Euclidean);
             summary["max_acceleration"] = t.maxMagnitude(2, flatlattice::LimitNorm::Euclidean);
-            const FlightExtrema flight = flightExtrema(t);
+            const flatlattice::FlightExtrema flight = flatlattice::flightExtrema(t);
             summary["attitude_continuous"] = flight.attitudeContinuous;
             summary["min_thrust"] = flight.minThrust;
             summary["max_thrust"] = flight.maxThrust;

@@ -118,6 +118,25 @@ solved, approx, free, limits, tilt, expansions = rows[0]
 assert solved == 1 and approx == 0 and free == 1 and limits == 1 and tilt > 30 and expansions > 0, rows[0]
 PY
 
+# a scene with flight limits: the runs log the exact flight extrema and whether the limits hold;
+# the lattice's plan keeps them, and every state of an OMPL planner's path keeps the thrust and
+# tilt limits the checker gives it (its first plan only, to stay short)
+"$bin" "$src/examples/scenes/window-flight.yaml" --runs 1 --time-limit 60 --planners lattice,est \
+  --experiment kinodynamic --set anytime=false --log "$work/fl.log" --quiet >/dev/null 2>&1 || fail "window-flight: exit $?"
+/usr/bin/python3 /usr/bin/ompl_benchmark_statistics "$work/fl.log" -d "$work/fl.db" >/dev/null 2>&1 ||
+  fail "ompl_benchmark_statistics on the flight-limited log"
+/usr/bin/python3 - "$work/fl.db" <<'PY' || fail "window-flight: flight columns"
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+columns = {r[1] for r in c.execute("pragma table_info(runs)")}
+assert {"min_thrust", "max_thrust", "max_body_rate", "flight_limits_respected"} <= columns, columns
+rows = c.execute("select plannerConfigs.name, solved, approximate_solution, flight_limits_respected, min_thrust, "
+                 "max_thrust, max_tilt from runs join plannerConfigs on runs.plannerid = plannerConfigs.id").fetchall()
+lattice = [r for r in rows if r[0].endswith("LatticePlanner")]
+assert len(lattice) == 1 and lattice[0][1:4] == (1, 0, 1), rows
+assert 0.3 * 9.81 - 1e-9 <= lattice[0][4] <= lattice[0][5] <= 2.5 * 9.81 + 1e-9 and lattice[0][6] <= 60 + 1e-6, lattice
+PY
+
 # sharding: one planner, another seed, one experiment, the log exactly where --log says
 "$bin" "$src/examples/scenes/forest.yaml" --runs 1 --time-limit 0.3 --seed 7 --planners rrtconnect,lattice \
   --experiment geometric --log "$work/f.log" --quiet >/dev/null 2>&1 || fail "forest shard: exit $?"

@@ -25,6 +25,8 @@ namespace flatlattice
         constexpr double kDefaultMarginFraction = 0.25;
         /// Added to the exact largest tilt of a primitive for rounding (rad).
         constexpr double kTiltSlack = 1e-9;
+        constexpr double kUnset = std::numeric_limits<double>::infinity();
+        constexpr double kPi = 3.14159265358979323846;
     }  // namespace
 
     EllipsoidValidityChecker::EllipsoidValidityChecker(const ompl::base::SpaceInformationPtr &si,
@@ -52,6 +54,16 @@ namespace flatlattice
                 space->getName() + "')");
         const auto *flat = dynamic_cast<const FlatStateSpace *>(space);
         order_ = flat != nullptr ? flat->getOrder() : 1;
+        detail::requireNonNegative("EllipsoidCheckSettings::thrustMin", settings.thrustMin);
+        if (std::isnan(settings.thrustMax) || settings.thrustMax <= 0.0)
+            detail::fail("EllipsoidCheckSettings::thrustMax", "> 0 (infinity: unset)", settings.thrustMax);
+        if (settings.thrustMin > settings.thrustMax)
+            detail::fail("EllipsoidCheckSettings::thrustMin", "at most thrustMax", settings.thrustMin);
+        if (!(settings.tiltMaxDeg > 0.0 && (settings.tiltMaxDeg <= 180.0 || std::isinf(settings.tiltMaxDeg))))
+            detail::fail("EllipsoidCheckSettings::tiltMaxDeg", "in (0, 180] (infinity: unset)", settings.tiltMaxDeg);
+        flightLimited_ =
+            order_ >= 3 && (settings.thrustMin > 0.0 || settings.thrustMax < kUnset || settings.tiltMaxDeg < kUnset);
+        tiltMax_ = settings.tiltMaxDeg * kPi / 180.0;
         double smallest = body_.minSemiAxis();
         for (const BodyPart &part : shape_.parts())
             smallest = std::min(smallest, part.shape.minSemiAxis());
@@ -100,6 +112,16 @@ namespace flatlattice
         for (const Vec3 &d : s.d)
             if (!d.allFinite())
                 return false;
+        if (flightLimited_)
+        {
+            // as LatticePlanner's checks (FlightLimits.h), with their rounding slack
+            const double f = (s.a() + Vec3(0.0, 0.0, kGravity)).norm();
+            if (f < settings_.thrustMin * (1.0 - kFlightLimitSlack) ||
+                f > settings_.thrustMax * (1.0 + kFlightLimitSlack))
+                return false;
+            if (Flatness::tilt(s.a()) > tiltMax_ * (1.0 + kFlightLimitSlack))
+                return false;
+        }
         const BodyPose pose = poseOf(state);
         return shape_.isSingleEllipsoid() ? !obstacles_->collides(body_, pose)
                                           : !partsTouch(pose.position, CompoundBody::rotation(s.a(), order_ >= 3), 0.0);

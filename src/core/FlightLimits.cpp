@@ -222,4 +222,28 @@ namespace flatlattice
             detail::fail("body_rate_max", "> 0 (infinity: no bound)", bodyRateMax);
         return maxBodyRate(p) <= bodyRateMax * (1.0 + kFlightLimitSlack);
     }
+    FlightExtrema flightExtrema(const Trajectory &t)
+    {
+        FlightExtrema e;
+        e.attitudeContinuous = t.order() >= 3;
+        const Vec3 a0 = t.order() >= 3 ? t.start().a() : Vec3::Zero();
+        e.minThrust = e.maxThrust = (a0 + Vec3(0, 0, kGravity)).norm();
+        e.maxTilt = Flatness::tilt(a0);
+        if (!t.empty())
+        {
+            e.minThrust = std::numeric_limits<double>::infinity();
+            e.maxThrust = 0.0;
+            e.maxTilt = 0.0;
+        }
+        for (const Primitive &p : t.primitives())
+        {
+            const ThrustRange range = thrustRange(p);
+            e.minThrust = std::min(e.minThrust, range.min);
+            e.maxThrust = std::max(e.maxThrust, range.max);
+            e.maxTilt = std::max(e.maxTilt, maxTilt(p));
+            if (e.attitudeContinuous)
+                e.maxBodyRate = std::max(e.maxBodyRate, maxBodyRate(p));
+        }
+        return e;
+    }
 }  // namespace flatlattice

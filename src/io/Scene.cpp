@@ -906,7 +906,13 @@ namespace flatlattice
     {
         if (scene.grid)
             return std::make_shared<GridValidityChecker>(si, scene.grid);
-        return std::make_shared<EllipsoidValidityChecker>(si, scene.compoundBody(), scene.obstacles);
+        // OMPL's planners meet the scene's thrust and tilt limits at their states, as LatticePlanner
+        // does along its primitives
+        EllipsoidCheckSettings settings;
+        settings.thrustMin = scene.thrustMin;
+        settings.thrustMax = scene.thrustMax;
+        settings.tiltMaxDeg = scene.tiltMax;
+        return std::make_shared<EllipsoidValidityChecker>(si, scene.compoundBody(), scene.obstacles, settings);
     }
 
     void configureLatticePlanner(const Scene &scene, LatticePlanner &planner,

@@ -393,6 +393,53 @@ TEST(EllipsoidChecker, CompoundBodyStatesAndTheCentralBall)
     EXPECT_EQ(EllipsoidValidityChecker(si, ring, cloud).freeSpaceScale(), 0.0);
 }
 
+TEST(EllipsoidChecker, StateFlightLimitsRefuseWhatLatticePlannerRefuses)
+{
+    // thrust 0.3 g .. 2.5 g and a tilt of 60 degrees at the states of a jerk space; none at
+    // acceleration control, whose states hold no acceleration
+    auto cloud = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{Vec3(50, 50, 50)});
+    EllipsoidCheckSettings limits;
+    limits.thrustMin = 0.3 * flatlattice::kGravity;
+    limits.thrustMax = 2.5 * flatlattice::kGravity;
+    limits.tiltMaxDeg = 60.0;
+    flatlattice::test::Random rng(60);
+    for (unsigned int order : {2u, 3u, 4u})
+    {
+        auto si = makeSi(order);
+        EllipsoidValidityChecker checker(si, EllipsoidBody(0.3, 0.1), cloud, limits);
+        auto space = si->getStateSpace()->as<FlatStateSpace>();
+        ob::ScopedState<FlatStateSpace> s(si->getStateSpace());
+        int refused = 0;
+        for (int i = 0; i < 2000; ++i)
+        {
+            FlatState fs;
+            fs.p() = rng.vector(1.0, 3);
+            fs.a() = rng.vector(15.0, 3);
+            space->setFlatState(s.get(), fs);
+            const double f = (fs.a() + Vec3(0, 0, flatlattice::kGravity)).norm();
+            const double tilt = flatlattice::Flatness::tilt(fs.a()) * 180.0 / 3.14159265358979323846;
+            const bool within = f >= limits.thrustMin && f <= limits.thrustMax && tilt <= 60.0;
+            ASSERT_EQ(checker.isValid(s.get()), order < 3 || within)
+                << "order " << order << " thrust " << f << " tilt " << tilt;
+            refused += !within;
+        }
+        EXPECT_GT(refused, 200);
+    }
+    for (auto bad : {std::pair<double, double>{-1.0, 10.0}, {5.0, 4.0}, {0.0, 0.0}, {0.0, std::nan("")}})
+    {
+        EllipsoidCheckSettings s;
+        s.thrustMin = bad.first;
+        s.thrustMax = bad.second;
+        EXPECT_THROW(EllipsoidValidityChecker(makeSi(3), EllipsoidBody(0.3, 0.1), cloud, s), std::invalid_argument);
+    }
+    for (const double tilt : {0.0, -5.0, 181.0, std::nan("")})
+    {
+        EllipsoidCheckSettings s;
+        s.tiltMaxDeg = tilt;
+        EXPECT_THROW(EllipsoidValidityChecker(makeSi(3), EllipsoidBody(0.3, 0.1), cloud, s), std::invalid_argument);
+    }
+}
+
 TEST(EllipsoidChecker, BadInput)
 {
     auto si = makeSi(3);

@@ -420,3 +420,44 @@ TEST(FlightLimits, ThroughFreeFallIsRefused)
     EXPECT_FALSE(flatlattice::withinTilt(p, kPi * 0.999));
     EXPECT_FALSE(flatlattice::withinBodyRate(p, 1e6));
 }
+
+TEST(FlightLimits, TrajectoryExtremaAreThoseOfItsPrimitives)
+{
+    flatlattice::test::Random rng(12);
+    for (unsigned int order = 2; order <= 4; ++order)
+        for (int i = 0; i < 50; ++i)
+        {
+            const flatlattice::Trajectory t = flatlattice::test::randomTrajectory(rng, 3, order, 4, 0.3);
+            const flatlattice::FlightExtrema e = flatlattice::flightExtrema(t);
+            EXPECT_EQ(e.attitudeContinuous, order >= 3);
+            double lo = std::numeric_limits<double>::infinity(), hi = 0.0, tilt = 0.0, rate = 0.0;
+            for (const Primitive &p : t.primitives())
+            {
+                lo = std::min(lo, flatlattice::thrustRange(p).min);
+                hi = std::max(hi, flatlattice::thrustRange(p).max);
+                tilt = std::max(tilt, flatlattice::maxTilt(p));
+                if (order >= 3)
+                    rate = std::max(rate, flatlattice::maxBodyRate(p));
+                // and no sample beyond them
+                for (double s = 0.0; s <= p.duration(); s += 0.01)
+                {
+                    EXPECT_GE(thrustAt(p, s), e.minThrust * (1 - 1e-12));
+                    EXPECT_LE(thrustAt(p, s), e.maxThrust * (1 + 1e-12));
+                    EXPECT_LE(tiltAt(p, s), e.maxTilt * (1 + 1e-12));
+                }
+            }
+            EXPECT_EQ(e.minThrust, lo);
+            EXPECT_EQ(e.maxThrust, hi);
+            EXPECT_EQ(e.maxTilt, tilt);
+            EXPECT_EQ(e.maxBodyRate, rate);
+        }
+    // empty: the start state (hover below jerk control, whose states hold no acceleration)
+    FlatState start;
+    start.a() = Vec3(3.0, 0.0, 0.0);
+    const flatlattice::FlightExtrema jerk = flatlattice::flightExtrema(flatlattice::Trajectory(3, 3, start));
+    EXPECT_DOUBLE_EQ(jerk.maxThrust, std::hypot(3.0, flatlattice::kGravity));
+    EXPECT_DOUBLE_EQ(jerk.maxTilt, std::atan2(3.0, flatlattice::kGravity));
+    const flatlattice::FlightExtrema acc = flatlattice::flightExtrema(flatlattice::Trajectory(3, 2, FlatState{}));
+    EXPECT_DOUBLE_EQ(acc.minThrust, flatlattice::kGravity);
+    EXPECT_EQ(acc.maxTilt, 0.0);
+}

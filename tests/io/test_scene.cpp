@@ -525,7 +525,8 @@ TEST(Scene, TheDefaultTimeWeightFindsAFirstSolutionSoonAtJerk)
 TEST(Scene, FlightLimitsAreReadAndReachThePlanner)
 {
     const std::string path =
-        write("flight.yaml", kBase + "limits: {thrust_min: 2, thrust_max: 20, tilt_max: 40, body_rate_max: 6}\n");
+        write("flight.yaml",
+              kBase + "limits: {acceleration: 20, thrust_min: 2, thrust_max: 20, tilt_max: 40, body_rate_max: 6}\n");
     const Scene s = Scene::load(path);
     EXPECT_DOUBLE_EQ(s.thrustMin, 2.0);
     EXPECT_DOUBLE_EQ(s.thrustMax, 20.0);
@@ -538,6 +539,21 @@ TEST(Scene, FlightLimitsAreReadAndReachThePlanner)
     EXPECT_DOUBLE_EQ(lattice->getThrustMax(), 20.0);
     EXPECT_DOUBLE_EQ(lattice->getTiltMax(), 40.0);
     EXPECT_DOUBLE_EQ(lattice->getBodyRateMax(), 6.0);
+    // and OMPL's planners meet the thrust and tilt limits at their states
+    const auto *checker =
+        dynamic_cast<const flatlattice::EllipsoidValidityChecker *>(planning.si->getStateValidityChecker().get());
+    ASSERT_NE(checker, nullptr);
+    EXPECT_DOUBLE_EQ(checker->settings().thrustMin, 2.0);
+    EXPECT_DOUBLE_EQ(checker->settings().thrustMax, 20.0);
+    EXPECT_DOUBLE_EQ(checker->settings().tiltMaxDeg, 40.0);
+    ompl::base::ScopedState<flatlattice::FlatStateSpace> state(planning.space);
+    flatlattice::FlatState tilted = s.start;
+    tilted.a() = flatlattice::Vec3(9.0, 0.0, 0.0);  // a tilt of 42.5 degrees
+    planning.space->setFlatState(state.get(), tilted);
+    EXPECT_FALSE(planning.si->isValid(state.get()));
+    tilted.a() = flatlattice::Vec3(8.0, 0.0, 0.0);  // 39.2 degrees
+    planning.space->setFlatState(state.get(), tilted);
+    EXPECT_TRUE(planning.si->isValid(state.get()));
     // unset: the planner's defaults (<limits> comes with Scene.h)
     const auto plain = flatlattice::makeScenePlanning(Scene::load(write("noflight.yaml", kBase)));
     auto *unset = dynamic_cast<flatlattice::LatticePlanner *>(plain.planner.get());

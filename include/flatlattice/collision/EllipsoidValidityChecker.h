@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 namespace flatlattice
 {
@@ -41,6 +42,15 @@ namespace flatlattice
         unsigned int maxSamples = 10000;
         /// Height of the plane of a 2-D state space, metres (default 0).
         double planeHeight = 0.0;
+        /// State flight limits: isValid(state) refuses a state of order >= 3 whose thrust
+        /// |a + g e3| (m/s^2) lies outside [thrustMin, thrustMax] or whose tilt exceeds tiltMaxDeg
+        /// (degrees), so that OMPL's planners meet the limits LatticePlanner holds along every
+        /// primitive (its thrust_min, thrust_max, tilt_max). Defaults 0, infinity, infinity: unset.
+        /// Below order 3 a state holds no acceleration and these do not apply; whole primitives
+        /// (isPrimitiveValid) are not checked against them, LatticePlanner does that exactly.
+        double thrustMin = 0.0;
+        double thrustMax = std::numeric_limits<double>::infinity();
+        double tiltMaxDeg = std::numeric_limits<double>::infinity();
     };
 
     namespace detail
@@ -51,9 +61,9 @@ namespace flatlattice
     /// @brief Validity of flat-output states and primitives for an ellipsoid (or sphere) body, or a
     /// compound body of several (CompoundBody: parts fixed in the body frame, yaw 0).
     ///
-    /// isValid(state): inside the space's bounds, and the body at the state's pose does not touch
-    /// an obstacle. The pose is the position with z_B from the acceleration; a state of order
-    /// below 3 holds no acceleration, so its body is at hover attitude (z_B = e3). Works on a
+    /// isValid(state): inside the space's bounds, within the settings' state flight limits, and the
+    /// body at the state's pose does not touch an obstacle. The pose is the position with z_B from the acceleration; a
+    /// state of order below 3 holds no acceleration, so its body is at hover attitude (z_B = e3). Works on a
     /// FlatStateSpace of any order and a 2-D/3-D RealVectorStateSpace (hover).
     ///
     /// isPrimitiveValid(primitive) (the LatticePlanner's whole-primitive interface): the body
@@ -141,5 +151,7 @@ namespace flatlattice
         double minSemiAxis_;                               // the smallest semi-axis of any part
         mutable std::atomic<std::uint64_t> unchecked_{0};  // primitives refused unchecked
         unsigned int order_;
+        bool flightLimited_ = false;  // a state flight limit is set (and order_ >= 3)
+        double tiltMax_;              // tiltMaxDeg in radians
     };
 }  // namespace flatlattice

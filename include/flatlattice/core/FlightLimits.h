@@ -20,6 +20,7 @@
 #pragma once
 
 #include "flatlattice/core/Primitive.h"
+#include "flatlattice/core/Trajectory.h"
 
 namespace flatlattice
 {
@@ -53,4 +54,18 @@ namespace flatlattice
     /// kFlightLimitSlack).
     /// @throws std::invalid_argument naming body_rate_max (NaN or <= 0) or the order (below 3)
     bool withinBodyRate(const Primitive &p, double bodyRateMax);
+
+    /// The flight extrema of a whole trajectory, exact (the extrema of its primitives).
+    struct FlightExtrema
+    {
+        /// Orders >= 3: the attitude is continuous and the body rate defined (below, the
+        /// acceleration jumps between primitives and maxBodyRate is 0).
+        bool attitudeContinuous = false;
+        double minThrust = 0.0, maxThrust = 0.0;  ///< |a + g e3|, m/s^2
+        double maxTilt = 0.0;                     ///< rad
+        double maxBodyRate = 0.0;                 ///< |omega_xy|, rad/s (infinite through free fall)
+    };
+    /// Over every primitive; an empty trajectory gives those of its start state (hover below
+    /// order 3, whose states hold no acceleration).
+    FlightExtrema flightExtrema(const Trajectory &trajectory);
 }  // namespace flatlattice

@@ -109,7 +109,8 @@ namespace flatlattice
     class LatticePlanner;
 
     /// The scene's validity checker on `si`: EllipsoidValidityChecker with the scene's body and
-    /// obstacles, or GridValidityChecker for a 2-D occupancy map.
+    /// obstacles and its thrust and tilt limits on states (EllipsoidCheckSettings), or
+    /// GridValidityChecker for a 2-D occupancy map.
     ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
                                                                  const ompl::base::SpaceInformationPtr &si);
 

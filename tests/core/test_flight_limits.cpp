@@ -461,3 +461,63 @@ TEST(FlightLimits, TrajectoryExtremaAreThoseOfItsPrimitives)
     EXPECT_DOUBLE_EQ(acc.minThrust, flatlattice::kGravity);
     EXPECT_EQ(acc.maxTilt, 0.0);
 }
+
+// Oracle: dense sampling, as for v/a/j (Primitive.ExtremaAgreeWithDenseSampling): on 100,000
+// random primitives per order, the exact thrust range, tilt and body rate are never beaten by a
+// sample (thrust, tilt and |j - (j . z_B) z_B| / f recomputed from the sampled derivatives). So a
+// check against them never passes a sampled violation; ExactExtremaMatchDenseSampling shows they
+// are tight.
+TEST(FlightLimits, NoSampleBeyondTheExactExtremaOnAHundredThousandPrimitivesPerOrder)
+{
+    flatlattice::test::Random rnd(flatlattice::test::kSeed + 2);
+    constexpr int kPrimitivesPerOrder = 100000;
+    constexpr int kSamples = 64;
+    for (unsigned int order = 2; order <= 4; ++order)
+    {
+        int failures = 0, nearFreeFall = 0;
+        for (int trial = 0; trial < kPrimitivesPerOrder && failures < 5; ++trial)
+        {
+            FlatState s;
+            s.v() = rnd.vector(5.0, 3);
+            if (order >= 3)
+                s.a() = Vec3(rnd.uniform(-12, 12), rnd.uniform(-12, 12), rnd.uniform(-25, 12));
+            if (order >= 4)
+                s.j() = rnd.vector(40.0, 3);
+            const double scale = order == 2 ? 15.0 : order == 3 ? 60.0 : 300.0;
+            Vec3 u = rnd.vector(scale, 3);
+            if (order == 2)
+                u.z() = rnd.uniform(-25, 12);
+            const Primitive p(s, u, rnd.uniform(0.05, 0.4), order, 3);
+            double fmin = std::numeric_limits<double>::infinity(), fmax = 0.0, tilt = 0.0, rate = 0.0;
+            for (int k = 0; k <= kSamples; ++k)
+            {
+                const double t = p.duration() * k / kSamples;
+                const Vec3 n = p.derivative(2, t) + Vec3(0.0, 0.0, flatlattice::kGravity);
+                const double f = n.norm();
+                fmin = std::min(fmin, f);
+                fmax = std::max(fmax, f);
+                tilt = std::max(tilt, std::atan2(n.head<2>().norm(), n.z()));
+                if (order >= 3 && f > 0.0)
+                {
+                    const Vec3 z = n / f, j = p.derivative(3, t);
+                    rate = std::max(rate, (j - z * z.dot(j)).norm() / f);
+                }
+            }
+            nearFreeFall += fmin < 0.5;
+            const flatlattice::ThrustRange range = flatlattice::thrustRange(p);
+            const double exactTilt = flatlattice::maxTilt(p);
+            auto tol = [](double x) { return 1e-9 * (1.0 + std::abs(x)); };
+            bool ok = range.min <= fmin + tol(fmin) && range.max >= fmax - tol(fmax) && exactTilt >= tilt - tol(tilt);
+            if (order >= 3)
+                ok = ok && flatlattice::maxBodyRate(p) >= rate - tol(rate);
+            if (!ok)
+            {
+                ++failures;
+                ADD_FAILURE() << "order " << order << " trial " << trial << ": thrust [" << range.min << ", "
+                              << range.max << "] against sampled [" << fmin << ", " << fmax << "], tilt " << exactTilt
+                              << " against " << tilt;
+            }
+        }
+        EXPECT_LT(nearFreeFall, kPrimitivesPerOrder / 4) << "order " << order;  // (most are ordinary flight)
+    }
+}

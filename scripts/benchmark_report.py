@@ -88,8 +88,8 @@ def load(db):
     con.row_factory = sqlite3.Row
     cols = {r[1] for r in con.execute("pragma table_info(runs)")}
     want = ["time", "solved", "approximate_solution", "control_effort", "trajectory_duration", "max_tilt",
-            "max_speed", "dense_collision_free", "limits_respected", "expansions", "prior_expansions",
-            "memory"]
+            "max_speed", "dense_collision_free", "limits_respected", "flight_limits_respected", "expansions",
+            "prior_expansions", "memory"]
     select = ", ".join(f"r.{c}" if c in cols else f"NULL AS {c}" for c in want)
     rows = con.execute(
         f"SELECT e.name AS experiment_name, e.scene AS scene_file, e.experiment AS kind, e.timelimit AS timelimit, "
@@ -107,11 +107,16 @@ def load(db):
     return groups
 
 
+def within_limits(r):
+    """Bounds and v/a/j limits, and the scene's flight limits where the run logs them (kinodynamic runs)."""
+    return bool(r["limits_respected"]) and r["flight_limits_respected"] in (None, 1)
+
+
 def summarise(runs):
     exact = [r for r in runs if r["solved"] and not r["approximate_solution"]]
     measured = [r for r in runs if r["dense_collision_free"] is not None]
     # safe: exact, and free of contact and within the limits under the dense checks
-    safe = [r for r in exact if r["dense_collision_free"] and r["limits_respected"]]
+    safe = [r for r in exact if r["dense_collision_free"] and within_limits(r)]
     s = {
         "runs": len(runs),
         "exact": len(exact),
@@ -123,7 +128,7 @@ def summarise(runs):
         "tilt": quartiles([r["max_tilt"] for r in exact if r["max_tilt"] is not None]),
         "measured": len(measured),
         "free": sum(1 for r in measured if r["dense_collision_free"]),
-        "limits": sum(1 for r in measured if r["limits_respected"]),
+        "limits": sum(1 for r in measured if within_limits(r)),
         "expansions": quartiles([r["expansions"] for r in runs if r["expansions"] is not None]),
         "prior": quartiles([r["prior_expansions"] for r in runs if r["prior_expansions"] is not None]),
     }
@@ -322,7 +327,8 @@ def write(args, db, report, image_dir, groups):
               "over exact solutions. "
               "*Collision free (dense)* and *limits respected* count every run that returned a path, exact or "
               "approximate, checked by `flatlattice::measureMotion` (brute force over all cloud points and "
-              "FCL at 1 ms steps; exact bounds and limits per primitive). Geometric paths are timed at constant "
+              "FCL at 1 ms steps; exact bounds and limits per primitive, the scene's thrust, tilt and body-rate "
+              "limits included). Geometric paths are timed at constant "
               "speed v_max, so their effort is v_max^2 T and their tilt 0.", ""]
     for kind, title in (("kinodynamic", "Kinodynamic experiment"), ("geometric", "Geometric experiment")):
         keys = [k for k in sorted(groups) if k[0] == kind]

@@ -182,11 +182,7 @@ namespace
     {
         if (scene.grid)
             return scene.grid->resolution() / 2.0;
-        double smallest = std::numeric_limits<double>::infinity();
-        const flatlattice::CompoundBody body = scene.compoundBody();
-        for (const flatlattice::BodyPart &part : body.parts())
-            smallest = std::min(smallest, part.shape.minSemiAxis());
-        return smallest;
+        return scene.compoundBody().minSemiAxis();
     }
 
     std::optional<flatlattice::CompoundBody> bodyOf(const flatlattice::Scene &scene)

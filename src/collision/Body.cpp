@@ -106,11 +106,13 @@ namespace flatlattice
     {
         if (parts_.empty())
             throw std::invalid_argument("flatlattice: a compound body needs at least one part (got none)");
+        minSemiAxis_ = parts_[0].shape.minSemiAxis();
         for (std::size_t i = 0; i < parts_.size(); ++i)
         {
             const BodyPart &part = parts_[i];
             detail::requireFiniteVector("body part " + std::to_string(i) + " offset", part.offset);
             reach_ = std::max(reach_, part.offset.norm() + part.shape.reach());
+            minSemiAxis_ = std::min(minSemiAxis_, part.shape.minSemiAxis());
             if (part.offset.isZero(0.0))
                 centralRadius_ = std::max(centralRadius_, part.shape.minSemiAxis());
             offAxis_ = offAxis_ || part.offset.x() != 0.0 || part.offset.y() != 0.0;

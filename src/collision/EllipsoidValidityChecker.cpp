@@ -64,11 +64,8 @@ namespace flatlattice
         flightLimited_ =
             order_ >= 3 && (settings.thrustMin > 0.0 || settings.thrustMax < kUnset || settings.tiltMaxDeg < kUnset);
         tiltMax_ = settings.tiltMaxDeg * kPi / 180.0;
-        double smallest = body_.minSemiAxis();
-        for (const BodyPart &part : shape_.parts())
-            smallest = std::min(smallest, part.shape.minSemiAxis());
-        minSemiAxis_ = smallest;
-        margin_ = settings.certifiedMargin > 0.0 ? settings.certifiedMargin : kDefaultMarginFraction * smallest;
+        margin_ =
+            settings.certifiedMargin > 0.0 ? settings.certifiedMargin : kDefaultMarginFraction * shape_.minSemiAxis();
         specs_.clearanceComputationType = obstacles_->hasExactDistance()
                                               ? ompl::base::StateValidityCheckerSpecs::EXACT
                                               : ompl::base::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
@@ -216,8 +213,8 @@ namespace flatlattice
         }
         double intervals;
         if (settings_.mode == PrimitiveCheck::Sampled)
-            intervals =
-                settings_.samples >= 2 ? settings_.samples - 1.0 : std::max(1.0, std::ceil(motion / minSemiAxis_));
+            intervals = settings_.samples >= 2 ? settings_.samples - 1.0
+                                               : std::max(1.0, std::ceil(motion / shape_.minSemiAxis()));
         else
             intervals = std::max(1.0, std::ceil(motion / (2.0 * margin_)));
         if (intervals + 1.0 > settings_.maxSamples)

@@ -204,6 +204,7 @@ TEST(CompoundBody, ReachCentreAndPartsFollowTheAttitude)
         farthest = std::max(farthest, p.offset.norm() + p.shape.reach());
     EXPECT_DOUBLE_EQ(body.reach(), farthest);
     EXPECT_DOUBLE_EQ(body.centralRadius(), 0.1);
+    EXPECT_DOUBLE_EQ(body.minSemiAxis(), 0.04);  // the rotor discs' half height
     EXPECT_FALSE(body.isSingleEllipsoid());
     EXPECT_TRUE(body.hasOffAxisParts());
     // an ellipsoid is the compound of one part at the centre

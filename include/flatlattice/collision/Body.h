@@ -97,6 +97,8 @@ namespace flatlattice
         /// Radius of the largest ball about the centre that lies in a part centred there (the
         /// smallest semi-axis of such a part), 0 when no part is centred there.
         double centralRadius() const { return centralRadius_; }
+        /// The smallest semi-axis of any part.
+        double minSemiAxis() const { return minSemiAxis_; }
 
         /// The pose of part i when the body is at `position` with rotation R.
         BodyPose partPose(std::size_t i, const Vec3 &position, const Eigen::Matrix3d &R) const
@@ -125,7 +127,7 @@ namespace flatlattice
     private:
         std::vector<BodyPart> parts_;
         bool single_ = false, offAxis_ = false;
-        double reach_ = 0.0, centralRadius_ = 0.0;
+        double reach_ = 0.0, centralRadius_ = 0.0, minSemiAxis_ = 0.0;
     };
 
     /// Distance from the point (x, y), x, y >= 0, to the ellipse x^2/e0^2 + y^2/e1^2 = 1 (any order

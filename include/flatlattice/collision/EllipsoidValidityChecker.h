@@ -62,9 +62,10 @@ namespace flatlattice
     /// compound body of several (CompoundBody: parts fixed in the body frame, yaw 0).
     ///
     /// isValid(state): inside the space's bounds, within the settings' state flight limits, and the
-    /// body at the state's pose does not touch an obstacle. The pose is the position with z_B from the acceleration; a
-    /// state of order below 3 holds no acceleration, so its body is at hover attitude (z_B = e3). Works on a
-    /// FlatStateSpace of any order and a 2-D/3-D RealVectorStateSpace (hover).
+    /// body at the state's pose does not touch an obstacle. The pose is the position with z_B from
+    /// the acceleration; a state of order below 3 holds no acceleration, so its body is at hover
+    /// attitude (z_B = e3). Works on a FlatStateSpace of any order and a 2-D/3-D
+    /// RealVectorStateSpace (hover).
     ///
     /// isPrimitiveValid(primitive) (the LatticePlanner's whole-primitive interface): the body
     /// along the primitive, with the primitive's own acceleration (order 2: the constant input,
@@ -148,7 +149,6 @@ namespace flatlattice
         ObstaclesPtr obstacles_;
         EllipsoidCheckSettings settings_;
         double margin_;                                    // certified margin actually used
-        double minSemiAxis_;                               // the smallest semi-axis of any part
         mutable std::atomic<std::uint64_t> unchecked_{0};  // primitives refused unchecked
         unsigned int order_;
         bool flightLimited_ = false;  // a state flight limit is set (and order_ >= 3)

@@ -20,6 +20,14 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/view.py ${PROJECT_BINARY_DIR}/sha
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/flatlattice_outputs.py ${PROJECT_BINARY_DIR}/share/flatlattice/flatlattice_outputs.py SYMBOLIC)
 target_include_directories(flatlattice-plan PRIVATE ${PROJECT_SOURCE_DIR}/src)  # internal OmplCompat.h
 install(TARGETS flatlattice-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The flight loop through a map a sensor reveals (doc/flight.md); its top view is fly_plot.py's.
+add_executable(flatlattice-fly fly.cpp)
+target_link_libraries(flatlattice-fly PRIVATE flatlattice::flatlattice Boost::program_options
+  nlohmann_json::nlohmann_json flatlattice_warnings)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/fly_plot.py ${PROJECT_BINARY_DIR}/share/flatlattice/fly_plot.py SYMBOLIC)
+install(TARGETS flatlattice-fly RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/fly_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice/scenes)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/view.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flatlattice)

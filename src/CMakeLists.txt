@@ -3,11 +3,13 @@
 #   core  <-  ompl  <-  planner
 #                  <-  collision
 #   io    ->  planner, collision
+#   flight -> io
 #
 # core is Eigen only; ompl adds OMPL; planner is the search on top of ompl; collision adds FCL,
 # octomap, assimp, nanoflann and yaml-cpp, privately; io (scenes, clouds, trajectory files) adds
-# yaml-cpp and nlohmann, privately. `room_check` (tests/room_check.py) fails on an include that
-# goes against an arrow. flatlattice::flatlattice is all of them.
+# yaml-cpp and nlohmann, privately; flight (the receding-horizon flight loop through a map a
+# sensor reveals) builds on io and the rooms below it. `room_check` (tests/room_check.py) fails
+# on an include that goes against an arrow. flatlattice::flatlattice is all of them.
 
 function(flatlattice_room name)
   cmake_parse_arguments(ROOM "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
@@ -51,10 +53,13 @@ flatlattice_room(io
   SOURCES io/PointCloudIO.cpp io/Scene.cpp io/TrajectoryIO.cpp
   PUBLIC flatlattice_collision flatlattice_planner
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+flatlattice_room(flight
+  SOURCES flight/FlightLoop.cpp
+  PUBLIC flatlattice_io)
 
 add_library(flatlattice INTERFACE)
 add_library(flatlattice::flatlattice ALIAS flatlattice)
 target_link_libraries(flatlattice INTERFACE flatlattice_core flatlattice_ompl flatlattice_planner
-  flatlattice_collision flatlattice_io)
+  flatlattice_collision flatlattice_io flatlattice_flight)
 install(TARGETS flatlattice EXPORT flatlattice-targets)
 install(EXPORT flatlattice-targets NAMESPACE flatlattice:: DESTINATION ${FLATLATTICE_CMAKE_DIR})

@@ -31,6 +31,7 @@ set(FLATLATTICE_UNIT_TESTS
   io/test_point_cloud_io
   io/test_scene
   io/test_trajectory_io
+  flight/test_flight_loop
   support/test_motion_metrics
   system/test_reliability
 )
@@ -45,7 +46,7 @@ foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap assimp::assimp)  # its own OctoMap; assimp, the OBJ oracle
-foreach(name test_motion_metrics test_reliability test_ellipsoid_checker)  # benchmarks/support
+foreach(name test_motion_metrics test_reliability test_ellipsoid_checker test_flight_loop)  # benchmarks/support
   target_link_libraries(${name} PRIVATE flatlattice_bench_support)
 endforeach()
 
@@ -111,6 +112,10 @@ if(FLATLATTICE_BUILD_EXAMPLES)
   add_test(NAME plan_command
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(plan_command PROPERTIES LABELS command)
+  # the flight loop's command: outputs, a goal revealed in collision, bad input, SIGINT
+  add_test(NAME fly_command
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fly_command.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fly_command PROPERTIES LABELS command)
   # the interactive page renders in a real headless browser (Debian's chromium)
   add_test(NAME view_page COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_page.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(view_page PROPERTIES LABELS command)

@@ -25,12 +25,13 @@ ROOMS = {
     "planner": {"core", "ompl", "planner"},
     "collision": {"core", "ompl", "collision"},
     "io": {"core", "ompl", "planner", "collision", "io"},
+    "flight": {"core", "ompl", "planner", "collision", "io", "flight"},
 }
 # third-party include prefixes and the rooms whose targets link them
 THIRD_PARTY = {
     "Eigen": set(ROOMS),
-    "ompl": {"ompl", "planner", "collision", "io"},
-    "boost": {"ompl", "planner", "collision", "io"},  # through OMPL's headers
+    "ompl": {"ompl", "planner", "collision", "io", "flight"},
+    "boost": {"ompl", "planner", "collision", "io", "flight"},  # through OMPL's headers
     "fcl": {"collision"},
     "octomap": {"collision"},
     "assimp": {"collision"},

@@ -1,0 +1,791 @@
+#include "flatlattice/flight/FlightLoop.h"
+
+#include "flatlattice/collision/EllipsoidValidityChecker.h"
+#include "flatlattice/collision/FclObstacles.h"
+#include "flatlattice/collision/PointCloudObstacles.h"
+#include "flatlattice/core/Flatness.h"
+#include "flatlattice/ompl/FlatStateSpace.h"
+#include "flatlattice/planner/LatticePlanner.h"
+#include "ompl/OmplCompat.h"
+#include "planner/LatticeSearch.h"
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace ob = ompl::base;
+
+namespace flatlattice
+{
+    namespace
+    {
+        /// Braking tails tried per commitment: durations of a piece from kBrakeFirst seconds,
+        /// growing by kBrakeGrowth, up to kBrakeLast; the collision check runs for the first
+        /// kBrakeChecked durations within the limits (a longer tail stops farther away).
+        constexpr double kBrakeFirst = 0.02;
+        constexpr double kBrakeGrowth = 1.1;
+        constexpr double kBrakeLast = 30.0;
+        constexpr int kBrakeChecked = 3;
+        /// The share of a plan's time limit left after its setup that the search may use.
+        constexpr double kSearchShare = 0.95;
+        /// Most cuts of one plan tried for a commitment (T, 2T, ...).
+        constexpr unsigned int kMaxCuts = 50;
+        /// Relative slack of the input bound, as the lattice's limits (rounding of the solve).
+        constexpr double kInputSlack = 1e-9;
+        /// Two times closer than this count as one instant (seconds).
+        constexpr double kTimeTolerance = 1e-9;
+        /// Resolution of the reported arrival in the goal region, seconds.
+        constexpr double kGoalStep = 1e-3;
+
+        double pointTriangleDistance(const Vec3 &p, const Vec3 &a, const Vec3 &b, const Vec3 &c)
+        {
+            // closest point on the triangle (Ericson, Real-Time Collision Detection, 5.1.5)
+            const Vec3 ab = b - a, ac = c - a, ap = p - a;
+            const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+            if (d1 <= 0.0 && d2 <= 0.0)
+                return ap.norm();
+            const Vec3 bp = p - b;
+            const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+            if (d3 >= 0.0 && d4 <= d3)
+                return bp.norm();
+            const double vc = d1 * d4 - d3 * d2;
+            if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+                return (p - (a + ab * (d1 / (d1 - d3)))).norm();
+            const Vec3 cp = p - c;
+            const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+            if (d6 >= 0.0 && d5 <= d6)
+                return cp.norm();
+            const double vb = d5 * d2 - d1 * d6;
+            if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+                return (p - (a + ac * (d2 / (d2 - d6)))).norm();
+            const double va = d3 * d6 - d5 * d4;
+            if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+                return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+            const double denom = 1.0 / (va + vb + vc);
+            return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+        }
+
+        /// Distance from p to a box, cylinder (vertical) or sphere entry of a scene.
+        double shapeDistance(const SceneObstacle &o, const Vec3 &p)
+        {
+            const Vec3 d = p - o.center;
+            if (o.kind == "box")
+                return (d.cwiseAbs() - o.size / 2.0).cwiseMax(0.0).norm();
+            if (o.kind == "cylinder")
+            {
+                const double radial = std::max(0.0, d.head<2>().norm() - o.size.x() / 2.0);
+                const double vertical = std::max(0.0, std::abs(d.z()) - o.size.z() / 2.0);
+                return std::hypot(radial, vertical);
+            }
+            return std::max(0.0, d.norm() - o.size.x() / 2.0);  // sphere
+        }
+
+        bool isShape(const std::string &kind)
+        {
+            return kind == "box" || kind == "cylinder" || kind == "sphere";
+        }
+
+        /// The first part of `t` up to time `until`; held at rest (zero input) beyond its end.
+        Trajectory prefixOf(const Trajectory &t, double until)
+        {
+            Trajectory out(t.dim(), t.order(), t.start());
+            for (std::size_t i = 0; i < t.size(); ++i)
+            {
+                const double begin = t.startTime(i), end = t.startTime(i + 1);
+                if (end <= until + kTimeTolerance)
+                    out.append(t.primitives()[i]);
+                else
+                {
+                    if (until - begin > kTimeTolerance)
+                        out.append(t.primitives()[i].input(), until - begin);
+                    return out;
+                }
+            }
+            if (until - out.duration() > kTimeTolerance)
+                out.append(Vec3::Zero(), until - out.duration());
+            return out;
+        }
+
+        bool atRest(const FlatState &s, unsigned int order)
+        {
+            for (unsigned int m = 1; m < order; ++m)
+                if (!s.d[m].isZero(0.0))
+                    return false;
+            return true;
+        }
+
+        /// "key=value" pairs for the planner: anytime off, the expansion budget, then the user's.
+        std::vector<std::pair<std::string, std::string>> planOverrides(
+            const FlightLoopSettings &s, const std::vector<std::pair<std::string, std::string>> &user)
+        {
+            std::vector<std::pair<std::string, std::string>> out{{"anytime", "false"}};
+            if (s.planExpansions > 0)
+                out.emplace_back("max_expansions", std::to_string(s.planExpansions));
+            out.insert(out.end(), user.begin(), user.end());
+            return out;
+        }
+
+        void requireSettings(const FlightLoopSettings &s)
+        {
+            auto bad = [](const std::string &what) { throw std::invalid_argument("flight loop: " + what); };
+            if (!(s.sensorRange > 0.0))
+                bad("sensor range must be > 0 metres (+infinity: everything known)");
+            if (!(s.replanPeriod > 0.0) || !std::isfinite(s.replanPeriod))
+                bad("replan period must be a finite number of seconds > 0");
+            if (!(s.sensorPeriod > 0.0) || !(s.sensorPeriod <= s.replanPeriod))
+                bad("sensor period must be > 0 and at most the replan period (seconds)");
+            if (!(s.planTimeLimit >= 0.0))
+                bad("plan time limit must be >= 0 seconds (0: the replan period)");
+            if (!(s.maxFlightTime > 0.0) || !std::isfinite(s.maxFlightTime))
+                bad("max flight time must be a finite number of seconds > 0");
+            if (s.maxStalls < 1)
+                bad("max stalls must be at least 1");
+        }
+    }  // namespace
+
+    std::string toString(FlightStatus status)
+    {
+        switch (status)
+        {
+            case FlightStatus::Reached:
+                return "reached";
+            case FlightStatus::GoalUnreachable:
+                return "goal unreachable";
+            case FlightStatus::Stuck:
+                return "stuck";
+            case FlightStatus::TimeUp:
+                break;
+        }
+        return "time up";
+    }
+
+    // ---- UnknownSpace ---------------------------------------------------------------------
+
+    UnknownSpace::UnknownSpace(std::vector<Vec3> scans, double range) : scans_(std::move(scans)), range_(range)
+    {
+        if (!(range > 0.0))
+            throw std::invalid_argument("UnknownSpace: range must be > 0");
+        for (std::size_t i = 0; i < scans_.size(); ++i)
+            if (!scans_[i].allFinite())
+                throw std::invalid_argument("UnknownSpace: scan position " + std::to_string(i) + " is not finite");
+    }
+
+    double UnknownSpace::depth(const Vec3 &q) const
+    {
+        double best = -std::numeric_limits<double>::infinity();
+        // newest first: the positions a plan starts from were scanned last
+        for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)
+            best = std::max(best, range_ - (q - *it).norm());
+        return best;
+    }
+
+    bool UnknownSpace::collides(const EllipsoidBody &body, const BodyPose &pose, double margin) const
+    {
+        const double need = body.reach() + margin;
+        for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)
+            if ((pose.position - *it).norm() + need <= range_)
+                return false;
+        return true;
+    }
+
+    double UnknownSpace::clearanceBound(const Vec3 &q) const
+    {
+        return std::max(0.0, depth(q));
+    }
+
+    double UnknownSpace::distance(const EllipsoidBody &body, const BodyPose &pose) const
+    {
+        return std::max(0.0, depth(pose.position) - body.reach());
+    }
+
+    std::string UnknownSpace::describe() const
+    {
+        return "space beyond " + std::to_string(range_) + " m of " + std::to_string(scans_.size()) + " scans";
+    }
+
+    // ---- SensorModel ----------------------------------------------------------------------
+
+    /// Points and triangles bucketed by cells of the range's size (at least 1 mm), so a scan
+    /// visits only the cells within range instead of every element.
+    struct SensorModel::Index
+    {
+        using Cell = std::array<long long, 3>;
+        struct CellHash
+        {
+            std::size_t operator()(const Cell &c) const
+            {
+                return static_cast<std::size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+            }
+        };
+        double cell = 1.0;
+        double triangleRadius = 0.0;  // the largest triangle's bounding radius about its centroid
+        std::unordered_map<Cell, std::vector<std::size_t>, CellHash> points, triangles;
+        std::vector<char> pointSeen, triangleSeen, shapeSeen;
+
+        Cell cellOf(const Vec3 &p) const
+        {
+            return {static_cast<long long>(std::floor(p.x() / cell)), static_cast<long long>(std::floor(p.y() / cell)),
+                    static_cast<long long>(std::floor(p.z() / cell))};
+        }
+    };
+
+    SensorModel::SensorModel(const Scene &scene, double range) : scene_(scene), range_(range)
+    {
+        if (!(range > 0.0))
+            throw std::invalid_argument("SensorModel: the sensor range must be > 0 metres");
+        if (!scene.hasBody || scene.grid)
+            throw std::invalid_argument("SensorModel: scene '" + scene.path +
+                                        "' has an occupancy map (a point robot); the sensor models clouds, "
+                                        "meshes and shapes only");
+        for (const auto &o : scene.obstacleEntries)
+            if (o.kind == "octomap" || o.kind == "occupancy_map")
+                throw std::invalid_argument("SensorModel: scene '" + scene.path + "' has an " + o.kind + " (" + o.file +
+                                            "); the sensor models clouds, meshes and shapes only");
+        if (std::isinf(range))
+            return;  // everything is known: obstacles() is the scene's own
+        index_ = std::make_unique<Index>();
+        Index &ix = *index_;
+        ix.cell = std::max(range, 1e-3);
+        for (std::size_t i = 0; i < scene.cloudPoints.size(); ++i)
+            ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
+        const std::size_t nt = scene.meshTriangles.size() / 3;
+        for (std::size_t t = 0; t < nt; ++t)
+        {
+            const Vec3 &a = scene.meshTriangles[3 * t], &b = scene.meshTriangles[3 * t + 1],
+                       &c = scene.meshTriangles[3 * t + 2];
+            const Vec3 centroid = (a + b + c) / 3.0;
+            ix.triangleRadius =
+                std::max({ix.triangleRadius, (a - centroid).norm(), (b - centroid).norm(), (c - centroid).norm()});
+            ix.triangles[ix.cellOf(centroid)].push_back(t);
+        }
+        ix.pointSeen.assign(scene.cloudPoints.size(), 0);
+        ix.triangleSeen.assign(nt, 0);
+        ix.shapeSeen.assign(scene.obstacleEntries.size(), 0);
+    }
+
+    SensorModel::~SensorModel() = default;
+
+    bool SensorModel::scan(const Vec3 &position)
+    {
+        if (!position.allFinite())
+            throw std::invalid_argument("SensorModel: a scan position is not finite");
+        scans_.push_back(position);
+        if (!index_)
+            return false;
+        Index &ix = *index_;
+        const std::size_t before = revealedCount();
+        const Index::Cell c = ix.cellOf(position);
+        // points: within range means within one cell of the scan's cell
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz)
+                {
+                    const auto it = ix.points.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                    if (it == ix.points.end())
+                        continue;
+                    for (const std::size_t i : it->second)
+                        if (!ix.pointSeen[i] && (scene_.cloudPoints[i] - position).norm() <= range_)
+                        {
+                            ix.pointSeen[i] = 1;
+                            points_.push_back(scene_.cloudPoints[i]);
+                        }
+                }
+        // triangles: a triangle within range has its centroid within range + its radius
+        if (!ix.triangles.empty())
+        {
+            const auto k = static_cast<long long>(std::ceil((range_ + ix.triangleRadius) / ix.cell));
+            for (long long dx = -k; dx <= k; ++dx)
+                for (long long dy = -k; dy <= k; ++dy)
+                    for (long long dz = -k; dz <= k; ++dz)
+                    {
+                        const auto it = ix.triangles.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                        if (it == ix.triangles.end())
+                            continue;
+                        for (const std::size_t t : it->second)
+                        {
+                            const Vec3 *v = &scene_.meshTriangles[3 * t];
+                            if (!ix.triangleSeen[t] && pointTriangleDistance(position, v[0], v[1], v[2]) <= range_)
+                            {
+                                ix.triangleSeen[t] = 1;
+                                triangles_.insert(triangles_.end(), v, v + 3);
+                            }
+                        }
+                    }
+        }
+        for (std::size_t i = 0; i < scene_.obstacleEntries.size(); ++i)
+        {
+            const SceneObstacle &o = scene_.obstacleEntries[i];
+            if (!ix.shapeSeen[i] && isShape(o.kind) && shapeDistance(o, position) <= range_)
+            {
+                ix.shapeSeen[i] = 1;
+                shapes_.push_back(i);
+            }
+        }
+        const bool revealed = revealedCount() > before;
+        dirty_ = dirty_ || revealed;
+        return revealed;
+    }
+
+    std::size_t SensorModel::revealedCount() const
+    {
+        if (!index_)
+            return scene_.cloudPoints.size() + scene_.meshTriangles.size() / 3 +
+                   static_cast<std::size_t>(std::count_if(scene_.obstacleEntries.begin(), scene_.obstacleEntries.end(),
+                                                          [](const SceneObstacle &o) { return isShape(o.kind); }));
+        return points_.size() + triangles_.size() / 3 + shapes_.size();
+    }
+
+    std::shared_ptr<ObstacleGroup> SensorModel::obstacles()
+    {
+        if (!index_)
+            return scene_.obstacles;
+        if (!dirty_ && built_)
+            return built_;
+        auto group = std::make_shared<ObstacleGroup>();
+        if (!points_.empty())
+            group->add(std::make_shared<PointCloudObstacles>(points_));
+        auto fcl = std::make_shared<FclObstacles>();
+        for (const std::size_t i : shapes_)
+        {
+            const SceneObstacle &o = scene_.obstacleEntries[i];
+            if (o.kind == "box")
+                fcl->addBox(o.center, o.size);
+            else if (o.kind == "cylinder")
+                fcl->addCylinder(o.center, o.size.x() / 2.0, o.size.z());
+            else
+                fcl->addSphere(o.center, o.size.x() / 2.0);
+        }
+        if (!triangles_.empty())
+        {
+            TriangleMesh mesh;
+            mesh.vertices = triangles_;
+            for (unsigned int t = 0; t < triangles_.size() / 3; ++t)
+                mesh.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+            fcl->addMesh(mesh);
+        }
+        if (fcl->objectCount() > 0)
+            group->add(fcl);
+        built_ = group;
+        dirty_ = false;
+        return built_;
+    }
+
+    // ---- braking ----------------------------------------------------------------------------
+
+    std::vector<Primitive> brakingPrimitives(const FlatState &start, double tau, unsigned int order, unsigned int dim)
+    {
+        if (!(tau > 0.0) || !std::isfinite(tau))
+            throw std::invalid_argument("brakingPrimitives: tau must be finite and > 0");
+        if (order < 1 || order > kMaxOrder)
+            throw std::invalid_argument("brakingPrimitives: order must be in 1..4");
+        std::vector<Primitive> out;
+        const int n = static_cast<int>(order) - 1;  // derivatives to zero, and pieces
+        if (n == 0)
+            return out;
+        // One piece maps the derivatives d_1..d_n (per axis) to A d + b u, A_{l,l+q} = tau^q / q!,
+        // b_l = tau^(order - l) / (order - l)!. After n pieces: A^n d + sum_i A^(n-i) b u_i = 0.
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+        Eigen::VectorXd b(n);
+        for (int l = 0; l < n; ++l)
+        {
+            double term = 1.0;
+            for (int q = 0; l + q < n; ++q)
+            {
+                A(l, l + q) = term;
+                term *= tau / (q + 1);
+            }
+            b(l) = term;  // tau^(n - l) / (n - l)!: the input is derivative n + 1
+        }
+        Eigen::MatrixXd M(n, n);
+        Eigen::VectorXd column = b;
+        for (int i = n - 1; i >= 0; --i)
+        {
+            M.col(i) = column;
+            column = A * column;
+        }
+        Eigen::MatrixXd An = Eigen::MatrixXd::Identity(n, n);
+        for (int i = 0; i < n; ++i)
+            An = A * An;
+        const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+        std::vector<Vec3> inputs(static_cast<std::size_t>(n), Vec3::Zero());
+        for (unsigned int axis = 0; axis < dim; ++axis)
+        {
+            Eigen::VectorXd d(n);
+            for (int l = 0; l < n; ++l)
+                d(l) = start.d[static_cast<std::size_t>(l) + 1][axis];
+            const Eigen::VectorXd u = lu.solve(-(An * d));
+            for (int i = 0; i < n; ++i)
+                inputs[static_cast<std::size_t>(i)][axis] = u(i);
+        }
+        FlatState s = start;
+        for (const Vec3 &u : inputs)
+        {
+            out.emplace_back(s, u, tau, order, dim);
+            s = out.back().end();
+        }
+        return out;
+    }
+
+    // ---- the dense check -------------------------------------------------------------------
+
+    DenseClearance denseClearance(const Scene &scene, const Trajectory &trajectory, double dt)
+    {
+        if (!(dt > 0.0) || !std::isfinite(dt))
+            throw std::invalid_argument("denseClearance: dt must be finite and > 0");
+        if (!scene.hasBody)
+            throw std::invalid_argument("denseClearance: the scene has no body (a point robot)");
+        const CompoundBody body = scene.compoundBody();
+        DenseClearance out;
+        if (!scene.obstacles)
+            return out;
+        const double duration = trajectory.duration();
+        const auto steps = static_cast<std::size_t>(std::floor(duration / dt));
+        for (std::size_t i = 0; i <= steps + 1; ++i)
+        {
+            const double t = i <= steps ? static_cast<double>(i) * dt : duration;
+            const FlatState s = trajectory.evaluate(t);
+            const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), trajectory.order() >= 2);
+            for (std::size_t k = 0; k < body.parts().size(); ++k)
+            {
+                const BodyPose pose = body.partPose(k, s.p(), R);
+                const EllipsoidBody &part = body.parts()[k].shape;
+                if (out.firstContact < 0.0 && scene.obstacles->collides(part, pose))
+                    out.firstContact = t;
+                out.minClearance = std::min(out.minClearance, scene.obstacles->distance(part, pose));
+            }
+        }
+        return out;
+    }
+
+    // ---- the loop ---------------------------------------------------------------------------
+
+    namespace
+    {
+        /// The checks of a commitment: the planner's limits exactly, the input bound, the position
+        /// bounds and the certified check against the revealed obstacles and UnknownSpace.
+        class CommitChecks
+        {
+        public:
+            CommitChecks(const LatticePlannerSettings &settings, const ob::SpaceInformationPtr &si, unsigned int dim)
+              : checks_(settings, si, dim), inputBound_(inputBound(settings)), dim_(dim)
+            {
+                inputBoundZ_ = settings.uMaxZ ? *settings.uMaxZ : inputBound_;
+            }
+
+            bool withinLimits(const Primitive &p) const
+            {
+                for (unsigned int axis = 0; axis < dim_; ++axis)
+                {
+                    const double bound = axis == 2 ? inputBoundZ_ : inputBound_;
+                    if (std::abs(p.input()[axis]) > bound * (1.0 + kInputSlack))
+                        return false;
+                }
+                return checks_.withinLimits(p);
+            }
+            bool valid(const Primitive &p) const
+            {
+                return withinLimits(p) && checks_.check(p) == detail::Verdict::Valid;
+            }
+
+            /// The first braking tail from `s` that passes, or none.
+            std::optional<std::vector<Primitive>> brake(const FlatState &s, unsigned int order) const
+            {
+                if (atRest(s, order))
+                    return std::vector<Primitive>{};
+                int checked = 0;
+                for (double tau = kBrakeFirst; tau <= kBrakeLast && checked < kBrakeChecked; tau *= kBrakeGrowth)
+                {
+                    const std::vector<Primitive> tail = brakingPrimitives(s, tau, order, dim_);
+                    if (!std::all_of(tail.begin(), tail.end(), [&](const Primitive &p) { return withinLimits(p); }))
+                        continue;
+                    ++checked;
+                    if (std::all_of(tail.begin(), tail.end(),
+                                    [&](const Primitive &p) { return checks_.check(p) == detail::Verdict::Valid; }))
+                        return tail;
+                }
+                return std::nullopt;
+            }
+
+        private:
+            detail::PrimitiveChecks checks_;
+            double inputBound_, inputBoundZ_;
+            unsigned int dim_;
+        };
+
+        /// Whether a position lies in the scene's goal region (Euclidean, as the scene's tolerance).
+        bool inGoal(const Scene &scene, const Vec3 &p)
+        {
+            return (p - scene.goal).norm() <= scene.goalTolerance * (1.0 + 1e-9);
+        }
+
+        /// Whether a state at rest there meets the goal's velocity and acceleration tolerances.
+        bool restSatisfiesGoal(const Scene &scene)
+        {
+            return scene.goalState.v().norm() <= scene.goalVelocityTolerance &&
+                   scene.goalState.a().norm() <= scene.goalAccelerationTolerance;
+        }
+
+        /// The first instant, to kGoalStep seconds, at which the trajectory is in the goal region.
+        double goalArrival(const Scene &scene, const Trajectory &t)
+        {
+            const double duration = t.duration();
+            for (double s = 0.0;; s = std::min(duration, s + kGoalStep))
+            {
+                if (inGoal(scene, t.evaluate(s).p()))
+                    return s;
+                if (s >= duration)
+                    return std::numeric_limits<double>::quiet_NaN();
+            }
+        }
+    }  // namespace
+
+    FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings,
+                          const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        requireSettings(settings);
+        const unsigned int order = scene.order, dim = scene.dim;
+        if (!atRest(scene.start, order))
+            throw std::invalid_argument("flight loop: the start must be at rest (velocity, acceleration and jerk 0)");
+        SensorModel sensor(scene, settings.sensorRange);
+        const auto planOptions = planOverrides(settings, overrides);
+        const double period = settings.replanPeriod;
+        const double planLimit = settings.planTimeLimit > 0.0 ? settings.planTimeLimit : period;
+
+        // what every plan shares: the scene without the bulk the planner does not read
+        Scene base = scene;
+        base.cloudPoints.clear();
+        base.meshTriangles.clear();
+
+        FlightResult result;
+        Trajectory committed(dim, order, scene.start);
+        bool toGoal = false;
+        std::size_t scanned = 0;  // scans made: at times i * sensorPeriod, i < scanned
+        auto scanUntil = [&](double t)
+        {
+            while (static_cast<double>(scanned) * settings.sensorPeriod <= t + kTimeTolerance)
+            {
+                sensor.scan(committed.evaluate(static_cast<double>(scanned) * settings.sensorPeriod).p());
+                ++scanned;
+            }
+        };
+        scanUntil(0.0);
+        unsigned int stalls = 0;
+        double t = 0.0;
+        for (;;)
+        {
+            const double ready = t + period;
+            const Trajectory prefix = prefixOf(committed, ready);
+            const FlatState from = prefix.end();
+            const bool restingThen = ready >= committed.duration() - kTimeTolerance;
+            // done: the committed trajectory runs to the goal, or comes to rest inside it
+            if (toGoal || (restingThen && inGoal(scene, from.p()) && restSatisfiesGoal(scene)))
+            {
+                result.status = FlightStatus::Reached;
+                break;
+            }
+            if (t >= settings.maxFlightTime - kTimeTolerance)
+            {
+                result.status = FlightStatus::TimeUp;
+                result.reason = "the maximum flight time passed before the goal was reached";
+                break;
+            }
+            base.start = from;
+            base.obstacles = sensor.obstacles();
+            ReplanRecord record;
+            record.t = t;
+            record.revealed = sensor.revealedCount();
+
+            // the goal revealed in collision: no plan can reach it
+            const auto space = std::make_shared<FlatStateSpace>(dim, order, scene.limits);
+            space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+            const auto goalSi = std::make_shared<ob::SpaceInformation>(space);
+            const auto goalChecker = makeSceneValidityChecker(base, goalSi);
+            ob::ScopedState<FlatStateSpace> goalState(space);
+            space->setFlatState(goalState.get(), scene.goalState);
+            if (!goalChecker->isValid(goalState.get()))
+            {
+                record.status = "goal in collision";
+                result.replans.push_back(record);
+                result.status = FlightStatus::GoalUnreachable;
+                result.reason = "the goal is in collision with the obstacles revealed by " + std::to_string(t) + " s";
+                break;
+            }
+
+            bool exhausted = false;
+            std::optional<Trajectory> plan;
+            const auto clock = std::chrono::steady_clock::now();
+            std::optional<ScenePlanning> planning;
+            try
+            {
+                planning = makeScenePlanning(base, "LatticePlanner", planOptions);
+            }
+            catch (const SceneError &e)
+            {
+                // the options are checked before the flight (see below); what fails here is the
+                // start, e.g. beyond a limit by rounding: this plan is skipped
+                if (t == 0.0)
+                    throw;
+                record.status = e.what();
+            }
+            if (planning)
+            {
+                auto *lattice = dynamic_cast<LatticePlanner *>(planning->planner.get());
+                lattice->setup();
+                // the plan's time limit counts its setup too, and the search stops early enough
+                // (kSearchShare of what is left) for the planner's stopping latency to fit
+                const double left =
+                    kSearchShare *
+                    (planLimit - std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count());
+                const ob::PlannerStatus status =
+                    lattice->solve(std::isinf(planLimit) ? ob::plannerNonTerminatingCondition()
+                                                         : ob::timedPlannerTerminationCondition(std::max(left, 1e-6)));
+                record.expansions = lattice->expansions();
+                exhausted = detail::isExhausted(status);
+                record.status = exhausted ? "Search exhausted" : status.asString();
+                if ((status == ob::PlannerStatus::EXACT_SOLUTION ||
+                     status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
+                    lattice->getTrajectory() && !lattice->getTrajectory()->empty())
+                    plan = *lattice->getTrajectory();
+                record.planningTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count();
+
+                if (plan)
+                {
+                    result.plans.emplace_back(t, *plan);
+                    // verification: what is revealed, and nothing outside the space the scans know
+                    Scene known = base;
+                    auto group = std::make_shared<ObstacleGroup>();
+                    group->add(base.obstacles);
+                    group->add(std::make_shared<UnknownSpace>(sensor.scans(), settings.sensorRange));
+                    known.obstacles = group;
+                    const auto si = std::make_shared<ob::SpaceInformation>(space);
+                    si->setStateValidityChecker(makeSceneValidityChecker(known, si));
+                    si->setup();
+                    const CommitChecks checks(lattice->settings(), si, dim);
+                    const bool reaches = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene, plan->end().p());
+                    // Cuts of the plan at T, 2T, ... (the whole plan first when it reaches the
+                    // goal), each with a braking tail; the first that passes is committed. A
+                    // longer cut can pass where a shorter fails: through a gap, a tail that
+                    // brakes beyond it. The plan's whole primitives are checked once each.
+                    std::vector<signed char> verdicts(plan->size(), -1);
+                    bool prefixFailed = false;
+                    auto candidate = [&](double cut) -> std::optional<Trajectory>
+                    {
+                        Trajectory c = prefixOf(*plan, std::min(cut, plan->duration()));
+                        for (std::size_t i = 0; i < c.size(); ++i)
+                        {
+                            bool ok = false;
+                            if (plan->startTime(i + 1) <= cut + kTimeTolerance)
+                            {
+                                if (verdicts[i] < 0)
+                                    verdicts[i] = checks.valid(plan->primitives()[i]) ? 1 : 0;
+                                ok = verdicts[i] == 1;
+                            }
+                            else
+                                ok = checks.valid(c.primitives()[i]);
+                            if (!ok)
+                            {
+                                prefixFailed = true;
+                                return std::nullopt;
+                            }
+                        }
+                        const auto tail = checks.brake(c.end(), order);
+                        if (!tail)
+                            return std::nullopt;
+                        for (const Primitive &p : *tail)
+                            c.append(p);
+                        return c;
+                    };
+                    std::optional<Trajectory> chosen;
+                    bool whole = false;
+                    if (reaches)
+                    {
+                        chosen = candidate(plan->duration());
+                        whole = chosen.has_value();
+                        prefixFailed = false;  // shorter cuts may still pass
+                    }
+                    for (unsigned int k = 1; !chosen && !prefixFailed && k <= kMaxCuts; ++k)
+                    {
+                        const double cut = std::min(k * period, plan->duration());
+                        chosen = candidate(cut);
+                        whole = chosen && reaches && cut >= plan->duration() - kTimeTolerance;
+                        if (cut >= plan->duration() - kTimeTolerance)
+                            break;
+                    }
+                    if (chosen)
+                    {
+                        committed = prefix;
+                        for (const Primitive &p : chosen->primitives())
+                            committed.append(p);
+                        record.committed = true;
+                        record.committedToGoal = whole;
+                        Commitment c;
+                        c.planStart = t;
+                        c.from = ready;
+                        c.scans = sensor.scans().size();
+                        c.primitives = chosen->primitives();
+                        c.toGoal = whole;
+                        result.commitments.push_back(std::move(c));
+                        toGoal = whole;
+                    }
+                }
+            }
+            else
+                record.planningTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count();
+            result.replans.push_back(record);
+
+            if (record.committed)
+                stalls = 0;
+            else if (restingThen)
+            {
+                if (exhausted)
+                {
+                    result.status = FlightStatus::GoalUnreachable;
+                    result.reason = "no path to the goal exists on the lattice past the obstacles revealed by " +
+                                    std::to_string(t) + " s (the search was exhausted at rest)";
+                    break;
+                }
+                if (++stalls >= settings.maxStalls)
+                {
+                    result.status = FlightStatus::Stuck;
+                    result.reason = std::to_string(stalls) + " plans in a row at rest committed nothing";
+                    break;
+                }
+            }
+            t = ready;
+            scanUntil(t);
+        }
+        // the vehicle flies what is committed: to the goal, or to rest along the last braking tail
+        result.executed = committed;
+        if (result.status == FlightStatus::Reached)
+        {
+            result.goalTime = goalArrival(scene, committed);
+            result.reason = "arrived in the goal region at " + std::to_string(result.goalTime) + " s";
+        }
+        result.scans = sensor.scans();
+        if (std::isinf(settings.sensorRange))
+        {
+            result.revealedPoints = scene.cloudPoints;
+            result.revealedTriangles = scene.meshTriangles;
+            for (std::size_t i = 0; i < scene.obstacleEntries.size(); ++i)
+                if (isShape(scene.obstacleEntries[i].kind))
+                    result.revealedShapes.push_back(i);
+        }
+        else
+        {
+            result.revealedPoints = sensor.revealedPoints();
+            result.revealedTriangles = sensor.revealedTriangles();
+            result.revealedShapes = sensor.revealedShapes();
+        }
+        return result;
+    }
+}  // namespace flatlattice

@@ -1,0 +1,519 @@
+// The flight loop (flight/FlightLoop.h) against brute force: the unknown space and the sensor
+// against exhaustive checks of every element and dense samples of every body, the braking tail
+// against its definition, and whole flights against an independent dense oracle and an
+// independent replay of the scans. Budgets are expansions; no test reads the clock.
+#include "MotionMetrics.h"
+#include "TestUtil.h"
+
+#include <flatlattice/core/FlightLimits.h>
+#include <flatlattice/flight/FlightLoop.h>
+#include <flatlattice/io/PointCloudIO.h>
+#include <flatlattice/io/Scene.h>
+#include <flatlattice/planner/LatticePlanner.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/util/Console.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace fl = flatlattice;
+using fl::Vec3;
+
+namespace
+{
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+    std::string writeFile(const std::string &name, const std::string &text)
+    {
+        const std::string path = fl::test::tempDir() + name;
+        std::ofstream(path) << text;
+        return path;
+    }
+
+    Vec3 randomIn(fl::test::Random &rng, const Vec3 &lo, const Vec3 &hi)
+    {
+        return Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+    }
+
+    Vec3 randomUnit(fl::test::Random &rng)
+    {
+        for (;;)
+        {
+            const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+            if (v.norm() > 0.1 && v.norm() <= 1.0)
+                return v.normalized();
+        }
+    }
+
+    /// Points of the surface of the ellipsoid (r, r, h) about z at the pose, dense.
+    std::vector<Vec3> surface(const fl::EllipsoidBody &body, const fl::BodyPose &pose, int n = 24)
+    {
+        const Eigen::Matrix3d R = fl::CompoundBody::rotation(pose.zAxis * fl::kGravity - Vec3(0, 0, fl::kGravity));
+        std::vector<Vec3> out;
+        for (int i = 0; i <= n; ++i)
+            for (int k = 0; k < 2 * n; ++k)
+            {
+                const double th = M_PI * i / n, ph = M_PI * k / n;
+                const Vec3 x(std::sin(th) * std::cos(ph) * body.radius(), std::sin(th) * std::sin(ph) * body.radius(),
+                             std::cos(th) * body.halfHeight());
+                out.push_back(pose.position + R * x);
+            }
+        return out;
+    }
+
+    /// The distance from p to the nearest of the points.
+    double nearest(const std::vector<Vec3> &points, const Vec3 &p)
+    {
+        double best = kInf;
+        for (const Vec3 &q : points)
+            best = std::min(best, (q - p).norm());
+        return best;
+    }
+
+    /// A scene of shapes, a point cloud and a mesh spread over a 10 m cube, for the sensor's tests.
+    fl::Scene mixedScene(fl::test::Random &rng)
+    {
+        std::vector<Vec3> cloud;
+        for (int i = 0; i < 3000; ++i)
+            cloud.push_back(randomIn(rng, Vec3(0, 0, 0), Vec3(10, 10, 10)));
+        fl::writePointCloudPly(fl::test::tempDir() + "sensor-cloud.ply", cloud);
+        std::string obj;
+        for (int t = 0; t < 200; ++t)
+        {
+            const Vec3 c = randomIn(rng, Vec3(0, 0, 0), Vec3(10, 10, 10));
+            for (int v = 0; v < 3; ++v)
+            {
+                const Vec3 p = c + randomUnit(rng) * rng.uniform(0.1, 1.5);
+                obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
+            }
+        }
+        for (int t = 0; t < 200; ++t)
+            obj += "f " + std::to_string(3 * t + 1) + " " + std::to_string(3 * t + 2) + " " +
+                   std::to_string(3 * t + 3) + "\n";
+        writeFile("sensor-mesh.obj", obj);
+        std::string shapes;
+        for (int i = 0; i < 12; ++i)
+        {
+            const Vec3 c = randomIn(rng, Vec3(0, 0, 0), Vec3(10, 10, 10));
+            const char *kind = i % 3 == 0 ? "box" : i % 3 == 1 ? "cylinder" : "sphere";
+            shapes += std::string("  - ") + kind + ": {center: [" + std::to_string(c.x()) + ", " +
+                      std::to_string(c.y()) + ", " + std::to_string(c.z()) + "], " +
+                      (i % 3 == 0   ? "size: [0.8, 1.5, 0.4]"
+                       : i % 3 == 1 ? "radius: 0.4, height: 2"
+                                    : "radius: 0.6") +
+                      "}\n";
+        }
+        const std::string path = writeFile("sensor.yaml",
+                                           "bounds: {min: [-2, -2, -2], max: [12, 12, 12]}\n"
+                                           "obstacles:\n  - point_cloud: sensor-cloud.ply\n"
+                                           "  - mesh: sensor-mesh.obj\n" +
+                                               shapes +
+                                               "body: {type: ellipsoid, radius: 0.3, half_height: 0.1}\n"
+                                               "start: {position: [-1.5, -1.5, -1.5]}\n"
+                                               "goal: {position: [11.5, 11.5, 11.5], tolerance: 0.3}\n");
+        return fl::Scene::load(path);
+    }
+
+    /// A shape's points at spacing h: its distance from p, within h sqrt(3) / 2 of the truth.
+    double shapeDistanceBrute(const fl::SceneObstacle &o, const Vec3 &p, double h)
+    {
+        double best = kInf;
+        const Vec3 half = o.size / 2.0;
+        for (double x = -half.x(); x <= half.x() + 1e-12; x += h)
+            for (double y = -half.y(); y <= half.y() + 1e-12; y += h)
+                for (double z = -half.z(); z <= half.z() + 1e-12; z += h)
+                {
+                    const Vec3 q = o.center + Vec3(x, y, z);
+                    const Vec3 d = q - o.center;
+                    const bool inside = o.kind == "box"        ? true
+                                        : o.kind == "cylinder" ? d.head<2>().norm() <= half.x()
+                                                               : d.norm() <= half.x();
+                    if (inside)
+                        best = std::min(best, (q - p).norm());
+                }
+        return best;
+    }
+
+    double triangleDistanceBrute(const Vec3 *v, const Vec3 &p, int n = 60)
+    {
+        double best = kInf;
+        for (int i = 0; i <= n; ++i)
+            for (int k = 0; i + k <= n; ++k)
+            {
+                const double a = static_cast<double>(i) / n, b = static_cast<double>(k) / n;
+                best = std::min(best, (v[0] + a * (v[1] - v[0]) + b * (v[2] - v[0]) - p).norm());
+            }
+        return best;
+    }
+
+    /// Settings for a deterministic flight: expansion budgets, no clock.
+    fl::FlightLoopSettings budgeted(double range, unsigned int expansions)
+    {
+        fl::FlightLoopSettings s;
+        s.sensorRange = range;
+        s.planTimeLimit = kInf;
+        s.planExpansions = expansions;
+        s.maxFlightTime = 60.0;
+        return s;
+    }
+
+    /// Everything a flight promises, checked independently of the loop: the scans replayed from
+    /// the executed trajectory; every commitment within the limits, ending at rest or in the goal,
+    /// its body inside the space its scans made known at every 1 ms sample and touching nothing
+    /// of the whole scene (DenseMotionOracle); the executed trajectory touching nothing.
+    void expectSafeFlight(const fl::Scene &scene, const fl::FlightLoopSettings &s, const fl::FlightResult &r)
+    {
+        const fl::DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
+        const double reach = scene.compoundBody().reach();
+        EXPECT_TRUE(oracle.collisionFree(r.executed)) << "contact at " << oracle.firstContact(r.executed) << " s";
+        // the scans: the executed trajectory's position every sensor period, up to the last plan
+        ASSERT_FALSE(r.scans.empty());
+        for (std::size_t i = 0; i < r.scans.size(); ++i)
+            EXPECT_LT((r.scans[i] - r.executed.evaluate(static_cast<double>(i) * s.sensorPeriod).p()).norm(), 1e-9)
+                << "scan " << i;
+        const auto metrics =
+            fl::measureMotion(r.executed, oracle, scene.limits, scene.limitNorm, scene.boundsLow, scene.boundsHigh);
+        EXPECT_TRUE(metrics.limitsRespected);
+        ASSERT_FALSE(r.commitments.empty());
+        for (std::size_t k = 0; k < r.commitments.size(); ++k)
+        {
+            const fl::Commitment &c = r.commitments[k];
+            EXPECT_NEAR(c.from, c.planStart + s.replanPeriod, 1e-9);
+            ASSERT_LE(c.scans, r.scans.size());
+            EXPECT_EQ(c.scans, static_cast<std::size_t>(std::floor(c.planStart / s.sensorPeriod + 1e-9)) + 1);
+            ASSERT_FALSE(c.primitives.empty()) << "commitment " << k;
+            fl::Trajectory part(scene.dim, scene.order, c.primitives.front().start());
+            for (const auto &p : c.primitives)
+                part.append(p);
+            // the commitment is what the vehicle flies from `from` until the next one
+            EXPECT_LT((part.start().p() - r.executed.evaluate(c.from).p()).norm(), 1e-6) << "commitment " << k;
+            const fl::FlatState end = part.end();
+            for (unsigned int m = 1; m < scene.order && !c.toGoal; ++m)
+                EXPECT_LT(end.d[m].norm(), 1e-6) << "commitment " << k << " does not end at rest";
+            EXPECT_TRUE(oracle.collisionFree(part)) << "commitment " << k;
+            const std::vector<Vec3> known(r.scans.begin(), r.scans.begin() + static_cast<long>(c.scans));
+            if (std::isinf(s.sensorRange))
+                continue;
+            for (const auto &sample : part.sample(1e-3))
+                ASSERT_LE(nearest(known, sample.state.p()), s.sensorRange - reach + 1e-9)
+                    << "commitment " << k << " leaves known space at " << sample.t << " s";
+        }
+    }
+
+    fl::Scene forest()
+    {
+        return fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/forest.yaml");
+    }
+}  // namespace
+
+TEST(UnknownSpace, BodiesItCallsFreeLieWithinRangeOfAScan)
+{
+    fl::test::Random rng(fl::test::kSeed);
+    std::vector<Vec3> scans;
+    for (int i = 0; i < 6; ++i)
+        scans.push_back(randomIn(rng, Vec3(0, 0, 0), Vec3(6, 6, 2)));
+    const double range = 2.0;
+    const fl::UnknownSpace unknown(scans, range);
+    int free = 0, touching = 0;
+    for (int i = 0; i < 3000; ++i)
+    {
+        const fl::EllipsoidBody body(rng.uniform(0.05, 0.5), rng.uniform(0.05, 0.5));
+        const fl::BodyPose pose{randomIn(rng, Vec3(-1, -1, -1), Vec3(7, 7, 3)), randomUnit(rng)};
+        const double margin = rng.uniform(0.0, 0.2);
+        if (unknown.collides(body, pose, margin))
+        {
+            ++touching;
+            continue;
+        }
+        ++free;
+        for (const Vec3 &q : surface(body, pose))
+            ASSERT_LE(nearest(scans, q), range - margin + 1e-9) << "a point of a free body outside every ball";
+        // the distance is a lower bound: the body moved by less stays free of the unknown space
+        const double d = unknown.distance(body, pose);
+        const Vec3 moved = pose.position + randomUnit(rng) * 0.999 * d;
+        for (const Vec3 &q : surface(body, {moved, pose.zAxis}))
+            ASSERT_LE(nearest(scans, q), range + 1e-9);
+    }
+    EXPECT_GT(free, 300);
+    EXPECT_GT(touching, 300);
+    for (int i = 0; i < 2000; ++i)
+    {
+        const Vec3 q = randomIn(rng, Vec3(-1, -1, -1), Vec3(7, 7, 3));
+        // a point at a positive bound lies inside a ball, and moving it by less keeps it inside
+        const double bound = unknown.clearanceBound(q);
+        if (bound > 0.0)
+            ASSERT_LE(nearest(scans, q + randomUnit(rng) * 0.999 * bound), range + 1e-9);
+        else
+            ASSERT_GE(nearest(scans, q), range - 1e-9);
+    }
+    EXPECT_THROW(fl::UnknownSpace(scans, 0.0), std::invalid_argument);
+    EXPECT_THROW(fl::UnknownSpace({Vec3(kNaN, 0, 0)}, 1.0), std::invalid_argument);
+}
+
+TEST(SensorModel, RevealsEveryElementWithinRangeAndNothingElse)
+{
+    fl::test::Random rng(fl::test::kSeed + 1);
+    const fl::Scene scene = mixedScene(rng);
+    const double range = 2.5;
+    fl::SensorModel sensor(scene, range);
+    EXPECT_EQ(sensor.revealedCount(), 0u);
+    std::vector<Vec3> scans;
+    std::size_t last = 0;
+    for (int i = 0; i < 8; ++i)
+    {
+        scans.push_back(randomIn(rng, Vec3(0, 0, 0), Vec3(10, 10, 10)));
+        sensor.scan(scans.back());
+        ASSERT_GE(sensor.revealedCount(), last);
+        last = sensor.revealedCount();
+        // points: exactly those within range of a scan
+        std::set<std::tuple<double, double, double>> revealed;
+        for (const Vec3 &p : sensor.revealedPoints())
+            revealed.insert({p.x(), p.y(), p.z()});
+        EXPECT_EQ(revealed.size(), sensor.revealedPoints().size()) << "a point revealed twice";
+        for (const Vec3 &p : scene.cloudPoints)
+            ASSERT_EQ(revealed.count({p.x(), p.y(), p.z()}) == 1, nearest(scans, p) <= range);
+        // triangles and shapes: against their densely sampled distance
+        std::set<std::tuple<double, double, double>> seen;
+        for (std::size_t t = 0; t < sensor.revealedTriangles().size(); t += 3)
+        {
+            const Vec3 c = (sensor.revealedTriangles()[t] + sensor.revealedTriangles()[t + 1] +
+                            sensor.revealedTriangles()[t + 2]) /
+                           3.0;
+            seen.insert({c.x(), c.y(), c.z()});
+        }
+        for (std::size_t t = 0; t < scene.meshTriangles.size(); t += 3)
+        {
+            const Vec3 *v = &scene.meshTriangles[t];
+            const Vec3 c = (v[0] + v[1] + v[2]) / 3.0;
+            double brute = kInf;
+            for (const Vec3 &s : scans)
+                brute = std::min(brute, triangleDistanceBrute(v, s));
+            const double tolerance = 3.0 * (v[1] - v[0]).norm() / 60 + 3.0 * (v[2] - v[0]).norm() / 60;
+            if (seen.count({c.x(), c.y(), c.z()}))
+                EXPECT_LE(brute, range + tolerance) << "triangle " << t / 3 << " revealed";
+            else
+                EXPECT_GT(brute, range) << "triangle " << t / 3 << " not revealed";
+        }
+        const std::set<std::size_t> shapes(sensor.revealedShapes().begin(), sensor.revealedShapes().end());
+        for (std::size_t k = 0; k < scene.obstacleEntries.size(); ++k)
+        {
+            const auto &o = scene.obstacleEntries[k];
+            if (o.kind != "box" && o.kind != "cylinder" && o.kind != "sphere")
+                continue;
+            double brute = kInf;
+            for (const Vec3 &s : scans)
+                brute = std::min(brute, shapeDistanceBrute(o, s, 0.05));
+            if (shapes.count(k))
+                EXPECT_LE(brute, range + 0.05) << o.kind << " " << k << " revealed";
+            else
+                EXPECT_GT(brute, range) << o.kind << " " << k << " not revealed";
+        }
+    }
+    EXPECT_GT(sensor.revealedPoints().size(), 100u);
+    EXPECT_GT(sensor.revealedTriangles().size(), 30u);
+    EXPECT_FALSE(sensor.revealedShapes().empty());
+    EXPECT_EQ(sensor.scans().size(), scans.size());
+}
+
+TEST(SensorModel, WhereTheUnknownSpaceIsNotTouchedTheRevealedObstaclesAreTheWholeScene)
+{
+    // the lemma the loop's safety rests on: a body inside the known space touches a revealed
+    // obstacle exactly when it touches one of the whole scene
+    fl::test::Random rng(fl::test::kSeed + 2);
+    const fl::Scene scene = mixedScene(rng);
+    const double range = 3.0;
+    fl::SensorModel sensor(scene, range);
+    for (int i = 0; i < 5; ++i)
+        sensor.scan(randomIn(rng, Vec3(1, 1, 1), Vec3(9, 9, 9)));
+    const auto revealed = sensor.obstacles();
+    const fl::UnknownSpace unknown(sensor.scans(), range);
+    int known = 0, contacts = 0;
+    for (int i = 0; i < 20000; ++i)
+    {
+        const fl::EllipsoidBody body(rng.uniform(0.1, 0.4), rng.uniform(0.05, 0.4));
+        const auto s = static_cast<std::size_t>(rng.integer(0, static_cast<int>(sensor.scans().size()) - 1));
+        const fl::BodyPose pose{sensor.scans()[s] + randomUnit(rng) * rng.uniform(0.0, range), randomUnit(rng)};
+        if (pose.zAxis.z() <= 0.05 || unknown.collides(body, pose))
+            continue;
+        ++known;
+        const bool truth = scene.obstacles->collides(body, pose);
+        contacts += truth ? 1 : 0;
+        ASSERT_EQ(revealed->collides(body, pose), truth) << "at a body inside the known space";
+    }
+    EXPECT_GT(known, 2000);
+    EXPECT_GT(contacts, 50);
+}
+
+TEST(SensorModel, ScenesItCannotRevealAreRefused)
+{
+    const fl::Scene grid = fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/corridor.yaml");
+    EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::SensorModel(grid, 5.0); }).find("occupancy map"),
+              std::string::npos);
+    const fl::Scene f = forest();
+    for (const double bad : {0.0, -1.0, kNaN})
+        EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::SensorModel(f, bad); }).find("sensor range"),
+                  std::string::npos);
+}
+
+TEST(BrakingPrimitives, BringEveryOrderToRestInOrderMinusOnePieces)
+{
+    fl::test::Random rng(fl::test::kSeed + 3);
+    for (unsigned int order = 1; order <= fl::kMaxOrder; ++order)
+        for (int i = 0; i < 500; ++i)
+        {
+            fl::FlatState s;
+            for (unsigned int m = 0; m < order; ++m)
+                s.d[m] = randomIn(rng, Vec3(-5, -5, -5), Vec3(5, 5, 5));
+            const double tau = rng.uniform(0.05, 3.0);
+            const auto pieces = fl::brakingPrimitives(s, tau, order, 3);
+            ASSERT_EQ(pieces.size(), order - 1);
+            fl::FlatState at = s;
+            for (const auto &p : pieces)
+            {
+                EXPECT_TRUE(p.start().equalTo(at, order));
+                EXPECT_EQ(p.duration(), tau);
+                at = p.end();
+            }
+            double scale = 1.0;
+            for (unsigned int m = 1; m < order; ++m)
+                scale = std::max(scale, s.d[m].norm() * std::pow(tau, -static_cast<double>(m)));
+            for (unsigned int m = 1; m < order; ++m)
+                EXPECT_LT(at.d[m].norm(), 1e-9 * scale * std::pow(std::max(1.0, tau), 4.0))
+                    << "order " << order << " derivative " << m;
+        }
+    const auto planar = fl::brakingPrimitives(fl::FlatState{}, 1.0, 3, 2);
+    EXPECT_EQ(planar.size(), 2u);
+    EXPECT_THROW(fl::brakingPrimitives(fl::FlatState{}, 0.0, 3, 3), std::invalid_argument);
+    EXPECT_THROW(fl::brakingPrimitives(fl::FlatState{}, kNaN, 3, 3), std::invalid_argument);
+}
+
+TEST(FlightLoop, ForestAtAccelerationWithAShortSensorIsFlownSafelyToTheGoal)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const fl::Scene scene = forest();
+    const auto settings = budgeted(3.0, 20000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    EXPECT_LE((r.executed.evaluate(r.goalTime).p() - scene.goal).norm(), scene.goalTolerance + 1e-9);
+    EXPECT_GT(r.replans.size(), 5u) << "a short sensor should make the loop replan";
+    EXPECT_LT(r.revealedShapes.size(), 24u) << "some trees stay unseen";
+    expectSafeFlight(scene, settings, r);
+    // the plans are LatticePlanner's: each starts where the vehicle is when it is ready
+    for (const auto &[t, plan] : r.plans)
+        EXPECT_LT((plan.start().p() - r.executed.evaluate(t + settings.replanPeriod).p()).norm(), 1e-6);
+}
+
+TEST(FlightLoop, JerkThroughARevealedCloudWallIsFlownSafely)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    // a wall of points at x = 4 with a 1.2 m opening off the straight line, seen from 2.5 m
+    std::vector<Vec3> wall;
+    for (double y = -3.0; y <= 3.0; y += 0.1)
+        for (double z = 0.0; z <= 3.0; z += 0.1)
+            if (!(y > 0.3 && y < 1.5 && z > 0.8 && z < 2.2))
+                wall.push_back(Vec3(4.0, y, z));
+    fl::writePointCloudPly(fl::test::tempDir() + "wall.ply", wall);
+    const std::string path = writeFile("wall.yaml",
+                                       "bounds: {min: [0, -2.5, 0.5], max: [8, 2.5, 2.5]}\n"
+                                       "obstacles:\n  - point_cloud: wall.ply\n"
+                                       "body: {type: ellipsoid, radius: 0.25, half_height: 0.1}\n"
+                                       "limits: {velocity: 3, acceleration: 5, jerk: 20}\n"
+                                       "start: {position: [0.5, 0, 1.5]}\n"
+                                       "goal: {position: [7.5, 0, 1.5], tolerance: 0.4}\n"
+                                       "planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 10, u_samples: 1, "
+                                       "epsilon: 5}\n");
+    const fl::Scene scene = fl::Scene::load(path);
+    const auto settings = budgeted(2.5, 20000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    EXPECT_LT(r.revealedPoints.size(), wall.size());
+    expectSafeFlight(scene, settings, r);
+    const fl::FlightExtrema flight = fl::flightExtrema(r.executed);
+    EXPECT_TRUE(flight.attitudeContinuous);
+}
+
+TEST(FlightLoop, WithAnInfiniteRangeTheFirstPlanIsTheOneShotPlan)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const fl::Scene scene = forest();
+    const auto settings = budgeted(kInf, 200000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    ASSERT_FALSE(r.plans.empty());
+    auto planning = fl::makeScenePlanning(scene, "", {{"anytime", "false"}, {"max_expansions", "200000"}});
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ompl::base::plannerNonTerminatingCondition()),
+              ompl::base::PlannerStatus::EXACT_SOLUTION);
+    const auto &oneShot = *dynamic_cast<fl::LatticePlanner &>(*planning.planner).getTrajectory();
+    const fl::Trajectory &first = r.plans.front().second;
+    ASSERT_EQ(first.size(), oneShot.size());
+    for (std::size_t i = 0; i < first.size(); ++i)
+    {
+        EXPECT_EQ(first.primitives()[i].input(), oneShot.primitives()[i].input()) << "primitive " << i;
+        EXPECT_EQ(first.primitives()[i].duration(), oneShot.primitives()[i].duration()) << "primitive " << i;
+    }
+    expectSafeFlight(scene, settings, r);
+}
+
+TEST(FlightLoop, AGoalRevealedInsideAnObstacleEndsAsUnreachable)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const std::string path = writeFile("buried.yaml",
+                                       "bounds: {min: [0, -2, 0.5], max: [10, 2, 2.5]}\n"
+                                       "obstacles:\n  - box: {center: [9, 0, 1.5], size: [1, 1, 1]}\n"
+                                       "body: {type: ellipsoid, radius: 0.2, half_height: 0.1}\n"
+                                       "limits: {velocity: 2, acceleration: 3}\n"
+                                       "start: {position: [0.5, 0, 1.5]}\n"
+                                       "goal: {position: [9, 0, 1.5], tolerance: 0.2}\n"
+                                       "planner: {name: LatticePlanner, order: 2, tau: 0.3, u_max: 3, "
+                                       "u_samples: 1, epsilon: 3}\n");
+    const fl::Scene scene = fl::Scene::load(path);
+    const auto settings = budgeted(3.0, 20000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    EXPECT_EQ(r.status, fl::FlightStatus::GoalUnreachable) << r.reason;
+    EXPECT_NE(r.reason.find("goal is in collision"), std::string::npos) << r.reason;
+    EXPECT_GT(r.replans.size(), 1u) << "the goal is seen only on the way";
+    const fl::DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
+    EXPECT_TRUE(oracle.collisionFree(r.executed));
+    // the vehicle ends at rest
+    for (unsigned int m = 1; m < scene.order; ++m)
+        EXPECT_LT(r.executed.end().d[m].norm(), 1e-6);
+}
+
+TEST(FlightLoop, BadSettingsNameTheCulprit)
+{
+    const fl::Scene scene = forest();
+    auto message = [&](const fl::FlightLoopSettings &s)
+    { return fl::test::messageOf<std::invalid_argument>([&] { fl::flyScene(scene, s); }); };
+    auto with = [](auto change)
+    {
+        fl::FlightLoopSettings s;
+        change(s);
+        return s;
+    };
+    for (const double bad : {0.0, -2.0, kNaN})
+        EXPECT_NE(message(with([&](auto &s) { s.sensorRange = bad; })).find("sensor range"), std::string::npos);
+    for (const double bad : {0.0, -1.0, kNaN, kInf})
+        EXPECT_NE(message(with([&](auto &s) { s.replanPeriod = bad; })).find("replan period"), std::string::npos);
+    for (const double bad : {0.0, 0.3, kNaN})
+        EXPECT_NE(message(with([&](auto &s) { s.sensorPeriod = bad; })).find("sensor period"), std::string::npos);
+    for (const double bad : {-1.0, kNaN})
+        EXPECT_NE(message(with([&](auto &s) { s.planTimeLimit = bad; })).find("plan time limit"), std::string::npos);
+    for (const double bad : {0.0, kNaN, kInf})
+        EXPECT_NE(message(with([&](auto &s) { s.maxFlightTime = bad; })).find("max flight time"), std::string::npos);
+    EXPECT_NE(message(with([](auto &s) { s.maxStalls = 0; })).find("max stalls"), std::string::npos);
+    fl::Scene moving = scene;
+    moving.start.v() = Vec3(1, 0, 0);
+    EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::flyScene(moving, {}); }).find("at rest"),
+              std::string::npos);
+    // a planner parameter it does not know fails before the flight, naming it
+    EXPECT_THROW(fl::flyScene(scene, {}, {{"no_such_parameter", "1"}}), fl::SceneError);
+}

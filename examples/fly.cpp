@@ -3,7 +3,8 @@
 //
 //   flatlattice-fly [SCENE] [--out DIR] [--sensor-range M] [--replan-period S] [--sensor-period S]
 //                   [--plan-time-limit S] [--plan-expansions N] [--max-flight-time S]
-//                   [--speed-limit V] [--set key=value]... [--sample-dt S] [--no-plot]
+//                   [--speed-limit V] [--no-reuse] [--compare-scratch] [--set key=value]...
+//                   [--sample-dt S] [--no-plot]
 //
 // doc/flight.md describes the loop. Exit status: 0 the goal reached; 1 not reached (summary.json
 // says why); 2 bad input (one message on stderr, nothing written).
@@ -91,13 +92,20 @@ namespace
     {
         std::ostringstream csv;
         csv.precision(17);
-        csv << "t,planning_time_s,expansions,status,committed,to_goal,revealed\n";
+        csv << "t,start,planning_time_s,expansions,status,reused,cost,committed,to_goal,revealed,scratch_time_s,"
+               "scratch_cost\n";
+        // NaN (no plan, no comparison) is an empty field
+        auto number = [&](double v) -> std::ostream & { return std::isnan(v) ? csv : csv << v; };
         for (const auto &p : r.replans)
         {
             std::string status = p.status;
             std::replace(status.begin(), status.end(), '"', '\'');
-            csv << p.t << ',' << p.planningTime << ',' << p.expansions << ",\"" << status << "\","
-                << (p.committed ? 1 : 0) << ',' << (p.committedToGoal ? 1 : 0) << ',' << p.revealed << '\n';
+            csv << p.t << ',' << p.start << ',' << p.planningTime << ',' << p.expansions << ",\"" << status << "\","
+                << (p.reused ? 1 : 0) << ',';
+            number(p.cost) << ',' << (p.committed ? 1 : 0) << ',' << (p.committedToGoal ? 1 : 0) << ',' << p.revealed
+                           << ',';
+            number(p.scratchTime) << ',';
+            number(p.scratchCost) << '\n';
         }
         return csv.str();
     }
@@ -116,7 +124,7 @@ int main(int argc, char **argv)
     std::string scenePath, outDir = "out";
     double sampleDt = 0.01, speedLimit = 0.0;
     std::vector<std::string> sets;
-    bool noPlot = false;
+    bool noPlot = false, noReuse = false;
     flatlattice::FlightLoopSettings fs;
     try
     {
@@ -132,6 +140,9 @@ int main(int argc, char **argv)
             "plan-expansions", po::value(&fs.planExpansions), "the planner's max_expansions per plan")(
             "max-flight-time", po::value(&fs.maxFlightTime), "seconds of flight before giving up (default 120)")(
             "speed-limit", po::value(&speedLimit), "m/s: the scene's velocity limit replaced")(
+            "no-reuse", po::bool_switch(&noReuse), "search afresh at every plan (no plan reuse)")(
+            "compare-scratch", po::bool_switch(&fs.compareWithScratch),
+            "also search from scratch at every reused plan, recorded in replans.csv")(
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
             "no-plot", po::bool_switch(&noPlot), "do not draw top.png")("scene", po::value(&scenePath),
@@ -144,6 +155,9 @@ int main(int argc, char **argv)
             std::cout << options << "\n";
             return 0;
         }
+        fs.reusePlans = !noReuse;
+        if (noReuse && fs.compareWithScratch)
+            throw UsageError("--compare-scratch compares reused plans: it needs plan reuse (drop --no-reuse)");
         requirePositive(vm, "sensor-range", fs.sensorRange, true);
         requirePositive(vm, "replan-period", fs.replanPeriod);
         requirePositive(vm, "sensor-period", fs.sensorPeriod);
@@ -208,10 +222,12 @@ int main(int argc, char **argv)
         const flatlattice::DenseClearance dense = flatlattice::denseClearance(scene, t, kDenseDt);
         std::vector<double> times;
         unsigned long long expansions = 0;
+        std::size_t reused = 0;
         for (const auto &p : result.replans)
         {
             times.push_back(p.planningTime);
             expansions += p.expansions;
+            reused += p.reused ? 1 : 0;
         }
         nlohmann::json summary;
         summary["scene"] = scenePath;
@@ -220,6 +236,7 @@ int main(int argc, char **argv)
         summary["reason"] = result.reason;
         summary["replans"] = result.replans.size();
         summary["commitments"] = result.commitments.size();
+        summary["reused_plans"] = reused;
         summary["median_replan_s"] = median(times);
         summary["max_replan_s"] = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
         summary["expansions"] = expansions;

@@ -28,7 +28,7 @@ assert s["status"] == "reached" and s["reached"] is True, s
 assert s["collision_free"] is True and s["first_contact_s"] is None and s["min_clearance"] > 0, s
 assert s["sensor_range"] == 3 and s["replan_period"] == 0.2 and s["sensor_period"] == 0.05, s
 assert 0 < s["goal_time"] <= s["duration"], s
-for k in ("median_replan_s", "max_replan_s", "replans", "commitments", "scans", "revealed", "max_speed",
+for k in ("median_replan_s", "max_replan_s", "replans", "commitments", "reused_plans", "scans", "revealed", "max_speed",
           "max_tilt_deg", "min_thrust", "max_thrust", "attitude_continuous", "expansions", "reason"):
     assert k in s, k
 rows = list(csv.DictReader(open(out + "/replans.csv")))
@@ -42,10 +42,29 @@ assert len(f["scans"]) == s["scans"] and len(f["shapes"]) == s["revealed"]["shap
 assert len(f["plans"]) <= s["replans"] and len(f["commitments"]) == s["commitments"]
 PY
 
+# plan reuse: off with --no-reuse; with --compare-scratch every reused plan has a fresh search's
+# time and cost beside it
+"$bin" --out "$work/noreuse" --sensor-range 3 --plan-time-limit inf --plan-expansions 20000 --no-reuse --no-plot \
+  2>"$work/noreuse.err" || fail "--no-reuse: exit $? ($(cat "$work/noreuse.err"))"
+[ "$(json "$work/noreuse/summary.json" reused_plans)" = 0 ] || fail "--no-reuse reused plans"
+"$bin" --out "$work/compare" --sensor-range 3 --plan-time-limit inf --plan-expansions 20000 --compare-scratch \
+  --no-plot 2>"$work/compare.err" || fail "--compare-scratch: exit $? ($(cat "$work/compare.err"))"
+/usr/bin/python3 - "$work/compare" <<'PY' || fail "--compare-scratch: replans.csv"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/replans.csv")))
+reused = [r for r in rows if r["reused"] == "1"]
+assert len(reused) == json.load(open(sys.argv[1] + "/summary.json"))["reused_plans"] > 0, len(reused)
+assert all(r["scratch_time_s"] and abs(float(r["cost"]) - float(r["scratch_cost"])) <= 1e-9 * float(r["cost"])
+           for r in reused), reused
+assert all(r["scratch_time_s"] == "" for r in rows if r["reused"] == "0")
+assert all(float(r["start"]) >= float(r["t"]) + 0.2 - 1e-9 for r in rows)
+PY
+
 # an infinite range: every tree is known from the first plan on
 "$bin" "$src/examples/scenes/forest.yaml" --out "$work/inf" --sensor-range inf --plan-time-limit inf --no-plot \
   2>"$work/inf.err" || fail "infinite range: exit $? ($(cat "$work/inf.err"))"
-[ "$(sed -n 2p "$work/inf/replans.csv" | awk -F, '{print $NF}')" = 24 ] || fail "infinite range: $(sed -n 2p "$work/inf/replans.csv")"
+/usr/bin/python3 -c "import csv,sys; assert next(csv.DictReader(open(sys.argv[1])))['revealed'] == '24'" \
+  "$work/inf/replans.csv" || fail "infinite range: $(sed -n 2p "$work/inf/replans.csv")"
 [ "$(json "$work/inf/summary.json" sensor_range)" = inf ] || fail "infinite range: sensor_range"
 [ -e "$work/inf/top.png" ] && fail "--no-plot drew top.png"
 
@@ -91,6 +110,7 @@ bad speed "$forest" --speed-limit 0
 bad dt "$forest" --sample-dt 0
 bad set "$forest" --set colour=red
 bad value "$forest" --set tau=-1
+bad reuse "$forest" --no-reuse --compare-scratch
 bad grid "$src/examples/scenes/corridor.yaml"
 for name in range0 period0 sensorperiod grid set; do
   grep -q -i "range\|period\|occupancy\|colour" "$work/bad-$name.err" || fail "bad $name: unnamed: $(cat "$work/bad-$name.err")"

@@ -549,243 +549,389 @@ namespace flatlattice
         }
     }  // namespace
 
+    namespace
+    {
+        /// The lattice plan the committed trajectory follows: it is flown from flight time `offset`
+        /// up to `cutEnd`, where the committed braking tail (if any) begins.
+        struct Track
+        {
+            Trajectory plan;
+            double offset;
+            double cutEnd;
+            bool reachesGoal;
+        };
+
+        /// What one plan produced.
+        struct Planned
+        {
+            std::optional<Trajectory> plan;
+            bool reachesGoal = false;
+            bool exhausted = false;
+        };
+
+        double since(std::chrono::steady_clock::time_point t0)
+        {
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        }
+
+        /// One flight of flyScene: the committed trajectory, the sensor and the records.
+        class Flight
+        {
+        public:
+            Flight(const Scene &scene, const FlightLoopSettings &settings,
+                   const std::vector<std::pair<std::string, std::string>> &overrides);
+            FlightResult run();
+
+        private:
+            void scanUntil(double t);
+            /// A SpaceInformation whose checker is the scene's body against `obstacles`.
+            ob::SpaceInformationPtr checkerOn(const std::shared_ptr<ObstacleGroup> &obstacles) const;
+            /// The flight time a plan made at t starts from, and the tracked plan's node there: the
+            /// first node of the tracked plan at or after t + T inside its committed part, else
+            /// t + T (and no node).
+            double startTime(double t, std::optional<std::size_t> &node) const;
+            /// The tracked plan from `node` on, when it reaches the goal and every primitive of it
+            /// passes the planning check against what is revealed now.
+            std::optional<Trajectory> reusable(std::size_t node, const ob::SpaceInformationPtr &planSi) const;
+            /// A fresh search from `from` against `obstacles`; its time and time limit count from
+            /// `clock`.
+            Planned search(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record,
+                           std::chrono::steady_clock::time_point clock) const;
+            /// Commits a cut of `plan` (flown from `start`) with a braking tail, if one passes the
+            /// checks against `obstacles` and the unknown space.
+            bool commit(const Trajectory &plan, bool reachesGoal, double t, double start,
+                        const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record);
+
+            const Scene &scene_;
+            const FlightLoopSettings &settings_;
+            SensorModel sensor_;
+            const std::vector<std::pair<std::string, std::string>> planOptions_;
+            const double period_, planLimit_;
+            Scene base_;
+            std::shared_ptr<FlatStateSpace> space_;
+            LatticePlannerSettings latticeSettings_;
+            Trajectory committed_;
+            std::optional<Track> track_;
+            bool toGoal_ = false;
+            std::size_t scanned_ = 0;  // scans made: at times i * sensorPeriod, i < scanned_
+            FlightResult result_;
+        };
+
+        Flight::Flight(const Scene &scene, const FlightLoopSettings &settings,
+                       const std::vector<std::pair<std::string, std::string>> &overrides)
+          : scene_(scene)
+          , settings_(settings)
+          , sensor_(scene, settings.sensorRange)
+          , planOptions_(planOverrides(settings, overrides))
+          , period_(settings.replanPeriod)
+          , planLimit_(settings.planTimeLimit > 0.0 ? settings.planTimeLimit : settings.replanPeriod)
+          , base_(scene)
+          , space_(std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits))
+          , committed_(scene.dim, scene.order, scene.start)
+        {
+            base_.cloudPoints.clear();  // the bulk the planner does not read
+            base_.meshTriangles.clear();
+            space_->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+            // the planner's settings, checked before the flight (the goal may lie in an obstacle,
+            // which the flight finds out: checked without them)
+            Scene empty = base_;
+            empty.obstacles = std::make_shared<ObstacleGroup>();
+            const ScenePlanning probe = makeScenePlanning(empty, "LatticePlanner", planOptions_);
+            probe.planner->setup();
+            latticeSettings_ = dynamic_cast<const LatticePlanner &>(*probe.planner).settings();
+        }
+
+        void Flight::scanUntil(double t)
+        {
+            while (static_cast<double>(scanned_) * settings_.sensorPeriod <= t + kTimeTolerance)
+            {
+                sensor_.scan(committed_.evaluate(static_cast<double>(scanned_) * settings_.sensorPeriod).p());
+                ++scanned_;
+            }
+        }
+
+        ob::SpaceInformationPtr Flight::checkerOn(const std::shared_ptr<ObstacleGroup> &obstacles) const
+        {
+            Scene s = base_;
+            s.obstacles = obstacles;
+            const auto si = std::make_shared<ob::SpaceInformation>(space_);
+            si->setStateValidityChecker(makeSceneValidityChecker(s, si));
+            si->setup();
+            return si;
+        }
+
+        double Flight::startTime(double t, std::optional<std::size_t> &node) const
+        {
+            const double ready = t + period_;
+            node.reset();
+            if (!track_)
+                return ready;
+            const Trajectory &plan = track_->plan;
+            for (std::size_t i = 0; i <= plan.size(); ++i)
+            {
+                const double at = track_->offset + (i < plan.size() ? plan.startTime(i) : plan.duration());
+                if (at < ready - kTimeTolerance)
+                    continue;
+                if (at > track_->cutEnd + kTimeTolerance)
+                    break;
+                node = i;
+                return at;
+            }
+            return ready;
+        }
+
+        std::optional<Trajectory> Flight::reusable(std::size_t node, const ob::SpaceInformationPtr &planSi) const
+        {
+            const Trajectory &plan = track_->plan;
+            if (!track_->reachesGoal || node >= plan.size())
+                return std::nullopt;
+            const detail::PrimitiveChecks checks(latticeSettings_, planSi, scene_.dim);
+            Trajectory rest(scene_.dim, scene_.order, plan.primitives()[node].start());
+            for (std::size_t i = node; i < plan.size(); ++i)
+            {
+                if (checks.check(plan.primitives()[i]) != detail::Verdict::Valid)
+                    return std::nullopt;
+                rest.append(plan.primitives()[i]);
+            }
+            return rest;
+        }
+
+        Planned Flight::search(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles,
+                               ReplanRecord &record, std::chrono::steady_clock::time_point clock) const
+        {
+            Planned out;
+            Scene s = base_;
+            s.start = from;
+            s.obstacles = obstacles;
+            std::optional<ScenePlanning> planning;
+            try
+            {
+                planning = makeScenePlanning(s, "LatticePlanner", planOptions_);
+            }
+            catch (const SceneError &e)
+            {
+                // the settings were checked before the flight: what fails is the start (e.g. beyond
+                // a limit by rounding), and this plan is skipped
+                record.status = e.what();
+                record.planningTime = since(clock);
+                return out;
+            }
+            auto &lattice = dynamic_cast<LatticePlanner &>(*planning->planner);
+            lattice.setup();
+            // the time limit counts the setup too, and the search stops early enough
+            // (kSearchShare of what is left) for the planner's stopping latency to fit
+            const double left = kSearchShare * (planLimit_ - since(clock));
+            const ob::PlannerStatus status =
+                lattice.solve(std::isinf(planLimit_) ? ob::plannerNonTerminatingCondition()
+                                                     : ob::timedPlannerTerminationCondition(std::max(left, 1e-6)));
+            record.expansions = lattice.expansions();
+            out.exhausted = detail::isExhausted(status);
+            record.status = out.exhausted ? "Search exhausted" : status.asString();
+            if ((status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
+                lattice.getTrajectory() && !lattice.getTrajectory()->empty())
+            {
+                out.plan = *lattice.getTrajectory();
+                out.reachesGoal = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene_, out.plan->end().p());
+                record.cost = out.plan->cost(timeWeight(lattice.settings()));
+            }
+            record.planningTime = since(clock);
+            return out;
+        }
+
+        bool Flight::commit(const Trajectory &plan, bool reachesGoal, double t, double start,
+                            const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record)
+        {
+            // what is revealed, and nothing outside the space the scans know
+            auto group = std::make_shared<ObstacleGroup>();
+            group->add(obstacles);
+            group->add(std::make_shared<UnknownSpace>(sensor_.scans(), settings_.sensorRange));
+            const CommitChecks checks(latticeSettings_, checkerOn(group), scene_.dim);
+            // Cuts of the plan at its nodes from T on (the whole plan first when it reaches the
+            // goal), each with a braking tail; the first that passes is committed. A longer cut can
+            // pass where a shorter fails: through a gap, a tail that brakes beyond it. The plan's
+            // primitives are checked once each.
+            std::vector<signed char> verdicts(plan.size(), -1);
+            bool prefixFailed = false;
+            auto candidate = [&](std::size_t nodes) -> std::optional<Trajectory>
+            {
+                Trajectory c(scene_.dim, scene_.order, plan.start());
+                for (std::size_t i = 0; i < nodes; ++i)
+                {
+                    if (verdicts[i] < 0)
+                        verdicts[i] = checks.valid(plan.primitives()[i]) ? 1 : 0;
+                    if (verdicts[i] == 0)
+                    {
+                        prefixFailed = true;
+                        return std::nullopt;
+                    }
+                    c.append(plan.primitives()[i]);
+                }
+                const auto tail = checks.brake(c.end(), scene_.order);
+                if (!tail)
+                    return std::nullopt;
+                for (const Primitive &p : *tail)
+                    c.append(p);
+                return c;
+            };
+            std::optional<Trajectory> chosen;
+            std::size_t nodes = 0;
+            if (reachesGoal)
+            {
+                chosen = candidate(plan.size());
+                nodes = plan.size();
+                prefixFailed = false;  // shorter cuts may still pass
+            }
+            std::size_t first = 1;
+            while (first < plan.size() && plan.startTime(first) < period_ - kTimeTolerance)
+                ++first;
+            for (std::size_t n = first; !chosen && !prefixFailed && n <= plan.size() && n < first + kMaxCuts; ++n)
+            {
+                chosen = candidate(n);
+                nodes = n;
+            }
+            if (!chosen)
+                return false;
+            const bool whole = reachesGoal && nodes == plan.size();
+            committed_ = prefixOf(committed_, start);
+            for (const Primitive &p : chosen->primitives())
+                committed_.append(p);
+            track_ = Track{plan, start, start + (nodes < plan.size() ? plan.startTime(nodes) : plan.duration()),
+                           reachesGoal};
+            record.committed = true;
+            record.committedToGoal = whole;
+            Commitment c;
+            c.planStart = t;
+            c.from = start;
+            c.scans = sensor_.scans().size();
+            c.primitives = chosen->primitives();
+            c.toGoal = whole;
+            result_.commitments.push_back(std::move(c));
+            toGoal_ = whole;
+            return true;
+        }
+
+        FlightResult Flight::run()
+        {
+            scanUntil(0.0);
+            unsigned int stalls = 0;
+            for (double t = 0.0;; t += period_, scanUntil(t))
+            {
+                std::optional<std::size_t> node;
+                const double start = startTime(t, node);
+                const FlatState from = prefixOf(committed_, start).end();
+                const bool restingThen = start >= committed_.duration() - kTimeTolerance;
+                // done: the committed trajectory runs to the goal, or comes to rest inside it
+                if (toGoal_ || (restingThen && inGoal(scene_, from.p()) && restSatisfiesGoal(scene_)))
+                {
+                    result_.status = FlightStatus::Reached;
+                    break;
+                }
+                if (t >= settings_.maxFlightTime - kTimeTolerance)
+                {
+                    result_.status = FlightStatus::TimeUp;
+                    result_.reason = "the maximum flight time passed before the goal was reached";
+                    break;
+                }
+                const auto obstacles = sensor_.obstacles();
+                ReplanRecord record;
+                record.t = t;
+                record.start = start;
+                record.revealed = sensor_.revealedCount();
+                const auto clock = std::chrono::steady_clock::now();
+                const auto planSi = checkerOn(obstacles);
+                // the goal revealed in collision: no plan can reach it
+                ob::ScopedState<FlatStateSpace> goal(space_);
+                space_->setFlatState(goal.get(), scene_.goalState);
+                if (!planSi->isValid(goal.get()))
+                {
+                    record.status = "goal in collision";
+                    result_.replans.push_back(record);
+                    result_.status = FlightStatus::GoalUnreachable;
+                    result_.reason =
+                        "the goal is in collision with the obstacles revealed by " + std::to_string(t) + " s";
+                    break;
+                }
+                // the tracked plan, if it still holds and reaches the goal; else a fresh search
+                Planned planned;
+                if (settings_.reusePlans && node)
+                    if (auto rest = reusable(*node, planSi))
+                    {
+                        planned.plan = std::move(rest);
+                        planned.reachesGoal = true;
+                        record.reused = true;
+                        record.status = "Reused";
+                        record.cost = planned.plan->cost(timeWeight(latticeSettings_));
+                        record.planningTime = since(clock);
+                    }
+                if (!record.reused)
+                    planned = search(from, obstacles, record, clock);
+                else if (settings_.compareWithScratch)
+                {
+                    // the same work a plan without reuse does: its checker, then the search
+                    ReplanRecord scratch;
+                    const auto scratchClock = std::chrono::steady_clock::now();
+                    checkerOn(obstacles);
+                    search(from, obstacles, scratch, scratchClock);
+                    record.scratchTime = scratch.planningTime;
+                    record.scratchCost = scratch.cost;
+                }
+                if (planned.plan)
+                {
+                    result_.plans.emplace_back(start, *planned.plan);
+                    commit(*planned.plan, planned.reachesGoal, t, start, obstacles, record);
+                }
+                result_.replans.push_back(record);
+                if (record.committed)
+                    stalls = 0;
+                else if (restingThen)
+                {
+                    if (planned.exhausted)
+                    {
+                        result_.status = FlightStatus::GoalUnreachable;
+                        result_.reason = "no path to the goal exists on the lattice past the obstacles revealed by " +
+                                         std::to_string(t) + " s (the search was exhausted at rest)";
+                        break;
+                    }
+                    if (++stalls >= settings_.maxStalls)
+                    {
+                        result_.status = FlightStatus::Stuck;
+                        result_.reason = std::to_string(stalls) + " plans in a row at rest committed nothing";
+                        break;
+                    }
+                }
+            }
+            // the vehicle flies what is committed: to the goal, or to rest along the last braking tail
+            result_.executed = committed_;
+            if (result_.status == FlightStatus::Reached)
+            {
+                result_.goalTime = goalArrival(scene_, committed_);
+                result_.reason = "arrived in the goal region at " + std::to_string(result_.goalTime) + " s";
+            }
+            result_.scans = sensor_.scans();
+            if (std::isinf(settings_.sensorRange))
+            {
+                result_.revealedPoints = scene_.cloudPoints;
+                result_.revealedTriangles = scene_.meshTriangles;
+                for (std::size_t i = 0; i < scene_.obstacleEntries.size(); ++i)
+                    if (isShape(scene_.obstacleEntries[i].kind))
+                        result_.revealedShapes.push_back(i);
+            }
+            else
+            {
+                result_.revealedPoints = sensor_.revealedPoints();
+                result_.revealedTriangles = sensor_.revealedTriangles();
+                result_.revealedShapes = sensor_.revealedShapes();
+            }
+            return std::move(result_);
+        }
+    }  // namespace
+
     FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings,
                           const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
-        const unsigned int order = scene.order, dim = scene.dim;
-        if (!atRest(scene.start, order))
+        if (!atRest(scene.start, scene.order))
             throw std::invalid_argument("flight loop: the start must be at rest (velocity, acceleration and jerk 0)");
-        SensorModel sensor(scene, settings.sensorRange);
-        const auto planOptions = planOverrides(settings, overrides);
-        const double period = settings.replanPeriod;
-        const double planLimit = settings.planTimeLimit > 0.0 ? settings.planTimeLimit : period;
-
-        // what every plan shares: the scene without the bulk the planner does not read
-        Scene base = scene;
-        base.cloudPoints.clear();
-        base.meshTriangles.clear();
-
-        FlightResult result;
-        Trajectory committed(dim, order, scene.start);
-        bool toGoal = false;
-        std::size_t scanned = 0;  // scans made: at times i * sensorPeriod, i < scanned
-        auto scanUntil = [&](double t)
-        {
-            while (static_cast<double>(scanned) * settings.sensorPeriod <= t + kTimeTolerance)
-            {
-                sensor.scan(committed.evaluate(static_cast<double>(scanned) * settings.sensorPeriod).p());
-                ++scanned;
-            }
-        };
-        scanUntil(0.0);
-        unsigned int stalls = 0;
-        double t = 0.0;
-        for (;;)
-        {
-            const double ready = t + period;
-            const Trajectory prefix = prefixOf(committed, ready);
-            const FlatState from = prefix.end();
-            const bool restingThen = ready >= committed.duration() - kTimeTolerance;
-            // done: the committed trajectory runs to the goal, or comes to rest inside it
-            if (toGoal || (restingThen && inGoal(scene, from.p()) && restSatisfiesGoal(scene)))
-            {
-                result.status = FlightStatus::Reached;
-                break;
-            }
-            if (t >= settings.maxFlightTime - kTimeTolerance)
-            {
-                result.status = FlightStatus::TimeUp;
-                result.reason = "the maximum flight time passed before the goal was reached";
-                break;
-            }
-            base.start = from;
-            base.obstacles = sensor.obstacles();
-            ReplanRecord record;
-            record.t = t;
-            record.revealed = sensor.revealedCount();
-
-            // the goal revealed in collision: no plan can reach it
-            const auto space = std::make_shared<FlatStateSpace>(dim, order, scene.limits);
-            space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
-            const auto goalSi = std::make_shared<ob::SpaceInformation>(space);
-            const auto goalChecker = makeSceneValidityChecker(base, goalSi);
-            ob::ScopedState<FlatStateSpace> goalState(space);
-            space->setFlatState(goalState.get(), scene.goalState);
-            if (!goalChecker->isValid(goalState.get()))
-            {
-                record.status = "goal in collision";
-                result.replans.push_back(record);
-                result.status = FlightStatus::GoalUnreachable;
-                result.reason = "the goal is in collision with the obstacles revealed by " + std::to_string(t) + " s";
-                break;
-            }
-
-            bool exhausted = false;
-            std::optional<Trajectory> plan;
-            const auto clock = std::chrono::steady_clock::now();
-            std::optional<ScenePlanning> planning;
-            try
-            {
-                planning = makeScenePlanning(base, "LatticePlanner", planOptions);
-            }
-            catch (const SceneError &e)
-            {
-                // the options are checked before the flight (see below); what fails here is the
-                // start, e.g. beyond a limit by rounding: this plan is skipped
-                if (t == 0.0)
-                    throw;
-                record.status = e.what();
-            }
-            if (planning)
-            {
-                auto *lattice = dynamic_cast<LatticePlanner *>(planning->planner.get());
-                lattice->setup();
-                // the plan's time limit counts its setup too, and the search stops early enough
-                // (kSearchShare of what is left) for the planner's stopping latency to fit
-                const double left =
-                    kSearchShare *
-                    (planLimit - std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count());
-                const ob::PlannerStatus status =
-                    lattice->solve(std::isinf(planLimit) ? ob::plannerNonTerminatingCondition()
-                                                         : ob::timedPlannerTerminationCondition(std::max(left, 1e-6)));
-                record.expansions = lattice->expansions();
-                exhausted = detail::isExhausted(status);
-                record.status = exhausted ? "Search exhausted" : status.asString();
-                if ((status == ob::PlannerStatus::EXACT_SOLUTION ||
-                     status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
-                    lattice->getTrajectory() && !lattice->getTrajectory()->empty())
-                    plan = *lattice->getTrajectory();
-                record.planningTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count();
-
-                if (plan)
-                {
-                    result.plans.emplace_back(t, *plan);
-                    // verification: what is revealed, and nothing outside the space the scans know
-                    Scene known = base;
-                    auto group = std::make_shared<ObstacleGroup>();
-                    group->add(base.obstacles);
-                    group->add(std::make_shared<UnknownSpace>(sensor.scans(), settings.sensorRange));
-                    known.obstacles = group;
-                    const auto si = std::make_shared<ob::SpaceInformation>(space);
-                    si->setStateValidityChecker(makeSceneValidityChecker(known, si));
-                    si->setup();
-                    const CommitChecks checks(lattice->settings(), si, dim);
-                    const bool reaches = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene, plan->end().p());
-                    // Cuts of the plan at T, 2T, ... (the whole plan first when it reaches the
-                    // goal), each with a braking tail; the first that passes is committed. A
-                    // longer cut can pass where a shorter fails: through a gap, a tail that
-                    // brakes beyond it. The plan's whole primitives are checked once each.
-                    std::vector<signed char> verdicts(plan->size(), -1);
-                    bool prefixFailed = false;
-                    auto candidate = [&](double cut) -> std::optional<Trajectory>
-                    {
-                        Trajectory c = prefixOf(*plan, std::min(cut, plan->duration()));
-                        for (std::size_t i = 0; i < c.size(); ++i)
-                        {
-                            bool ok = false;
-                            if (plan->startTime(i + 1) <= cut + kTimeTolerance)
-                            {
-                                if (verdicts[i] < 0)
-                                    verdicts[i] = checks.valid(plan->primitives()[i]) ? 1 : 0;
-                                ok = verdicts[i] == 1;
-                            }
-                            else
-                                ok = checks.valid(c.primitives()[i]);
-                            if (!ok)
-                            {
-                                prefixFailed = true;
-                                return std::nullopt;
-                            }
-                        }
-                        const auto tail = checks.brake(c.end(), order);
-                        if (!tail)
-                            return std::nullopt;
-                        for (const Primitive &p : *tail)
-                            c.append(p);
-                        return c;
-                    };
-                    std::optional<Trajectory> chosen;
-                    bool whole = false;
-                    if (reaches)
-                    {
-                        chosen = candidate(plan->duration());
-                        whole = chosen.has_value();
-                        prefixFailed = false;  // shorter cuts may still pass
-                    }
-                    for (unsigned int k = 1; !chosen && !prefixFailed && k <= kMaxCuts; ++k)
-                    {
-                        const double cut = std::min(k * period, plan->duration());
-                        chosen = candidate(cut);
-                        whole = chosen && reaches && cut >= plan->duration() - kTimeTolerance;
-                        if (cut >= plan->duration() - kTimeTolerance)
-                            break;
-                    }
-                    if (chosen)
-                    {
-                        committed = prefix;
-                        for (const Primitive &p : chosen->primitives())
-                            committed.append(p);
-                        record.committed = true;
-                        record.committedToGoal = whole;
-                        Commitment c;
-                        c.planStart = t;
-                        c.from = ready;
-                        c.scans = sensor.scans().size();
-                        c.primitives = chosen->primitives();
-                        c.toGoal = whole;
-                        result.commitments.push_back(std::move(c));
-                        toGoal = whole;
-                    }
-                }
-            }
-            else
-                record.planningTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count();
-            result.replans.push_back(record);
-
-            if (record.committed)
-                stalls = 0;
-            else if (restingThen)
-            {
-                if (exhausted)
-                {
-                    result.status = FlightStatus::GoalUnreachable;
-                    result.reason = "no path to the goal exists on the lattice past the obstacles revealed by " +
-                                    std::to_string(t) + " s (the search was exhausted at rest)";
-                    break;
-                }
-                if (++stalls >= settings.maxStalls)
-                {
-                    result.status = FlightStatus::Stuck;
-                    result.reason = std::to_string(stalls) + " plans in a row at rest committed nothing";
-                    break;
-                }
-            }
-            t = ready;
-            scanUntil(t);
-        }
-        // the vehicle flies what is committed: to the goal, or to rest along the last braking tail
-        result.executed = committed;
-        if (result.status == FlightStatus::Reached)
-        {
-            result.goalTime = goalArrival(scene, committed);
-            result.reason = "arrived in the goal region at " + std::to_string(result.goalTime) + " s";
-        }
-        result.scans = sensor.scans();
-        if (std::isinf(settings.sensorRange))
-        {
-            result.revealedPoints = scene.cloudPoints;
-            result.revealedTriangles = scene.meshTriangles;
-            for (std::size_t i = 0; i < scene.obstacleEntries.size(); ++i)
-                if (isShape(scene.obstacleEntries[i].kind))
-                    result.revealedShapes.push_back(i);
-        }
-        else
-        {
-            result.revealedPoints = sensor.revealedPoints();
-            result.revealedTriangles = sensor.revealedTriangles();
-            result.revealedShapes = sensor.revealedShapes();
-        }
-        return result;
+        return Flight(scene, settings, overrides).run();
     }
 }  // namespace flatlattice

@@ -186,7 +186,8 @@ namespace
         for (std::size_t k = 0; k < r.commitments.size(); ++k)
         {
             const fl::Commitment &c = r.commitments[k];
-            EXPECT_NEAR(c.from, c.planStart + s.replanPeriod, 1e-9);
+            // from where the vehicle is when the plan is ready, or the next node of the plan flown
+            EXPECT_GE(c.from, c.planStart + s.replanPeriod - 1e-9);
             ASSERT_LE(c.scans, r.scans.size());
             EXPECT_EQ(c.scans, static_cast<std::size_t>(std::floor(c.planStart / s.sensorPeriod + 1e-9)) + 1);
             ASSERT_FALSE(c.primitives.empty()) << "commitment " << k;
@@ -407,8 +408,12 @@ TEST(FlightLoop, ForestAtAccelerationWithAShortSensorIsFlownSafelyToTheGoal)
     EXPECT_LT(r.revealedShapes.size(), 24u) << "some trees stay unseen";
     expectSafeFlight(scene, settings, r);
     // the plans are LatticePlanner's: each starts where the vehicle is when it is ready
-    for (const auto &[t, plan] : r.plans)
-        EXPECT_LT((plan.start().p() - r.executed.evaluate(t + settings.replanPeriod).p()).norm(), 1e-6);
+    for (const auto &[start, plan] : r.plans)
+        EXPECT_LT((plan.start().p() - r.executed.evaluate(start).p()).norm(), 1e-6);
+    std::size_t reused = 0;
+    for (const auto &p : r.replans)
+        reused += p.reused ? 1 : 0;
+    EXPECT_GT(reused, 0u) << "the plan flown should often still hold";
 }
 
 TEST(FlightLoop, JerkThroughARevealedCloudWallIsFlownSafely)
@@ -461,6 +466,43 @@ TEST(FlightLoop, WithAnInfiniteRangeTheFirstPlanIsTheOneShotPlan)
         EXPECT_EQ(first.primitives()[i].duration(), oneShot.primitives()[i].duration()) << "primitive " << i;
     }
     expectSafeFlight(scene, settings, r);
+}
+
+TEST(FlightLoop, AReusedPlanCostsWhatAFreshSearchFindsAtEpsilonOne)
+{
+    // obstacles are only added, so the rest of a lattice-optimal plan is optimal from its node:
+    // at every reused plan a search from scratch on the same map finds the same cost
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const fl::Scene scene = forest();  // epsilon 1, anytime off
+    auto settings = budgeted(3.0, 200000);
+    settings.compareWithScratch = true;
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    std::size_t reused = 0, searched = 0;
+    for (const auto &p : r.replans)
+    {
+        if (!p.reused)
+        {
+            searched += p.status == "Exact solution" ? 1 : 0;
+            EXPECT_TRUE(std::isnan(p.scratchCost));
+            continue;
+        }
+        ++reused;
+        EXPECT_EQ(p.expansions, 0u);
+        ASSERT_FALSE(std::isnan(p.scratchCost)) << "at " << p.t << " s";
+        EXPECT_NEAR(p.cost, p.scratchCost, 1e-9 * p.scratchCost) << "at " << p.t << " s";
+    }
+    EXPECT_GT(reused, 3u);
+    EXPECT_GT(searched, 0u);
+    expectSafeFlight(scene, settings, r);
+    // and without reuse every plan is a search
+    settings.reusePlans = false;
+    settings.compareWithScratch = false;
+    const fl::FlightResult fresh = fl::flyScene(scene, settings);
+    ASSERT_EQ(fresh.status, fl::FlightStatus::Reached) << fresh.reason;
+    for (const auto &p : fresh.replans)
+        EXPECT_FALSE(p.reused);
+    expectSafeFlight(scene, settings, fresh);
 }
 
 TEST(FlightLoop, AGoalRevealedInsideAnObstacleEndsAsUnreachable)

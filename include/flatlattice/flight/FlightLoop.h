@@ -40,6 +40,14 @@ namespace flatlattice
         /// Plans in a row that commit nothing while the vehicle is at rest before the loop gives
         /// up, >= 1 (default 25).
         unsigned int maxStalls = 25;
+        /// Plan reuse: when a plan starts at a node of the plan being flown, which reaches the
+        /// goal, and the rest of that plan passes the planning check against what is revealed
+        /// now, it is the new plan and no search runs (default true). Obstacles are only ever
+        /// added, so at epsilon 1 the rest of a lattice-optimal plan stays optimal from its node.
+        bool reusePlans = true;
+        /// With reusePlans: also search from scratch at every reused plan and record its time and
+        /// cost (ReplanRecord::scratchTime, scratchCost), to measure the reuse (default false).
+        bool compareWithScratch = false;
     };
 
     /// How a flight ended.
@@ -58,13 +66,23 @@ namespace flatlattice
     /// One plan of the loop.
     struct ReplanRecord
     {
-        double t = 0.0;             ///< flight time at which planning starts, seconds
+        double t = 0.0;  ///< flight time at which planning starts, seconds
+        /// Flight time the plan starts from: t + T, or the first node at or after it of the plan
+        /// being flown (so that the plan can be reused)
+        double start = 0.0;
         double planningTime = 0.0;  ///< wall-clock seconds of the plan
         std::uint64_t expansions = 0;
         std::string status;            ///< the planner's status ("Exact solution", "Search exhausted", ...)
         bool committed = false;        ///< part of the plan became the committed trajectory
         bool committedToGoal = false;  ///< all of it did (it arrives in the goal region)
         std::size_t revealed = 0;      ///< obstacle elements (points, triangles, shapes) known when planning
+        bool reused = false;           ///< the plan being flown was kept (FlightLoopSettings::reusePlans)
+        /// The plan's cost (|u|^2 + rho) tau; NaN when there is none
+        double cost = std::numeric_limits<double>::quiet_NaN();
+        /// A reused plan with FlightLoopSettings::compareWithScratch: the fresh search's
+        /// wall-clock time and cost (NaN when it found no plan or did not run)
+        double scratchTime = std::numeric_limits<double>::quiet_NaN();
+        double scratchCost = std::numeric_limits<double>::quiet_NaN();
     };
 
     /// What was committed at one plan: from `from` on, the trajectory follows `primitives`,
@@ -73,7 +91,7 @@ namespace flatlattice
     struct Commitment
     {
         double planStart = 0.0;  ///< flight time at which the plan started (what was known then)
-        double from = 0.0;       ///< flight time at which the committed part starts (one period later)
+        double from = 0.0;       ///< flight time at which the committed part starts (ReplanRecord::start)
         std::size_t scans = 0;   ///< scans known at planStart
         std::vector<Primitive> primitives;
         bool toGoal = false;
@@ -167,7 +185,8 @@ namespace flatlattice
         double goalTime = std::numeric_limits<double>::quiet_NaN();
         std::vector<ReplanRecord> replans;
         std::vector<Commitment> commitments;
-        /// Each plan's trajectory (from the state it planned from), in order; a failed plan adds none.
+        /// Each plan with the flight time it starts from (ReplanRecord::start), in order; a failed
+        /// plan adds none.
         std::vector<std::pair<double, Trajectory>> plans;
         std::vector<Vec3> scans;  ///< scan positions
         std::vector<Vec3> revealedPoints, revealedTriangles;

@@ -586,17 +586,21 @@ namespace flatlattice
             void scanUntil(double t);
             /// A SpaceInformation whose checker is the scene's body against `obstacles`.
             ob::SpaceInformationPtr checkerOn(const std::shared_ptr<ObstacleGroup> &obstacles) const;
-            /// The flight time a plan made at t starts from, and the tracked plan's node there: the
-            /// first node of the tracked plan at or after t + T inside its committed part, else
-            /// t + T (and no node).
-            double startTime(double t, std::optional<std::size_t> &node) const;
-            /// The tracked plan from `node` on, when it reaches the goal and every primitive of it
-            /// passes the planning check against what is revealed now.
-            std::optional<Trajectory> reusable(std::size_t node, const ob::SpaceInformationPtr &planSi) const;
-            /// A fresh search from `from` against `obstacles`; its time and time limit count from
-            /// `clock`.
+            /// The flight time a plan made at t starts from: the first node of the tracked plan at
+            /// or after t + T inside its committed part (where the planner can reuse its rest),
+            /// else t + T.
+            double startTime(double t) const;
+            /// The flight's planner from `from` against `obstacles` (reusing the rest of its last
+            /// solution when that holds, with reusePlans); its time and time limit count from `clock`.
+            Planned plan(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record,
+                         std::chrono::steady_clock::time_point clock);
+            /// A fresh planner's search from `from` against `obstacles`, timed from `clock`.
             Planned search(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record,
                            std::chrono::steady_clock::time_point clock) const;
+            /// Solves with `lattice` from what its start states say, within the time limit counted
+            /// from `clock`, and fills the record.
+            Planned solve(LatticePlanner &lattice, ReplanRecord &record,
+                          std::chrono::steady_clock::time_point clock) const;
             /// Commits a cut of `plan` (flown from `start`) with a braking tail, if one passes the
             /// checks against `obstacles` and the unknown space.
             bool commit(const Trajectory &plan, bool reachesGoal, double t, double start,
@@ -610,6 +614,7 @@ namespace flatlattice
             Scene base_;
             std::shared_ptr<FlatStateSpace> space_;
             LatticePlannerSettings latticeSettings_;
+            ScenePlanning planning_;  // the flight's planner, its validity checker replaced at every plan
             Trajectory committed_;
             std::optional<Track> track_;
             bool toGoal_ = false;
@@ -636,9 +641,11 @@ namespace flatlattice
             // which the flight finds out: checked without them)
             Scene empty = base_;
             empty.obstacles = std::make_shared<ObstacleGroup>();
-            const ScenePlanning probe = makeScenePlanning(empty, "LatticePlanner", planOptions_);
-            probe.planner->setup();
-            latticeSettings_ = dynamic_cast<const LatticePlanner &>(*probe.planner).settings();
+            planning_ = makeScenePlanning(empty, "LatticePlanner", planOptions_);
+            auto &lattice = dynamic_cast<LatticePlanner &>(*planning_.planner);
+            lattice.setReuseSolution(settings.reusePlans);
+            lattice.setup();
+            latticeSettings_ = lattice.settings();
         }
 
         void Flight::scanUntil(double t)
@@ -660,10 +667,9 @@ namespace flatlattice
             return si;
         }
 
-        double Flight::startTime(double t, std::optional<std::size_t> &node) const
+        double Flight::startTime(double t) const
         {
             const double ready = t + period_;
-            node.reset();
             if (!track_)
                 return ready;
             const Trajectory &plan = track_->plan;
@@ -674,32 +680,55 @@ namespace flatlattice
                     continue;
                 if (at > track_->cutEnd + kTimeTolerance)
                     break;
-                node = i;
                 return at;
             }
             return ready;
         }
 
-        std::optional<Trajectory> Flight::reusable(std::size_t node, const ob::SpaceInformationPtr &planSi) const
+        Planned Flight::solve(LatticePlanner &lattice, ReplanRecord &record,
+                              std::chrono::steady_clock::time_point clock) const
         {
-            const Trajectory &plan = track_->plan;
-            if (!track_->reachesGoal || node >= plan.size())
-                return std::nullopt;
-            const detail::PrimitiveChecks checks(latticeSettings_, planSi, scene_.dim);
-            Trajectory rest(scene_.dim, scene_.order, plan.primitives()[node].start());
-            for (std::size_t i = node; i < plan.size(); ++i)
+            Planned out;
+            lattice.setup();
+            // the time limit counts the setup too, and the search stops early enough
+            // (kSearchShare of what is left) for the planner's stopping latency to fit
+            const double left = kSearchShare * (planLimit_ - since(clock));
+            const ob::PlannerStatus status =
+                lattice.solve(std::isinf(planLimit_) ? ob::plannerNonTerminatingCondition()
+                                                     : ob::timedPlannerTerminationCondition(std::max(left, 1e-6)));
+            record.expansions = lattice.expansions();
+            record.reused = lattice.lastSolutionReused();
+            out.exhausted = detail::isExhausted(status);
+            record.status = record.reused ? "Reused" : out.exhausted ? "Search exhausted" : status.asString();
+            if ((status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
+                lattice.getTrajectory() && !lattice.getTrajectory()->empty())
             {
-                if (checks.check(plan.primitives()[i]) != detail::Verdict::Valid)
-                    return std::nullopt;
-                rest.append(plan.primitives()[i]);
+                out.plan = *lattice.getTrajectory();
+                out.reachesGoal = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene_, out.plan->end().p());
+                record.cost = out.plan->cost(timeWeight(lattice.settings()));
             }
-            return rest;
+            record.planningTime = since(clock);
+            return out;
+        }
+
+        Planned Flight::plan(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles,
+                             ReplanRecord &record, std::chrono::steady_clock::time_point clock)
+        {
+            Scene s = base_;
+            s.obstacles = obstacles;
+            const ob::SpaceInformationPtr &si = planning_.si;
+            si->setStateValidityChecker(makeSceneValidityChecker(s, si));
+            si->setup();
+            ob::ScopedState<FlatStateSpace> start(planning_.space);
+            planning_.space->setFlatState(start.get(), from);
+            planning_.pdef->clearStartStates();
+            planning_.pdef->addStartState(start);
+            return solve(dynamic_cast<LatticePlanner &>(*planning_.planner), record, clock);
         }
 
         Planned Flight::search(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles,
                                ReplanRecord &record, std::chrono::steady_clock::time_point clock) const
         {
-            Planned out;
             Scene s = base_;
             s.start = from;
             s.obstacles = obstacles;
@@ -710,32 +739,11 @@ namespace flatlattice
             }
             catch (const SceneError &e)
             {
-                // the settings were checked before the flight: what fails is the start (e.g. beyond
-                // a limit by rounding), and this plan is skipped
-                record.status = e.what();
+                record.status = e.what();  // the start refused (the settings were checked before)
                 record.planningTime = since(clock);
-                return out;
+                return {};
             }
-            auto &lattice = dynamic_cast<LatticePlanner &>(*planning->planner);
-            lattice.setup();
-            // the time limit counts the setup too, and the search stops early enough
-            // (kSearchShare of what is left) for the planner's stopping latency to fit
-            const double left = kSearchShare * (planLimit_ - since(clock));
-            const ob::PlannerStatus status =
-                lattice.solve(std::isinf(planLimit_) ? ob::plannerNonTerminatingCondition()
-                                                     : ob::timedPlannerTerminationCondition(std::max(left, 1e-6)));
-            record.expansions = lattice.expansions();
-            out.exhausted = detail::isExhausted(status);
-            record.status = out.exhausted ? "Search exhausted" : status.asString();
-            if ((status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
-                lattice.getTrajectory() && !lattice.getTrajectory()->empty())
-            {
-                out.plan = *lattice.getTrajectory();
-                out.reachesGoal = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene_, out.plan->end().p());
-                record.cost = out.plan->cost(timeWeight(lattice.settings()));
-            }
-            record.planningTime = since(clock);
-            return out;
+            return solve(dynamic_cast<LatticePlanner &>(*planning->planner), record, clock);
         }
 
         bool Flight::commit(const Trajectory &plan, bool reachesGoal, double t, double start,
@@ -816,8 +824,7 @@ namespace flatlattice
             unsigned int stalls = 0;
             for (double t = 0.0;; t += period_, scanUntil(t))
             {
-                std::optional<std::size_t> node;
-                const double start = startTime(t, node);
+                const double start = startTime(t);
                 const FlatState from = prefixOf(committed_, start).end();
                 const bool restingThen = start >= committed_.duration() - kTimeTolerance;
                 // done: the committed trajectory runs to the goal, or comes to rest inside it
@@ -851,27 +858,14 @@ namespace flatlattice
                         "the goal is in collision with the obstacles revealed by " + std::to_string(t) + " s";
                     break;
                 }
-                // the tracked plan, if it still holds and reaches the goal; else a fresh search
-                Planned planned;
-                if (settings_.reusePlans && node)
-                    if (auto rest = reusable(*node, planSi))
-                    {
-                        planned.plan = std::move(rest);
-                        planned.reachesGoal = true;
-                        record.reused = true;
-                        record.status = "Reused";
-                        record.cost = planned.plan->cost(timeWeight(latticeSettings_));
-                        record.planningTime = since(clock);
-                    }
-                if (!record.reused)
-                    planned = search(from, obstacles, record, clock);
-                else if (settings_.compareWithScratch)
+                // the flight's planner: the rest of its last plan when that still holds (reusePlans),
+                // else a search
+                Planned planned = plan(from, obstacles, record, clock);
+                if (record.reused && settings_.compareWithScratch)
                 {
-                    // the same work a plan without reuse does: its checker, then the search
+                    // what a plan without reuse does on the same map: a fresh planner's search
                     ReplanRecord scratch;
-                    const auto scratchClock = std::chrono::steady_clock::now();
-                    checkerOn(obstacles);
-                    search(from, obstacles, scratch, scratchClock);
+                    search(from, obstacles, scratch, std::chrono::steady_clock::now());
                     record.scratchTime = scratch.planningTime;
                     record.scratchCost = scratch.cost;
                 }

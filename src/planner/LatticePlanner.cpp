@@ -161,6 +161,7 @@ namespace flatlattice
         lower.order = s.order - 1;
         lower.hierarchical = lower.order >= 2;  // a chain down to velocity control
         lower.anytime = false;                  // a prior guides: its first plan is all it needs
+        lower.reuseSolution = false;            // a prior is planned once per solve
         lower.maxExpansions = static_cast<unsigned int>(
             std::max(1.0, std::floor(s.hierarchicalShare * static_cast<double>(s.maxExpansions))));
         lower.rho = timeWeight(s);
@@ -301,6 +302,9 @@ namespace flatlattice
         double radius;
         bool perAxis;
         const PrimitiveValidityChecker *checker;
+        /// the SI's checker the field was built for, held so that its address names it while
+        /// the cache lives (a checker replaced and freed could see its address reused)
+        ob::StateValidityCheckerPtr held;
         std::unique_ptr<detail::HopField> field;
     };
 
@@ -326,6 +330,7 @@ namespace flatlattice
         cache->radius = radius;
         cache->perAxis = settings_.goalPerAxis;
         cache->checker = checker;
+        cache->held = si_->getStateValidityChecker();
         cache->field = std::make_unique<detail::HopField>(
             low, high, dim_, res, [checker](const Vec3 &c, double r) { return checker->blocksCentre(c, r); }, goal.p(),
             radius, settings_.goalPerAxis, kMaxHopVoxels);
@@ -573,6 +578,61 @@ namespace flatlattice
         return false;
     }
 
+    oc::PathControl LatticePlanner::controlPath(const Trajectory &trajectory, const oc::SpaceInformationPtr &csi) const
+    {
+        const ob::StateSpace *space = si_->getStateSpace().get();
+        oc::PathControl path(csi);
+        ob::State *state = csi->allocState();
+        oc::Control *control = csi->allocControl();
+        double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+        writeFlatState(space, trajectory.start(), state);
+        path.append(state);
+        for (const Primitive &p : trajectory.primitives())
+        {
+            writeFlatState(space, p.end(), state);
+            for (unsigned int a = 0; a < dim_; ++a)
+                values[a] = p.input()[a];
+            path.append(state, control, p.duration());
+        }
+        csi->freeState(state);
+        csi->freeControl(control);
+        return path;
+    }
+
+    std::optional<Trajectory> LatticePlanner::reusableRest(const Trajectory &previous,
+                                                           const detail::LatticeSearch &search,
+                                                           const FlatState &start) const
+    {
+        auto same = [&](const FlatState &a)
+        {
+            for (unsigned int m = 0; m < settings_.order; ++m)
+                for (unsigned int i = 0; i < dim_; ++i)
+                {
+                    const double x = a.d[m][i], y = start.d[m][i];
+                    if (std::abs(x - y) > Trajectory::kContinuityTolerance * std::max({1.0, std::abs(x), std::abs(y)}))
+                        return false;
+                }
+            return true;
+        };
+        std::size_t from = 0;
+        while (from < previous.size() && !same(previous.primitives()[from].start()))
+            ++from;
+        if (from == previous.size())
+            return std::nullopt;
+        const detail::PrimitiveChecks &checks = search.checks();
+        Trajectory rest(dim_, settings_.order, start);
+        for (std::size_t i = from; i < previous.size(); ++i)
+        {
+            rest.append(previous.primitives()[i].input(), previous.primitives()[i].duration());
+            const Primitive &p = rest.primitives().back();
+            if (!checks.withinLimits(p) || checks.check(p) != detail::Verdict::Valid)
+                return std::nullopt;
+        }
+        if (!search.satisfiesGoal(rest.end()))
+            return std::nullopt;
+        return rest;
+    }
+
     ompl::geometric::PathGeometric LatticePlanner::denseGeometricPath(const detail::PrimitiveChecks &checks) const
     {
         // states every path_resolution seconds, or the collision samples of each primitive, so that
@@ -766,6 +826,12 @@ namespace flatlattice
                 return finish(*last_, last_->found(), true);  // the solution already found
             return report(last_->run(ptc));                   // the search goes on where it stopped
         }
+        reused_ = false;
+        // what reuse_solution may answer the new problem with: the last exact solution, for the
+        // same goal object
+        std::optional<Trajectory> previous;
+        if (settings_.reuseSolution && solved_ && trajectory_ && lastProblem_.goal == pdef_->getGoal().get())
+            previous = trajectory_;
         // a new problem: planned from the start states added since the last search, if any, else
         // from the one it planned from (any start state, for another problem definition)
         const bool samePdef = last_ && lastProblem_.pdef == pdef_.get();
@@ -792,6 +858,24 @@ namespace flatlattice
             OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
             return ob::PlannerStatus::INVALID_GOAL;
         }
+        if (previous)
+            if (std::optional<Trajectory> rest = reusableRest(*previous, *search, *start))
+            {
+                trajectory_ = std::move(rest);
+                bestCost_ = trajectory_->cost(getRho());
+                ob::PathPtr path;
+                if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
+                    path = std::make_shared<oc::PathControl>(controlPath(*trajectory_, csi));
+                else
+                    path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search->checks()));
+                replaceSolution(path, true, 0.0);
+                lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
+                solved_ = true;
+                reused_ = true;
+                OMPL_INFORM("%s: the rest of the last solution (cost %g) still holds: no search", getName().c_str(),
+                            trajectory_->cost(getRho()));
+                return ob::PlannerStatus::EXACT_SOLUTION;
+            }
         if (settings_.hierarchical && goal->hasGoalState)
             search->setPrior(priorFor(search->checks(), *start, goal->state, goal->radius, ptc),
                              priorExpansions_.load());

@@ -250,6 +250,11 @@ namespace flatlattice::detail
         return !goal_.subclass || goal_.region->isSatisfied(checks_.scratchFor(s));
     }
 
+    bool LatticeSearch::satisfiesGoal(const FlatState &s) const
+    {
+        return isGoal(s);
+    }
+
     inline double LatticeSearch::leastTime(const FlatState &s) const
     {
         // rho times this is a lower bound on the plain heuristic, and far cheaper to compute; with

@@ -202,6 +202,8 @@ namespace flatlattice::detail
         const std::vector<Node> &nodes() const { return nodes_; }
         const FlatState &startState() const { return nodes_.front().s; }
         const SearchGoal &goal() const { return goal_; }
+        /// Whether s satisfies the goal (position, and the velocity and acceleration it asks for).
+        bool satisfiesGoal(const FlatState &s) const;
         bool hasPrior() const { return prior_.has_value(); }
         /// The goal state reached (-1: none yet); with `anytime`, the cheapest one so far.
         int found() const { return found_; }

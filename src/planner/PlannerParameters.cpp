@@ -178,6 +178,7 @@ namespace flatlattice::detail
                                            if (!(v > 0.0 && v < 1.0))
                                                fail(name, "in (0, 1) (each round lowers epsilon)", v);
                                        }),
+                row<&S::reuseSolution>("reuse_solution", Text::Flag, "0,1", flag),
                 row<&S::hierarchical>("hierarchical", Text::Flag, "0,1", flag),
                 row<&S::hierarchicalPatience>(
                     "hierarchical_patience", Text::Real, "0.0:1.0:1000.0",

@@ -1574,6 +1574,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"hierarchical_share", "0.5"},
                                                     {"anytime", "0"},
                                                     {"anytime_factor", "0.25"},
+                                                    {"reuse_solution", "1"},
                                                     {"geodesic_bound", "1"},
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},
@@ -1583,7 +1584,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
     // (and max_expansions is its share, half of 12,345)
     const std::map<std::string, std::string> lowered{
         {"order", "2"},        {"hierarchical", "1"}, {"max_expansions", "6172"}, {"thrust_min", "0"},
-        {"thrust_max", "inf"}, {"tilt_max", "inf"},   {"body_rate_max", "inf"}};
+        {"thrust_max", "inf"}, {"tilt_max", "inf"},   {"body_rate_max", "inf"},   {"reuse_solution", "0"}};
     auto space3 = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 2.0, 4.0});
     LatticePlanner planner(std::make_shared<ob::SpaceInformation>(space3));
     std::map<std::string, std::string> defaults;
@@ -1929,4 +1930,96 @@ TEST(LatticePlanner, AnytimeStopsOnceAControlPathSatisfiesTheObjective)
     ASSERT_EQ(first.size(), 1u);
     EXPECT_EQ(first.front(), all.front());
     EXPECT_EQ(run(all.back() * (1 - 1e-6)), all);  // below the optimum: never satisfied
+}
+
+// reuse_solution: a new start on the last solution is answered by its rest, at the cost a fresh
+// search finds at epsilon 1; a validity checker that now refuses part of the rest makes it search
+TEST(LatticePlanner, ReuseSolutionAnswersAStartOnTheLastSolutionWithItsRest)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const auto shared = jerkPillarPlanner();  // epsilon 1, anytime off
+    LatticePlanner &planner = *shared;
+    const ob::SpaceInformationPtr si = planner.getSpaceInformation();
+    const ob::ProblemDefinitionPtr pdef = planner.getProblemDefinition();
+    const auto space = std::dynamic_pointer_cast<FlatStateSpace>(si->getStateSpace());
+    auto configure = [&](LatticePlanner &p) { p.setSettings(planner.settings()); };
+    planner.setReuseSolution(true);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(planner.lastSolutionReused());
+    const flatlattice::Trajectory first = *planner.getTrajectory();
+    ASSERT_GT(first.size(), 4u);
+
+    // a fresh planner from a state of the solution: the optimum from there
+    auto freshCost = [&](const FlatState &from)
+    {
+        auto p2 = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> s(space), g(space);
+        flatlattice::writeFlatState(space.get(), from, s.get());
+        FlatState goal;
+        goal.p() = Vec3(6, 0, 0);
+        flatlattice::writeFlatState(space.get(), goal, g.get());
+        p2->addStartState(s);
+        p2->setGoalState(g, 0.5);
+        LatticePlanner fresh(si);
+        configure(fresh);
+        fresh.setReuseSolution(false);
+        fresh.setProblemDefinition(p2);
+        EXPECT_EQ(fresh.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        return fresh.getTrajectory()->cost(fresh.getRho());
+    };
+    auto restart = [&](const FlatState &from)
+    {
+        ob::ScopedState<> s(space);
+        flatlattice::writeFlatState(space.get(), from, s.get());
+        pdef->clearStartStates();
+        pdef->addStartState(s);
+    };
+    const std::size_t k = first.size() / 2;
+    const FlatState node = first.primitives()[k].start();
+    restart(node);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(planner.lastSolutionReused());
+    EXPECT_EQ(planner.expansions(), 0u);
+    const flatlattice::Trajectory rest = *planner.getTrajectory();
+    ASSERT_EQ(rest.size(), first.size() - k);
+    for (std::size_t i = 0; i < rest.size(); ++i)
+        EXPECT_EQ(rest.primitives()[i].input(), first.primitives()[k + i].input());
+    EXPECT_TRUE(rest.start().equalTo(node, 3));
+    EXPECT_NEAR(rest.cost(planner.getRho()), freshCost(node), 1e-9 * rest.cost(planner.getRho()));
+    expectSound(rest, kPillar, planner, Vec3(6, 0, 0), 0.5);
+    ASSERT_EQ(pdef->getSolutionCount(), 1u);
+    EXPECT_TRUE(pdef->getSolutionPath()->check());
+
+    // the checker now refuses a disc on the rest of the solution: a search, around it
+    const FlatState later = rest.primitives()[1].start();
+    const Vec3 blocked = rest.evaluate(0.5 * (rest.startTime(1) + rest.duration())).p();
+    const Obstacles more{{kPillar.balls[0], {blocked, 0.3}}};
+    si->setStateValidityChecker([space, more](const ob::State *st) { return more.free(space->getPosition(st)); });
+    si->setup();
+    restart(later);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(planner.lastSolutionReused());
+    EXPECT_GT(planner.expansions(), 0u);
+    expectSound(*planner.getTrajectory(), more, planner, Vec3(6, 0, 0), 0.5);
+
+    // a start that is no state of the solution: a search
+    FlatState off = planner.getTrajectory()->primitives()[1].start();
+    off.p().y() += 0.05;
+    restart(off);
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(planner.lastSolutionReused());
+    EXPECT_GT(planner.expansions(), 0u);
+
+    // off (the default): always a search
+    LatticePlanner plain(si);
+    EXPECT_FALSE(plain.isReuseSolution());
+    configure(plain);
+    plain.setReuseSolution(false);
+    plain.setProblemDefinition(pdef);
+    ASSERT_EQ(plain.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const FlatState again = plain.getTrajectory()->primitives()[2].start();
+    restart(again);
+    ASSERT_EQ(plain.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(plain.lastSolutionReused());
+    EXPECT_GT(plain.expansions(), 0u);
 }

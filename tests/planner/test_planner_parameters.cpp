@@ -165,6 +165,7 @@ TEST(PlannerParameters, EachTypedSetterSetsItsOwnParameter)
         {"goal_position_norm", [](LatticePlanner &p) { p.setGoalPositionNorm(0); }},
         {"anytime", [](LatticePlanner &p) { p.setAnytime(false); }},
         {"anytime_factor", [](LatticePlanner &p) { p.setAnytimeFactor(0.3); }},
+        {"reuse_solution", [](LatticePlanner &p) { p.setReuseSolution(true); }},
         {"hierarchical", [](LatticePlanner &p) { p.setHierarchical(true); }},
         {"hierarchical_patience", [](LatticePlanner &p) { p.setHierarchicalPatience(4.0); }},
         {"hierarchical_share", [](LatticePlanner &p) { p.setHierarchicalShare(0.35); }},

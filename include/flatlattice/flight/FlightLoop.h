@@ -40,10 +40,11 @@ namespace flatlattice
         /// Plans in a row that commit nothing while the vehicle is at rest before the loop gives
         /// up, >= 1 (default 25).
         unsigned int maxStalls = 25;
-        /// Plan reuse: when a plan starts at a node of the plan being flown, which reaches the
-        /// goal, and the rest of that plan passes the planning check against what is revealed
-        /// now, it is the new plan and no search runs (default true). Obstacles are only ever
-        /// added, so at epsilon 1 the rest of a lattice-optimal plan stays optimal from its node.
+        /// Plan reuse: the flight's LatticePlanner has reuse_solution on (LatticePlanner::
+        /// setReuseSolution), and plans start at a node of the plan being flown where they can:
+        /// while the rest of the last plan holds against what is revealed, it is the new plan and no
+        /// search runs (default true). The map only gains obstacles, so at epsilon 1 the rest of a
+        /// lattice-optimal plan stays optimal from its node.
         bool reusePlans = true;
         /// With reusePlans: also search from scratch at every reused plan and record its time and
         /// cost (ReplanRecord::scratchTime, scratchCost), to measure the reuse (default false).
@@ -210,14 +211,17 @@ namespace flatlattice
     /// @throws std::invalid_argument for dt not finite and > 0 or a scene without a body
     DenseClearance denseClearance(const Scene &scene, const Trajectory &trajectory, double dt = 1e-3);
 
-    /// @brief Flies a scene: LatticePlanner plans with the scene's settings (anytime off, then
-    /// `overrides` by name) against what the sensor has revealed, space not yet seen taken as free;
-    /// each plan's first period, or the whole plan when it can be, is committed only with a braking
-    /// tail, both checked (limits exactly, collisions certified) against the revealed obstacles
-    /// and UnknownSpace. A plan that cannot be committed leaves the previous commitment, which
-    /// ends at rest. The vehicle starts at the scene's start, which must be at rest.
+    /// @brief Flies a scene: one LatticePlanner plans every replanning period with the scene's
+    /// settings (anytime off, reuse_solution as FlightLoopSettings::reusePlans, then `overrides` by
+    /// name) against what the sensor has revealed, space not yet seen taken as free; each plan's
+    /// first part (cut at a node at least one period in, or later), or the whole plan when it can
+    /// be, is committed only with a braking tail, both checked (limits exactly, collisions
+    /// certified) against the revealed obstacles and UnknownSpace. A plan that cannot be committed
+    /// leaves the previous commitment, which ends at rest. The vehicle starts at the scene's start,
+    /// which must be at rest.
     /// @throws std::invalid_argument for settings out of range or a start not at rest, and what
     /// SensorModel, makeScenePlanning and configureLatticePlanner throw for the scene and overrides
+    /// (ompl::Exception for planner settings LatticePlanner::setup refuses)
     FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings = {},
                           const std::vector<std::pair<std::string, std::string>> &overrides = {});
 }  // namespace flatlattice

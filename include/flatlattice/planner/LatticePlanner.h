@@ -99,7 +99,8 @@ namespace flatlattice
     /// other setter starts afresh, as clear() does. A problem whose goal (object, state or
     /// threshold) or start state has changed, or that has start states added, is planned afresh:
     /// from the first valid start state added since the last search, else from the one that
-    /// search planned from.
+    /// search planned from (with reuse_solution, a start on the last solution may be answered by
+    /// its rest instead: setReuseSolution).
     ///
     /// @par External documentation
     /// S. Liu, N. Atanasov, K. Mohta, V. Kumar, Search-based motion planning for quadrotors using
@@ -211,6 +212,22 @@ namespace flatlattice
         /// (default 0.5: 10, 5.5, 3.25, 2.13, 1.56, ...)
         void setAnytimeFactor(double factor) { setParameter("anytime_factor", factor); }
         double getAnytimeFactor() const { return settings_.anytimeFactor; }
+        /// [reuse_solution] replanning without a search: when solve() meets a new problem (a start
+        /// state added or replaced) with the same goal object, and the new start equals a state of
+        /// the last exact solution (every value within Trajectory::kContinuityTolerance, relative),
+        /// the rest of that solution from there, recomputed from the new start, is the solution if
+        /// each of its primitives passes the current checks (limits, bounds and the validity
+        /// checker as it is now) and it still ends in the goal; lastSolutionReused() then says so,
+        /// and no expansion is made. Otherwise the problem is searched as usual. Meant for a
+        /// validity checker that only ever refuses more (a map that gains obstacles): at epsilon 1
+        /// the rest then costs the lattice optimum from the new start, because the suffix of an
+        /// optimal path is optimal and no cheaper path can have appeared. A checker that frees
+        /// space may admit a cheaper plan, which the rest misses. (default false)
+        void setReuseSolution(bool on) { setParameter("reuse_solution", on ? 1.0 : 0.0); }
+        bool isReuseSolution() const { return settings_.reuseSolution; }
+        /// Whether the last solve() answered with the rest of the previous solution (see
+        /// setReuseSolution).
+        bool lastSolutionReused() const { return reused_; }
         /// [hierarchical] plan the same problem one order lower first (a chain down to order 1) and
         /// use that trajectory as the heuristic (RA-L 2018, section V): for a state at time t, the
         /// LQMT cost to the prior's state at t (position and the derivatives the prior holds
@@ -315,6 +332,10 @@ namespace flatlattice
                                                  unsigned int &index) const;
         /// True when pdef_ still poses the problem of the last search.
         bool sameProblem() const;
+        /// The rest of `previous` (an exact solution) from its first state equal to `start`,
+        /// recomputed from `start`, if every primitive passes `search`'s checks and its end the goal.
+        std::optional<Trajectory> reusableRest(const Trajectory &previous, const detail::LatticeSearch &search,
+                                               const FlatState &start) const;
         std::unique_ptr<detail::LatticeSearch> makeSearch(const detail::SearchGoal &goal) const;
         /// The geodesic bound's grid for this goal (built, or the cached one), or null without one.
         const detail::HopField *hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
@@ -329,6 +350,9 @@ namespace flatlattice
         void replaceSolution(const ompl::base::PathPtr &path, bool exact, double difference);
         /// The control path of the search's states and inputs up to `node`.
         ompl::control::PathControl controlPath(const detail::LatticeSearch &search, int node,
+                                               const ompl::control::SpaceInformationPtr &csi) const;
+        /// A control path of a trajectory: its states at the primitives' ends, their inputs and durations.
+        ompl::control::PathControl controlPath(const Trajectory &trajectory,
                                                const ompl::control::SpaceInformationPtr &csi) const;
         /// An anytime solution published (see setAnytime); true when the objective is satisfied.
         bool publish(int node, double epsilon);
@@ -352,6 +376,7 @@ namespace flatlattice
             unsigned int startIndex = 0;  ///< the one it planned from
         } lastProblem_;
         bool solved_{false};
+        bool reused_{false};         ///< the last solve() reused the previous solution
         int published_{-1};          ///< the node of the last anytime solution added to pdef_
         ompl::base::PathPtr added_;  ///< the last path added to a problem definition
         std::unique_ptr<detail::SearchProgress> progress_;

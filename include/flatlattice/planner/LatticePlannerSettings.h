@@ -67,6 +67,10 @@ namespace flatlattice
         bool anytime{true};
         /// [anytime_factor] each round of the anytime search scales epsilon - 1 by this, in (0, 1)
         double anytimeFactor{0.5};
+        /// [reuse_solution] a new problem with the same goal object and a new start state equal to a
+        /// state of the last exact solution is answered by the rest of that solution, when it still
+        /// passes every check and ends in the goal: no search (for replanning; default false)
+        bool reuseSolution{false};
         /// [hierarchical] plan one order lower first and use that plan as the heuristic
         bool hierarchical{false};
         /// [hierarchical_patience] expansions without progress (x the priors' expansions) before the
@@ -106,8 +110,8 @@ namespace flatlattice
     /// The settings of the prior search of hierarchical mode (one order lower): a copy of `s` with
     /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
     /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
-    /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` off (a
-    /// prior's first plan is its guide), the input bounds left to the lower order's default, and
+    /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` and
+    /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower order's default, and
     /// the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
     /// piecewise-constant attitude; the prior is a heuristic only). Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);

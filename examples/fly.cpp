@@ -1,5 +1,6 @@
 // flatlattice-fly: flies a scene whose obstacles a sensor reveals as the vehicle goes, replanning
-// as it flies, and writes the flown trajectory, every plan, a summary and a top view.
+// as it flies, and writes the flown trajectory, every plan, a summary, a top view and the
+// interactive 3-D page of the flight.
 //
 //   flatlattice-fly [SCENE] [--out DIR] [--sensor-range M] [--replan-period S] [--sensor-period S]
 //                   [--plan-time-limit S] [--plan-expansions N] [--max-flight-time S]
@@ -46,7 +47,7 @@ namespace
     constexpr double kDenseDt = 1e-3;
 
     const std::vector<std::string> kOutputs{"trajectory.csv", "trajectory.json", "replans.csv", "summary.json",
-                                            "scene.json",     "flight.json",     "top.png"};
+                                            "scene.json",     "flight.json",     "top.png",     "view.html"};
     const std::string kProgram = "flatlattice-fly";
 
     double median(std::vector<double> v)
@@ -92,16 +93,16 @@ namespace
     {
         std::ostringstream csv;
         csv.precision(17);
-        csv << "t,start,planning_time_s,expansions,status,reused,cost,committed,to_goal,revealed,scratch_time_s,"
-               "scratch_cost\n";
+        csv << "t,start,planning_time_s,map_update_s,expansions,status,reused,cost,committed,to_goal,revealed,"
+               "scratch_time_s,scratch_cost\n";
         // NaN (no plan, no comparison) is an empty field
         auto number = [&](double v) -> std::ostream & { return std::isnan(v) ? csv : csv << v; };
         for (const auto &p : r.replans)
         {
             std::string status = p.status;
             std::replace(status.begin(), status.end(), '"', '\'');
-            csv << p.t << ',' << p.start << ',' << p.planningTime << ',' << p.expansions << ",\"" << status << "\","
-                << (p.reused ? 1 : 0) << ',';
+            csv << p.t << ',' << p.start << ',' << p.planningTime << ',' << p.mapTime << ',' << p.expansions << ",\""
+                << status << "\"," << (p.reused ? 1 : 0) << ',';
             number(p.cost) << ',' << (p.committed ? 1 : 0) << ',' << (p.committedToGoal ? 1 : 0) << ',' << p.revealed
                            << ',';
             number(p.scratchTime) << ',';
@@ -145,8 +146,8 @@ int main(int argc, char **argv)
             "also search from scratch at every reused plan, recorded in replans.csv")(
             "set", po::value(&sets)->composing(), "planner parameter key=value, repeatable")(
             "sample-dt", po::value(&sampleDt), "seconds between trajectory.csv rows, 1e-4 to 10 (default 0.01)")(
-            "no-plot", po::bool_switch(&noPlot), "do not draw top.png")("scene", po::value(&scenePath),
-                                                                        "scene file (default: the bundled forest)");
+            "no-plot", po::bool_switch(&noPlot), "do not draw top.png nor the 3-D page (view.html)")(
+            "scene", po::value(&scenePath), "scene file (default: the bundled forest)");
         po::positional_options_description positional;
         positional.add("scene", 1);
         const po::variables_map vm = parseCommandLine(argc, argv, options, positional);
@@ -220,12 +221,13 @@ int main(int argc, char **argv)
 
         const auto &t = result.executed;
         const flatlattice::DenseClearance dense = flatlattice::denseClearance(scene, t, kDenseDt);
-        std::vector<double> times;
+        std::vector<double> times, mapTimes;
         unsigned long long expansions = 0;
         std::size_t reused = 0;
         for (const auto &p : result.replans)
         {
             times.push_back(p.planningTime);
+            mapTimes.push_back(p.mapTime);
             expansions += p.expansions;
             reused += p.reused ? 1 : 0;
         }
@@ -240,6 +242,8 @@ int main(int argc, char **argv)
         summary["median_replan_s"] = median(times);
         summary["max_replan_s"] = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
         summary["expansions"] = expansions;
+        summary["median_map_update_s"] = median(mapTimes);
+        summary["max_map_update_s"] = mapTimes.empty() ? 0.0 : *std::max_element(mapTimes.begin(), mapTimes.end());
         summary["wall_time_s"] = wall;
         summary["duration"] = t.duration();
         summary["goal_time"] = std::isnan(result.goalTime) ? nlohmann::json() : nlohmann::json(result.goalTime);
@@ -280,22 +284,28 @@ int main(int argc, char **argv)
                 outputs.write(name, content);
             if (!noPlot)
             {
-                std::string script, why;
-                try
+                // a drawing failure is a warning: that script's files are left out, the rest is written
+                const std::pair<const char *, const char *> drawers[] = {{"fly_plot.py", ".png"}, {"view.py", ".html"}};
+                for (const auto &[name, extension] : drawers)
                 {
-                    script = shipped("fly_plot.py");
-                    why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
-                }
-                catch (const std::exception &e)
-                {
-                    why = e.what();
-                }
-                if (!why.empty())
-                {
-                    outputs.drop(".png");
-                    std::fprintf(stderr,
-                                 "flatlattice-fly: warning: top.png could not be drawn (/usr/bin/python3 %s: %s)\n",
-                                 script.c_str(), why.c_str());
+                    std::string script, why;
+                    try
+                    {
+                        script = shipped(name);
+                        why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
+                    }
+                    catch (const std::exception &e)
+                    {
+                        why = e.what();
+                    }
+                    if (!why.empty())
+                    {
+                        outputs.drop(extension);
+                        std::fprintf(stderr,
+                                     "flatlattice-fly: warning: %s could not be drawn (/usr/bin/python3 %s: %s)\n",
+                                     extension == std::string(".png") ? "top.png" : "the 3-D page (view.html)",
+                                     script.c_str(), why.c_str());
+                    }
                 }
             }
             outputs.commit();

@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""The interactive 3-D page of a flatlattice-plan result: python3 scripts/view.py DIR
+"""The interactive 3-D page of a flatlattice-plan or flatlattice-fly result:
+python3 scripts/view.py DIR
 
-Reads DIR/trajectory.csv, DIR/scene.json and, when present, DIR/summary.json (flatlattice-plan
-writes them before it runs this script) and writes DIR/view.html under a temporary name renamed
+Reads DIR/trajectory.csv, DIR/scene.json and, when present, DIR/summary.json (both commands
+write them before they run this script) and writes DIR/view.html under a temporary name renamed
 into place. The page stands alone: plotly's JavaScript is inlined (Debian's python3-plotly), so it
 opens without a network. It shows the obstacles (shapes and mesh triangles as meshes, the cloud's
 subsample as points, an occupancy map's cells as squares), the path coloured by speed, the body

@@ -16,10 +16,11 @@ json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])
 "$bin" --out "$work/forest" --sensor-range 3 --plan-time-limit inf --plan-expansions 20000 2>"$work/forest.err"
 code=$?
 [ "$code" -eq 0 ] || fail "forest: exit $code ($(cat "$work/forest.err"))"
-for f in trajectory.csv trajectory.json replans.csv summary.json scene.json flight.json top.png; do
+for f in trajectory.csv trajectory.json replans.csv summary.json scene.json flight.json top.png view.html; do
   [ -s "$work/forest/$f" ] || fail "forest: no $f"
 done
-[ "$(ls -A "$work/forest" | wc -l)" -eq 7 ] || fail "forest: other files: $(ls -A "$work/forest")"
+[ "$(ls -A "$work/forest" | wc -l)" -eq 8 ] || fail "forest: other files: $(ls -A "$work/forest")"
+grep -q "plotly" "$work/forest/view.html" || fail "forest: view.html is not the plotly page"
 /usr/bin/python3 - "$work/forest" <<'PY' || fail "forest: summary, replans.csv or flight.json"
 import csv, json, sys
 out = sys.argv[1]
@@ -28,7 +29,8 @@ assert s["status"] == "reached" and s["reached"] is True, s
 assert s["collision_free"] is True and s["first_contact_s"] is None and s["min_clearance"] > 0, s
 assert s["sensor_range"] == 3 and s["replan_period"] == 0.2 and s["sensor_period"] == 0.05, s
 assert 0 < s["goal_time"] <= s["duration"], s
-for k in ("median_replan_s", "max_replan_s", "replans", "commitments", "reused_plans", "scans", "revealed", "max_speed",
+for k in ("median_replan_s", "max_replan_s", "median_map_update_s", "max_map_update_s", "replans", "commitments",
+          "reused_plans", "scans", "revealed", "max_speed",
           "max_tilt_deg", "min_thrust", "max_thrust", "attitude_continuous", "expansions", "reason"):
     assert k in s, k
 rows = list(csv.DictReader(open(out + "/replans.csv")))
@@ -66,7 +68,7 @@ PY
 /usr/bin/python3 -c "import csv,sys; assert next(csv.DictReader(open(sys.argv[1])))['revealed'] == '24'" \
   "$work/inf/replans.csv" || fail "infinite range: $(sed -n 2p "$work/inf/replans.csv")"
 [ "$(json "$work/inf/summary.json" sensor_range)" = inf ] || fail "infinite range: sensor_range"
-[ -e "$work/inf/top.png" ] && fail "--no-plot drew top.png"
+[ -e "$work/inf/top.png" ] || [ -e "$work/inf/view.html" ] && fail "--no-plot drew top.png or view.html"
 
 # the goal inside a box the sensor sees on the way: exit 1, the reason in the summary
 cat >"$work/buried.yaml" <<'YAML'

@@ -601,6 +601,9 @@ namespace flatlattice
             /// from `clock`, and fills the record.
             Planned solve(LatticePlanner &lattice, ReplanRecord &record,
                           std::chrono::steady_clock::time_point clock) const;
+            /// The checks of a commitment: against `obstacles` and nothing outside the space the
+            /// scans so far know.
+            CommitChecks commitChecks(const std::shared_ptr<ObstacleGroup> &obstacles) const;
             /// Commits a cut of `plan` (flown from `start`) with a braking tail, if one passes the
             /// checks against `obstacles` and the unknown space.
             bool commit(const Trajectory &plan, bool reachesGoal, double t, double start,
@@ -746,16 +749,21 @@ namespace flatlattice
             return solve(dynamic_cast<LatticePlanner &>(*planning->planner), record, clock);
         }
 
-        bool Flight::commit(const Trajectory &plan, bool reachesGoal, double t, double start,
-                            const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record)
+        CommitChecks Flight::commitChecks(const std::shared_ptr<ObstacleGroup> &obstacles) const
         {
-            // what is revealed, and nothing outside the space the scans know
             auto group = std::make_shared<ObstacleGroup>();
             group->add(obstacles);
             group->add(std::make_shared<UnknownSpace>(sensor_.scans(), settings_.sensorRange));
-            const CommitChecks checks(latticeSettings_, checkerOn(group), scene_.dim);
+            return CommitChecks(latticeSettings_, checkerOn(group), scene_.dim);
+        }
+
+        bool Flight::commit(const Trajectory &plan, bool reachesGoal, double t, double start,
+                            const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record)
+        {
+            const CommitChecks checks = commitChecks(obstacles);
             // Cuts of the plan at its nodes from T on (the whole plan first when it reaches the
-            // goal), each with a braking tail; the first that passes is committed. A longer cut can
+            // goal), then at its earlier nodes, each with a braking tail; the first that passes is
+            // committed. A longer cut can
             // pass where a shorter fails: through a gap, a tail that brakes beyond it. The plan's
             // primitives are checked once each.
             std::vector<signed char> verdicts(plan.size(), -1);
@@ -797,6 +805,14 @@ namespace flatlattice
                 chosen = candidate(n);
                 nodes = n;
             }
+            // then shorter cuts, which brake before the next plan starts (stop and go: a period
+            // longer than the plan can keep inside what the sensor knows)
+            for (std::size_t n = std::min(first, plan.size() + 1); !chosen && n-- > 1;)
+            {
+                prefixFailed = false;
+                chosen = candidate(n);
+                nodes = n;
+            }
             if (!chosen)
                 return false;
             const bool whole = reachesGoal && nodes == plan.size();
@@ -821,6 +837,23 @@ namespace flatlattice
         FlightResult Flight::run()
         {
             scanUntil(0.0);
+            // a moving start: the flight begins on a braking tail checked against the first scan
+            if (!atRest(scene_.start, scene_.order))
+            {
+                const auto tail = commitChecks(sensor_.obstacles()).brake(scene_.start, scene_.order);
+                if (!tail)
+                {
+                    result_.status = FlightStatus::Stuck;
+                    result_.reason =
+                        "the start is moving and no braking tail from it passes inside what the first "
+                        "scan knows";
+                    result_.executed = committed_;
+                    result_.scans = sensor_.scans();
+                    return std::move(result_);
+                }
+                for (const Primitive &p : *tail)
+                    committed_.append(p);
+            }
             unsigned int stalls = 0;
             for (double t = 0.0;; t += period_, scanUntil(t))
             {
@@ -839,8 +872,10 @@ namespace flatlattice
                     result_.reason = "the maximum flight time passed before the goal was reached";
                     break;
                 }
+                const auto mapClock = std::chrono::steady_clock::now();
                 const auto obstacles = sensor_.obstacles();
                 ReplanRecord record;
+                record.mapTime = since(mapClock);
                 record.t = t;
                 record.start = start;
                 record.revealed = sensor_.revealedCount();
@@ -924,8 +959,6 @@ namespace flatlattice
                           const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
-        if (!atRest(scene.start, scene.order))
-            throw std::invalid_argument("flight loop: the start must be at rest (velocity, acceleration and jerk 0)");
         return Flight(scene, settings, overrides).run();
     }
 }  // namespace flatlattice

@@ -505,6 +505,50 @@ TEST(FlightLoop, AReusedPlanCostsWhatAFreshSearchFindsAtEpsilonOne)
     expectSafeFlight(scene, settings, fresh);
 }
 
+TEST(FlightLoop, APeriodLongerThanWhatTheSensorKnowsFliesStopAndGo)
+{
+    // a plan every 2 s with a 3 m sensor: a cut 2 s into a plan leaves the known space, so
+    // shorter cuts are committed, each braking before the next plan
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const fl::Scene scene = forest();
+    auto settings = budgeted(3.0, 20000);
+    settings.replanPeriod = 2.0;
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    expectSafeFlight(scene, settings, r);
+    bool stopped = false;  // the vehicle came to rest on the way
+    for (const auto &c : r.commitments)
+        for (unsigned int m = 1; m < scene.order; ++m)
+            stopped = stopped || (!c.toGoal && c.primitives.front().start().d[m].norm() < 1e-9 && c.from > 0.0);
+    EXPECT_TRUE(stopped);
+}
+
+TEST(FlightLoop, AMovingStartBrakesInsideWhatTheFirstScanKnows)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    fl::Scene moving = forest();
+    moving.start.v() = Vec3(2, 0.5, 0);
+    const auto settings = budgeted(3.0, 20000);
+    const fl::FlightResult r = fl::flyScene(moving, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    EXPECT_EQ(r.executed.start().v(), Vec3(2, 0.5, 0));
+    expectSafeFlight(moving, settings, r);
+    // the first scan's known space, brute force: the flight up to the first plan's start in it
+    const double reach = moving.compoundBody().reach();
+    for (const auto &sample : r.executed.sample(1e-3))
+    {
+        if (sample.t > r.commitments.front().from)
+            break;
+        ASSERT_LE((sample.state.p() - r.scans.front()).norm(), settings.sensorRange - reach + 1e-9) << sample.t;
+    }
+    // too fast to stop inside 0.5 m: nothing is flown
+    moving.start.v() = Vec3(3.5, 0, 0);
+    const fl::FlightResult stuck = fl::flyScene(moving, budgeted(0.8, 20000));
+    EXPECT_EQ(stuck.status, fl::FlightStatus::Stuck);
+    EXPECT_NE(stuck.reason.find("braking tail"), std::string::npos) << stuck.reason;
+    EXPECT_TRUE(stuck.executed.empty());
+}
+
 TEST(FlightLoop, AGoalRevealedInsideAnObstacleEndsAsUnreachable)
 {
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
@@ -552,10 +596,6 @@ TEST(FlightLoop, BadSettingsNameTheCulprit)
     for (const double bad : {0.0, kNaN, kInf})
         EXPECT_NE(message(with([&](auto &s) { s.maxFlightTime = bad; })).find("max flight time"), std::string::npos);
     EXPECT_NE(message(with([](auto &s) { s.maxStalls = 0; })).find("max stalls"), std::string::npos);
-    fl::Scene moving = scene;
-    moving.start.v() = Vec3(1, 0, 0);
-    EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::flyScene(moving, {}); }).find("at rest"),
-              std::string::npos);
     // a planner parameter it does not know fails before the flight, naming it
     EXPECT_THROW(fl::flyScene(scene, {}, {{"no_such_parameter", "1"}}), fl::SceneError);
 }

@@ -57,8 +57,10 @@ namespace flatlattice
         /// the committed trajectory runs into the goal region, or comes to rest inside it
         Reached,
         GoalUnreachable,  ///< the goal is revealed in collision, or no path exists past what is known
-        Stuck,            ///< FlightLoopSettings::maxStalls plans in a row at rest committed nothing
-        TimeUp            ///< FlightLoopSettings::maxFlightTime passed
+                          /// FlightLoopSettings::maxStalls plans in a row at rest committed nothing, or a moving start
+                          /// has no braking tail inside what the first scan knows
+        Stuck,
+        TimeUp  ///< FlightLoopSettings::maxFlightTime passed
     };
 
     /// "reached", "goal unreachable", "stuck", "time up".
@@ -72,6 +74,9 @@ namespace flatlattice
         /// being flown (so that the plan can be reused)
         double start = 0.0;
         double planningTime = 0.0;  ///< wall-clock seconds of the plan
+        /// Wall-clock seconds to build the revealed obstacles' structures for the plan (0 when
+        /// nothing new was revealed); not part of planningTime
+        double mapTime = 0.0;
         std::uint64_t expansions = 0;
         std::string status;            ///< the planner's status ("Exact solution", "Search exhausted", ...)
         bool committed = false;        ///< part of the plan became the committed trajectory
@@ -217,9 +222,10 @@ namespace flatlattice
     /// first part (cut at a node at least one period in, or later), or the whole plan when it can
     /// be, is committed only with a braking tail, both checked (limits exactly, collisions
     /// certified) against the revealed obstacles and UnknownSpace. A plan that cannot be committed
-    /// leaves the previous commitment, which ends at rest. The vehicle starts at the scene's start,
-    /// which must be at rest.
-    /// @throws std::invalid_argument for settings out of range or a start not at rest, and what
+    /// leaves the previous commitment, which ends at rest. The vehicle starts at the scene's start;
+    /// a moving start is first committed to a braking tail checked against the first scan (none
+    /// passing: Stuck, with nothing flown).
+    /// @throws std::invalid_argument for settings out of range, and what
     /// SensorModel, makeScenePlanning and configureLatticePlanner throw for the scene and overrides
     /// (ompl::Exception for planner settings LatticePlanner::setup refuses)
     FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings = {},

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -178,6 +179,40 @@ namespace flatlattice::command
         std::vector<std::string> outputs_;
         fs::path staging_;
     };
+
+    /// A drawing script shipped beside the binary, the extension of the files it writes and what
+    /// they show (for the warning when it fails).
+    struct Drawer
+    {
+        const char *script;
+        const char *extension;
+        const char *what;
+    };
+
+    /// Runs each script (/usr/bin/python3 SCRIPT STAGING) on the output set. A script that fails
+    /// is a warning on stderr, and its files are dropped: the rest is written.
+    inline void drawOutputs(OutputSet &outputs, const std::string &program, std::initializer_list<Drawer> drawers)
+    {
+        for (const Drawer &d : drawers)
+        {
+            std::string script, why;
+            try
+            {
+                script = shipped(d.script);
+                why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
+            }
+            catch (const std::exception &e)
+            {
+                why = e.what();
+            }
+            if (!why.empty())
+            {
+                outputs.drop(d.extension);
+                std::fprintf(stderr, "%s: warning: %s could not be drawn (/usr/bin/python3 %s: %s)\n", program.c_str(),
+                             d.what, script.c_str(), why.c_str());
+            }
+        }
+    }
 
     /// Holds off SIGINT, SIGTERM and SIGHUP while it lives, so the output set is written or
     /// removed as a whole; a signal that arrives meanwhile takes effect when it ends.

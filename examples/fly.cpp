@@ -283,31 +283,8 @@ int main(int argc, char **argv)
             for (const auto &[name, content] : files)
                 outputs.write(name, content);
             if (!noPlot)
-            {
-                // a drawing failure is a warning: that script's files are left out, the rest is written
-                const std::pair<const char *, const char *> drawers[] = {{"fly_plot.py", ".png"}, {"view.py", ".html"}};
-                for (const auto &[name, extension] : drawers)
-                {
-                    std::string script, why;
-                    try
-                    {
-                        script = shipped(name);
-                        why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
-                    }
-                    catch (const std::exception &e)
-                    {
-                        why = e.what();
-                    }
-                    if (!why.empty())
-                    {
-                        outputs.drop(extension);
-                        std::fprintf(stderr,
-                                     "flatlattice-fly: warning: %s could not be drawn (/usr/bin/python3 %s: %s)\n",
-                                     extension == std::string(".png") ? "top.png" : "the 3-D page (view.html)",
-                                     script.c_str(), why.c_str());
-                    }
-                }
-            }
+                drawOutputs(outputs, kProgram,
+                            {{"fly_plot.py", ".png", "top.png"}, {"view.py", ".html", "the 3-D page (view.html)"}});
             outputs.commit();
         }
         std::fprintf(

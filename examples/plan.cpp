@@ -241,31 +241,8 @@ int main(int argc, char **argv)
             for (const auto &[name, content] : files)
                 outputs.write(name, content);
             if (trajectory && !noPlot)
-            {
-                // a drawing failure is a warning: that script's files are left out, the rest is written
-                const std::pair<const char *, const char *> drawers[] = {{"plot.py", ".png"}, {"view.py", ".html"}};
-                for (const auto &[name, extension] : drawers)
-                {
-                    std::string script, why;
-                    try
-                    {
-                        script = shipped(name);
-                        why = runProgram({"/usr/bin/python3", script, outputs.staging().string()});
-                    }
-                    catch (const std::exception &e)
-                    {
-                        why = e.what();
-                    }
-                    if (!why.empty())
-                    {
-                        outputs.drop(extension);
-                        std::fprintf(stderr,
-                                     "flatlattice-plan: warning: %s could not be drawn (/usr/bin/python3 %s: %s)\n",
-                                     extension == std::string(".png") ? "the pictures" : "the 3-D page (view.html)",
-                                     script.c_str(), why.c_str());
-                    }
-                }
-            }
+                drawOutputs(outputs, kProgram,
+                            {{"plot.py", ".png", "the pictures"}, {"view.py", ".html", "the 3-D page (view.html)"}});
             outputs.commit();
         }
         std::fprintf(stderr, "flatlattice-plan: %s in %.3f s, %llu expansions; wrote %s/\n",

@@ -552,13 +552,13 @@ namespace flatlattice
     namespace
     {
         /// The lattice plan the committed trajectory follows: it is flown from flight time `offset`
-        /// up to `cutEnd`, where the committed braking tail (if any) begins.
+        /// up to `cutEnd`, where the committed braking tail (if any) begins. The next plan starts
+        /// at one of its nodes where it can, so that the planner may reuse the plan's rest.
         struct Track
         {
             Trajectory plan;
             double offset;
             double cutEnd;
-            bool reachesGoal;
         };
 
         /// What one plan produced.
@@ -590,10 +590,10 @@ namespace flatlattice
             /// or after t + T inside its committed part (where the planner can reuse its rest),
             /// else t + T.
             double startTime(double t) const;
-            /// The flight's planner from `from` against `obstacles` (reusing the rest of its last
-            /// solution when that holds, with reusePlans); its time and time limit count from `clock`.
-            Planned plan(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record,
-                         std::chrono::steady_clock::time_point clock);
+            /// The flight's planner from `from`, with the checker run() set (reusing the rest of its
+            /// last solution when that holds, with reusePlans); its time and time limit count from
+            /// `clock`.
+            Planned plan(const FlatState &from, ReplanRecord &record, std::chrono::steady_clock::time_point clock);
             /// A fresh planner's search from `from` against `obstacles`, timed from `clock`.
             Planned search(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles, ReplanRecord &record,
                            std::chrono::steady_clock::time_point clock) const;
@@ -615,7 +615,6 @@ namespace flatlattice
             const std::vector<std::pair<std::string, std::string>> planOptions_;
             const double period_, planLimit_;
             Scene base_;
-            std::shared_ptr<FlatStateSpace> space_;
             LatticePlannerSettings latticeSettings_;
             ScenePlanning planning_;  // the flight's planner, its validity checker replaced at every plan
             Trajectory committed_;
@@ -634,14 +633,12 @@ namespace flatlattice
           , period_(settings.replanPeriod)
           , planLimit_(settings.planTimeLimit > 0.0 ? settings.planTimeLimit : settings.replanPeriod)
           , base_(scene)
-          , space_(std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits))
           , committed_(scene.dim, scene.order, scene.start)
         {
             base_.cloudPoints.clear();  // the bulk the planner does not read
             base_.meshTriangles.clear();
-            space_->setPositionBounds(scene.boundsLow, scene.boundsHigh);
-            // the planner's settings, checked before the flight (the goal may lie in an obstacle,
-            // which the flight finds out: checked without them)
+            // the flight's planner, its settings checked before the flight (without the obstacles:
+            // the goal may lie in one, which the flight finds out)
             Scene empty = base_;
             empty.obstacles = std::make_shared<ObstacleGroup>();
             planning_ = makeScenePlanning(empty, "LatticePlanner", planOptions_);
@@ -664,7 +661,7 @@ namespace flatlattice
         {
             Scene s = base_;
             s.obstacles = obstacles;
-            const auto si = std::make_shared<ob::SpaceInformation>(space_);
+            const auto si = std::make_shared<ob::SpaceInformation>(planning_.space);
             si->setStateValidityChecker(makeSceneValidityChecker(s, si));
             si->setup();
             return si;
@@ -714,14 +711,8 @@ namespace flatlattice
             return out;
         }
 
-        Planned Flight::plan(const FlatState &from, const std::shared_ptr<ObstacleGroup> &obstacles,
-                             ReplanRecord &record, std::chrono::steady_clock::time_point clock)
+        Planned Flight::plan(const FlatState &from, ReplanRecord &record, std::chrono::steady_clock::time_point clock)
         {
-            Scene s = base_;
-            s.obstacles = obstacles;
-            const ob::SpaceInformationPtr &si = planning_.si;
-            si->setStateValidityChecker(makeSceneValidityChecker(s, si));
-            si->setup();
             ob::ScopedState<FlatStateSpace> start(planning_.space);
             planning_.space->setFlatState(start.get(), from);
             planning_.pdef->clearStartStates();
@@ -819,8 +810,7 @@ namespace flatlattice
             committed_ = prefixOf(committed_, start);
             for (const Primitive &p : chosen->primitives())
                 committed_.append(p);
-            track_ = Track{plan, start, start + (nodes < plan.size() ? plan.startTime(nodes) : plan.duration()),
-                           reachesGoal};
+            track_ = Track{plan, start, start + (nodes < plan.size() ? plan.startTime(nodes) : plan.duration())};
             record.committed = true;
             record.committedToGoal = whole;
             Commitment c;
@@ -880,11 +870,15 @@ namespace flatlattice
                 record.start = start;
                 record.revealed = sensor_.revealedCount();
                 const auto clock = std::chrono::steady_clock::now();
-                const auto planSi = checkerOn(obstacles);
+                // the planner's checker: the scene's body against what is revealed now
+                Scene revealed = base_;
+                revealed.obstacles = obstacles;
+                planning_.si->setStateValidityChecker(makeSceneValidityChecker(revealed, planning_.si));
+                planning_.si->setup();
                 // the goal revealed in collision: no plan can reach it
-                ob::ScopedState<FlatStateSpace> goal(space_);
-                space_->setFlatState(goal.get(), scene_.goalState);
-                if (!planSi->isValid(goal.get()))
+                ob::ScopedState<FlatStateSpace> goal(planning_.space);
+                planning_.space->setFlatState(goal.get(), scene_.goalState);
+                if (!planning_.si->isValid(goal.get()))
                 {
                     record.status = "goal in collision";
                     result_.replans.push_back(record);
@@ -895,7 +889,7 @@ namespace flatlattice
                 }
                 // the flight's planner: the rest of its last plan when that still holds (reusePlans),
                 // else a search
-                Planned planned = plan(from, obstacles, record, clock);
+                Planned planned = plan(from, record, clock);
                 if (record.reused && settings_.compareWithScratch)
                 {
                     // what a plan without reuse does on the same map: a fresh planner's search

@@ -7,14 +7,20 @@
 //                                           (withFlightLimits), certified mode; every exact
 //                                           solution's thrust, tilt and body rate recomputed every
 //                                           millisecond against its limits, and its body checked
+//   flatlattice-reliability fly [N]         the same queries flown by the flight loop (flyScene) with
+//                                           sensor ranges of 2 to 5 m; every flight audited
+//                                           (FlightAudit.h): contacts with the whole scene, limits,
+//                                           commitments inside known space, ending at rest
 //   flatlattice-reliability promptness [N]  N solves of the skir query with 125 jerk inputs, the
 //                                           termination condition fired at a random instant; the
 //                                           latency from firing to solve() returning
 //
 // Exit status: 0 done (the figures are printed as Markdown); 1 a certified trajectory was unsafe
-// or broke a limit; 2 bad input.
+// or broke a limit, or a flight broke a promise; 2 bad input.
+#include "FlightAudit.h"
 #include "RandomQueries.h"
 
+#include <flatlattice/flight/FlightLoop.h>
 #include <flatlattice/io/Scene.h>
 #include <flatlattice/planner/LatticePlanner.h>
 #include "MotionMetrics.h"
@@ -28,6 +34,8 @@
 #include <condition_variable>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <random>
 #include <string>
@@ -168,6 +176,67 @@ namespace
         return broken == 0 ? 0 : 1;
     }
 
+    /// The sensor range of flight i: 2 to 5 m in steps of 0.5.
+    double flightRange(unsigned int i)
+    {
+        return 2.0 + 0.5 * (i % 7);
+    }
+
+    /// The settings of flight i: its range, the plans bounded by expansions (not the clock).
+    flatlattice::FlightLoopSettings flightSettings(unsigned int i)
+    {
+        flatlattice::FlightLoopSettings s;
+        s.sensorRange = flightRange(i);
+        s.planTimeLimit = std::numeric_limits<double>::infinity();
+        s.planExpansions = 30000;
+        s.maxFlightTime = 60.0;
+        return s;
+    }
+
+    /// The reliability queries flown by the flight loop, each flight audited.
+    int fly(unsigned int n)
+    {
+        std::map<std::string, unsigned int> statuses;
+        unsigned int broken = 0, contacts = 0, forests = 0, slots = 0, commitments = 0, plans = 0, reused = 0;
+        double flown = 0.0;
+        const auto t0 = Clock::now();
+        for (unsigned int i = 0; i < n; ++i)
+        {
+            const auto q = flatlattice::bench::reliabilityQuery(i);
+            (q.kind == "forest" ? forests : slots)++;
+            const flatlattice::Scene scene = flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
+            const auto settings = flightSettings(i);
+            const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
+            ++statuses[flatlattice::toString(r.status)];
+            commitments += static_cast<unsigned int>(r.commitments.size());
+            plans += static_cast<unsigned int>(r.replans.size());
+            for (const auto &p : r.replans)
+                reused += p.reused ? 1 : 0;
+            flown += r.executed.duration();
+            const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
+            contacts += audit.contact ? 1 : 0;
+            if (!audit.ok())
+            {
+                ++broken;
+                std::fprintf(stderr, "%s: %s\n", scene.path.c_str(), audit.problem.c_str());
+            }
+            if ((i + 1) % 20 == 0)
+                std::fprintf(stderr, "fly: %u/%u flights\n", i + 1, n);
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::printf(
+            "%u flights (%u forests, %u slots), sensor range 2-5 m, plans of at most 30,000 expansions, "
+            "%.0f s\n\n",
+            n, forests, slots, seconds);
+        std::printf(
+            "| reached | goal unreachable | stuck | time up | plans (reused) | commitments | flown (s) | "
+            "in contact | promises broken |\n|---|---|---|---|---|---|---|---|---|\n");
+        std::printf("| %u | %u | %u | %u | %u (%u) | %u | %.0f | %u | %u |\n", statuses["reached"],
+                    statuses["goal unreachable"], statuses["stuck"], statuses["time up"], plans, reused, commitments,
+                    flown, contacts, broken);
+        return broken == 0 ? 0 : 1;
+    }
+
     double quantile(std::vector<double> v, double q)
     {
         std::sort(v.begin(), v.end());
@@ -261,6 +330,8 @@ int main(int argc, char **argv)
             return safety(n ? static_cast<unsigned int>(n) : 1000u);
         if (what == "flight" && argc <= 3)
             return flight(n ? static_cast<unsigned int>(n) : 1000u);
+        if (what == "fly" && argc <= 3)
+            return fly(n ? static_cast<unsigned int>(n) : 200u);
         if (what == "promptness" && argc <= 4)
             return promptness(n ? static_cast<unsigned int>(n) : 100u,
                               argc > 3 ? argv[3] : FLATLATTICE_SOURCE_DIR "/benchmarks/scenes/skir-jerk-125.yaml");
@@ -270,6 +341,6 @@ int main(int argc, char **argv)
         std::cerr << "flatlattice-reliability: " << e.what() << "\n";
         return 2;
     }
-    std::cerr << "usage: flatlattice-reliability safety [N] | flight [N] | promptness [N [SCENE]]\n";
+    std::cerr << "usage: flatlattice-reliability safety [N] | flight [N] | fly [N] | promptness [N [SCENE]]\n";
     return 2;
 }

@@ -6,6 +6,7 @@
 #include <flatlattice/collision/Body.h>
 #include <flatlattice/collision/EllipsoidValidityChecker.h>
 #include <flatlattice/collision/PointCloudObstacles.h>
+#include <flatlattice/io/Scene.h>
 #include <flatlattice/ompl/FlatStateSpace.h>
 #include <flatlattice/planner/LatticePlanner.h>
 
@@ -17,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -187,6 +189,51 @@ namespace flatlattice::bench
         r.trajectory = planner.getTrajectory();
         r.expansions = planner.expansions();
         return r;
+    }
+
+    /// The query as a Scene (as Scene::load would make it from a file): its cloud as one point-cloud
+    /// obstacle, its body, limits (their norm the limits'), flight limits, start and goal, and the
+    /// lattice's settings as planner parameters (hierarchical at jerk, as planQuery).
+    inline Scene sceneOf(const RandomQuery &q, const std::string &name)
+    {
+        auto text = [](double v)
+        {
+            std::ostringstream out;
+            out.precision(17);
+            out << v;
+            return out.str();
+        };
+        Scene s;
+        s.path = name;
+        s.dim = 3;
+        s.boundsLow = q.low;
+        s.boundsHigh = q.high;
+        s.obstacles = std::make_shared<ObstacleGroup>();
+        s.obstacles->add(std::make_shared<PointCloudObstacles>(q.points));
+        s.cloudPoints = q.points;
+        SceneObstacle entry;
+        entry.kind = "point_cloud";
+        entry.file = name;
+        s.obstacleEntries.push_back(entry);
+        s.hasBody = true;
+        s.sphereBody = q.body.isSphere();
+        s.bodyRadius = q.body.radius();
+        s.bodyHalfHeight = q.body.halfHeight();
+        s.limits = q.limits;
+        s.limitNorm = q.limits.norm;
+        s.thrustMin = q.thrustMin;
+        s.thrustMax = q.thrustMax;
+        s.tiltMax = q.tiltMaxDeg;
+        s.bodyRateMax = q.bodyRateMax;
+        s.start = q.start;
+        s.goal = q.goal;
+        s.goalTolerance = q.tolerance;
+        s.goalState.p() = q.goal;
+        s.order = q.order;
+        s.plannerParams = {{"tau", text(q.tau)}, {"u_max", text(q.uMax)},
+                           {"rho", text(q.rho)}, {"epsilon", text(q.epsilon)},
+                           {"anytime", "0"},     {"hierarchical", q.order >= 3 ? "1" : "0"}};
+        return s;
     }
 
     /// Query i of the reliability set: even i a forest, odd i a slot.

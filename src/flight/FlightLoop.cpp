@@ -38,6 +38,8 @@ namespace flatlattice
         constexpr int kBrakeChecked = 3;
         /// The share of a plan's time limit left after its setup that the search may use.
         constexpr double kSearchShare = 0.95;
+        /// Seconds of the hover checked at the end of a braking tail (the body level at rest).
+        constexpr double kHoverCheck = 0.01;
         /// Most cuts of one plan tried for a commitment (T, 2T, ...).
         constexpr unsigned int kMaxCuts = 50;
         /// Relative slack of the input bound, as the lattice's limits (rounding of the solve).
@@ -498,10 +500,19 @@ namespace flatlattice
             }
 
             /// The first braking tail from `s` that passes, or none.
+            /// The vehicle hovering at rest at `s`: the body level (the input 0), which below jerk
+            /// control is not the attitude the last primitive was checked with.
+            bool hoverValid(const FlatState &s, unsigned int order) const
+            {
+                return checks_.check(Primitive(s, Vec3::Zero(), kHoverCheck, order, dim_)) == detail::Verdict::Valid;
+            }
+
+            /// The first braking tail from `s` that passes, its hover at rest included, or none.
             std::optional<std::vector<Primitive>> brake(const FlatState &s, unsigned int order) const
             {
                 if (atRest(s, order))
-                    return std::vector<Primitive>{};
+                    return hoverValid(s, order) ? std::optional<std::vector<Primitive>>(std::vector<Primitive>{})
+                                                : std::nullopt;
                 int checked = 0;
                 for (double tau = kBrakeFirst; tau <= kBrakeLast && checked < kBrakeChecked; tau *= kBrakeGrowth)
                 {
@@ -510,7 +521,8 @@ namespace flatlattice
                         continue;
                     ++checked;
                     if (std::all_of(tail.begin(), tail.end(),
-                                    [&](const Primitive &p) { return checks_.check(p) == detail::Verdict::Valid; }))
+                                    [&](const Primitive &p) { return checks_.check(p) == detail::Verdict::Valid; }) &&
+                        hoverValid(tail.back().end(), order))
                         return tail;
                 }
                 return std::nullopt;
@@ -715,6 +727,15 @@ namespace flatlattice
         {
             ob::ScopedState<FlatStateSpace> start(planning_.space);
             planning_.space->setFlatState(start.get(), from);
+            // a start the planner would refuse (a moving state of acceleration control, whose body
+            // the state check poses level, in contact; a limit exceeded by rounding): no plan, and
+            // no error in the log
+            if (!planning_.si->satisfiesBounds(start.get()) || !planning_.si->isValid(start.get()))
+            {
+                record.status = "Invalid start";
+                record.planningTime = since(clock);
+                return {};
+            }
             planning_.pdef->clearStartStates();
             planning_.pdef->addStartState(start);
             return solve(dynamic_cast<LatticePlanner &>(*planning_.planner), record, clock);

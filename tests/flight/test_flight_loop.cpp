@@ -2,6 +2,7 @@
 // against exhaustive checks of every element and dense samples of every body, the braking tail
 // against its definition, and whole flights against an independent dense oracle and an
 // independent replay of the scans. Budgets are expansions; no test reads the clock.
+#include "FlightAudit.h"
 #include "MotionMetrics.h"
 #include "TestUtil.h"
 
@@ -165,48 +166,15 @@ namespace
         return s;
     }
 
-    /// Everything a flight promises, checked independently of the loop: the scans replayed from
-    /// the executed trajectory; every commitment within the limits, ending at rest or in the goal,
-    /// its body inside the space its scans made known at every 1 ms sample and touching nothing
-    /// of the whole scene (DenseMotionOracle); the executed trajectory touching nothing.
+    /// Everything a flight promises, checked independently of the loop (FlightAudit.h): no
+    /// contact with the whole scene, the scans replayed, every commitment inside the space its
+    /// scans made known and ending at rest or in the goal.
     void expectSafeFlight(const fl::Scene &scene, const fl::FlightLoopSettings &s, const fl::FlightResult &r)
     {
-        const fl::DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
-        const double reach = scene.compoundBody().reach();
-        EXPECT_TRUE(oracle.collisionFree(r.executed)) << "contact at " << oracle.firstContact(r.executed) << " s";
-        // the scans: the executed trajectory's position every sensor period, up to the last plan
         ASSERT_FALSE(r.scans.empty());
-        for (std::size_t i = 0; i < r.scans.size(); ++i)
-            EXPECT_LT((r.scans[i] - r.executed.evaluate(static_cast<double>(i) * s.sensorPeriod).p()).norm(), 1e-9)
-                << "scan " << i;
-        const auto metrics =
-            fl::measureMotion(r.executed, oracle, scene.limits, scene.limitNorm, scene.boundsLow, scene.boundsHigh);
-        EXPECT_TRUE(metrics.limitsRespected);
         ASSERT_FALSE(r.commitments.empty());
-        for (std::size_t k = 0; k < r.commitments.size(); ++k)
-        {
-            const fl::Commitment &c = r.commitments[k];
-            // from where the vehicle is when the plan is ready, or the next node of the plan flown
-            EXPECT_GE(c.from, c.planStart + s.replanPeriod - 1e-9);
-            ASSERT_LE(c.scans, r.scans.size());
-            EXPECT_EQ(c.scans, static_cast<std::size_t>(std::floor(c.planStart / s.sensorPeriod + 1e-9)) + 1);
-            ASSERT_FALSE(c.primitives.empty()) << "commitment " << k;
-            fl::Trajectory part(scene.dim, scene.order, c.primitives.front().start());
-            for (const auto &p : c.primitives)
-                part.append(p);
-            // the commitment is what the vehicle flies from `from` until the next one
-            EXPECT_LT((part.start().p() - r.executed.evaluate(c.from).p()).norm(), 1e-6) << "commitment " << k;
-            const fl::FlatState end = part.end();
-            for (unsigned int m = 1; m < scene.order && !c.toGoal; ++m)
-                EXPECT_LT(end.d[m].norm(), 1e-6) << "commitment " << k << " does not end at rest";
-            EXPECT_TRUE(oracle.collisionFree(part)) << "commitment " << k;
-            const std::vector<Vec3> known(r.scans.begin(), r.scans.begin() + static_cast<long>(c.scans));
-            if (std::isinf(s.sensorRange))
-                continue;
-            for (const auto &sample : part.sample(1e-3))
-                ASSERT_LE(nearest(known, sample.state.p()), s.sensorRange - reach + 1e-9)
-                    << "commitment " << k << " leaves known space at " << sample.t << " s";
-        }
+        const auto audit = fl::bench::auditFlight(scene, s, r);
+        EXPECT_TRUE(audit.ok()) << audit.problem;
     }
 
     fl::Scene forest()

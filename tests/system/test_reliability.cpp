@@ -1,6 +1,7 @@
 // The reliability guarantees of doc/reliability.md, each as a test: no unsafe trajectory in
 // certified mode (against the brute-force oracle), bounded states, no heap growth over solve/clear
 // cycles, bitwise determinism, and two planners sharing one checker on two threads.
+#include "FlightAudit.h"
 #include "MotionMetrics.h"
 #include "flatlattice/collision/EllipsoidValidityChecker.h"
 #include "flatlattice/collision/PointCloudObstacles.h"
@@ -17,6 +18,7 @@
 #include <malloc.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -153,6 +155,30 @@ TEST(Reliability, FlightLimitsHoldUnderTheDenseOracle)
     RecordProperty("changed", changed);
     EXPECT_GE(solved, 12) << "too few solutions to test anything";
     EXPECT_GE(changed, 4) << "the limits hardly bind";
+}
+
+// Issue 24's flights on a fixed-seed subset of flatlattice-reliability's fly set: the reliability
+// queries flown by the flight loop with sensor ranges of 2 to 5 m, each flight audited against the
+// whole scene and a replay of its scans (FlightAudit.h); most reach the goal.
+TEST(Reliability, FlightsThroughRevealedMapsKeepEveryPromise)
+{
+    Quiet quiet;
+    unsigned int reached = 0;
+    for (unsigned int i = 0; i < 6; ++i)
+    {
+        const RandomQuery q = flatlattice::bench::reliabilityQuery(i);
+        const flatlattice::Scene scene = flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
+        flatlattice::FlightLoopSettings settings;
+        settings.sensorRange = 2.0 + 0.5 * (i % 7);  // as flatlattice-reliability fly
+        settings.planTimeLimit = std::numeric_limits<double>::infinity();
+        settings.planExpansions = 30000;
+        settings.maxFlightTime = 60.0;
+        const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
+        reached += r.status == flatlattice::FlightStatus::Reached ? 1 : 0;
+        const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
+        EXPECT_TRUE(audit.ok()) << scene.path << ": " << audit.problem;
+    }
+    EXPECT_GE(reached, 5u);
 }
 
 // The oracle itself: a hover has the hover thrust and no tilt; a constant horizontal acceleration a

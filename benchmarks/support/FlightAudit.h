@@ -1,0 +1,106 @@
+/// @file FlightAudit.h
+/// @brief An independent audit of a flight of the flight loop (flatlattice::flyScene): what it
+/// promises, checked by brute force against the whole scene and a replay of the scans.
+#pragma once
+
+#include "MotionMetrics.h"
+
+#include "flatlattice/flight/FlightLoop.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace flatlattice::bench
+{
+    /// What an audit found: empty `problem` when the flight keeps every promise.
+    struct FlightAudit
+    {
+        std::string problem;   ///< the first promise broken, in words
+        bool contact = false;  ///< the executed trajectory touches an obstacle of the whole scene
+        bool ok() const { return problem.empty(); }
+    };
+
+    /// @brief The flight's promises, each checked without the loop's own machinery:
+    /// - the executed trajectory touches no obstacle of the whole scene (DenseMotionOracle, 1 ms)
+    ///   and keeps the bounds and the limits (measureMotion);
+    /// - the scans are the executed trajectory's positions every sensor period;
+    /// - the vehicle hovering where the flight ends touches nothing;
+    /// - every commitment starts where the executed trajectory is at its `from`, ends at rest
+    ///   (the level body there touching nothing) unless it runs to the goal, touches nothing (the
+    ///   oracle), and at every 1 ms sample keeps
+    ///   the body's centre within range - reach of a scan made before its plan (brute force over
+    ///   the scans; infinite ranges skip this).
+    inline FlightAudit auditFlight(const Scene &scene, const FlightLoopSettings &s, const FlightResult &r)
+    {
+        FlightAudit out;
+        auto fail = [&](const std::string &what)
+        {
+            if (out.problem.empty())
+                out.problem = what;
+        };
+        const DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
+        const double reach = scene.compoundBody().reach();
+        if (!oracle.collisionFree(r.executed))
+        {
+            out.contact = true;
+            fail("the executed trajectory touches an obstacle at " + std::to_string(oracle.firstContact(r.executed)) +
+                 " s");
+        }
+        // the vehicle at rest after its last motion hovers there, its body level (below jerk
+        // control a primitive's attitude is its input's, not the hover's)
+        auto hoverAt = [&](const FlatState &end)
+        {
+            Trajectory hover(scene.dim, scene.order, end);
+            hover.append(Vec3::Zero(), 0.01);
+            return hover;
+        };
+        if (!oracle.collisionFree(hoverAt(r.executed.end())))
+            fail("the vehicle, hovering where the flight ends, touches an obstacle");
+        const MotionMetrics m =
+            measureMotion(r.executed, oracle, scene.limits, scene.limitNorm, scene.boundsLow, scene.boundsHigh);
+        if (!m.limitsRespected)
+            fail("the executed trajectory leaves the bounds or breaks a limit");
+        for (std::size_t i = 0; i < r.scans.size(); ++i)
+            if ((r.scans[i] - r.executed.evaluate(static_cast<double>(i) * s.sensorPeriod).p()).norm() > 1e-9)
+                fail("scan " + std::to_string(i) + " is not where the vehicle was");
+        for (std::size_t k = 0; k < r.commitments.size(); ++k)
+        {
+            const Commitment &c = r.commitments[k];
+            const std::string name = "commitment " + std::to_string(k);
+            if (c.primitives.empty() || c.scans > r.scans.size() || c.from < c.planStart + s.replanPeriod - 1e-9 ||
+                c.scans != static_cast<std::size_t>(std::floor(c.planStart / s.sensorPeriod + 1e-9)) + 1)
+            {
+                fail(name + " is malformed");
+                continue;
+            }
+            Trajectory part(scene.dim, scene.order, c.primitives.front().start());
+            for (const Primitive &p : c.primitives)
+                part.append(p);
+            if ((part.start().p() - r.executed.evaluate(c.from).p()).norm() > 1e-6)
+                fail(name + " does not start where the vehicle is");
+            for (unsigned int d = 1; d < scene.order && !c.toGoal; ++d)
+                if (part.end().d[d].norm() > 1e-6)
+                    fail(name + " does not end at rest");
+            if (!oracle.collisionFree(part))
+                fail(name + " touches an obstacle");
+            if (!c.toGoal && !oracle.collisionFree(hoverAt(part.end())))
+                fail(name + " ends where the body, level at rest, touches an obstacle");
+            if (std::isinf(s.sensorRange))
+                continue;
+            for (const TrajectorySample &sample : part.sample(1e-3))
+            {
+                double nearest = std::numeric_limits<double>::infinity();
+                for (std::size_t i = 0; i < c.scans; ++i)
+                    nearest = std::min(nearest, (sample.state.p() - r.scans[i]).norm());
+                if (nearest > s.sensorRange - reach + 1e-9)
+                {
+                    fail(name + " leaves the known space at " + std::to_string(sample.t) + " s");
+                    break;
+                }
+            }
+        }
+        return out;
+    }
+}  // namespace flatlattice::bench

@@ -27,8 +27,9 @@ namespace flatlattice
         double sensorRange = 6.0;
         /// Seconds of flight between two scans, > 0 and at most replanPeriod (default 0.05).
         double sensorPeriod = 0.05;
-        /// Seconds between two plans, > 0 (default 0.2). A plan starts from the state the vehicle
-        /// will be in one period later, when the plan is ready, and executes for one period.
+        /// Seconds between two plans, > 0 (default 0.2). A plan made at t starts from where the
+        /// vehicle will be at t + replanPeriod, when it is ready (or at the next node of the plan
+        /// being flown), and is flown until the next plan's start, or brakes before it.
         double replanPeriod = 0.2;
         /// Wall-clock seconds a plan may take, > 0; 0 means replanPeriod (default 0). +infinity:
         /// no limit (plans end by planExpansions or the planner's own max_expansions).
@@ -56,11 +57,14 @@ namespace flatlattice
     {
         /// the committed trajectory runs into the goal region, or comes to rest inside it
         Reached,
-        GoalUnreachable,  ///< the goal is revealed in collision, or no path exists past what is known
-                          /// FlightLoopSettings::maxStalls plans in a row at rest committed nothing, or a moving start
-                          /// has no braking tail inside what the first scan knows
+        /// the goal is revealed in collision, or a search from rest is exhausted (no path exists
+        /// on the lattice past what is known)
+        GoalUnreachable,
+        /// FlightLoopSettings::maxStalls plans in a row at rest committed nothing, or a moving start
+        /// has no braking tail inside what the first scan knows
         Stuck,
-        TimeUp  ///< FlightLoopSettings::maxFlightTime passed
+        /// FlightLoopSettings::maxFlightTime passed
+        TimeUp
     };
 
     /// "reached", "goal unreachable", "stuck", "time up".
@@ -78,7 +82,9 @@ namespace flatlattice
         /// nothing new was revealed); not part of planningTime
         double mapTime = 0.0;
         std::uint64_t expansions = 0;
-        std::string status;            ///< the planner's status ("Exact solution", "Search exhausted", ...)
+        /// the planner's status ("Exact solution", "Search exhausted", ...), "Reused", "Invalid start"
+        /// (the start fails the planner's state check: no plan) or "goal in collision"
+        std::string status;
         bool committed = false;        ///< part of the plan became the committed trajectory
         bool committedToGoal = false;  ///< all of it did (it arrives in the goal region)
         std::size_t revealed = 0;      ///< obstacle elements (points, triangles, shapes) known when planning
@@ -135,7 +141,8 @@ namespace flatlattice
     /// A point cloud is revealed point by point, a mesh triangle by triangle and a box, cylinder
     /// or sphere whole, each once its nearest point lies within range of a scan. Octomaps and
     /// occupancy maps are not modelled. With an infinite range every obstacle is known from the
-    /// start and obstacles() is the scene's own.
+    /// start and obstacles() is the scene's own. The scene must outlive the model (it is read,
+    /// not copied).
     class SensorModel
     {
     public:
@@ -184,7 +191,7 @@ namespace flatlattice
     {
         FlightStatus status = FlightStatus::TimeUp;
         std::string reason;  ///< one sentence on how the flight ended
-        /// Everything flown, from the start at rest to rest (or to the goal and a braking tail)
+        /// Everything flown, from the start to rest (or to the goal and a braking tail)
         Trajectory executed{3, 3, FlatState{}};
         /// Flight time at which the executed trajectory first lies in the goal region, to 1 ms
         /// (Reached only; NaN otherwise).

@@ -62,6 +62,16 @@ assert all(r["scratch_time_s"] == "" for r in rows if r["reused"] == "0")
 assert all(float(r["start"]) >= float(r["t"]) + 0.2 - 1e-9 for r in rows)
 PY
 
+# --speed-limit replaces the scene's velocity limit: 2 m/s per axis instead of 4; 1 m/s is below
+# one step of the forest's lattice (1.8 m/s), and the reason says that the limits pruned it all
+"$bin" --out "$work/slow" --sensor-range 3 --speed-limit 2 --plan-time-limit inf --plan-expansions 20000 --no-plot \
+  2>"$work/slow.err" || fail "--speed-limit 2: exit $? ($(cat "$work/slow.err"))"
+/usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['reached'] and s['max_speed'] <= 2 * 2 ** 0.5 + 1e-9, s" \
+  "$work/slow/summary.json" || fail "--speed-limit 2: $(cat "$work/slow/summary.json")"
+"$bin" --out "$work/slower" --sensor-range 3 --speed-limit 1 --plan-time-limit inf --no-plot 2>"$work/slower.err"
+[ $? -eq 1 ] || fail "--speed-limit 1: not exit 1"
+grep -q "beyond the limits" "$work/slower/summary.json" || fail "--speed-limit 1: $(json "$work/slower/summary.json" reason)"
+
 # an infinite range: every tree is known from the first plan on
 "$bin" "$src/examples/scenes/forest.yaml" --out "$work/inf" --sensor-range inf --plan-time-limit inf --no-plot \
   2>"$work/inf.err" || fail "infinite range: exit $? ($(cat "$work/inf.err"))"

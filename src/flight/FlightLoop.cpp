@@ -579,6 +579,9 @@ namespace flatlattice
             std::optional<Trajectory> plan;
             bool reachesGoal = false;
             bool exhausted = false;
+            /// when exhausted: successors the search pruned beyond the limits, outside the bounds
+            /// and in collision (what made the lattice run out)
+            std::string pruned;
         };
 
         double since(std::chrono::steady_clock::time_point t0)
@@ -711,6 +714,10 @@ namespace flatlattice
             record.expansions = lattice.expansions();
             record.reused = lattice.lastSolutionReused();
             out.exhausted = detail::isExhausted(status);
+            if (out.exhausted)
+                out.pruned = std::to_string(lattice.prunedBeyondLimits()) + " beyond the limits, " +
+                             std::to_string(lattice.prunedOutOfBounds()) + " outside the bounds, " +
+                             std::to_string(lattice.prunedInCollision()) + " in collision";
             record.status = record.reused ? "Reused" : out.exhausted ? "Search exhausted" : status.asString();
             if ((status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
                 lattice.getTrajectory() && !lattice.getTrajectory()->empty())
@@ -933,7 +940,10 @@ namespace flatlattice
                     {
                         result_.status = FlightStatus::GoalUnreachable;
                         result_.reason = "no path to the goal exists on the lattice past the obstacles revealed by " +
-                                         std::to_string(t) + " s (the search was exhausted at rest)";
+                                         std::to_string(t) +
+                                         " s (the search from rest ran out of states; successors "
+                                         "pruned: " +
+                                         planned.pruned + ")";
                         break;
                     }
                     if (++stalls >= settings_.maxStalls)

@@ -111,12 +111,6 @@ namespace
         return csv.str();
     }
 
-    /// A number > 0 (finite unless `infinite`), else a usage error naming the option.
-    void requirePositive(const po::variables_map &vm, const char *name, double v, bool infinite = false)
-    {
-        if (vm.count(name) && (!(v > 0.0) || (!infinite && !std::isfinite(v))))
-            throw UsageError(std::string("--") + name + " must be a number > 0" + (infinite ? " (or inf)" : ""));
-    }
 }  // namespace
 
 int main(int argc, char **argv)
@@ -159,17 +153,14 @@ int main(int argc, char **argv)
         fs.reusePlans = !noReuse;
         if (noReuse && fs.compareWithScratch)
             throw UsageError("--compare-scratch compares reused plans: it needs plan reuse (drop --no-reuse)");
-        requirePositive(vm, "sensor-range", fs.sensorRange, true);
-        requirePositive(vm, "replan-period", fs.replanPeriod);
-        requirePositive(vm, "sensor-period", fs.sensorPeriod);
-        requirePositive(vm, "plan-time-limit", fs.planTimeLimit, true);
-        requirePositive(vm, "max-flight-time", fs.maxFlightTime);
-        requirePositive(vm, "speed-limit", speedLimit);
+        // the flight settings are checked by checkFlight below; these mean something else on
+        // the command line (0 is the library's "unset")
+        if (vm.count("plan-time-limit") && !(fs.planTimeLimit > 0.0))
+            throw UsageError("--plan-time-limit must be > 0 (or inf)");
+        if (vm.count("speed-limit") && (!(speedLimit > 0.0) || !std::isfinite(speedLimit)))
+            throw UsageError("--speed-limit must be a number > 0");
         if (vm.count("plan-expansions") && fs.planExpansions == 0)
             throw UsageError("--plan-expansions must be at least 1");
-        if (fs.sensorPeriod > fs.replanPeriod)
-            throw UsageError("--sensor-period must be at most the replan period (" + shortNumber(fs.replanPeriod) +
-                             " s)");
         if (!(sampleDt >= kMinSampleDt) || !(sampleDt <= kMaxSampleDt))
             throw UsageError("--sample-dt must be in 1e-4..10 s");
         if (scenePath.empty())
@@ -183,16 +174,9 @@ int main(int argc, char **argv)
             scene = flatlattice::Scene::load(scenePath);
             if (speedLimit > 0.0)
                 scene.limits.velocity = speedLimit;
-            // what the sensor cannot reveal and planner settings the planner refuses fail here,
-            // before the output folder is touched
-            const flatlattice::SensorModel probe(scene, fs.sensorRange);
-            auto overridden = overrides;
-            overridden.emplace(overridden.begin(), "anytime", "false");
-            // (without the obstacles: the goal may lie in one, which the flight finds out)
-            flatlattice::Scene empty = scene;
-            empty.obstacles = std::make_shared<flatlattice::ObstacleGroup>();
-            const auto planning = flatlattice::makeScenePlanning(empty, "LatticePlanner", overridden);
-            planning.planner->setup();
+            // bad settings, a scene the sensor cannot reveal and planner settings the planner
+            // refuses fail here, before the output folder is touched
+            flatlattice::checkFlight(scene, fs, overrides);
         }
         catch (const std::exception &e)
         {
@@ -204,18 +188,9 @@ int main(int argc, char **argv)
 
         flatlattice::FlightResult result;
         const auto t0 = Clock::now();
-        try
         {
             const Ticker ticker(kProgram, [&] { return "flying for " + seconds(since(t0)); });
             result = flatlattice::flyScene(scene, fs, overrides);
-        }
-        catch (const std::invalid_argument &e)
-        {
-            throw UsageError(e.what());
-        }
-        catch (const flatlattice::SceneError &e)
-        {
-            throw UsageError(e.what());
         }
         const double wall = since(t0);
 

@@ -1,16 +1,12 @@
 #!/usr/bin/env bash
 # End-to-end test of flatlattice-fly: the bundled forest flown with a short sensor reaches the goal
-# without contact and writes every output (the top view drawn); an infinite range plans once; a
-# goal revealed inside an obstacle exits 1 and says so; bad input exits 2 with one message and
-# writes nothing; SIGINT during a flight leaves no file.   fly_command.sh BIN_DIR SOURCE_DIR
+# without contact and writes every output (the pictures drawn); plan reuse off, and compared with
+# fresh searches; --speed-limit both ways; an infinite range knows every tree from the first plan;
+# a goal revealed inside an obstacle exits 1 and says so; bad input exits 2 with one message and
+# writes nothing; SIGINT or SIGTERM during a flight leaves no file.
+#   fly_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
-bin="$(cd "$1" && pwd)/flatlattice-fly"
-src="$(cd "$2" && pwd)"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
+. "$(dirname "$0")/command_lib.sh" flatlattice-fly "$1" "$2"
 
 # the default scene (the bundled forest), expansion budgets so the run does not depend on the clock
 "$bin" --out "$work/forest" --sensor-range 3 --plan-time-limit inf --plan-expansions 20000 2>"$work/forest.err"
@@ -99,14 +95,6 @@ code=$?
 [ "$(json "$work/buried/summary.json" collision_free)" = True ] || fail "buried goal: contact"
 
 # bad input: exit 2, one line, nothing written
-bad() {
-  local name="$1"; shift
-  "$bin" "$@" --out "$work/bad-$name" --no-plot 2>"$work/bad-$name.err"
-  code=$?
-  [ "$code" -eq 2 ] || fail "bad $name: exit $code"
-  [ "$(wc -l <"$work/bad-$name.err")" -eq 1 ] || fail "bad $name: $(wc -l <"$work/bad-$name.err") lines: $(cat "$work/bad-$name.err")"
-  [ -e "$work/bad-$name" ] && fail "bad $name: wrote $work/bad-$name"
-}
 forest="$src/examples/scenes/forest.yaml"
 bad missing "$work/no-such-scene.yaml"
 bad option "$forest" --frobnicate

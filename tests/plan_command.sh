@@ -4,13 +4,7 @@
 # input exits 2 with one message and writes nothing, a scene without a solution exits 1 and says
 # why.   plan_command.sh BIN_DIR SOURCE_DIR
 set -uo pipefail
-bin="$(cd "$1" && pwd)/flatlattice-plan"
-src="$(cd "$2" && pwd)"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
+. "$(dirname "$0")/command_lib.sh" flatlattice-plan "$1" "$2"
 
 for scene in window-flight window-quadrotor window forest corridor skir; do
   out="$work/$scene"
@@ -195,14 +189,6 @@ done
 grep -q warning "$work/odd.err" && fail "odd folder name: $(cat "$work/odd.err")"
 
 # bad input: exit 2, one line, nothing written
-bad() {
-  local name="$1"; shift
-  "$bin" "$@" --out "$work/bad-$name" --no-plot 2>"$work/bad-$name.err"
-  code=$?
-  [ "$code" -eq 2 ] || fail "bad $name: exit $code"
-  [ "$(wc -l <"$work/bad-$name.err")" -eq 1 ] || fail "bad $name: $(wc -l <"$work/bad-$name.err") lines: $(cat "$work/bad-$name.err")"
-  [ -e "$work/bad-$name" ] && fail "bad $name: wrote $work/bad-$name"
-}
 bad missing "$work/no-such-scene.yaml"
 bad option "$src/examples/scenes/window.yaml" --frobnicate
 bad set "$src/examples/scenes/window.yaml" --set colour=red

@@ -13,20 +13,17 @@
 
 namespace flatlattice
 {
-    namespace
+    bool Trajectory::sameJunction(const FlatState &a, const FlatState &b, unsigned int order)
     {
-        bool nearlyEqual(const FlatState &a, const FlatState &b, unsigned int order)
-        {
-            for (unsigned int m = 0; m < order; ++m)
-                for (int i = 0; i < 3; ++i)
-                {
-                    const double x = a.d[m][i], y = b.d[m][i];
-                    if (std::abs(x - y) > Trajectory::kContinuityTolerance * (1.0 + std::max(std::abs(x), std::abs(y))))
-                        return false;
-                }
-            return true;
-        }
-    }  // namespace
+        for (unsigned int m = 0; m < order; ++m)
+            for (int i = 0; i < 3; ++i)
+            {
+                const double x = a.d[m][i], y = b.d[m][i];
+                if (std::abs(x - y) > kContinuityTolerance * (1.0 + std::max(std::abs(x), std::abs(y))))
+                    return false;
+            }
+        return true;
+    }
 
     Trajectory::Trajectory(unsigned int dim, unsigned int order, const FlatState &start)
       : dim_(detail::requireRange("dim", dim, 2, 3)), order_(detail::requireRange("order", order, 1, kMaxOrder))
@@ -59,7 +56,7 @@ namespace flatlattice
                                         std::to_string(primitive.order()) + " and dim " +
                                         std::to_string(primitive.dim()) + " to a trajectory of order " +
                                         std::to_string(order_) + " and dim " + std::to_string(dim_));
-        if (!nearlyEqual(primitive.start(), end(), order_))
+        if (!sameJunction(primitive.start(), end(), order_))
             throw std::invalid_argument("flatlattice: primitive " + std::to_string(primitives_.size()) +
                                         " does not start where the trajectory ends (not C^" +
                                         std::to_string(order_ - 1) + ")");

@@ -1,5 +1,6 @@
 #include "flatlattice/flight/FlightLoop.h"
 
+#include "collision/ShapeDistance.h"
 #include "flatlattice/collision/EllipsoidValidityChecker.h"
 #include "flatlattice/collision/FclObstacles.h"
 #include "flatlattice/collision/PointCloudObstacles.h"
@@ -49,47 +50,20 @@ namespace flatlattice
         /// Resolution of the reported arrival in the goal region, seconds.
         constexpr double kGoalStep = 1e-3;
 
-        double pointTriangleDistance(const Vec3 &p, const Vec3 &a, const Vec3 &b, const Vec3 &c)
+        /// Distance from p to the closed triangle abc.
+        double triangleDistance(const Vec3 &p, const Vec3 *v)
         {
-            // closest point on the triangle (Ericson, Real-Time Collision Detection, 5.1.5)
-            const Vec3 ab = b - a, ac = c - a, ap = p - a;
-            const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-            if (d1 <= 0.0 && d2 <= 0.0)
-                return ap.norm();
-            const Vec3 bp = p - b;
-            const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-            if (d3 >= 0.0 && d4 <= d3)
-                return bp.norm();
-            const double vc = d1 * d4 - d3 * d2;
-            if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
-                return (p - (a + ab * (d1 / (d1 - d3)))).norm();
-            const Vec3 cp = p - c;
-            const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-            if (d6 >= 0.0 && d5 <= d6)
-                return cp.norm();
-            const double vb = d5 * d2 - d1 * d6;
-            if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
-                return (p - (a + ac * (d2 / (d2 - d6)))).norm();
-            const double va = d3 * d6 - d5 * d4;
-            if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
-                return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
-            const double denom = 1.0 / (va + vb + vc);
-            return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+            return (p - detail::TriangleShape{v[0], v[1], v[2], Vec3::Zero()}.project(p)).norm();
         }
 
-        /// Distance from p to a box, cylinder (vertical) or sphere entry of a scene.
+        /// Distance from p to a box, cylinder (vertical) or sphere entry of a scene (0 inside).
         double shapeDistance(const SceneObstacle &o, const Vec3 &p)
         {
-            const Vec3 d = p - o.center;
             if (o.kind == "box")
-                return (d.cwiseAbs() - o.size / 2.0).cwiseMax(0.0).norm();
+                return (p - detail::BoxShape{o.center - o.size / 2.0, o.center + o.size / 2.0}.project(p)).norm();
             if (o.kind == "cylinder")
-            {
-                const double radial = std::max(0.0, d.head<2>().norm() - o.size.x() / 2.0);
-                const double vertical = std::max(0.0, std::abs(d.z()) - o.size.z() / 2.0);
-                return std::hypot(radial, vertical);
-            }
-            return std::max(0.0, d.norm() - o.size.x() / 2.0);  // sphere
+                return (p - detail::CylinderShape{o.center, o.size.x() / 2.0, o.size.z() / 2.0}.project(p)).norm();
+            return (p - detail::BallShape{o.center, o.size.x() / 2.0}.project(p)).norm();  // sphere
         }
 
         bool isShape(const std::string &kind)
@@ -135,6 +109,21 @@ namespace flatlattice
                 out.emplace_back("max_expansions", std::to_string(s.planExpansions));
             out.insert(out.end(), user.begin(), user.end());
             return out;
+        }
+
+        /// The flight's planner, its settings checked and set up: the scene's (without its
+        /// obstacles: the goal may lie in one, which the flight finds out), `options` by name and
+        /// reuse_solution as the settings say. The validity checker is replaced at every plan.
+        ScenePlanning flightPlanner(const Scene &scene, const FlightLoopSettings &s,
+                                    const std::vector<std::pair<std::string, std::string>> &options)
+        {
+            Scene empty = scene;
+            empty.obstacles = std::make_shared<ObstacleGroup>();
+            ScenePlanning planning = makeScenePlanning(empty, "LatticePlanner", options);
+            auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+            lattice.setReuseSolution(s.reusePlans);
+            lattice.setup();
+            return planning;
         }
 
         void requireSettings(const FlightLoopSettings &s)
@@ -185,9 +174,8 @@ namespace flatlattice
     double UnknownSpace::depth(const Vec3 &q) const
     {
         double best = -std::numeric_limits<double>::infinity();
-        // newest first: the positions a plan starts from were scanned last
-        for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)
-            best = std::max(best, range_ - (q - *it).norm());
+        for (const Vec3 &s : scans_)
+            best = std::max(best, range_ - (q - s).norm());
         return best;
     }
 
@@ -316,7 +304,7 @@ namespace flatlattice
                         for (const std::size_t t : it->second)
                         {
                             const Vec3 *v = &scene_.meshTriangles[3 * t];
-                            if (!ix.triangleSeen[t] && pointTriangleDistance(position, v[0], v[1], v[2]) <= range_)
+                            if (!ix.triangleSeen[t] && triangleDistance(position, v) <= range_)
                             {
                                 ix.triangleSeen[t] = 1;
                                 triangles_.insert(triangles_.end(), v, v + 3);
@@ -499,7 +487,6 @@ namespace flatlattice
                 return withinLimits(p) && checks_.check(p) == detail::Verdict::Valid;
             }
 
-            /// The first braking tail from `s` that passes, or none.
             /// The vehicle hovering at rest at `s`: the body level (the input 0), which below jerk
             /// control is not the attitude the last primitive was checked with.
             bool hoverValid(const FlatState &s, unsigned int order) const
@@ -534,10 +521,12 @@ namespace flatlattice
             unsigned int dim_;
         };
 
-        /// Whether a position lies in the scene's goal region (Euclidean, as the scene's tolerance).
-        bool inGoal(const Scene &scene, const Vec3 &p)
+        /// Whether a position lies in the scene's goal region, measured as the planner measures it
+        /// (its goal_position_norm: the ball, or per axis the box).
+        bool inGoal(const Scene &scene, const LatticePlannerSettings &planner, const Vec3 &p)
         {
-            return (p - scene.goal).norm() <= scene.goalTolerance * (1.0 + 1e-9);
+            const Vec3 d = p - scene.goal;
+            return (planner.goalPerAxis ? d.cwiseAbs().maxCoeff() : d.norm()) <= scene.goalTolerance * (1.0 + 1e-9);
         }
 
         /// Whether a state at rest there meets the goal's velocity and acceleration tolerances.
@@ -548,12 +537,12 @@ namespace flatlattice
         }
 
         /// The first instant, to kGoalStep seconds, at which the trajectory is in the goal region.
-        double goalArrival(const Scene &scene, const Trajectory &t)
+        double goalArrival(const Scene &scene, const LatticePlannerSettings &planner, const Trajectory &t)
         {
             const double duration = t.duration();
             for (double s = 0.0;; s = std::min(duration, s + kGoalStep))
             {
-                if (inGoal(scene, t.evaluate(s).p()))
+                if (inGoal(scene, planner, t.evaluate(s).p()))
                     return s;
                 if (s >= duration)
                     return std::numeric_limits<double>::quiet_NaN();
@@ -652,15 +641,8 @@ namespace flatlattice
         {
             base_.cloudPoints.clear();  // the bulk the planner does not read
             base_.meshTriangles.clear();
-            // the flight's planner, its settings checked before the flight (without the obstacles:
-            // the goal may lie in one, which the flight finds out)
-            Scene empty = base_;
-            empty.obstacles = std::make_shared<ObstacleGroup>();
-            planning_ = makeScenePlanning(empty, "LatticePlanner", planOptions_);
-            auto &lattice = dynamic_cast<LatticePlanner &>(*planning_.planner);
-            lattice.setReuseSolution(settings.reusePlans);
-            lattice.setup();
-            latticeSettings_ = lattice.settings();
+            planning_ = flightPlanner(base_, settings, planOptions_);
+            latticeSettings_ = dynamic_cast<const LatticePlanner &>(*planning_.planner).settings();
         }
 
         void Flight::scanUntil(double t)
@@ -723,7 +705,7 @@ namespace flatlattice
                 lattice.getTrajectory() && !lattice.getTrajectory()->empty())
             {
                 out.plan = *lattice.getTrajectory();
-                out.reachesGoal = status == ob::PlannerStatus::EXACT_SOLUTION && inGoal(scene_, out.plan->end().p());
+                out.reachesGoal = status == ob::PlannerStatus::EXACT_SOLUTION;  // its end meets the planner's goal
                 record.cost = out.plan->cost(timeWeight(lattice.settings()));
             }
             record.planningTime = since(clock);
@@ -809,29 +791,25 @@ namespace flatlattice
                 return c;
             };
             std::optional<Trajectory> chosen;
-            std::size_t nodes = 0;
-            if (reachesGoal)
+            std::size_t nodes = 0;  // primitives of the plan the chosen cut keeps
+            auto attempt = [&](std::size_t n)
             {
-                chosen = candidate(plan.size());
-                nodes = plan.size();
-                prefixFailed = false;  // shorter cuts may still pass
-            }
-            std::size_t first = 1;
+                chosen = candidate(n);
+                nodes = n;
+            };
+            if (reachesGoal)
+                attempt(plan.size());
+            prefixFailed = false;   // the whole plan failing does not fail the shorter cuts
+            std::size_t first = 1;  // the first node at least one period in
             while (first < plan.size() && plan.startTime(first) < period_ - kTimeTolerance)
                 ++first;
             for (std::size_t n = first; !chosen && !prefixFailed && n <= plan.size() && n < first + kMaxCuts; ++n)
-            {
-                chosen = candidate(n);
-                nodes = n;
-            }
+                if (!(reachesGoal && n == plan.size()))  // (tried first)
+                    attempt(n);
             // then shorter cuts, which brake before the next plan starts (stop and go: a period
             // longer than the plan can keep inside what the sensor knows)
-            for (std::size_t n = std::min(first, plan.size() + 1); !chosen && n-- > 1;)
-            {
-                prefixFailed = false;
-                chosen = candidate(n);
-                nodes = n;
-            }
+            for (std::size_t n = first - 1; !chosen && n >= 1; --n)
+                attempt(n);
             if (!chosen)
                 return false;
             const bool whole = reachesGoal && nodes == plan.size();
@@ -879,7 +857,7 @@ namespace flatlattice
                 const FlatState from = prefixOf(committed_, start).end();
                 const bool restingThen = start >= committed_.duration() - kTimeTolerance;
                 // done: the committed trajectory runs to the goal, or comes to rest inside it
-                if (toGoal_ || (restingThen && inGoal(scene_, from.p()) && restSatisfiesGoal(scene_)))
+                if (toGoal_ || (restingThen && inGoal(scene_, latticeSettings_, from.p()) && restSatisfiesGoal(scene_)))
                 {
                     result_.status = FlightStatus::Reached;
                     break;
@@ -958,7 +936,7 @@ namespace flatlattice
             result_.executed = committed_;
             if (result_.status == FlightStatus::Reached)
             {
-                result_.goalTime = goalArrival(scene_, committed_);
+                result_.goalTime = goalArrival(scene_, latticeSettings_, committed_);
                 result_.reason = "arrived in the goal region at " + std::to_string(result_.goalTime) + " s";
             }
             result_.scans = sensor_.scans();
@@ -979,6 +957,17 @@ namespace flatlattice
             return std::move(result_);
         }
     }  // namespace
+
+    void checkFlight(const Scene &scene, const FlightLoopSettings &settings,
+                     const std::vector<std::pair<std::string, std::string>> &overrides)
+    {
+        requireSettings(settings);
+        const SensorModel sensor(scene, settings.sensorRange);
+        Scene slim = scene;  // the bulk the planner does not read
+        slim.cloudPoints.clear();
+        slim.meshTriangles.clear();
+        flightPlanner(slim, settings, planOverrides(settings, overrides));
+    }
 
     FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings,
                           const std::vector<std::pair<std::string, std::string>> &overrides)

@@ -603,19 +603,9 @@ namespace flatlattice
                                                            const detail::LatticeSearch &search,
                                                            const FlatState &start) const
     {
-        auto same = [&](const FlatState &a)
-        {
-            for (unsigned int m = 0; m < settings_.order; ++m)
-                for (unsigned int i = 0; i < dim_; ++i)
-                {
-                    const double x = a.d[m][i], y = start.d[m][i];
-                    if (std::abs(x - y) > Trajectory::kContinuityTolerance * std::max({1.0, std::abs(x), std::abs(y)}))
-                        return false;
-                }
-            return true;
-        };
         std::size_t from = 0;
-        while (from < previous.size() && !same(previous.primitives()[from].start()))
+        while (from < previous.size() &&
+               !Trajectory::sameJunction(previous.primitives()[from].start(), start, settings_.order))
             ++from;
         if (from == previous.size())
             return std::nullopt;
@@ -873,7 +863,7 @@ namespace flatlattice
                 solved_ = true;
                 reused_ = true;
                 OMPL_INFORM("%s: the rest of the last solution (cost %g) still holds: no search", getName().c_str(),
-                            trajectory_->cost(getRho()));
+                            bestCost_.load());
                 return ob::PlannerStatus::EXACT_SOLUTION;
             }
         if (settings_.hierarchical && goal->hasGoalState)

@@ -25,6 +25,8 @@ namespace flatlattice
     public:
         /// Two states count as the same junction when every value agrees to this relative tolerance.
         static constexpr double kContinuityTolerance = 1e-9;
+        /// Whether a and b agree in their first `order` derivatives to kContinuityTolerance.
+        static bool sameJunction(const FlatState &a, const FlatState &b, unsigned int order);
 
         /// An empty trajectory that starts at `start` (derivatives >= order ignored).
         /// @throws std::invalid_argument for dim outside 2..3, order outside 1..4, non-finite start

@@ -237,4 +237,9 @@ namespace flatlattice
     /// (ompl::Exception for planner settings LatticePlanner::setup refuses)
     FlightResult flyScene(const Scene &scene, const FlightLoopSettings &settings = {},
                           const std::vector<std::pair<std::string, std::string>> &overrides = {});
+
+    /// @brief Throws what flyScene would throw for these inputs before it flies (the settings, a
+    /// scene the sensor cannot reveal, planner settings LatticePlanner refuses), without flying.
+    void checkFlight(const Scene &scene, const FlightLoopSettings &settings = {},
+                     const std::vector<std::pair<std::string, std::string>> &overrides = {});
 }  // namespace flatlattice

@@ -214,7 +214,7 @@ namespace flatlattice
         double getAnytimeFactor() const { return settings_.anytimeFactor; }
         /// [reuse_solution] replanning without a search: when solve() meets a new problem (a start
         /// state added or replaced) with the same goal object, and the new start equals a state of
-        /// the last exact solution (every value within Trajectory::kContinuityTolerance, relative),
+        /// the last exact solution (Trajectory::sameJunction),
         /// the rest of that solution from there, recomputed from the new start, is the solution if
         /// each of its primitives passes the current checks (limits, bounds and the validity
         /// checker as it is now) and it still ends in the goal; lastSolutionReused() then says so,

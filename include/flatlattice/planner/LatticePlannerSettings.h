@@ -111,8 +111,8 @@ namespace flatlattice
     /// the order lowered by one, `hierarchical` on down to order 2 (a chain to velocity control),
     /// max_expansions the hierarchical_share of s's (at least 1; a level's own prior takes its
     /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` and
-    /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower order's default, and
-    /// the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
+    /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower
+    /// order's default, and the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
     /// piecewise-constant attitude; the prior is a heuristic only). Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

@@ -12,6 +12,8 @@
 #include <assimp/Importer.hpp>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -1230,11 +1232,171 @@ namespace flatlattice
             detail::CylinderShape cylinder{};
             std::shared_ptr<const detail::MeshDistanceField> mesh;
         };
+        /// clearanceBound's index: a grid over the objects' boxes (padded) whose cells list the
+        /// objects that can hold the least bound at a point of the cell. Every object's bound but a
+        /// mesh field's is 1-Lipschitz in q (up to its allowance, 1e-9 per metre), so within a cell
+        /// the least bound is at most U, the least such bound at the cell's centre plus the cell's
+        /// half-diagonal; every bound is at least the distance to the object's box, so an object
+        /// whose box lies farther than U from the cell cannot hold the least bound there and is not
+        /// listed. The minimum over a cell's list is the minimum over all objects, bit for bit.
+        struct BoundIndex
+        {
+            Vec3 origin;
+            double edge = 0.0;
+            std::array<int, 3> cells{};
+            std::vector<std::uint32_t> first;   ///< per cell, the start of its list in `listed`; then the end
+            std::vector<std::uint32_t> listed;  ///< object indices
+        };
+
         std::vector<Object> objects;
         FclSettings settings;
+        /// The index, built by the first clearanceBound after geometry is added (under the mutex;
+        /// `indexed` says it is built, possibly as none).
+        mutable std::mutex indexMutex;
+        mutable std::atomic<bool> indexed{false};
+        mutable std::unique_ptr<const BoundIndex> index;
+
+        /// One object's share of clearanceBound at q.
+        double boundOf(const Object &o, const Vec3 &q, double allowance) const
+        {
+            double b = (o.lo - q).cwiseMax(q - o.hi).cwiseMax(0.0).norm();
+            if (settings.analytic)
+            {
+                if (o.kind == Kind::Ball)
+                    b = std::max(b, (q - o.ball.centre).norm() - o.ball.radius - allowance);
+                else if (o.kind == Kind::Cylinder)
+                    b = std::max(b, (q - o.cylinder.project(q)).norm() - allowance);
+                else if (o.kind == Kind::Mesh)
+                    b = std::max(b, o.mesh->clearanceBound(q));
+            }
+            return b;
+        }
+
+        static double allowanceAt(const Vec3 &q) { return 1e-9 * (1.0 + q.cwiseAbs().maxCoeff()); }
+
+        /// The index, built on first use; null when the objects are too few (or too many) for one.
+        const BoundIndex *boundIndex() const
+        {
+            if (!indexed.load(std::memory_order_acquire))
+            {
+                const std::lock_guard<std::mutex> lock(indexMutex);
+                if (!indexed.load(std::memory_order_relaxed))
+                {
+                    index = buildBoundIndex();
+                    indexed.store(true, std::memory_order_release);
+                }
+            }
+            return index.get();
+        }
+
+        std::unique_ptr<const BoundIndex> buildBoundIndex() const
+        {
+            // Below this many objects the plain loop is as fast. The grid aims at 8 cells per
+            // object within [512, 32,768] and at most 2^23 / n (its building computes a bound per
+            // object for each block and one per block's object for each cell), with at most 2^24
+            // entries; beyond 16,384 objects there is no index. (Finer grids list fewer objects per
+            // cell but cost more to build than short searches save: callgrind, the forest's
+            // 24 cylinders.)
+            constexpr std::size_t kMinObjects = 4, kMinCells = 512, kMaxCells = 32768;
+            constexpr std::size_t kMaxWork = std::size_t{1} << 23, kMaxEntries = std::size_t{1} << 24;
+            const std::size_t n = objects.size();
+            if (n < kMinObjects || n * kMinCells > kMaxWork)
+                return nullptr;
+            Vec3 lo = objects.front().lo, hi = objects.front().hi;
+            for (const auto &o : objects)
+            {
+                lo = lo.cwiseMin(o.lo);
+                hi = hi.cwiseMax(o.hi);
+            }
+            // a margin around the objects where queries are common (the space between and around
+            // them); beyond it the loop answers
+            const double pad = std::max(0.5, 0.1 * (hi - lo).maxCoeff());
+            lo.array() -= pad;
+            hi.array() += pad;
+            const Vec3 extent = hi - lo;
+            const std::size_t target = std::clamp(8 * n, kMinCells, std::min(kMaxCells, kMaxWork / n));
+            auto grid = std::make_unique<BoundIndex>();
+            grid->origin = lo;
+            grid->edge = std::cbrt(extent.prod() / static_cast<double>(target));
+            std::size_t total = 0;
+            for (;;)
+            {
+                total = 1;
+                for (int a = 0; a < 3; ++a)
+                {
+                    grid->cells[static_cast<std::size_t>(a)] =
+                        static_cast<int>(std::max(1.0, std::ceil(extent[a] / grid->edge)));
+                    total *= static_cast<std::size_t>(grid->cells[static_cast<std::size_t>(a)]);
+                }
+                if (total <= 2 * target)
+                    break;
+                grid->edge *= 1.25;
+            }
+            // Cells are listed block by block (4 x 4 x 4 cells): a block's own list (the same rule
+            // over the block) holds every object a cell of it can list, so a cell's bounds are
+            // computed over its block's list only.
+            constexpr int kBlock = 4;
+            const std::array<int, 3> &c = grid->cells;
+            std::vector<std::vector<std::uint32_t>> lists(total);
+            std::vector<std::uint32_t> all(n), block;
+            for (std::size_t i = 0; i < n; ++i)
+                all[i] = static_cast<std::uint32_t>(i);
+            // the objects of `from` that can hold the least bound in the cube of this centre and
+            // half-edge (metres)
+            auto candidates = [&](const Vec3 &centre, double halfEdge, const std::vector<std::uint32_t> &from,
+                                  std::vector<std::uint32_t> &out)
+            {
+                // covers the allowance's change across the box and the rounding of the bounds and
+                // of the cell a query falls in
+                const double slack = 1e-6 * (1.0 + centre.cwiseAbs().maxCoeff() + halfEdge);
+                double reach = std::numeric_limits<double>::infinity();
+                for (const std::uint32_t i : from)
+                    if (!(settings.analytic && objects[i].kind == Kind::Mesh))
+                        reach = std::min(reach, boundOf(objects[i], centre, allowanceAt(centre)));
+                reach += std::sqrt(3.0) * halfEdge + 2.0 * slack;
+                const Vec3 boxLo = centre.array() - halfEdge - slack, boxHi = centre.array() + halfEdge + slack;
+                out.clear();
+                for (const std::uint32_t i : from)
+                {
+                    const Object &o = objects[i];
+                    if ((o.lo - boxHi).cwiseMax(boxLo - o.hi).cwiseMax(0.0).norm() <= reach)
+                        out.push_back(i);
+                }
+            };
+            std::size_t entries = 0;
+            for (int bz = 0; bz < c[2]; bz += kBlock)
+                for (int by = 0; by < c[1]; by += kBlock)
+                    for (int bx = 0; bx < c[0]; bx += kBlock)
+                    {
+                        const Vec3 corner = lo + grid->edge * Vec3(bx, by, bz);
+                        candidates(corner.array() + 0.5 * kBlock * grid->edge, 0.5 * kBlock * grid->edge, all, block);
+                        for (int z = bz; z < std::min(bz + kBlock, c[2]); ++z)
+                            for (int y = by; y < std::min(by + kBlock, c[1]); ++y)
+                                for (int x = bx; x < std::min(bx + kBlock, c[0]); ++x)
+                                {
+                                    auto &list = lists[static_cast<std::size_t>((z * c[1] + y) * c[0] + x)];
+                                    candidates(lo + grid->edge * Vec3(x + 0.5, y + 0.5, z + 0.5), 0.5 * grid->edge,
+                                               block, list);
+                                    entries += list.size();
+                                    if (entries > kMaxEntries)
+                                        return nullptr;
+                                }
+                    }
+            grid->first.reserve(total + 1);
+            grid->listed.reserve(entries);
+            for (const auto &list : lists)
+            {
+                grid->first.push_back(static_cast<std::uint32_t>(grid->listed.size()));
+                grid->listed.insert(grid->listed.end(), list.begin(), list.end());
+            }
+            grid->first.push_back(static_cast<std::uint32_t>(grid->listed.size()));
+            return grid;
+        }
 
         Object &add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const fcl::Transform3d &tf, std::string what)
         {
+            index.reset();  // (adding geometry is not thread-safe: no query runs meanwhile)
+            indexed.store(false, std::memory_order_release);
             auto object = std::make_shared<fcl::CollisionObjectd>(std::move(geometry), tf);
             object->computeAABB();
             const auto &box = object->getAABB();
@@ -1546,21 +1708,29 @@ namespace flatlattice
     double FclObstacles::clearanceBound(const Vec3 &q) const
     {
         double bound = kInfiniteClearance;
-        const double allowance = 1e-9 * (1.0 + q.cwiseAbs().maxCoeff());
-        for (const auto &o : impl_->objects)
+        const double allowance = Impl::allowanceAt(q);
+        if (const Impl::BoundIndex *index = impl_->boundIndex())
         {
-            double b = (o.lo - q).cwiseMax(q - o.hi).cwiseMax(0.0).norm();
-            if (impl_->settings.analytic)
+            // the cell of q, when q lies in the grid (a NaN coordinate does not)
+            std::size_t cell = 0, stride = 1;
+            bool inside = true;
+            for (std::size_t a = 0; a < 3 && inside; ++a)
             {
-                if (o.kind == Impl::Kind::Ball)
-                    b = std::max(b, (q - o.ball.centre).norm() - o.ball.radius - allowance);
-                else if (o.kind == Impl::Kind::Cylinder)
-                    b = std::max(b, (q - o.cylinder.project(q)).norm() - allowance);
-                else if (o.kind == Impl::Kind::Mesh)
-                    b = std::max(b, o.mesh->clearanceBound(q));
+                const double t = (q[static_cast<int>(a)] - index->origin[static_cast<int>(a)]) / index->edge;
+                inside = t >= 0.0 && t < static_cast<double>(index->cells[a]);
+                if (inside)
+                    cell += stride * static_cast<std::size_t>(t);
+                stride *= static_cast<std::size_t>(index->cells[a]);
             }
-            bound = std::min(bound, b);
+            if (inside)
+            {
+                for (std::uint32_t i = index->first[cell]; i < index->first[cell + 1]; ++i)
+                    bound = std::min(bound, impl_->boundOf(impl_->objects[index->listed[i]], q, allowance));
+                return bound;
+            }
         }
+        for (const auto &o : impl_->objects)
+            bound = std::min(bound, impl_->boundOf(o, q, allowance));
         return bound;
     }
 

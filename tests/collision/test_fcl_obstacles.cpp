@@ -1498,3 +1498,143 @@ TEST(FclObstacles, ObjReaderNamesTheLineOfWhatIsWrong)
         EXPECT_NE(message.find(dir), std::string::npos) << message;
     }
 }
+
+namespace
+{
+    /// One object, added to an FclObstacles of its own (too few to be indexed) and to a group.
+    using AddObject = std::function<void(FclObstacles &)>;
+
+    /// Random boxes, spheres, cylinders and small box meshes about `offset`, spread over a
+    /// forest-sized region.
+    std::vector<AddObject> randomObjects(flatlattice::test::Random &rng, int count, const Vec3 &offset)
+    {
+        std::vector<AddObject> objects;
+        for (int i = 0; i < count; ++i)
+        {
+            const Vec3 c = offset + Vec3(rng.uniform(0, 12), rng.uniform(-3, 3), rng.uniform(0, 3));
+            const double r = rng.uniform(0.05, 0.4);
+            switch (i % 4)
+            {
+                case 0:
+                    objects.push_back([c, r](FclObstacles &o) { o.addBox(c, Vec3(2 * r, r, 3 * r)); });
+                    break;
+                case 1:
+                    objects.push_back([c, r](FclObstacles &o) { o.addSphere(c, r); });
+                    break;
+                case 2:
+                    objects.push_back([c, r](FclObstacles &o) { o.addCylinder(c, r, 3.0); });
+                    break;
+                default:
+                    objects.push_back([c, r](FclObstacles &o) { o.addMesh(boxMesh(c, c + Vec3(r, 2 * r, r))); });
+            }
+        }
+        return objects;
+    }
+
+    /// The least of the objects' own clearance bounds at q.
+    double leastOwnBound(const std::vector<std::unique_ptr<FclObstacles>> &own, const Vec3 &q)
+    {
+        double least = flatlattice::kInfiniteClearance;
+        for (const auto &o : own)
+            least = std::min(least, o->clearanceBound(q));
+        return least;
+    }
+}  // namespace
+
+TEST(FclObstacles, ClearanceBoundOfManyObjectsIsTheLeastOfEachObjectsOwn)
+{
+    // the group's bound (through its index of which objects can be nearest) against the minimum
+    // over each object alone, bit for bit: 5,000 points in and around the objects and 500 far
+    // outside, for 8 to 120 objects, with and without the closed-form shapes, near the origin and
+    // 50 km from it
+    flatlattice::test::Random rng(2026);
+    for (const bool analytic : {true, false})
+        for (const Vec3 &offset : {Vec3(0, 0, 0), Vec3(5e4, -3e4, 100)})
+            for (const int count : {8, 40, 120})
+            {
+                const std::vector<AddObject> objects = randomObjects(rng, count, offset);
+                flatlattice::FclSettings settings;
+                settings.analytic = analytic;
+                FclObstacles group(settings);
+                std::vector<std::unique_ptr<FclObstacles>> own;
+                for (const AddObject &add : objects)
+                {
+                    add(group);
+                    own.push_back(std::make_unique<FclObstacles>(settings));
+                    add(*own.back());
+                }
+                int differing = 0;
+                for (int i = 0; i < 5500; ++i)
+                {
+                    const double far = i < 5000 ? 2.0 : 200.0;
+                    const Vec3 q = offset + Vec3(rng.uniform(-far, 12 + far), rng.uniform(-3 - far, 3 + far),
+                                                 rng.uniform(-far, 3 + far));
+                    const double expected = leastOwnBound(own, q);
+                    differing += group.clearanceBound(q) != expected;
+                    EXPECT_EQ(group.clearanceBound(q), expected)
+                        << count << " objects, analytic " << analytic << ", at " << q.transpose();
+                }
+                EXPECT_EQ(differing, 0);
+                // a point with a NaN coordinate lies in no cell: the group answers as the objects do
+                const Vec3 nan(std::nan(""), offset.y(), offset.z());
+                const double answer = group.clearanceBound(nan), least = leastOwnBound(own, nan);
+                EXPECT_TRUE(answer == least || (std::isnan(answer) && std::isnan(least))) << answer << " " << least;
+            }
+}
+
+TEST(FclObstacles, ClearanceBoundFollowsGeometryAddedAfterAQuery)
+{
+    flatlattice::test::Random rng(7);
+    const std::vector<AddObject> objects = randomObjects(rng, 30, Vec3::Zero());
+    FclObstacles group;
+    std::vector<std::unique_ptr<FclObstacles>> own;
+    for (std::size_t k = 0; k < objects.size(); ++k)
+    {
+        objects[k](group);
+        own.push_back(std::make_unique<FclObstacles>());
+        objects[k](*own.back());
+        if (k % 10 != 9)
+            continue;
+        for (int i = 0; i < 500; ++i)
+        {
+            const Vec3 q(rng.uniform(-1, 13), rng.uniform(-4, 4), rng.uniform(-1, 4));
+            ASSERT_EQ(group.clearanceBound(q), leastOwnBound(own, q)) << k + 1 << " objects, at " << q.transpose();
+        }
+    }
+}
+
+TEST(FclObstacles, ClearanceBoundsOnFourThreadsAreTheSerialOnes)
+{
+    // the first queries race to build the index: each answer must be the serial one
+    flatlattice::test::Random rng(11);
+    const std::vector<AddObject> objects = randomObjects(rng, 60, Vec3::Zero());
+    FclObstacles group;
+    FclObstacles serial;
+    for (const AddObject &add : objects)
+    {
+        add(group);
+        add(serial);
+    }
+    std::vector<Vec3> points;
+    for (int i = 0; i < 4000; ++i)
+        points.emplace_back(rng.uniform(-1, 13), rng.uniform(-4, 4), rng.uniform(-1, 4));
+    std::vector<double> expected;
+    for (const Vec3 &q : points)
+        expected.push_back(serial.clearanceBound(q));
+    std::vector<std::future<int>> runs;
+    for (int t = 0; t < 4; ++t)
+        runs.push_back(std::async(std::launch::async,
+                                  [&, t]
+                                  {
+                                      int wrong = 0;
+                                      for (std::size_t i = 0; i < points.size(); ++i)
+                                      {
+                                          const std::size_t j =
+                                              (i + 1000 * static_cast<std::size_t>(t)) % points.size();
+                                          wrong += group.clearanceBound(points[j]) != expected[j];
+                                      }
+                                      return wrong;
+                                  }));
+    for (auto &r : runs)
+        EXPECT_EQ(r.get(), 0);
+}

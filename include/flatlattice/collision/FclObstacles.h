@@ -157,6 +157,10 @@ namespace flatlattice
         /// A lower bound on the distance from q to the nearest object: the exact distance to a
         /// sphere or a cylinder and to an axis-aligned box, a mesh's distance field (analytic),
         /// the distance to the object's bounding box otherwise (each less a rounding allowance).
+        /// From 4 objects on, the first call after geometry is added builds a grid over the
+        /// objects whose cells list the objects that can be nearest there; the answer is the
+        /// minimum over every object's bound, bit for bit, in time that grows with the objects
+        /// near q rather than with all of them.
         double clearanceBound(const Vec3 &q) const override;
         /// FCL's distance less kDistanceSlack (at least 0): a lower bound on the true distance.
         double distance(const EllipsoidBody &body, const BodyPose &pose) const override;

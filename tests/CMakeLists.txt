@@ -8,6 +8,7 @@ set(FLATLATTICE_UNIT_TESTS
   core/test_flatness
   core/test_flight_limits
   core/test_hash_index
+  core/test_large_allocator
   core/test_lqmt
   core/test_polynomial
   core/test_primitive

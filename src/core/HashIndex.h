@@ -2,6 +2,8 @@
 /// @brief Integer keys hashed, and an index of ids by hash whose keys the caller keeps (internal).
 #pragma once
 
+#include "core/LargeAllocator.h"
+
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -134,14 +136,14 @@ namespace flatlattice::detail
         }
         void rebuild(std::size_t size)
         {
-            std::vector<Slot> old(size, Slot{0, -1});
+            std::vector<Slot, LargeAllocator<Slot>> old(size, Slot{0, -1});
             old.swap(slots_);
             mask_ = size - 1;
             for (const Slot &slot : old)
                 if (slot.id >= 0)
                     place(slot.hash, slot.id);
         }
-        std::vector<Slot> slots_;
+        std::vector<Slot, LargeAllocator<Slot>> slots_;
         std::size_t mask_ = 0, count_ = 0;
     };
 }  // namespace flatlattice::detail

@@ -199,7 +199,7 @@ namespace flatlattice::detail
         const ControlSet &inputs() const { return U_; }
         /// (|u|^2 + rho) tau of input c (Primitive::cost, without the primitive).
         double inputCost(int c) const { return inputCosts_[static_cast<std::size_t>(c)]; }
-        const std::vector<Node> &nodes() const { return nodes_; }
+        const std::vector<Node, LargeAllocator<Node>> &nodes() const { return nodes_; }
         const FlatState &startState() const { return nodes_.front().s; }
         const SearchGoal &goal() const { return goal_; }
         /// Whether s satisfies the goal (position, and the velocity and acceleration it asks for).
@@ -314,7 +314,7 @@ namespace flatlattice::detail
         const HopField *hops_ = nullptr;
         double hopSpeed_ = 0.0;
 
-        std::vector<Node> nodes_;
+        std::vector<Node, LargeAllocator<Node>> nodes_;
         /// The nodes by key: open addressing over node ids, the keys kept once, in the nodes (a
         /// std::unordered_map would allocate a node per state and copy its 13-word key into it).
         HashIndex index_;

@@ -2,6 +2,8 @@
 /// @brief A 4-ary min-heap for the search's open list (internal).
 #pragma once
 
+#include "core/LargeAllocator.h"
+
 #include <cstddef>
 #include <utility>
 #include <vector>
@@ -19,6 +21,8 @@ namespace flatlattice::detail
     class OpenList
     {
     public:
+        using Storage = std::vector<T, LargeAllocator<T>>;
+
         explicit OpenList(std::size_t reserved = 0, Less less = Less()) : less_(std::move(less))
         {
             heap_.reserve(reserved);
@@ -28,9 +32,9 @@ namespace flatlattice::detail
         const T &top() const { return heap_.front(); }
         void clear() { heap_.clear(); }
         /// Every entry, in no particular order; the list is left empty.
-        std::vector<T> drain()
+        Storage drain()
         {
-            std::vector<T> out;
+            Storage out;
             out.swap(heap_);
             heap_.reserve(out.capacity());
             return out;
@@ -80,7 +84,7 @@ namespace flatlattice::detail
 
     private:
         static constexpr std::size_t kArity = 4;
-        std::vector<T> heap_;
+        Storage heap_;
         Less less_;
     };
 }  // namespace flatlattice::detail

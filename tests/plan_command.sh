@@ -204,6 +204,7 @@ bad sampledt "$src/examples/scenes/window.yaml" --sample-dt 1e-9
 bad maxstates "$src/examples/scenes/window.yaml" --set max_states=-1
 bad maxexp "$src/examples/scenes/window.yaml" --set max_expansions=-5
 bad samples "$src/examples/scenes/window.yaml" --set collision_samples=100000000
+bad threads "$src/examples/scenes/window.yaml" --set threads=65
 
 # a time limit whose nanoseconds overflow is clamped: the scene still solves
 "$bin" "$src/examples/scenes/window.yaml" --time-limit 1e10 --out "$work/longlimit" --no-plot 2>"$work/longlimit.err" ||

@@ -43,6 +43,10 @@ namespace flatlattice::detail
         /// costly to make before every successor, and eight successors take a small fraction of a
         /// millisecond even with 125 inputs (doc/reliability.md measures the latency).
         constexpr std::size_t kTerminationStride = 8;
+        /// Checks run ahead from this expansion on: a shorter search gains less than handing its
+        /// candidates to other threads costs (the window at acceleration, 1,125 expansions at
+        /// epsilon 1: 20.4 ms on one thread, 22.1 ms with checks ahead from the start).
+        constexpr unsigned long long kAheadAfter = 2000;
         /// ShapeChild::next before it is looked up.
         constexpr int kShapeUnknown = -2;
         /// Slack of the cached bounding box against the position bounds (relative to the position and
@@ -331,18 +335,38 @@ namespace flatlattice::detail
         const std::size_t c = static_cast<std::size_t>(control);
         const PrimitiveValidityChecker *whole = checks_.wholeChecker();
         if (inside && whole != nullptr)
-        {
-            ShapeChild &child = shapeChildren_[static_cast<std::size_t>(parent.shape) + c];
-            if (!child.tokenAsked)
-            {
-                child.tokenAsked = true;
-                child.token = whole->shapeToken(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_));
-            }
-            if (child.token != nullptr)
-                if (const std::optional<bool> answer = whole->isTranslatedValid(child.token, parent.s.p()))
+            if (const ShapeToken token =
+                    tokenOf(shapeChildren_[static_cast<std::size_t>(parent.shape) + c], parent.s, control))
+                if (const std::optional<bool> answer = whole->isTranslatedValid(token, parent.s.p()))
                     return *answer ? Verdict::Valid : Verdict::Collides;
-        }
         return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_), inside, &end);
+    }
+
+    inline ShapeToken LatticeSearch::tokenOf(ShapeChild &child, const FlatState &parent, int control)
+    {
+        if (!child.tokenAsked)
+        {
+            child.tokenAsked = true;
+            child.token = checks_.wholeChecker()->shapeToken(
+                Primitive(parent, U_[static_cast<std::size_t>(control)], settings_.tau, settings_.order, dim_));
+            tokensSeen_ = tokensSeen_ || child.token != nullptr;
+        }
+        return child.token;
+    }
+
+    inline bool LatticeSearch::aheadAllowed(int shapeIndex, const FlatState &parent, int control, bool inside)
+    {
+        // an inside candidate goes through its shape's token when there is one (candidateValid):
+        // only a candidate checked in full runs ahead
+        if (inside && !tokensSeen_)
+            (void)tokenOf(shapeChildren_[static_cast<std::size_t>(shapeIndex + control)], parent, control);
+        return !tokensSeen_;
+    }
+
+    Verdict LatticeSearch::wholeVerdict(const FlatState &parent, int control, bool inside) const
+    {
+        return checks_.check(
+            Primitive(parent, U_[static_cast<std::size_t>(control)], settings_.tau, settings_.order, dim_), inside);
     }
 
     inline void LatticeSearch::queue(int id)
@@ -439,6 +463,13 @@ namespace flatlattice::detail
         // edges would only queue more and cost more than checking children when made, so they are
         // off at epsilon 0.)
         lazyEdges_ = !prior_ && epsilon_ > 0.0;
+        // Checks ahead: the lazy candidates of a whole-primitive checker, whose verdicts depend on
+        // the parent's state and the input alone (see CheckAhead; a checker's shape tokens are
+        // asked for as before, and once one exists nothing more runs ahead).
+        if (settings_.threads > 1 && lazyEdges_ && checks_.wholeChecker() != nullptr)
+            ahead_ = std::make_unique<CheckAhead>(
+                settings_.threads - 1, [this](const FlatState &parent, int control, bool inside)
+                { return static_cast<std::uint8_t>(wholeVerdict(parent, control, inside)); });
 
         nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
@@ -486,7 +517,10 @@ namespace flatlattice::detail
             // checked first: a candidate that fails costs no heuristic
             const int parentId = static_cast<int>(top.link);
             const auto &parent = nodes_[static_cast<std::size_t>(parentId)];
-            if (const Verdict v = candidateValid(parent, top.control, top.inside, node.s); v != Verdict::Valid)
+            const Verdict v = top.slot != CheckAhead::kNoSlot
+                                  ? static_cast<Verdict>(ahead_->take(top.slot, parent.s, top.control, top.inside))
+                                  : candidateValid(parent, top.control, top.inside, node.s);
+            if (v != Verdict::Valid)
             {
                 ++pruned_[static_cast<std::size_t>(v)];
                 return -1;
@@ -519,6 +553,7 @@ namespace flatlattice::detail
     {
         const unsigned int order = settings_.order;
         const double tau = settings_.tau;
+        aheadItems_.clear();  // (an expansion stopped early leaves its candidates to the search)
         const FlatState s = nodes_[current].s;
         const LatticeKey key = nodes_[current].key;
         const double g = nodes_[current].g;
@@ -618,8 +653,15 @@ namespace flatlattice::detail
                                  nodes_[current].t + tau);
                 }
                 const auto &n = nodes_[static_cast<std::size_t>(id)];
-                open_.push({g + cost + epsilon_ * n.h, g + cost, id, static_cast<int>(c),
-                            static_cast<unsigned int>(current), true, n.exact, inside});
+                Entry entry{g + cost + epsilon_ * n.h,          g + cost, id,      static_cast<int>(c),
+                            static_cast<unsigned int>(current), true,     n.exact, inside};
+                if (ahead_ && expansions_ >= kAheadAfter && aheadAllowed(shapeIndex, s, static_cast<int>(c), inside))
+                {
+                    entry.slot = ahead_->newSlot();
+                    if (entry.slot != CheckAhead::kNoSlot)
+                        aheadItems_.push_back({entry.f, {entry.slot, static_cast<int>(c), inside}});
+                }
+                open_.push(entry);
                 continue;
             }
             const Primitive p(s, U_[c], tau, order, dim_);
@@ -659,6 +701,17 @@ namespace flatlattice::detail
                     addNode(p.end(), next, nextHash, g + cost, current, static_cast<int>(c), nodes_[current].t + tau));
             }
         }
+        if (!aheadItems_.empty())
+        {
+            // the candidates most likely to reach the top first
+            std::sort(aheadItems_.begin(), aheadItems_.end(),
+                      [](const auto &a, const auto &b) { return a.first < b.first; });
+            std::vector<CheckAhead::Item> items = ahead_->itemList();
+            for (const auto &item : aheadItems_)
+                items.push_back(item.second);
+            aheadItems_.clear();
+            ahead_->submit(s, std::move(items));
+        }
         return Step::Continue;
     }
 
@@ -673,6 +726,16 @@ namespace flatlattice::detail
 
     LatticeSearch::Outcome LatticeSearch::run(const ob::PlannerTerminationCondition &ptc)
     {
+        // the workers run while the search does (a stopped search holds no threads)
+        struct StopAhead
+        {
+            CheckAhead *ahead;
+            ~StopAhead()
+            {
+                if (ahead != nullptr)
+                    ahead->stop();
+            }
+        } stopAhead{ahead_.get()};
         while (!open_.empty())
         {
             if (ptc() || expansions_ >= settings_.maxExpansions)

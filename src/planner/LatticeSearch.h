@@ -9,6 +9,7 @@
 #include "flatlattice/core/PrimitiveValidityChecker.h"
 #include "flatlattice/core/Trajectory.h"
 #include "flatlattice/planner/LatticePlannerSettings.h"
+#include "planner/CheckAhead.h"
 #include "planner/OpenList.h"
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -257,6 +258,8 @@ namespace flatlattice::detail
             bool candidate;
             bool exactKey;  // f holds the heuristic, not only its quick bound
             bool inside;    // the candidate's cached box lies within the position bounds
+            /// the candidate's slot in ahead_ (its check may run ahead), or CheckAhead::kNoSlot
+            std::uint32_t slot = CheckAhead::kNoSlot;
         };
         struct EntryLess
         {
@@ -285,6 +288,13 @@ namespace flatlattice::detail
         int shapeOf(const LatticeKey &key, const FlatState &s);
         /// A candidate's check: translated through its shape's token when the checker has one.
         Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);
+        /// The shape token of a state's child (asked for on first use) for the child of `parent`.
+        ShapeToken tokenOf(ShapeChild &child, const FlatState &parent, int control);
+        /// Whether a lazy candidate's check may run ahead: no checker token exists (none returned so
+        /// far, and none for this child's shape, asked for now when inside).
+        bool aheadAllowed(int shapeIndex, const FlatState &parent, int control, bool inside);
+        /// The whole-primitive check of a candidate (thread-safe: ahead_'s workers call it too).
+        Verdict wholeVerdict(const FlatState &parent, int control, bool inside) const;
         void queue(int id);
         int addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g, int parent, int control,
                     double t);
@@ -327,6 +337,11 @@ namespace flatlattice::detail
         std::vector<LatticeKey> childOffsets_;
         std::vector<std::uint64_t> childOffsetHashes_;
         std::vector<std::uint64_t> childHashes_;  ///< expand()'s scratch: the children's hashes
+        /// With `threads` > 1 and a whole-primitive checker without shape tokens: the candidates'
+        /// checks, run ahead on the other threads while run() runs (null: none)
+        std::unique_ptr<CheckAhead> ahead_;
+        bool tokensSeen_ = false;  ///< the checker returned a shape token: nothing more runs ahead
+        std::vector<std::pair<double, CheckAhead::Item>> aheadItems_;  ///< expand()'s scratch, by f
         long long maxOffset_ = 0;
         bool reopen_ = false;
         bool lazy_ = false;

@@ -210,6 +210,10 @@ namespace flatlattice::detail
                             fail(name, "0 or >= " + std::to_string(LatticePlanner::kMinPathResolution) + " s", v);
                     },
                     kKeeps),
+                row<&S::threads>(
+                    "threads", Text::Count, "1:1:64",
+                    [](const Context &, const char *name, double v)
+                    { requireRange(name, static_cast<long long>(v), 1, S::kMaxThreads); }),
             };
         }
 

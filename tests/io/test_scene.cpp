@@ -255,6 +255,7 @@ TEST(Scene, BadScenesNameTheCulprit)
         {"maxstates", kBase + "planner: {max_states: -1}\n", "max_states must be in 0..4294967295 (got -1)"},
         {"maxexp", kBase + "planner: {max_expansions: -5}\n", "max_expansions must be in 0..4294967295 (got -5)"},
         {"samples", kBase + "planner: {collision_samples: 100000000}\n", "collision_samples must be in 0..10000"},
+        {"threads", kBase + "planner: {threads: 0}\n", "threads must be in 1..64 (got 0)"},
         {"usamples", kBase + "planner: {u_samples: 3e30}\n", "u_samples must be a whole number (got '3e30')"},
         {"fraction", kBase + "planner: {max_states: 2.9}\n", "max_states must be a whole number (got '2.9')"},
         {"wrap", kBase + "planner: {max_states: 4294967296}\n", "max_states must be in 0..4294967295 (got 4294967296)"},

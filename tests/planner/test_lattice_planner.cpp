@@ -1086,6 +1086,7 @@ TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
         planner.setTau(0.5);
         planner.setUMax(1.0);
         planner.setRho(10.0);
+        planner.setThreads(1);  // (checks run ahead check children that never reach the top)
         planner.setProblemDefinition(pdef);
         planner.setup();
         if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
@@ -1195,6 +1196,7 @@ TEST(LatticePlanner, ChecksAShapeFromManyStartsThroughItsToken)
             planner->setTau(0.5);
             planner->setUMax(1.0);
             planner->setRho(10.0);
+            planner->setThreads(1);  // (checks run ahead would count in the plain checker's checks)
             planner->setProblemDefinition(pdef);
             planner->setup();
             const auto status = planner->solve(neverTerminate());
@@ -1579,7 +1581,8 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},
                                                     {"collision_samples", "7"},
-                                                    {"path_resolution", "0.02"}};
+                                                    {"path_resolution", "0.02"},
+                                                    {"threads", "7"}};
     // what the prior does not take: its order, its own input bounds and the flight limits
     // (and max_expansions is its share, half of 12,345)
     const std::map<std::string, std::string> lowered{

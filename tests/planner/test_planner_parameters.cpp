@@ -10,6 +10,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -18,6 +19,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 
 using flatlattice::FlatLimits;
 using flatlattice::FlatStateSpace;
@@ -174,6 +176,7 @@ TEST(PlannerParameters, EachTypedSetterSetsItsOwnParameter)
         {"max_states", [](LatticePlanner &p) { p.setMaxStates(8765); }},
         {"collision_samples", [](LatticePlanner &p) { p.setCollisionSamples(9); }},
         {"path_resolution", [](LatticePlanner &p) { p.setPathResolution(0.03); }},
+        {"threads", [](LatticePlanner &p) { p.setThreads(p.getThreads() == 3 ? 5 : 3); }},
     };
     ASSERT_EQ(setters.size(), detail::plannerParameters().size());
     // the defaults of u_max, u_max_z and rho follow the limits, tau and u_max
@@ -280,4 +283,22 @@ TEST(PlannerParameters, OnlyTheDocumentedSettingsKeepTheSearch)
             keeps.insert(p.name);
     EXPECT_EQ(keeps, (std::set<std::string>{"order", "max_expansions", "max_states", "hierarchical_patience",
                                             "path_resolution"}));
+}
+
+TEST(PlannerParameters, ThreadsAreOneToSixtyFourAndDefaultToTheHardware)
+{
+    QuietLog quiet;
+    const auto planner = jerkPlanner();
+    const unsigned int hardware = std::thread::hardware_concurrency();
+    EXPECT_EQ(planner->getThreads(), hardware == 0 ? 1u : std::min(hardware, LatticePlannerSettings::kMaxThreads));
+    for (const unsigned int n : {0u, 65u, 1000000u})
+    {
+        const std::string error = refusal([&] { planner->setThreads(n); });
+        EXPECT_NE(error.find("threads"), std::string::npos) << n << ": " << error;
+    }
+    EXPECT_FALSE(planner->params().setParam("threads", "2.5"));
+    planner->setThreads(64);
+    EXPECT_EQ(planner->getThreads(), 64u);
+    planner->setThreads(1);
+    EXPECT_EQ(planner->params().getParam("threads")->getValue(), "1");
 }

@@ -1,10 +1,12 @@
 // The reliability guarantees of doc/reliability.md, each as a test: no unsafe trajectory in
 // certified mode (against the brute-force oracle), bounded states, no heap growth over solve/clear
-// cycles, bitwise determinism, and two planners sharing one checker on two threads.
+// cycles, bitwise determinism, two planners sharing one checker on two threads, and a search whose
+// checks run ahead on other threads returning what one thread returns.
 #include "FlightAudit.h"
 #include "MotionMetrics.h"
 #include "flatlattice/collision/EllipsoidValidityChecker.h"
 #include "flatlattice/collision/PointCloudObstacles.h"
+#include "flatlattice/io/Scene.h"
 #include "flatlattice/io/TrajectoryIO.h"
 #include "flatlattice/planner/LatticePlanner.h"
 
@@ -19,6 +21,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -295,4 +298,109 @@ TEST(Reliability, TwoPlannersSharingOneCheckerOnTwoThreadsGiveTheResultsOfEachAl
         EXPECT_EQ(a, plain) << "round " << round;
         EXPECT_EQ(b, hier) << "round " << round;
     }
+}
+
+namespace
+{
+    /// What a solve returns that must not depend on the threads: status, trajectory (JSON, exact
+    /// doubles), expansions, pruned counts and the cost of every anytime solution in turn.
+    std::string outcomeOf(LatticePlanner &planner, const ob::ProblemDefinitionPtr &pdef)
+    {
+        std::string costs;
+        pdef->setIntermediateSolutionCallback(
+            [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost cost)
+            {
+                std::ostringstream text;
+                text.precision(17);
+                text << cost.value() << " ";
+                costs += text.str();
+            });
+        const ob::PlannerStatus status = planner.solve(ob::plannerNonTerminatingCondition());
+        const auto trajectory = planner.getTrajectory();
+        return status.asString() + " | " + (trajectory ? flatlattice::trajectoryToJson(*trajectory) : "none") + " | " +
+               std::to_string(planner.expansions()) + " " + std::to_string(planner.prunedBeyondLimits()) + " " +
+               std::to_string(planner.prunedOutOfBounds()) + " " + std::to_string(planner.prunedInCollision()) + " | " +
+               costs;
+    }
+
+    /// A scene file planned with its own settings plus `overrides`, on `threads` threads.
+    std::string sceneOutcome(const std::string &file, const std::vector<std::pair<std::string, std::string>> &overrides,
+                             unsigned int threads)
+    {
+        const flatlattice::Scene scene = flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/" + file);
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
+        si->setup();
+        LatticePlanner planner(si);
+        flatlattice::configureLatticePlanner(scene, planner, overrides);
+        planner.setThreads(threads);
+        auto pdef = flatlattice::makeProblemDefinition(si, scene.start, scene.goalState, scene.goalTolerance);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        return outcomeOf(planner, pdef);
+    }
+}  // namespace
+
+TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
+{
+    // `threads` 2 and 3 against 1, bit for bit: the hard scenes (boxes; the checks run ahead
+    // there) within 2,000 expansions, plain, anytime from epsilon 5 and hierarchical; and eight
+    // random forest and slot queries through point clouds, plain and anytime
+    Quiet quiet;
+    int compared = 0;
+    for (const char *file : {"benchmarks/scenes/hard-slalom-jerk.yaml", "benchmarks/scenes/window-jerk.yaml",
+                             "benchmarks/scenes/hard-letterbox-acc.yaml", "examples/scenes/window-quadrotor.yaml"})
+        for (const std::vector<std::pair<std::string, std::string>> &mode :
+             {std::vector<std::pair<std::string, std::string>>{},
+              {{"anytime", "1"}, {"epsilon", "5"}},
+              {{"hierarchical", "1"}}})
+        {
+            auto overrides = mode;
+            overrides.emplace_back("max_expansions", "2000");
+            const std::string one = sceneOutcome(file, overrides, 1);
+            for (const unsigned int threads : {2u, 3u})
+            {
+                EXPECT_EQ(sceneOutcome(file, overrides, threads), one)
+                    << file << ", " << overrides.size() - 1 << " overrides, " << threads << " threads";
+                ++compared;
+            }
+        }
+    for (unsigned int i = 0; i < 8; ++i)
+    {
+        const RandomQuery query = flatlattice::bench::reliabilityQuery(i);
+        const flatlattice::Scene scene = flatlattice::bench::sceneOf(query, "query " + std::to_string(i));
+        for (const bool anytime : {false, true})
+        {
+            std::string one;
+            for (const unsigned int threads : {1u, 2u})
+            {
+                auto space = std::make_shared<flatlattice::FlatStateSpace>(3, query.order, query.limits);
+                space->setPositionBounds(query.low, query.high);
+                auto si = std::make_shared<ob::SpaceInformation>(space);
+                si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
+                si->setup();
+                LatticePlanner planner(si);
+                flatlattice::configureLatticePlanner(
+                    scene, planner,
+                    {{"anytime", anytime ? "1" : "0"}, {"hierarchical", "0"}, {"max_expansions", "4000"}});
+                planner.setThreads(threads);
+                flatlattice::FlatState goal;
+                goal.p() = query.goal;
+                auto pdef = flatlattice::makeProblemDefinition(si, query.start, goal, query.tolerance);
+                planner.setProblemDefinition(pdef);
+                planner.setup();
+                const std::string outcome = outcomeOf(planner, pdef);
+                if (threads == 1)
+                    one = outcome;
+                else
+                {
+                    EXPECT_EQ(outcome, one) << "query " << i << (anytime ? ", anytime" : "");
+                    ++compared;
+                }
+            }
+        }
+    }
+    EXPECT_EQ(compared, 40);
 }

@@ -298,6 +298,16 @@ namespace flatlattice
         /// (default 0; otherwise at least kMinPathResolution)
         void setPathResolution(double dt) { setParameter("path_resolution", dt); }
         double getPathResolution() const { return settings_.pathResolution; }
+        /// [threads] threads a search uses, 1..LatticePlannerSettings::kMaxThreads. With more than
+        /// one, and a checker that validates whole primitives without shape tokens (the
+        /// EllipsoidValidityChecker), the other threads check the candidates of each expansion
+        /// ahead of the search from its 2,000th expansion on, newest expansion first; the search
+        /// takes a verdict computed
+        /// ahead or computes it itself, so plans, costs, expansions and pruned counts are those of
+        /// one thread, bit for bit, and only the time differs. The checker must be thread-safe for
+        /// const calls (PrimitiveValidityChecker's contract). (default: the hardware's threads)
+        void setThreads(unsigned int n) { setParameter("threads", static_cast<double>(n)); }
+        unsigned int getThreads() const { return settings_.threads; }
         /// @}
 
         /// Expansions of the last solve().

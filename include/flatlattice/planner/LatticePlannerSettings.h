@@ -7,6 +7,7 @@
 #include <array>
 #include <limits>
 #include <optional>
+#include <thread>
 
 namespace flatlattice
 {
@@ -92,6 +93,19 @@ namespace flatlattice
         /// [path_resolution] seconds between the returned geometric path's states; 0: the
         /// collision samples
         double pathResolution{0.0};
+        /// [threads] threads a search uses, 1..kMaxThreads: with more than one, the candidates'
+        /// collision checks also run ahead on the others (results identical to one thread's);
+        /// default: the hardware's threads (std::thread::hardware_concurrency), at most kMaxThreads
+        unsigned int threads{defaultThreads()};
+
+        /// Most `threads`.
+        static constexpr unsigned int kMaxThreads = 64;
+        /// The hardware's threads, within 1..kMaxThreads (1 when the hardware does not say).
+        static unsigned int defaultThreads()
+        {
+            const unsigned int n = std::thread::hardware_concurrency();
+            return n == 0 ? 1 : (n > kMaxThreads ? kMaxThreads : n);
+        }
 
         /// True when a thrust, tilt or body-rate limit is set.
         bool flightLimited() const

@@ -4,7 +4,6 @@
 
 #include "flatlattice/core/Types.h"
 
-#include <algorithm>
 #include <array>
 #include <atomic>
 #include <condition_variable>
@@ -40,7 +39,8 @@ namespace flatlattice::detail
         /// The check: the candidate of `control` from `parent`; its verdict as a small number.
         using Check = std::function<std::uint8_t(const FlatState &parent, int control, bool inside)>;
         static constexpr std::uint32_t kNoSlot = 0xffffffffu;
-        /// One candidate of an expansion, in the order workers check them.
+        /// One candidate of an expansion (an expansion's items come in the order the search
+        /// expects to reach them).
         struct Item
         {
             std::uint32_t slot;

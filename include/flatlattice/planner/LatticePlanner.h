@@ -302,10 +302,10 @@ namespace flatlattice
         /// one, and a checker that validates whole primitives without shape tokens (the
         /// EllipsoidValidityChecker), the other threads check the candidates of each expansion
         /// ahead of the search from its 2,000th expansion on, newest expansion first; the search
-        /// takes a verdict computed
-        /// ahead or computes it itself, so plans, costs, expansions and pruned counts are those of
-        /// one thread, bit for bit, and only the time differs. The checker must be thread-safe for
-        /// const calls (PrimitiveValidityChecker's contract). (default: the hardware's threads)
+        /// takes a verdict computed ahead or computes it itself, so plans, costs, expansions and
+        /// pruned counts are those of one thread, bit for bit, and only the time differs. The
+        /// checker must be thread-safe for const calls (PrimitiveValidityChecker's contract).
+        /// (default: the hardware's threads)
         void setThreads(unsigned int n) { setParameter("threads", static_cast<double>(n)); }
         unsigned int getThreads() const { return settings_.threads; }
         /// @}

@@ -210,10 +210,9 @@ namespace flatlattice::detail
                             fail(name, "0 or >= " + std::to_string(LatticePlanner::kMinPathResolution) + " s", v);
                     },
                     kKeeps),
-                row<&S::threads>(
-                    "threads", Text::Count, "1:1:64",
-                    [](const Context &, const char *name, double v)
-                    { requireRange(name, static_cast<long long>(v), 1, S::kMaxThreads); }),
+                row<&S::threads>("threads", Text::Count, "1:1:64",
+                                 [](const Context &, const char *name, double v)
+                                 { requireRange(name, static_cast<long long>(v), 1, S::kMaxThreads); }),
             };
         }
 

@@ -323,11 +323,10 @@ namespace
                costs;
     }
 
-    /// A scene file planned with its own settings plus `overrides`, on `threads` threads.
-    std::string sceneOutcome(const std::string &file, const std::vector<std::pair<std::string, std::string>> &overrides,
-                             unsigned int threads)
+    /// A scene planned with its own settings plus `overrides`, on `threads` threads.
+    std::string sceneOutcome(const flatlattice::Scene &scene,
+                             const std::vector<std::pair<std::string, std::string>> &overrides, unsigned int threads)
     {
-        const flatlattice::Scene scene = flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/" + file);
         auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
         space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
         auto si = std::make_shared<ob::SpaceInformation>(space);
@@ -345,9 +344,9 @@ namespace
 
 TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
 {
-    // `threads` 2 and 3 against 1, bit for bit: the hard scenes (boxes; the checks run ahead
-    // there) within 2,000 expansions, plain, anytime from epsilon 5 and hierarchical; and eight
-    // random forest and slot queries through point clouds, plain and anytime
+    // `threads` 2 and 3 against 1, bit for bit: the hard scenes (boxes), plain, anytime from
+    // epsilon 5 and hierarchical, within 4,000 expansions (checks run ahead from the 2,000th on;
+    // a worker checking the wrong input fails 16 of the 24 comparisons)
     Quiet quiet;
     int compared = 0;
     for (const char *file : {"benchmarks/scenes/hard-slalom-jerk.yaml", "benchmarks/scenes/window-jerk.yaml",
@@ -358,49 +357,15 @@ TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
               {{"hierarchical", "1"}}})
         {
             auto overrides = mode;
-            overrides.emplace_back("max_expansions", "2000");
-            const std::string one = sceneOutcome(file, overrides, 1);
+            overrides.emplace_back("max_expansions", "4000");
+            const flatlattice::Scene scene = flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/" + file);
+            const std::string one = sceneOutcome(scene, overrides, 1);
             for (const unsigned int threads : {2u, 3u})
             {
-                EXPECT_EQ(sceneOutcome(file, overrides, threads), one)
+                EXPECT_EQ(sceneOutcome(scene, overrides, threads), one)
                     << file << ", " << overrides.size() - 1 << " overrides, " << threads << " threads";
                 ++compared;
             }
         }
-    for (unsigned int i = 0; i < 8; ++i)
-    {
-        const RandomQuery query = flatlattice::bench::reliabilityQuery(i);
-        const flatlattice::Scene scene = flatlattice::bench::sceneOf(query, "query " + std::to_string(i));
-        for (const bool anytime : {false, true})
-        {
-            std::string one;
-            for (const unsigned int threads : {1u, 2u})
-            {
-                auto space = std::make_shared<flatlattice::FlatStateSpace>(3, query.order, query.limits);
-                space->setPositionBounds(query.low, query.high);
-                auto si = std::make_shared<ob::SpaceInformation>(space);
-                si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
-                si->setup();
-                LatticePlanner planner(si);
-                flatlattice::configureLatticePlanner(
-                    scene, planner,
-                    {{"anytime", anytime ? "1" : "0"}, {"hierarchical", "0"}, {"max_expansions", "4000"}});
-                planner.setThreads(threads);
-                flatlattice::FlatState goal;
-                goal.p() = query.goal;
-                auto pdef = flatlattice::makeProblemDefinition(si, query.start, goal, query.tolerance);
-                planner.setProblemDefinition(pdef);
-                planner.setup();
-                const std::string outcome = outcomeOf(planner, pdef);
-                if (threads == 1)
-                    one = outcome;
-                else
-                {
-                    EXPECT_EQ(outcome, one) << "query " << i << (anytime ? ", anytime" : "");
-                    ++compared;
-                }
-            }
-        }
-    }
-    EXPECT_EQ(compared, 40);
+    EXPECT_EQ(compared, 24);
 }

@@ -76,7 +76,12 @@ namespace
             scans.push_back(vec(s, 3));
         j["scans"] = scans;
         j["shapes"] = shapesForPlots(scene, r.revealedShapes);
-        j["points"] = pointsForPlots(r.revealedPoints);
+        // the revealed octomap leaves and occupancy-map cells drawn by their centres, as the scene's
+        // pictures draw an occupancy map's cells
+        std::vector<flatlattice::Vec3> points = r.revealedPoints;
+        for (const auto &c : r.revealedCells)
+            points.push_back(c.centre);
+        j["points"] = pointsForPlots(points);
         j["triangles"] = trianglesForPlots(r.revealedTriangles);
         nlohmann::json plans = nlohmann::json::array();
         for (const auto &[t, plan] : r.plans)
@@ -233,7 +238,8 @@ int main(int argc, char **argv)
         summary["scans"] = result.scans.size();
         summary["revealed"] = {{"points", result.revealedPoints.size()},
                                {"triangles", result.revealedTriangles.size() / 3},
-                               {"shapes", result.revealedShapes.size()}};
+                               {"shapes", result.revealedShapes.size()},
+                               {"cells", result.revealedCells.size()}};
         summary["order"] = scene.order;
         summary["max_speed"] = t.maxMagnitude(1, flatlattice::LimitNorm::Euclidean);
         const flatlattice::FlightExtrema flight = flatlattice::flightExtrema(t);

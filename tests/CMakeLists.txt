@@ -47,6 +47,7 @@ foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap assimp::assimp)  # its own OctoMap; assimp, the OBJ oracle
+target_link_libraries(test_flight_loop PRIVATE octomap)  # it writes the OctoMaps it flies through
 foreach(name test_motion_metrics test_reliability test_ellipsoid_checker test_flight_loop)  # benchmarks/support
   target_link_libraries(${name} PRIVATE flatlattice_bench_support)
 endforeach()

@@ -1136,6 +1136,38 @@ namespace flatlattice
             return tree;
         }
 
+        /// The leaves at or above the tree's occupancy threshold (those fcl::OcTree collides with), as cubes.
+        OctomapCells occupiedLeaves(const octomap::OcTree &tree)
+        {
+            OctomapCells out;
+            out.resolution = tree.getResolution();
+            for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
+                if (tree.isNodeOccupied(*it))
+                    out.cells.push_back({Vec3(it.getX(), it.getY(), it.getZ()), it.getSize()});
+            return out;
+        }
+
+        /// Shrinks [lo, hi] to the box of the cubes, slightly grown (1e-9 relative) so that the
+        /// rounding of their corners stays inside: fcl::OcTree's own box is the whole tree's key
+        /// range (+-3,276.8 m at 0.1 m), which would leave clearanceBound 0 and the box test
+        /// useless everywhere. The occupied cubes are all an OcTree collides with. No cubes: unchanged.
+        void fitBox(Vec3 &lo, Vec3 &hi, const std::vector<OccupiedCell> &cubes)
+        {
+            if (cubes.empty())
+                return;
+            Vec3 l = Vec3::Constant(std::numeric_limits<double>::infinity()), h = -l;
+            for (const OccupiedCell &c : cubes)
+            {
+                const Vec3 half = Vec3::Constant(0.5 * c.edge);
+                l = l.cwiseMin(c.centre - half);
+                h = h.cwiseMax(c.centre + half);
+            }
+            const Vec3 slack =
+                Vec3::Constant(1e-9 * (1.0 + std::max(l.cwiseAbs().maxCoeff(), h.cwiseAbs().maxCoeff())));
+            lo = lo.cwiseMax(l - slack);
+            hi = hi.cwiseMin(h + slack);
+        }
+
         fcl::Transform3d bodyTransform(const BodyPose &pose)
         {
             // Any rotation whose third column is z_B: the body is symmetric about that axis.
@@ -1579,13 +1611,101 @@ namespace flatlattice
         addMesh(loadTriangleMesh(path, placement));
     }
 
-    void FclObstacles::addOctomapFile(const std::string &path)
+    OctomapCells FclObstacles::addOctomapFile(const std::string &path)
     {
         const std::shared_ptr<octomap::OcTree> tree = readOctomap(path);
         const auto leaves = tree->getNumLeafNodes();
-        impl_->add(
+        OctomapCells occupied = occupiedLeaves(*tree);
+        Impl::Object &o = impl_->add(
             std::make_shared<fcl::OcTreed>(tree), fcl::Transform3d::Identity(),
             "OctoMap of " + std::to_string(leaves) + " leaves at " + std::to_string(tree->getResolution()) + " m");
+        fitBox(o.lo, o.hi, occupied.cells);
+        return occupied;
+    }
+
+    OctomapCells FclObstacles::readOctomapCells(const std::string &path)
+    {
+        return occupiedLeaves(*readOctomap(path));
+    }
+
+    void FclObstacles::addOctomapCells(const std::vector<OccupiedCell> &cells, double resolution)
+    {
+        if (!(std::isfinite(resolution) && resolution > 0.0 && resolution <= kMaxOctomapResolution))
+        {
+            std::ostringstream msg;
+            msg.precision(12);
+            msg << "flatlattice: an OctoMap's resolution must be finite, > 0 and at most " << kMaxOctomapResolution
+                << " m (got " << resolution << ")";
+            throw std::invalid_argument(msg.str());
+        }
+        // OctoMap's key of the cell [k res, (k + 1) res) is k + 32768 in 16 bits (as in addOccupancyGrid)
+        constexpr long long kOffset = 32768, kKeys = 65536;
+        constexpr unsigned long long kMaxGridCells = 1ULL << 24;
+        struct Span
+        {
+            long long first[3];  // the key of the cube's first grid cell per axis
+            long long n;         // grid cells per axis
+        };
+        std::vector<Span> spans;
+        spans.reserve(cells.size());
+        unsigned long long total = 0;
+        for (std::size_t i = 0; i < cells.size(); ++i)
+        {
+            const OccupiedCell &c = cells[i];
+            auto bad = [&](const std::string &what)
+            {
+                std::ostringstream msg;
+                msg.precision(12);
+                msg << "flatlattice: OctoMap cube " << i << " (centre " << describePoint(c.centre) << ", edge "
+                    << c.edge << " m) " << what;
+                throw std::invalid_argument(msg.str());
+            };
+            if (!c.centre.allFinite() || !std::isfinite(c.edge) || !(c.edge > 0.0))
+                bad("is not finite with an edge > 0");
+            const double ratio = c.edge / resolution;
+            const double levels = std::round(std::log2(ratio));
+            if (!(levels >= 0.0 && levels <= 16.0) || std::abs(ratio - std::ldexp(1.0, static_cast<int>(levels))) >
+                                                          1e-9 * std::ldexp(1.0, static_cast<int>(levels)))
+                bad("has an edge that is not the resolution " + std::to_string(resolution) +
+                    " m times a power of 2 up to 2^16");
+            Span span{{0, 0, 0}, 1LL << static_cast<int>(levels)};
+            for (int a = 0; a < 3; ++a)
+            {
+                const double corner = (c.centre[a] - 0.5 * c.edge) / resolution;
+                const double k = std::round(corner);
+                if (!(std::abs(corner) < 1e9) || std::abs(corner - k) > 1e-6)
+                    bad("has a corner off the grid of the resolution " + std::to_string(resolution) + " m");
+                span.first[a] = static_cast<long long>(k) + kOffset;
+                if (span.first[a] < 0 || span.first[a] + span.n > kKeys)
+                    bad("reaches beyond the cells -32768..32767 around the origin that an OctoMap holds");
+            }
+            const auto gridCells = static_cast<unsigned long long>(span.n * span.n * span.n);
+            if (gridCells > kMaxGridCells - total)
+                throw std::invalid_argument("flatlattice: the OctoMap cubes hold more than 2^24 grid cells of " +
+                                            std::to_string(resolution) + " m (at cube " + std::to_string(i) + ")");
+            total += gridCells;
+            spans.push_back(span);
+        }
+        if (spans.empty())
+            return;  // nothing to hit
+        auto tree = std::make_shared<octomap::OcTree>(resolution);
+        for (const Span &span : spans)
+            for (long long z = 0; z < span.n; ++z)
+                for (long long y = 0; y < span.n; ++y)
+                    for (long long x = 0; x < span.n; ++x)
+                    {
+                        const octomap::OcTreeKey key(static_cast<octomap::key_type>(span.first[0] + x),
+                                                     static_cast<octomap::key_type>(span.first[1] + y),
+                                                     static_cast<octomap::key_type>(span.first[2] + z));
+                        if (tree->updateNode(key, true, /*lazy_eval=*/true) == nullptr)
+                            throw std::logic_error("flatlattice: OctoMap refused a cell within its range");
+                    }
+        tree->updateInnerOccupancy();
+        tree->prune();
+        Impl::Object &o =
+            impl_->add(std::make_shared<fcl::OcTreed>(tree), fcl::Transform3d::Identity(),
+                       "OctoMap of " + std::to_string(spans.size()) + " cubes at " + std::to_string(resolution) + " m");
+        fitBox(o.lo, o.hi, cells);
     }
 
     void FclObstacles::addOccupancyGrid(const OccupancyGrid &grid)

@@ -66,6 +66,25 @@ namespace flatlattice
             return (p - detail::BallShape{o.center, o.size.x() / 2.0}.project(p)).norm();  // sphere
         }
 
+        /// Per point of Scene::cloudPoints, whether it is an occupancy map's cell centre (drawn as
+        /// a point) rather than a point of a cloud. A scene built in code whose entries give no
+        /// ranges has none: every point then counts as a cloud's.
+        std::vector<char> drawnCellCentres(const Scene &scene)
+        {
+            std::vector<char> drawn(scene.cloudPoints.size(), 0);
+            for (const SceneObstacle &o : scene.obstacleEntries)
+                if (o.kind == "occupancy_map")
+                    for (std::size_t i = o.firstPoint; i < std::min(o.firstPoint + o.pointCount, drawn.size()); ++i)
+                        drawn[i] = 1;
+            return drawn;
+        }
+
+        /// The distance from p to an axis-aligned cube (0 inside).
+        double cubeDistance(const OccupiedCell &c, const Vec3 &p)
+        {
+            return ((p - c.centre).cwiseAbs().array() - 0.5 * c.edge).cwiseMax(0.0).matrix().norm();
+        }
+
         bool isShape(const std::string &kind)
         {
             return kind == "box" || kind == "cylinder" || kind == "sphere";
@@ -205,6 +224,12 @@ namespace flatlattice
 
     // ---- SensorModel ----------------------------------------------------------------------
 
+    namespace
+    {
+        /// FclObstacles::addOctomapCells' most grid cells.
+        constexpr double kMaxRevealedGridCells = 16777216.0;
+    }  // namespace
+
     /// Points and triangles bucketed by cells of the range's size (at least 1 mm), so a scan
     /// visits only the cells within range instead of every element.
     struct SensorModel::Index
@@ -217,10 +242,38 @@ namespace flatlattice
                 return static_cast<std::size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
             }
         };
+        /// An octomap's or occupancy map's cube, with the grid it lies on.
+        struct Cube
+        {
+            OccupiedCell cube;
+            double resolution;
+        };
         double cell = 1.0;
         double triangleRadius = 0.0;  // the largest triangle's bounding radius about its centroid
-        std::unordered_map<Cell, std::vector<std::size_t>, CellHash> points, triangles;
-        std::vector<char> pointSeen, triangleSeen, shapeSeen;
+        double cubeRadius = 0.0;      // the largest cube's half-diagonal
+        std::unordered_map<Cell, std::vector<std::size_t>, CellHash> points, triangles, cubes;
+        std::vector<Cube> allCubes;
+        std::vector<char> pointSeen, triangleSeen, shapeSeen, cubeSeen;
+
+        /// f(id) for every id bucketed in a cell that a point within `reach` of one in cell c can
+        /// lie in (the cells within ceil(reach / cell) of c on every axis).
+        template <class F>
+        void forEachNear(const std::unordered_map<Cell, std::vector<std::size_t>, CellHash> &buckets, const Cell &c,
+                         double reach, F &&f) const
+        {
+            if (buckets.empty())
+                return;
+            const auto k = static_cast<long long>(std::ceil(reach / cell));
+            for (long long dx = -k; dx <= k; ++dx)
+                for (long long dy = -k; dy <= k; ++dy)
+                    for (long long dz = -k; dz <= k; ++dz)
+                    {
+                        const auto it = buckets.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                        if (it != buckets.end())
+                            for (const std::size_t id : it->second)
+                                f(id);
+                    }
+        }
 
         Cell cellOf(const Vec3 &p) const
         {
@@ -235,19 +288,38 @@ namespace flatlattice
             throw std::invalid_argument("SensorModel: the sensor range must be > 0 metres");
         if (!scene.hasBody || scene.grid)
             throw std::invalid_argument("SensorModel: scene '" + scene.path +
-                                        "' has an occupancy map (a point robot); the sensor models clouds, "
-                                        "meshes and shapes only");
-        for (const auto &o : scene.obstacleEntries)
-            if (o.kind == "octomap" || o.kind == "occupancy_map")
-                throw std::invalid_argument("SensorModel: scene '" + scene.path + "' has an " + o.kind + " (" + o.file +
-                                            "); the sensor models clouds, meshes and shapes only");
+                                        "' plans a point robot in a 2-D occupancy map; the sensor reveals "
+                                        "obstacles to a body");
         if (std::isinf(range))
             return;  // everything is known: obstacles() is the scene's own
         index_ = std::make_unique<Index>();
         Index &ix = *index_;
         ix.cell = std::max(range, 1e-3);
+        // the cloud points, but for a 3-D occupancy map's cell centres (drawn as points, revealed
+        // as its cubes)
+        const std::vector<char> drawn = drawnCellCentres(scene);
         for (std::size_t i = 0; i < scene.cloudPoints.size(); ++i)
-            ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
+            if (!drawn[i])
+                ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
+        for (const SceneObstacle &o : scene.obstacleEntries)
+        {
+            // the revealed cubes become an OctoMap of the map's grid cells (FclObstacles::addOctomapCells)
+            double gridCells = 0.0;
+            for (const OccupiedCell &c : o.cells)
+                gridCells += std::pow(c.edge / o.cellResolution, 3.0);
+            if (gridCells > kMaxRevealedGridCells)
+                throw std::invalid_argument("SensorModel: the " + o.kind + " '" + o.file + "' of scene '" + scene.path +
+                                            "' holds " + std::to_string(gridCells) +
+                                            " occupied grid cells, more than the 2^24 the sensor can reveal");
+        }
+        for (const SceneObstacle &o : scene.obstacleEntries)
+            for (const OccupiedCell &c : o.cells)
+            {
+                ix.cubeRadius = std::max(ix.cubeRadius, 0.5 * std::sqrt(3.0) * c.edge);
+                ix.cubes[ix.cellOf(c.centre)].push_back(ix.allCubes.size());
+                ix.allCubes.push_back({c, o.cellResolution});
+            }
+        ix.cubeSeen.assign(ix.allCubes.size(), 0);
         const std::size_t nt = scene.meshTriangles.size() / 3;
         for (std::size_t t = 0; t < nt; ++t)
         {
@@ -291,27 +363,27 @@ namespace flatlattice
                         }
                 }
         // triangles: a triangle within range has its centroid within range + its radius
-        if (!ix.triangles.empty())
-        {
-            const auto k = static_cast<long long>(std::ceil((range_ + ix.triangleRadius) / ix.cell));
-            for (long long dx = -k; dx <= k; ++dx)
-                for (long long dy = -k; dy <= k; ++dy)
-                    for (long long dz = -k; dz <= k; ++dz)
-                    {
-                        const auto it = ix.triangles.find({c[0] + dx, c[1] + dy, c[2] + dz});
-                        if (it == ix.triangles.end())
-                            continue;
-                        for (const std::size_t t : it->second)
-                        {
-                            const Vec3 *v = &scene_.meshTriangles[3 * t];
-                            if (!ix.triangleSeen[t] && triangleDistance(position, v) <= range_)
-                            {
-                                ix.triangleSeen[t] = 1;
-                                triangles_.insert(triangles_.end(), v, v + 3);
-                            }
-                        }
-                    }
-        }
+        ix.forEachNear(ix.triangles, c, range_ + ix.triangleRadius,
+                       [&](std::size_t t)
+                       {
+                           const Vec3 *v = &scene_.meshTriangles[3 * t];
+                           if (!ix.triangleSeen[t] && triangleDistance(position, v) <= range_)
+                           {
+                               ix.triangleSeen[t] = 1;
+                               triangles_.insert(triangles_.end(), v, v + 3);
+                           }
+                       });
+        // cubes: a cube within range has its centre within range + its half-diagonal
+        ix.forEachNear(ix.cubes, c, range_ + ix.cubeRadius,
+                       [&](std::size_t i)
+                       {
+                           if (!ix.cubeSeen[i] && cubeDistance(ix.allCubes[i].cube, position) <= range_)
+                           {
+                               ix.cubeSeen[i] = 1;
+                               cubes_.push_back(ix.allCubes[i].cube);
+                               cubeResolutions_.push_back(ix.allCubes[i].resolution);
+                           }
+                       });
         for (std::size_t i = 0; i < scene_.obstacleEntries.size(); ++i)
         {
             const SceneObstacle &o = scene_.obstacleEntries[i];
@@ -329,10 +401,15 @@ namespace flatlattice
     std::size_t SensorModel::revealedCount() const
     {
         if (!index_)
-            return scene_.cloudPoints.size() + scene_.meshTriangles.size() / 3 +
-                   static_cast<std::size_t>(std::count_if(scene_.obstacleEntries.begin(), scene_.obstacleEntries.end(),
-                                                          [](const SceneObstacle &o) { return isShape(o.kind); }));
-        return points_.size() + triangles_.size() / 3 + shapes_.size();
+        {
+            const std::vector<char> drawn = drawnCellCentres(scene_);
+            std::size_t n = scene_.meshTriangles.size() / 3 +
+                            static_cast<std::size_t>(std::count(drawn.begin(), drawn.end(), char{0}));
+            for (const SceneObstacle &o : scene_.obstacleEntries)
+                n += o.cells.size() + (isShape(o.kind) ? 1 : 0);
+            return n;
+        }
+        return points_.size() + triangles_.size() / 3 + shapes_.size() + cubes_.size();
     }
 
     std::shared_ptr<ObstacleGroup> SensorModel::obstacles()
@@ -354,6 +431,18 @@ namespace flatlattice
                 fcl->addCylinder(o.center, o.size.x() / 2.0, o.size.z());
             else
                 fcl->addSphere(o.center, o.size.x() / 2.0);
+        }
+        // the cubes as one OctoMap per grid they lie on
+        std::vector<double> grids = cubeResolutions_;
+        std::sort(grids.begin(), grids.end());
+        grids.erase(std::unique(grids.begin(), grids.end()), grids.end());
+        for (const double res : grids)
+        {
+            std::vector<OccupiedCell> onGrid;
+            for (std::size_t i = 0; i < cubes_.size(); ++i)
+                if (cubeResolutions_[i] == res)
+                    onGrid.push_back(cubes_[i]);
+            fcl->addOctomapCells(onGrid, res);
         }
         if (!triangles_.empty())
         {
@@ -942,7 +1031,12 @@ namespace flatlattice
             result_.scans = sensor_.scans();
             if (std::isinf(settings_.sensorRange))
             {
-                result_.revealedPoints = scene_.cloudPoints;
+                const std::vector<char> drawn = drawnCellCentres(scene_);
+                for (std::size_t i = 0; i < scene_.cloudPoints.size(); ++i)
+                    if (!drawn[i])
+                        result_.revealedPoints.push_back(scene_.cloudPoints[i]);
+                for (const SceneObstacle &o : scene_.obstacleEntries)
+                    result_.revealedCells.insert(result_.revealedCells.end(), o.cells.begin(), o.cells.end());
                 result_.revealedTriangles = scene_.meshTriangles;
                 for (std::size_t i = 0; i < scene_.obstacleEntries.size(); ++i)
                     if (isShape(scene_.obstacleEntries[i].kind))
@@ -953,6 +1047,7 @@ namespace flatlattice
                 result_.revealedPoints = sensor_.revealedPoints();
                 result_.revealedTriangles = sensor_.revealedTriangles();
                 result_.revealedShapes = sensor_.revealedShapes();
+                result_.revealedCells = sensor_.revealedCells();
             }
             return std::move(result_);
         }

@@ -221,6 +221,8 @@ namespace flatlattice
         {
             entry.file = r.file(node, what + " point_cloud");
             auto pts = readPointCloud(entry.file);
+            entry.firstPoint = sink.scene.cloudPoints.size();
+            entry.pointCount = pts.size();
             sink.scene.cloudPoints.insert(sink.scene.cloudPoints.end(), pts.begin(), pts.end());
             sink.scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
         }
@@ -248,7 +250,9 @@ namespace flatlattice
                                  ObstacleSink &sink, SceneObstacle &entry)
         {
             entry.file = r.file(node, what + " octomap");
-            sink.fcl.addOctomapFile(entry.file);
+            OctomapCells leaves = sink.fcl.addOctomapFile(entry.file);
+            entry.cells = std::move(leaves.cells);
+            entry.cellResolution = leaves.resolution;
         }
 
         void readOccupancyMapObstacle(const Reader &r, const YAML::Node &o, const YAML::Node &node,
@@ -264,14 +268,20 @@ namespace flatlattice
             {
                 // the body against the occupied cells (an OctoMap of exact boxes)
                 sink.fcl.addOccupancyGrid(*grid);
+                entry.firstPoint = scene.cloudPoints.size();
+                entry.cellResolution = grid->resolution();
+                std::size_t index = 0;  // the cells in addOccupancyGrid's order
                 for (int z = 0; z < grid->cells().z(); ++z)
                     for (int y = 0; y < grid->cells().y(); ++y)
-                        for (int x = 0; x < grid->cells().x(); ++x)
-                        {
-                            const Vec3 c = grid->origin() + (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
-                            if (grid->blocked(c))
+                        for (int x = 0; x < grid->cells().x(); ++x, ++index)
+                            if (grid->occupiedAt(index))
+                            {
+                                const Vec3 c =
+                                    grid->origin() + (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
                                 scene.cloudPoints.push_back(c);  // drawn as points
-                        }
+                                entry.cells.push_back({c, grid->resolution()});
+                            }
+                entry.pointCount = scene.cloudPoints.size() - entry.firstPoint;
             }
             else
             {

@@ -294,6 +294,99 @@ TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
     EXPECT_LT(hits, 360);
 }
 
+TEST(FclObstacles, OctomapCellsAreTheLeavesItCollidesWithAndRebuildTheSameMap)
+{
+    const double res = 0.1;
+    octomap::OcTree tree(res);
+    flatlattice::test::Random rng(11);
+    for (int i = 0; i < 200; ++i)
+        tree.updateNode(octomap::point3d(static_cast<float>(rng.uniform(0, 2)), static_cast<float>(rng.uniform(0, 2)),
+                                         static_cast<float>(rng.uniform(0, 1))),
+                        true);
+    // a solid block of 4 x 4 x 4 cells (pruned to one leaf of edge 4 res) and a free cell
+    for (int x = 0; x < 4; ++x)
+        for (int y = 0; y < 4; ++y)
+            for (int z = 0; z < 4; ++z)
+                tree.updateNode(octomap::point3d(static_cast<float>(0.8 + res * (x + 0.5)),
+                                                 static_cast<float>(0.8 + res * (y + 0.5)),
+                                                 static_cast<float>(0.4 + res * (z + 0.5))),
+                                true);
+    tree.updateNode(octomap::point3d(1.55f, 0.05f, 0.05f), false);
+    tree.updateInnerOccupancy();
+    tree.prune();
+    const std::string path = flatlattice::test::tempDir() + "cells.bt";
+    ASSERT_TRUE(tree.writeBinary(path));
+    const flatlattice::OctomapCells read = FclObstacles::readOctomapCells(path);
+    EXPECT_DOUBLE_EQ(read.resolution, res);
+    FclObstacles file, rebuilt, half, halfBoxes;
+    const flatlattice::OctomapCells returned = file.addOctomapFile(path);
+    ASSERT_EQ(returned.cells.size(), read.cells.size());
+    std::size_t leaves = 0, large = 0;
+    for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
+        leaves += tree.isNodeOccupied(*it) ? 1 : 0;
+    EXPECT_EQ(read.cells.size(), leaves) << "every occupied leaf, no free one";
+    std::vector<flatlattice::OccupiedCell> everyOther;
+    for (std::size_t i = 0; i < read.cells.size(); ++i)
+    {
+        const auto &c = read.cells[i];
+        large += c.edge > 1.5 * res ? 1 : 0;
+        if (i % 2 == 0)
+        {
+            everyOther.push_back(c);
+            halfBoxes.addBox(c.centre, Vec3::Constant(c.edge));
+        }
+    }
+    EXPECT_GT(large, 0u) << "the block is one leaf";
+    rebuilt.addOctomapCells(read.cells, read.resolution);
+    half.addOctomapCells(everyOther, read.resolution);
+    int hits = 0, halfHits = 0;
+    for (int i = 0; i < 1500; ++i)
+    {
+        const EllipsoidBody body(rng.uniform(0.03, 0.3), rng.uniform(0.03, 0.2));
+        const BodyPose pose = randomPose(rng, Vec3(-0.3, -0.3, -0.3), Vec3(2.3, 2.3, 1.3));
+        const bool expected = file.collides(body, pose);
+        hits += expected;
+        ASSERT_EQ(rebuilt.collides(body, pose), expected) << i;
+        // the cubes of a subset as an OctoMap against the same cubes as boxes
+        const bool some = halfBoxes.collides(body, pose);
+        halfHits += some;
+        ASSERT_EQ(half.collides(body, pose), some) << i;
+    }
+    EXPECT_GT(hits, 100);
+    EXPECT_LT(hits, 1400);
+    EXPECT_GT(halfHits, 50);
+    EXPECT_LT(halfHits, hits);
+    // nothing to add adds nothing
+    FclObstacles none;
+    none.addOctomapCells({}, res);
+    EXPECT_EQ(none.objectCount(), 0u);
+}
+
+TEST(FclObstacles, OctomapCellsOffTheirGridAreRefusedByName)
+{
+    FclObstacles o;
+    const double res = 0.1;
+    auto refused = [&](const std::vector<flatlattice::OccupiedCell> &cells, double r)
+    { return flatlattice::test::invalidArgumentOf([&] { o.addOctomapCells(cells, r); }); };
+    const flatlattice::OccupiedCell good{Vec3(0.05, 0.05, 0.05), res};
+    for (const double r : {0.0, -0.1, std::nan(""), 1e30})
+        EXPECT_NE(refused({good}, r).find("resolution"), std::string::npos) << r;
+    EXPECT_NE(refused({good, {Vec3(0.05, 0.05, 0.05), 0.15}}, res).find("cube 1"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(0.05, 0.05, 0.05), 0.15}}, res).find("power of 2"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(0.08, 0.05, 0.05), res}}, res).find("off the grid"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(0.15, 0.1, 0.1), 0.2}}, res).find("off the grid"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(3276.85, 0.05, 0.05), res}}, res).find("beyond"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(-3276.85, 0.05, 0.05), res}}, res).find("beyond"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(std::nan(""), 0.05, 0.05), res}}, res).find("not finite"), std::string::npos);
+    EXPECT_NE(refused({{Vec3(0.05, 0.05, 0.05), 0.0}}, res).find("not finite"), std::string::npos);
+    // 2^9 cells per axis: 2^27 grid cells
+    EXPECT_NE(refused({{Vec3(25.6, 25.6, 25.6), 51.2}}, res).find("2^24"), std::string::npos);
+    EXPECT_EQ(o.objectCount(), 0u) << "a refused call adds nothing";
+    // the grid's last cells on each side are accepted
+    o.addOctomapCells({{Vec3(3276.75, -3276.75, 0.05), res}}, res);
+    EXPECT_EQ(o.objectCount(), 1u);
+}
+
 TEST(FclObstacles, BundledSkirMeshLoads)
 {
     const auto mesh =

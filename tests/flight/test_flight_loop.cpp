@@ -16,6 +16,7 @@
 #include <ompl/util/Console.h>
 
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 
 #include <cmath>
 #include <fstream>
@@ -153,6 +154,120 @@ namespace
                 best = std::min(best, (v[0] + a * (v[1] - v[0]) + b * (v[2] - v[0]) - p).norm());
             }
         return best;
+    }
+
+    /// The brute-force distance from p to a cube: the nearest of its points at spacing edge / n,
+    /// within edge sqrt(3) / (2 n) above the truth.
+    double cubeDistanceBrute(const fl::OccupiedCell &c, const Vec3 &p, int n = 10)
+    {
+        double best = kInf;
+        for (int i = 0; i <= n; ++i)
+            for (int j = 0; j <= n; ++j)
+                for (int k = 0; k <= n; ++k)
+                {
+                    const Vec3 q = c.centre + c.edge * (Vec3(i, j, k) / n - Vec3::Constant(0.5));
+                    best = std::min(best, (q - p).norm());
+                }
+        return best;
+    }
+
+    /// An OctoMap of the cells (x, y, z) (metres: cell centres at resolution `res`) written to a
+    /// file of the test's folder.
+    std::string writeOctomap(const std::string &name, double res, const std::vector<Vec3> &occupied)
+    {
+        octomap::OcTree tree(res);
+        for (const Vec3 &c : occupied)
+            tree.updateNode(
+                octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
+                true);
+        tree.updateInnerOccupancy();
+        tree.prune();
+        const std::string path = fl::test::tempDir() + name;
+        EXPECT_TRUE(tree.writeBinary(path));
+        return path;
+    }
+
+    /// A scene of an OctoMap (random cells and a solid block), a 3-D occupancy map and a point
+    /// cloud over a 6 m cube, for the sensor's tests of cubes.
+    fl::Scene mapScene(fl::test::Random &rng)
+    {
+        std::vector<Vec3> cells;
+        for (int i = 0; i < 400; ++i)
+            cells.push_back(randomIn(rng, Vec3(0, 0, 0), Vec3(6, 6, 3)));
+        for (int x = 0; x < 8; ++x)
+            for (int y = 0; y < 8; ++y)
+                for (int z = 0; z < 8; ++z)
+                    cells.push_back(Vec3(3.2, 3.2, 0.8) + 0.1 * Vec3(x + 0.5, y + 0.5, z + 0.5));
+        writeOctomap("sensor-map.bt", 0.1, cells);
+        // a 3-D occupancy map of 0.25 m cells from (0, 0, 3): every 7th cell occupied
+        std::string data;
+        const int nx = 24, ny = 24, nz = 8;
+        for (int i = 0; i < nx * ny * nz; ++i)
+            data += std::string(i > 0 ? ", " : "") + (i % 7 == 0 ? "100" : "0");
+        writeFile("sensor-grid.yaml", "- start: [0, 0, 0]\n- goal: [1, 1, 1]\n- origin: [0, 0, 3]\n- dim: [" +
+                                          std::to_string(nx) + ", " + std::to_string(ny) + ", " + std::to_string(nz) +
+                                          "]\n- resolution: 0.25\n- data: [" + data + "]\n");
+        std::vector<Vec3> cloud;
+        for (int i = 0; i < 500; ++i)
+            cloud.push_back(randomIn(rng, Vec3(0, 0, 0), Vec3(6, 6, 6)));
+        fl::writePointCloudPly(fl::test::tempDir() + "sensor-map-cloud.ply", cloud);
+        const std::string path = writeFile("sensor-map.yaml",
+                                           "bounds: {min: [-1, -1, -1], max: [7, 7, 7]}\n"
+                                           "obstacles:\n  - octomap: sensor-map.bt\n"
+                                           "  - occupancy_map: sensor-grid.yaml\n"
+                                           "  - point_cloud: sensor-map-cloud.ply\n"
+                                           "body: {type: ellipsoid, radius: 0.3, half_height: 0.1}\n"
+                                           "start: {position: [-0.5, -0.5, -0.5]}\n"
+                                           "goal: {position: [6.5, 6.5, 6.5], tolerance: 0.3}\n");
+        return fl::Scene::load(path);
+    }
+
+    /// The lemma the loop's safety rests on, on `cases` random bodies about the sensor's scans: a
+    /// body inside the known space touches `revealed` (the sensor's obstacles) exactly when it
+    /// touches an obstacle of the whole scene. Returns how many bodies lay in the known space and
+    /// how many of those touch; the first disagreement fails the test and ends the comparison.
+    std::pair<int, int> compareInsideTheKnownSpace(const fl::Scene &scene, const fl::SensorModel &sensor,
+                                                   const fl::Obstacles &revealed, fl::test::Random &rng, int cases)
+    {
+        const fl::UnknownSpace unknown(sensor.scans(), sensor.range());
+        int known = 0, contacts = 0;
+        for (int i = 0; i < cases; ++i)
+        {
+            const fl::EllipsoidBody body(rng.uniform(0.1, 0.4), rng.uniform(0.05, 0.4));
+            const auto s = static_cast<std::size_t>(rng.integer(0, static_cast<int>(sensor.scans().size()) - 1));
+            const fl::BodyPose pose{sensor.scans()[s] + randomUnit(rng) * rng.uniform(0.0, sensor.range()),
+                                    randomUnit(rng)};
+            if (pose.zAxis.z() <= 0.05 || unknown.collides(body, pose))
+                continue;
+            ++known;
+            const bool truth = scene.obstacles->collides(body, pose);
+            contacts += truth ? 1 : 0;
+            if (revealed.collides(body, pose) != truth)
+            {
+                ADD_FAILURE() << "the revealed obstacles and the scene disagree at a body inside the known space ("
+                              << (truth ? "the scene's touches" : "the scene's is free") << ")";
+                break;
+            }
+        }
+        return {known, contacts};
+    }
+
+    /// The wall flights' scene: jerk control through a wall at x = 4 whose opening lies off the
+    /// straight line, the wall the given obstacle entry (a file of the test's folder).
+    fl::Scene wallScene(const std::string &name, const std::string &obstacle)
+    {
+        return fl::Scene::load(
+            writeFile(name,
+                      "bounds: {min: [0, -2.5, 0.5], max: [8, 2.5, 2.5]}\n"
+                      "obstacles:\n  - " +
+                          obstacle +
+                          "\n"
+                          "body: {type: ellipsoid, radius: 0.25, half_height: 0.1}\n"
+                          "limits: {velocity: 3, acceleration: 5, jerk: 20}\n"
+                          "start: {position: [0.5, 0, 1.5]}\n"
+                          "goal: {position: [7.5, 0, 1.5], tolerance: 0.4}\n"
+                          "planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 10, u_samples: 1, "
+                          "epsilon: 5}\n"));
     }
 
     /// Settings for a deterministic flight: expansion budgets, no clock.
@@ -303,28 +418,93 @@ TEST(SensorModel, WhereTheUnknownSpaceIsNotTouchedTheRevealedObstaclesAreTheWhol
     for (int i = 0; i < 5; ++i)
         sensor.scan(randomIn(rng, Vec3(1, 1, 1), Vec3(9, 9, 9)));
     const auto revealed = sensor.obstacles();
-    const fl::UnknownSpace unknown(sensor.scans(), range);
-    int known = 0, contacts = 0;
-    for (int i = 0; i < 20000; ++i)
-    {
-        const fl::EllipsoidBody body(rng.uniform(0.1, 0.4), rng.uniform(0.05, 0.4));
-        const auto s = static_cast<std::size_t>(rng.integer(0, static_cast<int>(sensor.scans().size()) - 1));
-        const fl::BodyPose pose{sensor.scans()[s] + randomUnit(rng) * rng.uniform(0.0, range), randomUnit(rng)};
-        if (pose.zAxis.z() <= 0.05 || unknown.collides(body, pose))
-            continue;
-        ++known;
-        const bool truth = scene.obstacles->collides(body, pose);
-        contacts += truth ? 1 : 0;
-        ASSERT_EQ(revealed->collides(body, pose), truth) << "at a body inside the known space";
-    }
+    const auto [known, contacts] = compareInsideTheKnownSpace(scene, sensor, *revealed, rng, 20000);
     EXPECT_GT(known, 2000);
     EXPECT_GT(contacts, 50);
+}
+
+TEST(SensorModel, RevealsOctomapLeavesAndOccupancyCellsCubeByCube)
+{
+    fl::test::Random rng(fl::test::kSeed + 3);
+    const fl::Scene scene = mapScene(rng);
+    // the cubes of the scene: the octomap's occupied leaves, the occupancy map's occupied cells
+    std::vector<fl::OccupiedCell> all;
+    std::size_t cloudPoints = 0;
+    for (const auto &o : scene.obstacleEntries)
+    {
+        all.insert(all.end(), o.cells.begin(), o.cells.end());
+        cloudPoints += o.kind == "point_cloud" ? o.pointCount : 0;
+    }
+    ASSERT_GT(all.size(), 500u);
+    EXPECT_EQ(cloudPoints, 500u);
+    EXPECT_GT(scene.cloudPoints.size(), cloudPoints) << "the occupancy map's cell centres are drawn as points";
+    const double range = 1.5;
+    fl::SensorModel sensor(scene, range);
+    std::vector<Vec3> scans;
+    for (int i = 0; i < 6; ++i)
+    {
+        scans.push_back(randomIn(rng, Vec3(0.5, 0.5, 0.5), Vec3(5.5, 5.5, 5.5)));
+        sensor.scan(scans.back());
+        std::set<std::tuple<double, double, double, double>> revealed;
+        for (const auto &c : sensor.revealedCells())
+            revealed.insert({c.centre.x(), c.centre.y(), c.centre.z(), c.edge});
+        ASSERT_EQ(revealed.size(), sensor.revealedCells().size()) << "a cube revealed twice";
+        for (const auto &c : all)
+        {
+            double brute = kInf;
+            for (const Vec3 &q : scans)
+                brute = std::min(brute, cubeDistanceBrute(c, q));
+            const bool isRevealed = revealed.count({c.centre.x(), c.centre.y(), c.centre.z(), c.edge}) == 1;
+            if (isRevealed)
+                ASSERT_LE(brute, range + c.edge * std::sqrt(3.0) / 20 + 1e-12) << "a cube revealed beyond range";
+            else
+                ASSERT_GT(brute, range) << "a cube within range not revealed";
+        }
+        // only the cloud's points are revealed as points
+        for (const Vec3 &p : sensor.revealedPoints())
+            ASSERT_LE(nearest(scans, p), range);
+    }
+    EXPECT_GT(sensor.revealedCells().size(), 20u);
+    EXPECT_LT(sensor.revealedCells().size(), all.size());
+    EXPECT_EQ(sensor.revealedCount(), sensor.revealedPoints().size() + sensor.revealedCells().size());
+    // the revealed cubes collide as the whole scene does where the unknown space is not touched
+    const auto revealed = sensor.obstacles();
+    const auto [known, contacts] = compareInsideTheKnownSpace(scene, sensor, *revealed, rng, 6000);
+    EXPECT_GT(known, 500);
+    EXPECT_GT(contacts, 30);
+    // with an infinite range the scene's own obstacles serve, and everything counts as revealed
+    fl::SensorModel all_known(scene, kInf);
+    EXPECT_EQ(all_known.obstacles(), scene.obstacles);
+    EXPECT_EQ(all_known.revealedCount(), all.size() + cloudPoints);
+}
+
+TEST(FlightLoop, AnOctomapWallIsFlownSafelyAsItIsRevealed)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    // a wall of 0.1 m cells at x = 4 with a 1.2 m opening off the straight line, seen from 2.5 m
+    std::vector<Vec3> wall;
+    for (int j = 0; j < 60; ++j)
+        for (int k = 0; k < 30; ++k)
+        {
+            const double y = -3.0 + 0.1 * (j + 0.5), z = 0.1 * (k + 0.5);
+            if (!(y > 0.3 && y < 1.5 && z > 0.8 && z < 2.2))
+                wall.push_back(Vec3(4.05, y, z));
+        }
+    writeOctomap("wall.bt", 0.1, wall);
+    const fl::Scene scene = wallScene("octowall.yaml", "octomap: wall.bt");
+    const auto settings = budgeted(2.5, 20000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    ASSERT_EQ(scene.obstacleEntries.size(), 1u);
+    EXPECT_GT(r.revealedCells.size(), 0u);
+    EXPECT_LT(r.revealedCells.size(), scene.obstacleEntries[0].cells.size()) << "parts of the wall stay unseen";
+    expectSafeFlight(scene, settings, r);
 }
 
 TEST(SensorModel, ScenesItCannotRevealAreRefused)
 {
     const fl::Scene grid = fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/corridor.yaml");
-    EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::SensorModel(grid, 5.0); }).find("occupancy map"),
+    EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { fl::SensorModel(grid, 5.0); }).find("point robot"),
               std::string::npos);
     const fl::Scene f = forest();
     for (const double bad : {0.0, -1.0, kNaN})
@@ -394,16 +574,7 @@ TEST(FlightLoop, JerkThroughARevealedCloudWallIsFlownSafely)
             if (!(y > 0.3 && y < 1.5 && z > 0.8 && z < 2.2))
                 wall.push_back(Vec3(4.0, y, z));
     fl::writePointCloudPly(fl::test::tempDir() + "wall.ply", wall);
-    const std::string path = writeFile("wall.yaml",
-                                       "bounds: {min: [0, -2.5, 0.5], max: [8, 2.5, 2.5]}\n"
-                                       "obstacles:\n  - point_cloud: wall.ply\n"
-                                       "body: {type: ellipsoid, radius: 0.25, half_height: 0.1}\n"
-                                       "limits: {velocity: 3, acceleration: 5, jerk: 20}\n"
-                                       "start: {position: [0.5, 0, 1.5]}\n"
-                                       "goal: {position: [7.5, 0, 1.5], tolerance: 0.4}\n"
-                                       "planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 10, u_samples: 1, "
-                                       "epsilon: 5}\n");
-    const fl::Scene scene = fl::Scene::load(path);
+    const fl::Scene scene = wallScene("wall.yaml", "point_cloud: wall.ply");
     const auto settings = budgeted(2.5, 20000);
     const fl::FlightResult r = fl::flyScene(scene, settings);
     ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;

@@ -46,6 +46,20 @@ namespace flatlattice
     /// FclObstacles::kMaxCoordinate
     TriangleMesh loadTriangleMesh(const std::string &path, const ModelPlacement &placement = {});
 
+    /// An occupied cube of an OctoMap or of a 3-D occupancy grid, axis-aligned.
+    struct OccupiedCell
+    {
+        Vec3 centre = Vec3::Zero();  ///< metres
+        double edge = 0.0;           ///< metres
+    };
+
+    /// The occupied leaves of an OctoMap as cubes, and the map's resolution (its finest edge).
+    struct OctomapCells
+    {
+        double resolution = 0.0;
+        std::vector<OccupiedCell> cells;
+    };
+
     /// Settings of FclObstacles (each with its unit and default).
     struct FclSettings
     {
@@ -127,8 +141,25 @@ namespace flatlattice
         /// nodes in the data, at most OctoMap's 16 levels, no byte missing, finite log-odds (.ot). While OctoMap reads,
         /// std::cerr is captured (its buffer swapped, restored on every path), so OctoMap prints nothing; do not write
         /// to std::cerr from another thread meanwhile.
+        /// Returns the map's occupied leaves as readOctomapCells gives them.
         /// @throws std::runtime_error naming the file and what is wrong, with nothing printed
-        void addOctomapFile(const std::string &path);
+        OctomapCells addOctomapFile(const std::string &path);
+
+        /// @brief The occupied leaves of an OctoMap file, read and checked as addOctomapFile reads
+        /// it, each as its cube: those at or above the map's occupancy threshold, the leaves the
+        /// fcl::OcTree of addOctomapFile collides with.
+        /// @throws std::runtime_error as addOctomapFile does
+        static OctomapCells readOctomapCells(const std::string &path);
+        /// @brief Cubes of the OctoMap grid of `resolution` (cell k of an axis spans [k res, (k + 1)
+        /// res), k in -32768..32767) as one OctoMap, e.g. some of readOctomapCells' leaves or the
+        /// occupied cells of a 3-D occupancy grid whose origin is a whole multiple of its
+        /// resolution: the OctoMap holding every grid cell of every cube, so a body collides with it
+        /// exactly when it collides with one of the cubes as a box. Nothing is added for no cubes.
+        /// @throws std::invalid_argument for a resolution not finite, > 0 and at most
+        /// kMaxCoordinate / 32768, or a cube whose edge is not resolution x 2^k (k in 0..16), whose
+        /// corner is not on the grid or that reaches beyond its cells, naming the cube; or for cubes
+        /// of more than 2^24 grid cells in all
+        void addOctomapCells(const std::vector<OccupiedCell> &cells, double resolution);
 
         /// The occupied cells of a 3-D OccupancyGrid as an OctoMap of the grid's resolution (exact
         /// boxes, each cell inserted by its integer key, so none is dropped or moved).

@@ -87,7 +87,7 @@ namespace flatlattice
         std::string status;
         bool committed = false;        ///< part of the plan became the committed trajectory
         bool committedToGoal = false;  ///< all of it did (it arrives in the goal region)
-        std::size_t revealed = 0;      ///< obstacle elements (points, triangles, shapes) known when planning
+        std::size_t revealed = 0;      ///< obstacle elements (points, triangles, shapes, cubes) known when planning
         bool reused = false;           ///< the plan being flown was kept (FlightLoopSettings::reusePlans)
         /// The plan's cost (|u|^2 + rho) tau; NaN when there is none
         double cost = std::numeric_limits<double>::quiet_NaN();
@@ -138,16 +138,18 @@ namespace flatlattice
 
     /// @brief The sensor: reveals a scene's obstacles within range of scan positions, accumulated.
     ///
-    /// A point cloud is revealed point by point, a mesh triangle by triangle and a box, cylinder
-    /// or sphere whole, each once its nearest point lies within range of a scan. Octomaps and
-    /// occupancy maps are not modelled. With an infinite range every obstacle is known from the
-    /// start and obstacles() is the scene's own. The scene must outlive the model (it is read,
-    /// not copied).
+    /// A point cloud is revealed point by point, a mesh triangle by triangle, an octomap leaf by
+    /// leaf and a 3-D occupancy map cell by cell (each as its cube), and a box, cylinder or sphere
+    /// whole, each once its nearest point lies within range of a scan. The revealed cubes of one
+    /// map form an OctoMap (FclObstacles::addOctomapCells) that a body touches exactly where it
+    /// touches one of them. With an infinite range every obstacle is known from the start and
+    /// obstacles() is the scene's own. The scene must outlive the model (it is read, not copied).
     class SensorModel
     {
     public:
-        /// @throws std::invalid_argument for a range not > 0, a scene with an octomap or an
-        /// occupancy map, or a scene without a body, naming it
+        /// @throws std::invalid_argument for a range not > 0, a scene without a body (a point
+        /// robot in a 2-D occupancy map), or, with a finite range, a map whose occupied cubes hold
+        /// more than 2^24 cells of its grid (what FclObstacles::addOctomapCells builds), naming it
         SensorModel(const Scene &scene, double range);
         ~SensorModel();
         SensorModel(const SensorModel &) = delete;
@@ -160,13 +162,15 @@ namespace flatlattice
         /// The revealed obstacles (rebuilt after a scan revealed something; an empty group when
         /// nothing is). Share it as const: the next call may build a new one.
         std::shared_ptr<ObstacleGroup> obstacles();
-        /// Points, triangles and shapes revealed so far.
+        /// Points, triangles, shapes and cubes revealed so far.
         std::size_t revealedCount() const;
         const std::vector<Vec3> &revealedPoints() const { return points_; }
         /// Revealed mesh triangles, three vertices each.
         const std::vector<Vec3> &revealedTriangles() const { return triangles_; }
         /// Indices into Scene::obstacleEntries of the revealed shapes.
         const std::vector<std::size_t> &revealedShapes() const { return shapes_; }
+        /// Revealed octomap leaves and occupancy-map cells.
+        const std::vector<OccupiedCell> &revealedCells() const { return cubes_; }
         double range() const { return range_; }
 
     private:
@@ -176,6 +180,8 @@ namespace flatlattice
         std::vector<Vec3> scans_;
         std::vector<Vec3> points_, triangles_;
         std::vector<std::size_t> shapes_;
+        std::vector<OccupiedCell> cubes_;
+        std::vector<double> cubeResolutions_;  ///< the grid of each of cubes_
         std::unique_ptr<Index> index_;
         std::shared_ptr<ObstacleGroup> built_;
         bool dirty_ = true;
@@ -204,6 +210,7 @@ namespace flatlattice
         std::vector<Vec3> scans;  ///< scan positions
         std::vector<Vec3> revealedPoints, revealedTriangles;
         std::vector<std::size_t> revealedShapes;
+        std::vector<OccupiedCell> revealedCells;  ///< octomap leaves and occupancy-map cells
     };
 
     /// A trajectory against a scene's obstacles at fixed steps.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "flatlattice/collision/Body.h"
+#include "flatlattice/collision/FclObstacles.h"
 #include "flatlattice/collision/Obstacles.h"
 #include "flatlattice/collision/OccupancyGrid.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
@@ -36,6 +37,17 @@ namespace flatlattice
         std::string file;  ///< absolute or scene-relative path resolved (file kinds)
         Vec3 center = Vec3::Zero();
         Vec3 size = Vec3::Zero();  ///< box edges; cylinder (2 radius, 2 radius, height); sphere 2 radius
+        /// An octomap's occupied leaves, a 3-D occupancy map's occupied cells, as cubes (for the
+        /// flight loop's sensor); empty for the other kinds
+        std::vector<OccupiedCell> cells;
+        /// The OctoMap grid the cubes lie on (FclObstacles::addOctomapCells): the octomap's or the
+        /// occupancy map's resolution, metres; 0 for the other kinds
+        double cellResolution = 0.0;
+        /// The entry's points in Scene::cloudPoints, [firstPoint, firstPoint + pointCount): a point
+        /// cloud's points, a 3-D occupancy map's occupied cell centres (drawn as points, which the
+        /// flight loop's sensor reveals as the cubes instead; every other point of cloudPoints is
+        /// an obstacle point, also in a scene built in code that leaves these 0)
+        std::size_t firstPoint = 0, pointCount = 0;
     };
 
     /// @brief A parsed scene. Load with Scene::load; every field is validated there.

@@ -1297,7 +1297,7 @@ namespace flatlattice
                 if (o.kind == Kind::Ball)
                     b = std::max(b, (q - o.ball.centre).norm() - o.ball.radius - allowance);
                 else if (o.kind == Kind::Cylinder)
-                    b = std::max(b, (q - o.cylinder.project(q)).norm() - allowance);
+                    b = std::max(b, o.cylinder.distance(q) - allowance);
                 else if (o.kind == Kind::Mesh)
                     b = std::max(b, o.mesh->clearanceBound(q));
             }

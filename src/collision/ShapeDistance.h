@@ -377,6 +377,15 @@ namespace flatlattice::detail
             return centre + d;
         }
         double scale() const { return centre.cwiseAbs().maxCoeff() + radius + halfHeight; }
+        /// |x - project(x)| without project's hypot (sqrt of the sum of squares: both within an
+        /// ulp or two of the truth, and coordinates stay far below where the squares overflow).
+        double distance(const Vec3 &x) const
+        {
+            const double dx = x.x() - centre.x(), dy = x.y() - centre.y();
+            const double radial = std::max(std::sqrt(dx * dx + dy * dy) - radius, 0.0);
+            const double axial = std::max(std::abs(x.z() - centre.z()) - halfHeight, 0.0);
+            return std::sqrt(radial * radial + axial * axial);
+        }
     };
 
     /// The closed triangle abc, with its unit normal.

@@ -5,6 +5,7 @@
 
 #include "TestUtil.h"
 #include "collision/EllipsoidCheckerProbe.h"
+#include "collision/ShapeDistance.h"
 
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
@@ -1283,6 +1284,30 @@ TEST(FclObstacles, ShapeClearanceBoundsNeverExceedTheDistance)
         }
         EXPECT_EQ(tight, 2000) << shape.name << ": the bound is the exact distance to the shape";
     }
+}
+
+TEST(ShapeDistance, CylinderDistanceIsTheDistanceToItsNearestPoint)
+{
+    // the clearance bound's closed form against the distance to the projection (hypot), on points
+    // inside, beside, above and off the rims of random cylinders
+    flatlattice::test::Random rng(73);
+    int inside = 0, radial = 0, axial = 0;
+    for (int i = 0; i < 20000; ++i)
+    {
+        const flatlattice::detail::CylinderShape c{Vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-5, 5)),
+                                                   rng.uniform(0.05, 2.0), rng.uniform(0.05, 3.0)};
+        const Vec3 x = c.centre + Vec3(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-4, 4));
+        const double expected = (x - c.project(x)).norm();
+        ASSERT_NEAR(c.distance(x), expected, 1e-12 * (1.0 + x.cwiseAbs().maxCoeff())) << x.transpose();
+        const bool within = (x - c.centre).head<2>().norm() <= c.radius,
+                   level = std::abs(x.z() - c.centre.z()) <= c.halfHeight;
+        inside += within && level;
+        radial += !within && level;
+        axial += within && !level;
+    }
+    EXPECT_GT(inside, 500);
+    EXPECT_GT(radial, 2000);
+    EXPECT_GT(axial, 500);
 }
 
 TEST(FclObstacles, MeshFieldAndTrianglesNeverMissAContactOfFcl)

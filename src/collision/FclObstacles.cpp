@@ -1136,13 +1136,15 @@ namespace flatlattice
             return tree;
         }
 
-        /// The leaves at or above the tree's occupancy threshold (those fcl::OcTree collides with), as cubes.
+        /// The leaves fcl::OcTree collides with, as cubes: at or above the tree's occupancy threshold
+        /// and not free in FCL's sense (a log-odds of 0 or less is free to FCL, which tests that
+        /// first, so a leaf at exactly 0 under the default threshold 0.5 collides with nothing).
         OctomapCells occupiedLeaves(const octomap::OcTree &tree)
         {
             OctomapCells out;
             out.resolution = tree.getResolution();
             for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
-                if (tree.isNodeOccupied(*it))
+                if (tree.isNodeOccupied(*it) && it->getLogOdds() > 0.0f)
                     out.cells.push_back({Vec3(it.getX(), it.getY(), it.getZ()), it.getSize()});
             return out;
         }
@@ -1151,6 +1153,13 @@ namespace flatlattice
         /// rounding of their corners stays inside: fcl::OcTree's own box is the whole tree's key
         /// range (+-3,276.8 m at 0.1 m), which would leave clearanceBound 0 and the box test
         /// useless everywhere. The occupied cubes are all an OcTree collides with. No cubes: unchanged.
+        void fitBox(Vec3 &lo, Vec3 &hi, const Vec3 &l, const Vec3 &h)
+        {
+            const Vec3 slack =
+                Vec3::Constant(1e-9 * (1.0 + std::max(l.cwiseAbs().maxCoeff(), h.cwiseAbs().maxCoeff())));
+            lo = lo.cwiseMax(l - slack);
+            hi = hi.cwiseMin(h + slack);
+        }
         void fitBox(Vec3 &lo, Vec3 &hi, const std::vector<OccupiedCell> &cubes)
         {
             if (cubes.empty())
@@ -1162,10 +1171,7 @@ namespace flatlattice
                 l = l.cwiseMin(c.centre - half);
                 h = h.cwiseMax(c.centre + half);
             }
-            const Vec3 slack =
-                Vec3::Constant(1e-9 * (1.0 + std::max(l.cwiseAbs().maxCoeff(), h.cwiseAbs().maxCoeff())));
-            lo = lo.cwiseMax(l - slack);
-            hi = hi.cwiseMin(h + slack);
+            fitBox(lo, hi, l, h);
         }
 
         fcl::Transform3d bodyTransform(const BodyPose &pose)
@@ -1628,68 +1634,86 @@ namespace flatlattice
         return occupiedLeaves(*readOctomap(path));
     }
 
-    void FclObstacles::addOctomapCells(const std::vector<OccupiedCell> &cells, double resolution)
+    namespace
     {
-        if (!(std::isfinite(resolution) && resolution > 0.0 && resolution <= kMaxOctomapResolution))
+        /// The grid cells of a cube of FclObstacles::addOctomapCells: the key of its first per axis
+        /// (OctoMap's key of the cell [k res, (k + 1) res) is k + 32768 in 16 bits, as in
+        /// addOccupancyGrid) and how many per axis.
+        struct CubeSpan
         {
-            std::ostringstream msg;
-            msg.precision(12);
-            msg << "flatlattice: an OctoMap's resolution must be finite, > 0 and at most " << kMaxOctomapResolution
-                << " m (got " << resolution << ")";
-            throw std::invalid_argument(msg.str());
-        }
-        // OctoMap's key of the cell [k res, (k + 1) res) is k + 32768 in 16 bits (as in addOccupancyGrid)
-        constexpr long long kOffset = 32768, kKeys = 65536;
-        constexpr unsigned long long kMaxGridCells = 1ULL << 24;
-        struct Span
-        {
-            long long first[3];  // the key of the cube's first grid cell per axis
-            long long n;         // grid cells per axis
+            long long first[3];
+            long long n;
         };
-        std::vector<Span> spans;
-        spans.reserve(cells.size());
-        unsigned long long total = 0;
-        for (std::size_t i = 0; i < cells.size(); ++i)
+
+        /// The cubes' spans, each checked (see FclObstacles::addOctomapCells).
+        /// @throws std::invalid_argument as addOctomapCells does
+        std::vector<CubeSpan> cubeSpans(const std::vector<OccupiedCell> &cells, double resolution)
         {
-            const OccupiedCell &c = cells[i];
-            auto bad = [&](const std::string &what)
+            if (!(std::isfinite(resolution) && resolution > 0.0 && resolution <= kMaxOctomapResolution))
             {
                 std::ostringstream msg;
                 msg.precision(12);
-                msg << "flatlattice: OctoMap cube " << i << " (centre " << describePoint(c.centre) << ", edge "
-                    << c.edge << " m) " << what;
+                msg << "flatlattice: an OctoMap's resolution must be finite, > 0 and at most " << kMaxOctomapResolution
+                    << " m (got " << resolution << ")";
                 throw std::invalid_argument(msg.str());
-            };
-            if (!c.centre.allFinite() || !std::isfinite(c.edge) || !(c.edge > 0.0))
-                bad("is not finite with an edge > 0");
-            const double ratio = c.edge / resolution;
-            const double levels = std::round(std::log2(ratio));
-            if (!(levels >= 0.0 && levels <= 16.0) || std::abs(ratio - std::ldexp(1.0, static_cast<int>(levels))) >
-                                                          1e-9 * std::ldexp(1.0, static_cast<int>(levels)))
-                bad("has an edge that is not the resolution " + std::to_string(resolution) +
-                    " m times a power of 2 up to 2^16");
-            Span span{{0, 0, 0}, 1LL << static_cast<int>(levels)};
-            for (int a = 0; a < 3; ++a)
-            {
-                const double corner = (c.centre[a] - 0.5 * c.edge) / resolution;
-                const double k = std::round(corner);
-                if (!(std::abs(corner) < 1e9) || std::abs(corner - k) > 1e-6)
-                    bad("has a corner off the grid of the resolution " + std::to_string(resolution) + " m");
-                span.first[a] = static_cast<long long>(k) + kOffset;
-                if (span.first[a] < 0 || span.first[a] + span.n > kKeys)
-                    bad("reaches beyond the cells -32768..32767 around the origin that an OctoMap holds");
             }
-            const auto gridCells = static_cast<unsigned long long>(span.n * span.n * span.n);
-            if (gridCells > kMaxGridCells - total)
-                throw std::invalid_argument("flatlattice: the OctoMap cubes hold more than 2^24 grid cells of " +
-                                            std::to_string(resolution) + " m (at cube " + std::to_string(i) + ")");
-            total += gridCells;
-            spans.push_back(span);
+            constexpr long long kOffset = 32768, kKeys = 65536;
+            std::vector<CubeSpan> spans;
+            spans.reserve(cells.size());
+            unsigned long long total = 0;
+            for (std::size_t i = 0; i < cells.size(); ++i)
+            {
+                const OccupiedCell &c = cells[i];
+                auto bad = [&](const std::string &what)
+                {
+                    std::ostringstream msg;
+                    msg.precision(12);
+                    msg << "flatlattice: OctoMap cube " << i << " (centre " << describePoint(c.centre) << ", edge "
+                        << c.edge << " m) " << what;
+                    throw std::invalid_argument(msg.str());
+                };
+                if (!c.centre.allFinite() || !std::isfinite(c.edge) || !(c.edge > 0.0))
+                    bad("is not finite with an edge > 0");
+                const double ratio = c.edge / resolution;
+                const double levels = std::round(std::log2(ratio));
+                if (!(levels >= 0.0 && levels <= 16.0) || std::abs(ratio - std::ldexp(1.0, static_cast<int>(levels))) >
+                                                              1e-9 * std::ldexp(1.0, static_cast<int>(levels)))
+                    bad("has an edge that is not the resolution " + std::to_string(resolution) +
+                        " m times a power of 2 up to 2^16");
+                CubeSpan span{{0, 0, 0}, 1LL << static_cast<int>(levels)};
+                for (int a = 0; a < 3; ++a)
+                {
+                    const double corner = (c.centre[a] - 0.5 * c.edge) / resolution;
+                    const double k = std::round(corner);
+                    if (!(std::abs(corner) < 1e9) || std::abs(corner - k) > 1e-6)
+                        bad("has a corner off the grid of the resolution " + std::to_string(resolution) + " m");
+                    span.first[a] = static_cast<long long>(k) + kOffset;
+                    if (span.first[a] < 0 || span.first[a] + span.n > kKeys)
+                        bad("reaches beyond the cells -32768..32767 around the origin that an OctoMap holds");
+                }
+                const auto gridCells = static_cast<unsigned long long>(span.n * span.n * span.n);
+                if (gridCells > FclObstacles::kMaxOctomapGridCells - total)
+                    throw std::invalid_argument("flatlattice: the OctoMap cubes hold more than 2^24 grid cells of " +
+                                                std::to_string(resolution) + " m (at cube " + std::to_string(i) + ")");
+                total += gridCells;
+                spans.push_back(span);
+            }
+            return spans;
         }
+    }  // namespace
+
+    void FclObstacles::checkOctomapCells(const std::vector<OccupiedCell> &cells, double resolution)
+    {
+        (void)cubeSpans(cells, resolution);
+    }
+
+    void FclObstacles::addOctomapCells(const std::vector<OccupiedCell> &cells, double resolution)
+    {
+        const std::vector<CubeSpan> spans = cubeSpans(cells, resolution);
         if (spans.empty())
             return;  // nothing to hit
         auto tree = std::make_shared<octomap::OcTree>(resolution);
-        for (const Span &span : spans)
+        for (const CubeSpan &span : spans)
             for (long long z = 0; z < span.n; ++z)
                 for (long long y = 0; y < span.n; ++y)
                     for (long long x = 0; x < span.n; ++x)
@@ -1751,12 +1775,15 @@ namespace flatlattice
         }
         auto tree = std::make_shared<octomap::OcTree>(res);
         std::size_t occupied = 0, index = 0;
+        Vec3 lowest = Vec3::Constant(std::numeric_limits<double>::infinity()), highest = -lowest;  // cell indices
         for (int z = 0; z < n.z(); ++z)
             for (int y = 0; y < n.y(); ++y)
                 for (int x = 0; x < n.x(); ++x, ++index)
                 {
                     if (!grid.occupiedAt(index))
                         continue;
+                    lowest = lowest.cwiseMin(Vec3(x, y, z));
+                    highest = highest.cwiseMax(Vec3(x, y, z));
                     const octomap::OcTreeKey key(static_cast<octomap::key_type>(k0[0] + x),
                                                  static_cast<octomap::key_type>(k0[1] + y),
                                                  static_cast<octomap::key_type>(k0[2] + z));
@@ -1767,9 +1794,10 @@ namespace flatlattice
         if (occupied == 0)
             return;  // nothing to hit
         tree->updateInnerOccupancy();
-        impl_->add(
+        Impl::Object &o = impl_->add(
             std::make_shared<fcl::OcTreed>(tree), fcl::Transform3d::Identity(),
             "occupancy grid of " + std::to_string(occupied) + " occupied cells at " + std::to_string(res) + " m");
+        fitBox(o.lo, o.hi, grid.origin() + res * lowest, grid.origin() + res * (highest + Vec3::Ones()));
     }
 
     bool FclObstacles::collides(const EllipsoidBody &body, const BodyPose &pose, double margin) const

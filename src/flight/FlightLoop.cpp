@@ -224,12 +224,6 @@ namespace flatlattice
 
     // ---- SensorModel ----------------------------------------------------------------------
 
-    namespace
-    {
-        /// FclObstacles::addOctomapCells' most grid cells.
-        constexpr double kMaxRevealedGridCells = 16777216.0;
-    }  // namespace
-
     /// Points and triangles bucketed by cells of the range's size (at least 1 mm), so a scan
     /// visits only the cells within range instead of every element.
     struct SensorModel::Index
@@ -250,9 +244,10 @@ namespace flatlattice
         };
         double cell = 1.0;
         double triangleRadius = 0.0;  // the largest triangle's bounding radius about its centroid
-        double cubeRadius = 0.0;      // the largest cube's half-diagonal
+        double cubeRadius = 0.0;      // the largest bucketed cube's half-diagonal (at most `cell`)
         std::unordered_map<Cell, std::vector<std::size_t>, CellHash> points, triangles, cubes;
         std::vector<Cube> allCubes;
+        std::vector<std::size_t> largeCubes;  ///< cubes whose half-diagonal exceeds a bucket's edge
         std::vector<char> pointSeen, triangleSeen, shapeSeen, cubeSeen;
 
         /// f(id) for every id bucketed in a cell that a point within `reach` of one in cell c can
@@ -301,22 +296,49 @@ namespace flatlattice
         for (std::size_t i = 0; i < scene.cloudPoints.size(); ++i)
             if (!drawn[i])
                 ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
+        // the cubes: each map's, as Scene::load gives them; those of one resolution become one
+        // OctoMap when revealed (FclObstacles::addOctomapCells), checked here so that no rebuild
+        // can refuse them mid-flight
+        std::vector<double> grids;
         for (const SceneObstacle &o : scene.obstacleEntries)
         {
-            // the revealed cubes become an OctoMap of the map's grid cells (FclObstacles::addOctomapCells)
-            double gridCells = 0.0;
-            for (const OccupiedCell &c : o.cells)
-                gridCells += std::pow(c.edge / o.cellResolution, 3.0);
-            if (gridCells > kMaxRevealedGridCells)
+            if ((o.kind == "octomap" || o.kind == "occupancy_map") && !(o.cellResolution > 0.0))
                 throw std::invalid_argument("SensorModel: the " + o.kind + " '" + o.file + "' of scene '" + scene.path +
-                                            "' holds " + std::to_string(gridCells) +
-                                            " occupied grid cells, more than the 2^24 the sensor can reveal");
+                                            "' has no cubes to reveal (Scene::load lists them; a scene built in code "
+                                            "must fill SceneObstacle::cells and cellResolution)");
+            if (o.cellResolution > 0.0)
+                grids.push_back(o.cellResolution);
         }
+        std::sort(grids.begin(), grids.end());
+        grids.erase(std::unique(grids.begin(), grids.end()), grids.end());
+        for (const double res : grids)
+        {
+            std::vector<OccupiedCell> onGrid;
+            for (const SceneObstacle &o : scene.obstacleEntries)
+                if (o.cellResolution == res)
+                    onGrid.insert(onGrid.end(), o.cells.begin(), o.cells.end());
+            try
+            {
+                FclObstacles::checkOctomapCells(onGrid, res);
+            }
+            catch (const std::invalid_argument &e)
+            {
+                throw std::invalid_argument("SensorModel: the occupied cubes of scene '" + scene.path + "' at " +
+                                            std::to_string(res) + " m cannot be revealed: " + e.what());
+            }
+        }
+        // cubes larger than a bucket are tried at every scan, the others through their bucket
         for (const SceneObstacle &o : scene.obstacleEntries)
             for (const OccupiedCell &c : o.cells)
             {
-                ix.cubeRadius = std::max(ix.cubeRadius, 0.5 * std::sqrt(3.0) * c.edge);
-                ix.cubes[ix.cellOf(c.centre)].push_back(ix.allCubes.size());
+                const double halfDiagonal = 0.5 * std::sqrt(3.0) * c.edge;
+                if (halfDiagonal > ix.cell)
+                    ix.largeCubes.push_back(ix.allCubes.size());
+                else
+                {
+                    ix.cubeRadius = std::max(ix.cubeRadius, halfDiagonal);
+                    ix.cubes[ix.cellOf(c.centre)].push_back(ix.allCubes.size());
+                }
                 ix.allCubes.push_back({c, o.cellResolution});
             }
         ix.cubeSeen.assign(ix.allCubes.size(), 0);
@@ -374,16 +396,18 @@ namespace flatlattice
                            }
                        });
         // cubes: a cube within range has its centre within range + its half-diagonal
-        ix.forEachNear(ix.cubes, c, range_ + ix.cubeRadius,
-                       [&](std::size_t i)
-                       {
-                           if (!ix.cubeSeen[i] && cubeDistance(ix.allCubes[i].cube, position) <= range_)
-                           {
-                               ix.cubeSeen[i] = 1;
-                               cubes_.push_back(ix.allCubes[i].cube);
-                               cubeResolutions_.push_back(ix.allCubes[i].resolution);
-                           }
-                       });
+        auto revealCube = [&](std::size_t i)
+        {
+            if (!ix.cubeSeen[i] && cubeDistance(ix.allCubes[i].cube, position) <= range_)
+            {
+                ix.cubeSeen[i] = 1;
+                cubes_.push_back(ix.allCubes[i].cube);
+                cubeResolutions_.push_back(ix.allCubes[i].resolution);
+            }
+        };
+        ix.forEachNear(ix.cubes, c, range_ + ix.cubeRadius, revealCube);
+        for (const std::size_t i : ix.largeCubes)
+            revealCube(i);
         for (std::size_t i = 0; i < scene_.obstacleEntries.size(); ++i)
         {
             const SceneObstacle &o = scene_.obstacleEntries[i];
@@ -730,6 +754,8 @@ namespace flatlattice
         {
             base_.cloudPoints.clear();  // the bulk the planner does not read
             base_.meshTriangles.clear();
+            for (SceneObstacle &o : base_.obstacleEntries)
+                o.cells = {};
             planning_ = flightPlanner(base_, settings, planOptions_);
             latticeSettings_ = dynamic_cast<const LatticePlanner &>(*planning_.planner).settings();
         }
@@ -1061,6 +1087,8 @@ namespace flatlattice
         Scene slim = scene;  // the bulk the planner does not read
         slim.cloudPoints.clear();
         slim.meshTriangles.clear();
+        for (SceneObstacle &o : slim.obstacleEntries)
+            o.cells = {};
         flightPlanner(slim, settings, planOverrides(settings, overrides));
     }
 

@@ -363,6 +363,32 @@ TEST(FclObstacles, OctomapCellsAreTheLeavesItCollidesWithAndRebuildTheSameMap)
     EXPECT_EQ(none.objectCount(), 0u);
 }
 
+TEST(FclObstacles, OctomapCellsLeaveOutTheLeavesFclTakesAsFree)
+{
+    // a full (.ot) map keeps log-odds: a leaf at exactly 0 is occupied to OctoMap's default
+    // threshold (0.5) but free to fcl::OcTree, which tests "free" (log-odds <= 0) first
+    const double res = 0.1;
+    octomap::OcTree tree(res);
+    const octomap::point3d hit(0.55f, 0.55f, 0.55f), zero(1.05f, 0.55f, 0.55f);
+    tree.updateNode(hit, true);
+    tree.setNodeValue(zero, 0.0f);
+    tree.updateInnerOccupancy();
+    ASSERT_TRUE(tree.isNodeOccupied(tree.search(zero)));
+    const std::string path = flatlattice::test::tempDir() + "zero.ot";
+    ASSERT_TRUE(tree.write(path));
+    FclObstacles file, rebuilt;
+    const flatlattice::OctomapCells cells = file.addOctomapFile(path);
+    ASSERT_EQ(cells.cells.size(), 1u) << "only the leaf FCL collides with";
+    EXPECT_LT((cells.cells[0].centre - Vec3(0.55, 0.55, 0.55)).norm(), 1e-9);
+    rebuilt.addOctomapCells(cells.cells, cells.resolution);
+    const EllipsoidBody body(0.02, 0.02);
+    for (const auto &[at, touching] : {std::pair{Vec3(0.55, 0.55, 0.55), true}, {Vec3(1.05, 0.55, 0.55), false}})
+    {
+        EXPECT_EQ(file.collides(body, {at, Vec3::UnitZ()}), touching) << at.transpose();
+        EXPECT_EQ(rebuilt.collides(body, {at, Vec3::UnitZ()}), touching) << at.transpose();
+    }
+}
+
 TEST(FclObstacles, OctomapCellsOffTheirGridAreRefusedByName)
 {
     FclObstacles o;
@@ -623,6 +649,42 @@ TEST(FclObstacles, OccupancyGridFarFromTheOriginGivesTheAnswersOfTheGridAtTheOri
     }
     EXPECT_GT(hits, 30);
     EXPECT_LT(hits, 270);
+}
+
+TEST(FclObstacles, OccupancyGridCollidesAsItsOccupiedCellsAsBoxes)
+{
+    // small bodies about the grid's faces and inside, so that a box of the OctoMap (its occupied
+    // cells' box, not fcl::OcTree's) that missed part of a boundary cell would be seen
+    const double res = 0.1;
+    const Eigen::Vector3i n(12, 10, 8);
+    const Vec3 origin(0.3, -0.2, 0.1);
+    flatlattice::test::Random rng(22);
+    std::vector<int> data(static_cast<std::size_t>(n.prod()));
+    for (int &d : data)
+        d = rng.uniform(0, 1) < 0.25 ? 100 : 0;
+    FclObstacles grid, boxes;
+    grid.addOccupancyGrid(OccupancyGrid::load(writeGrid("asboxes.yaml", origin, n, res, data)));
+    std::size_t i = 0;
+    for (int z = 0; z < n.z(); ++z)
+        for (int y = 0; y < n.y(); ++y)
+            for (int x = 0; x < n.x(); ++x, ++i)
+                if (data[i] > 0)
+                    boxes.addBox(origin + (Vec3(x, y, z).array() + 0.5).matrix() * res, Vec3::Constant(res));
+    const Vec3 lo = origin, hi = origin + n.cast<double>() * res;
+    int hits = 0;
+    for (int k = 0; k < 3000; ++k)
+    {
+        const EllipsoidBody body(rng.uniform(0.005, 0.05), rng.uniform(0.005, 0.05));
+        BodyPose pose = randomPose(rng, lo - Vec3::Constant(0.06), hi + Vec3::Constant(0.06));
+        const int axis = rng.integer(0, 2);
+        pose.position[axis] =
+            rng.uniform(0, 1) < 0.5 ? lo[axis] + rng.uniform(-0.06, 0.06) : hi[axis] + rng.uniform(-0.06, 0.06);
+        const bool expected = boxes.collides(body, pose);
+        hits += expected;
+        ASSERT_EQ(grid.collides(body, pose), expected) << k << " at " << pose.position.transpose();
+    }
+    EXPECT_GT(hits, 200);
+    EXPECT_LT(hits, 2800);
 }
 
 TEST(FclObstacles, OccupancyGridBeyondOctomapsRangeIsRefusedNamingTheExtent)

@@ -429,53 +429,114 @@ TEST(SensorModel, RevealsOctomapLeavesAndOccupancyCellsCubeByCube)
     const fl::Scene scene = mapScene(rng);
     // the cubes of the scene: the octomap's occupied leaves, the occupancy map's occupied cells
     std::vector<fl::OccupiedCell> all;
-    std::size_t cloudPoints = 0;
+    std::vector<Vec3> cloud;
     for (const auto &o : scene.obstacleEntries)
     {
         all.insert(all.end(), o.cells.begin(), o.cells.end());
-        cloudPoints += o.kind == "point_cloud" ? o.pointCount : 0;
+        if (o.kind == "point_cloud")
+            cloud.insert(cloud.end(), scene.cloudPoints.begin() + static_cast<long>(o.firstPoint),
+                         scene.cloudPoints.begin() + static_cast<long>(o.firstPoint + o.pointCount));
     }
     ASSERT_GT(all.size(), 500u);
-    EXPECT_EQ(cloudPoints, 500u);
-    EXPECT_GT(scene.cloudPoints.size(), cloudPoints) << "the occupancy map's cell centres are drawn as points";
-    const double range = 1.5;
-    fl::SensorModel sensor(scene, range);
-    std::vector<Vec3> scans;
-    for (int i = 0; i < 6; ++i)
+    ASSERT_EQ(cloud.size(), 500u);
+    EXPECT_GT(scene.cloudPoints.size(), cloud.size()) << "the occupancy map's cell centres are drawn as points";
+    const std::set<std::tuple<double, double, double>> cloudSet = [&]
     {
-        scans.push_back(randomIn(rng, Vec3(0.5, 0.5, 0.5), Vec3(5.5, 5.5, 5.5)));
-        sensor.scan(scans.back());
-        std::set<std::tuple<double, double, double, double>> revealed;
-        for (const auto &c : sensor.revealedCells())
-            revealed.insert({c.centre.x(), c.centre.y(), c.centre.z(), c.edge});
-        ASSERT_EQ(revealed.size(), sensor.revealedCells().size()) << "a cube revealed twice";
-        for (const auto &c : all)
+        std::set<std::tuple<double, double, double>> out;
+        for (const Vec3 &p : cloud)
+            out.insert({p.x(), p.y(), p.z()});
+        return out;
+    }();
+    // 1.5 m: every cube through the buckets; 0.5 m: the solid block's leaf (edge 0.8 m) is larger
+    // than a bucket and tried at every scan
+    for (const double range : {1.5, 0.5})
+    {
+        fl::SensorModel sensor(scene, range);
+        std::vector<Vec3> scans;
+        for (int i = 0; i < 6; ++i)
         {
-            double brute = kInf;
-            for (const Vec3 &q : scans)
-                brute = std::min(brute, cubeDistanceBrute(c, q));
-            const bool isRevealed = revealed.count({c.centre.x(), c.centre.y(), c.centre.z(), c.edge}) == 1;
-            if (isRevealed)
-                ASSERT_LE(brute, range + c.edge * std::sqrt(3.0) / 20 + 1e-12) << "a cube revealed beyond range";
-            else
-                ASSERT_GT(brute, range) << "a cube within range not revealed";
+            scans.push_back(i == 5 ? Vec3(3.6, 3.6, 0.4) : randomIn(rng, Vec3(0.5, 0.5, 0.5), Vec3(5.5, 5.5, 5.5)));
+            sensor.scan(scans.back());
+            std::set<std::tuple<double, double, double, double>> revealed;
+            for (const auto &c : sensor.revealedCells())
+                revealed.insert({c.centre.x(), c.centre.y(), c.centre.z(), c.edge});
+            ASSERT_EQ(revealed.size(), sensor.revealedCells().size()) << "a cube revealed twice";
+            for (const auto &c : all)
+            {
+                // revealed: its sampled points (above the distance by at most edge sqrt(3) / 20)
+                // come within range; not revealed: its clamped nearest point lies beyond it
+                double brute = kInf, exact = kInf;
+                const Vec3 half = Vec3::Constant(0.5 * c.edge);
+                for (const Vec3 &q : scans)
+                {
+                    brute = std::min(brute, cubeDistanceBrute(c, q));
+                    exact = std::min(exact, (q - q.cwiseMax(c.centre - half).cwiseMin(c.centre + half)).norm());
+                }
+                if (revealed.count({c.centre.x(), c.centre.y(), c.centre.z(), c.edge}) == 1)
+                    ASSERT_LE(brute, range + c.edge * std::sqrt(3.0) / 20 + 1e-12) << "a cube revealed beyond range";
+                else
+                    ASSERT_GT(exact, range) << "a cube within range not revealed";
+            }
+            // the points revealed are the cloud's within range, none of the drawn cell centres
+            std::size_t within = 0;
+            for (const Vec3 &p : cloud)
+                within += nearest(scans, p) <= range ? 1 : 0;
+            ASSERT_EQ(sensor.revealedPoints().size(), within);
+            for (const Vec3 &p : sensor.revealedPoints())
+                ASSERT_EQ(cloudSet.count({p.x(), p.y(), p.z()}), 1u) << "a revealed point not of the cloud";
         }
-        // only the cloud's points are revealed as points
-        for (const Vec3 &p : sensor.revealedPoints())
-            ASSERT_LE(nearest(scans, p), range);
+        bool largeSeen = false;
+        for (const auto &c : sensor.revealedCells())
+            largeSeen = largeSeen || c.edge > 0.5;
+        EXPECT_TRUE(largeSeen) << "the block's leaf, seen from beside it";
+        EXPECT_GT(sensor.revealedCells().size(), 20u);
+        EXPECT_LT(sensor.revealedCells().size(), all.size());
+        if (range > 1.0)
+        {
+            // the revealed cubes collide as the whole scene does where the unknown space is not touched
+            const auto revealed = sensor.obstacles();
+            const auto [known, contacts] = compareInsideTheKnownSpace(scene, sensor, *revealed, rng, 6000);
+            EXPECT_GT(known, 500);
+            EXPECT_GT(contacts, 30);
+        }
     }
-    EXPECT_GT(sensor.revealedCells().size(), 20u);
-    EXPECT_LT(sensor.revealedCells().size(), all.size());
-    EXPECT_EQ(sensor.revealedCount(), sensor.revealedPoints().size() + sensor.revealedCells().size());
-    // the revealed cubes collide as the whole scene does where the unknown space is not touched
-    const auto revealed = sensor.obstacles();
-    const auto [known, contacts] = compareInsideTheKnownSpace(scene, sensor, *revealed, rng, 6000);
-    EXPECT_GT(known, 500);
-    EXPECT_GT(contacts, 30);
     // with an infinite range the scene's own obstacles serve, and everything counts as revealed
-    fl::SensorModel all_known(scene, kInf);
-    EXPECT_EQ(all_known.obstacles(), scene.obstacles);
-    EXPECT_EQ(all_known.revealedCount(), all.size() + cloudPoints);
+    fl::SensorModel allKnown(scene, kInf);
+    EXPECT_EQ(allKnown.obstacles(), scene.obstacles);
+    EXPECT_EQ(allKnown.revealedCount(), all.size() + cloud.size());
+}
+
+TEST(SensorModel, MapsItCannotRevealAreRefusedBeforeTheFlight)
+{
+    fl::test::Random rng(fl::test::kSeed + 4);
+    const fl::Scene scene = mapScene(rng);
+    auto refusal = [](const fl::Scene &s) { return fl::test::invalidArgumentOf([&] { fl::SensorModel(s, 2.0); }); };
+    std::size_t octomap = 0;
+    while (scene.obstacleEntries[octomap].kind != "octomap")
+        ++octomap;
+    // an octomap entry built in code without its cubes
+    fl::Scene noCubes = scene;
+    noCubes.obstacleEntries[octomap].cells.clear();
+    noCubes.obstacleEntries[octomap].cellResolution = 0.0;
+    EXPECT_NE(refusal(noCubes).find("no cubes"), std::string::npos) << refusal(noCubes);
+    EXPECT_NO_THROW(fl::SensorModel(noCubes, kInf)) << "the scene's own obstacles serve an infinite range";
+    // a cube of 2^27 grid cells
+    fl::Scene huge = scene;
+    huge.obstacleEntries[octomap].cells.push_back({Vec3(25.6, 25.6, 25.6), 51.2});
+    EXPECT_NE(refusal(huge).find("2^24"), std::string::npos) << refusal(huge);
+    // two maps of one resolution, 2^24 grid cells each: together too many for one OctoMap
+    fl::Scene two = scene;
+    two.obstacleEntries[octomap].cells = {{Vec3(12.8, 12.8, 12.8), 25.6}};
+    fl::SceneObstacle second = two.obstacleEntries[octomap];
+    second.cells = {{Vec3(-12.8, 12.8, 12.8), 25.6}};
+    fl::Scene one = two;
+    EXPECT_NO_THROW(fl::SensorModel(one, 2.0)) << "2^24 grid cells are allowed";
+    two.obstacleEntries.push_back(second);
+    EXPECT_NE(refusal(two).find("2^24"), std::string::npos) << refusal(two);
+    // a cube off its map's grid
+    fl::Scene off = scene;
+    off.obstacleEntries[octomap].cells.push_back({Vec3(1.03, 1.05, 1.05), 0.1});
+    EXPECT_NE(refusal(off).find("off the grid"), std::string::npos) << refusal(off);
 }
 
 TEST(FlightLoop, AnOctomapWallIsFlownSafelyAsItIsRevealed)

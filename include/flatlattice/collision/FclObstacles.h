@@ -146,8 +146,9 @@ namespace flatlattice
         OctomapCells addOctomapFile(const std::string &path);
 
         /// @brief The occupied leaves of an OctoMap file, read and checked as addOctomapFile reads
-        /// it, each as its cube: those at or above the map's occupancy threshold, the leaves the
-        /// fcl::OcTree of addOctomapFile collides with.
+        /// it, each as its cube: the leaves the fcl::OcTree of addOctomapFile collides with, those
+        /// at or above the map's occupancy threshold with a log-odds above 0 (FCL takes a log-odds
+        /// of 0 or less as free).
         /// @throws std::runtime_error as addOctomapFile does
         static OctomapCells readOctomapCells(const std::string &path);
         /// @brief Cubes of the OctoMap grid of `resolution` (cell k of an axis spans [k res, (k + 1)
@@ -158,8 +159,12 @@ namespace flatlattice
         /// @throws std::invalid_argument for a resolution not finite, > 0 and at most
         /// kMaxCoordinate / 32768, or a cube whose edge is not resolution x 2^k (k in 0..16), whose
         /// corner is not on the grid or that reaches beyond its cells, naming the cube; or for cubes
-        /// of more than 2^24 grid cells in all
+        /// of more than kMaxOctomapGridCells grid cells in all
         void addOctomapCells(const std::vector<OccupiedCell> &cells, double resolution);
+        /// Throws what addOctomapCells would throw for these cubes, adding nothing.
+        static void checkOctomapCells(const std::vector<OccupiedCell> &cells, double resolution);
+        /// The most grid cells addOctomapCells builds at once (2^24).
+        static constexpr unsigned long long kMaxOctomapGridCells = 1ULL << 24;
 
         /// The occupied cells of a 3-D OccupancyGrid as an OctoMap of the grid's resolution (exact
         /// boxes, each cell inserted by its integer key, so none is dropped or moved).

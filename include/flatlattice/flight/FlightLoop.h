@@ -141,15 +141,17 @@ namespace flatlattice
     /// A point cloud is revealed point by point, a mesh triangle by triangle, an octomap leaf by
     /// leaf and a 3-D occupancy map cell by cell (each as its cube), and a box, cylinder or sphere
     /// whole, each once its nearest point lies within range of a scan. The revealed cubes of one
-    /// map form an OctoMap (FclObstacles::addOctomapCells) that a body touches exactly where it
-    /// touches one of them. With an infinite range every obstacle is known from the start and
+    /// resolution form an OctoMap (FclObstacles::addOctomapCells) that a body touches exactly
+    /// where it touches one of them. With an infinite range every obstacle is known from the start and
     /// obstacles() is the scene's own. The scene must outlive the model (it is read, not copied).
     class SensorModel
     {
     public:
         /// @throws std::invalid_argument for a range not > 0, a scene without a body (a point
-        /// robot in a 2-D occupancy map), or, with a finite range, a map whose occupied cubes hold
-        /// more than 2^24 cells of its grid (what FclObstacles::addOctomapCells builds), naming it
+        /// robot in a 2-D occupancy map), or, with a finite range, an octomap or occupancy map
+        /// entry without cubes (a scene built in code that did not fill them) or cubes that
+        /// FclObstacles::addOctomapCells would refuse (FclObstacles::checkOctomapCells: off their
+        /// grid, or more than 2^24 grid cells at one resolution), naming it
         SensorModel(const Scene &scene, double range);
         ~SensorModel();
         SensorModel(const SensorModel &) = delete;

@@ -176,23 +176,6 @@ namespace
         return broken == 0 ? 0 : 1;
     }
 
-    /// The sensor range of flight i: 2 to 5 m in steps of 0.5.
-    double flightRange(unsigned int i)
-    {
-        return 2.0 + 0.5 * (i % 7);
-    }
-
-    /// The settings of flight i: its range, the plans bounded by expansions (not the clock).
-    flatlattice::FlightLoopSettings flightSettings(unsigned int i)
-    {
-        flatlattice::FlightLoopSettings s;
-        s.sensorRange = flightRange(i);
-        s.planTimeLimit = std::numeric_limits<double>::infinity();
-        s.planExpansions = 30000;
-        s.maxFlightTime = 60.0;
-        return s;
-    }
-
     /// The reliability queries flown by the flight loop, each flight audited.
     int fly(unsigned int n)
     {
@@ -205,7 +188,7 @@ namespace
             const auto q = flatlattice::bench::reliabilityQuery(i);
             (q.kind == "forest" ? forests : slots)++;
             const flatlattice::Scene scene = flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
-            const auto settings = flightSettings(i);
+            const auto settings = flatlattice::bench::reliabilityFlightSettings(i);
             const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
             ++statuses[flatlattice::toString(r.status)];
             commitments += static_cast<unsigned int>(r.commitments.size());

@@ -22,6 +22,19 @@ namespace flatlattice::bench
         bool ok() const { return problem.empty(); }
     };
 
+    /// The settings of flight i of the reliability set (flatlattice-reliability fly and its tests):
+    /// a sensor range of 2 to 5 m in steps of 0.5 by its index, plans bounded by 30,000 expansions
+    /// (not the clock), at most 60 s of flight.
+    inline FlightLoopSettings reliabilityFlightSettings(unsigned int i)
+    {
+        FlightLoopSettings s;
+        s.sensorRange = 2.0 + 0.5 * (i % 7);
+        s.planTimeLimit = std::numeric_limits<double>::infinity();
+        s.planExpansions = 30000;
+        s.maxFlightTime = 60.0;
+        return s;
+    }
+
     /// @brief The flight's promises, each checked without the loop's own machinery:
     /// - the executed trajectory touches no obstacle of the whole scene (DenseMotionOracle, 1 ms)
     ///   and keeps the bounds and the limits (measureMotion);

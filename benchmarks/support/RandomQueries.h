@@ -5,6 +5,7 @@
 
 #include <flatlattice/collision/Body.h>
 #include <flatlattice/collision/EllipsoidValidityChecker.h>
+#include <flatlattice/collision/FclObstacles.h>
 #include <flatlattice/collision/PointCloudObstacles.h>
 #include <flatlattice/io/Scene.h>
 #include <flatlattice/ompl/FlatStateSpace.h>
@@ -13,11 +14,13 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/SpaceInformation.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -233,6 +236,37 @@ namespace flatlattice::bench
         s.plannerParams = {{"tau", text(q.tau)}, {"u_max", text(q.uMax)},
                            {"rho", text(q.rho)}, {"epsilon", text(q.epsilon)},
                            {"anytime", "0"},     {"hierarchical", q.order >= 3 ? "1" : "0"}};
+        return s;
+    }
+
+    /// The query as a Scene whose obstacle is an OctoMap in place of its cloud: every cell of
+    /// edge `resolution` (on OctoMap's grid) that holds a point of the cloud is occupied, so the
+    /// map holds the cloud. Built as Scene::load builds an octomap entry (its cubes listed for the
+    /// flight loop's sensor); no file is written.
+    inline Scene octomapSceneOf(const RandomQuery &q, const std::string &name, double resolution = 0.1)
+    {
+        Scene s = sceneOf(q, name);
+        std::set<std::array<long long, 3>> keys;
+        for (const Vec3 &p : q.points)
+            keys.insert({static_cast<long long>(std::floor(p.x() / resolution)),
+                         static_cast<long long>(std::floor(p.y() / resolution)),
+                         static_cast<long long>(std::floor(p.z() / resolution))});
+        SceneObstacle entry;
+        entry.kind = "octomap";
+        entry.file = name;
+        entry.cellResolution = resolution;
+        for (const auto &k : keys)
+            entry.cells.push_back(
+                {(Vec3(static_cast<double>(k[0]), static_cast<double>(k[1]), static_cast<double>(k[2])).array() + 0.5)
+                         .matrix() *
+                     resolution,
+                 resolution});
+        auto map = std::make_shared<FclObstacles>();
+        map->addOctomapCells(entry.cells, resolution);
+        s.obstacles = std::make_shared<ObstacleGroup>();
+        s.obstacles->add(map);
+        s.cloudPoints.clear();
+        s.obstacleEntries = {entry};
         return s;
     }
 

@@ -171,13 +171,32 @@ TEST(Reliability, FlightsThroughRevealedMapsKeepEveryPromise)
     {
         const RandomQuery q = flatlattice::bench::reliabilityQuery(i);
         const flatlattice::Scene scene = flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
-        flatlattice::FlightLoopSettings settings;
-        settings.sensorRange = 2.0 + 0.5 * (i % 7);  // as flatlattice-reliability fly
-        settings.planTimeLimit = std::numeric_limits<double>::infinity();
-        settings.planExpansions = 30000;
-        settings.maxFlightTime = 60.0;
+        const flatlattice::FlightLoopSettings settings = flatlattice::bench::reliabilityFlightSettings(i);
         const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
         reached += r.status == flatlattice::FlightStatus::Reached ? 1 : 0;
+        const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
+        EXPECT_TRUE(audit.ok()) << scene.path << ": " << audit.problem;
+    }
+    EXPECT_GE(reached, 5u);
+}
+
+// The same queries with their clouds as OctoMaps of 0.1 m cells, revealed cube by cube (queries 2
+// and 7 are left out for their time: 56 s, and 83 s without reaching the goal in 60 s of flight,
+// in a Release build; the cells thicken the cloud's obstacles by up to a cell).
+TEST(Reliability, FlightsThroughRevealedOctomapsKeepEveryPromise)
+{
+    Quiet quiet;
+    unsigned int reached = 0;
+    for (unsigned int i : {0u, 1u, 3u, 4u, 5u, 6u})
+    {
+        const RandomQuery q = flatlattice::bench::reliabilityQuery(i);
+        const flatlattice::Scene scene =
+            flatlattice::bench::octomapSceneOf(q, q.kind + " query " + std::to_string(i) + " as an OctoMap");
+        ASSERT_GT(scene.obstacleEntries.at(0).cells.size(), 100u);
+        const flatlattice::FlightLoopSettings settings = flatlattice::bench::reliabilityFlightSettings(i);
+        const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
+        reached += r.status == flatlattice::FlightStatus::Reached ? 1 : 0;
+        EXPECT_FALSE(r.revealedCells.empty()) << scene.path;
         const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
         EXPECT_TRUE(audit.ok()) << scene.path << ": " << audit.problem;
     }

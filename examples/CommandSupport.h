@@ -266,6 +266,17 @@ namespace flatlattice::command
         return points;
     }
 
+    /// The points drawn for a cloud and for an OctoMap's or occupancy map's cubes (by their
+    /// centres): at most kMaxPlotPoints of them, a uniform subsample.
+    inline nlohmann::json pointsForPlots(const std::vector<flatlattice::Vec3> &cloud,
+                                         const std::vector<flatlattice::OccupiedCell> &cubes)
+    {
+        std::vector<flatlattice::Vec3> points = cloud;
+        for (const auto &c : cubes)
+            points.push_back(c.centre);
+        return pointsForPlots(points);
+    }
+
     /// At most kMaxPlotPoints of the triangles (three vertices each), a uniform subsample.
     inline nlohmann::json trianglesForPlots(const std::vector<flatlattice::Vec3> &vertices)
     {
@@ -319,7 +330,10 @@ namespace flatlattice::command
         for (std::size_t i = 0; i < scene.obstacleEntries.size(); ++i)
             shapes.push_back(i);
         j["shapes"] = shapesForPlots(scene, shapes);
-        j["points"] = pointsForPlots(scene.cloudPoints);
+        std::vector<flatlattice::OccupiedCell> cubes;
+        for (const auto &o : scene.obstacleEntries)
+            cubes.insert(cubes.end(), o.cells.begin(), o.cells.end());
+        j["points"] = pointsForPlots(scene.cloudPoints, cubes);
         j["triangles"] = trianglesForPlots(scene.meshTriangles);
         nlohmann::json cells = nlohmann::json::array();
         if (scene.grid)

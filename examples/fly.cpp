@@ -76,12 +76,7 @@ namespace
             scans.push_back(vec(s, 3));
         j["scans"] = scans;
         j["shapes"] = shapesForPlots(scene, r.revealedShapes);
-        // the revealed octomap leaves and occupancy-map cells drawn by their centres, as the scene's
-        // pictures draw an occupancy map's cells
-        std::vector<flatlattice::Vec3> points = r.revealedPoints;
-        for (const auto &c : r.revealedCells)
-            points.push_back(c.centre);
-        j["points"] = pointsForPlots(points);
+        j["points"] = pointsForPlots(r.revealedPoints, r.revealedCells);
         j["triangles"] = trianglesForPlots(r.revealedTriangles);
         nlohmann::json plans = nlohmann::json::array();
         for (const auto &[t, plan] : r.plans)

@@ -66,17 +66,12 @@ namespace flatlattice
             return (p - detail::BallShape{o.center, o.size.x() / 2.0}.project(p)).norm();  // sphere
         }
 
-        /// Per point of Scene::cloudPoints, whether it is an occupancy map's cell centre (drawn as
-        /// a point) rather than a point of a cloud. A scene built in code whose entries give no
-        /// ranges has none: every point then counts as a cloud's.
-        std::vector<char> drawnCellCentres(const Scene &scene)
+        /// The values, sorted, each once (the grids of the cubes' resolutions).
+        std::vector<double> distinct(std::vector<double> values)
         {
-            std::vector<char> drawn(scene.cloudPoints.size(), 0);
-            for (const SceneObstacle &o : scene.obstacleEntries)
-                if (o.kind == "occupancy_map")
-                    for (std::size_t i = o.firstPoint; i < std::min(o.firstPoint + o.pointCount, drawn.size()); ++i)
-                        drawn[i] = 1;
-            return drawn;
+            std::sort(values.begin(), values.end());
+            values.erase(std::unique(values.begin(), values.end()), values.end());
+            return values;
         }
 
         /// The distance from p to an axis-aligned cube (0 inside).
@@ -290,12 +285,8 @@ namespace flatlattice
         index_ = std::make_unique<Index>();
         Index &ix = *index_;
         ix.cell = std::max(range, 1e-3);
-        // the cloud points, but for a 3-D occupancy map's cell centres (drawn as points, revealed
-        // as its cubes)
-        const std::vector<char> drawn = drawnCellCentres(scene);
         for (std::size_t i = 0; i < scene.cloudPoints.size(); ++i)
-            if (!drawn[i])
-                ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
+            ix.points[ix.cellOf(scene.cloudPoints[i])].push_back(i);
         // the cubes: each map's, as Scene::load gives them; those of one resolution become one
         // OctoMap when revealed (FclObstacles::addOctomapCells), checked here so that no rebuild
         // can refuse them mid-flight
@@ -309,9 +300,7 @@ namespace flatlattice
             if (o.cellResolution > 0.0)
                 grids.push_back(o.cellResolution);
         }
-        std::sort(grids.begin(), grids.end());
-        grids.erase(std::unique(grids.begin(), grids.end()), grids.end());
-        for (const double res : grids)
+        for (const double res : distinct(grids))
         {
             std::vector<OccupiedCell> onGrid;
             for (const SceneObstacle &o : scene.obstacleEntries)
@@ -426,9 +415,7 @@ namespace flatlattice
     {
         if (!index_)
         {
-            const std::vector<char> drawn = drawnCellCentres(scene_);
-            std::size_t n = scene_.meshTriangles.size() / 3 +
-                            static_cast<std::size_t>(std::count(drawn.begin(), drawn.end(), char{0}));
+            std::size_t n = scene_.cloudPoints.size() + scene_.meshTriangles.size() / 3;
             for (const SceneObstacle &o : scene_.obstacleEntries)
                 n += o.cells.size() + (isShape(o.kind) ? 1 : 0);
             return n;
@@ -457,10 +444,7 @@ namespace flatlattice
                 fcl->addSphere(o.center, o.size.x() / 2.0);
         }
         // the cubes as one OctoMap per grid they lie on
-        std::vector<double> grids = cubeResolutions_;
-        std::sort(grids.begin(), grids.end());
-        grids.erase(std::unique(grids.begin(), grids.end()), grids.end());
-        for (const double res : grids)
+        for (const double res : distinct(cubeResolutions_))
         {
             std::vector<OccupiedCell> onGrid;
             for (std::size_t i = 0; i < cubes_.size(); ++i)
@@ -1057,10 +1041,7 @@ namespace flatlattice
             result_.scans = sensor_.scans();
             if (std::isinf(settings_.sensorRange))
             {
-                const std::vector<char> drawn = drawnCellCentres(scene_);
-                for (std::size_t i = 0; i < scene_.cloudPoints.size(); ++i)
-                    if (!drawn[i])
-                        result_.revealedPoints.push_back(scene_.cloudPoints[i]);
+                result_.revealedPoints = scene_.cloudPoints;
                 for (const SceneObstacle &o : scene_.obstacleEntries)
                     result_.revealedCells.insert(result_.revealedCells.end(), o.cells.begin(), o.cells.end());
                 result_.revealedTriangles = scene_.meshTriangles;

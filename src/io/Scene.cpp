@@ -221,8 +221,6 @@ namespace flatlattice
         {
             entry.file = r.file(node, what + " point_cloud");
             auto pts = readPointCloud(entry.file);
-            entry.firstPoint = sink.scene.cloudPoints.size();
-            entry.pointCount = pts.size();
             sink.scene.cloudPoints.insert(sink.scene.cloudPoints.end(), pts.begin(), pts.end());
             sink.scene.obstacles->add(std::make_shared<PointCloudObstacles>(std::move(pts)));
         }
@@ -268,20 +266,15 @@ namespace flatlattice
             {
                 // the body against the occupied cells (an OctoMap of exact boxes)
                 sink.fcl.addOccupancyGrid(*grid);
-                entry.firstPoint = scene.cloudPoints.size();
                 entry.cellResolution = grid->resolution();
                 std::size_t index = 0;  // the cells in addOccupancyGrid's order
                 for (int z = 0; z < grid->cells().z(); ++z)
                     for (int y = 0; y < grid->cells().y(); ++y)
                         for (int x = 0; x < grid->cells().x(); ++x, ++index)
                             if (grid->occupiedAt(index))
-                            {
-                                const Vec3 c =
-                                    grid->origin() + (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution();
-                                scene.cloudPoints.push_back(c);  // drawn as points
-                                entry.cells.push_back({c, grid->resolution()});
-                            }
-                entry.pointCount = scene.cloudPoints.size() - entry.firstPoint;
+                                entry.cells.push_back(
+                                    {grid->origin() + (Vec3(x, y, z).array() + 0.5).matrix() * grid->resolution(),
+                                     grid->resolution()});
             }
             else
             {

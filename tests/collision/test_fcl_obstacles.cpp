@@ -259,15 +259,25 @@ TEST(FclObstacles, CylinderAgreesWithDenseSampling)
     EXPECT_GT(hits, decided / 10);
 }
 
+namespace
+{
+    /// `cells` random occupied cells of `tree` in [0, 2] x [0, 2] x [0, 1].
+    void occupyRandomCells(octomap::OcTree &tree, flatlattice::test::Random &rng, int cells)
+    {
+        for (int i = 0; i < cells; ++i)
+            tree.updateNode(
+                octomap::point3d(static_cast<float>(rng.uniform(0, 2)), static_cast<float>(rng.uniform(0, 2)),
+                                 static_cast<float>(rng.uniform(0, 1))),
+                true);
+    }
+}  // namespace
+
 TEST(FclObstacles, OctomapAgreesWithItsLeavesAsBoxes)
 {
     const double res = 0.1;
     octomap::OcTree tree(res);
     flatlattice::test::Random rng(10);
-    for (int i = 0; i < 300; ++i)
-        tree.updateNode(octomap::point3d(static_cast<float>(rng.uniform(0, 2)), static_cast<float>(rng.uniform(0, 2)),
-                                         static_cast<float>(rng.uniform(0, 1))),
-                        true);
+    occupyRandomCells(tree, rng, 300);
     tree.updateInnerOccupancy();
     const std::string path = flatlattice::test::tempDir() + "map.bt";
     ASSERT_TRUE(tree.writeBinary(path));
@@ -300,10 +310,7 @@ TEST(FclObstacles, OctomapCellsAreTheLeavesItCollidesWithAndRebuildTheSameMap)
     const double res = 0.1;
     octomap::OcTree tree(res);
     flatlattice::test::Random rng(11);
-    for (int i = 0; i < 200; ++i)
-        tree.updateNode(octomap::point3d(static_cast<float>(rng.uniform(0, 2)), static_cast<float>(rng.uniform(0, 2)),
-                                         static_cast<float>(rng.uniform(0, 1))),
-                        true);
+    occupyRandomCells(tree, rng, 200);
     // a solid block of 4 x 4 x 4 cells (pruned to one leaf of edge 4 res) and a free cell
     for (int x = 0; x < 4; ++x)
         for (int y = 0; y < 4; ++y)

@@ -429,17 +429,11 @@ TEST(SensorModel, RevealsOctomapLeavesAndOccupancyCellsCubeByCube)
     const fl::Scene scene = mapScene(rng);
     // the cubes of the scene: the octomap's occupied leaves, the occupancy map's occupied cells
     std::vector<fl::OccupiedCell> all;
-    std::vector<Vec3> cloud;
     for (const auto &o : scene.obstacleEntries)
-    {
         all.insert(all.end(), o.cells.begin(), o.cells.end());
-        if (o.kind == "point_cloud")
-            cloud.insert(cloud.end(), scene.cloudPoints.begin() + static_cast<long>(o.firstPoint),
-                         scene.cloudPoints.begin() + static_cast<long>(o.firstPoint + o.pointCount));
-    }
     ASSERT_GT(all.size(), 500u);
-    ASSERT_EQ(cloud.size(), 500u);
-    EXPECT_GT(scene.cloudPoints.size(), cloud.size()) << "the occupancy map's cell centres are drawn as points";
+    const std::vector<Vec3> &cloud = scene.cloudPoints;
+    ASSERT_EQ(cloud.size(), 500u) << "the cloud's points only, not the occupancy map's cells";
     const std::set<std::tuple<double, double, double>> cloudSet = [&]
     {
         std::set<std::tuple<double, double, double>> out;
@@ -477,7 +471,7 @@ TEST(SensorModel, RevealsOctomapLeavesAndOccupancyCellsCubeByCube)
                 else
                     ASSERT_GT(exact, range) << "a cube within range not revealed";
             }
-            // the points revealed are the cloud's within range, none of the drawn cell centres
+            // the points revealed are the cloud's within range
             std::size_t within = 0;
             for (const Vec3 &p : cloud)
                 within += nearest(scans, p) <= range ? 1 : 0;

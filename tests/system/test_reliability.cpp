@@ -182,7 +182,7 @@ TEST(Reliability, FlightsThroughRevealedMapsKeepEveryPromise)
 
 // The same queries with their clouds as OctoMaps of 0.1 m cells, revealed cube by cube (queries 2
 // and 7 are left out for their time: 56 s, and 83 s without reaching the goal in 60 s of flight,
-// in a Release build; the cells thicken the cloud's obstacles by up to a cell).
+// in a Release build beside a CI run; the cells thicken the cloud's obstacles by up to a cell).
 TEST(Reliability, FlightsThroughRevealedOctomapsKeepEveryPromise)
 {
     Quiet quiet;

@@ -43,11 +43,6 @@ namespace flatlattice
         /// The OctoMap grid the cubes lie on (FclObstacles::addOctomapCells): the octomap's or the
         /// occupancy map's resolution, metres; 0 for the other kinds
         double cellResolution = 0.0;
-        /// The entry's points in Scene::cloudPoints, [firstPoint, firstPoint + pointCount): a point
-        /// cloud's points, a 3-D occupancy map's occupied cell centres (drawn as points, which the
-        /// flight loop's sensor reveals as the cubes instead; every other point of cloudPoints is
-        /// an obstacle point, also in a scene built in code that leaves these 0)
-        std::size_t firstPoint = 0, pointCount = 0;
     };
 
     /// @brief A parsed scene. Load with Scene::load; every field is validated there.

@@ -75,6 +75,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -957,6 +958,11 @@ int main(int argc, char **argv)
         // flatlattice-plan, one message for the first problem; and what the geometric experiment
         // needs beyond them, before the kinodynamic campaign
         (void)flatlattice::makeScenePlanning(scene, "", o.overrides);
+        if (scene.planYaw)
+            throw std::invalid_argument("scene '" + scene.path +
+                                        "' plans yaw (limits yaw_rate_max): the campaign's OMPL planners plan no yaw "
+                                        "(their controls are the position's input); remove yaw_rate_max and the "
+                                        "start and goal yaw to benchmark it");
         if (o.geometric)
             checkGeometric(o, scene);
         held->release();

@@ -308,6 +308,17 @@ namespace flatlattice::command
             j["limits"]["tilt_max"] = scene.tiltMax;
         if (std::isfinite(scene.bodyRateMax))
             j["limits"]["body_rate_max"] = scene.bodyRateMax;
+        if (scene.planYaw)
+        {
+            // the planned yaw (rad): its rate limit, the start's, the goal's and its tolerance
+            j["limits"]["yaw_rate_max"] = scene.yawRateMax;
+            j["start_yaw"] = scene.start.yaw;
+            if (std::isfinite(scene.goalYawTolerance))
+            {
+                j["goal_yaw"] = scene.goalState.yaw;
+                j["goal_yaw_tolerance"] = scene.goalYawTolerance;
+            }
+        }
         j["bounds"] = {{"min", vec(scene.boundsLow, 3)}, {"max", vec(scene.boundsHigh, 3)}};
         j["start"] = vec(scene.start.p(), 3);
         j["goal"] = vec(scene.goal, 3);

@@ -187,7 +187,13 @@ int main(int argc, char **argv)
             // below jerk control the attitude jumps at the junctions: no body rate exists
             summary["max_body_rate"] =
                 flight.attitudeContinuous ? nlohmann::json(flight.maxBodyRate) : nlohmann::json();
-            summary["max_yaw_rate"] = 0.0;  // the yaw is held (not planned)
+            summary["max_yaw_rate"] = t.maxYawRate();  // 0: the yaw is held (not planned)
+            if (scene.planYaw)
+            {
+                summary["start_yaw"] = t.start().yaw;
+                summary["end_yaw"] = t.end().yaw;
+                summary["yaw_effort"] = t.yawEffort();
+            }
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
             if (solutions.empty() && status == ob::PlannerStatus::EXACT_SOLUTION)
                 solutions.push_back({{"time_s", solveTime},

@@ -58,13 +58,13 @@ def shape_matrix(r, h, acc):
     return r * r * np.eye(3) + (h * h - r * r) * np.outer(z, z)
 
 
-def rotation(acc):
-    """The body's rotation [x_B y_B z_B] at acceleration acc with yaw 0 (Flatness::rotation)."""
+def rotation(acc, yaw=0.0):
+    """The body's rotation [x_B y_B z_B] at acceleration acc and yaw (rad; Flatness::rotation)."""
     n = acc + np.array([0.0, 0.0, GRAVITY])
     z = n / max(np.linalg.norm(n), 1e-12)
-    m = np.cross(z, [1.0, 0.0, 0.0])
+    m = np.cross(z, [np.cos(yaw), np.sin(yaw), 0.0])
     if np.linalg.norm(m) < 1e-9:  # z_B along x_C: the heading from y_C
-        x = np.cross([0.0, 1.0, 0.0], z)
+        x = np.cross([-np.sin(yaw), np.cos(yaw), 0.0], z)
         x /= np.linalg.norm(x)
         y = np.cross(z, x)
     else:
@@ -73,11 +73,12 @@ def rotation(acc):
     return np.column_stack([x, y, z])
 
 
-def body_parts(body, centre, acc):
+def body_parts(body, centre, acc, yaw=0.0):
     """(centre, shape matrix) of every part of scene.json's body with its centre at `centre`: a
-    compound body's parts at their offsets turned by the attitude, or the one ellipsoid."""
+    compound body's parts at their offsets turned by the attitude (acceleration and yaw), or the
+    one ellipsoid."""
     parts = body.get("parts") or [{"radius": body["radius"], "half_height": body["half_height"],
                                    "offset": [0.0, 0.0, 0.0]}]
-    R = rotation(acc)
+    R = rotation(acc, yaw)
     return [(centre + R @ np.asarray(q["offset"], dtype=float), shape_matrix(q["radius"], q["half_height"], acc))
             for q in parts]

@@ -143,7 +143,7 @@ def speed_path_2d(ax, p, speed, norm, axes):
     return lc
 
 
-def views(scene, summary, p, a, speed, picks, out):
+def views(scene, summary, p, a, speed, picks, out, yaw):
     lo, hi = np.array(scene["bounds"]["min"]), np.array(scene["bounds"]["max"])
     body = scene.get("body")
     three_d = scene["dim"] == 3
@@ -160,7 +160,7 @@ def views(scene, summary, p, a, speed, picks, out):
         lc = speed_path_2d(ax, p, speed, norm, axes)
         if body:
             for i in picks:
-                for c, S in body_parts(body, p[i], a[i]):
+                for c, S in body_parts(body, p[i], a[i], yaw[i]):
                     outline(ax, c, S, axes, color=BODY, lw=0.8, zorder=4)
         start, goal = np.array(scene["start"]), np.array(scene["goal"])
         ax.plot(start[axes[0]], start[axes[1]], "o", color=GOAL, zorder=5)
@@ -202,7 +202,7 @@ def box_edges(c, size, lo, hi):
                                        (2, 6), (3, 7)]]
 
 
-def view3d(scene, summary, p, a, speed, picks, out):
+def view3d(scene, summary, p, a, speed, picks, out, yaw):
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
     lo, hi = np.array(scene["bounds"]["min"]), np.array(scene["bounds"]["max"])
@@ -244,7 +244,7 @@ def view3d(scene, summary, p, a, speed, picks, out):
         u, w = np.meshgrid(np.linspace(0, 2 * np.pi, 16), np.linspace(0, np.pi, 9))
         sphere = np.stack([np.cos(u) * np.sin(w), np.sin(u) * np.sin(w), np.cos(w)], axis=-1)
         for i in picks[::2]:
-            for c, S in body_parts(body, p[i], a[i]):
+            for c, S in body_parts(body, p[i], a[i], yaw[i]):
                 L = np.linalg.cholesky(S + 1e-12 * np.eye(3))
                 e = sphere @ L.T + c
                 ax.plot_wireframe(e[..., 0], e[..., 1], e[..., 2], color=BODY, lw=0.25, alpha=0.7)
@@ -280,7 +280,9 @@ def profiles(scene, summary, data, out):
               ("body rates (rad/s)", columns(data, "wx", "wy", "wz") if "wx" in data.dtype.names else None,
                "|ω|", None, 3),
               ("tilt (deg)", None, "tilt", None, 1)]
-    fig, axs = plt.subplots(len(panels), 1, figsize=(9, 12), sharex=True)
+    if "yaw_rate_max" in limits:  # the yaw is planned
+        panels.append(("yaw (rad)", None, "yaw", None, 1))
+    fig, axs = plt.subplots(len(panels), 1, figsize=(9, 2 * len(panels)), sharex=True)
     for ax, (label, values, name, limit, lowest) in zip(axs, panels):
         ax.set_ylabel(label)
         ax.grid(True, lw=0.3)
@@ -312,6 +314,20 @@ def profiles(scene, summary, data, out):
             ax.plot(t, tilt, color="black", lw=1.6, label="tilt")
             if "tilt_max" in limits:
                 ax.axhline(limits["tilt_max"], color="tab:red", ls="--", lw=1.0, label="tilt_max")
+        elif name == "yaw":
+            yaw = np.unwrap(data["yaw"])
+            ax.plot(t, yaw, color="black", lw=1.6, label="yaw")
+            if "goal_yaw" in scene:
+                goal = scene["goal_yaw"] + 2 * np.pi * np.round((yaw[-1] - scene["goal_yaw"]) / (2 * np.pi))
+                tol = scene["goal_yaw_tolerance"]
+                ax.axhspan(goal - tol, goal + tol, color=GOAL, alpha=0.2, label="goal yaw")
+            rate = ax.twinx()
+            rate.step(t[:-1], np.diff(yaw) / np.maximum(np.diff(t), 1e-12), where="post", color="tab:purple", lw=0.9)
+            for sign in (1, -1):
+                rate.axhline(sign * limits["yaw_rate_max"], color="tab:red", ls="--", lw=1.0)
+            rate.set_ylabel("yaw rate (rad/s)", color="tab:purple")
+            ax.plot([], [], color="tab:purple", lw=0.9, label="yaw rate (right)")
+            ax.plot([], [], color="tab:red", ls="--", lw=1.0, label="yaw_rate_max")
         if limit and limit in limits and order >= lowest:
             value = limits[limit]
             if per_axis:
@@ -333,14 +349,15 @@ def main():
     t = data["t"]
     p = columns(data, "px", "py", "pz")
     a = columns(data, "ax", "ay", "az")
+    yaw = data["yaw"]  # the planned yaw (0 where it is held)
     speed = np.linalg.norm(columns(data, "vx", "vy", "vz"), axis=1)
     # samples evenly spaced along the path (the colour already shows the speed)
     distance = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
     picks = np.unique(np.searchsorted(distance, np.linspace(0.0, distance[-1], min(BODIES, len(t)))))
     picks = np.minimum(picks, len(t) - 1)
-    views(scene, summary, p, a, speed, picks, out)
+    views(scene, summary, p, a, speed, picks, out, yaw)
     if scene["dim"] == 3:
-        view3d(scene, summary, p, a, speed, picks, out)
+        view3d(scene, summary, p, a, speed, picks, out, yaw)
     profiles(scene, summary, data, out)
 
 

@@ -170,6 +170,7 @@ def main():
     t = data["t"]
     p = rounded(columns(data, "px", "py", "pz"))
     a = columns(data, "ax", "ay", "az")
+    yaw = data["yaw"]  # the planned yaw (0 where it is held)
     speed = rounded(np.linalg.norm(columns(data, "vx", "vy", "vz"), axis=1))
     tilt = data["tilt_deg"] if "tilt_deg" in data.dtype.names else np.zeros(len(t))
     body = scene.get("body")
@@ -206,7 +207,7 @@ def main():
     if body:
         def body_mesh(i):
             mesh = Mesh()
-            for c, S in body_parts(body, p[i], a[i]):
+            for c, S in body_parts(body, p[i], a[i], yaw[i]):
                 mesh.add(*ellipsoid(c, S))
             return mesh
 
@@ -214,7 +215,7 @@ def main():
         picks = np.unique(np.searchsorted(distance, np.linspace(0.0, distance[-1], min(BODIES, len(t)))))
         bodies = Mesh()
         for i in np.minimum(picks, len(t) - 1):
-            for c, S in body_parts(body, p[i], a[i]):
+            for c, S in body_parts(body, p[i], a[i], yaw[i]):
                 bodies.add(*ellipsoid(c, S))
         traces.append(bodies.trace(color=BODY, opacity=0.25, name=f"body at {len(picks)} places", showlegend=True,
                                    hoverinfo="skip"))

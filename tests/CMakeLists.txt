@@ -35,6 +35,7 @@ set(FLATLATTICE_UNIT_TESTS
   flight/test_flight_loop
   support/test_motion_metrics
   system/test_reliability
+  system/test_yaw_planning
 )
 foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
   get_filename_component(name ${path} NAME)
@@ -48,7 +49,7 @@ foreach(path IN LISTS FLATLATTICE_UNIT_TESTS)
 endforeach()
 target_link_libraries(test_fcl_obstacles PRIVATE octomap assimp::assimp)  # its own OctoMap; assimp, the OBJ oracle
 target_link_libraries(test_flight_loop PRIVATE octomap)  # it writes the OctoMaps it flies through
-foreach(name test_motion_metrics test_reliability test_ellipsoid_checker test_flight_loop)  # benchmarks/support
+foreach(name test_motion_metrics test_reliability test_ellipsoid_checker test_flight_loop test_yaw_planning)  # benchmarks/support
   target_link_libraries(${name} PRIVATE flatlattice_bench_support)
 endforeach()
 

@@ -174,6 +174,7 @@ expect_usage "log directory missing" "$w" --log "$work/bad/no/such/dir/x.log"
 expect_usage "malformed --set" "$w" --set tau --log "$work/bad/x.log"
 expect_usage "unknown --set key" "$w" --set colour=red --log "$work/bad/x.log"
 expect_usage "bad --set value" "$w" --set tau=-1 --log "$work/bad/x.log"
+expect_usage "a scene that plans yaw" "$src/examples/scenes/slot-yaw.yaml" --log "$work/bad/x.log"
 printf 'bounds: {min: [0, 0, 0], max: [1, 1, 1]}\nfoo: 1\n' >"$work/badscene.yaml"
 expect_usage "bad scene" "$work/badscene.yaml" --log "$work/bad/x.log"
 

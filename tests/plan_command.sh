@@ -6,7 +6,7 @@
 set -uo pipefail
 . "$(dirname "$0")/command_lib.sh" flatlattice-plan "$1" "$2"
 
-for scene in window-flight window-quadrotor window forest corridor skir; do
+for scene in window-flight window-quadrotor slot-yaw window forest corridor skir; do
   out="$work/$scene"
   "$bin" "$src/examples/scenes/$scene.yaml" --out "$out" --no-plot 2>"$work/$scene.err"
   code=$?
@@ -21,11 +21,12 @@ for scene in window-flight window-quadrotor window forest corridor skir; do
 import json, sys
 l = json.load(open(sys.argv[1]))["limits"]
 assert {"velocity", "acceleration", "jerk", "norm"} <= set(l) <= {"velocity", "acceleration", "jerk", "norm",
-    "thrust_min", "thrust_max", "tilt_max", "body_rate_max"} and l["norm"] in ("2", "inf"), l
+    "thrust_min", "thrust_max", "tilt_max", "body_rate_max", "yaw_rate_max"} and l["norm"] in ("2", "inf"), l
 assert all(l[k] > 0 for k in ("velocity", "acceleration", "jerk")), l
 text = open(sys.argv[2]).read()
 assert ("thrust_min" in l) == ("thrust_min" in text) and ("tilt_max" in l) == ("tilt_max" in text), l
 assert ("norm: inf" in text) == (l["norm"] == "inf"), l
+assert ("yaw_rate_max" in l) == ("yaw_rate_max" in text), l
 PY
   [ "$(json "$out/summary.json" status)" = "Exact solution" ] || fail "$scene: status"
   for k in solve_time_s setup_time_s expansions cost control_effort duration max_speed max_acceleration \
@@ -88,6 +89,18 @@ start: {position: [0.5, 0, 1.5]}
 goal: {position: [5.5, 0, 1.5], tolerance: 0.3}
 planner: {name: LatticePlanner, order: 3, tau: 0.3, u_max: 20, u_samples: 1}
 YAML
+# the yaw planned: the frame turns by about a quarter turn through the slot and back, within its rate
+/usr/bin/python3 - "$work/slot-yaw" <<'PY' || fail "slot-yaw: the planned yaw in the outputs"
+import csv, json, math, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "trajectory.csv"))))
+scene = json.load(open(os.path.join(sys.argv[1], "scene.json")))
+assert scene["limits"]["yaw_rate_max"] == 1.5 and scene["goal_yaw"] == 0 and scene["goal_yaw_tolerance"] == 0.2, scene
+assert 1.0 < d["max_yaw_rate"] <= 1.5 and d["start_yaw"] == 0 and abs(d["end_yaw"]) <= 0.2 and d["yaw_effort"] > 0, d
+crossing = [abs(math.cos(float(r["yaw"]))) for r in rows if abs(float(r["px"]) - 2.02) < 0.12]
+assert crossing and max(crossing) < 0.35, crossing
+assert max(abs(float(r["wz"])) for r in rows) > 1.0  # the yaw rate shows in the body rates
+PY
 "$bin" "$work/scenes/pillar-jerk.yaml" --out "$work/pillar" --no-plot 2>"$work/pillar.err" ||
   fail "pillar at jerk: $(cat "$work/pillar.err")"
 /usr/bin/python3 - "$work/pillar" "$work/window" <<'PY' || fail "flight extrema in summary.json"

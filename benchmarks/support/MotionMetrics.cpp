@@ -48,14 +48,14 @@ namespace flatlattice
         std::sort(points_.begin(), points_.end(), [](const Vec3 &a, const Vec3 &b) { return a.x() < b.x(); });
     }
 
-    bool DenseMotionOracle::contact(const Vec3 &position, const Vec3 &acceleration, bool tilted) const
+    bool DenseMotionOracle::contact(const Vec3 &position, const Vec3 &acceleration, bool tilted, double yaw) const
     {
         if (grid_ && grid_->blocked(position))
             return true;
         if (!body_)
             return false;
-        // every part at its own pose: the body's rotation from the acceleration (yaw 0)
-        const Eigen::Matrix3d R = CompoundBody::rotation(acceleration, tilted);
+        // every part at its own pose: the body's rotation from the acceleration and the yaw
+        const Eigen::Matrix3d R = CompoundBody::rotation(acceleration, tilted, yaw);
         const double reach = body_->reach();
         auto first = std::lower_bound(points_.begin(), points_.end(), position.x() - reach,
                                       [](const Vec3 &q, double x) { return q.x() < x; });
@@ -81,7 +81,7 @@ namespace flatlattice
             Vec3 p = s.p();
             if (trajectory.dim() == 2)
                 p.z() = planeHeight_;
-            if (contact(p, tilted ? s.a() : Vec3::Zero(), tilted))
+            if (contact(p, tilted ? s.a() : Vec3::Zero(), tilted, s.yaw))
                 return t;
         }
         return -1.0;

@@ -51,7 +51,7 @@ namespace flatlattice
         std::size_t pointCount() const { return points_.size(); }
 
     private:
-        bool contact(const Vec3 &position, const Vec3 &acceleration, bool tilted) const;
+        bool contact(const Vec3 &position, const Vec3 &acceleration, bool tilted, double yaw) const;
 
         std::optional<CompoundBody> body_;
         std::vector<ObstaclesPtr> others_;  // obstacle sets that are not point clouds

@@ -1,5 +1,7 @@
 #include "flatlattice/collision/Body.h"
 
+#include <Eigen/Geometry>
+
 #include "flatlattice/core/Flatness.h"
 
 #include "collision/NearTest.h"
@@ -134,16 +136,23 @@ namespace flatlattice
         constexpr double kLevelCosine = 1e-12;
     }  // namespace
 
-    double CompoundBody::pointSpeedBound(double speed, double zRate, double maxTilt) const
+    double CompoundBody::pointSpeedBound(double speed, double zRate, double maxTilt, double yawRate) const
     {
-        if (zRate == 0.0)
-            return speed;  // a fixed attitude: every point moves with the centre
-        // the yaw-holding frame turns about z_B at |x_B . (dz_B/dt x x_C)| / |z_B x x_C| <= zRate /
-        // cos(tilt), since |z_B . x_C| <= sin(tilt); about the axes normal to z_B at |dz_B/dt|
+        yawRate = std::abs(yawRate);
+        if (zRate == 0.0 && (yawRate == 0.0 || !offAxis_))
+            return speed;  // the parts' sets do not move but with the centre (a turn about z_B moves
+                           // only the parts off the body z axis)
+        // The frame turns about z_B at |x_B . (dz_B/dt x x_C)| / |z_B x x_C| <= zRate / cos(tilt),
+        // since |z_B . x_C| <= sin(tilt), and with z_B fixed at |dpsi/dt| (z_B . e3) / |z_B x x_C|^2
+        // <= |dpsi/dt| / cos(tilt) when the yaw turns; about the axes normal to z_B at |dz_B/dt|.
         const double c = std::cos(maxTilt);
-        const double turn = offAxis_ ? (c > kLevelCosine ? zRate * std::sqrt(1.0 + 1.0 / (c * c))
-                                                         : std::numeric_limits<double>::infinity())
-                                     : zRate;
+        double turn = zRate;
+        if (offAxis_)
+        {
+            const double about = zRate + yawRate;
+            turn = c > kLevelCosine ? std::sqrt(zRate * zRate + about * about / (c * c))
+                                    : std::numeric_limits<double>::infinity();
+        }
         double bound = speed;
         for (const BodyPart &part : parts_)
         {
@@ -154,9 +163,13 @@ namespace flatlattice
         return bound;
     }
 
-    Eigen::Matrix3d CompoundBody::rotation(const Vec3 &acceleration, bool hasAcceleration)
+    Eigen::Matrix3d CompoundBody::rotation(const Vec3 &acceleration, bool hasAcceleration, double yaw)
     {
-        return hasAcceleration ? Flatness::rotation(acceleration) : Eigen::Matrix3d::Identity();
+        if (hasAcceleration)
+            return Flatness::rotation(acceleration, yaw);
+        if (yaw == 0.0)
+            return Eigen::Matrix3d::Identity();
+        return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
     }
 
     BodyPose EllipsoidBody::pose(const Vec3 &position, const Vec3 &acceleration, bool hasAcceleration)

@@ -120,8 +120,9 @@ namespace flatlattice
                 return false;
         }
         const BodyPose pose = poseOf(state);
-        return shape_.isSingleEllipsoid() ? !obstacles_->collides(body_, pose)
-                                          : !partsTouch(pose.position, CompoundBody::rotation(s.a(), order_ >= 3), 0.0);
+        return shape_.isSingleEllipsoid()
+                   ? !obstacles_->collides(body_, pose)
+                   : !partsTouch(pose.position, CompoundBody::rotation(s.a(), order_ >= 3, s.yaw), 0.0);
     }
 
     double EllipsoidValidityChecker::clearance(const ompl::base::State *state) const
@@ -130,7 +131,7 @@ namespace flatlattice
         if (shape_.isSingleEllipsoid())
             return obstacles_->distance(body_, pose);
         const FlatState s = readFlatState(si_->getStateSpace().get(), state);
-        const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), order_ >= 3);
+        const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), order_ >= 3, s.yaw);
         double least = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < shape_.parts().size(); ++i)
             least =
@@ -152,8 +153,10 @@ namespace flatlattice
         if (shape_.isSingleEllipsoid())
             return obstacles_->collides(body_, pose, margin);
         const bool tilted = primitive.order() >= 2;
-        return partsTouch(pose.position,
-                          CompoundBody::rotation(tilted ? primitive.derivative(2, t) : Vec3::Zero(), tilted), margin);
+        return partsTouch(
+            pose.position,
+            CompoundBody::rotation(tilted ? primitive.derivative(2, t) : Vec3::Zero(), tilted, primitive.yaw(t)),
+            margin);
     }
 
     double EllipsoidValidityChecker::attitudeRateBound(const Primitive &primitive)
@@ -202,8 +205,11 @@ namespace flatlattice
         const double motion =
             shape_.isSingleEllipsoid()
                 ? (out.speed + rate * body_.reach()) * T
-                : shape_.pointSpeedBound(
-                      out.speed, rate, shape_.hasOffAxisParts() && rate > 0.0 ? maxTilt(primitive) + kTiltSlack : 0.0) *
+                : shape_.pointSpeedBound(out.speed, rate,
+                                         shape_.hasOffAxisParts() && (rate > 0.0 || primitive.yawRate() != 0.0)
+                                             ? maxTilt(primitive) + kTiltSlack
+                                             : 0.0,
+                                         primitive.yawRate()) *
                       T;
         const unsigned int tooMany = settings_.maxSamples + 1;
         if (!std::isfinite(motion))

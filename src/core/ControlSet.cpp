@@ -2,7 +2,9 @@
 
 #include "core/Validate.h"
 
+#include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace flatlattice
 {
@@ -34,6 +36,39 @@ namespace flatlattice
                     // coordinate * bound / n, computed so that the ends are exactly +-bound.
                     inputs_.emplace_back(uMax_ * ix / dn, uMax_ * iy / dn, dim == 3 ? uMaxZ_ * iz / dn : 0.0);
                 }
+    }
+
+    ControlSet ControlSet::withYaw(double yawRateMax, unsigned int yawSamples, double tau) const
+    {
+        constexpr double kTwoPi = 6.283185307179586476925;
+        if (hasYaw())
+            throw std::invalid_argument("flatlattice: the control set has yaw-rate inputs already");
+        detail::requirePositive("yaw_rate_max", yawRateMax);
+        detail::requireRange("yaw_samples", yawSamples, 1, kMaxSamples);
+        detail::requirePositive("tau", tau);
+        const double perTurn = kTwoPi * yawSamples / (yawRateMax * tau);
+        const double whole = std::round(perTurn);
+        const double n = std::abs(perTurn - whole) <= 1e-9 * whole ? whole : std::ceil(perTurn);
+        if (!(n > 2.0 * yawSamples) || !(n < 1e15))
+            detail::fail("yaw_rate_max * tau", "below pi (a yaw-rate input turns less than half a turn per primitive)",
+                         yawRateMax * tau);
+        ControlSet out = *this;
+        out.yawTurn_ = static_cast<long long>(n);
+        out.yawStep_ = kTwoPi / (n * tau);
+        out.yawRateMax_ = out.yawStep_ * yawSamples;
+        out.yawSamples_ = yawSamples;
+        out.inputs_.clear();
+        out.grid_.clear();
+        const int m = static_cast<int>(yawSamples);
+        for (std::size_t i = 0; i < inputs_.size(); ++i)
+            for (int iw = -m; iw <= m; ++iw)
+            {
+                out.inputs_.push_back(inputs_[i]);
+                out.grid_.push_back(grid_[i]);
+                out.yawGrid_.push_back(iw);
+                out.yawRates_.push_back(out.yawStep_ * iw);
+            }
+        return out;
     }
 
     Vec3 ControlSet::step() const

@@ -22,13 +22,20 @@ namespace flatlattice
             {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 2, 0, 0}, {1, 3, 6, 6, 0}, {1, 4, 12, 24, 24}};
     }  // namespace
 
-    Primitive::Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim)
-      : u_(u), tau_(tau), order_(order), dim_(dim)
+    Primitive::Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim,
+                         double yawRate)
+      : u_(u), tau_(tau), yawRate_(yawRate), order_(order), dim_(dim)
     {
         detail::requireRange("order", order, 1, kMaxOrder);
         detail::requireRange("dim", dim, 2, 3);
         detail::requirePositive("tau", tau);
         detail::requireFiniteVector("u", u);
+        if (!std::isfinite(yawRate + start.yaw))  // (one test: a NaN or an infinity makes the sum NaN or infinite)
+        {
+            detail::requireFinite("yaw rate", yawRate);
+            detail::requireFinite("start yaw", start.yaw);
+        }
+        start_.yaw = start.yaw;
         for (unsigned int m = 0; m < order; ++m)
         {
             if (!start.d[m].allFinite())  // the name is built only when it is needed
@@ -87,6 +94,7 @@ namespace flatlattice
         FlatState s;
         for (unsigned int m = 0; m < kMaxOrder; ++m)
             s.d[m] = derivative(m, t);
+        s.yaw = yaw(t);
         return s;
     }
 
@@ -95,6 +103,7 @@ namespace flatlattice
         FlatState s;
         for (unsigned int m = 0; m < order_; ++m)
             s.d[m] = derivative(m, t);
+        s.yaw = yaw(t);
         return s;
     }
 
@@ -103,6 +112,7 @@ namespace flatlattice
         FlatState s;
         for (unsigned int m = 0; m < order_; ++m)
             s.d[m] = derivative(m, tau_);
+        s.yaw = yaw(tau_);
         return s;
     }
 

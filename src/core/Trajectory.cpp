@@ -22,7 +22,7 @@ namespace flatlattice
                 if (std::abs(x - y) > kContinuityTolerance * (1.0 + std::max(std::abs(x), std::abs(y))))
                     return false;
             }
-        return true;
+        return std::abs(a.yaw - b.yaw) <= kContinuityTolerance * (1.0 + std::max(std::abs(a.yaw), std::abs(b.yaw)));
     }
 
     Trajectory::Trajectory(unsigned int dim, unsigned int order, const FlatState &start)
@@ -35,6 +35,7 @@ namespace flatlattice
             if (dim == 2)
                 start_.d[m].z() = 0.0;
         }
+        start_.yaw = detail::requireFinite("start yaw", start.yaw);
         startTimes_.push_back(0.0);
     }
 
@@ -43,9 +44,9 @@ namespace flatlattice
         return primitives_.empty() ? start_ : primitives_.back().end();
     }
 
-    void Trajectory::append(const Vec3 &u, double tau)
+    void Trajectory::append(const Vec3 &u, double tau, double yawRate)
     {
-        primitives_.emplace_back(end(), u, tau, order_, dim_);
+        primitives_.emplace_back(end(), u, tau, order_, dim_, yawRate);
         startTimes_.push_back(startTimes_.back() + tau);
     }
 
@@ -69,10 +70,8 @@ namespace flatlattice
         return startTimes_.back();
     }
 
-    FlatState Trajectory::evaluate(double t) const
+    std::size_t Trajectory::pieceAt(double &t) const
     {
-        if (primitives_.empty())
-            return start_;
         if (std::isnan(t))
             detail::fail("t", "a number", t);
         t = std::min(std::max(t, 0.0), duration());
@@ -80,8 +79,39 @@ namespace flatlattice
         auto it = std::upper_bound(startTimes_.begin(), startTimes_.end() - 1, t);
         std::size_t i = static_cast<std::size_t>(std::distance(startTimes_.begin(), it)) - 1;
         i = std::min(i, primitives_.size() - 1);
-        const double local = std::min(t - startTimes_[i], primitives_[i].duration());
-        return primitives_[i].evaluate(local);
+        t = std::min(t - startTimes_[i], primitives_[i].duration());
+        return i;
+    }
+
+    FlatState Trajectory::evaluate(double t) const
+    {
+        if (primitives_.empty())
+            return start_;
+        const std::size_t i = pieceAt(t);
+        return primitives_[i].evaluate(t);
+    }
+
+    double Trajectory::yawRateAt(double t) const
+    {
+        if (primitives_.empty())
+            return 0.0;
+        return primitives_[pieceAt(t)].yawRate();
+    }
+
+    double Trajectory::maxYawRate() const
+    {
+        double best = 0.0;
+        for (const Primitive &p : primitives_)
+            best = std::max(best, std::abs(p.yawRate()));
+        return best;
+    }
+
+    double Trajectory::yawEffort() const
+    {
+        double J = 0.0;
+        for (const Primitive &p : primitives_)
+            J += p.yawEffort();
+        return J;
     }
 
     double Trajectory::integralSquaredDerivative(unsigned int m) const
@@ -132,10 +162,10 @@ namespace flatlattice
         {
             const double t = static_cast<double>(i) * dt;
             if (t < T || i == 0)
-                out.push_back({t, evaluate(t)});
+                out.push_back({t, evaluate(t), yawRateAt(t)});
         }
         if (T > 0.0)
-            out.push_back({T, evaluate(T)});
+            out.push_back({T, evaluate(T), yawRateAt(T)});
         return out;
     }
 }  // namespace flatlattice

@@ -156,6 +156,14 @@ namespace flatlattice
             if (s.maxStalls < 1)
                 bad("max stalls must be at least 1");
         }
+
+        void requireHeldYaw(const Scene &scene)
+        {
+            if (scene.planYaw)
+                throw std::invalid_argument("flight loop: scene '" + scene.path +
+                                            "' plans yaw (limits yaw_rate_max); the flight loop flies a held yaw only "
+                                            "(remove yaw_rate_max and the start and goal yaw to fly it)");
+        }
     }  // namespace
 
     std::string toString(FlightStatus status)
@@ -541,7 +549,7 @@ namespace flatlattice
         {
             const double t = i <= steps ? static_cast<double>(i) * dt : duration;
             const FlatState s = trajectory.evaluate(t);
-            const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), trajectory.order() >= 2);
+            const Eigen::Matrix3d R = CompoundBody::rotation(s.a(), trajectory.order() >= 2, s.yaw);
             for (std::size_t k = 0; k < body.parts().size(); ++k)
             {
                 const BodyPose pose = body.partPose(k, s.p(), R);
@@ -1064,6 +1072,7 @@ namespace flatlattice
                      const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
+        requireHeldYaw(scene);
         const SensorModel sensor(scene, settings.sensorRange);
         Scene slim = scene;  // the bulk the planner does not read
         slim.cloudPoints.clear();
@@ -1077,6 +1086,7 @@ namespace flatlattice
                           const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
+        requireHeldYaw(scene);
         return Flight(scene, settings, overrides).run();
     }
 }  // namespace flatlattice

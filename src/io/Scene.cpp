@@ -701,9 +701,9 @@ namespace flatlattice
             if (!root["limits"])
                 return;
             const YAML::Node l = root["limits"];
-            r.requireMap(
-                l, "limits",
-                {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max", "body_rate_max"});
+            r.requireMap(l, "limits",
+                         {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max",
+                          "body_rate_max", "yaw_rate_max"});
             if (l["velocity"])
                 scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
             if (l["acceleration"])
@@ -743,6 +743,11 @@ namespace flatlattice
             }
             if (l["body_rate_max"])
                 scene.bodyRateMax = r.positive(l["body_rate_max"], "limits body_rate_max");
+            if (l["yaw_rate_max"])
+            {
+                scene.yawRateMax = r.positive(l["yaw_rate_max"], "limits yaw_rate_max");
+                scene.planYaw = true;
+            }
         }
 
         /// `start`: a state (position from the OMPL.app problem when it has one and the scene none).
@@ -751,8 +756,10 @@ namespace flatlattice
         {
             const YAML::Node start =
                 app && !root["start"] ? YAML::Node(YAML::NodeType::Map) : r.required(root, "start", "the scene");
-            r.requireMap(start, "start", {"position", "velocity", "acceleration"});
+            r.requireMap(start, "start", {"position", "velocity", "acceleration", "yaw"});
             scene.start = readState(r, start, "start", scene.dim, app ? &app->start : nullptr);
+            if (start["yaw"])
+                scene.start.yaw = r.number(start["yaw"], "start yaw");
             return start;
         }
 
@@ -761,10 +768,21 @@ namespace flatlattice
                             Scene &scene)
         {
             const YAML::Node goal = r.required(root, "goal", "the scene");
-            r.requireMap(
-                goal, "goal",
-                {"position", "tolerance", "velocity", "velocity_tolerance", "acceleration", "acceleration_tolerance"});
+            r.requireMap(goal, "goal",
+                         {"position", "tolerance", "velocity", "velocity_tolerance", "acceleration",
+                          "acceleration_tolerance", "yaw", "yaw_tolerance"});
             scene.goalState = readState(r, goal, "goal", scene.dim, app ? &app->goal : nullptr);
+            if (goal["yaw"] && !goal["yaw_tolerance"])
+                r.fail(goal["yaw"], "goal yaw needs goal yaw_tolerance (rad)");
+            if (goal["yaw_tolerance"] && !goal["yaw"])
+                r.fail(goal["yaw_tolerance"], "goal yaw_tolerance needs goal yaw (rad)");
+            if (goal["yaw"])
+            {
+                scene.goalState.yaw = r.number(goal["yaw"], "goal yaw");
+                scene.goalYawTolerance = r.number(goal["yaw_tolerance"], "goal yaw_tolerance");
+                if (scene.goalYawTolerance < 0.0)
+                    r.fail(goal["yaw_tolerance"], "goal yaw_tolerance must be >= 0");
+            }
             scene.goal = scene.goalState.p();
             scene.goalTolerance = r.positive(r.required(goal, "tolerance", "goal"), "goal tolerance");
             if (goal["velocity_tolerance"])
@@ -834,6 +852,13 @@ namespace flatlattice
             refuse(goal, "goal", "velocity_tolerance", 2);
             refuse(goal, "goal", "acceleration", 3);
             refuse(goal, "goal", "acceleration_tolerance", 3);
+            // a yaw is planned with yaw-rate inputs, bounded by yaw_rate_max
+            for (const auto &[map, where] : {std::pair<const YAML::Node &, const char *>{start, "start"},
+                                             std::pair<const YAML::Node &, const char *>{goal, "goal"}})
+                if (map["yaw"] && !scene.planYaw)
+                    r.fail(map["yaw"], std::string(where) +
+                                           " yaw needs limits yaw_rate_max (rad/s): the yaw is planned with yaw-rate "
+                                           "inputs within it");
             // body rates need jerk: below order 3 the attitude jumps between primitives
             if (root["limits"] && root["limits"]["body_rate_max"] && scene.order < 3)
                 r.fail(root["limits"]["body_rate_max"],
@@ -928,6 +953,11 @@ namespace flatlattice
         planner.setThrustMax(scene.thrustMax);
         planner.setTiltMax(scene.tiltMax);
         planner.setBodyRateMax(scene.bodyRateMax);
+        if (scene.planYaw)
+        {
+            planner.setYawRateMax(scene.yawRateMax);
+            planner.setGoalYawTolerance(scene.goalYawTolerance);
+        }
         planner.setGoalVelocityTolerance(scene.goalVelocityTolerance);
         planner.setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
         auto set = [&](const std::string &key, const std::string &value)
@@ -966,7 +996,7 @@ namespace flatlattice
         auto fail = [&](const std::string &what)
         { throw SceneError("flatlattice: scene '" + scene.path + "': " + what); };
         ScenePlanning out;
-        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        out.space = std::make_shared<FlatStateSpace>(scene.dim, scene.order, scene.limits, scene.planYaw);
         out.space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
         out.si = std::make_shared<ompl::base::SpaceInformation>(out.space);
         out.si->setStateValidityChecker(makeSceneValidityChecker(scene, out.si));

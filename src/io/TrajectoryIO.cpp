@@ -27,12 +27,13 @@ namespace flatlattice
         auto samples = trajectory.sample(dt);
         // the end state, not the last primitive at its end: the input stops there
         samples.back().state = trajectory.end();
+        samples.back().yawRate = 0.0;
         std::ostringstream s;
         s.precision(std::numeric_limits<double>::max_digits10);
         s << kTrajectoryCsvHeader << '\n';
         for (const auto &sm : samples)
         {
-            const Attitude att = Flatness::attitude(sm.state.a(), sm.state.j(), yaw, 0.0);
+            const Attitude att = Flatness::attitude(sm.state.a(), sm.state.j(), yaw + sm.state.yaw, sm.yawRate);
             // below jerk control the jerk is not defined (the acceleration jumps at junctions)
             const Vec3 rates = trajectory.order() >= 3 ? att.bodyRates : Vec3::Zero();
             s << sm.t;
@@ -61,6 +62,10 @@ namespace flatlattice
                 a.push_back(v[i]);
             return a;
         };
+        // the yaw's keys only where it turns or is not 0 (a trajectory without them holds yaw 0)
+        bool yaw = trajectory.start().yaw != 0.0;
+        for (const Primitive &p : trajectory.primitives())
+            yaw = yaw || p.yawRate() != 0.0 || p.start().yaw != 0.0;
         nlohmann::json prims = nlohmann::json::array();
         for (const Primitive &p : trajectory.primitives())
         {
@@ -68,12 +73,19 @@ namespace flatlattice
             for (unsigned int m = 0; m < order; ++m)
                 start.push_back(vec(p.start().d[m]));
             prims.push_back({{"start", start}, {"input", vec(p.input())}, {"duration", p.duration()}});
+            if (yaw)
+            {
+                prims.back()["start_yaw"] = p.start().yaw;
+                prims.back()["yaw_rate"] = p.yawRate();
+            }
         }
         nlohmann::json start = nlohmann::json::array();
         for (unsigned int m = 0; m < order; ++m)
             start.push_back(vec(trajectory.start().d[m]));
         nlohmann::json j = {{"format", kJsonFormat}, {"version", kJsonVersion}, {"dim", dim},
                             {"order", order},        {"start", start},          {"primitives", prims}};
+        if (yaw)
+            j["start_yaw"] = trajectory.start().yaw;
         return j.dump(1) + "\n";
     }
 
@@ -150,7 +162,7 @@ namespace flatlattice
         }
         if (!j.is_object())
             formatError("the top level must be an object");
-        onlyKeys(j, {"format", "version", "dim", "order", "start", "primitives"}, "the top level");
+        onlyKeys(j, {"format", "version", "dim", "order", "start", "start_yaw", "primitives"}, "the top level");
         const auto &format = member(j, "format", "the top level");
         if (!format.is_string() || format.get<std::string>() != kJsonFormat)
             formatError(std::string("\"format\" must be \"") + kJsonFormat + "\"");
@@ -162,7 +174,10 @@ namespace flatlattice
             formatError("\"dim\" must be 2 or 3");
         if (order < 1 || order > kMaxOrder)
             formatError("\"order\" must be in 1..4");
-        Trajectory traj(dim, order, readState(member(j, "start", "the top level"), dim, order, "\"start\""));
+        FlatState first = readState(member(j, "start", "the top level"), dim, order, "\"start\"");
+        if (j.contains("start_yaw"))
+            first.yaw = readNumber(j["start_yaw"], "\"start_yaw\"");
+        Trajectory traj(dim, order, first);
         const auto &prims = member(j, "primitives", "the top level");
         if (!prims.is_array())
             formatError("\"primitives\" must be an array");
@@ -172,15 +187,18 @@ namespace flatlattice
             const auto &p = prims[i];
             if (!p.is_object())
                 formatError(where + " must be an object");
-            onlyKeys(p, {"start", "input", "duration"}, where);
-            const FlatState start = readState(member(p, "start", where), dim, order, where + " start");
+            onlyKeys(p, {"start", "input", "duration", "start_yaw", "yaw_rate"}, where);
+            FlatState start = readState(member(p, "start", where), dim, order, where + " start");
+            if (p.contains("start_yaw"))
+                start.yaw = readNumber(p["start_yaw"], where + " start_yaw");
+            const double yawRate = p.contains("yaw_rate") ? readNumber(p["yaw_rate"], where + " yaw_rate") : 0.0;
             const Vec3 u = readVector(member(p, "input", where), dim, where + " input");
             const double tau = readNumber(member(p, "duration", where), where + " duration");
             if (!(tau > 0.0))
                 formatError(where + " duration must be > 0");
             try
             {
-                traj.append(Primitive(start, u, tau, order, dim));
+                traj.append(Primitive(start, u, tau, order, dim, yawRate));
             }
             catch (const std::invalid_argument &e)
             {

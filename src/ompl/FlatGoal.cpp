@@ -19,11 +19,12 @@ namespace flatlattice
     }  // namespace
 
     FlatGoalRegion::FlatGoalRegion(const ob::SpaceInformationPtr &si, const FlatState &goal, double positionTolerance,
-                                   double velocityTolerance, double accelerationTolerance)
+                                   double velocityTolerance, double accelerationTolerance, double yawTolerance)
       : ob::GoalState(si)
       , goal_(goal)
       , velocityTolerance_(requireTolerance("goal velocity tolerance", velocityTolerance))
       , accelerationTolerance_(requireTolerance("goal acceleration tolerance", accelerationTolerance))
+      , yawTolerance_(requireTolerance("goal yaw tolerance", yawTolerance))
     {
         const ob::StateSpace *space = si->getStateSpace().get();
         if (flatDimensionOf(space) == 0)
@@ -31,6 +32,11 @@ namespace flatlattice
                                         "' is neither a FlatStateSpace nor a 2-D or 3-D RealVectorStateSpace");
         const auto *flat = dynamic_cast<const FlatStateSpace *>(space);
         order_ = flat != nullptr ? flat->getOrder() : 1;
+        if (!std::isinf(yawTolerance_) && (flat == nullptr || !flat->hasYaw()))
+            throw std::invalid_argument("flatlattice: FlatGoalRegion: a goal yaw (yaw tolerance " +
+                                        std::to_string(yawTolerance_) + ") needs a FlatStateSpace with yaw");
+        if (!std::isinf(yawTolerance_))
+            detail::requireFinite("goal yaw", goal.yaw);
         detail::requireNonNegative("goal position tolerance", positionTolerance);
         for (unsigned int m = 0; m < order_; ++m)
             detail::requireFiniteVector(m == 0   ? "goal position"
@@ -59,6 +65,8 @@ namespace flatlattice
             add((s.v() - goal_.v()).norm() - velocityTolerance_);
         if (order_ >= 3)
             add((s.a() - goal_.a()).norm() - accelerationTolerance_);
+        if (!std::isinf(yawTolerance_))
+            add(std::abs(wrapAngle(s.yaw - goal_.yaw)) - yawTolerance_);
     }
 
     double FlatGoalRegion::distanceGoal(const ob::State *st) const

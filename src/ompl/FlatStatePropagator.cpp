@@ -38,6 +38,7 @@ namespace flatlattice
         FlatState end;
         for (unsigned int m = 0; m < space_->getOrder(); ++m)
             end.d[m] = primitive.derivative(m, duration);
+        end.yaw = primitive.yaw(duration);  // held: the controls are the position's input
         space_->setFlatState(result, end);
     }
 

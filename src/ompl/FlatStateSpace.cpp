@@ -14,11 +14,12 @@ namespace flatlattice
 {
     namespace ob = ompl::base;
 
-    FlatStateSpace::FlatStateSpace(unsigned int dim, unsigned int order, const FlatLimits &limits)
-      : ob::RealVectorStateSpace(detail::requireRange("dim", dim, 2, 3) *
-                                 detail::requireRange("order", order, 1, kMaxOrder))
+    FlatStateSpace::FlatStateSpace(unsigned int dim, unsigned int order, const FlatLimits &limits, bool yaw)
+      : ob::RealVectorStateSpace(
+            detail::requireRange("dim", dim, 2, 3) * detail::requireRange("order", order, 1, kMaxOrder) + (yaw ? 1 : 0))
       , spatialDim_(dim)
       , order_(order)
+      , yaw_(yaw)
     {
         setName("Flat" + getName());
         static const char *names[kMaxOrder] = {"p", "v", "a", "j"};
@@ -26,6 +27,8 @@ namespace flatlattice
         for (unsigned int m = 0; m < order; ++m)
             for (unsigned int i = 0; i < dim; ++i)
                 setDimensionName(m * dim + i, std::string(names[m]) + axes[i]);
+        if (yaw)
+            setDimensionName(dim * order, "yaw");
         validateLimits(limits);
         limits_ = limits;
         applyBounds(Vec3::Zero(), Vec3::Ones());
@@ -45,6 +48,11 @@ namespace flatlattice
                 b.low[m * spatialDim_ + i] = -getLimit(m);
                 b.high[m * spatialDim_ + i] = getLimit(m);
             }
+        if (yaw_)
+        {
+            b.low[spatialDim_ * order_] = -kYawBound;
+            b.high[spatialDim_ * order_] = kYawBound;
+        }
         setBounds(b);
     }
 
@@ -142,6 +150,8 @@ namespace flatlattice
         FlatState s;
         for (unsigned int m = 0; m < order_; ++m)
             s.d[m] = getDerivative(state, m);
+        if (yaw_)
+            s.yaw = state->as<StateType>()->values[spatialDim_ * order_];
         return s;
     }
 
@@ -152,6 +162,8 @@ namespace flatlattice
         for (unsigned int m = 0; m < order_; ++m)
             for (unsigned int i = 0; i < spatialDim_; ++i)
                 values[m * spatialDim_ + i] = s.d[m][static_cast<int>(i)];
+        if (yaw_)
+            values[spatialDim_ * order_] = wrapAngle(s.yaw);
     }
 
     namespace

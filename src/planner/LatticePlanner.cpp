@@ -5,6 +5,7 @@
 #include "flatlattice/core/FlightLimits.h"
 #include "flatlattice/core/Primitive.h"
 #include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/ompl/FlatGoal.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "ompl/OmplCompat.h"
 #include "planner/HopField.h"
@@ -172,6 +173,7 @@ namespace flatlattice
         lower.thrustMax = unset.thrustMax;
         lower.tiltMaxDeg = unset.tiltMaxDeg;
         lower.bodyRateMax = unset.bodyRateMax;
+        lower.goalYawTolerance = unset.goalYawTolerance;  // its space holds no yaw
         return lower;
     }
 
@@ -340,6 +342,12 @@ namespace flatlattice
         return hopCache_->field.get();
     }
 
+    bool LatticePlanner::plansYaw() const
+    {
+        const auto *flat = dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get());
+        return flat != nullptr && flat->hasYaw();
+    }
+
     void LatticePlanner::setup()
     {
         ob::Planner::setup();
@@ -364,6 +372,29 @@ namespace flatlattice
         if (settings_.thrustMin > settings_.thrustMax)
             throw ompl::Exception(getName(), "thrust_min = " + shortNumber(settings_.thrustMin) +
                                                  " exceeds thrust_max = " + shortNumber(settings_.thrustMax));
+        if (!std::isinf(settings_.goalYawTolerance) && !plansYaw())
+            throw ompl::Exception(getName(), "goal_yaw_tolerance = " + shortNumber(settings_.goalYawTolerance) +
+                                                 " needs a FlatStateSpace with yaw (the yaw is not planned)");
+        if (plansYaw())
+        {
+            if (std::isinf(settings_.yawRateMax))
+                throw ompl::Exception(getName(),
+                                      "the state space holds a yaw: set yaw_rate_max (rad/s), the bound of "
+                                      "the yaw-rate inputs that plan it");
+            if (dynamic_cast<const oc::SpaceInformation *>(si_.get()) != nullptr)
+                throw ompl::Exception(getName(),
+                                      "planning yaw on a control::SpaceInformation is not supported (its "
+                                      "controls would need the yaw rate): use a geometric "
+                                      "SpaceInformation");
+            try  // the yaw lattice's own checks (a turn below half a turn per primitive)
+            {
+                (void)ControlSet(dim_, 1.0, 1).withYaw(settings_.yawRateMax, settings_.yawSamples, settings_.tau);
+            }
+            catch (const std::invalid_argument &e)
+            {
+                throw ompl::Exception(getName(), e.what());
+            }
+        }
         requireWithinLimit("u_max", getUMax());
         if (dim_ == 3)
             requireWithinLimit("u_max_z", getUMaxZ());
@@ -737,6 +768,9 @@ namespace flatlattice
             out.hasGoalState = true;
             out.subclass = typeid(*gs) != typeid(ob::GoalState);
             out.radius = gs->getThreshold();
+            out.yawTolerance = settings_.goalYawTolerance;
+            if (const auto *flatGoal = dynamic_cast<const FlatGoalRegion *>(gs))
+                out.yawTolerance = std::min(out.yawTolerance, flatGoal->yawTolerance());
             bool finite = true;
             for (unsigned int m = 0; m < settings_.order; ++m)
                 finite = finite && out.state.d[m].allFinite();
@@ -777,6 +811,8 @@ namespace flatlattice
             return false;
         const FlatState start =
             readFlatState(si_->getStateSpace().get(), pdef_->getStartState(lastProblem_.startIndex));
+        if (start.yaw != last_->startState().yaw)
+            return false;
         for (unsigned int m = 0; m < settings_.order; ++m)
             if (start.d[m] != last_->startState().d[m])
                 return false;  // the start states were replaced
@@ -788,6 +824,11 @@ namespace flatlattice
                     return false;
             if (gs->getThreshold() != last_->goal().radius)
                 return false;
+            if (g.yaw != last_->goal().state.yaw)
+                return false;
+            if (const auto *flatGoal = dynamic_cast<const FlatGoalRegion *>(gs))
+                if (std::min(settings_.goalYawTolerance, flatGoal->yawTolerance()) != last_->goal().yawTolerance)
+                    return false;
         }
         return true;
     }
@@ -802,9 +843,15 @@ namespace flatlattice
         const Vec3 speedBound = order == 1 ? Vec3(inputBound.cwiseMin(limits[1])) : Vec3(Vec3::Constant(limits[1]));
         const Vec3 accelerationBound =
             order == 2 ? Vec3(inputBound.cwiseMin(limits[2])) : Vec3(Vec3::Constant(limits[2]));
-        return std::make_unique<detail::LatticeSearch>(
-            settings_, si_, dim_, ControlSet(dim_, getUMax(), settings_.uSamples, getUMaxZ()),
-            Lqmt(order, getRho(), speedBound, accelerationBound), goal, *progress_);
+        ControlSet inputs(dim_, getUMax(), settings_.uSamples, getUMaxZ());
+        // a yaw that neither the goal nor the checker cares about is held: turning it could only
+        // add cost (the plan is the one without yaw)
+        const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
+        if (plansYaw() && (!std::isinf(goal.yawTolerance) || whole == nullptr || whole->dependsOnYaw()))
+            inputs = inputs.withYaw(settings_.yawRateMax, settings_.yawSamples, settings_.tau);
+        return std::make_unique<detail::LatticeSearch>(settings_, si_, dim_, std::move(inputs),
+                                                       Lqmt(order, getRho(), speedBound, accelerationBound), goal,
+                                                       *progress_);
     }
 
     ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)

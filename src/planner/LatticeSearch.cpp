@@ -26,6 +26,8 @@ namespace flatlattice::detail
         constexpr double kPi = 3.14159265358979323846;
         /// A start derivative is on the lattice when it is this close (relative) to a grid multiple.
         constexpr double kOnLatticeTolerance = 1e-9;
+        /// The hash's weight of the yaw's coordinate (see hashDelta).
+        constexpr std::uint64_t kYawWeight = hashWeights()[kYawSlot];
         /// Lattice coordinates beyond this magnitude would lose exactness.
         constexpr long long kMaxCoordinate = 1LL << 52;
         /// Hierarchical mode with patience: the guided search keeps the prior while it comes closer
@@ -249,6 +251,8 @@ namespace flatlattice::detail
             return false;
         if (settings_.order >= 3 && (s.a() - goal_.state.a()).norm() > settings_.goalAccelerationTolerance)
             return false;
+        if (yawGoal_ && yawGap(s) > 0.0)
+            return false;
         // a GoalState subclass (e.g. FlatGoalRegion) has its own test too: both must hold, so the
         // goal set only shrinks and the heuristic to the ball stays admissible
         return !goal_.subclass || goal_.region->isSatisfied(checks_.scratchFor(s));
@@ -264,15 +268,35 @@ namespace flatlattice::detail
         // rho times this is a lower bound on the plain heuristic, and far cheaper to compute; with
         // the geodesic bound, also the hop field's path length at the largest speed along a
         // primitive on any axis (the limits hold to kLimitSlack): either is a least duration
-        const double t = lqmt_.timeToBox(s, goal_.state.p(), goal_.radius, settings_.goalPerAxis ? dim_ : 3);
+        double t = lqmt_.timeToBox(s, goal_.state.p(), goal_.radius, settings_.goalPerAxis ? dim_ : 3);
+        if (yawGoal_)
+            t = std::max(t, yawGap(s) / U_.yawRateMax());  // the yaw turns no faster than that
         return hops_ != nullptr ? std::max(t, hops_->lowerBound(s.p()) / hopSpeed_) : t;
+    }
+
+    inline double LatticeSearch::yawGap(const FlatState &s) const
+    {
+        return std::max(0.0, std::abs(wrapAngle(s.yaw - goal_.state.yaw)) - goal_.yawTolerance);
     }
 
     inline double LatticeSearch::plainHeuristic(const FlatState &s, double tMin) const
     {
         if (std::isinf(tMin))
             return tMin;  // no valid path reaches the goal from here (the geodesic bound)
-        const double quick = lqmt_.rho() * tMin;
+        double quick = lqmt_.rho() * tMin;
+        if (yawGoal_)
+        {
+            // the yaw's own LQMT bound: over a remaining duration T >= tMin the yaw must turn by
+            // the gap d at least, so its effort is at least d^2 / T (Cauchy-Schwarz), and
+            // d^2 / T + rho T is least at T = d / sqrt(rho) (or at tMin)
+            const double d = yawGap(s);
+            const double rho = lqmt_.rho();
+            if (d > 0.0 && rho > 0.0)
+            {
+                const double T = std::max(tMin, d / std::sqrt(rho));
+                quick = std::max(quick, d * d / T + rho * T);
+            }
+        }
         // admissible LQMT bound to the goal ball or box, target derivatives free; never below the
         // quick bound (the relaxed effort may be negative)
         if (settings_.goalPerAxis)
@@ -299,7 +323,8 @@ namespace flatlattice::detail
             return -1;
         LatticeKey shapeKey = key;
         for (unsigned int a = 0; a < 3; ++a)
-            shapeKey[a] = 0;  // the position's coordinates (the step count is 0 when anchored)
+            shapeKey[a] = 0;     // the position's coordinates (the step count is 0 when anchored)
+        shapeKey[kYawSlot] = 0;  // nor do a child's limits and box depend on the yaw
         const auto it = shapes_.find(shapeKey);
         if (it != shapes_.end())
             return static_cast<int>(it->second);
@@ -307,10 +332,11 @@ namespace flatlattice::detail
             return -1;
         FlatState origin = s;
         origin.p().setZero();
+        origin.yaw = 0.0;
         const std::size_t first = shapeChildren_.size();
         for (std::size_t c = 0; c < U_.size(); ++c)
         {
-            const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_);
+            const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c));
             ShapeChild child{checks_.withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
             Vec3 lo, hi;
             q.range(0, lo, hi);
@@ -339,7 +365,8 @@ namespace flatlattice::detail
                     tokenOf(shapeChildren_[static_cast<std::size_t>(parent.shape) + c], parent.s, control))
                 if (const std::optional<bool> answer = whole->isTranslatedValid(token, parent.s.p()))
                     return *answer ? Verdict::Valid : Verdict::Collides;
-        return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_), inside, &end);
+        return checks_.check(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c)), inside,
+                             &end);
     }
 
     inline ShapeToken LatticeSearch::tokenOf(ShapeChild &child, const FlatState &parent, int control)
@@ -347,8 +374,9 @@ namespace flatlattice::detail
         if (!child.tokenAsked)
         {
             child.tokenAsked = true;
+            const std::size_t c = static_cast<std::size_t>(control);
             child.token = checks_.wholeChecker()->shapeToken(
-                Primitive(parent, U_[static_cast<std::size_t>(control)], settings_.tau, settings_.order, dim_));
+                Primitive(parent, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c)));
             tokensSeen_ = tokensSeen_ || child.token != nullptr;
         }
         return child.token;
@@ -365,8 +393,8 @@ namespace flatlattice::detail
 
     Verdict LatticeSearch::wholeVerdict(const FlatState &parent, int control, bool inside) const
     {
-        return checks_.check(
-            Primitive(parent, U_[static_cast<std::size_t>(control)], settings_.tau, settings_.order, dim_), inside);
+        const std::size_t c = static_cast<std::size_t>(control);
+        return checks_.check(Primitive(parent, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c)), inside);
     }
 
     inline void LatticeSearch::queue(int id)
@@ -389,6 +417,8 @@ namespace flatlattice::detail
 
     void LatticeSearch::start(const FlatState &start)
     {
+        yawGoal_ = goal_.hasGoalState && U_.hasYaw() && !std::isinf(goal_.yawTolerance);
+        yawTurn_ = U_.yawStepsPerTurn();
         if (goal_.hasGoalState && hops_ != nullptr)
             for (unsigned int a = 0; a < dim_; ++a)
                 hopSpeed_ = std::max(hopSpeed_, lqmt_.vMax()[a] * (1.0 + kLimitSlack));
@@ -422,7 +452,8 @@ namespace flatlattice::detail
         const std::size_t inputs = U_.size();
         inputCosts_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
-            inputCosts_[c] = (U_[c].squaredNorm() + lqmt_.rho()) * tau;  // Primitive::cost, before it is built
+            inputCosts_[c] = (U_[c].squaredNorm() + U_.yawRate(c) * U_.yawRate(c) + lqmt_.rho()) *
+                             tau;  // Primitive::cost, before it is built
         childOffsets_.assign(inputs, LatticeKey{});
         childOffsetHashes_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
@@ -434,6 +465,7 @@ namespace flatlattice::detail
                     childOffsets_[c][m * 3 + a] = z[static_cast<int>(a)];
                     maxOffset_ = std::max(maxOffset_, std::llabs(z[static_cast<int>(a)]));
                 }
+            childOffsets_[c][kYawSlot] = U_.yawCoordinate(c);
             childOffsets_[c][kKeySize - 1] = anchored_ ? 0 : 1;
             childOffsetHashes_[c] = hashDelta(childOffsets_[c].data(), kKeySize);
         }
@@ -583,6 +615,7 @@ namespace flatlattice::detail
                 carried[m * 3 + a] = v;
                 maxCarried = std::max(maxCarried, std::llabs(v));
             }
+        carried[kYawSlot] = key[kYawSlot];
         carried[kKeySize - 1] = key[kKeySize - 1];
         const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset_;
         const std::uint64_t carriedHash = hashSum(carried.data(), kKeySize);
@@ -601,9 +634,22 @@ namespace flatlattice::detail
         // memory is asked for first, all of it, so that the loads overlap instead of waiting in
         // turn (the slots first, then the states the slots name).
         childHashes_.resize(inputs);
+        // The yaw's coordinate is taken modulo N, the steps of a whole turn, within [0, N): the
+        // multiple of N a child's coordinate needs (|offset| < N), and its share of the hash's sum.
+        const bool turning = yawTurn_ > 0;
+        if (turning)
+            childYawWraps_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
         {
-            childHashes_[c] = hashMix(carriedHash + childOffsetHashes_[c]);
+            std::uint64_t sum = carriedHash + childOffsetHashes_[c];
+            if (turning)
+            {
+                const long long y = key[kYawSlot] + childOffsets_[c][kYawSlot];
+                const long long wrap = y >= yawTurn_ ? -yawTurn_ : (y < 0 ? yawTurn_ : 0);
+                childYawWraps_[c] = wrap;
+                sum += static_cast<std::uint64_t>(wrap) * kYawWeight;
+            }
+            childHashes_[c] = hashMix(sum);
             if (shape == nullptr || shape[c].withinLimits)
                 index_.prefetch(childHashes_[c]);
         }
@@ -628,6 +674,8 @@ namespace flatlattice::detail
             LatticeKey next;
             for (std::size_t i = 0; i < kKeySize; ++i)
                 next[i] = carried[i] + childOffsets_[c][i];
+            if (turning)
+                next[kYawSlot] += childYawWraps_[c];
             if (mayOverflow &&
                 std::any_of(next.begin(), next.end() - 1, [](long long v) { return std::llabs(v) > kMaxCoordinate; }))
                 continue;
@@ -649,6 +697,7 @@ namespace flatlattice::detail
                         return Step::Full;
                     FlatState e = shape[c].end;
                     e.p() += s.p();
+                    e.yaw += s.yaw;  // w tau + yaw, as Primitive::end() makes it (yaw + w tau)
                     id = addNode(e, next, nextHash, std::numeric_limits<double>::infinity(), -1, -1,
                                  nodes_[current].t + tau);
                 }
@@ -664,7 +713,7 @@ namespace flatlattice::detail
                 open_.push(entry);
                 continue;
             }
-            const Primitive p(s, U_[c], tau, order, dim_);
+            const Primitive p(s, U_[c], tau, order, dim_, U_.yawRate(c));
             if (shape == nullptr && !checks_.withinLimits(p))
             {
                 ++pruned_[static_cast<std::size_t>(Verdict::BeyondLimits)];
@@ -837,7 +886,10 @@ namespace flatlattice::detail
             chain.push_back(i);
         Trajectory traj(dim_, settings_.order, nodes_[0].s);
         for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-            traj.append(U_[static_cast<std::size_t>(nodes_[*it].control)], settings_.tau);
+        {
+            const std::size_t c = static_cast<std::size_t>(nodes_[*it].control);
+            traj.append(U_[c], settings_.tau, U_.yawRate(c));
+        }
         return traj;
     }
 

@@ -36,8 +36,10 @@ namespace flatlattice::detail
 {
     class HopField;
 
-    /// Integer lattice coordinates: 4 derivatives x 3 axes, then the step count n.
-    constexpr std::size_t kKeySize = kMaxOrder * 3 + 1;
+    /// Integer lattice coordinates: 4 derivatives x 3 axes, the yaw's, then the step count n.
+    constexpr std::size_t kKeySize = kMaxOrder * 3 + 2;
+    /// The yaw's coordinate in a key: (yaw - start yaw) / (yaw-rate step x tau), 0 without yaw.
+    constexpr std::size_t kYawSlot = kMaxOrder * 3;
     using LatticeKey = std::array<long long, kKeySize>;
     static_assert(kKeySize <= kHashWeights, "a weight per word of the key");
 
@@ -109,6 +111,8 @@ namespace flatlattice::detail
         bool subclass = false;  ///< the GoalState is of a derived type: its isSatisfied() applies too
         FlatState state;
         double radius = 0.0;
+        /// A FlatGoalRegion's yaw tolerance (+infinity: the yaw is free); its yaw is state.yaw.
+        double yawTolerance = std::numeric_limits<double>::infinity();
     };
 
     /// How LatticeSearch::run() ends.
@@ -231,7 +235,7 @@ namespace flatlattice::detail
         {
             bool withinLimits;
             std::array<float, 3> lo, hi;  ///< the bounding box of p(t) - p(0), rounded outwards
-            FlatState end;                ///< the end state from position 0
+            FlatState end;                ///< the end state from position 0 and yaw 0
             /// the checker's shapeToken(), asked for when the child is first checked
             ShapeToken token = nullptr;
             bool tokenAsked = false;
@@ -282,6 +286,8 @@ namespace flatlattice::detail
         double leastTime(const FlatState &s) const;
         /// The plain heuristic, given the least duration to the box of s.
         double plainHeuristic(const FlatState &s, double tMin) const;
+        /// How far the yaw is from the goal's tolerance (0 within it).
+        double yawGap(const FlatState &s) const;
         /// The heuristic at s reached at time t (the prior's, while there is one).
         double heuristic(const FlatState &s, double t) const;
         /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
@@ -328,7 +334,10 @@ namespace flatlattice::detail
         /// The nodes by key: open addressing over node ids, the keys kept once, in the nodes (a
         /// std::unordered_map would allocate a node per state and copy its 13-word key into it).
         HashIndex index_;
-        bool anchored_ = true;  // start on the lattice: key without the step count
+        bool anchored_ = true;                  // start on the lattice: key without the step count
+        bool yawGoal_ = false;                  // the goal asks for a yaw and the inputs turn it
+        long long yawTurn_ = 0;                 // the yaw's coordinates in a whole turn (0 without yaw)
+        std::vector<long long> childYawWraps_;  // per input, the multiple of yawTurn_ its child's yaw needs
         std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child
         std::vector<ShapeChild> shapeChildren_;                        ///< |U| per shape, in the order of U
         OpenList<Entry, EntryLess> open_;

@@ -163,10 +163,20 @@ namespace flatlattice::detail
                                          if (std::isnan(v) || v <= 0.0)
                                              fail(name, "> 0 rad/s (infinity: unset)", v);
                                      }),
+                row<&S::yawRateMax>("yaw_rate_max", Text::Limit, "0.1:0.1:100.0",
+                                    [](const Context &, const char *name, double v)
+                                    {
+                                        if (std::isnan(v) || v <= 0.0)
+                                            fail(name, "> 0 rad/s (infinity: unset)", v);
+                                    }),
+                row<&S::yawSamples>("yaw_samples", Text::Count, "1:10",
+                                    [](const Context &, const char *name, double v)
+                                    { requireRange(name, static_cast<long long>(v), 1, 50); }),
                 row<&S::goalVelocityTolerance>("goal_velocity_tolerance", Text::Limit, "0.0:0.1:100.0",
                                                toleranceOrFree),
                 row<&S::goalAccelerationTolerance>("goal_acceleration_tolerance", Text::Limit, "0.0:0.1:100.0",
                                                    toleranceOrFree),
+                row<&S::goalYawTolerance>("goal_yaw_tolerance", Text::Limit, "0.0:0.1:3.2", toleranceOrFree),
                 {"goal_position_norm", Text::Choice, "0,2",
                  [](const S &s) -> std::optional<double> { return s.goalPerAxis ? 0.0 : 2.0; },
                  [](const S &s) { return s.goalPerAxis ? 0.0 : 2.0; }, [](S &s, double v) { s.goalPerAxis = v == 0.0; },

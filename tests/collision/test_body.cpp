@@ -193,6 +193,65 @@ namespace
         const double c = 0.5 * ((R0.transpose() * R1).trace() - 1.0);
         return std::acos(std::max(-1.0, std::min(1.0, c)));
     }
+
+    /// Along random primitives of orders lo..hi (each with a random start yaw and a yaw rate in
+    /// [-maxYawRate, maxYawRate] when maxYawRate > 0, else the yaw held at 0): the frame's rate of
+    /// turn by finite differences of R against sqrt(w^2 + (w + |r|)^2 / cos^2 tilt), and every
+    /// part's centre's speed against pointSpeedBound. The largest share of its bound the rate
+    /// reaches, and the instants compared.
+    std::pair<double, int> compareRateOfTurn(const CompoundBody &body, flatlattice::test::Random &rng, unsigned int lo,
+                                             unsigned int hi, int trials, double maxYawRate)
+    {
+        double worst = 0.0;
+        int checked = 0;
+        for (unsigned int order = lo; order <= hi; ++order)
+            for (int i = 0; i < trials; ++i)
+            {
+                flatlattice::Primitive p = flatlattice::test::randomPrimitive(rng, order);
+                double yawRate = 0.0;
+                if (maxYawRate > 0.0)
+                {
+                    flatlattice::FlatState start = p.start();
+                    start.yaw = rng.uniform(-4.0, 4.0);
+                    yawRate = rng.uniform(-maxYawRate, maxYawRate);
+                    p = flatlattice::Primitive(start, p.input(), p.duration(), order, 3, yawRate);
+                }
+                const double T = p.duration();
+                // the exact rate and tilt bounds along the primitive, from dense samples
+                double w = 0.0, tilt = 0.0, speed = 0.0;
+                const double dt = 1e-5;
+                for (double t = 0.0; t + dt <= T; t += 0.002)
+                {
+                    const Vec3 a = p.derivative(2, t), j = p.derivative(3, t);
+                    const Vec3 n = a + Vec3(0, 0, flatlattice::kGravity);
+                    w = std::max(w, (j - n.normalized() * n.normalized().dot(j)).norm() / n.norm());
+                    tilt = std::max(tilt, flatlattice::Flatness::tilt(a));
+                    speed = std::max(speed, p.derivative(1, t).norm());
+                }
+                if (tilt > 1.4)  // near 90 degrees the bound grows without limit (and is then not used)
+                    continue;
+                const double c = std::cos(tilt + 0.01);
+                const double W = w * 1.01, r = std::abs(yawRate) * 1.01;
+                const double turn = std::sqrt(W * W + (W + r) * (W + r) / (c * c));
+                const double bound = body.pointSpeedBound(speed * 1.01, W, tilt + 0.01, yawRate * 1.01);
+                for (double t = 0.0; t + dt <= T; t += 0.002)
+                {
+                    const Eigen::Matrix3d R0 = CompoundBody::rotation(p.derivative(2, t), true, p.yaw(t));
+                    const Eigen::Matrix3d R1 = CompoundBody::rotation(p.derivative(2, t + dt), true, p.yaw(t + dt));
+                    const double rate = turnAngle(R0, R1) / dt;
+                    EXPECT_LE(rate, turn + 1e-6) << "order " << order << " t " << t;
+                    worst = std::max(worst, rate / std::max(turn, 1e-12));
+                    for (std::size_t k = 0; k < body.parts().size(); ++k)
+                    {
+                        const Vec3 c0 = body.partPose(k, p.derivative(0, t), R0).position;
+                        const Vec3 c1 = body.partPose(k, p.derivative(0, t + dt), R1).position;
+                        EXPECT_LE((c1 - c0).norm() / dt, bound + 1e-6) << "part " << k;
+                    }
+                    ++checked;
+                }
+            }
+        return {worst, checked};
+    }
 }  // namespace
 
 TEST(CompoundBody, ReachCentreAndPartsFollowTheAttitude)
@@ -251,6 +310,26 @@ TEST(CompoundBody, RejectsBadParts)
     EXPECT_NE(message.find("body part 1 offset"), std::string::npos) << message;
 }
 
+TEST(CompoundBody, TheRateBoundCoversAYawThatTurns)
+{
+    // With the yaw turning at a constant rate r the frame turns at |omega| <= sqrt(w^2 + (w + |r|)^2
+    // / cos^2 tilt), along random acceleration, jerk and snap primitives (at acceleration control
+    // z_B is fixed inside a primitive, w = 0, and only the yaw turns the frame).
+    flatlattice::test::Random rng(81);
+    const CompoundBody body = quadrotor();
+    const auto [worst, checked] = compareRateOfTurn(body, rng, 2, 4, 300, 3.0);
+    std::printf("rate of turn with yaw against its bound: at most %.3f of it, %d instants\n", worst, checked);
+    EXPECT_GT(checked, 10000);
+    EXPECT_GT(worst, 0.5);
+    // a turning yaw moves the off-axis parts even at a fixed z_B; parts on the axis do not move
+    EXPECT_DOUBLE_EQ(body.pointSpeedBound(2.0, 0.0, 0.0, 1.5), 2.0 + 1.5 * body.parts()[1].offset.norm());
+    const CompoundBody stack({{SphereBody(0.1), Vec3(0, 0, 0.2)}});
+    EXPECT_EQ(stack.pointSpeedBound(2.0, 0.0, 0.3, 1.5), 2.0);
+    // at hover (no acceleration held) the yaw turns the frame about the world z axis
+    const Eigen::Matrix3d Rz = CompoundBody::rotation(Vec3::Zero(), false, 0.5 * kPi);
+    EXPECT_LT((Rz * Vec3::UnitX() - Vec3::UnitY()).norm(), 1e-15);
+}
+
 TEST(CompoundBody, TheRateBoundCoversTheTurnOfTheWholeBody)
 {
     // With yaw held, the frame turns at |omega| <= w sqrt(1 + 1/cos^2 tilt), w the rate of z_B:
@@ -258,44 +337,7 @@ TEST(CompoundBody, TheRateBoundCoversTheTurnOfTheWholeBody)
     // part's centre moves no faster than pointSpeedBound says.
     flatlattice::test::Random rng(8);
     const CompoundBody body = quadrotor();
-    double worst = 0.0;
-    int checked = 0;
-    for (unsigned int order = 3; order <= 4; ++order)
-        for (int i = 0; i < 400; ++i)
-        {
-            const flatlattice::Primitive p = flatlattice::test::randomPrimitive(rng, order);
-            const double T = p.duration();
-            // the exact rate and tilt bounds along the primitive, from dense samples
-            double w = 0.0, tilt = 0.0, speed = 0.0;
-            const double dt = 1e-5;
-            for (double t = 0.0; t + dt <= T; t += 0.002)
-            {
-                const Vec3 a = p.derivative(2, t), j = p.derivative(3, t);
-                const Vec3 n = a + Vec3(0, 0, flatlattice::kGravity);
-                w = std::max(w, (j - n.normalized() * n.normalized().dot(j)).norm() / n.norm());
-                tilt = std::max(tilt, flatlattice::Flatness::tilt(a));
-                speed = std::max(speed, p.derivative(1, t).norm());
-            }
-            if (tilt > 1.4)  // near 90 degrees the bound grows without limit (and is then not used)
-                continue;
-            const double turn = w * 1.01 * std::sqrt(1.0 + 1.0 / std::pow(std::cos(tilt + 0.01), 2));
-            const double bound = body.pointSpeedBound(speed * 1.01, w * 1.01, tilt + 0.01);
-            for (double t = 0.0; t + dt <= T; t += 0.002)
-            {
-                const Eigen::Matrix3d R0 = CompoundBody::rotation(p.derivative(2, t));
-                const Eigen::Matrix3d R1 = CompoundBody::rotation(p.derivative(2, t + dt));
-                const double rate = turnAngle(R0, R1) / dt;
-                ASSERT_LE(rate, turn + 1e-6) << "order " << order << " t " << t;
-                worst = std::max(worst, rate / std::max(turn, 1e-12));
-                for (std::size_t k = 0; k < body.parts().size(); ++k)
-                {
-                    const Vec3 c0 = body.partPose(k, p.derivative(0, t), R0).position;
-                    const Vec3 c1 = body.partPose(k, p.derivative(0, t + dt), R1).position;
-                    ASSERT_LE((c1 - c0).norm() / dt, bound + 1e-6) << "part " << k;
-                }
-                ++checked;
-            }
-        }
+    const auto [worst, checked] = compareRateOfTurn(body, rng, 3, 4, 400, 0.0);
     std::printf("rate of turn against its bound: at most %.3f of it, %d instants\n", worst, checked);
     EXPECT_GT(checked, 10000);
     EXPECT_GT(worst, 0.5);  // the bound is not loose by orders of magnitude

@@ -59,3 +59,44 @@ TEST(ControlSet, RejectsBadArguments)
         EXPECT_NE(std::string(e.what()).find("-2.5"), std::string::npos);
     }
 }
+
+TEST(ControlSet, YawRatesTurnByWholeFractionsOfATurn)
+{
+    constexpr double kTwoPi = 6.283185307179586476925;
+    const ControlSet u(3, 2.0, 1);
+    EXPECT_FALSE(u.hasYaw());
+    EXPECT_EQ(u.yawRate(5), 0.0);
+    EXPECT_EQ(u.yawCoordinate(5), 0);
+    // 1.5 rad/s for 0.2 s is 0.3 rad: 2 pi / 0.3 = 20.9 steps, so 21 of 2 pi / 21 each
+    const ControlSet y = u.withYaw(1.5, 1, 0.2);
+    ASSERT_TRUE(y.hasYaw());
+    EXPECT_EQ(y.size(), 3 * u.size());
+    EXPECT_EQ(y.yawStepsPerTurn(), 21);
+    EXPECT_NEAR(y.yawStep() * 0.2 * 21, kTwoPi, 1e-12);
+    EXPECT_LE(y.yawRateMax(), 1.5);
+    EXPECT_GT(y.yawRateMax(), 1.49);
+    for (std::size_t i = 0; i < y.size(); ++i)
+    {
+        // each input of position beside every yaw rate, the yaw rate varying fastest
+        EXPECT_EQ(y[i], u[i / 3]) << i;
+        EXPECT_EQ(y.gridCoordinates(i), u.gridCoordinates(i / 3)) << i;
+        EXPECT_EQ(y.yawCoordinate(i), static_cast<int>(i % 3) - 1) << i;
+        EXPECT_EQ(y.yawRate(i), y.yawStep() * y.yawCoordinate(i)) << i;
+    }
+    // whole: pi/2 rad/s for 0.2 s turns a twentieth of a turn, at exactly the limit
+    const ControlSet whole = u.withYaw(kTwoPi / 4.0, 2, 0.2);
+    EXPECT_EQ(whole.yawStepsPerTurn(), 40);
+    EXPECT_EQ(whole.size(), 5 * u.size());
+    EXPECT_NEAR(whole.yawRateMax(), kTwoPi / 4.0, 1e-15);
+    // refused: twice, bad numbers, half a turn per primitive or more
+    EXPECT_THROW((void)y.withYaw(1.5, 1, 0.2), std::invalid_argument);
+    for (const double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        EXPECT_THROW((void)u.withYaw(bad, 1, 0.2), std::invalid_argument) << bad;
+        EXPECT_THROW((void)u.withYaw(1.5, 1, bad), std::invalid_argument) << bad;
+    }
+    EXPECT_THROW((void)u.withYaw(1.5, 0, 0.2), std::invalid_argument);
+    EXPECT_THROW((void)u.withYaw(1.5, 51, 0.2), std::invalid_argument);
+    EXPECT_THROW((void)u.withYaw(16.0, 1, 0.2), std::invalid_argument);  // 3.2 rad per primitive
+    EXPECT_NO_THROW((void)u.withYaw(15.0, 1, 0.2));                      // 3.0 rad
+}

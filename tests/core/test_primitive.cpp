@@ -219,3 +219,33 @@ TEST(Primitive, RangeAgreesWithDenseSampling)
     Vec3 lo, hi;
     EXPECT_THROW(p.range(5, lo, hi), std::invalid_argument);
 }
+
+TEST(Primitive, TheYawTurnsAtItsRateAndCostsItsSquare)
+{
+    FlatState s;
+    s.p() = Vec3(1, 2, 3);
+    s.v() = Vec3(0.5, 0, 0);
+    s.yaw = 0.25;
+    const Primitive p(s, Vec3(1, -2, 0.5), 0.4, 2, 3, -1.5);
+    EXPECT_EQ(p.yawRate(), -1.5);
+    EXPECT_EQ(p.yaw(0.0), 0.25);
+    EXPECT_EQ(p.yaw(0.2), 0.25 + -1.5 * 0.2);
+    EXPECT_EQ(p.end().yaw, 0.25 + -1.5 * 0.4);
+    EXPECT_EQ(p.evaluate(0.1).yaw, p.yaw(0.1));
+    EXPECT_EQ(p.stateAt(0.3).yaw, p.yaw(0.3));
+    EXPECT_EQ(p.start().yaw, 0.25);
+    EXPECT_DOUBLE_EQ(p.yawEffort(), 1.5 * 1.5 * 0.4);
+    EXPECT_DOUBLE_EQ(p.controlEffort(), (1.0 + 4.0 + 0.25) * 0.4);
+    EXPECT_DOUBLE_EQ(p.cost(3.0), (1.0 + 4.0 + 0.25 + 1.5 * 1.5 + 3.0) * 0.4);
+    // the position's polynomials do not depend on the yaw
+    const Primitive held(FlatState{s.d, 0.0}, Vec3(1, -2, 0.5), 0.4, 2, 3);
+    EXPECT_EQ(held.yawRate(), 0.0);
+    for (const double t : {0.0, 0.13, 0.4})
+        for (unsigned int m = 0; m <= 2; ++m)
+            EXPECT_EQ(held.derivative(m, t), p.derivative(m, t));
+    EXPECT_THROW(Primitive(s, Vec3::Zero(), 0.4, 2, 3, std::nan("")), std::invalid_argument);
+    EXPECT_THROW(Primitive(s, Vec3::Zero(), 0.4, 2, 3, std::numeric_limits<double>::infinity()), std::invalid_argument);
+    FlatState bad = s;
+    bad.yaw = std::nan("");
+    EXPECT_THROW(Primitive(bad, Vec3::Zero(), 0.4, 2, 3), std::invalid_argument);
+}

@@ -94,3 +94,37 @@ TEST(Trajectory, SquaredDerivativeIntegralsMatchQuadrature)
             EXPECT_NEAR(traj.cost(7.0), cost, 1e-12 * cost);
         }
 }
+
+TEST(Trajectory, TheYawIsContinuousAndItsRatesAreKept)
+{
+    FlatState s;
+    s.yaw = -0.5;
+    Trajectory t(3, 3, s);
+    t.append(Vec3(1, 0, 0), 0.2, 1.0);
+    t.append(Vec3(-1, 0, 0), 0.2, 0.0);
+    t.append(Vec3(0, 1, 0), 0.3, -2.0);
+    EXPECT_EQ(t.start().yaw, -0.5);
+    EXPECT_DOUBLE_EQ(t.end().yaw, -0.5 + 0.2 - 0.6);
+    EXPECT_DOUBLE_EQ(t.evaluate(0.1).yaw, -0.4);
+    EXPECT_DOUBLE_EQ(t.evaluate(0.3).yaw, -0.3);
+    EXPECT_EQ(t.yawRateAt(0.1), 1.0);
+    EXPECT_EQ(t.yawRateAt(0.2), 0.0);  // the later primitive at a junction
+    EXPECT_EQ(t.yawRateAt(0.5), -2.0);
+    EXPECT_EQ(t.yawRateAt(9.0), -2.0);  // clamped
+    EXPECT_EQ(t.maxYawRate(), 2.0);
+    EXPECT_DOUBLE_EQ(t.yawEffort(), 0.2 + 4.0 * 0.3);
+    EXPECT_DOUBLE_EQ(t.cost(2.0), (1 + 1 + 2.0) * 0.2 + (1 + 0 + 2.0) * 0.2 + (1 + 4 + 2.0) * 0.3);
+    for (const auto &sample : t.sample(0.05))
+    {
+        EXPECT_DOUBLE_EQ(sample.state.yaw, t.evaluate(sample.t).yaw) << sample.t;
+        EXPECT_EQ(sample.yawRate, t.yawRateAt(sample.t)) << sample.t;
+    }
+    // a primitive that starts at another yaw is not continuous
+    FlatState off = t.end();
+    off.yaw += 0.01;
+    EXPECT_THROW(t.append(Primitive(off, Vec3::Zero(), 0.2, 3, 3)), std::invalid_argument);
+    EXPECT_NO_THROW(t.append(Primitive(t.end(), Vec3::Zero(), 0.2, 3, 3, 0.5)));
+    FlatState nan;
+    nan.yaw = std::nan("");
+    EXPECT_THROW(Trajectory(3, 3, nan), std::invalid_argument);
+}

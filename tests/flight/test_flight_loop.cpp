@@ -792,4 +792,9 @@ TEST(FlightLoop, BadSettingsNameTheCulprit)
     EXPECT_NE(message(with([](auto &s) { s.maxStalls = 0; })).find("max stalls"), std::string::npos);
     // a planner parameter it does not know fails before the flight, naming it
     EXPECT_THROW(fl::flyScene(scene, {}, {{"no_such_parameter", "1"}}), fl::SceneError);
+    // a scene that plans yaw: the loop flies a held yaw only
+    const fl::Scene yaw = fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/slot-yaw.yaml");
+    for (auto *run :
+         {+[](const fl::Scene &s) { fl::checkFlight(s, {}); }, +[](const fl::Scene &s) { fl::flyScene(s, {}); }})
+        EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { run(yaw); }).find("plans yaw"), std::string::npos);
 }

@@ -593,6 +593,89 @@ TEST(Scene, BadFlightLimitsNameTheKey)
     }
 }
 
+TEST(Scene, AYawIsPlannedWhereItsRateIsLimited)
+{
+    const std::string base =
+        "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\n"
+        "body: {type: ellipsoid, radius: 0.3, half_height: 0.1}\n"
+        "limits: {yaw_rate_max: 1.2}\n";
+    const Scene yaw = Scene::load(write("yaw.yaml", base + "start: {position: [0.5, 0, 1.5], yaw: 0.7}\n"
+                                                           "goal: {position: [5.5, 0, 1.5], tolerance: 0.5, yaw: -2.5, "
+                                                           "yaw_tolerance: 0.15}\n"));
+    EXPECT_TRUE(yaw.planYaw);
+    EXPECT_EQ(yaw.yawRateMax, 1.2);
+    EXPECT_EQ(yaw.start.yaw, 0.7);
+    EXPECT_EQ(yaw.goalState.yaw, -2.5);
+    EXPECT_EQ(yaw.goalYawTolerance, 0.15);
+    const auto planning = flatlattice::makeScenePlanning(yaw);
+    EXPECT_TRUE(planning.space->hasYaw());
+    auto *lattice = dynamic_cast<flatlattice::LatticePlanner *>(planning.planner.get());
+    ASSERT_NE(lattice, nullptr);
+    EXPECT_EQ(lattice->getYawRateMax(), 1.2);
+    EXPECT_EQ(lattice->getGoalYawTolerance(), 0.15);
+    EXPECT_EQ(planning.space->getFlatState(planning.pdef->getStartState(0)).yaw, 0.7);
+    // the rate alone: planned from yaw 0, free at the goal; without it the yaw is held
+    const Scene free = Scene::load(write("yawfree.yaml", base + "start: {position: [0.5, 0, 1.5]}\n"
+                                                                "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n"));
+    EXPECT_TRUE(free.planYaw);
+    EXPECT_TRUE(std::isinf(free.goalYawTolerance));
+    const Scene held = Scene::load(write("yawheld.yaml", kBase));
+    EXPECT_FALSE(held.planYaw);
+    EXPECT_FALSE(flatlattice::makeScenePlanning(held).space->hasYaw());
+}
+
+TEST(Scene, BadYawNamesTheKey)
+{
+    struct Case
+    {
+        std::string name, text, expect;
+    };
+    const std::string body =
+        "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\n"
+        "body: {type: ellipsoid, radius: 0.3, half_height: 0.1}\n";
+    const std::string start = "start: {position: [0.5, 0, 1.5]}\n";
+    const std::string goal = "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n";
+    const std::vector<Case> cases{
+        {"startyaw", body + "start: {position: [0.5, 0, 1.5], yaw: 1}\n" + goal, "start yaw needs limits yaw_rate_max"},
+        {"goalyaw", body + start + "goal: {position: [5.5, 0, 1.5], tolerance: 0.5, yaw: 1, yaw_tolerance: 0.1}\n",
+         "goal yaw needs limits yaw_rate_max"},
+        {"notolerance",
+         body + "limits: {yaw_rate_max: 1}\n" + start + "goal: {position: [5.5, 0, 1.5], tolerance: 0.5, yaw: 1}\n",
+         "goal yaw needs goal yaw_tolerance"},
+        {"noyaw",
+         body + "limits: {yaw_rate_max: 1}\n" + start +
+             "goal: {position: [5.5, 0, 1.5], tolerance: 0.5, yaw_tolerance: 0.1}\n",
+         "goal yaw_tolerance needs goal yaw"},
+        {"negtolerance",
+         body + "limits: {yaw_rate_max: 1}\n" + start +
+             "goal: {position: [5.5, 0, 1.5], tolerance: 0.5, yaw: 1, yaw_tolerance: -0.1}\n",
+         "goal yaw_tolerance must be >= 0"},
+        {"nanyaw", body + "limits: {yaw_rate_max: 1}\n" + "start: {position: [0.5, 0, 1.5], yaw: .nan}\n" + goal,
+         "start yaw must be finite"},
+        {"ratezero", body + "limits: {yaw_rate_max: 0}\n" + start + goal, "limits yaw_rate_max must be > 0"},
+        {"ratenan", body + "limits: {yaw_rate_max: .nan}\n" + start + goal, "limits yaw_rate_max must be finite"},
+    };
+    for (const Case &c : cases)
+    {
+        const std::string path = write(c.name + ".yaml", c.text);
+        const std::string err = errorOf(path);
+        EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
+        EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+    }
+    // a turn of half a turn or more per primitive: refused when the planner is made
+    const std::string fast = write("yawfast.yaml", body + "limits: {yaw_rate_max: 20}\n" + start + goal);
+    try
+    {
+        auto planning = flatlattice::makeScenePlanning(Scene::load(fast));
+        planning.planner->setup();
+        ADD_FAILURE() << "a yaw rate of 20 rad/s at tau 0.2 s was accepted";
+    }
+    catch (const std::exception &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("yaw_rate_max * tau"), std::string::npos) << e.what();
+    }
+}
+
 TEST(Scene, CompoundBodiesAreReadAndChecked)
 {
     const Scene quad = Scene::load(kScenes + "window-quadrotor.yaml");

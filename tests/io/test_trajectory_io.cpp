@@ -246,3 +246,74 @@ TEST(TrajectoryIO, CsvBodyRatesAreZeroBelowJerkControl)
         }
     }
 }
+
+// A planned yaw: the JSON holds it bit for bit; the CSV's yaw is the planned one and its body
+// rates, through the yaw rate too, match finite differences of the attitude with that yaw.
+TEST(TrajectoryIO, APlannedYawIsWrittenReadBackAndTurnsTheAttitude)
+{
+    flatlattice::test::Random rng(77);
+    constexpr double h = 1e-6;
+    int compared = 0;
+    for (int trial = 0; trial < 12; ++trial)
+    {
+        FlatState start = rng.state(3, 3, 2.0);
+        start.yaw = rng.uniform(-3.0, 3.0);
+        Trajectory traj(3, 3, start);
+        for (int i = 0; i < 5; ++i)
+            traj.append(rng.vector(30.0, 3), rng.uniform(0.1, 0.4), rng.uniform(-2.0, 2.0));
+        const Trajectory back = flatlattice::trajectoryFromJson(flatlattice::trajectoryToJson(traj));
+        ASSERT_EQ(back.size(), traj.size());
+        EXPECT_EQ(back.start().yaw, traj.start().yaw);
+        for (std::size_t i = 0; i < traj.size(); ++i)
+        {
+            EXPECT_EQ(back.primitives()[i].yawRate(), traj.primitives()[i].yawRate());
+            EXPECT_EQ(back.primitives()[i].start().yaw, traj.primitives()[i].start().yaw);
+        }
+        EXPECT_EQ(back.end().yaw, traj.end().yaw);
+        const auto rows = csvRows(traj, 0.013);
+        for (std::size_t r = 0; r + 1 < rows.size(); ++r)
+        {
+            const double t = rows[r][0];
+            // (the Euler yaw of a frame tilted beyond 90 degrees is the heading's opposite)
+            if (rows[r][20] < 90.0)
+            {
+                EXPECT_NEAR(std::remainder(rows[r][15] - traj.evaluate(t).yaw, 2.0 * M_PI), 0.0, 1e-9) << t;
+            }
+            bool nearJunction = false;
+            for (std::size_t i = 0; i <= traj.size(); ++i)
+                nearJunction = nearJunction || std::abs(t - traj.startTime(i)) < 2.0 * h;
+            if (nearJunction)
+                continue;
+            auto R = [&](double s)
+            {
+                const FlatState x = traj.evaluate(s);
+                return flatlattice::Flatness::rotation(x.a(), x.yaw);
+            };
+            const Eigen::Matrix3d W = R(t).transpose() * (R(t + h) - R(t - h)) / (2.0 * h);
+            const Vec3 fd(W(2, 1), W(0, 2), W(1, 0));
+            const Vec3 w(rows[r][17], rows[r][18], rows[r][19]);
+            EXPECT_LT((w - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "t " << t;
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 500);
+    // a trajectory that holds yaw 0 writes no yaw keys (its files are those without yaw)
+    flatlattice::test::Random plain(5);
+    EXPECT_EQ(flatlattice::trajectoryToJson(randomTrajectory(plain, 3, 3, 3)).find("yaw"), std::string::npos);
+    // a yaw rate that is not a number is refused by name
+    Trajectory one(3, 1, FlatState{});
+    one.append(Vec3(1, 0, 0), 0.5, 1.0);
+    std::string text = flatlattice::trajectoryToJson(one);
+    const std::size_t at = text.find("\"yaw_rate\": 1.0");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, std::string("\"yaw_rate\": 1.0").size(), "\"yaw_rate\": \"fast\"");
+    try
+    {
+        (void)flatlattice::trajectoryFromJson(text);
+        ADD_FAILURE() << "a text yaw rate was read";
+    }
+    catch (const std::runtime_error &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("primitive 0 yaw_rate must be a number"), std::string::npos) << e.what();
+    }
+}

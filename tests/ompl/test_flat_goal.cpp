@@ -80,6 +80,45 @@ TEST(FlatGoalRegion, PositionBallAndDerivativeTolerances)
     EXPECT_THROW(FlatGoalRegion(si, bad, 0.5), std::invalid_argument);
 }
 
+TEST(FlatGoalRegion, AYawWithinItsToleranceModuloAWholeTurn)
+{
+    constexpr double kPi = 3.14159265358979323846;
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 2, flatlattice::FlatLimits{}, true);
+    space->setPositionBounds(Vec3::Zero(), Vec3::Constant(4.0));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    FlatState goal;
+    goal.p() = Vec3(1, 2, 3);
+    goal.yaw = 3.0;
+    const FlatGoalRegion region(si, goal, 0.5, kInf, kInf, 0.25);
+    EXPECT_EQ(region.yawTolerance(), 0.25);
+    ob::ScopedState<> s(space);
+    FlatState x = goal;
+    for (const auto &[yaw, inside] : std::vector<std::pair<double, bool>>{
+             {3.0, true}, {3.2, true}, {-3.05, true} /* 3.233 modulo 2 pi */, {2.7, false}, {-2.8, false}})
+    {
+        x.yaw = yaw;
+        space->setFlatState(s.get(), x);
+        EXPECT_EQ(region.isSatisfied(s.get()), inside) << yaw;
+    }
+    x.yaw = 2.5;  // 0.25 beyond the tolerance
+    space->setFlatState(s.get(), x);
+    EXPECT_NEAR(region.distanceGoal(s.get()), 0.25, 1e-12);
+    x.yaw = 3.0 - 2.0 * kPi;
+    space->setFlatState(s.get(), x);
+    EXPECT_TRUE(region.isSatisfied(s.get()));
+    // free by default; a finite tolerance needs a space with yaw, and a finite goal yaw
+    EXPECT_TRUE(std::isinf(FlatGoalRegion(si, goal, 0.5).yawTolerance()));
+    EXPECT_THROW(FlatGoalRegion(si, goal, 0.5, kInf, kInf, -0.1), std::invalid_argument);
+    FlatState nanYaw = goal;
+    nanYaw.yaw = std::nan("");
+    EXPECT_THROW(FlatGoalRegion(si, nanYaw, 0.5, kInf, kInf, 0.1), std::invalid_argument);
+    auto noYaw = controlSi(3, 1.0, 0.1);
+    EXPECT_THROW(FlatGoalRegion(noYaw, goal, 0.5, kInf, kInf, 0.1), std::invalid_argument);
+    EXPECT_NO_THROW(FlatGoalRegion(noYaw, goal, 0.5));
+}
+
 TEST(FlatGoalRegion, LatticePlannerAndOmplPlannersEndInsideIt)
 {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);

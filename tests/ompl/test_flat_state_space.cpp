@@ -1,3 +1,4 @@
+#include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 
 #include "TestUtil.h"
@@ -6,6 +7,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/goals/GoalState.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 
 #include <cmath>
 #include <limits>
@@ -203,4 +205,62 @@ TEST(FlatStateSpace, ProblemDefinitionFromFlatStates)
     }
     auto plain = std::make_shared<ompl::base::SpaceInformation>(std::make_shared<ompl::base::RealVectorStateSpace>(5));
     EXPECT_THROW(flatlattice::makeProblemDefinition(plain, FlatState{}, FlatState{}, 0.1), std::invalid_argument);
+}
+
+TEST(FlatStateSpace, AYawFollowsTheDerivativesWrappedWithinPi)
+{
+    constexpr double kPi = 3.14159265358979323846;
+    for (unsigned int dim = 2; dim <= 3; ++dim)
+        for (unsigned int order = 1; order <= 4; ++order)
+        {
+            auto space = std::make_shared<FlatStateSpace>(dim, order, FlatLimits{2.0, 3.0, 4.0}, true);
+            space->setPositionBounds(Vec3(-1.0, -2.0, 0.0), Vec3(4.0, 2.0, 3.0));
+            space->setup();
+            EXPECT_NO_THROW(space->sanityChecks()) << dim << " " << order;
+            ASSERT_TRUE(space->hasYaw());
+            ASSERT_EQ(space->getDimension(), dim * order + 1);
+            EXPECT_EQ(space->getDimensionName(dim * order), "yaw");
+            EXPECT_EQ(space->getBounds().low[dim * order], -kPi);
+            EXPECT_EQ(space->getBounds().high[dim * order], kPi);
+            // the projection is still the position's
+            EXPECT_EQ(space->getDefaultProjection()->getDimension(), dim);
+            ob::ScopedState<FlatStateSpace> s(space);
+            FlatState f;
+            f.p() = Vec3(1.0, 0.5, dim == 3 ? 2.0 : 0.0);
+            for (const double yaw : {0.0, 1.0, -3.0, 3.5, -7.0, 40.0})
+            {
+                f.yaw = yaw;
+                space->setFlatState(s.get(), f);
+                const double held = space->getFlatState(s.get()).yaw;
+                EXPECT_LE(std::abs(held), kPi) << yaw;
+                EXPECT_NEAR(std::remainder(held - yaw, 2.0 * kPi), 0.0, 1e-12) << yaw;
+                EXPECT_TRUE(space->satisfiesBounds(s.get())) << yaw;
+                EXPECT_EQ(flatlattice::readFlatState(space.get(), s.get()).yaw, held);
+            }
+        }
+    // the propagator holds the yaw (its controls are the position's input)
+    auto yawSpace = std::make_shared<FlatStateSpace>(3, 2, FlatLimits{2.0, 3.0, 4.0}, true);
+    yawSpace->setPositionBounds(Vec3(-5, -5, -5), Vec3(5, 5, 5));
+    auto csi = flatlattice::makeFlatControlSpaceInformation(yawSpace, 1.0, 1.0, 0.1, 1, 10);
+    ob::ScopedState<FlatStateSpace> from(yawSpace), to(yawSpace);
+    FlatState f0;
+    f0.v() = Vec3(1, 0, 0);
+    f0.yaw = 0.8;
+    yawSpace->setFlatState(from.get(), f0);
+    ompl::control::Control *u = csi->allocControl();
+    double *values = u->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
+    values[0] = 0.5;
+    values[1] = values[2] = 0.0;
+    csi->getStatePropagator()->propagate(from.get(), u, 0.4, to.get());
+    csi->freeControl(u);
+    EXPECT_EQ(yawSpace->getFlatState(to.get()).yaw, 0.8);
+    EXPECT_DOUBLE_EQ(yawSpace->getFlatState(to.get()).p().x(), 0.4 + 0.5 * 0.5 * 0.16);
+    // without yaw the states hold none and read 0
+    auto plain = makeSpace(3, 2);
+    EXPECT_FALSE(plain->hasYaw());
+    ob::ScopedState<FlatStateSpace> s(plain);
+    FlatState f;
+    f.yaw = 1.0;
+    plain->setFlatState(s.get(), f);
+    EXPECT_EQ(plain->getFlatState(s.get()).yaw, 0.0);
 }

@@ -175,6 +175,14 @@ namespace
         planner->setProblemDefinition(pdef);
         return planner;
     }
+    /// Sets the planner up and solves to its own budget: its plan, or null unless the solution is exact.
+    const flatlattice::Trajectory *exactPlan(LatticePlanner &planner)
+    {
+        planner.setup();
+        if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+            return nullptr;
+        return &*planner.getTrajectory();
+    }
 }  // namespace
 
 class LatticePlannerGeometric : public ::testing::TestWithParam<std::tuple<unsigned int, unsigned int>>
@@ -392,6 +400,115 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
 // These bounds are admissible but not always consistent: seed 590 holds a ball goal (order 3, trial
 // 6) where A* without re-opening expanded states returns a dearer plan than Dijkstra (and a clang
 // build found a per-axis one at seed 515).
+TEST(LatticePlanner, PlanningYawIsRefusedWhereItCannotBe)
+{
+    auto setupMessage = [](const std::function<void(LatticePlanner &)> &configure,
+                           const ob::SpaceInformationPtr &si) -> std::string
+    {
+        LatticePlanner planner(si);
+        configure(planner);
+        try
+        {
+            planner.setup();
+        }
+        catch (const ompl::Exception &e)
+        {
+            return e.what();
+        }
+        return "";
+    };
+    auto yawSpace = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 4.0, 20.0}, true);
+    yawSpace->setPositionBounds(Vec3::Zero(), Vec3::Constant(4.0));
+    auto yawSi = std::make_shared<ob::SpaceInformation>(yawSpace);
+    yawSi->setStateValidityChecker([](const ob::State *) { return true; });
+    yawSi->setup();
+    // a yaw to plan needs the bound of its inputs, and less than half a turn per primitive
+    EXPECT_NE(setupMessage([](LatticePlanner &) {}, yawSi).find("set yaw_rate_max"), std::string::npos);
+    EXPECT_EQ(setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, yawSi), "");
+    EXPECT_NE(setupMessage([](LatticePlanner &p) { p.setYawRateMax(16.0); }, yawSi).find("yaw_rate_max * tau"),
+              std::string::npos);
+    // a goal yaw needs a space that holds one
+    auto plainSpace = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 4.0, 20.0});
+    plainSpace->setPositionBounds(Vec3::Zero(), Vec3::Constant(4.0));
+    auto plainSi = std::make_shared<ob::SpaceInformation>(plainSpace);
+    plainSi->setStateValidityChecker([](const ob::State *) { return true; });
+    plainSi->setup();
+    EXPECT_NE(setupMessage([](LatticePlanner &p) { p.setGoalYawTolerance(0.1); }, plainSi)
+                  .find("goal_yaw_tolerance = 0.1 needs a FlatStateSpace with yaw"),
+              std::string::npos);
+    EXPECT_EQ(setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, plainSi), "");  // a held yaw meets it
+    // the controls of a control::SpaceInformation are the position's input: no yaw there
+    auto controlYaw =
+        std::make_shared<oc::SpaceInformation>(yawSpace, std::make_shared<oc::RealVectorControlSpace>(yawSpace, 3));
+    controlYaw->setStateValidityChecker([](const ob::State *) { return true; });
+    controlYaw->setStatePropagator([](const ob::State *, const oc::Control *, double, ob::State *) {});
+    const std::string onControls = setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, controlYaw);
+    EXPECT_NE(onControls.find("planning yaw on a control::SpaceInformation is not supported"), std::string::npos)
+        << onControls;
+}
+
+TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
+{
+    // Yaw planned beside the position, the goal asking for a yaw: the heuristic (the LQMT bound
+    // over the durations the yaw's turn needs, and the yaw's own bound) stays admissible, so
+    // epsilon 1 returns Dijkstra's cost, and the plan keeps the yaw rate and ends at the goal's yaw.
+    constexpr double kPi = 3.14159265358979323846;
+    int compared = 0;
+    flatlattice::test::Random rng(733);
+    for (int trial = 0; trial < 24; ++trial)
+    {
+        const unsigned int order = 1 + trial % 3;
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0}, true);
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        const Obstacles obstacles = randomDiscs(rng);
+        FlatState start, goal;
+        goal.p() = rng.vector(2.5, 2);
+        start.yaw = rng.uniform(-kPi, kPi);
+        goal.yaw = rng.uniform(-kPi, kPi);
+        const double radius = rng.uniform(0.3, 0.8), yawTolerance = rng.uniform(0.05, 0.4);
+        if (!obstacles.free(goal.p()))
+            continue;
+        double costs[2];
+        bool ok = true;
+        for (int e = 0; e < 2; ++e)
+        {
+            auto si = std::make_shared<ob::SpaceInformation>(space);
+            si->setStateValidityChecker([space, obstacles](const ob::State *st)
+                                        { return obstacles.free(space->getPosition(st)); });
+            si->setup();
+            LatticePlanner planner(si);
+            planner.setTau(0.5);
+            planner.setUMax(1.0);
+            planner.setYawRateMax(1.0);
+            planner.setGoalYawTolerance(yawTolerance);
+            planner.setEpsilon(e == 0 ? 0.0 : 1.0);
+            planner.setMaxExpansions(200000);
+            planner.setProblemDefinition(flatlattice::makeProblemDefinition(si, start, goal, radius));
+            const flatlattice::Trajectory *plan = exactPlan(planner);
+            if (plan == nullptr)
+            {
+                ok = false;
+                break;
+            }
+            const auto &traj = *plan;
+            costs[e] = traj.cost(planner.getRho());
+            EXPECT_LE((traj.end().p() - goal.p()).norm(), radius * (1 + 1e-12));
+            EXPECT_LE(std::abs(flatlattice::wrapAngle(traj.end().yaw - goal.yaw)), yawTolerance + 1e-12);
+            EXPECT_LE(traj.maxYawRate(), 1.0);
+            if (std::abs(flatlattice::wrapAngle(start.yaw - goal.yaw)) > yawTolerance)
+            {
+                EXPECT_GT(traj.yawEffort(), 0.0);  // it turned
+            }
+        }
+        if (!ok)
+            continue;
+        ++compared;
+        EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "order " << order << " trial " << trial;
+    }
+    std::printf("%d problems compared\n", compared);
+    EXPECT_GE(compared, 14);
+}
+
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
 {
     int compared = 0;
@@ -426,13 +543,13 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
                 planner.setGoalAccelerationTolerance(aTol);
                 planner.setMaxExpansions(order == 4 ? 60000 : 300000);
                 planner.setProblemDefinition(pdef);
-                planner.setup();
-                if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+                const flatlattice::Trajectory *plan = exactPlan(planner);
+                if (plan == nullptr)
                 {
                     ok = false;
                     break;
                 }
-                const auto &traj = *planner.getTrajectory();
+                const auto &traj = *plan;
                 costs[e] = traj.cost(planner.getRho());
                 const Vec3 d = traj.end().p() - goal;
                 EXPECT_LE(norm == 0 ? d.cwiseAbs().maxCoeff() : d.norm(), radius * (1 + 1e-12));
@@ -1567,6 +1684,9 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"thrust_max", "30"},
                                                     {"tilt_max", "60"},
                                                     {"body_rate_max", "4"},
+                                                    {"yaw_rate_max", "2"},
+                                                    {"yaw_samples", "2"},
+                                                    {"goal_yaw_tolerance", "0.3"},
                                                     {"limit_norm", "0"},
                                                     {"goal_velocity_tolerance", "0.75"},
                                                     {"goal_acceleration_tolerance", "1.5"},
@@ -1583,11 +1703,13 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"collision_samples", "7"},
                                                     {"path_resolution", "0.02"},
                                                     {"threads", "7"}};
-    // what the prior does not take: its order, its own input bounds and the flight limits
+    // what the prior does not take: its order, its own input bounds, the flight limits and the
+    // goal's yaw (its space holds none; it plans the position with the yaw held)
     // (and max_expansions is its share, half of 12,345)
     const std::map<std::string, std::string> lowered{
-        {"order", "2"},        {"hierarchical", "1"}, {"max_expansions", "6172"}, {"thrust_min", "0"},
-        {"thrust_max", "inf"}, {"tilt_max", "inf"},   {"body_rate_max", "inf"},   {"reuse_solution", "0"}};
+        {"order", "2"},           {"hierarchical", "1"},   {"max_expansions", "6172"},
+        {"thrust_min", "0"},      {"thrust_max", "inf"},   {"tilt_max", "inf"},
+        {"body_rate_max", "inf"}, {"reuse_solution", "0"}, {"goal_yaw_tolerance", "inf"}};
     auto space3 = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 2.0, 4.0});
     LatticePlanner planner(std::make_shared<ob::SpaceInformation>(space3));
     std::map<std::string, std::string> defaults;

@@ -74,8 +74,8 @@ namespace flatlattice
         Vec3 offset = Vec3::Zero();
     };
 
-    /// @brief A body of several parts fixed in the body frame R = [x_B y_B z_B] = Flatness::rotation(a)
-    /// (z_B the thrust direction, x_B from yaw 0): part i occupies
+    /// @brief A body of several parts fixed in the body frame R = [x_B y_B z_B] = Flatness::rotation(a,
+    /// yaw) (z_B the thrust direction, x_B from the yaw): part i occupies
     /// { p + R (o_i + diag(r_i, r_i, h_i) x) : |x| <= 1 }, so its offset turns with the attitude. A
     /// quadrotor frame is four arm ellipsoids around a central sphere.
     ///
@@ -109,20 +109,21 @@ namespace flatlattice
         bool contains(const Vec3 &position, const Eigen::Matrix3d &R, const Vec3 &q) const;
 
         /// A bound on the speed of every point of the body (on how fast the set it occupies moves)
-        /// when its centre moves at most `speed`, z_B turns at most `zRate` rad/s and the tilt
-        /// stays at most `maxTilt` rad, with yaw held: a part centred on the body z axis moves at
-        /// most speed + zRate (|o_z| + reach_i); another one at most
-        /// speed + zRate (|o_i| sqrt(1 + 1/cos^2 tilt) + reach_i), the body's whole rate of turn
-        /// being bounded by zRate sqrt(1 + 1/cos^2 tilt) (the yaw-holding frame turns about z_B
-        /// at most zRate / cos(tilt); doc/collision.md). +infinity when an off-axis part meets a
-        /// tilt of 90 degrees while z_B turns. `maxTilt` matters for off-axis parts only.
-        double pointSpeedBound(double speed, double zRate, double maxTilt) const;
+        /// when its centre moves at most `speed`, z_B turns at most `zRate` rad/s, the yaw turns at
+        /// most |yawRate| rad/s and the tilt stays at most `maxTilt` rad: a part centred on the
+        /// body z axis moves at most speed + zRate (|o_z| + reach_i); another one at most
+        /// speed + W |o_i| + zRate reach_i, the body's whole rate of turn being bounded by
+        /// W = sqrt(zRate^2 + (zRate + |yawRate|)^2 / cos^2 tilt) (the frame turns about z_B at most
+        /// zRate / cos(tilt) as z_B turns and |yawRate| / cos(tilt) as the yaw does; doc/collision.md).
+        /// +infinity when an off-axis part meets a tilt of 90 degrees while the frame turns.
+        /// `maxTilt` matters for off-axis parts only.
+        double pointSpeedBound(double speed, double zRate, double maxTilt, double yawRate = 0.0) const;
         /// True when a part lies off the body z axis (its set then depends on the whole attitude).
         bool hasOffAxisParts() const { return offAxis_; }
 
-        /// The body's rotation at an acceleration (yaw 0), or the identity at hover
-        /// (hasAcceleration false: a state of order below 3, or a velocity primitive).
-        static Eigen::Matrix3d rotation(const Vec3 &acceleration, bool hasAcceleration = true);
+        /// The body's rotation at an acceleration and yaw, or the yaw's rotation about the world z
+        /// axis at hover (hasAcceleration false: a state of order below 3, or a velocity primitive).
+        static Eigen::Matrix3d rotation(const Vec3 &acceleration, bool hasAcceleration = true, double yaw = 0.0);
 
     private:
         std::vector<BodyPart> parts_;

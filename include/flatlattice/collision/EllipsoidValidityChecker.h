@@ -94,6 +94,8 @@ namespace flatlattice
         /// the obstacles' distance is not exact).
         double clearance(const ompl::base::State *state) const override;
         bool isPrimitiveValid(const Primitive &primitive) const override;
+        /// Only parts off the body z axis move when the yaw turns (a yaw turns the body about z_B).
+        bool dependsOnYaw() const override { return shape_.hasOffAxisParts(); }
         /// In Certified mode: every body holds the ball of radius m = CompoundBody::centralRadius()
         /// about its centre (an ellipsoid's smallest semi-axis), so a centre within `radius` of
         /// `centre` is invalid when a sphere of m - radius there touches an obstacle. The sampled

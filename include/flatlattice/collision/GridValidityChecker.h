@@ -60,6 +60,8 @@ namespace flatlattice
     class GridValidityChecker : public ompl::base::StateValidityChecker, public PrimitiveValidityChecker
     {
     public:
+        /// A point or a ball: no verdict depends on the yaw.
+        bool dependsOnYaw() const override { return false; }
         /// @throws std::invalid_argument for a null grid, a spacing < 0, or a space that is not a
         /// FlatStateSpace or 2-D/3-D RealVectorStateSpace of the grid's dimension
         GridValidityChecker(const ompl::base::SpaceInformationPtr &si, std::shared_ptr<const OccupancyGrid> grid,

@@ -43,6 +43,32 @@ namespace flatlattice
         /// Spacing between neighbouring values per axis: (uMax / n, uMax / n, uMaxZ / n).
         Vec3 step() const;
 
+        /// @name Yaw-rate inputs (a problem that plans yaw)
+        /// @{
+        /// @brief This set with 2m+1 yaw rates k w (k = -m..m, the integer coordinates) beside each
+        /// input: (2m+1) times as many inputs, the yaw rate varying fastest.
+        ///
+        /// The yaw lattice is periodic: a primitive of `tau` seconds turns the yaw by k 2 pi / N,
+        /// N = ceil(2 pi m / (yawRateMax tau)) steps per turn, so w = 2 pi / (N tau) and the largest
+        /// rate m w is at most yawRateMax (equal when 2 pi m / (yawRateMax tau) is whole, to 1e-9).
+        /// @throws std::invalid_argument for yawRateMax or tau not finite and > 0, m outside 1..50, a
+        /// turn of half a turn or more per primitive (N <= 2m), or a set that has yaw-rate inputs
+        /// already
+        ControlSet withYaw(double yawRateMax, unsigned int yawSamples, double tau) const;
+        bool hasYaw() const { return yawSamples_ > 0; }
+        double yawRateMax() const { return yawRateMax_; }
+        /// m: the yaw-rate values are 2m+1; 0 without yaw.
+        unsigned int yawSamples() const { return yawSamples_; }
+        /// The yaw rate of input i (0 without yaw).
+        double yawRate(std::size_t i) const { return yawSamples_ > 0 ? yawRates_[i] : 0.0; }
+        /// The yaw rate's integer coordinate of input i (-m..m; 0 without yaw).
+        int yawCoordinate(std::size_t i) const { return yawSamples_ > 0 ? yawGrid_[i] : 0; }
+        /// Spacing between neighbouring yaw rates, w (0 without yaw).
+        double yawStep() const { return yawStep_; }
+        /// N, the primitives of the unit yaw rate w in one whole turn (0 without yaw).
+        long long yawStepsPerTurn() const { return yawTurn_; }
+        /// @}
+
     private:
         unsigned int dim_;
         double uMax_;
@@ -50,5 +76,11 @@ namespace flatlattice
         unsigned int n_;
         std::vector<Vec3> inputs_;
         std::vector<Eigen::Vector3i> grid_;
+        double yawRateMax_ = 0.0;
+        double yawStep_ = 0.0;
+        long long yawTurn_ = 0;
+        unsigned int yawSamples_ = 0;
+        std::vector<double> yawRates_;
+        std::vector<int> yawGrid_;
     };
 }  // namespace flatlattice

@@ -16,7 +16,8 @@ namespace flatlattice
     /// seconds from a start state.
     ///
     /// Per axis, p(t) = p + v t + a t^2/2 + j t^3/6 + u t^k/k!, with only the terms of order
-    /// below k present (a state of order k holds position and its first k-1 derivatives).
+    /// below k present (a state of order k holds position and its first k-1 derivatives). The yaw
+    /// turns at a constant rate w: yaw(t) = yaw + w t (w = 0 where yaw is not planned).
     /// A value type: cheap to copy, no heap memory, all queries const and thread-safe.
     ///
     /// Extrema are exact: the maximum of |d^m p/dt^m| over [0, tau] is taken over the end points and
@@ -30,16 +31,22 @@ namespace flatlattice
         /// @param tau     duration in seconds, finite and > 0
         /// @param order   control order k in 1..4
         /// @param dim     2 (planar: every z component must be 0) or 3
+        /// @param yawRate the yaw's constant rate (rad/s), finite
         /// @throws std::invalid_argument naming the offending argument
-        Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim);
+        Primitive(const FlatState &start, const Vec3 &u, double tau, unsigned int order, unsigned int dim,
+                  double yawRate = 0.0);
 
         unsigned int order() const { return order_; }
         unsigned int dim() const { return dim_; }
         double duration() const { return tau_; }
         const Vec3 &input() const { return u_; }
-        /// The start state truncated to the order (derivatives >= order are zero).
+        /// The yaw's constant rate (rad/s), the yaw's input.
+        double yawRate() const { return yawRate_; }
+        /// The yaw at t: start().yaw + yawRate() t (not clamped, not wrapped).
+        double yaw(double t) const { return start_.yaw + yawRate_ * t; }
+        /// The start state truncated to the order (derivatives >= order are zero), with its yaw.
         const FlatState &start() const { return start_; }
-        /// The end state truncated to the order: the start of the next primitive.
+        /// The end state truncated to the order, with its yaw: the start of the next primitive.
         FlatState end() const;
 
         /// The m-th derivative of position at t (m in 0..4; m = order gives u, m > order gives 0).
@@ -67,8 +74,11 @@ namespace flatlattice
 
         /// Control effort |u|^2 tau (the integral of |u|^2 over the primitive).
         double controlEffort() const { return u_.squaredNorm() * tau_; }
-        /// Cost (|u|^2 + rho) tau: effort plus time weighted by rho.
-        double cost(double rho) const { return (u_.squaredNorm() + rho) * tau_; }
+        /// The yaw's effort w^2 tau (the integral of the squared yaw rate).
+        double yawEffort() const { return yawRate_ * yawRate_ * tau_; }
+        /// Cost (|u|^2 + w^2 + rho) tau: both efforts plus time weighted by rho (the yaw rate's
+        /// square counts as the input's does, in its own units: rad^2/s^2).
+        double cost(double rho) const { return (u_.squaredNorm() + yawRate_ * yawRate_ + rho) * tau_; }
 
     private:
         /// Coefficient of t^i of the m-th derivative on one axis.
@@ -81,6 +91,7 @@ namespace flatlattice
         FlatState start_;
         Vec3 u_;
         double tau_;
+        double yawRate_;
         unsigned int order_;
         unsigned int dim_;
         /// coefficients of every derivative per axis: d^m p_axis / dt^m = sum_i c_[m][axis][i] t^i

@@ -55,6 +55,11 @@ namespace flatlattice
         }
         /// @}
 
+        /// False only if no verdict of this checker depends on the yaw (a body symmetric about its
+        /// thrust axis); the default, true, is always safe. LatticePlanner then holds a yaw the goal
+        /// leaves free instead of planning it (turning could only add cost).
+        virtual bool dependsOnYaw() const { return true; }
+
         /// @name Free space (optional)
         /// What the checker can certify about positions, for obstacle-aware lower bounds
         /// (LatticePlanner's `geodesic_bound`).

@@ -13,11 +13,13 @@ namespace flatlattice
     struct TrajectorySample
     {
         double t;
-        FlatState state;  ///< position, velocity, acceleration, jerk (the input included, see Primitive::evaluate)
+        FlatState state;  ///< position, velocity, acceleration, jerk (the input included, see Primitive::evaluate), yaw
+        double yawRate = 0.0;  ///< the yaw's rate (rad/s; the later primitive's at a junction)
     };
 
     /// @brief A sequence of primitives of one order and dimension, each starting where the previous
-    /// one ends, so position and its first k-1 derivatives are continuous (C^{k-1}).
+    /// one ends, so position and its first k-1 derivatives are continuous (C^{k-1}), and the yaw
+    /// (piecewise linear) continuous.
     ///
     /// Value type; const queries are thread-safe.
     class Trajectory
@@ -41,8 +43,8 @@ namespace flatlattice
         bool empty() const { return primitives_.empty(); }
         std::size_t size() const { return primitives_.size(); }
 
-        /// Appends input u for tau seconds from end(): continuity by construction.
-        void append(const Vec3 &u, double tau);
+        /// Appends input u (and the yaw rate) for tau seconds from end(): continuity by construction.
+        void append(const Vec3 &u, double tau, double yawRate = 0.0);
         /// Appends a primitive of the same order and dimension.
         /// @throws std::invalid_argument if it does not start at end() within kContinuityTolerance
         void append(const Primitive &primitive);
@@ -59,8 +61,14 @@ namespace flatlattice
         double integralSquaredDerivative(unsigned int m) const;
         /// J_order: the integral of |u|^2.
         double controlEffort() const;
-        /// sum of (|u|^2 + rho) tau.
+        /// sum of (|u|^2 + w^2 + rho) tau (Primitive::cost).
         double cost(double rho) const;
+        /// The integral of the squared yaw rate.
+        double yawEffort() const;
+        /// The yaw rate at t, clamped to [0, T] (the later primitive's at a junction; 0 when empty).
+        double yawRateAt(double t) const;
+        /// The largest |yaw rate| over the trajectory (0 when the yaw is held).
+        double maxYawRate() const;
         /// The largest magnitude of derivative m (0..4) over the whole trajectory, exact.
         double maxMagnitude(unsigned int m, LimitNorm norm) const;
 
@@ -68,6 +76,9 @@ namespace flatlattice
         std::vector<TrajectorySample> sample(double dt) const;
 
     private:
+        /// The primitive at t (clamped, the later one at a junction), t made local to it.
+        std::size_t pieceAt(double &t) const;
+
         unsigned int dim_;
         unsigned int order_;
         FlatState start_;

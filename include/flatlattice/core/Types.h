@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 
 namespace flatlattice
@@ -18,14 +19,16 @@ namespace flatlattice
     /// Standard gravity (m/s^2) used by the attitude of the flat outputs.
     constexpr double kGravity = 9.81;
 
-    /// @brief Position and its derivatives at one instant (flat outputs without yaw).
+    /// @brief Position and its derivatives at one instant, and the yaw (the flat outputs).
     ///
     /// `d[m]` is the m-th derivative of position: d[0] position, d[1] velocity, d[2] acceleration,
     /// d[3] jerk. A state of control order k uses d[0..k-1]; the higher entries are zero.
-    /// Planar problems keep every z component zero.
+    /// Planar problems keep every z component zero. `yaw` is the heading (rad, about the world z
+    /// axis, not wrapped): planned with yaw-rate inputs when the problem plans yaw, 0 otherwise.
     struct FlatState
     {
         std::array<Vec3, kMaxOrder> d{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};
+        double yaw = 0.0;
 
         const Vec3 &p() const { return d[0]; }
         const Vec3 &v() const { return d[1]; }
@@ -36,15 +39,27 @@ namespace flatlattice
         Vec3 &a() { return d[2]; }
         Vec3 &j() { return d[3]; }
 
-        /// Exact equality of the first `order` derivatives (no tolerance).
+        /// Exact equality of the first `order` derivatives and of the yaw (no tolerance).
         bool equalTo(const FlatState &other, unsigned int order) const
         {
+            if (yaw != other.yaw)
+                return false;
             for (unsigned int m = 0; m < order && m < kMaxOrder; ++m)
                 if (d[m] != other.d[m])
                     return false;
             return true;
         }
     };
+
+    /// The angle in [-pi, pi] equal to `angle` modulo 2 pi (for yaw differences and OMPL states).
+    inline double wrapAngle(double angle)
+    {
+        constexpr double kPi = 3.14159265358979323846;
+        if (angle >= -kPi && angle <= kPi)
+            return angle;
+        const double r = std::remainder(angle, 2.0 * kPi);  // in [-pi, pi]
+        return r;
+    }
 
     /// How a dynamic limit bounds a vector: each axis separately (the paper) or its length.
     enum class LimitNorm

@@ -78,6 +78,12 @@ namespace flatlattice
         double thrustMax = std::numeric_limits<double>::infinity();
         double tiltMax = std::numeric_limits<double>::infinity();
         double bodyRateMax = std::numeric_limits<double>::infinity();
+        /// `limits` yaw_rate_max (rad/s): when given, the yaw is planned (planYaw; a FlatStateSpace
+        /// with yaw) with yaw-rate inputs within it, from `start` yaw to `goal` yaw (both 0 unless
+        /// given, in FlatState::yaw) within goalYawTolerance (rad; infinity: free)
+        bool planYaw = false;
+        double yawRateMax = std::numeric_limits<double>::infinity();
+        double goalYawTolerance = std::numeric_limits<double>::infinity();
 
         FlatState start;
         Vec3 goal = Vec3::Zero();

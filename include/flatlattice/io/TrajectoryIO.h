@@ -15,8 +15,8 @@ namespace flatlattice
 
     /// CSV with header kTrajectoryCsvHeader: a row at the times of trajectory.sample(dt). Position
     /// and derivatives 1..3 (m, s); roll, pitch, yaw (rad, Z-X-Y Euler angles) and thrust
-    /// (collective, m/s^2) from Flatness with the yaw fixed at `yaw`; body rates wx, wy, wz (rad/s,
-    /// body frame, from the jerk with the yaw rate 0) and the tilt of the thrust from the vertical
+    /// (collective, m/s^2) from Flatness with the planned yaw plus `yaw`; body rates wx, wy, wz (rad/s,
+    /// body frame, from the jerk and the planned yaw rate) and the tilt of the thrust from the vertical
     /// (degrees). The rows before T hold evaluate(t) (inside a primitive, its input included); the
     /// row at T holds end(), the state where the input stops, so derivatives of the order and above
     /// are zero there (a trajectory that comes to rest ends with zero body rates). Below jerk control
@@ -27,7 +27,9 @@ namespace flatlattice
 
     /// JSON with the exact primitives: {"format": "flatlattice-trajectory", "version": 1, "dim",
     /// "order", "start", "primitives": [{"start": [[p], [v], ...], "input": [u], "duration": tau},
-    /// ...]}. Doubles are written so that they read back bit for bit.
+    /// ...]}; where the yaw turns or is not 0, also "start_yaw" (rad) at the top level and
+    /// "start_yaw" and "yaw_rate" (rad/s) in every primitive (absent: 0). Doubles are written so that
+    /// they read back bit for bit.
     std::string trajectoryToJson(const Trajectory &trajectory);
     void writeTrajectoryJson(std::ostream &out, const Trajectory &trajectory);
     /// Reads trajectoryToJson's format. @throws std::runtime_error naming what is wrong (malformed

@@ -13,7 +13,8 @@ namespace flatlattice
 {
     /// @brief Goal of a flat-output query: |p - g_p| <= positionTolerance,
     /// |v - g_v| <= velocityTolerance and |a - g_a| <= accelerationTolerance (Euclidean norms,
-    /// closed balls; the tolerances of derivatives the state space does not hold are ignored).
+    /// closed balls; the tolerances of derivatives the state space does not hold are ignored), and
+    /// with a finite yawTolerance the yaw within it of g's, modulo 2 pi (the space must hold a yaw).
     ///
     /// OMPL's GoalState measures the distance in the whole state space, so a planner on a
     /// FlatStateSpace of order 3 with a GoalState would have to match velocity and acceleration
@@ -24,17 +25,19 @@ namespace flatlattice
     /// isSatisfied() holds as well.
     ///
     /// distanceGoal() = |p - g_p| + max(0, |v - g_v| - velocityTolerance)
-    ///                + max(0, |a - g_a| - accelerationTolerance):
+    ///                + max(0, |a - g_a| - accelerationTolerance) + max(0, |yaw - g_yaw| - yawTolerance):
     /// zero inside the region's position ball only when the derivatives fit, so planners that keep
     /// the closest state (approximate solutions) rank by it. Thread-safe.
     class FlatGoalRegion : public ompl::base::GoalState
     {
     public:
         /// @throws std::invalid_argument for a space flatlattice cannot read (readFlatState), a goal
-        /// that is not finite, a negative or NaN tolerance, or a non-finite position tolerance
+        /// that is not finite, a negative or NaN tolerance, a non-finite position tolerance, or a
+        /// finite yaw tolerance on a space without yaw
         FlatGoalRegion(const ompl::base::SpaceInformationPtr &si, const FlatState &goal, double positionTolerance,
                        double velocityTolerance = std::numeric_limits<double>::infinity(),
-                       double accelerationTolerance = std::numeric_limits<double>::infinity());
+                       double accelerationTolerance = std::numeric_limits<double>::infinity(),
+                       double yawTolerance = std::numeric_limits<double>::infinity());
 
         double distanceGoal(const ompl::base::State *st) const override;
         bool isSatisfied(const ompl::base::State *st) const override;
@@ -44,6 +47,8 @@ namespace flatlattice
         double positionTolerance() const { return getThreshold(); }
         double velocityTolerance() const { return velocityTolerance_; }
         double accelerationTolerance() const { return accelerationTolerance_; }
+        /// +infinity: the yaw is free.
+        double yawTolerance() const { return yawTolerance_; }
 
     private:
         /// Position distance and the derivatives' excess over their tolerances.
@@ -52,6 +57,7 @@ namespace flatlattice
         FlatState goal_;
         double velocityTolerance_;
         double accelerationTolerance_;
+        double yawTolerance_;
         unsigned int order_;  ///< derivatives the space holds (1 for a RealVectorStateSpace)
     };
 }  // namespace flatlattice

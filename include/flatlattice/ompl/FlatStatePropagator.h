@@ -14,7 +14,7 @@ namespace flatlattice
     ///
     /// The chain of integrators under a constant input has the polynomial solution of Primitive,
     /// so propagation is exact for any duration, negative durations included (it runs backwards).
-    /// Thread-safe.
+    /// On a space with yaw the yaw is held (the controls are the position's input). Thread-safe.
     class FlatStatePropagator : public ompl::control::StatePropagator
     {
     public:

@@ -28,15 +28,25 @@ namespace flatlattice
     /// "position" and as the default) maps a state onto its position, so KPIECE and other
     /// projection-based planners work.
     ///
+    /// With yaw, one more value follows the derivatives: the yaw (rad), within [-pi, pi] (states
+    /// hold it wrapped; FlatState::yaw need not be). The yaw rate is then a control, as the k-th
+    /// derivative is.
+    ///
     /// Use setPositionBounds() and setLimits() rather than RealVectorStateSpace::setBounds().
     class FlatStateSpace : public ompl::base::RealVectorStateSpace
     {
     public:
+        /// The bound of the yaw value: pi.
+        static constexpr double kYawBound = 3.14159265358979323846;
+
+        /// @param yaw  whether the space holds a yaw (dimension dim * order + 1)
         /// @throws std::invalid_argument for dim outside 2..3, order outside 1..4 or limits not > 0
-        FlatStateSpace(unsigned int dim, unsigned int order, const FlatLimits &limits = {});
+        FlatStateSpace(unsigned int dim, unsigned int order, const FlatLimits &limits = {}, bool yaw = false);
 
         unsigned int getSpatialDimension() const { return spatialDim_; }
         unsigned int getOrder() const { return order_; }
+        /// Whether the states hold a yaw (at index dim * order).
+        bool hasYaw() const { return yaw_; }
 
         /// @throws std::invalid_argument for non-finite bounds or low > high
         void setPositionBounds(const Vec3 &low, const Vec3 &high);
@@ -54,9 +64,9 @@ namespace flatlattice
         Vec3 getDerivative(const ompl::base::State *state, unsigned int m) const;
         void setDerivative(ompl::base::State *state, unsigned int m, const Vec3 &value) const;
         Vec3 getPosition(const ompl::base::State *state) const { return getDerivative(state, 0); }
-        /// All derivatives the state holds; the higher ones are zero.
+        /// All derivatives the state holds, the higher ones zero, and its yaw (0 without yaw).
         FlatState getFlatState(const ompl::base::State *state) const;
-        /// Writes the first `order` derivatives of s.
+        /// Writes the first `order` derivatives of s and, with yaw, wrapAngle(s.yaw).
         void setFlatState(ompl::base::State *state, const FlatState &s) const;
 
         void registerProjections() override;
@@ -77,6 +87,7 @@ namespace flatlattice
 
         unsigned int spatialDim_;
         unsigned int order_;
+        bool yaw_;
         FlatLimits limits_;
     };
 

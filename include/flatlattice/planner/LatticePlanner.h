@@ -177,6 +177,26 @@ namespace flatlattice
         /// lower orders hold no body rate and a piecewise-constant attitude).
         void setBodyRateMax(double rate) { setParameter("body_rate_max", rate); }
         double getBodyRateMax() const { return settings_.bodyRateMax; }
+        /// [yaw_rate_max] rad/s, > 0, or infinity (default). On a FlatStateSpace with yaw the yaw is
+        /// planned: each input of position is paired with 2m+1 yaw rates in [-yaw_rate_max,
+        /// yaw_rate_max] (m = yaw_samples), so the limit holds by construction, and it must be set
+        /// (setup refuses infinity there). The yaw's effort w^2 tau adds to a primitive's cost
+        /// (Primitive::cost), and the heuristic takes the larger of the LQMT bound (over durations
+        /// the yaw's turn to the goal's tolerance needs at least) and the yaw's own bound
+        /// d^2 / T + rho T. Without yaw in the space the yaw is held and meets any limit; so it is
+        /// where the goal leaves the yaw free and the validity checker's verdicts do not depend on
+        /// it (PrimitiveValidityChecker::dependsOnYaw() false, e.g. one ellipsoid): turning could
+        /// only add cost, so the plan and the search are those without yaw.
+        void setYawRateMax(double rate) { setParameter("yaw_rate_max", rate); }
+        double getYawRateMax() const { return settings_.yawRateMax; }
+        /// [yaw_samples] m >= 1 (default 1: the yaw rates -w, 0, w).
+        void setYawSamples(unsigned int m) { setParameter("yaw_samples", static_cast<double>(m)); }
+        unsigned int getYawSamples() const { return settings_.yawSamples; }
+        /// [goal_yaw_tolerance] rad, >= 0, or infinity (default: the yaw is free at the goal): the
+        /// goal then asks for the goal state's yaw within it, modulo 2 pi (so does a FlatGoalRegion's
+        /// own yaw tolerance: the smaller one is the search's). Needs a FlatStateSpace with yaw.
+        void setGoalYawTolerance(double tolerance) { setParameter("goal_yaw_tolerance", tolerance); }
+        double getGoalYawTolerance() const { return settings_.goalYawTolerance; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
         /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
         void setLimitNorm(int norm) { setParameter("limit_norm", static_cast<double>(norm)); }
@@ -342,6 +362,8 @@ namespace flatlattice
                                                  unsigned int &index) const;
         /// True when pdef_ still poses the problem of the last search.
         bool sameProblem() const;
+        /// The state space is a FlatStateSpace with yaw: the yaw is planned.
+        bool plansYaw() const;
         /// The rest of `previous` (an exact solution) from its first state equal to `start`,
         /// recomputed from `start`, if every primitive passes `search`'s checks and its end the goal.
         std::optional<Trajectory> reusableRest(const Trajectory &previous, const detail::LatticeSearch &search,

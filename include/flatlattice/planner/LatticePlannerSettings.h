@@ -54,10 +54,19 @@ namespace flatlattice
         double tiltMaxDeg{kInf};
         /// [body_rate_max] the largest roll/pitch rate, rad/s, orders >= 3 (infinity: unset)
         double bodyRateMax{kInf};
+        /// [yaw_rate_max] the largest yaw rate, rad/s: the bound of the yaw-rate inputs where the
+        /// FlatStateSpace holds a yaw (needed there), else met by the held yaw (infinity: unset)
+        double yawRateMax{kInf};
+        /// [yaw_samples] m: the yaw-rate inputs are 2m+1 values in [-yaw_rate_max, yaw_rate_max]
+        /// beside each input of position (a FlatStateSpace with yaw)
+        unsigned int yawSamples{1};
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (infinity: free)
         double goalVelocityTolerance{kInf};
         /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2 (infinity: free)
         double goalAccelerationTolerance{kInf};
+        /// [goal_yaw_tolerance] |yaw - yaw_goal| modulo 2 pi allowed at the goal, rad (infinity:
+        /// free); a FlatStateSpace with yaw
+        double goalYawTolerance{kInf};
         /// [goal_position_norm] false: within the GoalState's threshold in the Euclidean norm (2);
         /// true: per axis (0)
         bool goalPerAxis{false};
@@ -127,6 +136,7 @@ namespace flatlattice
     /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` and
     /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower
     /// order's default, and the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
-    /// piecewise-constant attitude; the prior is a heuristic only). Needs s.order >= 2.
+    /// piecewise-constant attitude; the prior is a heuristic only), and the goal's yaw tolerance unset
+    /// (the prior's space holds no yaw: it plans the position with the yaw held at 0). Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

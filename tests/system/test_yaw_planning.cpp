@@ -1,0 +1,193 @@
+// Yaw planned as a flat output: a gap passable only at a yaw, flown turned and checked again by the
+// benchmarks' dense oracle (every part at its pose, the yaw included); the same gap with the yaw held
+// has no way through; random compound-body primitives that turn are never certified where the
+// oracle finds contact.
+#include "MotionMetrics.h"
+#include "flatlattice/collision/EllipsoidValidityChecker.h"
+#include "flatlattice/collision/FclObstacles.h"
+#include "flatlattice/core/FlightLimits.h"
+#include "flatlattice/io/Scene.h"
+#include "flatlattice/planner/LatticePlanner.h"
+
+#include "TestUtil.h"
+
+#include <gtest/gtest.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace ob = ompl::base;
+using flatlattice::DenseMotionOracle;
+using flatlattice::FlatState;
+using flatlattice::LatticePlanner;
+using flatlattice::Scene;
+using flatlattice::Trajectory;
+using flatlattice::Vec3;
+
+namespace
+{
+    const std::string kSlot = std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/slot-yaw.yaml";
+    constexpr double kHalfTurn = 3.14159265358979323846;
+
+    /// Plans the scene to its own expansion budget; the planner's status and plan.
+    std::pair<ob::PlannerStatus, std::optional<Trajectory>> plan(const Scene &scene)
+    {
+        const auto planning = flatlattice::makeScenePlanning(scene);
+        planning.planner->setup();
+        const ob::PlannerStatus status = planning.planner->solve(ob::plannerNonTerminatingCondition());
+        return {status, dynamic_cast<LatticePlanner &>(*planning.planner).getTrajectory()};
+    }
+
+    /// The trajectory with every yaw rate 0 and the start's yaw 0: the same path, the yaw held.
+    Trajectory heldYaw(const Trajectory &t)
+    {
+        FlatState start = t.start();
+        start.yaw = 0.0;
+        Trajectory out(t.dim(), t.order(), start);
+        for (const flatlattice::Primitive &p : t.primitives())
+            out.append(p.input(), p.duration());
+        return out;
+    }
+}  // namespace
+
+TEST(YawPlanning, AGapPassableOnlyAtAYawIsFlownTurned)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    const Scene scene = Scene::load(kSlot);
+    ASSERT_TRUE(scene.planYaw);
+    const auto [status, trajectory] = plan(scene);
+    ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_TRUE(trajectory);
+    const Trajectory &t = *trajectory;
+    EXPECT_LE((t.end().p() - scene.goal).norm(), scene.goalTolerance);
+    EXPECT_LE(std::abs(flatlattice::wrapAngle(t.end().yaw - scene.goalState.yaw)), scene.goalYawTolerance + 1e-12);
+    EXPECT_LE(t.maxYawRate(), scene.yawRateMax);
+    const flatlattice::FlightExtrema flight = flatlattice::flightExtrema(t);
+    EXPECT_GE(flight.minThrust, scene.thrustMin);
+    EXPECT_LE(flight.maxThrust, scene.thrustMax);
+    EXPECT_LE(flight.maxTilt * 180.0 / 3.14159265358979323846, scene.tiltMax);
+    // crossing the wall the frame lies along the slot: its y axis, 0.8 m across, turned by about a
+    // quarter turn (|cos yaw| is the share of its length across the slot)
+    int crossing = 0;
+    for (const auto &sample : t.sample(1e-3))
+        if (std::abs(sample.state.p().x() - 2.02) < 0.12)
+        {
+            EXPECT_LT(std::abs(std::cos(sample.state.yaw)), 0.35) << "t " << sample.t;
+            ++crossing;
+        }
+    EXPECT_GT(crossing, 50);
+    // the dense oracle, every millisecond and every part at its pose: no contact; the same path with
+    // the yaw held touches the wall (the yaw is what makes it pass)
+    const DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3);
+    EXPECT_TRUE(oracle.collisionFree(t));
+    EXPECT_GE(oracle.firstContact(heldYaw(t)), 0.0);
+
+    // without the yaw planned (the scene without yaw_rate_max and the goal's yaw) no plan passes
+    Scene held = scene;
+    held.planYaw = false;
+    held.yawRateMax = std::numeric_limits<double>::infinity();
+    held.goalYawTolerance = std::numeric_limits<double>::infinity();
+    held.goalState.yaw = 0.0;
+    EXPECT_NE(plan(held).first, ob::PlannerStatus::EXACT_SOLUTION);
+}
+
+TEST(YawPlanning, TurningCompoundBodiesAreNeverCertifiedIntoContact)
+{
+    // Random primitives of a long frame turning at random yaw rates past random boxes: the
+    // certified check never passes one that the dense oracle (every 0.1 ms) finds touching, and
+    // it passes most of the free ones (it is not a check that refuses everything).
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    flatlattice::test::Random rng(2207);
+    const Scene scene = Scene::load(kSlot);
+    const flatlattice::CompoundBody body = scene.compoundBody();
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{10, 20, 100}, true);
+    space->setPositionBounds(Vec3(-5, -5, -5), Vec3(10, 10, 10));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    int touching = 0, free = 0, certified = 0;
+    for (int i = 0; i < 3000; ++i)
+    {
+        auto boxes = std::make_shared<flatlattice::FclObstacles>();
+        for (int k = 0; k < 4; ++k)
+            boxes->addBox(Vec3(rng.uniform(0.5, 3.5), rng.uniform(0.5, 3.5), rng.uniform(0.5, 3.5)),
+                          Vec3(rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6)));
+        const flatlattice::EllipsoidValidityChecker checker(si, body, boxes);
+        const flatlattice::Primitive q = flatlattice::test::randomPrimitive(rng, 3);
+        FlatState start = q.start();
+        start.yaw = rng.uniform(-3.2, 3.2);
+        const flatlattice::Primitive p(start, q.input(), q.duration(), 3, 3, rng.uniform(-3.0, 3.0));
+        Trajectory t(3, 3, p.start());
+        t.append(p);
+        const bool contact = DenseMotionOracle(body, boxes, nullptr, 1e-4).firstContact(t) >= 0.0;
+        const bool valid = checker.isPrimitiveValid(p);
+        if (contact)
+        {
+            ++touching;
+            EXPECT_FALSE(valid) << "primitive " << i << " certified through a contact";
+        }
+        else
+        {
+            ++free;
+            certified += valid ? 1 : 0;
+        }
+    }
+    std::printf("%d touching, %d free of which %d certified\n", touching, free, certified);
+    EXPECT_GT(touching, 150);
+    EXPECT_GT(free, 300);
+    EXPECT_GT(certified, free / 2);
+}
+
+TEST(YawPlanning, AFrameSpinningInPlaceIsCheckedBetweenItsInstants)
+{
+    // A hovering frame that only turns its yaw sweeps its side rotors along an arc: a post on the
+    // arc, clear of the first and last poses, is touched only in between. The certified check
+    // must refuse every such spin (its instants follow the rotors' speed, yaw rate x offset), and
+    // pass the same spins with the post moved off the arc.
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    flatlattice::test::Random rng(2208);
+    const flatlattice::CompoundBody body = Scene::load(kSlot).compoundBody();  // rotors 0.3 m out on body y
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{10, 20, 100}, true);
+    space->setPositionBounds(Vec3(-5, -5, -5), Vec3(5, 5, 5));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    ob::ScopedState<flatlattice::FlatStateSpace> state(space);
+    int refused = 0, passed = 0;
+    for (int i = 0; i < 60; ++i)
+    {
+        FlatState start;
+        start.p() = Vec3(0, 0, 1);
+        start.yaw = rng.uniform(-3.0, 3.0);
+        const double rate = (i % 2 == 0 ? 1.0 : -1.0) * rng.uniform(2.4, 3.0);  // a half turn of 0.6 rad or more: the
+        const double tau = 0.5;                                                 // ends clear the post
+        const flatlattice::Primitive spin(start, Vec3::Zero(), tau, 3, 3, rate);
+        // the +y rotor's angle about z is yaw + pi/2; the post halfway along its arc, or off it
+        const double mid = start.yaw + 0.5 * kHalfTurn + 0.5 * rate * tau;
+        for (const double radius : {0.3, 0.75})
+        {
+            auto post = std::make_shared<flatlattice::FclObstacles>();
+            post->addBox(Vec3(radius * std::cos(mid), radius * std::sin(mid), 1.0), Vec3(0.04, 0.04, 0.5));
+            const flatlattice::EllipsoidValidityChecker checker(si, body, post);
+            Trajectory t(3, 3, spin.start());
+            t.append(spin);
+            const bool contact = DenseMotionOracle(body, post, nullptr, 1e-4).firstContact(t) >= 0.0;
+            ASSERT_EQ(contact, radius < 0.5) << i;
+            if (radius < 0.5)
+            {
+                // clear of the first and last poses: only the instants between can see it
+                for (const FlatState &end : {spin.start(), spin.end()})
+                {
+                    space->setFlatState(state.get(), end);
+                    ASSERT_TRUE(checker.isValid(state.get())) << i;
+                }
+                EXPECT_FALSE(checker.isPrimitiveValid(spin)) << i;
+                refused += checker.isPrimitiveValid(spin) ? 0 : 1;
+            }
+            else
+                passed += checker.isPrimitiveValid(spin) ? 1 : 0;
+        }
+    }
+    EXPECT_EQ(refused, 60);
+    EXPECT_EQ(passed, 60);
+}

@@ -312,6 +312,11 @@ namespace flatlattice::command
         {
             // the planned yaw (rad): its rate limit, the start's, the goal's and its tolerance
             j["limits"]["yaw_rate_max"] = scene.yawRateMax;
+            if (std::isfinite(scene.fovHalfAngle))
+            {
+                j["limits"]["fov_half_angle"] = scene.fovHalfAngle;
+                j["limits"]["fov_min_speed"] = scene.fovMinSpeed;
+            }
             j["start_yaw"] = scene.start.yaw;
             if (std::isfinite(scene.goalYawTolerance))
             {

@@ -194,6 +194,21 @@ int main(int argc, char **argv)
                 summary["end_yaw"] = t.end().yaw;
                 summary["yaw_effort"] = t.yawEffort();
             }
+            if (std::isfinite(scene.fovHalfAngle))
+            {
+                // the largest angle between the heading and the horizontal velocity where the
+                // heading constraint holds, every millisecond (the planner's check is certified)
+                double worst = 0.0;
+                for (const flatlattice::TrajectorySample &s : t.sample(1e-3))
+                {
+                    const flatlattice::Vec3 &v = s.state.v();
+                    if (std::hypot(v.x(), v.y()) <= scene.fovMinSpeed)
+                        continue;
+                    const double c = std::cos(s.state.yaw), n = std::sin(s.state.yaw);
+                    worst = std::max(worst, std::atan2(std::abs(c * v.y() - n * v.x()), c * v.x() + n * v.y()));
+                }
+                summary["max_heading_error_deg"] = worst * 180.0 / kPi;
+            }
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
             if (solutions.empty() && status == ob::PlannerStatus::EXACT_SOLUTION)
                 solutions.push_back({{"time_s", solveTime},

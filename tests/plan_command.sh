@@ -21,7 +21,8 @@ for scene in window-flight window-quadrotor slot-yaw window forest corridor skir
 import json, sys
 l = json.load(open(sys.argv[1]))["limits"]
 assert {"velocity", "acceleration", "jerk", "norm"} <= set(l) <= {"velocity", "acceleration", "jerk", "norm",
-    "thrust_min", "thrust_max", "tilt_max", "body_rate_max", "yaw_rate_max"} and l["norm"] in ("2", "inf"), l
+    "thrust_min", "thrust_max", "tilt_max", "body_rate_max", "yaw_rate_max", "fov_half_angle", "fov_min_speed"} and \
+    l["norm"] in ("2", "inf"), l
 assert all(l[k] > 0 for k in ("velocity", "acceleration", "jerk")), l
 text = open(sys.argv[2]).read()
 assert ("thrust_min" in l) == ("thrust_min" in text) and ("tilt_max" in l) == ("tilt_max" in text), l

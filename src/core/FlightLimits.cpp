@@ -222,6 +222,50 @@ namespace flatlattice
             detail::fail("body_rate_max", "> 0 (infinity: no bound)", bodyRateMax);
         return maxBodyRate(p) <= bodyRateMax * (1.0 + kFlightLimitSlack);
     }
+    namespace
+    {
+        /// The heading check of [t - r, t + r] (withinHeading), halving it at most `depth` times.
+        bool headingHolds(const Primitive &p, double t, double r, unsigned int depth, double halfAngle, double minSpeed,
+                          double A, double turn)
+        {
+            const Vec3 v = p.derivative(1, t);
+            const double vx = v.x(), vy = v.y();
+            const double speed = std::hypot(vx, vy);
+            if (speed + A * r <= minSpeed)
+                return true;  // no instant of the interval is constrained
+            const double yaw = p.yaw(t);
+            const double hx = std::cos(yaw), hy = std::sin(yaw);
+            // the angle between the heading and the velocity, in [0, pi]
+            const double angle = speed > 0.0 ? std::atan2(std::abs(hx * vy - hy * vx), hx * vx + hy * vy) : 0.0;
+            const double limit = halfAngle * (1.0 + kFlightLimitSlack);
+            if (speed > minSpeed && angle > limit)
+                return false;  // this instant breaks it
+            const double slowest = speed - A * r;
+            if (slowest > 0.0 && speed > 0.0 && angle + (turn + A / slowest) * r <= limit)
+                return true;
+            if (depth == 0)
+                return false;  // unsettled: refused (certified, not exact)
+            const double h = 0.5 * r;
+            return headingHolds(p, t - h, h, depth - 1, halfAngle, minSpeed, A, turn) &&
+                   headingHolds(p, t + h, h, depth - 1, halfAngle, minSpeed, A, turn);
+        }
+    }  // namespace
+
+    bool withinHeading(const Primitive &p, double halfAngle, double minSpeed)
+    {
+        if (!(halfAngle > 0.0 && halfAngle <= kPi))
+            detail::fail("fov_half_angle", "in (0, pi] radians", halfAngle);
+        if (!(minSpeed >= 0.0) || std::isinf(minSpeed))
+            detail::fail("fov_min_speed", "finite and >= 0 m/s", minSpeed);
+        if (halfAngle >= kPi)
+            return true;  // every heading is within a half turn
+        // the largest horizontal acceleration: the per-axis maxima (exact), their length
+        const Vec3 a = p.order() >= 2 ? p.maxAbs(2) : Vec3::Zero();
+        const double A = std::hypot(a.x(), a.y());
+        const double r = 0.5 * p.duration();
+        return headingHolds(p, r, r, kHeadingDepth, halfAngle, minSpeed, A, std::abs(p.yawRate()));
+    }
+
     FlightExtrema flightExtrema(const Trajectory &t)
     {
         FlightExtrema e;

@@ -703,7 +703,7 @@ namespace flatlattice
             const YAML::Node l = root["limits"];
             r.requireMap(l, "limits",
                          {"velocity", "acceleration", "jerk", "norm", "thrust_min", "thrust_max", "tilt_max",
-                          "body_rate_max", "yaw_rate_max"});
+                          "body_rate_max", "yaw_rate_max", "fov_half_angle", "fov_min_speed"});
             if (l["velocity"])
                 scene.limits.velocity = r.positive(l["velocity"], "limits velocity");
             if (l["acceleration"])
@@ -747,6 +747,26 @@ namespace flatlattice
             {
                 scene.yawRateMax = r.positive(l["yaw_rate_max"], "limits yaw_rate_max");
                 scene.planYaw = true;
+            }
+            if (l["fov_half_angle"])
+            {
+                scene.fovHalfAngle = r.positive(l["fov_half_angle"], "limits fov_half_angle");
+                if (scene.fovHalfAngle > 180.0)
+                    r.fail(l["fov_half_angle"], "limits fov_half_angle must be in (0, 180] degrees (got " +
+                                                    detail::excerpt(l["fov_half_angle"].Scalar()) + ")");
+                if (!scene.planYaw)
+                    r.fail(l["fov_half_angle"],
+                           "limits fov_half_angle needs limits yaw_rate_max (the heading is the "
+                           "planned yaw)");
+            }
+            if (l["fov_min_speed"])
+            {
+                if (!l["fov_half_angle"])
+                    r.fail(l["fov_min_speed"], "limits fov_min_speed needs limits fov_half_angle");
+                scene.fovMinSpeed = r.number(l["fov_min_speed"], "limits fov_min_speed");
+                if (scene.fovMinSpeed < 0.0)
+                    r.fail(l["fov_min_speed"], "limits fov_min_speed must be >= 0 (got " +
+                                                   detail::excerpt(l["fov_min_speed"].Scalar()) + ")");
             }
         }
 
@@ -958,6 +978,8 @@ namespace flatlattice
             planner.setYawRateMax(scene.yawRateMax);
             planner.setGoalYawTolerance(scene.goalYawTolerance);
         }
+        planner.setFovHalfAngle(scene.fovHalfAngle);  // (the planner refuses it without the yaw planned)
+        planner.setFovMinSpeed(scene.fovMinSpeed);
         planner.setGoalVelocityTolerance(scene.goalVelocityTolerance);
         planner.setGoalAccelerationTolerance(scene.goalAccelerationTolerance);
         auto set = [&](const std::string &key, const std::string &value)

@@ -5,6 +5,7 @@
 #include <ompl/base/ScopedState.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <new>
@@ -225,6 +226,44 @@ namespace flatlattice
             pool->~StatePool();
             ::operator delete(static_cast<void *>(pool));
         }
+    }
+
+    double FlatStateSpace::distance(const ob::State *state1, const ob::State *state2) const
+    {
+        if (!yaw_)
+            return ob::RealVectorStateSpace::distance(state1, state2);
+        const double *a = state1->as<StateType>()->values, *b = state2->as<StateType>()->values;
+        const unsigned int yaw = spatialDim_ * order_;
+        double sum = 0.0;
+        for (unsigned int i = 0; i < yaw; ++i)
+            sum += (a[i] - b[i]) * (a[i] - b[i]);
+        const double turn = wrapAngle(b[yaw] - a[yaw]);
+        return std::sqrt(sum + turn * turn);
+    }
+
+    void FlatStateSpace::interpolate(const ob::State *from, const ob::State *to, double t, ob::State *state) const
+    {
+        if (!yaw_)
+        {
+            ob::RealVectorStateSpace::interpolate(from, to, t, state);
+            return;
+        }
+        // (read first: `state` may be `from` or `to`)
+        const unsigned int yaw = spatialDim_ * order_;
+        const double a = from->as<StateType>()->values[yaw], b = to->as<StateType>()->values[yaw];
+        ob::RealVectorStateSpace::interpolate(from, to, t, state);
+        state->as<StateType>()->values[yaw] = wrapAngle(a + t * wrapAngle(b - a));
+    }
+
+    void FlatStateSpace::enforceBounds(ob::State *state) const
+    {
+        if (yaw_)
+        {
+            double &yaw = state->as<StateType>()->values[spatialDim_ * order_];
+            if (std::isfinite(yaw))
+                yaw = wrapAngle(yaw);
+        }
+        ob::RealVectorStateSpace::enforceBounds(state);
     }
 
     void FlatStateSpace::registerProjections()

@@ -41,11 +41,13 @@ namespace flatlattice
             trajectory.append(u, path.getControlDuration(i));
             const FlatState expected = space->getFlatState(path.getState(i + 1));
             const FlatState reached = trajectory.end();
+            bool where = std::abs(wrapAngle(expected.yaw - reached.yaw)) <= 1e-6;  // (held: its controls have none)
             for (unsigned int m = 0; m < order; ++m)
-                if ((expected.d[m] - reached.d[m]).norm() > 1e-6 * (1.0 + expected.d[m].norm()))
-                    throw std::invalid_argument("flatlattice: trajectoryOfControlPath: state " + std::to_string(i + 1) +
-                                                " of the path is not where control " + std::to_string(i) +
-                                                " leads (not a FlatStatePropagator path)");
+                where = where && (expected.d[m] - reached.d[m]).norm() <= 1e-6 * (1.0 + expected.d[m].norm());
+            if (!where)
+                throw std::invalid_argument("flatlattice: trajectoryOfControlPath: state " + std::to_string(i + 1) +
+                                            " of the path is not where control " + std::to_string(i) +
+                                            " leads (not a FlatStatePropagator path)");
         }
         return trajectory;
     }
@@ -63,11 +65,17 @@ namespace flatlattice
         Trajectory trajectory(dim, 1, start);
         for (std::size_t i = 1; i < path.getStateCount(); ++i)
         {
-            const Vec3 target = readFlatState(space, path.getState(i)).p();
-            const Vec3 step = target - trajectory.end().p();
+            const FlatState target = readFlatState(space, path.getState(i));
+            const Vec3 step = target.p() - trajectory.end().p();
             const double length = step.norm();
+            // the yaw turns along each segment by the shorter arc, as the state space interpolates
+            const double turn = wrapAngle(target.yaw - trajectory.end().yaw);
             if (length > 0.0)
-                trajectory.append(step * (speed / length), length / speed);
+                trajectory.append(step * (speed / length), length / speed, turn * speed / length);
+            else if (turn != 0.0)
+                throw std::invalid_argument("flatlattice: trajectoryOfGeometricPath: states " + std::to_string(i - 1) +
+                                            " and " + std::to_string(i) +
+                                            " turn the yaw in place (no timing at a speed gives that turn)");
         }
         return trajectory;
     }
@@ -116,6 +124,10 @@ namespace flatlattice
             throw std::invalid_argument("flatlattice: control space '" + si->getControlSpace()->getName() +
                                         "' is not a RealVectorControlSpace of dimension " +
                                         std::to_string(trajectory.dim()));
+        if (trajectory.maxYawRate() > 0.0)
+            throw std::invalid_argument(
+                "flatlattice: toPathControl: the trajectory turns its yaw, which the "
+                "controls (the position's input) cannot hold");
         const double step = si->getPropagationStepSize();
         ompl::control::PathControl path(si);
         ompl::base::State *state = si->allocState();

@@ -174,6 +174,7 @@ namespace flatlattice
         lower.tiltMaxDeg = unset.tiltMaxDeg;
         lower.bodyRateMax = unset.bodyRateMax;
         lower.goalYawTolerance = unset.goalYawTolerance;  // its space holds no yaw
+        lower.fovHalfAngleDeg = unset.fovHalfAngleDeg;
         return lower;
     }
 
@@ -372,6 +373,9 @@ namespace flatlattice
         if (settings_.thrustMin > settings_.thrustMax)
             throw ompl::Exception(getName(), "thrust_min = " + shortNumber(settings_.thrustMin) +
                                                  " exceeds thrust_max = " + shortNumber(settings_.thrustMax));
+        if (settings_.headingLimited() && !plansYaw())
+            throw ompl::Exception(getName(), "fov_half_angle = " + shortNumber(settings_.fovHalfAngleDeg) +
+                                                 " needs a FlatStateSpace with yaw (the heading is the planned yaw)");
         if (!std::isinf(settings_.goalYawTolerance) && !plansYaw())
             throw ompl::Exception(getName(), "goal_yaw_tolerance = " + shortNumber(settings_.goalYawTolerance) +
                                                  " needs a FlatStateSpace with yaw (the yaw is not planned)");
@@ -644,7 +648,8 @@ namespace flatlattice
         Trajectory rest(dim_, settings_.order, start);
         for (std::size_t i = from; i < previous.size(); ++i)
         {
-            rest.append(previous.primitives()[i].input(), previous.primitives()[i].duration());
+            rest.append(previous.primitives()[i].input(), previous.primitives()[i].duration(),
+                        previous.primitives()[i].yawRate());
             const Primitive &p = rest.primitives().back();
             if (!checks.withinLimits(p) || checks.check(p) != detail::Verdict::Valid)
                 return std::nullopt;
@@ -845,9 +850,12 @@ namespace flatlattice
             order == 2 ? Vec3(inputBound.cwiseMin(limits[2])) : Vec3(Vec3::Constant(limits[2]));
         ControlSet inputs(dim_, getUMax(), settings_.uSamples, getUMaxZ());
         // a yaw that neither the goal nor the checker cares about is held: turning it could only
-        // add cost (the plan is the one without yaw)
+        // add cost (the plan is the one without yaw). A goal whose test is its own (a GoalRegion
+        // that is no GoalState, a GoalState subclass other than FlatGoalRegion) may ask for a yaw.
         const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
-        if (plansYaw() && (!std::isinf(goal.yawTolerance) || whole == nullptr || whole->dependsOnYaw()))
+        const bool goalIgnoresYaw = goal.hasGoalState && std::isinf(goal.yawTolerance) &&
+                                    (!goal.subclass || dynamic_cast<const FlatGoalRegion *>(goal.region) != nullptr);
+        if (plansYaw() && (!goalIgnoresYaw || settings_.headingLimited() || whole == nullptr || whole->dependsOnYaw()))
             inputs = inputs.withYaw(settings_.yawRateMax, settings_.yawSamples, settings_.tau);
         return std::make_unique<detail::LatticeSearch>(settings_, si_, dim_, std::move(inputs),
                                                        Lqmt(order, getRho(), speedBound, accelerationBound), goal,
@@ -894,6 +902,25 @@ namespace flatlattice
         {
             OMPL_ERROR("%s: the goal state is out of bounds, invalid or not finite", getName().c_str());
             return ob::PlannerStatus::INVALID_GOAL;
+        }
+        if (const ControlSet &inputs = search->inputs(); inputs.hasYaw() && !std::isinf(goal->yawTolerance))
+        {
+            // the yaws the lattice reaches are the start's plus whole N-ths of a turn: one must lie
+            // within the goal's tolerance, or no search can end (it would run out of states)
+            const double step = inputs.yawStep() * settings_.tau;
+            const double k = std::round(wrapAngle(goal->state.yaw - start->yaw) / step);
+            double nearest = std::numeric_limits<double>::infinity();
+            for (const double j : {k - 1.0, k, k + 1.0})
+                nearest = std::min(nearest, std::abs(wrapAngle(start->yaw + j * step - goal->state.yaw)));
+            if (nearest > goal->yawTolerance)
+            {
+                OMPL_ERROR(
+                    "%s: no yaw of the lattice lies within the goal's yaw tolerance %g rad (the yaws it "
+                    "reaches are the start's plus multiples of %g rad, 2 pi / %lld, the nearest %g rad from "
+                    "the goal's): widen the tolerance or change yaw_rate_max, yaw_samples or tau",
+                    getName().c_str(), goal->yawTolerance, step, inputs.yawStepsPerTurn(), nearest);
+                return ob::PlannerStatus::INVALID_GOAL;
+            }
         }
         if (previous)
             if (std::optional<Trajectory> rest = reusableRest(*previous, *search, *start))

@@ -138,6 +138,16 @@ namespace flatlattice::detail
             if (mag > settings_.limits[m] * (1.0 + kLimitSlack))
                 return false;
         }
+        // the heading, where the start moves faster than the threshold (with a velocity: order >= 2)
+        if (settings_.headingLimited() && settings_.order >= 2)
+        {
+            const double speed = std::hypot(s.v().x(), s.v().y());
+            const double angle = std::atan2(std::abs(std::cos(s.yaw) * s.v().y() - std::sin(s.yaw) * s.v().x()),
+                                            std::cos(s.yaw) * s.v().x() + std::sin(s.yaw) * s.v().y());
+            if (speed > settings_.fovMinSpeed &&
+                angle > settings_.fovHalfAngleDeg * (kPi / 180.0) * (1.0 + kLimitSlack))
+                return false;
+        }
         // Thrust and tilt of the start's acceleration, where the state holds one (order >= 3; below
         // it the first primitive sets the acceleration and its own check covers t = 0). The body
         // rate needs the jerk of a primitive: the first one's check covers it.
@@ -161,8 +171,18 @@ namespace flatlattice::detail
         return std::max(1u, static_cast<unsigned int>(std::ceil(speed * p.duration() / sampleSpacing_)));
     }
 
+    bool PrimitiveChecks::withinHeading(const Primitive &p) const
+    {
+        return !settings_.headingLimited() ||
+               flatlattice::withinHeading(p, std::min(kPi, settings_.fovHalfAngleDeg * (kPi / 180.0)),
+                                          settings_.fovMinSpeed);
+    }
+
     Verdict PrimitiveChecks::check(const Primitive &p, bool insideBounds, const FlatState *end) const
     {
+        // the heading depends on the start's yaw: not part of the shape's cached limits
+        if (!withinHeading(p))
+            return Verdict::BeyondLimits;
         // Position bounds exactly: the primitive's bounding box (per-axis extrema).
         if (!insideBounds)
         {
@@ -218,6 +238,13 @@ namespace flatlattice::detail
       , incumbent_(std::numeric_limits<double>::infinity())
       , closestDistance_(std::numeric_limits<double>::infinity())
     {
+        // (before start(): satisfiesGoal() serves the reuse of a solution without a search)
+        yawGoal_ = goal_.hasGoalState && U_.hasYaw() && !std::isinf(goal_.yawTolerance);
+        yawTurn_ = U_.yawStepsPerTurn();
+        // a token stands for a shape from every start yaw: not for a checker whose verdicts turn
+        // with the yaw, nor where the heading must be checked per candidate
+        const PrimitiveValidityChecker *whole = checks_.wholeChecker();
+        tokensAllowed_ = whole != nullptr && !settings_.headingLimited() && !(U_.hasYaw() && whole->dependsOnYaw());
     }
 
     LatticeSearch::~LatticeSearch()
@@ -231,13 +258,16 @@ namespace flatlattice::detail
         return index_.find(hash, [&](int id) { return nodes_[static_cast<std::size_t>(id)].key == key; });
     }
 
+    inline double LatticeSearch::positionDistance(const FlatState &s) const
+    {
+        const Vec3 d = s.p() - goal_.state.p();
+        return settings_.goalPerAxis ? d.cwiseAbs().maxCoeff() : d.norm();
+    }
+
     inline double LatticeSearch::goalDistance(const FlatState &s) const
     {
-        if (goal_.hasGoalState)
-        {
-            const Vec3 d = s.p() - goal_.state.p();
-            return settings_.goalPerAxis ? d.cwiseAbs().maxCoeff() : d.norm();
-        }
+        if (goal_.hasGoalState)  // (with a goal yaw, the turn left beyond its tolerance too, as FlatGoalRegion)
+            return positionDistance(s) + (yawGoal_ ? yawGap(s) : 0.0);
         return goal_.region->distanceGoal(checks_.scratchFor(s));
     }
 
@@ -245,7 +275,7 @@ namespace flatlattice::detail
     {
         if (!goal_.hasGoalState)
             return goal_.region->isSatisfied(checks_.scratchFor(s));
-        if (goalDistance(s) > goal_.radius)
+        if (positionDistance(s) > goal_.radius)
             return false;
         if (settings_.order >= 2 && (s.v() - goal_.state.v()).norm() > settings_.goalVelocityTolerance)
             return false;
@@ -360,7 +390,7 @@ namespace flatlattice::detail
         // through the shape's token, the shape's work is done once per search, not once per candidate
         const std::size_t c = static_cast<std::size_t>(control);
         const PrimitiveValidityChecker *whole = checks_.wholeChecker();
-        if (inside && whole != nullptr)
+        if (inside && tokensAllowed_)
             if (const ShapeToken token =
                     tokenOf(shapeChildren_[static_cast<std::size_t>(parent.shape) + c], parent.s, control))
                 if (const std::optional<bool> answer = whole->isTranslatedValid(token, parent.s.p()))
@@ -386,7 +416,7 @@ namespace flatlattice::detail
     {
         // an inside candidate goes through its shape's token when there is one (candidateValid):
         // only a candidate checked in full runs ahead
-        if (inside && !tokensSeen_)
+        if (inside && !tokensSeen_ && tokensAllowed_)
             (void)tokenOf(shapeChildren_[static_cast<std::size_t>(shapeIndex + control)], parent, control);
         return !tokensSeen_;
     }
@@ -417,8 +447,6 @@ namespace flatlattice::detail
 
     void LatticeSearch::start(const FlatState &start)
     {
-        yawGoal_ = goal_.hasGoalState && U_.hasYaw() && !std::isinf(goal_.yawTolerance);
-        yawTurn_ = U_.yawStepsPerTurn();
         if (goal_.hasGoalState && hops_ != nullptr)
             for (unsigned int a = 0; a < dim_; ++a)
                 hopSpeed_ = std::max(hopSpeed_, lqmt_.vMax()[a] * (1.0 + kLimitSlack));

@@ -66,11 +66,14 @@ namespace flatlattice::detail
 
         /// The limits along the primitive (exact extrema; the flight limits when set).
         bool withinLimits(const Primitive &p) const;
-        /// The limits at a start state (and its thrust and tilt where it holds an acceleration).
+        /// The limits at a start state (and its thrust and tilt where it holds an acceleration, its
+        /// heading where it holds a velocity).
         bool startWithinLimits(const FlatState &s) const;
-        /// Position bounds (exactly, unless `insideBounds` says they are already known to hold),
-        /// then the checker; with the SI's propagator (see control_), also `end`, the state the
-        /// search keeps for the primitive's end, when given.
+        /// The heading constraint along the primitive (fov_half_angle; true when unset).
+        bool withinHeading(const Primitive &p) const;
+        /// The heading constraint, the position bounds (exactly, unless `insideBounds` says they
+        /// are already known to hold), then the checker; with the SI's propagator (see control_), also `end`, the state
+        /// the search keeps for the primitive's end, when given.
         Verdict check(const Primitive &p, bool insideBounds = false, const FlatState *end = nullptr) const;
         /// True when check() propagates with the SI's propagator and tests the end it is given.
         bool checksEnds() const { return control_ != nullptr; }
@@ -280,6 +283,10 @@ namespace flatlattice::detail
         };
 
         int find(const LatticeKey &key, std::uint64_t hash) const;
+        /// The distance to the goal's position (a GoalState's norm), without the yaw.
+        double positionDistance(const FlatState &s) const;
+        /// How far s is from the goal: positionDistance() plus the yaw's gap where the goal asks
+        /// for a yaw (a GoalState), or the region's distanceGoal().
         double goalDistance(const FlatState &s) const;
         bool isGoal(const FlatState &s) const;
         /// The least duration to the goal's box from s (and the geodesic bound's, when set).
@@ -336,6 +343,7 @@ namespace flatlattice::detail
         HashIndex index_;
         bool anchored_ = true;                  // start on the lattice: key without the step count
         bool yawGoal_ = false;                  // the goal asks for a yaw and the inputs turn it
+        bool tokensAllowed_ = false;            // a checker's shape tokens may answer for candidates
         long long yawTurn_ = 0;                 // the yaw's coordinates in a whole turn (0 without yaw)
         std::vector<long long> childYawWraps_;  // per input, the multiple of yawTurn_ its child's yaw needs
         std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child

@@ -172,6 +172,18 @@ namespace flatlattice::detail
                 row<&S::yawSamples>("yaw_samples", Text::Count, "1:10",
                                     [](const Context &, const char *name, double v)
                                     { requireRange(name, static_cast<long long>(v), 1, 50); }),
+                row<&S::fovHalfAngleDeg>("fov_half_angle", Text::Limit, "1.0:1.0:180.0",
+                                         [](const Context &, const char *name, double v)
+                                         {
+                                             if (!(v > 0.0 && (v <= 180.0 || std::isinf(v))))
+                                                 fail(name, "in (0, 180] degrees (infinity: unset)", v);
+                                         }),
+                row<&S::fovMinSpeed>("fov_min_speed", Text::Real, "0.0:0.1:100.0",
+                                     [](const Context &, const char *name, double v)
+                                     {
+                                         requireFinite(name, v);
+                                         requireNonNegative(name, v);
+                                     }),
                 row<&S::goalVelocityTolerance>("goal_velocity_tolerance", Text::Limit, "0.0:0.1:100.0",
                                                toleranceOrFree),
                 row<&S::goalAccelerationTolerance>("goal_acceleration_tolerance", Text::Limit, "0.0:0.1:100.0",

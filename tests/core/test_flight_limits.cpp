@@ -521,3 +521,68 @@ TEST(FlightLimits, NoSampleBeyondTheExactExtremaOnAHundredThousandPrimitivesPerO
         EXPECT_LT(nearFreeFall, kPrimitivesPerOrder / 4) << "order " << order;  // (most are ordinary flight)
     }
 }
+
+TEST(FlightLimits, TheHeadingCheckNeverPassesAViolation)
+{
+    // Oracle: 2,000 instants of each primitive. withinHeading is certified, not exact: every
+    // primitive it passes keeps the heading within the half angle wherever the horizontal speed
+    // exceeds the threshold; and it passes most of those that keep a margin of 10 % of the half
+    // angle at their constrained instants (it is not a check that refuses everything).
+    flatlattice::test::Random rng(4242);
+    for (unsigned int order = 1; order <= 4; ++order)
+    {
+        int passed = 0, violating = 0, clear = 0, clearPassed = 0;
+        for (int i = 0; i < 6000; ++i)
+        {
+            const Primitive q = flatlattice::test::randomPrimitive(rng, order);
+            FlatState start = q.start();
+            // half the primitives start with the heading along the velocity, turning with it
+            const Vec3 v0 = q.derivative(1, 0.0), v1 = q.derivative(1, q.duration());
+            const bool along = i % 2 == 0;
+            start.yaw = along ? std::atan2(v0.y(), v0.x()) + rng.uniform(-0.2, 0.2) : rng.uniform(-kPi, kPi);
+            const double turn = flatlattice::wrapAngle(std::atan2(v1.y(), v1.x()) - std::atan2(v0.y(), v0.x()));
+            const double yawRate = along ? turn / q.duration() + rng.uniform(-0.3, 0.3) : rng.uniform(-3.0, 3.0);
+            const Primitive p(start, q.input(), q.duration(), order, 3, yawRate);
+            const double halfAngle = rng.uniform(0.2, 1.6), minSpeed = rng.uniform(0.2, 1.5);
+            double worst = 0.0;  // the largest angle at a constrained instant
+            bool constrained = false;
+            for (int k = 0; k <= 2000; ++k)
+            {
+                const double t = p.duration() * k / 2000.0;
+                const Vec3 v = p.derivative(1, t);
+                if (std::hypot(v.x(), v.y()) <= minSpeed)
+                    continue;
+                constrained = true;
+                const double yaw = p.yaw(t);
+                const double angle = std::atan2(std::abs(std::cos(yaw) * v.y() - std::sin(yaw) * v.x()),
+                                                std::cos(yaw) * v.x() + std::sin(yaw) * v.y());
+                worst = std::max(worst, angle);
+            }
+            const bool ok = flatlattice::withinHeading(p, halfAngle, minSpeed);
+            passed += ok ? 1 : 0;
+            if (worst > halfAngle * (1.0 + 1e-9))
+            {
+                ++violating;
+                EXPECT_FALSE(ok) << "order " << order << " primitive " << i << ": " << worst << " > " << halfAngle;
+            }
+            else if (constrained && worst < 0.9 * halfAngle)
+            {
+                ++clear;
+                clearPassed += ok ? 1 : 0;
+            }
+        }
+        std::printf("order %u: %d violating, %d constrained and clear of which %d passed, %d passed in all\n", order,
+                    violating, clear, clearPassed, passed);
+        EXPECT_GT(violating, 1000) << order;
+        EXPECT_GT(clear, 300) << order;
+        EXPECT_GT(clearPassed, 0.8 * clear) << order;
+    }
+    EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 0.0, 1.0),
+                 std::invalid_argument);
+    EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 4.0, 1.0),
+                 std::invalid_argument);
+    EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 1.0, -1.0),
+                 std::invalid_argument);
+    EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 1.0, std::nan("")),
+                 std::invalid_argument);
+}

@@ -613,6 +613,19 @@ TEST(Scene, AYawIsPlannedWhereItsRateIsLimited)
     ASSERT_NE(lattice, nullptr);
     EXPECT_EQ(lattice->getYawRateMax(), 1.2);
     EXPECT_EQ(lattice->getGoalYawTolerance(), 0.15);
+    EXPECT_TRUE(std::isinf(lattice->getFovHalfAngle()));
+    const Scene fov = Scene::load(write("yawfov.yaml",
+                                        "bounds: {min: [0, -2, 0], max: [6, 2, 3]}\n"
+                                        "body: {type: ellipsoid, radius: 0.3, half_height: 0.1}\n"
+                                        "limits: {yaw_rate_max: 1.2, fov_half_angle: 40, "
+                                        "fov_min_speed: 0.8}\n"
+                                        "start: {position: [0.5, 0, 1.5]}\n"
+                                        "goal: {position: [5.5, 0, 1.5], tolerance: 0.5}\n"));
+    const auto fovPlanning = flatlattice::makeScenePlanning(fov);
+    auto *fovLattice = dynamic_cast<flatlattice::LatticePlanner *>(fovPlanning.planner.get());
+    ASSERT_NE(fovLattice, nullptr);
+    EXPECT_EQ(fovLattice->getFovHalfAngle(), 40.0);
+    EXPECT_EQ(fovLattice->getFovMinSpeed(), 0.8);
     EXPECT_EQ(planning.space->getFlatState(planning.pdef->getStartState(0)).yaw, 0.7);
     // the rate alone: planned from yaw 0, free at the goal; without it the yaw is held
     const Scene free = Scene::load(write("yawfree.yaml", base + "start: {position: [0.5, 0, 1.5]}\n"
@@ -654,6 +667,16 @@ TEST(Scene, BadYawNamesTheKey)
          "start yaw must be finite"},
         {"ratezero", body + "limits: {yaw_rate_max: 0}\n" + start + goal, "limits yaw_rate_max must be > 0"},
         {"ratenan", body + "limits: {yaw_rate_max: .nan}\n" + start + goal, "limits yaw_rate_max must be finite"},
+        {"fovnoyaw", body + "limits: {fov_half_angle: 30}\n" + start + goal,
+         "limits fov_half_angle needs limits yaw_rate_max"},
+        {"fovzero", body + "limits: {yaw_rate_max: 1, fov_half_angle: 0}\n" + start + goal,
+         "limits fov_half_angle must be > 0"},
+        {"fovbig", body + "limits: {yaw_rate_max: 1, fov_half_angle: 181}\n" + start + goal,
+         "limits fov_half_angle must be in (0, 180]"},
+        {"fovspeedalone", body + "limits: {yaw_rate_max: 1, fov_min_speed: 1}\n" + start + goal,
+         "limits fov_min_speed needs limits fov_half_angle"},
+        {"fovspeedneg", body + "limits: {yaw_rate_max: 1, fov_half_angle: 30, fov_min_speed: -1}\n" + start + goal,
+         "limits fov_min_speed must be >= 0"},
     };
     for (const Case &c : cases)
     {

@@ -13,6 +13,7 @@
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/SimpleSetup.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/tools/benchmark/Benchmark.h>
@@ -445,6 +446,98 @@ TEST(LatticePlanner, PlanningYawIsRefusedWhereItCannotBe)
     const std::string onControls = setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, controlYaw);
     EXPECT_NE(onControls.find("planning yaw on a control::SpaceInformation is not supported"), std::string::npos)
         << onControls;
+}
+
+namespace
+{
+    /// A 2-D velocity-control problem with yaw: the checker's verdict from the flat state.
+    ob::SpaceInformationPtr yawSi(std::function<bool(const FlatState &)> valid)
+    {
+        auto space = std::make_shared<FlatStateSpace>(2, 1, FlatLimits{1.5, 1.5, 3.0}, true);
+        space->setPositionBounds(Vec3(-2, -2, 0), Vec3(2, 2, 1));
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([space, valid](const ob::State *st) { return valid(space->getFlatState(st)); });
+        si->setup();
+        return si;
+    }
+
+    /// LatticePlanner at tau 0.5, u_max 1, yaw rates within 1 rad/s (13 yaws a turn), a goal yaw.
+    std::unique_ptr<LatticePlanner> yawPlanner(const ob::SpaceInformationPtr &si, const FlatState &start,
+                                               const FlatState &goal, double yawTolerance)
+    {
+        auto planner = std::make_unique<LatticePlanner>(si);
+        planner->setTau(0.5);
+        planner->setUMax(1.0);
+        planner->setYawRateMax(1.0);
+        planner->setGoalYawTolerance(yawTolerance);
+        planner->setProblemDefinition(flatlattice::makeProblemDefinition(si, start, goal, 0.3));
+        planner->setup();
+        return planner;
+    }
+}  // namespace
+
+TEST(LatticePlanner, AYawPathThroughAHalfTurnIsAShortMotion)
+{
+    // Valid only near yaw +-pi: from 2.9 to -2.9 the plan turns through pi, and its dense OMPL
+    // path must be a chain of short motions that PathGeometric::check() accepts (a yaw compared
+    // as a number would make the step from 3.1 to -3.1 a motion through yaw 0).
+    const auto si = yawSi([](const FlatState &s) { return std::abs(flatlattice::wrapAngle(s.yaw)) > 2.4; });
+    FlatState start, goal;
+    start.yaw = 2.9;
+    goal.p() = Vec3(1, 0, 0);
+    goal.yaw = -2.9;
+    const auto planner = yawPlanner(si, start, goal, 0.1);
+    ASSERT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const auto *path = planner->getProblemDefinition()->getSolutionPath()->as<ompl::geometric::PathGeometric>();
+    double longest = 0.0;
+    for (std::size_t i = 1; i < path->getStateCount(); ++i)
+        longest = std::max(longest, si->distance(path->getState(i - 1), path->getState(i)));
+    EXPECT_LT(longest, 0.3);
+    EXPECT_TRUE(path->check());
+    EXPECT_LE(std::abs(flatlattice::wrapAngle(planner->getTrajectory()->end().yaw - goal.yaw)), 0.1 + 1e-12);
+}
+
+TEST(LatticePlanner, AReusedSolutionKeepsItsYaw)
+{
+    // reuse_solution answers a start on the last plan with the rest of it: turning as it did, so
+    // it ends at the goal's yaw, and only while it does
+    const auto si = yawSi([](const FlatState &) { return true; });
+    FlatState start, goal;
+    goal.p() = Vec3(1.5, 0, 0);
+    goal.yaw = 2.0;
+    const auto planner = yawPlanner(si, start, goal, 0.3);
+    planner->setReuseSolution(true);
+    ASSERT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const flatlattice::Trajectory first = *planner->getTrajectory();
+    ASSERT_GE(first.size(), 2u);
+    ASSERT_GT(first.maxYawRate(), 0.0);
+    const auto pdef = planner->getProblemDefinition();
+    ob::ScopedState<> s(si);
+    flatlattice::writeFlatState(si->getStateSpace().get(), first.primitives()[1].start(), s.get());
+    pdef->clearStartStates();
+    pdef->addStartState(s);
+    ASSERT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(planner->lastSolutionReused());
+    EXPECT_EQ(planner->expansions(), 0u);
+    const flatlattice::Trajectory &rest = *planner->getTrajectory();
+    EXPECT_EQ(rest.size(), first.size() - 1);
+    EXPECT_NEAR(flatlattice::wrapAngle(rest.end().yaw - first.end().yaw), 0.0, 1e-12);
+    EXPECT_LE(std::abs(flatlattice::wrapAngle(rest.end().yaw - goal.yaw)), 0.3 + 1e-12);
+}
+
+TEST(LatticePlanner, AGoalYawNoLatticeYawReachesIsRefused)
+{
+    // the yaws the lattice reaches are the start's plus multiples of 2 pi / 13 (0.483 rad): a goal
+    // at pi/2 within 0.05 of none of them is an invalid goal at once (it used to exhaust the
+    // lattice), within 0.3 it is planned; a tolerance of 0 at a reachable yaw is planned too
+    const auto si = yawSi([](const FlatState &) { return true; });
+    FlatState start, goal;
+    goal.p() = Vec3(1, 0, 0);
+    goal.yaw = 0.5 * 3.14159265358979323846;
+    EXPECT_EQ(yawPlanner(si, start, goal, 0.05)->solve(neverTerminate()), ob::PlannerStatus::INVALID_GOAL);
+    EXPECT_EQ(yawPlanner(si, start, goal, 0.3)->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    goal.yaw = 0.0;
+    EXPECT_EQ(yawPlanner(si, start, goal, 0.0)->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
 }
 
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
@@ -1687,6 +1780,8 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"yaw_rate_max", "2"},
                                                     {"yaw_samples", "2"},
                                                     {"goal_yaw_tolerance", "0.3"},
+                                                    {"fov_half_angle", "40"},
+                                                    {"fov_min_speed", "0.8"},
                                                     {"limit_norm", "0"},
                                                     {"goal_velocity_tolerance", "0.75"},
                                                     {"goal_acceleration_tolerance", "1.5"},
@@ -1704,12 +1799,13 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"path_resolution", "0.02"},
                                                     {"threads", "7"}};
     // what the prior does not take: its order, its own input bounds, the flight limits and the
-    // goal's yaw (its space holds none; it plans the position with the yaw held)
+    // goal's yaw and the heading (its space holds none; it plans the position with the yaw held)
     // (and max_expansions is its share, half of 12,345)
     const std::map<std::string, std::string> lowered{
         {"order", "2"},           {"hierarchical", "1"},   {"max_expansions", "6172"},
         {"thrust_min", "0"},      {"thrust_max", "inf"},   {"tilt_max", "inf"},
-        {"body_rate_max", "inf"}, {"reuse_solution", "0"}, {"goal_yaw_tolerance", "inf"}};
+        {"body_rate_max", "inf"}, {"reuse_solution", "0"}, {"goal_yaw_tolerance", "inf"},
+        {"fov_half_angle", "inf"}};
     auto space3 = std::make_shared<FlatStateSpace>(3, 3, FlatLimits{2.0, 2.0, 4.0});
     LatticePlanner planner(std::make_shared<ob::SpaceInformation>(space3));
     std::map<std::string, std::string> defaults;

@@ -165,6 +165,8 @@ TEST(PlannerParameters, EachTypedSetterSetsItsOwnParameter)
         {"yaw_rate_max", [](LatticePlanner &p) { p.setYawRateMax(1.5); }},
         {"yaw_samples", [](LatticePlanner &p) { p.setYawSamples(2); }},
         {"goal_yaw_tolerance", [](LatticePlanner &p) { p.setGoalYawTolerance(0.25); }},
+        {"fov_half_angle", [](LatticePlanner &p) { p.setFovHalfAngle(35.0); }},
+        {"fov_min_speed", [](LatticePlanner &p) { p.setFovMinSpeed(1.25); }},
         {"goal_velocity_tolerance", [](LatticePlanner &p) { p.setGoalVelocityTolerance(0.75); }},
         {"goal_acceleration_tolerance", [](LatticePlanner &p) { p.setGoalAccelerationTolerance(1.75); }},
         {"goal_position_norm", [](LatticePlanner &p) { p.setGoalPositionNorm(0); }},

@@ -14,7 +14,9 @@
 #include <gtest/gtest.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/Exception.h>
 
 #include <cmath>
 #include <limits>
@@ -41,6 +43,23 @@ namespace
         const ob::PlannerStatus status = planning.planner->solve(ob::plannerNonTerminatingCondition());
         return {status, dynamic_cast<LatticePlanner &>(*planning.planner).getTrajectory()};
     }
+
+    /// A goal of its own: the position within the GoalState's ball, the yaw within 0.3 rad of 1 rad.
+    struct YawGoal : ob::GoalState
+    {
+        using ob::GoalState::GoalState;
+        bool isSatisfied(const ob::State *st) const override { return isSatisfied(st, nullptr); }
+        bool isSatisfied(const ob::State *st, double *distance) const override
+        {
+            const auto *space = si_->getStateSpace()->as<flatlattice::FlatStateSpace>();
+            const FlatState s = space->getFlatState(st);
+            const double far = (s.p() - space->getFlatState(getState()).p()).norm();
+            const double gap = std::abs(flatlattice::wrapAngle(s.yaw - 1.0));
+            if (distance != nullptr)
+                *distance = far + gap;
+            return far <= getThreshold() && gap <= 0.3;
+        }
+    };
 
     /// The trajectory with every yaw rate 0 and the start's yaw 0: the same path, the yaw held.
     Trajectory heldYaw(const Trajectory &t)
@@ -190,4 +209,98 @@ TEST(YawPlanning, AFrameSpinningInPlaceIsCheckedBetweenItsInstants)
     }
     EXPECT_EQ(refused, 60);
     EXPECT_EQ(passed, 60);
+}
+
+TEST(YawPlanning, AYawNoOneNeedsIsHeld)
+{
+    // One ellipsoid does not change with the yaw (dependsOnYaw false): with the yaw planned and
+    // free at the goal, the search and the plan are those without yaw. A goal that tests the yaw
+    // itself (a GoalState subclass) gets it planned.
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const Scene window = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/window.yaml");
+    Scene turning = window;
+    turning.planYaw = true;
+    turning.yawRateMax = 1.5;
+    unsigned long long expansions[2];
+    double costs[2];
+    for (int k = 0; k < 2; ++k)
+    {
+        const auto planning = flatlattice::makeScenePlanning(k == 0 ? window : turning, "", {{"anytime", "0"}});
+        EXPECT_EQ(planning.space->hasYaw(), k == 1);
+        const auto *checker =
+            dynamic_cast<const flatlattice::EllipsoidValidityChecker *>(planning.si->getStateValidityChecker().get());
+        ASSERT_NE(checker, nullptr);
+        EXPECT_FALSE(checker->dependsOnYaw());
+        planning.planner->setup();
+        ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+        auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+        expansions[k] = lattice.expansions();
+        costs[k] = lattice.getTrajectory()->cost(lattice.getRho());
+        EXPECT_EQ(lattice.getTrajectory()->maxYawRate(), 0.0);
+    }
+    EXPECT_EQ(expansions[1], expansions[0]);
+    EXPECT_EQ(costs[1], costs[0]);
+    // off-axis parts turn with the yaw; parts on the body z axis do not
+    const auto frame = flatlattice::makeScenePlanning(Scene::load(kSlot));
+    EXPECT_TRUE(dynamic_cast<const flatlattice::EllipsoidValidityChecker &>(*frame.si->getStateValidityChecker())
+                    .dependsOnYaw());
+    const flatlattice::CompoundBody stack(
+        {{flatlattice::SphereBody(0.1), Vec3::Zero()}, {flatlattice::EllipsoidBody(0.2, 0.05), Vec3(0, 0, 0.1)}});
+    EXPECT_FALSE(flatlattice::EllipsoidValidityChecker(frame.si, stack, window.obstacles).dependsOnYaw());
+
+    // a goal of its own that asks for a yaw near 1 rad: the yaw is planned for it
+    const auto planning = flatlattice::makeScenePlanning(turning, "", {{"anytime", "0"}});
+    auto goal = std::make_shared<YawGoal>(planning.si);
+    ob::ScopedState<flatlattice::FlatStateSpace> g(planning.space);
+    planning.space->setFlatState(g.get(), turning.goalState);
+    goal->setState(g);
+    goal->setThreshold(turning.goalTolerance);
+    planning.pdef->setGoal(goal);
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    const Trajectory &t = *dynamic_cast<LatticePlanner &>(*planning.planner).getTrajectory();
+    EXPECT_LE(std::abs(flatlattice::wrapAngle(t.end().yaw - 1.0)), 0.3);
+}
+
+TEST(YawPlanning, TheHeadingFollowsTheVelocityWhereTheFieldOfViewAsks)
+{
+    // The forest, the start facing away from the goal (yaw 2.5): with fov_half_angle 30 degrees
+    // above 0.5 m/s the plan turns the heading along its horizontal velocity before it speeds up,
+    // and keeps it there (every millisecond, the oracle); without the constraint the yaw is held
+    // facing away.
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    Scene scene = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/forest.yaml");
+    scene.planYaw = true;
+    scene.yawRateMax = 1.5;
+    scene.start.yaw = 2.5;
+    auto worstAngle = [](const Trajectory &t, double minSpeed)
+    {
+        double worst = 0.0;
+        for (const auto &sample : t.sample(1e-3))
+        {
+            const Vec3 v = sample.state.v();
+            if (std::hypot(v.x(), v.y()) <= minSpeed)
+                continue;
+            const double yaw = sample.state.yaw;
+            worst = std::max(worst, std::atan2(std::abs(std::cos(yaw) * v.y() - std::sin(yaw) * v.x()),
+                                               std::cos(yaw) * v.x() + std::sin(yaw) * v.y()));
+        }
+        return worst * 180.0 / kHalfTurn;
+    };
+    const auto [freeStatus, free] = plan(scene);
+    ASSERT_EQ(freeStatus, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(worstAngle(*free, 0.5), 90.0);
+    scene.fovHalfAngle = 30.0;
+    scene.fovMinSpeed = 0.5;
+    const auto [status, t] = plan(scene);
+    ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LE(worstAngle(*t, 0.5), 30.0 + 1e-9);
+    EXPECT_GT(t->maxYawRate(), 0.0);
+    EXPECT_LE(t->maxYawRate(), 1.5);
+    EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3).collisionFree(*t));
+    // the constraint needs the yaw planned
+    Scene held = scene;
+    held.planYaw = false;
+    held.yawRateMax = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(plan(held), ompl::Exception);
 }

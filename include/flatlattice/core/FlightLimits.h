@@ -55,6 +55,23 @@ namespace flatlattice
     /// @throws std::invalid_argument naming body_rate_max (NaN or <= 0) or the order (below 3)
     bool withinBodyRate(const Primitive &p, double bodyRateMax);
 
+    /// @brief The heading constraint (the authors' field-of-view check): wherever the horizontal
+    /// speed |v_xy| exceeds `minSpeed`, the heading h = (cos yaw, sin yaw) lies within `halfAngle`
+    /// of the horizontal velocity. Certified, not exact (the yaw turns linearly, the velocity
+    /// polynomially): never true for a primitive that breaks the constraint, and false too where
+    /// its recursive bound cannot settle an interval within kHeadingDepth halvings.
+    ///
+    /// On an interval of half-width r about t_c, with A = |(max |a_x|, max |a_y|)| over the primitive
+    /// (exact per axis) and s_c = |v_xy(t_c)|: no instant is constrained when s_c + A r <= minSpeed;
+    /// the angle between h and v_xy moves at most |yaw rate| + A / s_min, s_min = s_c - A r > 0, so the
+    /// interval holds when the angle at t_c plus that rate times r is at most halfAngle; an instant
+    /// with s_c > minSpeed and an angle above halfAngle breaks it. Otherwise the interval is halved.
+    /// @param halfAngle rad, in (0, pi]; @param minSpeed m/s, >= 0
+    /// @throws std::invalid_argument naming fov_half_angle or fov_min_speed
+    bool withinHeading(const Primitive &p, double halfAngle, double minSpeed);
+    /// The halvings withinHeading() makes at most before it calls an interval a violation.
+    constexpr unsigned int kHeadingDepth = 12;
+
     /// The flight extrema of a whole trajectory, exact (the extrema of its primitives).
     struct FlightExtrema
     {

@@ -41,7 +41,9 @@ namespace flatlattice
         /// @{
 
         /// A token of `primitive`'s shape (its order, duration, input and start derivatives), valid
-        /// as long as this checker; null when the checker has none (the default). It may do the
+        /// as long as this checker; null when the checker has none (the default). It stands for the
+        /// shape from any start yaw: where the yaw is planned LatticePlanner asks for tokens only of
+        /// a checker that does not depend on it (dependsOnYaw() false). It may do the
         /// shape's work now, so callers ask for it only for shapes they check again.
         virtual ShapeToken shapeToken(const Primitive & /*primitive*/) const { return nullptr; }
 

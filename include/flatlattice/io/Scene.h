@@ -84,6 +84,11 @@ namespace flatlattice
         bool planYaw = false;
         double yawRateMax = std::numeric_limits<double>::infinity();
         double goalYawTolerance = std::numeric_limits<double>::infinity();
+        /// `limits` fov_half_angle (degrees; infinity: unset) and fov_min_speed (m/s, default 0.5),
+        /// LatticePlanner's parameters of those names: the heading along the horizontal velocity
+        /// (the yaw planned)
+        double fovHalfAngle = std::numeric_limits<double>::infinity();
+        double fovMinSpeed = 0.5;
 
         FlatState start;
         Vec3 goal = Vec3::Zero();

@@ -29,8 +29,10 @@ namespace flatlattice
     /// projection-based planners work.
     ///
     /// With yaw, one more value follows the derivatives: the yaw (rad), within [-pi, pi] (states
-    /// hold it wrapped; FlatState::yaw need not be). The yaw rate is then a control, as the k-th
-    /// derivative is.
+    /// hold it wrapped; FlatState::yaw need not be), an angle to distance(), interpolate() and
+    /// enforceBounds(): its difference is the shorter arc, interpolation turns along it and wraps,
+    /// and a yaw outside is wrapped rather than clamped, so a path that turns through +-pi stays a
+    /// short motion. The yaw rate is then a control, as the k-th derivative is.
     ///
     /// Use setPositionBounds() and setLimits() rather than RealVectorStateSpace::setBounds().
     class FlatStateSpace : public ompl::base::RealVectorStateSpace
@@ -70,6 +72,13 @@ namespace flatlattice
         void setFlatState(ompl::base::State *state, const FlatState &s) const;
 
         void registerProjections() override;
+        /// The Euclidean distance of the stacked values, the yaw's difference the shorter arc.
+        double distance(const ompl::base::State *state1, const ompl::base::State *state2) const override;
+        /// Linear in every value, the yaw along the shorter arc (wrapped into [-pi, pi]).
+        void interpolate(const ompl::base::State *from, const ompl::base::State *to, double t,
+                         ompl::base::State *state) const override;
+        /// Clamps the derivatives into their bounds and wraps the yaw into [-pi, pi].
+        void enforceBounds(ompl::base::State *state) const override;
 
         /// One allocation per state, the values right after the state (RealVectorStateSpace makes
         /// two). States of this space must be freed by its freeState() (as OMPL always does).

@@ -16,17 +16,19 @@ namespace flatlattice
 {
     /// @brief The exact trajectory of a control path on a FlatStateSpace whose controls are
     /// RealVectorControlSpace inputs of the order's derivative (FlatStatePropagator's setup):
-    /// from the first state, each control held for its duration.
+    /// from the first state, each control held for its duration (on a space with yaw, the yaw held).
     /// @throws std::invalid_argument if the path is empty, the spaces do not fit, or a state of
-    /// the path is not where the previous input leads (to 1e-6 relative): then the path was not
-    /// made by FlatStatePropagator and has no such trajectory
+    /// the path is not where the previous input leads (to 1e-6 relative; its yaw to 1e-6 rad): then
+    /// the path was not made by FlatStatePropagator and has no such trajectory
     Trajectory trajectoryOfControlPath(const ompl::control::PathControl &path);
 
     /// @brief A geometric path (FlatStateSpace or RealVectorStateSpace states; positions used)
     /// flown at constant `speed` along its straight segments: a velocity-order trajectory (order 1).
     /// Geometric planners give no timing; this is the fastest timing within a speed limit, and it
-    /// has no acceleration (the speed jumps at every corner).
-    /// @throws std::invalid_argument if the path is empty or speed is not finite and > 0
+    /// has no acceleration (the speed jumps at every corner). On a space with yaw the yaw turns along
+    /// each segment by the shorter arc to the next state's, at a constant rate.
+    /// @throws std::invalid_argument if the path is empty, speed is not finite and > 0, or two
+    /// states at the same position differ in yaw
     Trajectory trajectoryOfGeometricPath(const ompl::geometric::PathGeometric &path, double speed);
 
     /// Dense geometric path of `trajectory` with a state every dt seconds (and at every junction),
@@ -36,7 +38,8 @@ namespace flatlattice
                                                    const ompl::base::SpaceInformationPtr &si, double dt);
     /// Control path of `trajectory`: the states at the junctions, the inputs as
     /// RealVectorControlSpace controls, the durations. @throws std::invalid_argument if a duration
-    /// is not a whole multiple of the propagation step size, or the spaces do not fit
+    /// is not a whole multiple of the propagation step size, the spaces do not fit, or the
+    /// trajectory turns its yaw (the controls are the position's input)
     ompl::control::PathControl toPathControl(const Trajectory &trajectory,
                                              const ompl::control::SpaceInformationPtr &si);
 }  // namespace flatlattice

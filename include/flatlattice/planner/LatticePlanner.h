@@ -197,6 +197,16 @@ namespace flatlattice
         /// own yaw tolerance: the smaller one is the search's). Needs a FlatStateSpace with yaw.
         void setGoalYawTolerance(double tolerance) { setParameter("goal_yaw_tolerance", tolerance); }
         double getGoalYawTolerance() const { return settings_.goalYawTolerance; }
+        /// [fov_half_angle] degrees, in (0, 180], or infinity (default: unset). The heading (cos yaw,
+        /// sin yaw) within it of the horizontal velocity wherever the horizontal speed exceeds
+        /// fov_min_speed (a camera along the direction of travel, the authors' field-of-view check),
+        /// along every primitive by withinHeading() (FlightLimits.h: certified, refusing what its
+        /// bound cannot settle). Needs a FlatStateSpace with yaw: refused at setup otherwise.
+        void setFovHalfAngle(double degrees) { setParameter("fov_half_angle", degrees); }
+        double getFovHalfAngle() const { return settings_.fovHalfAngleDeg; }
+        /// [fov_min_speed] m/s, >= 0 (default 0.5): the heading constraint holds above it.
+        void setFovMinSpeed(double speed) { setParameter("fov_min_speed", speed); }
+        double getFovMinSpeed() const { return settings_.fovMinSpeed; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the
         /// FlatStateSpace's FlatLimits::norm, Euclidean unless set; Euclidean on a RealVectorStateSpace)
         void setLimitNorm(int norm) { setParameter("limit_norm", static_cast<double>(norm)); }

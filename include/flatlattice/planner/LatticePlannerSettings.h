@@ -60,6 +60,12 @@ namespace flatlattice
         /// [yaw_samples] m: the yaw-rate inputs are 2m+1 values in [-yaw_rate_max, yaw_rate_max]
         /// beside each input of position (a FlatStateSpace with yaw)
         unsigned int yawSamples{1};
+        /// [fov_half_angle] the heading within this angle of the horizontal velocity, degrees, in
+        /// (0, 180], wherever the horizontal speed exceeds fov_min_speed (infinity: unset); the
+        /// yaw planned
+        double fovHalfAngleDeg{kInf};
+        /// [fov_min_speed] m/s, >= 0: the horizontal speed above which fov_half_angle holds
+        double fovMinSpeed{0.5};
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (infinity: free)
         double goalVelocityTolerance{kInf};
         /// [goal_acceleration_tolerance] |a - a_goal| allowed at the goal, m/s^2 (infinity: free)
@@ -121,6 +127,8 @@ namespace flatlattice
         {
             return thrustMin > 0.0 || thrustMax < kInf || tiltMaxDeg < kInf || bodyRateMax < kInf;
         }
+        /// True when the heading constraint is set.
+        bool headingLimited() const { return fovHalfAngleDeg < kInf; }
     };
 
     /// u_max, or its default when unset: the limit of the input's derivative (orders 1-3), at most
@@ -136,7 +144,8 @@ namespace flatlattice
     /// share of that), rho set to timeWeight(s) (every level weighs time alike), `anytime` and
     /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower
     /// order's default, and the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
-    /// piecewise-constant attitude; the prior is a heuristic only), and the goal's yaw tolerance unset
-    /// (the prior's space holds no yaw: it plans the position with the yaw held at 0). Needs s.order >= 2.
+    /// piecewise-constant attitude; the prior is a heuristic only), and the goal's yaw tolerance and
+    /// the heading constraint unset (the prior's space holds no yaw: it plans the position with the
+    /// yaw held at 0). Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

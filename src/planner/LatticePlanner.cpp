@@ -124,6 +124,7 @@ namespace flatlattice
             {
                 return whole_->isTranslatedValid(token, start);
             }
+            bool dependsOnYaw() const override { return whole_->dependsOnYaw(); }
 
         private:
             const PrimitiveValidityChecker *whole_;
@@ -173,7 +174,7 @@ namespace flatlattice
         lower.thrustMax = unset.thrustMax;
         lower.tiltMaxDeg = unset.tiltMaxDeg;
         lower.bodyRateMax = unset.bodyRateMax;
-        lower.goalYawTolerance = unset.goalYawTolerance;  // its space holds no yaw
+        lower.goalYawTolerance = unset.goalYawTolerance;  // (a guide: its yaw is free at the goal)
         lower.fovHalfAngleDeg = unset.fovHalfAngleDeg;
         return lower;
     }
@@ -722,8 +723,10 @@ namespace flatlattice
         // the same problem one order lower, through the same obstacles and limits
         const LatticePlannerSettings lowerSettings = lowerOrderSettings(settings_);
         const auto &limits = settings_.limits;
-        auto space = std::make_shared<FlatStateSpace>(dim_, order - 1,
-                                                      FlatLimits{limits[1], limits[2], limits[3], settings_.limitNorm});
+        // (with the yaw where the original plans it: the prior starts at the start's yaw and turns
+        // it where the checker depends on it)
+        auto space = std::make_shared<FlatStateSpace>(
+            dim_, order - 1, FlatLimits{limits[1], limits[2], limits[3], settings_.limitNorm}, plansYaw());
         space->setPositionBounds(checks.positionLow(), checks.positionHigh());
         auto si = std::make_shared<ob::SpaceInformation>(space);
         if (checks.wholeChecker() != nullptr)

@@ -38,7 +38,8 @@ namespace flatlattice::detail
 
     /// Integer lattice coordinates: 4 derivatives x 3 axes, the yaw's, then the step count n.
     constexpr std::size_t kKeySize = kMaxOrder * 3 + 2;
-    /// The yaw's coordinate in a key: (yaw - start yaw) / (yaw-rate step x tau), 0 without yaw.
+    /// The yaw's coordinate in a key: (yaw - start yaw) / (yaw-rate step x tau) modulo the steps of
+    /// a whole turn, 0 without yaw.
     constexpr std::size_t kYawSlot = kMaxOrder * 3;
     using LatticeKey = std::array<long long, kKeySize>;
     static_assert(kKeySize <= kHashWeights, "a weight per word of the key");

@@ -1799,7 +1799,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"path_resolution", "0.02"},
                                                     {"threads", "7"}};
     // what the prior does not take: its order, its own input bounds, the flight limits and the
-    // goal's yaw and the heading (its space holds none; it plans the position with the yaw held)
+    // goal's yaw and the heading (a guide: its yaw is free at the goal)
     // (and max_expansions is its share, half of 12,345)
     const std::map<std::string, std::string> lowered{
         {"order", "2"},           {"hierarchical", "1"},   {"max_expansions", "6172"},

@@ -304,3 +304,37 @@ TEST(YawPlanning, TheHeadingFollowsTheVelocityWhereTheFieldOfViewAsks)
     held.yawRateMax = std::numeric_limits<double>::infinity();
     EXPECT_THROW(plan(held), ompl::Exception);
 }
+
+namespace
+{
+    /// OMPL's messages while it lives.
+    class CapturedLog : public ompl::msg::OutputHandler
+    {
+    public:
+        CapturedLog() { ompl::msg::useOutputHandler(this); }
+        ~CapturedLog() override { ompl::msg::restorePreviousOutputHandler(); }
+        CapturedLog(const CapturedLog &) = delete;
+        CapturedLog &operator=(const CapturedLog &) = delete;
+        void log(const std::string &text, ompl::msg::LogLevel, const char *, int) override { all += text + "\n"; }
+        std::string all;
+    };
+}  // namespace
+
+TEST(YawPlanning, TheHierarchicalPriorStartsAtTheStartsYaw)
+{
+    // The slot scene with the frame already turned along the slot (start yaw pi/2): the order-2
+    // prior plans from that yaw and passes the slot (a prior held at yaw 0 lies across it and
+    // finds no way through), and the guided search reaches the goal.
+    Scene scene = Scene::load(kSlot);
+    scene.start.yaw = 0.5 * kHalfTurn;
+    scene.goalYawTolerance = std::numeric_limits<double>::infinity();
+    ompl::msg::setLogLevel(ompl::msg::LOG_INFO);
+    CapturedLog captured;
+    const auto planning = flatlattice::makeScenePlanning(scene, "", {{"hierarchical", "1"}, {"anytime", "0"}});
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    EXPECT_NE(captured.all.find("order-2 prior: duration"), std::string::npos) << captured.all;
+    EXPECT_EQ(captured.all.find("prior found no solution"), std::string::npos) << captured.all;
+    EXPECT_GT(dynamic_cast<LatticePlanner &>(*planning.planner).priorExpansions(), 0u);
+}

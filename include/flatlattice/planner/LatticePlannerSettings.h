@@ -145,7 +145,7 @@ namespace flatlattice
     /// `reuse_solution` off (a prior's first plan is its guide, planned once), the input bounds left to the lower
     /// order's default, and the thrust, tilt and body-rate limits unset (a lower order holds no body rate and a
     /// piecewise-constant attitude; the prior is a heuristic only), and the goal's yaw tolerance and
-    /// the heading constraint unset (the prior's space holds no yaw: it plans the position with the
-    /// yaw held at 0). Needs s.order >= 2.
+    /// the heading constraint unset (the prior's yaw, where its space holds one, is free at the goal).
+    /// Needs s.order >= 2.
     LatticePlannerSettings lowerOrderSettings(const LatticePlannerSettings &s);
 }  // namespace flatlattice

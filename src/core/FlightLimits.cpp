@@ -255,8 +255,8 @@ namespace flatlattice
     {
         if (!(halfAngle > 0.0 && halfAngle <= kPi))
             detail::fail("fov_half_angle", "in (0, pi] radians", halfAngle);
-        if (!(minSpeed >= 0.0) || std::isinf(minSpeed))
-            detail::fail("fov_min_speed", "finite and >= 0 m/s", minSpeed);
+        if (!(minSpeed > 0.0) || std::isinf(minSpeed))
+            detail::fail("fov_min_speed", "finite and > 0 m/s (at 0 no motion from rest could be certified)", minSpeed);
         if (halfAngle >= kPi)
             return true;  // every heading is within a half turn
         // the largest horizontal acceleration: the per-axis maxima (exact), their length

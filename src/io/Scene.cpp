@@ -763,10 +763,7 @@ namespace flatlattice
             {
                 if (!l["fov_half_angle"])
                     r.fail(l["fov_min_speed"], "limits fov_min_speed needs limits fov_half_angle");
-                scene.fovMinSpeed = r.number(l["fov_min_speed"], "limits fov_min_speed");
-                if (scene.fovMinSpeed < 0.0)
-                    r.fail(l["fov_min_speed"], "limits fov_min_speed must be >= 0 (got " +
-                                                   detail::excerpt(l["fov_min_speed"].Scalar()) + ")");
+                scene.fovMinSpeed = r.positive(l["fov_min_speed"], "limits fov_min_speed");
             }
         }
 

@@ -779,7 +779,7 @@ namespace flatlattice
             out.yawTolerance = settings_.goalYawTolerance;
             if (const auto *flatGoal = dynamic_cast<const FlatGoalRegion *>(gs))
                 out.yawTolerance = std::min(out.yawTolerance, flatGoal->yawTolerance());
-            bool finite = true;
+            bool finite = std::isfinite(out.state.yaw);
             for (unsigned int m = 0; m < settings_.order; ++m)
                 finite = finite && out.state.d[m].allFinite();
             valid = finite && si_->satisfiesBounds(g) && si_->isValid(g);
@@ -795,7 +795,7 @@ namespace flatlattice
         {
             const ob::State *s = pdef_->getStartState(i);
             const FlatState fs = readFlatState(space, s);
-            bool finite = true;
+            bool finite = std::isfinite(fs.yaw);
             for (unsigned int m = 0; m < settings_.order; ++m)
                 finite = finite && fs.d[m].allFinite();
             if (finite && si_->satisfiesBounds(s) && si_->isValid(s) && checks.startWithinLimits(fs))
@@ -915,7 +915,7 @@ namespace flatlattice
             double nearest = std::numeric_limits<double>::infinity();
             for (const double j : {k - 1.0, k, k + 1.0})
                 nearest = std::min(nearest, std::abs(wrapAngle(start->yaw + j * step - goal->state.yaw)));
-            if (nearest > goal->yawTolerance)
+            if (nearest > goal->yawTolerance + 1e-9)  // (never refused for rounding)
             {
                 OMPL_ERROR(
                     "%s: no yaw of the lattice lies within the goal's yaw tolerance %g rad (the yaws it "

@@ -242,9 +242,9 @@ namespace flatlattice::detail
         yawGoal_ = goal_.hasGoalState && U_.hasYaw() && !std::isinf(goal_.yawTolerance);
         yawTurn_ = U_.yawStepsPerTurn();
         // a token stands for a shape from every start yaw: not for a checker whose verdicts turn
-        // with the yaw, nor where the heading must be checked per candidate
+        // with the yaw (the heading, which does, is checked before a token is used)
         const PrimitiveValidityChecker *whole = checks_.wholeChecker();
-        tokensAllowed_ = whole != nullptr && !settings_.headingLimited() && !(U_.hasYaw() && whole->dependsOnYaw());
+        tokensAllowed_ = whole != nullptr && !(U_.hasYaw() && whole->dependsOnYaw());
     }
 
     LatticeSearch::~LatticeSearch()
@@ -390,6 +390,9 @@ namespace flatlattice::detail
         // through the shape's token, the shape's work is done once per search, not once per candidate
         const std::size_t c = static_cast<std::size_t>(control);
         const PrimitiveValidityChecker *whole = checks_.wholeChecker();
+        if (inside && tokensAllowed_ && settings_.headingLimited() &&
+            !checks_.withinHeading(Primitive(parent.s, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c))))
+            return Verdict::BeyondLimits;  // (the heading first: the token answers for the collisions alone)
         if (inside && tokensAllowed_)
             if (const ShapeToken token =
                     tokenOf(shapeChildren_[static_cast<std::size_t>(parent.shape) + c], parent.s, control))

@@ -179,11 +179,7 @@ namespace flatlattice::detail
                                                  fail(name, "in (0, 180] degrees (infinity: unset)", v);
                                          }),
                 row<&S::fovMinSpeed>("fov_min_speed", Text::Real, "0.0:0.1:100.0",
-                                     [](const Context &, const char *name, double v)
-                                     {
-                                         requireFinite(name, v);
-                                         requireNonNegative(name, v);
-                                     }),
+                                     [](const Context &, const char *name, double v) { requirePositive(name, v); }),
                 row<&S::goalVelocityTolerance>("goal_velocity_tolerance", Text::Limit, "0.0:0.1:100.0",
                                                toleranceOrFree),
                 row<&S::goalAccelerationTolerance>("goal_acceleration_tolerance", Text::Limit, "0.0:0.1:100.0",

@@ -583,6 +583,16 @@ TEST(FlightLimits, TheHeadingCheckNeverPassesAViolation)
                  std::invalid_argument);
     EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 1.0, -1.0),
                  std::invalid_argument);
+    EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 1.0, 0.0),
+                 std::invalid_argument);
+    // from rest along the heading: certified at thresholds of 0.05 and 0.5 m/s (the intervals near
+    // the standstill stay below them)
+    for (unsigned int order = 2; order <= 3; ++order)
+        for (const double minSpeed : {0.05, 0.5})
+        {
+            const Primitive fromRest(FlatState{}, Vec3(order == 2 ? 2.0 : 10.0, 0, 0), 0.3, order, 3);
+            EXPECT_TRUE(flatlattice::withinHeading(fromRest, 0.2, minSpeed)) << order << " " << minSpeed;
+        }
     EXPECT_THROW((void)flatlattice::withinHeading(flatlattice::test::randomPrimitive(rng, 2), 1.0, std::nan("")),
                  std::invalid_argument);
 }

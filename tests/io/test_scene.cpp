@@ -676,7 +676,9 @@ TEST(Scene, BadYawNamesTheKey)
         {"fovspeedalone", body + "limits: {yaw_rate_max: 1, fov_min_speed: 1}\n" + start + goal,
          "limits fov_min_speed needs limits fov_half_angle"},
         {"fovspeedneg", body + "limits: {yaw_rate_max: 1, fov_half_angle: 30, fov_min_speed: -1}\n" + start + goal,
-         "limits fov_min_speed must be >= 0"},
+         "limits fov_min_speed must be > 0"},
+        {"fovspeedzero", body + "limits: {yaw_rate_max: 1, fov_half_angle: 30, fov_min_speed: 0}\n" + start + goal,
+         "limits fov_min_speed must be > 0"},
     };
     for (const Case &c : cases)
     {

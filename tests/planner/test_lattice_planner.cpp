@@ -529,15 +529,19 @@ TEST(LatticePlanner, AGoalYawNoLatticeYawReachesIsRefused)
 {
     // the yaws the lattice reaches are the start's plus multiples of 2 pi / 13 (0.483 rad): a goal
     // at pi/2 within 0.05 of none of them is an invalid goal at once (it used to exhaust the
-    // lattice), within 0.3 it is planned; a tolerance of 0 at a reachable yaw is planned too
+    // lattice), within 0.3 it is planned
     const auto si = yawSi([](const FlatState &) { return true; });
     FlatState start, goal;
     goal.p() = Vec3(1, 0, 0);
     goal.yaw = 0.5 * 3.14159265358979323846;
     EXPECT_EQ(yawPlanner(si, start, goal, 0.05)->solve(neverTerminate()), ob::PlannerStatus::INVALID_GOAL);
     EXPECT_EQ(yawPlanner(si, start, goal, 0.3)->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
-    goal.yaw = 0.0;
-    EXPECT_EQ(yawPlanner(si, start, goal, 0.0)->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    // two steps of the lattice's yaw from the start, to 1e-9 (rounding); and a start yaw that is not a
+    // number is an invalid start
+    goal.yaw = 2.0 * 2.0 * 3.14159265358979323846 / 13.0;
+    EXPECT_EQ(yawPlanner(si, start, goal, 1e-9)->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    start.yaw = std::nan("");
+    EXPECT_EQ(yawPlanner(si, start, goal, 0.3)->solve(neverTerminate()), ob::PlannerStatus::INVALID_START);
 }
 
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)

@@ -298,6 +298,15 @@ TEST(YawPlanning, TheHeadingFollowsTheVelocityWhereTheFieldOfViewAsks)
     EXPECT_GT(t->maxYawRate(), 0.0);
     EXPECT_LE(t->maxYawRate(), 1.5);
     EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3).collisionFree(*t));
+    // the corridor's grid checker answers through shape tokens: the heading is checked before them
+    Scene corridor = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/corridor.yaml");
+    corridor.planYaw = true;
+    corridor.yawRateMax = 1.5;
+    corridor.fovHalfAngle = 10.0;
+    corridor.fovMinSpeed = 0.3;
+    const auto [corridorStatus, corridorPlan] = plan(corridor);
+    ASSERT_EQ(corridorStatus, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LE(worstAngle(*corridorPlan, 0.3), 10.0 + 1e-9);
     // the constraint needs the yaw planned
     Scene held = scene;
     held.planYaw = false;

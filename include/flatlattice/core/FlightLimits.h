@@ -66,7 +66,9 @@ namespace flatlattice
     /// the angle between h and v_xy moves at most |yaw rate| + A / s_min, s_min = s_c - A r > 0, so the
     /// interval holds when the angle at t_c plus that rate times r is at most halfAngle; an instant
     /// with s_c > minSpeed and an angle above halfAngle breaks it. Otherwise the interval is halved.
-    /// @param halfAngle rad, in (0, pi]; @param minSpeed m/s, >= 0
+    /// A primitive through a standstill is certified only because the speed stays below minSpeed
+    /// near it (the heading of a velocity near 0 is undefined): minSpeed must be > 0.
+    /// @param halfAngle rad, in (0, pi]; @param minSpeed m/s, > 0
     /// @throws std::invalid_argument naming fov_half_angle or fov_min_speed
     bool withinHeading(const Primitive &p, double halfAngle, double minSpeed);
     /// The halvings withinHeading() makes at most before it calls an interval a violation.

@@ -204,7 +204,8 @@ namespace flatlattice
         /// bound cannot settle). Needs a FlatStateSpace with yaw: refused at setup otherwise.
         void setFovHalfAngle(double degrees) { setParameter("fov_half_angle", degrees); }
         double getFovHalfAngle() const { return settings_.fovHalfAngleDeg; }
-        /// [fov_min_speed] m/s, >= 0 (default 0.5): the heading constraint holds above it.
+        /// [fov_min_speed] m/s, > 0 (default 0.5): the heading constraint holds above it (at a
+        /// speed near 0 the heading of the velocity is undefined).
         void setFovMinSpeed(double speed) { setParameter("fov_min_speed", speed); }
         double getFovMinSpeed() const { return settings_.fovMinSpeed; }
         /// [limit_norm] 0: per axis (L-infinity, as the paper), 2: Euclidean norm (default: the

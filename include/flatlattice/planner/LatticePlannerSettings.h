@@ -64,7 +64,7 @@ namespace flatlattice
         /// (0, 180], wherever the horizontal speed exceeds fov_min_speed (infinity: unset); the
         /// yaw planned
         double fovHalfAngleDeg{kInf};
-        /// [fov_min_speed] m/s, >= 0: the horizontal speed above which fov_half_angle holds
+        /// [fov_min_speed] m/s, > 0: the horizontal speed above which fov_half_angle holds
         double fovMinSpeed{0.5};
         /// [goal_velocity_tolerance] |v - v_goal| allowed at the goal, m/s (infinity: free)
         double goalVelocityTolerance{kInf};

@@ -204,8 +204,7 @@ int main(int argc, char **argv)
                     const flatlattice::Vec3 &v = s.state.v();
                     if (std::hypot(v.x(), v.y()) <= scene.fovMinSpeed)
                         continue;
-                    const double c = std::cos(s.state.yaw), n = std::sin(s.state.yaw);
-                    worst = std::max(worst, std::atan2(std::abs(c * v.y() - n * v.x()), c * v.x() + n * v.y()));
+                    worst = std::max(worst, flatlattice::headingAngle(s.state.yaw, v));
                 }
                 summary["max_heading_error_deg"] = worst * 180.0 / kPi;
             }

@@ -222,6 +222,13 @@ namespace flatlattice
             detail::fail("body_rate_max", "> 0 (infinity: no bound)", bodyRateMax);
         return maxBodyRate(p) <= bodyRateMax * (1.0 + kFlightLimitSlack);
     }
+    double headingAngle(double yaw, const Vec3 &v)
+    {
+        const double hx = std::cos(yaw), hy = std::sin(yaw);
+        return v.x() == 0.0 && v.y() == 0.0 ? 0.0
+                                            : std::atan2(std::abs(hx * v.y() - hy * v.x()), hx * v.x() + hy * v.y());
+    }
+
     namespace
     {
         /// The heading check of [t - r, t + r] (withinHeading), halving it at most `depth` times.
@@ -233,10 +240,7 @@ namespace flatlattice
             const double speed = std::hypot(vx, vy);
             if (speed + A * r <= minSpeed)
                 return true;  // no instant of the interval is constrained
-            const double yaw = p.yaw(t);
-            const double hx = std::cos(yaw), hy = std::sin(yaw);
-            // the angle between the heading and the velocity, in [0, pi]
-            const double angle = speed > 0.0 ? std::atan2(std::abs(hx * vy - hy * vx), hx * vx + hy * vy) : 0.0;
+            const double angle = headingAngle(p.yaw(t), v);
             const double limit = halfAngle * (1.0 + kFlightLimitSlack);
             if (speed > minSpeed && angle > limit)
                 return false;  // this instant breaks it

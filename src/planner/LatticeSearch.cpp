@@ -141,11 +141,8 @@ namespace flatlattice::detail
         // the heading, where the start moves faster than the threshold (with a velocity: order >= 2)
         if (settings_.headingLimited() && settings_.order >= 2)
         {
-            const double speed = std::hypot(s.v().x(), s.v().y());
-            const double angle = std::atan2(std::abs(std::cos(s.yaw) * s.v().y() - std::sin(s.yaw) * s.v().x()),
-                                            std::cos(s.yaw) * s.v().x() + std::sin(s.yaw) * s.v().y());
-            if (speed > settings_.fovMinSpeed &&
-                angle > settings_.fovHalfAngleDeg * (kPi / 180.0) * (1.0 + kLimitSlack))
+            if (std::hypot(s.v().x(), s.v().y()) > settings_.fovMinSpeed &&
+                headingAngle(s.yaw, s.v()) > settings_.fovHalfAngleDeg * (kPi / 180.0) * (1.0 + kLimitSlack))
                 return false;
         }
         // Thrust and tilt of the start's acceleration, where the state holds one (order >= 3; below

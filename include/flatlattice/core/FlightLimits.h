@@ -55,6 +55,10 @@ namespace flatlattice
     /// @throws std::invalid_argument naming body_rate_max (NaN or <= 0) or the order (below 3)
     bool withinBodyRate(const Primitive &p, double bodyRateMax);
 
+    /// The angle (rad, in [0, pi]) between the heading (cos yaw, sin yaw) and the horizontal part of
+    /// v; 0 where that part is 0.
+    double headingAngle(double yaw, const Vec3 &v);
+
     /// @brief The heading constraint (the authors' field-of-view check): wherever the horizontal
     /// speed |v_xy| exceeds `minSpeed`, the heading h = (cos yaw, sin yaw) lies within `halfAngle`
     /// of the horizontal velocity. Certified, not exact (the yaw turns linearly, the velocity

@@ -55,10 +55,7 @@ namespace flatlattice
     inline double wrapAngle(double angle)
     {
         constexpr double kPi = 3.14159265358979323846;
-        if (angle >= -kPi && angle <= kPi)
-            return angle;
-        const double r = std::remainder(angle, 2.0 * kPi);  // in [-pi, pi]
-        return r;
+        return angle >= -kPi && angle <= kPi ? angle : std::remainder(angle, 2.0 * kPi);  // in [-pi, pi]
     }
 
     /// How a dynamic limit bounds a vector: each axis separately (the paper) or its length.

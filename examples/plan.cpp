@@ -160,6 +160,7 @@ int main(int argc, char **argv)
         summary["order"] = scene.order;
         summary["expansions"] = lattice != nullptr ? lattice->expansions() : 0;
         summary["prior_expansions"] = lattice != nullptr ? lattice->priorExpansions() : 0;
+        summary["analytic_pieces"] = lattice != nullptr ? lattice->analyticPieces() : 0;
         summary["limit_norm"] = scene.limitNorm == flatlattice::LimitNorm::Infinity ? "inf" : "2";
         if (lattice != nullptr)
             summary["rho"] = lattice->getRho();

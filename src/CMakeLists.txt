@@ -40,7 +40,7 @@ flatlattice_room(ompl
           ompl/OmplPaths.cpp
   PUBLIC flatlattice_core ompl::ompl)
 flatlattice_room(planner
-  SOURCES planner/HopField.cpp planner/LatticePlanner.cpp planner/LatticeSearch.cpp
+  SOURCES planner/GoalShot.cpp planner/HopField.cpp planner/LatticePlanner.cpp planner/LatticeSearch.cpp
           planner/PlannerParameters.cpp
   PUBLIC flatlattice_ompl)
 flatlattice_room(collision

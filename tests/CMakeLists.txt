@@ -17,6 +17,7 @@ set(FLATLATTICE_UNIT_TESTS
   ompl/test_flat_goal
   ompl/test_flat_state_space
   ompl/test_ompl_paths
+  planner/test_goal_shot
   planner/test_hop_field
   planner/test_lattice_planner
   planner/test_open_list

@@ -47,7 +47,8 @@ assert s[-1]["cost"] == d["cost"] and s[-1]["time_s"] <= d["solve_time_s"], (s, 
 PY
 done
 # the window without its search settings plans with the defaults (anytime from epsilon 5): more
-# than one solution, the first sooner than the scene's epsilon 1, the last that one's optimum
+# than one solution, the first sooner than the scene's epsilon 1, the last no dearer than that
+# one's optimum
 mkdir "$work/scenes"
 sed -e 's/ epsilon: 1,//' -e 's/ anytime: false,//' "$src/examples/scenes/window.yaml" >"$work/scenes/window.yaml"
 grep -v '^#' "$work/scenes/window.yaml" | grep -q 'epsilon\|anytime' && fail "window: the search settings were not removed"
@@ -58,7 +59,8 @@ import json, sys
 anytime, plain = (json.load(open(p)) for p in sys.argv[1:])
 assert len(anytime["solutions"]) >= 2, anytime["solutions"]
 assert anytime["solutions"][0]["expansions"] < plain["expansions"], (anytime["solutions"], plain["expansions"])
-assert abs(anytime["cost"] - plain["cost"]) <= 1e-9 * plain["cost"], (anytime["cost"], plain["cost"])
+# no dearer than the lattice's optimum (analytic expansion may end it cheaper)
+assert anytime["cost"] <= plain["cost"] * (1 + 1e-9), (anytime["cost"], plain["cost"])
 assert len(plain["solutions"]) == 1, plain["solutions"]
 PY
 

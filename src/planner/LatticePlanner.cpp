@@ -501,6 +501,7 @@ namespace flatlattice
         ob::Planner::clear();
         hopCache_.reset();
         trajectory_.reset();
+        analyticPieces_ = 0;
         last_.reset();
         lastProblem_ = {};
         solved_ = false;
@@ -513,6 +514,7 @@ namespace flatlattice
     ob::PlannerStatus LatticePlanner::finish(const detail::LatticeSearch &search, int node, bool exact)
     {
         trajectory_ = search.trajectoryTo(node);
+        analyticPieces_ = search.shotPieces(node);
         bestCost_ = search.nodes()[static_cast<std::size_t>(node)].g;
         ob::PathPtr path;
         if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
@@ -569,7 +571,7 @@ namespace flatlattice
                 path.append(state);
                 continue;
             }
-            const Vec3 &u = search.inputs()[static_cast<std::size_t>(n.control)];
+            const Vec3 &u = search.input(n.control);
             for (unsigned int a = 0; a < dim_; ++a)
                 values[a] = u[a];
             path.append(state, control, settings_.tau);
@@ -929,6 +931,9 @@ namespace flatlattice
             if (std::optional<Trajectory> rest = reusableRest(*previous, *search, *start))
             {
                 trajectory_ = std::move(rest);
+                // (a shot ends the previous solution: the rest ends with what is left of it)
+                analyticPieces_ =
+                    std::min<unsigned int>(analyticPieces_, static_cast<unsigned int>(trajectory_->size()));
                 bestCost_ = trajectory_->cost(getRho());
                 ob::PathPtr path;
                 if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
@@ -966,7 +971,10 @@ namespace flatlattice
                 solved_ = true;
                 OMPL_INFORM("%s: solution of cost %g after %llu expansions (%zu states)%s", getName().c_str(),
                             search.nodes()[static_cast<std::size_t>(search.found())].g, expansions(),
-                            search.nodes().size(), search.proven() ? ", the lattice optimum" : "");
+                            search.nodes().size(),
+                            !search.proven()                        ? ""
+                            : search.shotPieces(search.found()) > 0 ? ", no dearer than the lattice optimum"
+                                                                    : ", the lattice optimum");
                 if (settings_.anytime && published_ == search.found())
                     return ob::PlannerStatus::EXACT_SOLUTION;  // (already in the problem definition)
                 return finish(search, search.found(), true);

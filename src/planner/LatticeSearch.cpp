@@ -40,6 +40,9 @@ namespace flatlattice::detail
         constexpr std::size_t kReservedStates = 2048;
         /// Open-list entries reserved up front (grown as needed), for the same reason.
         constexpr std::size_t kReservedOpenEntries = 2048;
+        /// Analytic expansion: the longest shot, in pieces of tau, and the shots checked per state.
+        constexpr unsigned int kShotPieces = 16;
+        constexpr unsigned int kShotsChecked = 2;
         /// Inside an expansion the termination condition is polled before every this many
         /// successors (and before each expansion): a poll is a call through std::function, too
         /// costly to make before every successor, and eight successors take a small fraction of a
@@ -531,6 +534,28 @@ namespace flatlattice::detail
                 settings_.threads - 1, [this](const FlatState &parent, int control, bool inside)
                 { return static_cast<std::uint8_t>(wholeVerdict(parent, control, inside)); });
 
+        // Analytic expansion, while the search is inflated (epsilon only decreases): towards a
+        // GoalState's ball or box, with its velocity and acceleration where the goal sets a
+        // tolerance for them (the shot then ends at the goal's own values)
+        shotsOn_ = settings_.analyticExpansion && goal_.hasGoalState && !goal_.subclass && epsilon_ > 1.0;
+        if (shotsOn_)
+        {
+            ShotGoal shotGoal;
+            shotGoal.order = order;
+            shotGoal.dim = dim_;
+            shotGoal.tau = tau;
+            shotGoal.rho = lqmt_.rho();
+            shotGoal.uMax = Vec3(U_.uMax(), U_.uMax(), U_.uMaxZ());
+            shotGoal.position = goal_.state.p();
+            shotGoal.radius = goal_.radius;
+            shotGoal.perAxis = settings_.goalPerAxis;
+            shotGoal.fixVelocity = !std::isinf(settings_.goalVelocityTolerance);
+            shotGoal.fixAcceleration = !std::isinf(settings_.goalAccelerationTolerance);
+            shotGoal.velocity = goal_.state.v();
+            shotGoal.acceleration = goal_.state.a();
+            shotGoal.maxPieces = kShotPieces;
+            shots_ = std::make_unique<GoalShots>(shotGoal);
+        }
         nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         queue(addNode(start, startKey, hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
@@ -866,6 +891,8 @@ namespace flatlattice::detail
             }
             ++expansions_;
             const double dist = goalDistance(nodes_[current].s);
+            if (shotsOn_ && epsilon_ > 1.0)
+                tryShot(current);
             if (dist < closestDistance_)
             {
                 closestDistance_ = dist;
@@ -889,6 +916,67 @@ namespace flatlattice::detail
             return Outcome::Found;
         }
         return Outcome::Exhausted;
+    }
+
+    void LatticeSearch::tryShot(int current)
+    {
+        const FlatState s = nodes_[static_cast<std::size_t>(current)].s;
+        const double g = nodes_[static_cast<std::size_t>(current)].g;
+        const double t = nodes_[static_cast<std::size_t>(current)].t;
+        const double tau = settings_.tau;
+        for (const Shot &shot : shots_->from(s, kShotsChecked))
+        {
+            const std::size_t pieces = shot.inputs.size();
+            if (nodes_.size() + pieces > settings_.maxStates)
+                return;
+            // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
+            double w = 0.0;
+            if (yawGoal_)
+            {
+                w = wrapAngle(goal_.state.yaw - s.yaw) / (static_cast<double>(pieces) * tau);
+                if (std::abs(w) > U_.yawRateMax())
+                    continue;
+            }
+            if (g + shot.cost + w * w * static_cast<double>(pieces) * tau >= std::min(incumbent_, bestShot_))
+                continue;  // no cheaper than the anytime search's best or a shot queued
+            // piece by piece, each checked in full before the next is made (a shot that fails mostly
+            // fails at its first pieces: checking every piece's limits first costs more, 1.89e9
+            // against 1.84e9 instructions on the quadrotor slot's first 3,000 expansions)
+            shotPieces_.clear();
+            FlatState x = s;
+            bool valid = true;
+            for (std::size_t i = 0; valid && i < pieces; ++i)
+            {
+                shotPieces_.emplace_back(x, shot.inputs[i], tau, settings_.order, dim_, w);
+                const Primitive &p = shotPieces_.back();
+                x = p.end();
+                valid = checks_.withinLimits(p) &&
+                        checks_.check(p, false, checks_.checksEnds() ? &x : nullptr) == Verdict::Valid;
+            }
+            if (!valid || !isGoal(x))
+                continue;
+            // the chain of its states: closed, in no index (off the lattice), the last one queued as
+            // a goal state under its cost
+            int parent = current;
+            double cost = g;
+            for (std::size_t i = 0; i < pieces; ++i)
+            {
+                const Vec3 &u = shot.inputs[i];
+                const int control = static_cast<int>(U_.size() + shotInputs_.size());
+                shotInputs_.push_back(u);
+                shotYawRates_.push_back(w);
+                shotCosts_.push_back((u.squaredNorm() + w * w + lqmt_.rho()) * tau);
+                cost += shotCosts_.back();
+                const int id = static_cast<int>(nodes_.size());
+                nodes_.emplace_back(shotPieces_[i].end(), LatticeKey{}, cost, 0.0, parent, control,
+                                    t + static_cast<double>(i + 1) * tau, true, 0.0);
+                nodes_.back().closed = i + 1 < pieces;
+                parent = id;
+            }
+            bestShot_ = cost;
+            queue(parent);
+            return;
+        }
     }
 
     void LatticeSearch::lowerEpsilon()
@@ -915,8 +1003,8 @@ namespace flatlattice::detail
         Trajectory traj(dim_, settings_.order, nodes_[0].s);
         for (auto it = chain.rbegin(); it != chain.rend(); ++it)
         {
-            const std::size_t c = static_cast<std::size_t>(nodes_[*it].control);
-            traj.append(U_[c], settings_.tau, U_.yawRate(c));
+            const int c = nodes_[*it].control;
+            traj.append(input(c), settings_.tau, yawRate(c));
         }
         return traj;
     }

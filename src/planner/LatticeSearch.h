@@ -10,6 +10,7 @@
 #include "flatlattice/core/Trajectory.h"
 #include "flatlattice/planner/LatticePlannerSettings.h"
 #include "planner/CheckAhead.h"
+#include "planner/GoalShot.h"
 #include "planner/OpenList.h"
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -21,6 +22,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <unordered_map>
@@ -206,8 +208,35 @@ namespace flatlattice::detail
 
         const PrimitiveChecks &checks() const { return checks_; }
         const ControlSet &inputs() const { return U_; }
-        /// (|u|^2 + rho) tau of input c (Primitive::cost, without the primitive).
-        double inputCost(int c) const { return inputCosts_[static_cast<std::size_t>(c)]; }
+        /// (|u|^2 + w^2 + rho) tau of a node's control c (Primitive::cost, without the primitive).
+        double inputCost(int c) const
+        {
+            const std::size_t i = static_cast<std::size_t>(c);
+            return i < inputCosts_.size() ? inputCosts_[i] : shotCosts_[i - inputCosts_.size()];
+        }
+        /// The input of a node's control c: an input of inputs(), or from c = inputs().size() on, a
+        /// piece of an analytic expansion (tryShot).
+        const Vec3 &input(int c) const
+        {
+            const std::size_t i = static_cast<std::size_t>(c);
+            return i < U_.size() ? U_[i] : shotInputs_[i - U_.size()];
+        }
+        /// The yaw rate of a node's control c (see input()).
+        double yawRate(int c) const
+        {
+            const std::size_t i = static_cast<std::size_t>(c);
+            return i < U_.size() ? U_.yawRate(i) : shotYawRates_[i - U_.size()];
+        }
+        /// The pieces at the end of the path to a node that an analytic expansion made (0: the path
+        /// lies on the lattice).
+        unsigned int shotPieces(int node) const
+        {
+            unsigned int n = 0;
+            for (int i = node; i >= 0 && nodes_[static_cast<std::size_t>(i)].control >= static_cast<int>(U_.size());
+                 i = nodes_[static_cast<std::size_t>(i)].parent)
+                ++n;
+            return n;
+        }
         const std::vector<Node, LargeAllocator<Node>> &nodes() const { return nodes_; }
         const FlatState &startState() const { return nodes_.front().s; }
         const SearchGoal &goal() const { return goal_; }
@@ -322,6 +351,11 @@ namespace flatlattice::detail
         /// Generates and queues the successors of an expanded state.
         Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
         void publishProgress();
+        /// Analytic expansion from an expanded state: of the two cheapest shots (GoalShots::from)
+        /// cheaper than the best solution or shot so far, the first whose pieces pass every check
+        /// of a primitive and end in the goal is queued as a goal state under its cost, behind a
+        /// chain of off-lattice states (in no index, never expanded).
+        void tryShot(int current);
         /// The anytime search's next round: epsilon lowered, every open entry re-keyed.
         void lowerEpsilon();
 
@@ -364,6 +398,13 @@ namespace flatlattice::detail
         bool reopen_ = false;
         bool lazy_ = false;
         bool lazyEdges_ = false;
+        bool shotsOn_ = false;  ///< analytic expansion (settings, a GoalState, epsilon > 1 at start())
+        std::unique_ptr<GoalShots> shots_;
+        std::vector<Vec3> shotInputs_;  ///< the accepted shots' pieces, controls from U_.size() on
+        std::vector<double> shotYawRates_;
+        std::vector<double> shotCosts_;
+        std::vector<Primitive> shotPieces_;                          ///< tryShot()'s scratch
+        double bestShot_ = std::numeric_limits<double>::infinity();  ///< the cheapest shot queued
 
         double epsilon_;    ///< the current inflation
         double incumbent_;  ///< the anytime search's best solution cost

@@ -304,6 +304,7 @@ TEST(LatticePlanner, TheProblemDefinitionHoldsTheLatestSolutionOnly)
         planner.setTau(0.5);
         planner.setEpsilon(5.0);
         planner.setAnytime(true);
+        planner.setAnalyticExpansion(false);  // (a shot finds the best plan at once here)
         std::vector<double> costs;
         pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
                                                   const ob::Cost &c) { costs.push_back(c.value()); });
@@ -344,8 +345,9 @@ TEST(LatticePlanner, TheProblemDefinitionHoldsTheLatestSolutionOnly)
 }
 
 // Resolution optimality: A* with epsilon = 1 finds Dijkstra's cost on the same lattice, and
-// epsilon = 2 stays within twice that cost. Goals are lattice states with a tiny tolerance, where
-// the heuristic (LQMT to the nearest point of the goal ball) is admissible.
+// epsilon = 2 stays within twice that cost, with analytic expansion too (its shots end off the
+// lattice, and may cost less than the lattice optimum). Goals are lattice states with a tiny
+// tolerance, where the heuristic (LQMT to the nearest point of the goal ball) is admissible.
 TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
 {
     flatlattice::test::Random rng;
@@ -364,16 +366,17 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         const Vec3 goal = walk.end().p();
         if (!obstacles.free(goal) || goal.cwiseAbs().maxCoeff() > 3.5)
             continue;
-        double costs[3];
-        const double eps[3] = {0.0, 1.0, 2.0};
+        double costs[4];
+        const double eps[4] = {0.0, 1.0, 2.0, 2.0};
         bool ok = true;
-        for (int e = 0; e < 3; ++e)
+        for (int e = 0; e < 4; ++e)
         {
             const auto [si, pdef] = discProblem(space, obstacles, goal, 1e-6);
             LatticePlanner planner(si);
             planner.setTau(tau);
             planner.setUMax(uMax);
             planner.setEpsilon(eps[e]);
+            planner.setAnalyticExpansion(e == 3);
             planner.setMaxExpansions(300000);
             planner.setProblemDefinition(pdef);
             planner.setup();
@@ -391,6 +394,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
         EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "order " << order << " trial " << trial;
         EXPECT_GE(costs[2], costs[0] * (1 - 1e-12));
         EXPECT_LE(costs[2], 2.0 * costs[0] * (1 + 1e-12));
+        EXPECT_LE(costs[3], 2.0 * costs[0] * (1 + 1e-12)) << "order " << order << " trial " << trial;
     }
     EXPECT_GE(compared, 6);
 }
@@ -1300,7 +1304,8 @@ TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
         planner.setTau(0.5);
         planner.setUMax(1.0);
         planner.setRho(10.0);
-        planner.setThreads(1);  // (checks run ahead check children that never reach the top)
+        planner.setThreads(1);                // (checks run ahead check children that never reach the top)
+        planner.setAnalyticExpansion(false);  // (its shots are checked in full, not lazily)
         planner.setProblemDefinition(pdef);
         planner.setup();
         if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
@@ -1410,7 +1415,8 @@ TEST(LatticePlanner, ChecksAShapeFromManyStartsThroughItsToken)
             planner->setTau(0.5);
             planner->setUMax(1.0);
             planner->setRho(10.0);
-            planner->setThreads(1);  // (checks run ahead would count in the plain checker's checks)
+            planner->setThreads(1);                // (checks run ahead would count in the plain checker's checks)
+            planner->setAnalyticExpansion(false);  // (shots are checked in full, never through a token)
             planner->setProblemDefinition(pdef);
             planner->setup();
             const auto status = planner->solve(neverTerminate());
@@ -1797,6 +1803,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"anytime_factor", "0.25"},
                                                     {"reuse_solution", "1"},
                                                     {"geodesic_bound", "1"},
+                                                    {"analytic_expansion", "0"},
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},
                                                     {"collision_samples", "7"},
@@ -1884,7 +1891,7 @@ TEST(LatticePlanner, PriorsUseTheirShareOfTheBudgetOnly)
 TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
 {
     flatlattice::test::Random rng(11);
-    int compared = 0, improved = 0;
+    int compared = 0, improved = 0, cheaper = 0;
     for (int trial = 0; trial < 12; ++trial)
     {
         const unsigned int order = 1 + trial % 3;
@@ -1894,7 +1901,7 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
         const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
         if (!obstacles.free(goal))
             continue;
-        auto plan = [&](bool anytime, std::vector<double> *reported)
+        auto plan = [&](bool anytime, std::vector<double> *reported, bool shots = false)
         {
             const auto [si, pdef] = discProblem(space, obstacles, goal, 0.4);
             LatticePlanner planner(si);
@@ -1902,6 +1909,7 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
             planner.setUMax(1.0);
             planner.setEpsilon(anytime ? 6.0 : 0.0);
             planner.setAnytime(anytime);
+            planner.setAnalyticExpansion(shots);
             planner.setMaxExpansions(300000);
             planner.setProblemDefinition(pdef);
             if (reported != nullptr)
@@ -1929,15 +1937,109 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
         improved += reported.size() > 1 ? 1 : 0;
         EXPECT_EQ(anytime, reported.back());
         EXPECT_NEAR(anytime, dijkstra, 1e-9 * dijkstra) << "order " << order << " trial " << trial;
+        // with analytic expansion the solutions improve too, and end no dearer than the lattice's
+        // optimum (cheaper where a shot is)
+        std::vector<double> withShots;
+        const double shot = plan(true, &withShots, true);
+        ASSERT_FALSE(withShots.empty());
+        for (std::size_t i = 1; i < withShots.size(); ++i)
+            EXPECT_LT(withShots[i], withShots[i - 1]) << "trial " << trial;
+        EXPECT_EQ(shot, withShots.back());
+        EXPECT_LE(shot, dijkstra * (1 + 1e-9)) << "order " << order << " trial " << trial;
+        cheaper += shot < dijkstra * (1 - 1e-9) ? 1 : 0;
     }
     EXPECT_GE(compared, 8);
     EXPECT_GE(improved, 2);  // (the first solution is not always the optimum: the test has teeth)
+    EXPECT_GE(cheaper, 2);   // (and shots do find cheaper plans)
+}
+
+// Analytic expansion: inflated searches over random discs at orders 1-4, goals as balls and boxes,
+// some with a velocity tolerance. Each plan passes the independent checks (collisions and limits
+// at 1 ms, continuity, the goal) and holds its inputs within u_max; many end with a shot, an input
+// off the lattice's grid; the same searches without shots expand at least as many states in all.
+TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
+{
+    flatlattice::test::Random rng(21);
+    int solved = 0, shot = 0;
+    unsigned long long withShots = 0, without = 0;
+    for (int trial = 0; trial < 40; ++trial)
+    {
+        const unsigned int order = 1 + static_cast<unsigned int>(trial % 4);
+        const FlatLimits limits{1.5, 1.5, 3.0};
+        auto space = std::make_shared<FlatStateSpace>(2, order, limits);
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        const Obstacles obstacles = randomDiscs(rng);
+        const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
+        const double tolerance = rng.uniform(0.2, 0.6);
+        const bool perAxis = trial % 3 == 1;
+        const double velocityTolerance = order >= 2 && trial % 5 == 2 ? 0.3 : std::numeric_limits<double>::infinity();
+        if (!obstacles.free(goal))
+            continue;
+        auto plan = [&](bool shots, std::optional<flatlattice::Trajectory> &out)
+        {
+            const auto [si, pdef] = discProblem(space, obstacles, goal, tolerance);
+            LatticePlanner planner(si);
+            planner.setTau(0.5);
+            planner.setUMax(1.0);
+            planner.setEpsilon(3.0);
+            planner.setAnytime(false);
+            planner.setGoalPositionNorm(perAxis ? 0 : 2);
+            planner.setGoalVelocityTolerance(velocityTolerance);
+            planner.setAnalyticExpansion(shots);
+            planner.setMaxExpansions(100000);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            if (planner.solve(neverTerminate()) != ob::PlannerStatus::EXACT_SOLUTION)
+                return planner.expansions();
+            out = *planner.getTrajectory();
+            if (shots)
+            {
+                const flatlattice::Trajectory &t = *out;
+                SCOPED_TRACE("order " + std::to_string(order) + " trial " + std::to_string(trial));
+                // the ball's test is the Euclidean one: a box's corner lies sqrt(2) of its half-width out
+                expectSound(t, obstacles, planner, goal, perAxis ? tolerance * std::sqrt(2.0) : tolerance);
+                const Vec3 off = t.end().p() - goal;
+                EXPECT_LE(perAxis ? off.cwiseAbs().maxCoeff() : off.norm(), tolerance);
+                if (order >= 2)
+                {
+                    EXPECT_LE(t.end().v().norm(), velocityTolerance);
+                }
+                // the limits' exact extrema (the Euclidean norm), and the inputs within u_max
+                const double bound[4] = {0.0, limits.velocity, limits.acceleration, limits.jerk};
+                for (const auto &p : t.primitives())
+                {
+                    EXPECT_LE(p.input().cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-12));
+                    for (unsigned int m = 1; m <= std::min(order, 3u); ++m)
+                        EXPECT_LE(p.maxNorm(m), bound[m] * (1 + 1e-9)) << "derivative " << m;
+                }
+                EXPECT_TRUE(pdef->getSolutionPath()->check());
+            }
+            return planner.expansions();
+        };
+        std::optional<flatlattice::Trajectory> a, b;
+        const unsigned long long e1 = plan(true, a);
+        const unsigned long long e0 = plan(false, b);
+        if (!a)
+            continue;
+        ++solved;
+        withShots += e1;
+        without += e0;
+        // on the grid, an input is a multiple of u_max / u_samples (1 here)
+        const Vec3 &last = a->primitives().back().input();
+        if ((last - last.array().round().matrix()).cwiseAbs().maxCoeff() > 1e-9)
+            ++shot;
+    }
+    std::printf("%d of %d plans end with a shot; %llu expansions with shots, %llu without\n", shot, solved, withShots,
+                without);
+    EXPECT_GE(solved, 25);
+    EXPECT_GE(shot, solved / 2);
+    EXPECT_LT(withShots, without);
 }
 
 // With every search setting left at its default (anytime from epsilon 5), the jerk pillar problem
 // gets a first solution after fewer expansions than the paper's A* at epsilon 1 needs, and solve()
-// returns that search's optimum (its cost), proven.
-TEST(LatticePlanner, DefaultsGiveAFirstSolutionSoonAndEndAtTheOptimum)
+// returns a plan no dearer than that search's optimum (its cost without analytic expansion).
+TEST(LatticePlanner, DefaultsGiveAFirstSolutionSoonAndEndNoDearerThanTheOptimum)
 {
     const flatlattice::LatticePlannerSettings defaults;
     EXPECT_TRUE(defaults.anytime);
@@ -1961,8 +2063,17 @@ TEST(LatticePlanner, DefaultsGiveAFirstSolutionSoonAndEndAtTheOptimum)
                 solutions.front().second, solutions.front().first, solutions.back().first, planner->expansions(),
                 reference->expansions());
     EXPECT_LT(solutions.front().second, reference->expansions() / 2);
-    EXPECT_NEAR(planner->getTrajectory()->cost(planner->getRho()), optimum, 1e-9 * optimum);
-    EXPECT_NEAR(solutions.back().first, optimum, 1e-9 * optimum);
+    // (analytic expansion, on by default, finds a plan cheaper than the lattice's optimum here)
+    EXPECT_LE(planner->getTrajectory()->cost(planner->getRho()), optimum * (1 + 1e-9));
+    EXPECT_EQ(solutions.back().first, planner->getTrajectory()->cost(planner->getRho()));
+    // without it, the lattice's optimum
+    const auto lattice = jerkPillarPlanner();
+    lattice->setEpsilon(defaults.epsilon);
+    lattice->setAnytime(defaults.anytime);
+    lattice->setAnalyticExpansion(false);
+    lattice->setup();
+    ASSERT_EQ(lattice->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_NEAR(lattice->getTrajectory()->cost(lattice->getRho()), optimum, 1e-9 * optimum);
 }
 
 // Stopped between improvements, the anytime search returns its best solution as exact, and a

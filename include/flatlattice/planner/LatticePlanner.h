@@ -305,6 +305,21 @@ namespace flatlattice
         /// bound does not see; doc/design.md). (default false)
         void setGeodesicBound(bool on) { setParameter("geodesic_bound", on ? 1.0 : 0.0); }
         bool isGeodesicBound() const { return settings_.geodesicBound; }
+        /// [analytic_expansion] while the search is inflated (epsilon > 1), each expanded state
+        /// tries a shot into a GoalState's ball or box (Fast-Planner's shot trajectory): for every
+        /// length of 1 to 16 primitives of tau, the piecewise-constant input of least effort that
+        /// ends in the goal (its velocity and acceleration fixed where the goal sets a tolerance for
+        /// them), the discrete-time counterpart of the LQMT polynomial; the two cheapest within
+        /// u_max on every axis are checked like any primitive (limits exactly, bounds, heading,
+        /// the validity checker), and the first that passes is queued as a goal state at its cost,
+        /// so that a solution found through it still costs at most epsilon times the lattice
+        /// optimum. Its inputs lie off the lattice's grid (analyticPieces() counts them), the
+        /// trajectory stays exact and continuous up to the derivative below the input. At epsilon 1
+        /// the search is the lattice's alone (the paper's A*, Dijkstra's cost), so the anytime search
+        /// ends at the lattice optimum or at a cheaper solution that ends with a shot. Goals without
+        /// a GoalState get no shots. (default true)
+        void setAnalyticExpansion(bool on) { setParameter("analytic_expansion", on ? 1.0 : 0.0); }
+        bool isAnalyticExpansion() const { return settings_.analyticExpansion; }
         /// [max_expansions] expansions before the search stops with an approximate solution
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
@@ -343,6 +358,9 @@ namespace flatlattice
 
         /// Expansions of the last solve().
         unsigned long long expansions() const;
+        /// How many primitives at the end of the current solution an analytic expansion made (see
+        /// setAnalyticExpansion; 0: every primitive is one of the lattice's).
+        unsigned int analyticPieces() const { return analyticPieces_; }
         /// Successors the last solve() pruned (also the progress properties "pruned beyond limits",
         /// "pruned out of bounds", "pruned in collision"): what an exhausted search ran into. A
         /// successor is counted each time it is pruned, from every parent.
@@ -419,9 +437,10 @@ namespace flatlattice
             unsigned int startIndex = 0;  ///< the one it planned from
         } lastProblem_;
         bool solved_{false};
-        bool reused_{false};         ///< the last solve() reused the previous solution
-        int published_{-1};          ///< the node of the last anytime solution added to pdef_
-        ompl::base::PathPtr added_;  ///< the last path added to a problem definition
+        bool reused_{false};              ///< the last solve() reused the previous solution
+        unsigned int analyticPieces_{0};  ///< see analyticPieces()
+        int published_{-1};               ///< the node of the last anytime solution added to pdef_
+        ompl::base::PathPtr added_;       ///< the last path added to a problem definition
         std::unique_ptr<detail::SearchProgress> progress_;
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};

@@ -779,8 +779,15 @@ namespace flatlattice
             out.subclass = typeid(*gs) != typeid(ob::GoalState);
             out.radius = gs->getThreshold();
             out.yawTolerance = settings_.goalYawTolerance;
+            out.velocityTolerance = settings_.goalVelocityTolerance;
+            out.accelerationTolerance = settings_.goalAccelerationTolerance;
             if (const auto *flatGoal = dynamic_cast<const FlatGoalRegion *>(gs))
+            {
+                out.flatRegion = true;
                 out.yawTolerance = std::min(out.yawTolerance, flatGoal->yawTolerance());
+                out.velocityTolerance = std::min(out.velocityTolerance, flatGoal->velocityTolerance());
+                out.accelerationTolerance = std::min(out.accelerationTolerance, flatGoal->accelerationTolerance());
+            }
             bool finite = std::isfinite(out.state.yaw);
             for (unsigned int m = 0; m < settings_.order; ++m)
                 finite = finite && out.state.d[m].allFinite();

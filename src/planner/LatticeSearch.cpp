@@ -535,9 +535,11 @@ namespace flatlattice::detail
                 { return static_cast<std::uint8_t>(wholeVerdict(parent, control, inside)); });
 
         // Analytic expansion, while the search is inflated (epsilon only decreases): towards a
-        // GoalState's ball or box, with its velocity and acceleration where the goal sets a
-        // tolerance for them (the shot then ends at the goal's own values)
-        shotsOn_ = settings_.analyticExpansion && goal_.hasGoalState && !goal_.subclass && epsilon_ > 1.0;
+        // GoalState's (or a FlatGoalRegion's) ball or box, with its velocity and acceleration where
+        // the goal sets a tolerance for them (the shot then ends at the goal's own values); not
+        // towards goals whose own test is unknown (each shot's end is tested by isGoal() too)
+        shotsOn_ = settings_.analyticExpansion && goal_.hasGoalState && (!goal_.subclass || goal_.flatRegion) &&
+                   epsilon_ > 1.0;
         if (shotsOn_)
         {
             ShotGoal shotGoal;
@@ -549,8 +551,8 @@ namespace flatlattice::detail
             shotGoal.position = goal_.state.p();
             shotGoal.radius = goal_.radius;
             shotGoal.perAxis = settings_.goalPerAxis;
-            shotGoal.fixVelocity = !std::isinf(settings_.goalVelocityTolerance);
-            shotGoal.fixAcceleration = !std::isinf(settings_.goalAccelerationTolerance);
+            shotGoal.fixVelocity = !std::isinf(goal_.velocityTolerance);
+            shotGoal.fixAcceleration = !std::isinf(goal_.accelerationTolerance);
             shotGoal.velocity = goal_.state.v();
             shotGoal.acceleration = goal_.state.a();
             shotGoal.maxPieces = kShotPieces;

@@ -119,6 +119,12 @@ namespace flatlattice::detail
         double radius = 0.0;
         /// A FlatGoalRegion's yaw tolerance (+infinity: the yaw is free); its yaw is state.yaw.
         double yawTolerance = std::numeric_limits<double>::infinity();
+        /// The GoalState is a FlatGoalRegion, whose own test is known: the velocity and
+        /// acceleration tolerances below (the tighter of its own and the planner's), which
+        /// analytic expansion aims at
+        bool flatRegion = false;
+        double velocityTolerance = std::numeric_limits<double>::infinity();
+        double accelerationTolerance = std::numeric_limits<double>::infinity();
     };
 
     /// How LatticeSearch::run() ends.

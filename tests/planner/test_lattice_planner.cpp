@@ -1,5 +1,6 @@
 #include "flatlattice/core/PrimitiveValidityChecker.h"
 #include "flatlattice/ompl/ControlEffortObjective.h"
+#include "flatlattice/ompl/FlatGoal.h"
 #include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "flatlattice/ompl/OmplPaths.h"
@@ -1954,13 +1955,14 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
 }
 
 // Analytic expansion: inflated searches over random discs at orders 1-4, goals as balls and boxes,
-// some with a velocity tolerance. Each plan passes the independent checks (collisions and limits
-// at 1 ms, continuity, the goal) and holds its inputs within u_max; many end with a shot, an input
-// off the lattice's grid; the same searches without shots expand at least as many states in all.
+// some with a velocity tolerance (the planner's, or a FlatGoalRegion's own). Each plan passes the
+// independent checks (collisions and limits at 1 ms, continuity, the goal) and holds its inputs
+// within u_max; many end with a shot, an input off the lattice's grid, those towards a region's
+// velocity tolerance too; the same searches without shots expand more states in all.
 TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
 {
     flatlattice::test::Random rng(21);
-    int solved = 0, shot = 0;
+    int solved = 0, shot = 0, regionShots = 0;
     unsigned long long withShots = 0, without = 0;
     for (int trial = 0; trial < 40; ++trial)
     {
@@ -1973,11 +1975,18 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
         const double tolerance = rng.uniform(0.2, 0.6);
         const bool perAxis = trial % 3 == 1;
         const double velocityTolerance = order >= 2 && trial % 5 == 2 ? 0.3 : std::numeric_limits<double>::infinity();
+        const bool region = order >= 2 && trial % 5 == 4;  // the tolerance the region's own
         if (!obstacles.free(goal))
             continue;
         auto plan = [&](bool shots, std::optional<flatlattice::Trajectory> &out)
         {
             const auto [si, pdef] = discProblem(space, obstacles, goal, tolerance);
+            if (region)
+            {
+                FlatState g;
+                g.p() = goal;
+                pdef->setGoal(std::make_shared<flatlattice::FlatGoalRegion>(si, g, tolerance, 0.3));
+            }
             LatticePlanner planner(si);
             planner.setTau(0.5);
             planner.setUMax(1.0);
@@ -2002,7 +2011,7 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
                 EXPECT_LE(perAxis ? off.cwiseAbs().maxCoeff() : off.norm(), tolerance);
                 if (order >= 2)
                 {
-                    EXPECT_LE(t.end().v().norm(), velocityTolerance);
+                    EXPECT_LE(t.end().v().norm(), region ? 0.3 : velocityTolerance);
                 }
                 // the limits' exact extrema (the Euclidean norm), and the inputs within u_max
                 const double bound[4] = {0.0, limits.velocity, limits.acceleration, limits.jerk};
@@ -2027,12 +2036,16 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
         // on the grid, an input is a multiple of u_max / u_samples (1 here)
         const Vec3 &last = a->primitives().back().input();
         if ((last - last.array().round().matrix()).cwiseAbs().maxCoeff() > 1e-9)
+        {
             ++shot;
+            regionShots += region ? 1 : 0;
+        }
     }
     std::printf("%d of %d plans end with a shot; %llu expansions with shots, %llu without\n", shot, solved, withShots,
                 without);
     EXPECT_GE(solved, 25);
     EXPECT_GE(shot, solved / 2);
+    EXPECT_GE(regionShots, 3);
     EXPECT_LT(withShots, without);
 }
 

@@ -306,9 +306,10 @@ namespace flatlattice
         void setGeodesicBound(bool on) { setParameter("geodesic_bound", on ? 1.0 : 0.0); }
         bool isGeodesicBound() const { return settings_.geodesicBound; }
         /// [analytic_expansion] while the search is inflated (epsilon > 1), each expanded state
-        /// tries a shot into a GoalState's ball or box (Fast-Planner's shot trajectory): for every
+        /// tries a shot into a GoalState's (or FlatGoalRegion's) ball or box (Fast-Planner's shot
+        /// trajectory), meeting the velocity and acceleration tolerances it sets: for every
         /// length of 1 to 16 primitives of tau, the piecewise-constant input of least effort that
-        /// ends in the goal (its velocity and acceleration fixed where the goal sets a tolerance for
+        /// ends in the goal (at the goal's velocity and acceleration where it sets a tolerance for
         /// them), the discrete-time counterpart of the LQMT polynomial; the two cheapest within
         /// u_max on every axis are checked like any primitive (limits exactly, bounds, heading,
         /// the validity checker), and the first that passes is queued as a goal state at its cost,
@@ -316,8 +317,8 @@ namespace flatlattice
         /// optimum. Its inputs lie off the lattice's grid (analyticPieces() counts them), the
         /// trajectory stays exact and continuous up to the derivative below the input. At epsilon 1
         /// the search is the lattice's alone (the paper's A*, Dijkstra's cost), so the anytime search
-        /// ends at the lattice optimum or at a cheaper solution that ends with a shot. Goals without
-        /// a GoalState get no shots. (default true)
+        /// ends at the lattice optimum or at a cheaper solution that ends with a shot. Other goals
+        /// (no GoalState, or a subclass whose own test is unknown) get no shots. (default true)
         void setAnalyticExpansion(bool on) { setParameter("analytic_expansion", on ? 1.0 : 0.0); }
         bool isAnalyticExpansion() const { return settings_.analyticExpansion; }
         /// [max_expansions] expansions before the search stops with an approximate solution

@@ -108,14 +108,18 @@ namespace flatlattice::detail
         return true;
     }
 
-    std::vector<Shot> GoalShots::from(const FlatState &s, unsigned int count) const
+    std::vector<Shot> GoalShots::from(const FlatState &s, unsigned int count, double yawTurn, double yawRateMax) const
     {
         std::vector<std::pair<double, std::size_t>> costs;
         costs.reserve(pieces_.size());
         for (std::size_t i = 0; i < pieces_.size(); ++i)
         {
+            const double T = static_cast<double>(pieces_[i].n) * goal_.tau;
+            if (yawTurn != 0.0 && !(std::abs(yawTurn) / T <= yawRateMax))
+                continue;
             double cost = 0.0;
             solve(s, pieces_[i], cost, nullptr);
+            cost += yawTurn * yawTurn / T;  // (the yaw rate's effort w^2 T)
             if (std::isfinite(cost))
                 costs.emplace_back(cost, i);
         }
@@ -127,7 +131,12 @@ namespace flatlattice::detail
                 break;
             Shot shot;
             if (solve(s, pieces_[i], shot.cost, &shot.inputs))
+            {
+                const double T = static_cast<double>(pieces_[i].n) * goal_.tau;
+                shot.yawRate = yawTurn / T;
+                shot.cost += yawTurn * yawTurn / T;
                 shots.push_back(std::move(shot));
+            }
         }
         return shots;
     }

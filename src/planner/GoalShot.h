@@ -30,15 +30,16 @@ namespace flatlattice::detail
         unsigned int maxPieces = 16;  ///< the longest shot, in pieces of tau
     };
 
-    /// A shot: `inputs.size()` pieces of tau, each holding its input, and its cost
-    /// sum (|u_i|^2 + rho) tau (the lattice's cost; the yaw's part is the caller's).
+    /// A shot: `inputs.size()` pieces of tau, each holding its input and turning the yaw at
+    /// `yawRate`, and its cost sum (|u_i|^2 + w^2 + rho) tau (the lattice's cost).
     struct Shot
     {
         std::vector<Vec3> inputs;
+        double yawRate = 0.0;
         double cost = 0.0;
     };
 
-    /// @brief The shots from a state into a goal: for each number of pieces N in 1..maxPieces the
+    /// @brief The shots from a state into a goal: for each number of pieces N up to maxPieces the
     /// input of least effort sum |u_i|^2 tau that brings the position, after N tau, to the point of
     /// the goal's ball (or box) nearest the free drift of the state, pulled in by kShotTarget (and
     /// the velocity and acceleration to theirs where fixed).
@@ -51,8 +52,11 @@ namespace flatlattice::detail
     public:
         explicit GoalShots(const ShotGoal &goal);
         /// The shots from s, cheapest first, at most `count`; shots whose input exceeds uMax on an
-        /// axis are left out.
-        std::vector<Shot> from(const FlatState &s, unsigned int count) const;
+        /// axis are left out. With a `yawTurn` (rad), each shot also turns the yaw by it at the
+        /// constant rate yawTurn / (N tau), its effort in the cost, and lengths that would turn
+        /// faster than yawRateMax are left out.
+        std::vector<Shot> from(const FlatState &s, unsigned int count, double yawTurn = 0.0,
+                               double yawRateMax = 0.0) const;
 
     private:
         struct Pieces

@@ -1000,10 +1000,13 @@ namespace flatlattice
         }
         if (search.found() >= 0)
         {
-            // the anytime search stopped between improvements: its best solution stands
+            // the anytime search stopped between improvements: its best solution stands; or the
+            // search stopped with a shot queued (LatticeSearch::adoptShot)
             OMPL_INFORM("%s: stopped after %llu expansions at epsilon %g; best cost %g", getName().c_str(),
                         expansions(), search.epsilon(), search.nodes()[static_cast<std::size_t>(search.found())].g);
-            return ob::PlannerStatus::EXACT_SOLUTION;
+            if (settings_.anytime && published_ == search.found())
+                return ob::PlannerStatus::EXACT_SOLUTION;  // (already in the problem definition)
+            return finish(search, search.found(), true);
         }
         if (search.closest() <= 0)
             return ob::PlannerStatus::TIMEOUT;

@@ -550,7 +550,8 @@ namespace flatlattice::detail
             shotGoal.uMax = Vec3(U_.uMax(), U_.uMax(), U_.uMaxZ());
             shotGoal.position = goal_.state.p();
             shotGoal.radius = goal_.radius;
-            shotGoal.perAxis = settings_.goalPerAxis;
+            // (a FlatGoalRegion's own test is the Euclidean ball, which lies inside the per-axis box)
+            shotGoal.perAxis = settings_.goalPerAxis && !goal_.flatRegion;
             shotGoal.fixVelocity = !std::isinf(goal_.velocityTolerance);
             shotGoal.fixAcceleration = !std::isinf(goal_.accelerationTolerance);
             shotGoal.velocity = goal_.state.v();
@@ -843,7 +844,10 @@ namespace flatlattice::detail
         while (!open_.empty())
         {
             if (ptc() || expansions_ >= settings_.maxExpansions)
+            {
+                adoptShot();
                 return Outcome::Stopped;
+            }
             if (priorStalled())
             {
                 dropPrior();
@@ -894,7 +898,7 @@ namespace flatlattice::detail
             ++expansions_;
             const double dist = goalDistance(nodes_[current].s);
             if (shotsOn_ && epsilon_ > 1.0)
-                tryShot(current);
+                tryShot(current, ptc);
             if (dist < closestDistance_)
             {
                 closestDistance_ = dist;
@@ -908,6 +912,7 @@ namespace flatlattice::detail
                 // expanded again when the search goes on: its children made so far are found by key
                 nodes_[current].closed = false;
                 queue(current);
+                adoptShot();
                 return step == Step::Full ? Outcome::Full : Outcome::Stopped;
             }
         }
@@ -920,26 +925,21 @@ namespace flatlattice::detail
         return Outcome::Exhausted;
     }
 
-    void LatticeSearch::tryShot(int current)
+    void LatticeSearch::tryShot(int current, const ob::PlannerTerminationCondition &ptc)
     {
         const FlatState s = nodes_[static_cast<std::size_t>(current)].s;
         const double g = nodes_[static_cast<std::size_t>(current)].g;
         const double t = nodes_[static_cast<std::size_t>(current)].t;
         const double tau = settings_.tau;
-        for (const Shot &shot : shots_->from(s, kShotsChecked))
+        // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
+        const double turn = yawGoal_ ? wrapAngle(goal_.state.yaw - s.yaw) : 0.0;
+        for (const Shot &shot : shots_->from(s, kShotsChecked, turn, U_.yawRateMax()))
         {
             const std::size_t pieces = shot.inputs.size();
-            if (nodes_.size() + pieces > settings_.maxStates)
+            if (nodes_.size() + pieces > settings_.maxStates || ptc())
                 return;
-            // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
-            double w = 0.0;
-            if (yawGoal_)
-            {
-                w = wrapAngle(goal_.state.yaw - s.yaw) / (static_cast<double>(pieces) * tau);
-                if (std::abs(w) > U_.yawRateMax())
-                    continue;
-            }
-            if (g + shot.cost + w * w * static_cast<double>(pieces) * tau >= std::min(incumbent_, bestShot_))
+            const double w = shot.yawRate;
+            if (g + shot.cost >= std::min(incumbent_, bestShot_))
                 continue;  // no cheaper than the anytime search's best or a shot queued
             // piece by piece, each checked in full before the next is made (a shot that fails mostly
             // fails at its first pieces: checking every piece's limits first costs more, 1.89e9
@@ -976,8 +976,23 @@ namespace flatlattice::detail
                 parent = id;
             }
             bestShot_ = cost;
+            bestShotNode_ = parent;
             queue(parent);
             return;
+        }
+    }
+
+    void LatticeSearch::adoptShot()
+    {
+        if (found_ >= 0 || bestShotNode_ < 0)
+            return;
+        found_ = closest_ = bestShotNode_;
+        closestDistance_ = 0.0;
+        if (settings_.anytime)
+        {
+            incumbent_ = nodes_[static_cast<std::size_t>(found_)].g;
+            if (onSolution_)
+                (void)onSolution_(found_, epsilon_);  // (the search stops here either way)
         }
     }
 

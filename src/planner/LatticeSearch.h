@@ -361,7 +361,11 @@ namespace flatlattice::detail
         /// cheaper than the best solution or shot so far, the first whose pieces pass every check
         /// of a primitive and end in the goal is queued as a goal state under its cost, behind a
         /// chain of off-lattice states (in no index, never expanded).
-        void tryShot(int current);
+        void tryShot(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        /// Before the search returns stopped or full without a solution: the cheapest shot queued,
+        /// a path that passes every check and ends in the goal, becomes the solution (as the best
+        /// solution so far of a stopped anytime search, without the epsilon bound).
+        void adoptShot();
         /// The anytime search's next round: epsilon lowered, every open entry re-keyed.
         void lowerEpsilon();
 
@@ -411,6 +415,7 @@ namespace flatlattice::detail
         std::vector<double> shotCosts_;
         std::vector<Primitive> shotPieces_;                          ///< tryShot()'s scratch
         double bestShot_ = std::numeric_limits<double>::infinity();  ///< the cheapest shot queued
+        int bestShotNode_ = -1;                                      ///< its goal state
 
         double epsilon_;    ///< the current inflation
         double incumbent_;  ///< the anytime search's best solution cost

@@ -37,7 +37,7 @@ namespace
         goal.fixAcceleration = order >= 3 && rng.integer(0, 2) == 0;
         goal.velocity = rng.vector(1.0, dim);
         goal.acceleration = rng.vector(1.0, dim);
-        goal.maxPieces = static_cast<unsigned int>(rng.integer(1, 12));
+        goal.maxPieces = static_cast<unsigned int>(rng.integer(1, 16));
         return goal;
     }
 
@@ -45,7 +45,7 @@ namespace
     {
         Trajectory t(goal.dim, goal.order, s);
         for (const Vec3 &u : shot.inputs)
-            t.append(u, goal.tau);
+            t.append(u, goal.tau, shot.yawRate);
         return t;
     }
 
@@ -191,6 +191,54 @@ TEST(GoalShots, EachShotIsTheLeastEffortForItsLength)
         }
     }
     EXPECT_GT(compared, 1000);
+}
+
+// With a yaw turn, each shot turns the yaw by it at one rate within the yaw-rate bound, its effort
+// in the cost (the flown trajectory's), lengths too short for the bound left out; the shots of
+// `count` are the first of the longer list; without a turn the rate is 0.
+TEST(GoalShots, ShotsTurnTheYawWithinItsRateAndCountItsEffort)
+{
+    flatlattice::test::Random rng(8);
+    int turned = 0, shortLeftOut = 0;
+    for (int trial = 0; trial < 1000; ++trial)
+    {
+        const unsigned int order = 1 + static_cast<unsigned int>(trial % 4);
+        const unsigned int dim = 2 + static_cast<unsigned int>((trial / 4) % 2);
+        const ShotGoal goal = randomGoal(rng, order, dim);
+        FlatState s = rng.state(order, dim, 2.0);
+        s.yaw = rng.uniform(-3.0, 3.0);
+        const double turn = rng.uniform(-3.1, 3.1), rateMax = rng.uniform(0.3, 3.0);
+        const GoalShots shots(goal);
+        const std::vector<Shot> all = shots.from(s, 100, turn, rateMax);
+        const std::vector<Shot> two = shots.from(s, 2, turn, rateMax);
+        ASSERT_EQ(two.size(), std::min<std::size_t>(2, all.size()));
+        for (std::size_t i = 0; i < two.size(); ++i)
+        {
+            EXPECT_EQ(two[i].inputs.size(), all[i].inputs.size());
+            EXPECT_EQ(two[i].cost, all[i].cost);
+        }
+        for (const Shot &shot : all)
+        {
+            const double T = static_cast<double>(shot.inputs.size()) * goal.tau;
+            EXPECT_NEAR(shot.yawRate * T, turn, 1e-12);
+            EXPECT_LE(std::abs(shot.yawRate), rateMax * (1 + 1e-12));
+            const Trajectory t = flown(s, goal, shot);
+            EXPECT_NEAR(t.cost(goal.rho), shot.cost, 1e-9 * (1.0 + shot.cost)) << "trial " << trial;
+            EXPECT_NEAR(t.end().yaw, s.yaw + turn, 1e-12);
+            ++turned;
+        }
+        // a length of one piece turns by at most rateMax tau: shorter shots are left out
+        if (std::abs(turn) > rateMax * goal.tau)
+        {
+            for (const Shot &shot : all)
+                EXPECT_GE(static_cast<double>(shot.inputs.size()) * goal.tau * rateMax, std::abs(turn) * (1 - 1e-12));
+            shortLeftOut += static_cast<int>(shots.from(s, 100).size() > all.size());
+        }
+        for (const Shot &shot : shots.from(s, 100))
+            EXPECT_EQ(shot.yawRate, 0.0);
+    }
+    EXPECT_GT(turned, 2000);
+    EXPECT_GT(shortLeftOut, 100);
 }
 
 // A shot never holds an input beyond uMax on an axis, and shots of every length are left out when

@@ -553,9 +553,10 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
 {
     // Yaw planned beside the position, the goal asking for a yaw: the heuristic (the LQMT bound
     // over the durations the yaw's turn needs, and the yaw's own bound) stays admissible, so
-    // epsilon 1 returns Dijkstra's cost, and the plan keeps the yaw rate and ends at the goal's yaw.
+    // epsilon 1 returns Dijkstra's cost, and the plan keeps the yaw rate and ends at the goal's yaw;
+    // at epsilon 2 too, where shots turn the yaw to the goal's, within twice that cost.
     constexpr double kPi = 3.14159265358979323846;
-    int compared = 0;
+    int compared = 0, turnedShots = 0;
     flatlattice::test::Random rng(733);
     for (int trial = 0; trial < 24; ++trial)
     {
@@ -570,9 +571,9 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
         const double radius = rng.uniform(0.3, 0.8), yawTolerance = rng.uniform(0.05, 0.4);
         if (!obstacles.free(goal.p()))
             continue;
-        double costs[2];
+        double costs[3];
         bool ok = true;
-        for (int e = 0; e < 2; ++e)
+        for (int e = 0; e < 3; ++e)
         {
             auto si = std::make_shared<ob::SpaceInformation>(space);
             si->setStateValidityChecker([space, obstacles](const ob::State *st)
@@ -583,10 +584,12 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
             planner.setUMax(1.0);
             planner.setYawRateMax(1.0);
             planner.setGoalYawTolerance(yawTolerance);
-            planner.setEpsilon(e == 0 ? 0.0 : 1.0);
+            planner.setEpsilon(e == 0 ? 0.0 : static_cast<double>(e));  // (2: shots, which turn the yaw too)
             planner.setMaxExpansions(200000);
             planner.setProblemDefinition(flatlattice::makeProblemDefinition(si, start, goal, radius));
             const flatlattice::Trajectory *plan = exactPlan(planner);
+            if (plan != nullptr && planner.analyticPieces() > 0 && plan->primitives().back().yawRate() != 0.0)
+                ++turnedShots;
             if (plan == nullptr)
             {
                 ok = false;
@@ -606,9 +609,11 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
             continue;
         ++compared;
         EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "order " << order << " trial " << trial;
+        EXPECT_LE(costs[2], 2.0 * costs[0] * (1 + 1e-12)) << "order " << order << " trial " << trial;
     }
-    std::printf("%d problems compared\n", compared);
+    std::printf("%d problems compared, %d plans at epsilon 2 end with a shot that turns\n", compared, turnedShots);
     EXPECT_GE(compared, 14);
+    EXPECT_GE(turnedShots, 5);
 }
 
 TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithGoalRegions)
@@ -2047,6 +2052,57 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
     EXPECT_GE(shot, solved / 2);
     EXPECT_GE(regionShots, 3);
     EXPECT_LT(withShots, without);
+}
+
+// A search stopped (by max_expansions) while a shot waits in the open list, not yet the cheapest
+// entry, returns that shot as its exact solution rather than the closest state as an approximate
+// one, anytime or not; the plan passes the independent checks.
+TEST(LatticePlanner, AStoppedSearchReturnsTheShotItHolds)
+{
+    flatlattice::test::Random rng(23);
+    int adopted[2] = {0, 0};
+    for (int trial = 0; trial < 30; ++trial)
+    {
+        const unsigned int order = 2 + static_cast<unsigned int>(trial % 2);
+        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        const Obstacles obstacles = randomDiscs(rng);
+        const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
+        if (!obstacles.free(goal))
+            continue;
+        for (const bool anytime : {false, true})
+            for (unsigned int cap = 1; cap <= 6; ++cap)
+            {
+                const auto [si, pdef] = discProblem(space, obstacles, goal, 0.4);
+                LatticePlanner planner(si);
+                planner.setTau(0.5);
+                planner.setUMax(1.0);
+                planner.setEpsilon(4.0);
+                planner.setAnytime(anytime);
+                planner.setMaxExpansions(cap);
+                planner.setProblemDefinition(pdef);
+                // the expansions at each anytime solution: a goal state taken from the open list
+                // comes before the cap is reached, the shot a stopped search holds at the cap
+                std::vector<unsigned long long> at;
+                pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
+                                                          const ob::Cost &) { at.push_back(planner.expansions()); });
+                planner.setup();
+                const ob::PlannerStatus status = planner.solve(neverTerminate());
+                // (a search that is not anytime returns a goal state it takes at once, below the cap)
+                const bool stoppedWithIt = anytime ? !at.empty() && at.back() == cap : planner.expansions() == cap;
+                if (status != ob::PlannerStatus::EXACT_SOLUTION || !stoppedWithIt)
+                    continue;
+                ASSERT_GT(planner.analyticPieces(), 0u) << "trial " << trial << " cap " << cap;
+                SCOPED_TRACE("trial " + std::to_string(trial) + " cap " + std::to_string(cap));
+                expectSound(*planner.getTrajectory(), obstacles, planner, goal, 0.4);
+                EXPECT_TRUE(pdef->getSolutionPath()->check());
+                EXPECT_FALSE(pdef->hasApproximateSolution());
+                ++adopted[anytime ? 1 : 0];
+            }
+    }
+    std::printf("stopped searches that returned their shot: %d, anytime %d\n", adopted[0], adopted[1]);
+    EXPECT_GE(adopted[0], 5);
+    EXPECT_GE(adopted[1], 5);
 }
 
 // With every search setting left at its default (anytime from epsilon 5), the jerk pillar problem

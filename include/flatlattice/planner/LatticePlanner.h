@@ -308,17 +308,19 @@ namespace flatlattice
         /// [analytic_expansion] while the search is inflated (epsilon > 1), each expanded state
         /// tries a shot into a GoalState's (or FlatGoalRegion's) ball or box (Fast-Planner's shot
         /// trajectory), meeting the velocity and acceleration tolerances it sets: for every
-        /// length of 1 to 16 primitives of tau, the piecewise-constant input of least effort that
-        /// ends in the goal (at the goal's velocity and acceleration where it sets a tolerance for
-        /// them), the discrete-time counterpart of the LQMT polynomial; the two cheapest within
-        /// u_max on every axis are checked like any primitive (limits exactly, bounds, heading,
-        /// the validity checker), and the first that passes is queued as a goal state at its cost,
-        /// so that a solution found through it still costs at most epsilon times the lattice
-        /// optimum. Its inputs lie off the lattice's grid (analyticPieces() counts them), the
-        /// trajectory stays exact and continuous up to the derivative below the input. At epsilon 1
-        /// the search is the lattice's alone (the paper's A*, Dijkstra's cost), so the anytime search
-        /// ends at the lattice optimum or at a cheaper solution that ends with a shot. Other goals
-        /// (no GoalState, or a subclass whose own test is unknown) get no shots. (default true)
+        /// length of up to 16 primitives of tau, the piecewise-constant input of least effort that
+        /// takes the state to the goal's point nearest its free drift (and to the goal's velocity
+        /// and acceleration where it sets a tolerance for them; the yaw turned evenly to a goal's
+        /// yaw within yaw_rate_max), the discrete-time counterpart of the LQMT polynomial; the two
+        /// cheapest within u_max on every axis are checked like any primitive (limits exactly,
+        /// bounds, heading, the validity checker), and the first that passes is queued as a goal
+        /// state at its cost, taken only when no open entry is cheaper, as the lattice's own goal
+        /// states are. A search stopped (termination condition, max_expansions, max_states) before
+        /// any solution returns the cheapest shot it holds as its exact solution. Its inputs lie off the lattice's grid
+        /// (analyticPieces() counts them), the trajectory stays exact and continuous up to the derivative below the
+        /// input. At epsilon 1 the search is the lattice's alone (the paper's A*, Dijkstra's cost), so the anytime
+        /// search ends at the lattice optimum or at a cheaper solution that ends with a shot. Other goals (no
+        /// GoalState, or a subclass whose own test is unknown) get no shots. (default true)
         void setAnalyticExpansion(bool on) { setParameter("analytic_expansion", on ? 1.0 : 0.0); }
         bool isAnalyticExpansion() const { return settings_.analyticExpansion; }
         /// [max_expansions] expansions before the search stops with an approximate solution

@@ -99,8 +99,8 @@ namespace flatlattice
         double hierarchicalShare{0.1};
         /// [geodesic_bound] the obstacle-aware lower bound on the time to the goal
         bool geodesicBound{false};
-        /// [analytic_expansion] while epsilon > 1, each expanded state tries the least-effort
-        /// shot of up to 16 primitives into the goal, queued as a goal state at its cost
+        /// [analytic_expansion] while epsilon > 1, each expanded state tries a least-effort shot
+        /// of up to 16 primitives into the goal, queued as a goal state at its cost
         /// (LatticePlanner::setAnalyticExpansion)
         bool analyticExpansion{true};
         /// [max_expansions] expansions before the search stops with an approximate solution, >= 1

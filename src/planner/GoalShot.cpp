@@ -108,7 +108,8 @@ namespace flatlattice::detail
         return true;
     }
 
-    std::vector<Shot> GoalShots::from(const FlatState &s, unsigned int count, double yawTurn, double yawRateMax) const
+    std::vector<Shot> GoalShots::from(const FlatState &s, unsigned int count, double yawTurn, double yawRateMax,
+                                      double below) const
     {
         std::vector<std::pair<double, std::size_t>> costs;
         costs.reserve(pieces_.size());
@@ -120,7 +121,7 @@ namespace flatlattice::detail
             double cost = 0.0;
             solve(s, pieces_[i], cost, nullptr);
             cost += yawTurn * yawTurn / T;  // (the yaw rate's effort w^2 T)
-            if (std::isfinite(cost))
+            if (cost < below)
                 costs.emplace_back(cost, i);
         }
         std::sort(costs.begin(), costs.end());
@@ -130,11 +131,11 @@ namespace flatlattice::detail
             if (shots.size() >= count)
                 break;
             Shot shot;
-            if (solve(s, pieces_[i], shot.cost, &shot.inputs))
+            double translation = 0.0;  // (the cost above without the yaw's part)
+            if (solve(s, pieces_[i], translation, &shot.inputs))
             {
-                const double T = static_cast<double>(pieces_[i].n) * goal_.tau;
-                shot.yawRate = yawTurn / T;
-                shot.cost += yawTurn * yawTurn / T;
+                shot.yawRate = yawTurn / (static_cast<double>(pieces_[i].n) * goal_.tau);
+                shot.cost = cost;
                 shots.push_back(std::move(shot));
             }
         }

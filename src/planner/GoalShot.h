@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <limits>
 #include <vector>
 
 namespace flatlattice::detail
@@ -52,11 +53,12 @@ namespace flatlattice::detail
     public:
         explicit GoalShots(const ShotGoal &goal);
         /// The shots from s, cheapest first, at most `count`; shots whose input exceeds uMax on an
-        /// axis are left out. With a `yawTurn` (rad), each shot also turns the yaw by it at the
-        /// constant rate yawTurn / (N tau), its effort in the cost, and lengths that would turn
-        /// faster than yawRateMax are left out.
-        std::vector<Shot> from(const FlatState &s, unsigned int count, double yawTurn = 0.0,
-                               double yawRateMax = 0.0) const;
+        /// axis, and shots that cost `below` or more, are left out (their inputs never made). With a
+        /// `yawTurn` (rad), each shot also turns the yaw by it at the constant rate
+        /// yawTurn / (N tau), its effort in the cost, and lengths that would turn faster than
+        /// yawRateMax are left out.
+        std::vector<Shot> from(const FlatState &s, unsigned int count, double yawTurn = 0.0, double yawRateMax = 0.0,
+                               double below = std::numeric_limits<double>::infinity()) const;
 
     private:
         struct Pieces

@@ -933,17 +933,16 @@ namespace flatlattice::detail
         const double tau = settings_.tau;
         // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
         const double turn = yawGoal_ ? wrapAngle(goal_.state.yaw - s.yaw) : 0.0;
-        for (const Shot &shot : shots_->from(s, kShotsChecked, turn, U_.yawRateMax()))
+        // only shots cheaper than the anytime search's best and than any shot queued
+        for (const Shot &shot :
+             shots_->from(s, kShotsChecked, turn, U_.yawRateMax(), std::min(incumbent_, bestShot_) - g))
         {
             const std::size_t pieces = shot.inputs.size();
             if (nodes_.size() + pieces > settings_.maxStates || ptc())
                 return;
             const double w = shot.yawRate;
-            if (g + shot.cost >= std::min(incumbent_, bestShot_))
-                continue;  // no cheaper than the anytime search's best or a shot queued
-            // piece by piece, each checked in full before the next is made (a shot that fails mostly
-            // fails at its first pieces: checking every piece's limits first costs more, 1.89e9
-            // against 1.84e9 instructions on the quadrotor slot's first 3,000 expansions)
+            // piece by piece, each checked in full before the next is made: a shot that fails mostly
+            // fails at its first pieces, so checking every piece's limits first costs more (CHANGELOG)
             shotPieces_.clear();
             FlatState x = s;
             bool valid = true;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -73,17 +74,28 @@ namespace
 TEST(GoalShots, EveryShotEndsInItsGoalAtItsCost)
 {
     flatlattice::test::Random rng(5);
-    int shots = 0;
+    int checked = 0, bounded = 0;
     for (int trial = 0; trial < 2000; ++trial)
     {
         const unsigned int order = 1 + static_cast<unsigned int>(trial % 4);
         const unsigned int dim = 2 + static_cast<unsigned int>((trial / 4) % 2);
         const ShotGoal goal = randomGoal(rng, order, dim);
         const FlatState s = rng.state(order, dim, 2.0);
-        const std::vector<Shot> found = GoalShots(goal).from(s, 100);
+        const GoalShots shots(goal);
+        const std::vector<Shot> found = shots.from(s, 100);
+        // a cost bound leaves out exactly the shots that cost as much or more
+        if (found.size() >= 2)
+        {
+            const std::vector<Shot> cheaper = shots.from(s, 100, 0.0, 0.0, found[1].cost);
+            const auto expected = static_cast<std::size_t>(
+                std::count_if(found.begin(), found.end(), [&](const Shot &x) { return x.cost < found[1].cost; }));
+            ASSERT_EQ(cheaper.size(), expected) << "trial " << trial;
+            EXPECT_EQ(cheaper.front().cost, found.front().cost);
+            ++bounded;
+        }
         for (std::size_t i = 0; i < found.size(); ++i)
         {
-            ++shots;
+            ++checked;
             const Shot &shot = found[i];
             ASSERT_FALSE(shot.inputs.empty());
             ASSERT_LE(shot.inputs.size(), goal.maxPieces);
@@ -115,7 +127,8 @@ TEST(GoalShots, EveryShotEndsInItsGoalAtItsCost)
             }
         }
     }
-    EXPECT_GT(shots, 5000);
+    EXPECT_GT(checked, 5000);
+    EXPECT_GT(bounded, 500);
 }
 
 // Each shot's input is the least-effort one for its length: Eigen's minimum-norm solution of the

@@ -122,6 +122,17 @@ namespace
 
     const Obstacles kPillar{{{Vec3(3.0, 0.0, 0.0), 1.0}}};
 
+    /// The limits of the random disc problems (velocity 1.5, acceleration 1.5, jerk 3, Euclidean).
+    const FlatLimits kDiscLimits{1.5, 1.5, 3.0};
+
+    /// The space of the random disc problems: planar, positions in [-4, 4]^2.
+    std::shared_ptr<FlatStateSpace> discSpace(unsigned int order, bool yaw = false)
+    {
+        auto space = std::make_shared<FlatStateSpace>(2, order, kDiscLimits, yaw);
+        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        return space;
+    }
+
     /// Up to three random discs in the 2-D test box, none touching the start at the origin.
     Obstacles randomDiscs(flatlattice::test::Random &rng)
     {
@@ -356,8 +367,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstra)
     for (int trial = 0; trial < 12; ++trial)
     {
         const unsigned int order = 1 + trial % 3;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        auto space = discSpace(order);
         const Obstacles obstacles = randomDiscs(rng);
         // the goal: the end of a random lattice walk from the start
         const double tau = 0.5, uMax = 1.0;
@@ -561,8 +571,7 @@ TEST(LatticePlanner, EpsilonOneMatchesDijkstraWithAYawGoal)
     for (int trial = 0; trial < 24; ++trial)
     {
         const unsigned int order = 1 + trial % 3;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0}, true);
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        auto space = discSpace(order, true);
         const Obstacles obstacles = randomDiscs(rng);
         FlatState start, goal;
         goal.p() = rng.vector(2.5, 2);
@@ -1901,8 +1910,7 @@ TEST(LatticePlanner, AnytimeSolutionsImproveToTheDijkstraCost)
     for (int trial = 0; trial < 12; ++trial)
     {
         const unsigned int order = 1 + trial % 3;
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        auto space = discSpace(order);
         const Obstacles obstacles = randomDiscs(rng);
         const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
         if (!obstacles.free(goal))
@@ -1972,9 +1980,7 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
     for (int trial = 0; trial < 40; ++trial)
     {
         const unsigned int order = 1 + static_cast<unsigned int>(trial % 4);
-        const FlatLimits limits{1.5, 1.5, 3.0};
-        auto space = std::make_shared<FlatStateSpace>(2, order, limits);
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        auto space = discSpace(order);
         const Obstacles obstacles = randomDiscs(rng);
         const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
         const double tolerance = rng.uniform(0.2, 0.6);
@@ -2014,12 +2020,12 @@ TEST(LatticePlanner, AnalyticExpansionEndsPlansSoundlyInTheGoal)
                 expectSound(t, obstacles, planner, goal, perAxis ? tolerance * std::sqrt(2.0) : tolerance);
                 const Vec3 off = t.end().p() - goal;
                 EXPECT_LE(perAxis ? off.cwiseAbs().maxCoeff() : off.norm(), tolerance);
-                if (order >= 2)
+                if (order >= 2 && (region || !std::isinf(velocityTolerance)))
                 {
                     EXPECT_LE(t.end().v().norm(), region ? 0.3 : velocityTolerance);
                 }
                 // the limits' exact extrema (the Euclidean norm), and the inputs within u_max
-                const double bound[4] = {0.0, limits.velocity, limits.acceleration, limits.jerk};
+                const double bound[4] = {0.0, kDiscLimits.velocity, kDiscLimits.acceleration, kDiscLimits.jerk};
                 for (const auto &p : t.primitives())
                 {
                     EXPECT_LE(p.input().cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-12));
@@ -2064,8 +2070,7 @@ TEST(LatticePlanner, AStoppedSearchReturnsTheShotItHolds)
     for (int trial = 0; trial < 30; ++trial)
     {
         const unsigned int order = 2 + static_cast<unsigned int>(trial % 2);
-        auto space = std::make_shared<FlatStateSpace>(2, order, FlatLimits{1.5, 1.5, 3.0});
-        space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 1));
+        auto space = discSpace(order);
         const Obstacles obstacles = randomDiscs(rng);
         const Vec3 goal(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), 0.0);
         if (!obstacles.free(goal))

@@ -121,6 +121,35 @@ namespace flatlattice
             double df[kInlineDegree + 4];
             for (int i = 1; i <= deg; ++i)
                 df[i - 1] = static_cast<double>(i) * c[i];
+            if (lo >= 0.0 && c[0] != 0.0)
+            {
+                // Descartes' rule of signs: the sign changes of the coefficients bound the number
+                // of positive roots and share its parity. None: no root in [lo, hi] (0 is none
+                // either, c[0] != 0). One: a single simple positive root, in [lo, hi] exactly when
+                // the ends' signs differ; no isolation of the critical points is needed.
+                int changes = 0;
+                double previous = 0.0;
+                for (int i = 0; i <= deg; ++i)
+                    if (c[i] != 0.0)
+                    {
+                        if (previous != 0.0 && (c[i] < 0.0) != (previous < 0.0))
+                            ++changes;
+                        previous = c[i];
+                    }
+                if (changes == 0)
+                    return 0;
+                if (changes == 1)
+                {
+                    const double fa = evaluate(c, deg, lo), fb = evaluate(c, deg, hi);
+                    if (fa == 0.0)
+                        keep(lo);
+                    else if (fb == 0.0)
+                        keep(hi);
+                    else if ((fa < 0.0) != (fb < 0.0))
+                        out[count++] = refineRoot(c, df, deg, lo, hi, fa);
+                    return count;
+                }
+            }
             double points[kInlineDegree + 4];
             int np = 0;
             points[np++] = lo;

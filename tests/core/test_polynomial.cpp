@@ -118,3 +118,24 @@ TEST(Polynomial, RootsAtTheInterval)
     EXPECT_NEAR(roots[1], 1.0, 1e-15);
     EXPECT_TRUE(p.realRoots(2.0, 1.0).empty());
 }
+
+// Coefficients with one sign change (one positive root; the others negative or complex) or none,
+// on intervals at or beyond 0: the root comes back exactly when it lies in the interval, its ends
+// included, and never a root that is not there.
+TEST(Polynomial, OneSignChangeGivesTheSinglePositiveRoot)
+{
+    // (t - 1.5)(t + 1)(t + 2)(t^2 + t + 1): one sign change
+    const Polynomial p = fromRoots({1.5, -1.0, -2.0}, 1.0) * Polynomial({1.0, 1.0, 1.0});
+    for (const auto &[lo, hi] : std::vector<std::pair<double, double>>{{0.0, 3.0}, {1.0, 1.6}, {1.5, 2.0}, {1.0, 1.5}})
+    {
+        const auto roots = p.realRoots(lo, hi);
+        ASSERT_EQ(roots.size(), 1u) << lo << " " << hi;
+        EXPECT_NEAR(roots[0], 1.5, 1e-12);
+    }
+    EXPECT_TRUE(p.realRoots(0.0, 1.4).empty());
+    EXPECT_TRUE(p.realRoots(1.6, 5.0).empty());
+    // no sign change: no positive root
+    const Polynomial q = fromRoots({-0.5, -1.0, -3.0}, 2.0) * Polynomial({1.0, 1.0, 1.0});
+    EXPECT_TRUE(q.realRoots(0.0, 100.0).empty());
+    EXPECT_EQ(q.realRoots(-4.0, 0.0).size(), 3u);  // (the negative ones, found the general way)
+}

@@ -433,7 +433,7 @@ namespace flatlattice::detail
     inline void LatticeSearch::queue(int id)
     {
         auto &n = nodes_[static_cast<std::size_t>(id)];
-        open_.push({n.g + epsilon_ * n.h, n.g, id, -1, ++n.version, false, n.exact, false});
+        open_.push({n.g + epsilon_ * n.h, n.g, n.h, id, -1, ++n.version, false, n.exact, false});
     }
 
     inline int LatticeSearch::addNode(const FlatState &e, const LatticeKey &key, std::uint64_t hash, double g,
@@ -446,6 +446,53 @@ namespace flatlattice::detail
         nodes_.emplace_back(e, key, g, quick ? lqmt_.rho() * tMin : heuristic(e, t), parent, control, t, !quick, tMin);
         index_.insert(hash, id);
         return id;
+    }
+
+    std::uint64_t LatticeSearch::carry(const LatticeKey &key, LatticeKey &carried, long long &maxCarried) const
+    {
+        // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
+        const unsigned int order = settings_.order;
+        carried = LatticeKey{};
+        maxCarried = 0;
+        for (unsigned int m = 0; m < order; ++m)
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                long long v = 0;
+                for (unsigned int j = m; j < order; ++j)
+                    v += kBinomial[order - m][j - m] * key[j * 3 + a];
+                carried[m * 3 + a] = v;
+                maxCarried = std::max(maxCarried, std::llabs(v));
+            }
+        carried[kYawSlot] = key[kYawSlot];
+        carried[kKeySize - 1] = key[kKeySize - 1];
+        return hashSum(carried.data(), kKeySize);
+    }
+
+    inline long long LatticeSearch::yawWrap(const LatticeKey &carried, std::size_t c) const
+    {
+        // the multiple of a whole turn that keeps the child's yaw coordinate within [0, N)
+        if (yawTurn_ <= 0)
+            return 0;
+        const long long y = carried[kYawSlot] + childOffsets_[c][kYawSlot];
+        return y >= yawTurn_ ? -yawTurn_ : (y < 0 ? yawTurn_ : 0);
+    }
+
+    std::uint64_t LatticeSearch::childKey(const LatticeKey &carried, std::uint64_t carriedHash, std::size_t c,
+                                          LatticeKey &next) const
+    {
+        const long long wrap = yawWrap(carried, c);
+        for (std::size_t i = 0; i < kKeySize; ++i)
+            next[i] = carried[i] + childOffsets_[c][i];
+        next[kYawSlot] += wrap;
+        return hashMix(carriedHash + childOffsetHashes_[c] + static_cast<std::uint64_t>(wrap) * kYawWeight);
+    }
+
+    inline FlatState LatticeSearch::childState(const Node &parent, std::size_t c) const
+    {
+        FlatState e = shapeChildren_[static_cast<std::size_t>(parent.shape) + c].end;
+        e.p() += parent.s.p();
+        e.yaw += parent.s.yaw;  // w tau + yaw, as Primitive::end() makes it (yaw + w tau)
+        return e;
     }
 
     void LatticeSearch::start(const FlatState &start)
@@ -595,31 +642,58 @@ namespace flatlattice::detail
 
     inline int LatticeSearch::settle(const Entry &top)
     {
-        const int current = top.node;
-        auto &node = nodes_[static_cast<std::size_t>(current)];
-        const bool candidate = top.candidate;
-        if (candidate ? top.g >= node.g || (node.closed && !reopen_) : node.closed || top.link != node.version)
-            return -1;  // a path as cheap is checked, the state is expanded, or it was queued again since
-        if (candidate)
+        int current = top.node;
+        if (top.candidate)
         {
-            // checked first: a candidate that fails costs no heuristic
             const int parentId = static_cast<int>(top.link);
-            const auto &parent = nodes_[static_cast<std::size_t>(parentId)];
+            const std::size_t c = static_cast<std::size_t>(top.control);
+            LatticeKey key, carried;
+            long long maxCarried = 0;
+            const std::uint64_t hash =
+                childKey(carried, carry(nodes_[static_cast<std::size_t>(parentId)].key, carried, maxCarried), c, key);
+            current = find(key, hash);
+            if (current >= 0)
+            {
+                const Node &known = nodes_[static_cast<std::size_t>(current)];
+                if (top.g >= known.g || (known.closed && !reopen_))
+                    return -1;  // a path as cheap is checked, or the state is expanded
+            }
+            // checked first: a candidate that fails costs no heuristic
+            const Node &parent = nodes_[static_cast<std::size_t>(parentId)];
+            const FlatState end = current >= 0 ? nodes_[static_cast<std::size_t>(current)].s : childState(parent, c);
             const Verdict v = top.slot != CheckAhead::kNoSlot
                                   ? static_cast<Verdict>(ahead_->take(top.slot, parent.s, top.control, top.inside))
-                                  : candidateValid(parent, top.control, top.inside, node.s);
+                                  : candidateValid(parent, top.control, top.inside, end);
             if (v != Verdict::Valid)
             {
                 ++pruned_[static_cast<std::size_t>(v)];
                 return -1;
             }
-            node.g = top.g;
-            node.parent = parentId;
-            node.control = top.control;
-            node.t = parent.t + settings_.tau;
-            node.closed = false;  // (re-opened, when it was expanded: see reopen_)
-            ++node.version;       // its older checked entries are stale
+            const double t = parent.t + settings_.tau;
+            if (current < 0)
+            {
+                if (nodes_.size() >= settings_.maxStates)
+                    return kFullSettle;
+                current = addNode(end, key, hash, top.g, parentId, top.control, t);
+            }
+            else
+            {
+                auto &node = nodes_[static_cast<std::size_t>(current)];
+                node.g = top.g;
+                node.parent = parentId;
+                node.control = top.control;
+                node.t = t;
+                node.closed = false;  // (re-opened, when it was expanded: see reopen_)
+                ++node.version;       // its older checked entries are stale
+            }
         }
+        else
+        {
+            const Node &node = nodes_[static_cast<std::size_t>(current)];
+            if (node.closed || top.link != node.version)
+                return -1;  // the state is expanded, or it was queued again since
+        }
+        auto &node = nodes_[static_cast<std::size_t>(current)];
         if (!top.exactKey)
         {
             if (!node.exact)
@@ -659,22 +733,10 @@ namespace flatlattice::detail
         }
         nodes_[current].shape = shapeIndex;
         const ShapeChild *shape = shapeIndex < 0 ? nullptr : &shapeChildren_[static_cast<std::size_t>(shapeIndex)];
-        // successor keys: I'_m = sum_{j=m}^{k-1} C(k-m, j-m) I_j + z (per axis), n' = n + 1
-        LatticeKey carried{};
+        LatticeKey carried;
         long long maxCarried = 0;
-        for (unsigned int m = 0; m < order; ++m)
-            for (unsigned int a = 0; a < dim_; ++a)
-            {
-                long long v = 0;
-                for (unsigned int j = m; j < order; ++j)
-                    v += kBinomial[order - m][j - m] * key[j * 3 + a];
-                carried[m * 3 + a] = v;
-                maxCarried = std::max(maxCarried, std::llabs(v));
-            }
-        carried[kYawSlot] = key[kYawSlot];
-        carried[kKeySize - 1] = key[kKeySize - 1];
+        const std::uint64_t carriedHash = carry(key, carried, maxCarried);
         const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset_;
-        const std::uint64_t carriedHash = hashSum(carried.data(), kKeySize);
         // a cached box from here lies within the bounds when it lies within these (the slack
         // covers the rounding of p + box against the box at p, and of these differences)
         const Vec3 &low = checks_.positionLow(), &high = checks_.positionHigh();
@@ -700,8 +762,7 @@ namespace flatlattice::detail
             std::uint64_t sum = carriedHash + childOffsetHashes_[c];
             if (turning)
             {
-                const long long y = key[kYawSlot] + childOffsets_[c][kYawSlot];
-                const long long wrap = y >= yawTurn_ ? -yawTurn_ : (y < 0 ? yawTurn_ : 0);
+                const long long wrap = yawWrap(carried, c);
                 childYawWraps_[c] = wrap;
                 sum += static_cast<std::uint64_t>(wrap) * kYawWeight;
             }
@@ -746,20 +807,32 @@ namespace flatlattice::detail
                          static_cast<double>(shape[c].hi[a]) <= boxHigh[a];
             if (shape != nullptr && lazyEdges_)
             {
-                int id = known;
-                if (id < 0)
+                // a child that is no state yet is queued under the quick bound of its end state,
+                // which settle() makes again when it passes (see Entry)
+                double h = 0.0;
+                bool exact = true;
+                if (known >= 0)
                 {
-                    if (nodes_.size() >= settings_.maxStates)
-                        return Step::Full;
+                    h = nodes_[static_cast<std::size_t>(known)].h;
+                    exact = nodes_[static_cast<std::size_t>(known)].exact;
+                }
+                else if (lazy_)
+                {
                     FlatState e = shape[c].end;
                     e.p() += s.p();
-                    e.yaw += s.yaw;  // w tau + yaw, as Primitive::end() makes it (yaw + w tau)
-                    id = addNode(e, next, nextHash, std::numeric_limits<double>::infinity(), -1, -1,
-                                 nodes_[current].t + tau);
+                    e.yaw += s.yaw;  // (as childState() makes it)
+                    h = lqmt_.rho() * leastTime(e);
+                    exact = false;
                 }
-                const auto &n = nodes_[static_cast<std::size_t>(id)];
-                Entry entry{g + cost + epsilon_ * n.h,          g + cost, id,      static_cast<int>(c),
-                            static_cast<unsigned int>(current), true,     n.exact, inside};
+                Entry entry{g + cost + epsilon_ * h,
+                            g + cost,
+                            h,
+                            current,
+                            static_cast<int>(c),
+                            static_cast<unsigned int>(current),
+                            true,
+                            exact,
+                            inside};
                 if (ahead_ && expansions_ >= kAheadAfter && aheadAllowed(shapeIndex, s, static_cast<int>(c), inside))
                 {
                     entry.slot = ahead_->newSlot();
@@ -841,6 +914,12 @@ namespace flatlattice::detail
                     ahead->stop();
             }
         } stopAhead{ahead_.get()};
+        // the progress counters hold the search as it ends, whichever way it does
+        struct PublishAtEnd
+        {
+            LatticeSearch *search;
+            ~PublishAtEnd() { search->publishProgress(); }
+        } publishAtEnd{this};
         while (!open_.empty())
         {
             if (ptc() || expansions_ >= settings_.maxExpansions)
@@ -871,9 +950,15 @@ namespace flatlattice::detail
                 break;
             }
             open_.pop();
-            if (found_ >= 0 && !prior_ && top.g + nodes_[static_cast<std::size_t>(top.node)].h >= incumbent_)
+            if (found_ >= 0 && !prior_ && top.g + top.h >= incumbent_)
                 continue;  // (anytime) a lower bound no cheaper than the incumbent
             const int current = settle(top);
+            if (current == kFullSettle)
+            {
+                open_.push(top);  // (checked again when the search goes on)
+                adoptShot();
+                return Outcome::Full;
+            }
             if (current < 0)
                 continue;
             if (isGoal(nodes_[current].s))
@@ -1002,11 +1087,15 @@ namespace flatlattice::detail
         OMPL_DEBUG("LatticePlanner: anytime search: epsilon %g (best cost %g)", epsilon_, incumbent_);
         for (Entry &e : open_.drain())
         {
-            const Node &n = nodes_[static_cast<std::size_t>(e.node)];
-            if (!e.candidate && (n.closed || e.link != n.version))
-                continue;  // stale
-            e.f = e.g + epsilon_ * n.h;
-            e.exactKey = n.exact;
+            if (!e.candidate)
+            {
+                const Node &n = nodes_[static_cast<std::size_t>(e.node)];
+                if (n.closed || e.link != n.version)
+                    continue;  // stale
+                e.h = n.h;
+                e.exactKey = n.exact;
+            }
+            e.f = e.g + epsilon_ * e.h;
             open_.push(e);
         }
     }

@@ -290,10 +290,14 @@ namespace flatlattice::detail
             }
         };
         /// An open-list entry: a checked state, or an unchecked candidate edge (parent, input, g).
+        /// A candidate's child is a state only once some candidate of it has passed its check
+        /// (until then it is found by key when its candidates leave the list).
         struct Entry
         {
             double f;
             double g;  // the candidate's cost to come
+            double h;  // the heuristic (or its quick bound) f holds
+            /// the entry's state; for a candidate, its parent (the order among equal f)
             int node;
             int control;
             /// an unchecked candidate's parent, or a checked entry's version of the node when queued
@@ -352,8 +356,21 @@ namespace flatlattice::detail
         /// Drops the prior: every open state re-queued under the plain heuristic.
         void dropPrior();
         /// The state an entry leaves the open list for, checked and closed, or -1 when the entry is
-        /// stale, its candidate fails, or it was queued again under its full heuristic.
+        /// stale, its candidate fails, or it was queued again under its full heuristic; kFullSettle
+        /// when a candidate that passed would be a state beyond maxStates.
         int settle(const Entry &top);
+        static constexpr int kFullSettle = -2;
+        /// The lattice coordinates a state's children share before their input's offset (the
+        /// binomial carry of its derivatives), their hash's sum and largest magnitude.
+        std::uint64_t carry(const LatticeKey &key, LatticeKey &carried, long long &maxCarried) const;
+        /// Child c of the state whose carried coordinates are `carried` (hash sum `carriedHash`):
+        /// its key and hash (the yaw's coordinate wrapped into a whole turn).
+        std::uint64_t childKey(const LatticeKey &carried, std::uint64_t carriedHash, std::size_t c,
+                               LatticeKey &next) const;
+        /// The multiple of a whole turn child c's yaw coordinate needs (|offset| < N; 0 without yaw).
+        long long yawWrap(const LatticeKey &carried, std::size_t c) const;
+        /// Child c's state, from its parent's and the shape cache's end (as Primitive::end() makes it).
+        FlatState childState(const Node &parent, std::size_t c) const;
         /// Generates and queues the successors of an expanded state.
         Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
         void publishProgress();

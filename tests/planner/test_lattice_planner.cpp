@@ -1328,6 +1328,13 @@ TEST(LatticePlanner, ChecksAChildOnlyWhenItReachesTheTop)
         ++solved;
         for (const auto &p : planner.getTrajectory()->primitives())
             EXPECT_TRUE(checker->passed(p)) << "trial " << trial << ": a primitive of the plan was never checked";
+        // a child is a state only once a candidate of it has passed: every state but the start is
+        // reached by a checked primitive, so the planner data is a tree over all of them
+        ob::PlannerData data(si);
+        planner.getPlannerData(data);
+        EXPECT_EQ(std::to_string(data.numVertices()), planner.getPlannerProgressProperties().at("states INTEGER")())
+            << "trial " << trial;
+        EXPECT_EQ(data.numEdges() + 1, data.numVertices()) << "trial " << trial;
         checksPerExpansion += static_cast<double>(checker->checks()) / static_cast<double>(planner.expansions());
     }
     ASSERT_GE(solved, 6);

@@ -230,7 +230,7 @@ TEST(Reliability, MaxStatesBoundsTheSearch)
 {
     Quiet quiet;
     const Problem problem;
-    for (const unsigned int limit : {1u, 50u, 400u})
+    for (const unsigned int limit : {1u, 50u, 200u})  // (the plan needs 317 states)
     {
         auto p = problem.planner(false);
         p->setMaxStates(limit);

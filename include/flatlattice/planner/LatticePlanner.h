@@ -327,9 +327,9 @@ namespace flatlattice
         /// (default 1,000,000)
         void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
         unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
-        /// [max_states] states the search may hold (generated, open or closed) before it stops with
-        /// an approximate solution: the bound on its memory, about 0.5 kB per state with its index
-        /// and queue entries (default 10,000,000, about 5 GB). The prior searches of hierarchical
+        /// [max_states] states the search may hold (reached through a checked primitive, open or
+        /// closed) before it stops with an approximate solution: the bound on its memory, about
+        /// 0.6 kB per state with its index and queue entries (default 10,000,000, about 6 GB). The prior searches of hierarchical
         /// mode have the same bound, each.
         void setMaxStates(unsigned int n) { setParameter("max_states", static_cast<double>(n)); }
         unsigned int getMaxStates() const { return settings_.maxStates; }

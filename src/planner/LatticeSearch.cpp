@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace flatlattice::detail
 {
@@ -368,6 +369,11 @@ namespace flatlattice::detail
         {
             const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c));
             ShapeChild child{checks_.withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
+            if (!child.withinLimits)
+            {
+                shapeChildren_.push_back(child);  // (its box is never read: the child is pruned first)
+                continue;
+            }
             Vec3 lo, hi;
             q.range(0, lo, hi);
             for (unsigned int a = 0; a < 3; ++a)
@@ -477,14 +483,19 @@ namespace flatlattice::detail
         return y >= yawTurn_ ? -yawTurn_ : (y < 0 ? yawTurn_ : 0);
     }
 
-    std::uint64_t LatticeSearch::childKey(const LatticeKey &carried, std::uint64_t carriedHash, std::size_t c,
-                                          LatticeKey &next) const
+    inline std::uint64_t LatticeSearch::childHash(std::uint64_t carriedHash, const LatticeKey &key, std::size_t c) const
+    {
+        // the hash's sum is linear in the key: the carried sum, the input's offset and the wrap's
+        return hashMix(carriedHash + childOffsetHashes_[c] + static_cast<std::uint64_t>(yawWrap(key, c)) * kYawWeight);
+    }
+
+    std::uint64_t LatticeSearch::childKey(const LatticeKey &carried, std::size_t c, LatticeKey &next) const
     {
         const long long wrap = yawWrap(carried, c);
         for (std::size_t i = 0; i < kKeySize; ++i)
             next[i] = carried[i] + childOffsets_[c][i];
         next[kYawSlot] += wrap;
-        return hashMix(carriedHash + childOffsetHashes_[c] + static_cast<std::uint64_t>(wrap) * kYawWeight);
+        return hashMix(hashSum(next.data(), kKeySize));  // (from the key itself)
     }
 
     inline FlatState LatticeSearch::childState(const Node &parent, std::size_t c) const
@@ -558,9 +569,9 @@ namespace flatlattice::detail
         reopen_ = (epsilon_ <= 1.0 || settings_.anytime) && !prior_;
         // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
-        // queued again, unless the two are equal). Entries leave in the order of (f, node) as they
-        // would with the heuristic computed at once, but the states never reached (on the corridor
-        // more than half) cost only the quick bound.
+        // queued again, unless the two are equal). States leave in the order of f as they would
+        // with the heuristic computed at once (up to ties), but the states never reached (on the
+        // corridor more than half) cost only the quick bound.
         lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
         // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
@@ -647,11 +658,30 @@ namespace flatlattice::detail
         {
             const int parentId = static_cast<int>(top.link);
             const std::size_t c = static_cast<std::size_t>(top.control);
-            LatticeKey key, carried;
-            long long maxCarried = 0;
-            const std::uint64_t hash =
-                childKey(carried, carry(nodes_[static_cast<std::size_t>(parentId)].key, carried, maxCarried), c, key);
-            current = find(key, hash);
+            // the child's hash from its parent's carried sum (the yaw's coordinate is carried
+            // unchanged); its key only when a state of that hash exists or one is made
+            const Node &parentNode = nodes_[static_cast<std::size_t>(parentId)];
+            const std::uint64_t hash = childHash(parentNode.carriedHash, parentNode.key, c);
+            LatticeKey key;
+            bool keyMade = false;
+            auto makeKey = [&]
+            {
+                if (keyMade)
+                    return;
+                LatticeKey carried;
+                long long maxCarried = 0;
+                (void)carry(nodes_[static_cast<std::size_t>(parentId)].key, carried, maxCarried);
+                // (the two ways to the hash must agree, or states made here would be lost to expand())
+                if (childKey(carried, c, key) != hash)
+                    throw std::logic_error("flatlattice: a candidate's hash differs from its key's");
+                keyMade = true;
+            };
+            current = index_.find(hash,
+                                  [&](int id)
+                                  {
+                                      makeKey();
+                                      return nodes_[static_cast<std::size_t>(id)].key == key;
+                                  });
             if (current >= 0)
             {
                 const Node &known = nodes_[static_cast<std::size_t>(current)];
@@ -674,6 +704,7 @@ namespace flatlattice::detail
             {
                 if (nodes_.size() >= settings_.maxStates)
                     return kFullSettle;
+                makeKey();
                 current = addNode(end, key, hash, top.g, parentId, top.control, t);
             }
             else
@@ -736,6 +767,7 @@ namespace flatlattice::detail
         LatticeKey carried;
         long long maxCarried = 0;
         const std::uint64_t carriedHash = carry(key, carried, maxCarried);
+        nodes_[current].carriedHash = carriedHash;
         const bool mayOverflow = maxCarried > kMaxCoordinate - maxOffset_;
         // a cached box from here lies within the bounds when it lies within these (the slack
         // covers the rounding of p + box against the box at p, and of these differences)
@@ -759,14 +791,9 @@ namespace flatlattice::detail
             childYawWraps_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
         {
-            std::uint64_t sum = carriedHash + childOffsetHashes_[c];
             if (turning)
-            {
-                const long long wrap = yawWrap(carried, c);
-                childYawWraps_[c] = wrap;
-                sum += static_cast<std::uint64_t>(wrap) * kYawWeight;
-            }
-            childHashes_[c] = hashMix(sum);
+                childYawWraps_[c] = yawWrap(carried, c);
+            childHashes_[c] = childHash(carriedHash, carried, c);
             if (shape == nullptr || shape[c].withinLimits)
                 index_.prefetch(childHashes_[c]);
         }

@@ -184,6 +184,8 @@ namespace flatlattice::detail
             bool exact;            // h is the heuristic, not yet only its quick lower bound (see lazy_)
             unsigned int version;  // of the open list's checked entry that is current (older ones are stale)
             double tMin;           // the least duration to the goal's box (the lazy heuristic's quick bound / rho)
+            /// once expanded, its children's hash sum before their input's offset (see carry())
+            std::uint64_t carriedHash = 0;
         };
 
         using Outcome = SearchOutcome;
@@ -363,11 +365,14 @@ namespace flatlattice::detail
         /// The lattice coordinates a state's children share before their input's offset (the
         /// binomial carry of its derivatives), their hash's sum and largest magnitude.
         std::uint64_t carry(const LatticeKey &key, LatticeKey &carried, long long &maxCarried) const;
-        /// Child c of the state whose carried coordinates are `carried` (hash sum `carriedHash`):
-        /// its key and hash (the yaw's coordinate wrapped into a whole turn).
-        std::uint64_t childKey(const LatticeKey &carried, std::uint64_t carriedHash, std::size_t c,
-                               LatticeKey &next) const;
-        /// The multiple of a whole turn child c's yaw coordinate needs (|offset| < N; 0 without yaw).
+        /// Child c's hash from its parent's carried hash sum and its parent's key (or carried
+        /// coordinates: the yaw's is the same).
+        std::uint64_t childHash(std::uint64_t carriedHash, const LatticeKey &key, std::size_t c) const;
+        /// Child c of the state whose carried coordinates are `carried`: its key (the yaw's
+        /// coordinate wrapped into a whole turn) and the hash of that key, made from it.
+        std::uint64_t childKey(const LatticeKey &carried, std::size_t c, LatticeKey &next) const;
+        /// The multiple of a whole turn child c's yaw coordinate needs (|offset| < N; 0 without yaw),
+        /// from its parent's key or carried coordinates (the yaw's is the same in both).
         long long yawWrap(const LatticeKey &carried, std::size_t c) const;
         /// Child c's state, from its parent's and the shape cache's end (as Primitive::end() makes it).
         FlatState childState(const Node &parent, std::size_t c) const;

@@ -16,7 +16,7 @@ namespace flatlattice::detail
     /// std::priority_queue (binary, swaps), it halves the levels a removal walks down and writes each
     /// moved entry once. Entries that compare equal may leave in another order than
     /// std::priority_queue's; the search orders its entries by (f, node), which ties only entries of
-    /// the same state.
+    /// the same state or the candidates of one parent (the order is deterministic either way).
     template <class T, class Less>
     class OpenList
     {

@@ -1180,11 +1180,14 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
             {
                 EXPECT_EQ(status, flatlattice::detail::kExhaustedStatus)
                     << "trial " << trial;  // the graph is exhausted
-                // one state per lattice point: Dijkstra expands each reachable one once
+                // one state per lattice point: Dijkstra expands each reachable one once, and A* (its
+                // children queued as unchecked candidates) holds each once, found by its key
                 if (epsilon == 0.0)
                 {
                     EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial;
                 }
+                EXPECT_EQ(planner.getPlannerProgressProperties().at("states INTEGER")(), std::to_string(reachable))
+                    << "trial " << trial << " epsilon " << epsilon;
                 continue;
             }
             ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial << " epsilon " << epsilon;

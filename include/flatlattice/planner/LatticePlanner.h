@@ -328,9 +328,10 @@ namespace flatlattice
         void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
         unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
         /// [max_states] states the search may hold (reached through a checked primitive, open or
-        /// closed) before it stops with an approximate solution: the bound on its memory, about
-        /// 0.6 kB per state with its index and queue entries (default 10,000,000, about 6 GB). The prior searches of hierarchical
-        /// mode have the same bound, each.
+        /// closed) before it stops with an approximate solution: the bound on its memory with the
+        /// queue's unchecked candidates (up to one per input of each expanded state, 48 bytes each),
+        /// about 0.6 kB per state on a jerk search of 125 inputs (default 10,000,000, about 6 GB). The prior searches
+        /// of hierarchical mode have the same bound, each.
         void setMaxStates(unsigned int n) { setParameter("max_states", static_cast<double>(n)); }
         unsigned int getMaxStates() const { return settings_.maxStates; }
         /// Most collision_samples per primitive (a larger value is refused).

@@ -121,24 +121,43 @@ namespace flatlattice
             double df[kInlineDegree + 4];
             for (int i = 1; i <= deg; ++i)
                 df[i - 1] = static_cast<double>(i) * c[i];
-            if (lo >= 0.0 && c[0] != 0.0)
+            if (lo >= 0.0)
             {
-                // Descartes' rule of signs: the sign changes of the coefficients bound the number
-                // of positive roots and share its parity. None: no root in [lo, hi] (0 is none
-                // either, c[0] != 0). One: a single simple positive root, in [lo, hi] exactly when
-                // the ends' signs differ; no isolation of the critical points is needed.
+                // Budan's theorem (Descartes' rule of signs for the polynomial shifted to lo): the
+                // sign changes of the coefficients of q(x) = c(x + lo) bound the number of roots
+                // beyond lo and share its parity. None: no root in (lo, hi]; one: a single simple
+                // root beyond lo, in [lo, hi] exactly when the ends' signs differ, found without
+                // isolating the critical points. The shift rounds: a coefficient within its
+                // rounding bound of 0 (and lo itself a root, q(0) = 0) leaves it to the general way.
+                double q[kInlineDegree + 4] = {}, scale[kInlineDegree + 4] = {};
+                for (int i = 0; i <= deg; ++i)
+                {
+                    q[i] = c[i];
+                    scale[i] = std::abs(c[i]);
+                }
+                if (lo > 0.0)
+                    for (int k = 0; k < deg; ++k)
+                        for (int i = deg - 1; i >= k; --i)
+                        {
+                            q[i] += lo * q[i + 1];
+                            scale[i] += lo * scale[i + 1];
+                        }
+                const double tolerance = 4.0 * static_cast<double>(deg + 1) * kEps;
+                bool certain = std::abs(q[0]) > tolerance * scale[0];
                 int changes = 0;
                 double previous = 0.0;
-                for (int i = 0; i <= deg; ++i)
-                    if (c[i] != 0.0)
-                    {
-                        if (previous != 0.0 && (c[i] < 0.0) != (previous < 0.0))
-                            ++changes;
-                        previous = c[i];
-                    }
-                if (changes == 0)
+                for (int i = 0; certain && i <= deg; ++i)
+                {
+                    if (scale[i] == 0.0)
+                        continue;  // (exactly 0: every coefficient it sums is)
+                    certain = std::abs(q[i]) > tolerance * scale[i];
+                    if (previous != 0.0 && (q[i] < 0.0) != (previous < 0.0))
+                        ++changes;
+                    previous = q[i];
+                }
+                if (certain && changes == 0)
                     return 0;
-                if (changes == 1)
+                if (certain && changes == 1)
                 {
                     const double fa = evaluate(c, deg, lo), fb = evaluate(c, deg, hi);
                     if (fa == 0.0)

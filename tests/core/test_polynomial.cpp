@@ -139,3 +139,39 @@ TEST(Polynomial, OneSignChangeGivesTheSinglePositiveRoot)
     EXPECT_TRUE(q.realRoots(0.0, 100.0).empty());
     EXPECT_EQ(q.realRoots(-4.0, 0.0).size(), 3u);  // (the negative ones, found the general way)
 }
+
+// Intervals beyond 0 (the LQMT minimisations start at T_min > 0): roots on both sides of lo, at lo
+// itself and just beyond it, where the shifted coefficients' signs are uncertain.
+TEST(Polynomial, RootsBeyondAPositiveLowerEnd)
+{
+    // (t - 0.5)(t - 1)(t + 1)(t^2 + 1) on [0.5, 2]: the roots at lo and inside
+    const Polynomial p = fromRoots({0.5, 1.0, -1.0}, 1.0) * Polynomial({1.0, 0.0, 1.0});
+    const auto roots = p.realRoots(0.5, 2.0);
+    ASSERT_EQ(roots.size(), 2u);
+    EXPECT_DOUBLE_EQ(roots[0], 0.5);
+    EXPECT_NEAR(roots[1], 1.0, 1e-12);
+    // one root beyond lo (three below it): found inside, absent when the interval stops short
+    const Polynomial q = fromRoots({0.2, 0.3, 0.4, 1.7}, -2.0) * Polynomial({2.0, 1.0, 1.0});
+    ASSERT_EQ(q.realRoots(0.45, 3.0).size(), 1u);
+    EXPECT_NEAR(q.realRoots(0.45, 3.0)[0], 1.7, 1e-12);
+    EXPECT_TRUE(q.realRoots(0.45, 1.6).empty());
+    EXPECT_EQ(q.realRoots(0.25, 3.0).size(), 3u);
+    // roots 1e-9 beyond lo and a cluster of two beyond them: none lost
+    const Polynomial r = fromRoots({1.0 + 1e-9, 1.5, 1.5 + 1e-3}, 1.0);
+    EXPECT_EQ(r.realRoots(1.0, 2.0).size(), 3u);
+}
+
+// A double root at the interval's lower end, where the shifted polynomial's constant and linear
+// coefficients are rounding noise: the simple root beyond it is never lost (2,000 random cases).
+TEST(Polynomial, ADoubleRootAtTheLowerEndHidesNoOtherRoot)
+{
+    flatlattice::test::Random rng(77);
+    for (int trial = 0; trial < 2000; ++trial)
+    {
+        const double r1 = rng.uniform(0.1, 1.0), r2 = r1 + rng.uniform(0.05, 0.5);
+        const Polynomial p = fromRoots({r1, r1, r2}, rng.uniform(0.5, 2.0)) * Polynomial({1.0, 0.0, 1.0});
+        const auto roots = p.realRoots(r1, r2 + 0.5);
+        ASSERT_FALSE(roots.empty()) << "trial " << trial;
+        EXPECT_NEAR(roots.back(), r2, 1e-9) << "trial " << trial;
+    }
+}

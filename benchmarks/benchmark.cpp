@@ -642,17 +642,22 @@ namespace
     /// The geometric lattice: velocity control on position, the scene's settings with speeds in
     /// place of the scene's inputs (its order's inputs are accelerations or jerks): 5 speeds per axis
     /// up to v_max, and tau = 2 tolerance / v_max, so that the lattice's positions are at most the
-    /// goal tolerance apart per axis and one lies in the goal ball.
+    /// goal tolerance apart per axis and one lies in the goal ball. The scene's epsilon and anytime
+    /// setting are its kinodynamic lattice's: this one has the planner's defaults, as a user who
+    /// plans paths with it would (the first solution, at the default epsilon, in first-solution
+    /// runs: the objective's threshold stops the anytime search there).
     void configureGeometricLattice(const flatlattice::Scene &scene, flatlattice::LatticePlanner &lattice)
     {
         const double tau = geometricLatticeTau(scene);
         const double vmax = scene.limits.velocity;
         flatlattice::Scene velocity = scene;
         velocity.order = 1;
-        velocity.plannerParams.erase(
-            std::remove_if(velocity.plannerParams.begin(), velocity.plannerParams.end(),
-                           [](const auto &kv) { return kv.first == "order" || kv.first == "hierarchical"; }),
-            velocity.plannerParams.end());
+        velocity.plannerParams.erase(std::remove_if(velocity.plannerParams.begin(), velocity.plannerParams.end(),
+                                                    [](const auto &kv) {
+                                                        return kv.first == "order" || kv.first == "hierarchical" ||
+                                                               kv.first == "epsilon" || kv.first == "anytime";
+                                                    }),
+                                     velocity.plannerParams.end());
         flatlattice::configureLatticePlanner(velocity, lattice,
                                              {{"u_max", text(vmax)},
                                               {"u_max_z", text(vmax)},

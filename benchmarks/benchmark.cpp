@@ -617,9 +617,12 @@ namespace
         bench.addExperimentParameter("experiment", "VARCHAR(32)", experiment);
         bench.addExperimentParameter("control order", "INTEGER", std::to_string(order));
         bench.addExperimentParameter("first solution", "BOOLEAN", o.optimize ? "0" : "1");
+        // (--set reaches the kinodynamic lattice only; the geometric one has the planner's defaults)
         std::string settings;
         for (const auto &[key, value] : o.overrides)
             settings += (settings.empty() ? "" : " ") + key + "=" + value;
+        if (experiment == "geometric")
+            settings = "defaults";
         bench.addExperimentParameter("lattice settings", "VARCHAR(256)", settings.empty() ? "scene" : settings);
     }
 
@@ -645,7 +648,8 @@ namespace
     /// goal tolerance apart per axis and one lies in the goal ball. The scene's epsilon and anytime
     /// setting are its kinodynamic lattice's: this one has the planner's defaults, as a user who
     /// plans paths with it would (the first solution, at the default epsilon, in first-solution
-    /// runs: the objective's threshold stops the anytime search there).
+    /// runs: the objective's threshold stops the anytime search there; with --optimize it refines
+    /// down to epsilon 1). The scene's other search settings (rho, max_expansions, ...) stay.
     void configureGeometricLattice(const flatlattice::Scene &scene, flatlattice::LatticePlanner &lattice)
     {
         const double tau = geometricLatticeTau(scene);

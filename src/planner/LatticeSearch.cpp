@@ -483,10 +483,10 @@ namespace flatlattice::detail
         return y >= yawTurn_ ? -yawTurn_ : (y < 0 ? yawTurn_ : 0);
     }
 
-    inline std::uint64_t LatticeSearch::childHash(std::uint64_t carriedHash, const LatticeKey &key, std::size_t c) const
+    inline std::uint64_t LatticeSearch::childHash(std::uint64_t carriedHash, std::size_t c, long long wrap) const
     {
         // the hash's sum is linear in the key: the carried sum, the input's offset and the wrap's
-        return hashMix(carriedHash + childOffsetHashes_[c] + static_cast<std::uint64_t>(yawWrap(key, c)) * kYawWeight);
+        return hashMix(carriedHash + childOffsetHashes_[c] + static_cast<std::uint64_t>(wrap) * kYawWeight);
     }
 
     std::uint64_t LatticeSearch::childKey(const LatticeKey &carried, std::size_t c, LatticeKey &next) const
@@ -660,8 +660,8 @@ namespace flatlattice::detail
             const std::size_t c = static_cast<std::size_t>(top.control);
             // the child's hash from its parent's carried sum (the yaw's coordinate is carried
             // unchanged); its key only when a state of that hash exists or one is made
-            const Node &parentNode = nodes_[static_cast<std::size_t>(parentId)];
-            const std::uint64_t hash = childHash(parentNode.carriedHash, parentNode.key, c);
+            const Node &parent = nodes_[static_cast<std::size_t>(parentId)];
+            const std::uint64_t hash = childHash(parent.carriedHash, c, yawWrap(parent.key, c));
             LatticeKey key;
             bool keyMade = false;
             auto makeKey = [&]
@@ -670,7 +670,7 @@ namespace flatlattice::detail
                     return;
                 LatticeKey carried;
                 long long maxCarried = 0;
-                (void)carry(nodes_[static_cast<std::size_t>(parentId)].key, carried, maxCarried);
+                (void)carry(parent.key, carried, maxCarried);
                 // (the two ways to the hash must agree, or states made here would be lost to expand())
                 if (childKey(carried, c, key) != hash)
                     throw std::logic_error("flatlattice: a candidate's hash differs from its key's");
@@ -689,7 +689,6 @@ namespace flatlattice::detail
                     return -1;  // a path as cheap is checked, or the state is expanded
             }
             // checked first: a candidate that fails costs no heuristic
-            const Node &parent = nodes_[static_cast<std::size_t>(parentId)];
             const FlatState end = current >= 0 ? nodes_[static_cast<std::size_t>(current)].s : childState(parent, c);
             const Verdict v = top.slot != CheckAhead::kNoSlot
                                   ? static_cast<Verdict>(ahead_->take(top.slot, parent.s, top.control, top.inside))
@@ -791,9 +790,10 @@ namespace flatlattice::detail
             childYawWraps_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)
         {
+            const long long wrap = turning ? yawWrap(carried, c) : 0;
             if (turning)
-                childYawWraps_[c] = yawWrap(carried, c);
-            childHashes_[c] = childHash(carriedHash, carried, c);
+                childYawWraps_[c] = wrap;
+            childHashes_[c] = childHash(carriedHash, c, wrap);
             if (shape == nullptr || shape[c].withinLimits)
                 index_.prefetch(childHashes_[c]);
         }
@@ -845,10 +845,7 @@ namespace flatlattice::detail
                 }
                 else if (lazy_)
                 {
-                    FlatState e = shape[c].end;
-                    e.p() += s.p();
-                    e.yaw += s.yaw;  // (as childState() makes it)
-                    h = lqmt_.rho() * leastTime(e);
+                    h = lqmt_.rho() * leastTime(childState(nodes_[static_cast<std::size_t>(current)], c));
                     exact = false;
                 }
                 Entry entry{g + cost + epsilon_ * h,

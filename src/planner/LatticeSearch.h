@@ -365,9 +365,8 @@ namespace flatlattice::detail
         /// The lattice coordinates a state's children share before their input's offset (the
         /// binomial carry of its derivatives), their hash's sum and largest magnitude.
         std::uint64_t carry(const LatticeKey &key, LatticeKey &carried, long long &maxCarried) const;
-        /// Child c's hash from its parent's carried hash sum and its parent's key (or carried
-        /// coordinates: the yaw's is the same).
-        std::uint64_t childHash(std::uint64_t carriedHash, const LatticeKey &key, std::size_t c) const;
+        /// Child c's hash from its parent's carried hash sum and its yaw coordinate's wrap (yawWrap()).
+        std::uint64_t childHash(std::uint64_t carriedHash, std::size_t c, long long wrap) const;
         /// Child c of the state whose carried coordinates are `carried`: its key (the yaw's
         /// coordinate wrapped into a whole turn) and the hash of that key, made from it.
         std::uint64_t childKey(const LatticeKey &carried, std::size_t c, LatticeKey &next) const;

@@ -7,6 +7,10 @@
 //                                           (withFlightLimits), certified mode; every exact
 //                                           solution's thrust, tilt and body rate recomputed every
 //                                           millisecond against its limits, and its body checked
+//   flatlattice-reliability yaw [N]         the same queries with those limits flown by a quadrotor
+//                                           frame with the yaw planned (yawQuery); every exact
+//                                           solution audited (auditYawQuery): the turned frame's
+//                                           contacts, every limit, yaw rate, heading, goal yaw
 //   flatlattice-reliability fly [N]         the same queries flown by the flight loop (flyScene) with
 //                                           sensor ranges of 2 to 5 m; every flight audited
 //                                           (FlightAudit.h): contacts with the whole scene, limits,
@@ -19,6 +23,7 @@
 // or broke a limit, or a flight broke a promise; 2 bad input.
 #include "FlightAudit.h"
 #include "RandomQueries.h"
+#include "YawAudit.h"
 
 #include <flatlattice/flight/FlightLoop.h>
 #include <flatlattice/io/Scene.h>
@@ -220,6 +225,56 @@ namespace
         return broken == 0 ? 0 : 1;
     }
 
+    /// The yaw set (yawQuery): the reliability queries flown by the quadrotor frame with the yaw
+    /// planned, every exact solution audited (auditYawQuery).
+    int yaw(unsigned int n)
+    {
+        struct Count
+        {
+            unsigned int queries = 0, exact = 0, broken = 0, contact = 0, turned = 0, goalYaw = 0, heading = 0;
+            double yawRate = 0.0, headingError = 0.0, tilt = 0.0;
+            unsigned long long expansions = 0;
+        };
+        Count forest, slot;
+        const auto t0 = Clock::now();
+        for (unsigned int i = 0; i < n; ++i)
+        {
+            const auto y = flatlattice::bench::yawQuery(i);
+            Count &c = i % 2 == 0 ? forest : slot;
+            ++c.queries;
+            c.goalYaw += std::isfinite(y.scene.goalYawTolerance);
+            c.heading += std::isfinite(y.headingMinSpeed);
+            const auto a = flatlattice::bench::auditYawQuery(y, 30000);
+            c.expansions += a.expansions;
+            if (!a.trajectory)
+                continue;
+            ++c.exact;
+            c.contact += a.contact;
+            c.turned += a.trajectory->maxYawRate() > 0.0;
+            c.yawRate = std::max(c.yawRate, a.flight.maxYawRate);
+            c.headingError = std::max(c.headingError, a.flight.maxHeadingErrorDeg);
+            c.tilt = std::max(c.tilt, a.flight.maxTiltDeg);
+            if (!a.ok())
+            {
+                ++c.broken;
+                std::fprintf(stderr, "yaw query %u: %s\n", i, a.problem.c_str());
+            }
+            if ((i + 1) % 50 == 0)
+                std::fprintf(stderr, "yaw: %u/%u queries\n", i + 1, n);
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::printf("%u queries, certified mode, 30,000 expansions each at most, %.0f s\n\n", n, seconds);
+        std::printf(
+            "| queries | with a goal yaw | with the heading constraint | solved | in contact | any limit broken | "
+            "plans that turn | largest yaw rate | largest heading error | largest tilt | expansions |\n");
+        std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for (auto [name, c] : {std::pair{"forests", &forest}, std::pair{"slots", &slot}})
+            std::printf("| %u %s | %u | %u | %u | %u | **%u** | %u | %.3f rad/s | %.1f deg | %.1f deg | %llu |\n",
+                        c->queries, name, c->goalYaw, c->heading, c->exact, c->contact, c->broken, c->turned,
+                        c->yawRate, c->headingError, c->tilt, c->expansions);
+        return forest.broken + slot.broken == 0 ? 0 : 1;
+    }
+
     double quantile(std::vector<double> v, double q)
     {
         std::sort(v.begin(), v.end());
@@ -313,6 +368,8 @@ int main(int argc, char **argv)
             return safety(n ? static_cast<unsigned int>(n) : 1000u);
         if (what == "flight" && argc <= 3)
             return flight(n ? static_cast<unsigned int>(n) : 1000u);
+        if (what == "yaw" && argc <= 3)
+            return yaw(n ? static_cast<unsigned int>(n) : 1000u);
         if (what == "fly" && argc <= 3)
             return fly(n ? static_cast<unsigned int>(n) : 200u);
         if (what == "promptness" && argc <= 4)
@@ -324,6 +381,7 @@ int main(int argc, char **argv)
         std::cerr << "flatlattice-reliability: " << e.what() << "\n";
         return 2;
     }
-    std::cerr << "usage: flatlattice-reliability safety [N] | flight [N] | fly [N] | promptness [N [SCENE]]\n";
+    std::cerr
+        << "usage: flatlattice-reliability safety [N] | flight [N] | yaw [N] | fly [N] | promptness [N [SCENE]]\n";
     return 2;
 }

@@ -125,13 +125,26 @@ namespace flatlattice
         return m;
     }
 
-    SampledFlight sampleFlight(const Trajectory &trajectory, double dt)
+    SampledFlight sampleFlight(const Trajectory &trajectory, double dt, double headingMinSpeed)
     {
         constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
         SampledFlight out;
         out.minThrust = std::numeric_limits<double>::infinity();
-        for (const TrajectorySample &s : trajectory.sample(dt))
+        const std::vector<TrajectorySample> samples = trajectory.sample(dt);
+        for (std::size_t i = 0; i < samples.size(); ++i)
         {
+            const TrajectorySample &s = samples[i];
+            if (i > 0 && s.t > samples[i - 1].t)
+                out.maxYawRate = std::max(out.maxYawRate, std::abs(wrapAngle(s.state.yaw - samples[i - 1].state.yaw)) /
+                                                              (s.t - samples[i - 1].t));
+            const Vec3 v = s.state.v();
+            if (std::hypot(v.x(), v.y()) > headingMinSpeed)
+            {
+                const double c = std::cos(s.state.yaw), n = std::sin(s.state.yaw);
+                out.maxHeadingErrorDeg =
+                    std::max(out.maxHeadingErrorDeg,
+                             std::atan2(std::abs(c * v.y() - n * v.x()), c * v.x() + n * v.y()) * kDegreesPerRadian);
+            }
             const Vec3 n = s.state.a() + Vec3(0, 0, kGravity);
             const double f = n.norm();
             out.minThrust = std::min(out.minThrust, f);

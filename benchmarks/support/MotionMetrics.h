@@ -11,6 +11,7 @@
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "flatlattice/ompl/OmplPaths.h"
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -84,9 +85,16 @@ namespace flatlattice
     /// independent of FlightLimits' exact extrema. Thrust f = |a + g e3| (m/s^2), tilt acos(n_z / f)
     /// (degrees), roll/pitch rate |j - (j . z_B) z_B| / f (rad/s; 0 below jerk control, where it
     /// is not defined).
+    ///
+    /// The yaw's rate is the difference of consecutive sampled yaws (wrapped into [-pi, pi]) over
+    /// their time step, independent of the trajectory's own yaw rates. The heading error is the
+    /// angle between the heading (cos yaw, sin yaw) and the horizontal velocity at the samples
+    /// whose horizontal speed exceeds `headingMinSpeed` (0 when none does).
     struct SampledFlight
     {
         double minThrust = 0.0, maxThrust = 0.0, maxTiltDeg = 0.0, maxBodyRate = 0.0;
+        double maxYawRate = 0.0, maxHeadingErrorDeg = 0.0;
     };
-    SampledFlight sampleFlight(const Trajectory &trajectory, double dt = 1e-3);
+    SampledFlight sampleFlight(const Trajectory &trajectory, double dt = 1e-3,
+                               double headingMinSpeed = std::numeric_limits<double>::infinity());
 }  // namespace flatlattice

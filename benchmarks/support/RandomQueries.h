@@ -275,4 +275,60 @@ namespace flatlattice::bench
     {
         return i % 2 == 0 ? randomForestQuery(1000u + i) : randomSlotQuery(1000u + i);
     }
+
+    /// The quadrotor frame of examples/scenes/window-quadrotor.yaml: four rotor discs (radius 0.12 m,
+    /// half height 0.04 m) at the ends of 0.25 m arms in X configuration and a central sphere of
+    /// 0.1 m; it reaches 0.37 m, level 0.59 m across at yaw 0 and 0.74 m at 45 degrees.
+    inline std::vector<BodyPart> quadrotorFrame()
+    {
+        const double arm = 0.25 / std::sqrt(2.0);
+        std::vector<BodyPart> parts{{SphereBody(0.1), Vec3::Zero()}};
+        for (const double sx : {1.0, -1.0})
+            for (const double sy : {1.0, -1.0})
+                parts.push_back({EllipsoidBody(0.12, 0.04), Vec3(sx * arm, sy * arm, 0.02)});
+        return parts;
+    }
+
+    /// A query of the yaw set: its Scene, and the speed above which its heading is constrained
+    /// (infinity when the heading is free).
+    struct YawQuery
+    {
+        Scene scene;
+        double headingMinSpeed = std::numeric_limits<double>::infinity();
+    };
+
+    /// Query i of the reliability set with its flight limits (withFlightLimits), flown by the
+    /// quadrotor frame with the yaw planned (yaw_rate_max 1.5 rad/s) from a random start yaw; every
+    /// other query asks for a random goal yaw within 0.3 rad, and every other forest keeps the
+    /// heading within 30 degrees of the horizontal velocity above 0.5 m/s (fov_half_angle). The
+    /// frame turns with the yaw, so the yaw is searched, not held.
+    inline YawQuery yawQuery(unsigned int i)
+    {
+        const RandomQuery q = withFlightLimits(reliabilityQuery(i));
+        std::mt19937 rng(i * 104729u + 7u);
+        auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+        YawQuery y;
+        Scene &s = y.scene;
+        s = sceneOf(q, "yaw query " + std::to_string(i));
+        s.bodyParts = quadrotorFrame();
+        const CompoundBody frame(s.bodyParts);
+        s.sphereBody = false;
+        s.bodyRadius = s.bodyHalfHeight = frame.reach();
+        s.planYaw = true;
+        s.yawRateMax = 1.5;
+        s.start.yaw = uniform(-3.14159265358979323846, 3.14159265358979323846);
+        const double goalYaw = uniform(-3.14159265358979323846, 3.14159265358979323846);
+        if ((i / 2) % 2 == 1)
+        {
+            s.goalState.yaw = goalYaw;
+            s.goalYawTolerance = 0.3;
+        }
+        if (q.kind == "forest" && (i / 4) % 2 == 0)
+        {
+            s.fovHalfAngle = 30.0;
+            s.fovMinSpeed = 0.5;
+            y.headingMinSpeed = s.fovMinSpeed;
+        }
+        return y;
+    }
 }  // namespace flatlattice::bench

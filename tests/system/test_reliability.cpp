@@ -12,6 +12,7 @@
 
 #include "RandomQueries.h"
 #include "TestUtil.h"
+#include "YawAudit.h"
 
 #include <gtest/gtest.h>
 #include <ompl/util/Console.h>
@@ -224,6 +225,51 @@ TEST(Reliability, TheFlightOracleMeasuresWhatItShould)
     flatlattice::Trajectory turn(3, 3, flatlattice::FlatState{});
     turn.append(flatlattice::Vec3(2, 0, 0), 1e-3);
     EXPECT_NEAR(flatlattice::sampleFlight(turn, 1e-4).maxBodyRate, 2.0 / g, 1e-5);
+    // the yaw: a turn at 1.2 rad/s through +-pi, then a faster one; the heading against a flight
+    // along +x at yaw 0.5 rad, only above the speed asked
+    flatlattice::FlatState facing;
+    facing.yaw = 3.0;
+    flatlattice::Trajectory spin(3, 2, facing);
+    spin.append(flatlattice::Vec3::Zero(), 1.0, 1.2);
+    EXPECT_NEAR(flatlattice::sampleFlight(spin).maxYawRate, 1.2, 1e-9);
+    spin.append(flatlattice::Vec3::Zero(), 0.5, -2.0);
+    EXPECT_NEAR(flatlattice::sampleFlight(spin).maxYawRate, 2.0, 1e-9);
+    EXPECT_EQ(flatlattice::sampleFlight(spin).maxHeadingErrorDeg, 0.0);  // no speed asked
+    flatlattice::FlatState moving;
+    moving.v() = flatlattice::Vec3(1, 0, 0);
+    moving.yaw = 0.5;
+    flatlattice::Trajectory along(3, 2, moving);
+    along.append(flatlattice::Vec3(1, 0, 0), 1.0);  // 1 -> 2 m/s
+    EXPECT_NEAR(flatlattice::sampleFlight(along, 1e-3, 0.5).maxHeadingErrorDeg, 0.5 * 180.0 / M_PI, 1e-9);
+    EXPECT_EQ(flatlattice::sampleFlight(along, 1e-3, 2.5).maxHeadingErrorDeg, 0.0);
+}
+
+// Issue 22's dense oracle of the yaw on a fixed-seed subset of flatlattice-reliability's yaw set
+// (yawQuery): the quadrotor frame, whose arms turn with the yaw, planned with the yaw from a random
+// start yaw, some queries with a goal yaw and some forests with the heading constraint, and the
+// flight limits; every plan passes the audit (YawAudit.h: the turned frame touches nothing every
+// millisecond, every limit, the yaw rate, the heading and both yaws), and plans do turn.
+TEST(Reliability, PlansWithTheYawKeepEveryLimitUnderTheDenseOracle)
+{
+    Quiet quiet;
+    int solved = 0, turned = 0, headed = 0, goalYaws = 0;
+    for (unsigned int i = 0; i < 24; ++i)
+    {
+        const auto y = flatlattice::bench::yawQuery(i);
+        const auto a = flatlattice::bench::auditYawQuery(y, 30000);
+        if (!a.trajectory)
+            continue;
+        ++solved;
+        EXPECT_TRUE(a.ok()) << "yaw query " << i << ": " << a.problem;
+        turned += a.trajectory->maxYawRate() > 0.0;
+        headed += std::isfinite(y.headingMinSpeed) && a.flight.maxHeadingErrorDeg > 0.0;
+        goalYaws += std::isfinite(y.scene.goalYawTolerance);
+    }
+    RecordProperty("solved", solved);
+    EXPECT_GE(solved, 20) << "too few solutions to test anything";
+    EXPECT_GE(turned, solved / 2) << "the yaw hardly turns";
+    EXPECT_GE(headed, 3) << "the heading constraint is hardly exercised";
+    EXPECT_GE(goalYaws, 8) << "too few goal yaws";
 }
 
 TEST(Reliability, MaxStatesBoundsTheSearch)

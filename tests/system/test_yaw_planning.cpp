@@ -274,19 +274,7 @@ TEST(YawPlanning, TheHeadingFollowsTheVelocityWhereTheFieldOfViewAsks)
     scene.yawRateMax = 1.5;
     scene.start.yaw = 2.5;
     auto worstAngle = [](const Trajectory &t, double minSpeed)
-    {
-        double worst = 0.0;
-        for (const auto &sample : t.sample(1e-3))
-        {
-            const Vec3 v = sample.state.v();
-            if (std::hypot(v.x(), v.y()) <= minSpeed)
-                continue;
-            const double yaw = sample.state.yaw;
-            worst = std::max(worst, std::atan2(std::abs(std::cos(yaw) * v.y() - std::sin(yaw) * v.x()),
-                                               std::cos(yaw) * v.x() + std::sin(yaw) * v.y()));
-        }
-        return worst * 180.0 / kHalfTurn;
-    };
+    { return flatlattice::sampleFlight(t, 1e-3, minSpeed).maxHeadingErrorDeg; };
     const auto [freeStatus, free] = plan(scene);
     ASSERT_EQ(freeStatus, ob::PlannerStatus::EXACT_SOLUTION);
     EXPECT_GT(worstAngle(*free, 0.5), 90.0);

@@ -15,6 +15,8 @@
 //                                           sensor ranges of 2 to 5 m; every flight audited
 //                                           (FlightAudit.h): contacts with the whole scene, limits,
 //                                           commitments inside known space, ending at rest
+//   flatlattice-reliability fly-yaw [N]     the yaw set's scenes (yawQuery) flown and audited so,
+//                                           the yaw's rate, heading and goal yaw included
 //   flatlattice-reliability promptness [N]  N solves of the skir query with 125 jerk inputs, the
 //                                           termination condition fired at a random instant; the
 //                                           latency from firing to solve() returning
@@ -181,8 +183,10 @@ namespace
         return broken == 0 ? 0 : 1;
     }
 
-    /// The reliability queries flown by the flight loop, each flight audited.
-    int fly(unsigned int n)
+    /// The reliability queries flown by the flight loop, each flight audited; with `yaw`, the yaw
+    /// set's scenes (yawQuery: the quadrotor frame, the yaw planned, goal yaws, the heading
+    /// constraint and the flight limits).
+    int fly(unsigned int n, bool yaw)
     {
         std::map<std::string, unsigned int> statuses;
         unsigned int broken = 0, contacts = 0, forests = 0, slots = 0, commitments = 0, plans = 0, reused = 0;
@@ -192,7 +196,9 @@ namespace
         {
             const auto q = flatlattice::bench::reliabilityQuery(i);
             (q.kind == "forest" ? forests : slots)++;
-            const flatlattice::Scene scene = flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
+            const flatlattice::Scene scene =
+                yaw ? flatlattice::bench::yawQuery(i).scene
+                    : flatlattice::bench::sceneOf(q, q.kind + " query " + std::to_string(i));
             const auto settings = flatlattice::bench::reliabilityFlightSettings(i);
             const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
             ++statuses[flatlattice::toString(r.status)];
@@ -213,9 +219,9 @@ namespace
         }
         const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         std::printf(
-            "%u flights (%u forests, %u slots), sensor range 2-5 m, plans of at most 30,000 expansions, "
+            "%u flights (%u forests, %u slots%s), sensor range 2-5 m, plans of at most 30,000 expansions, "
             "%.0f s\n\n",
-            n, forests, slots, seconds);
+            n, forests, slots, yaw ? "; the yaw set's frame, yaw and limits" : "", seconds);
         std::printf(
             "| reached | goal unreachable | stuck | time up | plans (reused) | commitments | flown (s) | "
             "in contact | promises broken |\n|---|---|---|---|---|---|---|---|---|\n");
@@ -371,7 +377,9 @@ int main(int argc, char **argv)
         if (what == "yaw" && argc <= 3)
             return yaw(n ? static_cast<unsigned int>(n) : 1000u);
         if (what == "fly" && argc <= 3)
-            return fly(n ? static_cast<unsigned int>(n) : 200u);
+            return fly(n ? static_cast<unsigned int>(n) : 200u, false);
+        if (what == "fly-yaw" && argc <= 3)
+            return fly(n ? static_cast<unsigned int>(n) : 200u, true);
         if (what == "promptness" && argc <= 4)
             return promptness(n ? static_cast<unsigned int>(n) : 100u,
                               argc > 3 ? argv[3] : FLATLATTICE_SOURCE_DIR "/benchmarks/scenes/skir-jerk-125.yaml");
@@ -381,7 +389,7 @@ int main(int argc, char **argv)
         std::cerr << "flatlattice-reliability: " << e.what() << "\n";
         return 2;
     }
-    std::cerr
-        << "usage: flatlattice-reliability safety [N] | flight [N] | yaw [N] | fly [N] | promptness [N [SCENE]]\n";
+    std::cerr << "usage: flatlattice-reliability safety [N] | flight [N] | yaw [N] | fly [N] | fly-yaw [N] | "
+                 "promptness [N [SCENE]]\n";
     return 2;
 }

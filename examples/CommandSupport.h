@@ -4,6 +4,8 @@
 /// scene as the drawing scripts read it, and progress lines.
 #pragma once
 
+#include <flatlattice/core/FlightLimits.h>
+#include <flatlattice/core/Trajectory.h>
 #include <flatlattice/io/Scene.h>
 
 #include <boost/program_options.hpp>
@@ -15,8 +17,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
@@ -244,6 +248,35 @@ namespace flatlattice::command
     }
 
     /// The boxes, cylinders and spheres among the scene's obstacle entries of these indices.
+    /// The yaw's figures of a trajectory in summary.json: `max_yaw_rate` (0: the yaw is held);
+    /// where the scene plans the yaw `start_yaw`, `end_yaw` and `yaw_effort`; with the heading
+    /// constraint `max_heading_error_deg`, the largest angle between the heading and the
+    /// horizontal velocity where the constraint holds, every millisecond (the planner's check is
+    /// certified).
+    inline void addYawSummary(nlohmann::json &summary, const flatlattice::Scene &scene,
+                              const flatlattice::Trajectory &t)
+    {
+        summary["max_yaw_rate"] = t.maxYawRate();
+        if (scene.planYaw)
+        {
+            summary["start_yaw"] = t.start().yaw;
+            summary["end_yaw"] = t.end().yaw;
+            summary["yaw_effort"] = t.yawEffort();
+        }
+        if (std::isfinite(scene.fovHalfAngle))
+        {
+            double worst = 0.0;
+            for (const flatlattice::TrajectorySample &s : t.sample(1e-3))
+            {
+                const flatlattice::Vec3 &v = s.state.v();
+                if (std::hypot(v.x(), v.y()) <= scene.fovMinSpeed)
+                    continue;
+                worst = std::max(worst, flatlattice::headingAngle(s.state.yaw, v));
+            }
+            summary["max_heading_error_deg"] = worst * 180.0 / 3.14159265358979323846;
+        }
+    }
+
     inline nlohmann::json shapesForPlots(const flatlattice::Scene &scene, const std::vector<std::size_t> &indices)
     {
         nlohmann::json shapes = nlohmann::json::array();

@@ -243,6 +243,7 @@ int main(int argc, char **argv)
         summary["max_thrust"] = flight.maxThrust;
         summary["max_tilt_deg"] = flight.maxTilt * 180.0 / kPi;
         summary["max_body_rate"] = flight.attitudeContinuous ? nlohmann::json(flight.maxBodyRate) : nlohmann::json();
+        addYawSummary(summary, scene, t);
 
         std::map<std::string, std::string> files;
         std::ostringstream csv;

@@ -188,27 +188,7 @@ int main(int argc, char **argv)
             // below jerk control the attitude jumps at the junctions: no body rate exists
             summary["max_body_rate"] =
                 flight.attitudeContinuous ? nlohmann::json(flight.maxBodyRate) : nlohmann::json();
-            summary["max_yaw_rate"] = t.maxYawRate();  // 0: the yaw is held (not planned)
-            if (scene.planYaw)
-            {
-                summary["start_yaw"] = t.start().yaw;
-                summary["end_yaw"] = t.end().yaw;
-                summary["yaw_effort"] = t.yawEffort();
-            }
-            if (std::isfinite(scene.fovHalfAngle))
-            {
-                // the largest angle between the heading and the horizontal velocity where the
-                // heading constraint holds, every millisecond (the planner's check is certified)
-                double worst = 0.0;
-                for (const flatlattice::TrajectorySample &s : t.sample(1e-3))
-                {
-                    const flatlattice::Vec3 &v = s.state.v();
-                    if (std::hypot(v.x(), v.y()) <= scene.fovMinSpeed)
-                        continue;
-                    worst = std::max(worst, flatlattice::headingAngle(s.state.yaw, v));
-                }
-                summary["max_heading_error_deg"] = worst * 180.0 / kPi;
-            }
+            addYawSummary(summary, scene, t);
             summary["goal_distance"] = (t.end().p() - scene.goal).norm();
             if (solutions.empty() && status == ob::PlannerStatus::EXACT_SOLUTION)
                 solutions.push_back({{"time_s", solveTime},

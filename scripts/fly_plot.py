@@ -46,6 +46,7 @@ def draw(out):
         fail(str(e))
     p = columns(data, "px", "py", "pz")
     a = columns(data, "ax", "ay", "az")
+    yaw = data["yaw"]  # the planned yaw (0 where it is held)
     speed = np.linalg.norm(columns(data, "vx", "vy", "vz"), axis=1)
     lo, hi = np.array(scene["bounds"]["min"]), np.array(scene["bounds"]["max"])
     r = plot.reach(scene)
@@ -79,7 +80,7 @@ def draw(out):
         distance = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
         picks = np.minimum(np.unique(np.searchsorted(distance, np.linspace(0.0, distance[-1], BODIES))), len(p) - 1)
         for i in picks:
-            for c, S in body_parts(body, p[i], a[i]):
+            for c, S in body_parts(body, p[i], a[i], yaw[i]):
                 plot.outline(ax, c, S, axes, color=plot.BODY, lw=0.8, zorder=4)
     start, goal = np.array(scene["start"]), np.array(scene["goal"])
     ax.plot(start[0], start[1], "o", color=plot.GOAL, zorder=5)

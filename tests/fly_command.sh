@@ -2,6 +2,7 @@
 # End-to-end test of flatlattice-fly: the bundled forest flown with a short sensor reaches the goal
 # without contact and writes every output (the pictures drawn); plan reuse off, and compared with
 # fresh searches; --speed-limit both ways; an infinite range knows every tree from the first plan;
+# a scene that plans the yaw flies it;
 # a goal revealed inside an obstacle exits 1 and says so; bad input exits 2 with one message and
 # writes nothing; SIGINT or SIGTERM during a flight leaves no file.
 #   fly_command.sh BIN_DIR SOURCE_DIR
@@ -67,6 +68,18 @@ PY
 "$bin" --out "$work/slower" --sensor-range 3 --speed-limit 1 --plan-time-limit inf --no-plot 2>"$work/slower.err"
 [ $? -eq 1 ] || fail "--speed-limit 1: not exit 1"
 grep -q "beyond the limits" "$work/slower/summary.json" || fail "--speed-limit 1: $(json "$work/slower/summary.json" reason)"
+
+# a scene that plans the yaw: the frame turned through the slot, the yaw's figures in summary.json
+"$bin" "$src/examples/scenes/slot-yaw.yaml" --out "$work/yaw" --sensor-range 1.5 --plan-time-limit inf --no-plot \
+  2>"$work/yaw.err" || fail "slot-yaw: exit $? ($(cat "$work/yaw.err"))"
+/usr/bin/python3 - "$work/yaw" <<'PY' || fail "slot-yaw: $(cat "$work/yaw/summary.json")"
+import csv, json, math, sys
+s = json.load(open(sys.argv[1] + "/summary.json"))
+assert s["reached"] and s["collision_free"] and 1.0 < s["max_yaw_rate"] <= 1.5 and s["yaw_effort"] > 0, s
+assert s["start_yaw"] == 0 and abs(s["end_yaw"]) <= 0.2, s
+rows = list(csv.DictReader(open(sys.argv[1] + "/trajectory.csv")))
+assert max(abs(float(r["yaw"])) for r in rows) > 1.0
+PY
 
 # an infinite range: every tree is known from the first plan on
 "$bin" "$src/examples/scenes/forest.yaml" --out "$work/inf" --sensor-range inf --plan-time-limit inf --no-plot \

@@ -37,13 +37,17 @@ namespace flatlattice::bench
 
     /// @brief The flight's promises, each checked without the loop's own machinery:
     /// - the executed trajectory touches no obstacle of the whole scene (DenseMotionOracle, 1 ms)
-    ///   and keeps the bounds and the limits (measureMotion);
+    ///   and keeps the bounds and the limits (measureMotion); its yaw starts at the start's, turns
+    ///   within yaw_rate_max (not at all when the scene plans none) and keeps the heading
+    ///   constraint (sampleFlight, 1 ms), and a flight that reaches the goal ends within the goal's
+    ///   yaw tolerance;
     /// - the scans are the executed trajectory's positions every sensor period;
     /// - the vehicle hovering where the flight ends touches nothing;
     /// - every commitment starts where the executed trajectory is at its `from`, ends at rest
     ///   (the level body there touching nothing) unless it runs to the goal, touches nothing (the
     ///   oracle), and at every 1 ms sample keeps
-    ///   the body's centre within range - reach of a scan made before its plan (brute force over
+    ///   every part of the body (turned by the sampled attitude and yaw) within range - its reach
+    ///   of a scan made before its plan, one scan per part (brute force over
     ///   the scans; infinite ranges skip this).
     inline FlightAudit auditFlight(const Scene &scene, const FlightLoopSettings &s, const FlightResult &r)
     {
@@ -54,7 +58,7 @@ namespace flatlattice::bench
                 out.problem = what;
         };
         const DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
-        const double reach = scene.compoundBody().reach();
+        const CompoundBody body = scene.compoundBody();
         if (!oracle.collisionFree(r.executed))
         {
             out.contact = true;
@@ -75,6 +79,20 @@ namespace flatlattice::bench
             measureMotion(r.executed, oracle, scene.limits, scene.limitNorm, scene.boundsLow, scene.boundsHigh);
         if (!m.limitsRespected)
             fail("the executed trajectory leaves the bounds or breaks a limit");
+        // the yaw: continuous from the start's, within its rate limit and the heading constraint
+        // every millisecond, and within the goal's tolerance where the flight ends there
+        const SampledFlight f = sampleFlight(
+            r.executed, 1e-3,
+            std::isfinite(scene.fovHalfAngle) ? scene.fovMinSpeed : std::numeric_limits<double>::infinity());
+        if (std::abs(wrapAngle(r.executed.start().yaw - scene.start.yaw)) > 1e-9)
+            fail("the executed trajectory does not start at the start's yaw");
+        if (f.maxYawRate > (scene.planYaw ? scene.yawRateMax : 0.0) * (1 + 1e-9) + 1e-9)
+            fail("the yaw turns at " + std::to_string(f.maxYawRate) + " rad/s");
+        if (f.maxHeadingErrorDeg > scene.fovHalfAngle * (1 + 1e-9))
+            fail("the heading is " + std::to_string(f.maxHeadingErrorDeg) + " degrees off the velocity");
+        if (r.status == FlightStatus::Reached && std::abs(wrapAngle(r.executed.end().yaw - scene.goalState.yaw)) >
+                                                     scene.goalYawTolerance * (1 + 1e-9) + 1e-9)
+            fail("the flight ends at yaw " + std::to_string(r.executed.end().yaw) + ", beyond the goal's tolerance");
         for (std::size_t i = 0; i < r.scans.size(); ++i)
             if ((r.scans[i] - r.executed.evaluate(static_cast<double>(i) * s.sensorPeriod).p()).norm() > 1e-9)
                 fail("scan " + std::to_string(i) + " is not where the vehicle was");
@@ -91,8 +109,9 @@ namespace flatlattice::bench
             Trajectory part(scene.dim, scene.order, c.primitives.front().start());
             for (const Primitive &p : c.primitives)
                 part.append(p);
-            if ((part.start().p() - r.executed.evaluate(c.from).p()).norm() > 1e-6)
-                fail(name + " does not start where the vehicle is");
+            if ((part.start().p() - r.executed.evaluate(c.from).p()).norm() > 1e-6 ||
+                std::abs(wrapAngle(part.start().yaw - r.executed.evaluate(c.from).yaw)) > 1e-6)
+                fail(name + " does not start where the vehicle is, at its yaw");
             for (unsigned int d = 1; d < scene.order && !c.toGoal; ++d)
                 if (part.end().d[d].norm() > 1e-6)
                     fail(name + " does not end at rest");
@@ -102,12 +121,19 @@ namespace flatlattice::bench
                 fail(name + " ends where the body, level at rest, touches an obstacle");
             if (std::isinf(s.sensorRange))
                 continue;
+            bool inside = true;
             for (const TrajectorySample &sample : part.sample(1e-3))
             {
-                double nearest = std::numeric_limits<double>::infinity();
-                for (std::size_t i = 0; i < c.scans; ++i)
-                    nearest = std::min(nearest, (sample.state.p() - r.scans[i]).norm());
-                if (nearest > s.sensorRange - reach + 1e-9)
+                const Eigen::Matrix3d R = CompoundBody::rotation(sample.state.a(), scene.order >= 2, sample.state.yaw);
+                for (const BodyPart &bodyPart : body.parts())
+                {
+                    const Vec3 centre = sample.state.p() + R * bodyPart.offset;
+                    double nearest = std::numeric_limits<double>::infinity();
+                    for (std::size_t i = 0; i < c.scans; ++i)
+                        nearest = std::min(nearest, (centre - r.scans[i]).norm());
+                    inside = inside && nearest <= s.sensorRange - bodyPart.shape.reach() + 1e-9;
+                }
+                if (!inside)
                 {
                     fail(name + " leaves the known space at " + std::to_string(sample.t) + " s");
                     break;

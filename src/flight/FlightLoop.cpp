@@ -97,12 +97,27 @@ namespace flatlattice
                 else
                 {
                     if (until - begin > kTimeTolerance)
-                        out.append(t.primitives()[i].input(), until - begin);
+                        out.append(t.primitives()[i].input(), until - begin, t.primitives()[i].yawRate());
                     return out;
                 }
             }
             if (until - out.duration() > kTimeTolerance)
                 out.append(Vec3::Zero(), until - out.duration());
+            return out;
+        }
+
+        /// `t` with its yaw turned by the whole turns that bring its start's to `yaw` (a plan starts
+        /// at its OMPL start state, whose yaw is wrapped into [-pi, pi]; the committed trajectory
+        /// keeps the yaw continuous). The positions and their derivatives are t's, bit for bit.
+        Trajectory withStartYaw(const Trajectory &t, double yaw)
+        {
+            if (t.start().yaw == yaw)
+                return t;
+            FlatState start = t.start();
+            start.yaw = yaw;
+            Trajectory out(t.dim(), t.order(), start);
+            for (const Primitive &p : t.primitives())
+                out.append(p.input(), p.duration(), p.yawRate());
             return out;
         }
 
@@ -157,13 +172,6 @@ namespace flatlattice
                 bad("max stalls must be at least 1");
         }
 
-        void requireHeldYaw(const Scene &scene)
-        {
-            if (scene.planYaw)
-                throw std::invalid_argument("flight loop: scene '" + scene.path +
-                                            "' plans yaw (limits yaw_rate_max); the flight loop flies a held yaw only "
-                                            "(remove yaw_rate_max and the start and goal yaw to fly it)");
-        }
     }  // namespace
 
     std::string toString(FlightStatus status)
@@ -634,20 +642,29 @@ namespace flatlattice
             return (planner.goalPerAxis ? d.cwiseAbs().maxCoeff() : d.norm()) <= scene.goalTolerance * (1.0 + 1e-9);
         }
 
-        /// Whether a state at rest there meets the goal's velocity and acceleration tolerances.
-        bool restSatisfiesGoal(const Scene &scene)
+        /// Whether a yaw lies within the goal's yaw tolerance (always, when the goal gives none).
+        bool yawInGoal(const Scene &scene, double yaw)
         {
-            return scene.goalState.v().norm() <= scene.goalVelocityTolerance &&
-                   scene.goalState.a().norm() <= scene.goalAccelerationTolerance;
+            return std::abs(wrapAngle(yaw - scene.goalState.yaw)) <= scene.goalYawTolerance;
         }
 
-        /// The first instant, to kGoalStep seconds, at which the trajectory is in the goal region.
+        /// Whether a state at rest with yaw `yaw` meets the goal's velocity, acceleration and yaw
+        /// tolerances.
+        bool restSatisfiesGoal(const Scene &scene, double yaw)
+        {
+            return scene.goalState.v().norm() <= scene.goalVelocityTolerance &&
+                   scene.goalState.a().norm() <= scene.goalAccelerationTolerance && yawInGoal(scene, yaw);
+        }
+
+        /// The first instant, to kGoalStep seconds, at which the trajectory's position and yaw are
+        /// in the goal region.
         double goalArrival(const Scene &scene, const LatticePlannerSettings &planner, const Trajectory &t)
         {
             const double duration = t.duration();
             for (double s = 0.0;; s = std::min(duration, s + kGoalStep))
             {
-                if (inGoal(scene, planner, t.evaluate(s).p()))
+                const FlatState at = t.evaluate(s);
+                if (inGoal(scene, planner, at.p()) && yawInGoal(scene, at.yaw))
                     return s;
                 if (s >= duration)
                     return std::numeric_limits<double>::quiet_NaN();
@@ -964,7 +981,8 @@ namespace flatlattice
                 const FlatState from = prefixOf(committed_, start).end();
                 const bool restingThen = start >= committed_.duration() - kTimeTolerance;
                 // done: the committed trajectory runs to the goal, or comes to rest inside it
-                if (toGoal_ || (restingThen && inGoal(scene_, latticeSettings_, from.p()) && restSatisfiesGoal(scene_)))
+                if (toGoal_ ||
+                    (restingThen && inGoal(scene_, latticeSettings_, from.p()) && restSatisfiesGoal(scene_, from.yaw)))
                 {
                     result_.status = FlightStatus::Reached;
                     break;
@@ -1003,6 +1021,8 @@ namespace flatlattice
                 // the flight's planner: the rest of its last plan when that still holds (reusePlans),
                 // else a search
                 Planned planned = plan(from, record, clock);
+                if (planned.plan)
+                    planned.plan = withStartYaw(*planned.plan, from.yaw);
                 if (record.reused && settings_.compareWithScratch)
                 {
                     // what a plan without reuse does on the same map: a fresh planner's search
@@ -1072,7 +1092,6 @@ namespace flatlattice
                      const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
-        requireHeldYaw(scene);
         const SensorModel sensor(scene, settings.sensorRange);
         Scene slim = scene;  // the bulk the planner does not read
         slim.cloudPoints.clear();
@@ -1086,7 +1105,6 @@ namespace flatlattice
                           const std::vector<std::pair<std::string, std::string>> &overrides)
     {
         requireSettings(settings);
-        requireHeldYaw(scene);
         return Flight(scene, settings, overrides).run();
     }
 }  // namespace flatlattice

@@ -641,9 +641,15 @@ namespace flatlattice
                                                            const detail::LatticeSearch &search,
                                                            const FlatState &start) const
     {
+        // the yaw compared modulo whole turns: an OMPL start state holds it wrapped into [-pi, pi],
+        // the solution's states turn on continuously
+        auto sameJunction = [&](FlatState node)
+        {
+            node.yaw = start.yaw + wrapAngle(node.yaw - start.yaw);
+            return Trajectory::sameJunction(node, start, settings_.order);
+        };
         std::size_t from = 0;
-        while (from < previous.size() &&
-               !Trajectory::sameJunction(previous.primitives()[from].start(), start, settings_.order))
+        while (from < previous.size() && !sameJunction(previous.primitives()[from].start()))
             ++from;
         if (from == previous.size())
             return std::nullopt;

@@ -792,9 +792,63 @@ TEST(FlightLoop, BadSettingsNameTheCulprit)
     EXPECT_NE(message(with([](auto &s) { s.maxStalls = 0; })).find("max stalls"), std::string::npos);
     // a planner parameter it does not know fails before the flight, naming it
     EXPECT_THROW(fl::flyScene(scene, {}, {{"no_such_parameter", "1"}}), fl::SceneError);
-    // a scene that plans yaw: the loop flies a held yaw only
-    const fl::Scene yaw = fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/slot-yaw.yaml");
-    for (auto *run :
-         {+[](const fl::Scene &s) { fl::checkFlight(s, {}); }, +[](const fl::Scene &s) { fl::flyScene(s, {}); }})
-        EXPECT_NE(fl::test::messageOf<std::invalid_argument>([&] { run(yaw); }).find("plans yaw"), std::string::npos);
+}
+
+TEST(FlightLoop, AGapPassableOnlyAtAYawIsFlownTurnedAsItIsRevealed)
+{
+    // slot-yaw.yaml: a frame 0.8 m across through a 0.4 m slot, which it passes only turned by
+    // about a quarter turn; the wall 1.5 m ahead, seen from 1.5 m. The plans turn the yaw (the
+    // yaw held, no plan passes), the flight reaches the goal within its yaw tolerance, and the
+    // audit finds every promise kept (the turned frame against the whole scene, the yaw's rate
+    // and continuity, the goal's yaw).
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const fl::Scene scene = fl::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/slot-yaw.yaml");
+    const auto settings = budgeted(1.5, 5000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    expectSafeFlight(scene, settings, r);
+    EXPECT_GT(r.replans.size(), 3u);
+    EXPECT_LE(std::abs(fl::wrapAngle(r.executed.end().yaw - scene.goalState.yaw)), scene.goalYawTolerance);
+    // through the slot (the frame's centre at the wall) it is turned by more than 1 rad
+    double crossing = -1.0;
+    for (const auto &sample : r.executed.sample(1e-3))
+        if (crossing < 0.0 && sample.state.p().x() >= 2.02)
+            crossing = std::abs(fl::wrapAngle(sample.state.yaw));
+    EXPECT_GT(crossing, 1.0);
+    EXPECT_LE(r.executed.maxYawRate(), scene.yawRateMax);
+    // the plans start at the vehicle's yaw where it is when they are ready
+    for (const auto &[start, plan] : r.plans)
+        EXPECT_LT(std::abs(fl::wrapAngle(plan.start().yaw - r.executed.evaluate(start).yaw)), 1e-9);
+    // the goal's position reached at rest is not the goal while the yaw is off: the vehicle
+    // starting there turned half round turns to the goal's yaw first, and arrives when it has
+    fl::Scene turned = scene;
+    turned.start.p() = scene.goal;
+    turned.start.yaw = 3.0;
+    const fl::FlightResult t = fl::flyScene(turned, settings);
+    ASSERT_EQ(t.status, fl::FlightStatus::Reached) << t.reason;
+    expectSafeFlight(turned, settings, t);
+    EXPECT_GT(t.executed.duration(), 1.0);
+    EXPECT_LE(std::abs(fl::wrapAngle(t.executed.evaluate(t.goalTime).yaw - scene.goalState.yaw)),
+              scene.goalYawTolerance);
+}
+
+TEST(FlightLoop, TheHeadingFollowsTheVelocityInFlight)
+{
+    // the forest, the start facing away from the goal, the heading within 30 degrees of the
+    // horizontal velocity above 0.5 m/s: every plan and braking tail keeps it, so the flight does
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    fl::Scene scene = forest();
+    scene.planYaw = true;
+    scene.yawRateMax = 1.5;
+    scene.start.yaw = 2.5;
+    scene.fovHalfAngle = 30.0;
+    scene.fovMinSpeed = 0.5;
+    const auto settings = budgeted(3.0, 20000);
+    const fl::FlightResult r = fl::flyScene(scene, settings);
+    ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
+    expectSafeFlight(scene, settings, r);
+    EXPECT_GT(r.executed.maxYawRate(), 0.0);
+    const auto f = fl::sampleFlight(r.executed, 1e-3, 0.5);
+    EXPECT_GT(f.maxHeadingErrorDeg, 1.0);  // (the constraint is exercised)
+    EXPECT_LE(f.maxHeadingErrorDeg, 30.0 + 1e-9);
 }

@@ -181,6 +181,31 @@ TEST(Reliability, FlightsThroughRevealedMapsKeepEveryPromise)
     EXPECT_GE(reached, 5u);
 }
 
+// The yaw set's first flights (flatlattice-reliability fly-yaw): the quadrotor frame with the yaw
+// planned, goal yaws, the heading constraint and the flight limits, flown through the revealed
+// clouds; every flight keeps every promise (the yaw's included), and some turn through +-pi, where
+// an OMPL start state's yaw is wrapped and the flown one is not.
+TEST(Reliability, FlightsWithTheYawKeepEveryPromise)
+{
+    Quiet quiet;
+    unsigned int reached = 0, throughHalfTurn = 0;
+    for (unsigned int i = 0; i < 8; ++i)
+    {
+        const flatlattice::Scene scene = flatlattice::bench::yawQuery(i).scene;
+        const flatlattice::FlightLoopSettings settings = flatlattice::bench::reliabilityFlightSettings(i);
+        const flatlattice::FlightResult r = flatlattice::flyScene(scene, settings);
+        reached += r.status == flatlattice::FlightStatus::Reached ? 1 : 0;
+        const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
+        EXPECT_TRUE(audit.ok()) << scene.path << ": " << audit.problem;
+        bool through = false;
+        for (const auto &sample : r.executed.sample(1e-2))
+            through = through || std::abs(sample.state.yaw) > M_PI;
+        throughHalfTurn += through ? 1 : 0;
+    }
+    EXPECT_GE(reached, 7u);
+    EXPECT_GE(throughHalfTurn, 1u);
+}
+
 // The same queries with their clouds as OctoMaps of 0.1 m cells, revealed cube by cube (queries 2
 // and 7 are left out for their time: 56 s, and 83 s without reaching the goal in 60 s of flight,
 // in a Release build beside a CI run; the cells thicken the cloud's obstacles by up to a cell).

@@ -335,3 +335,32 @@ TEST(YawPlanning, TheHierarchicalPriorStartsAtTheStartsYaw)
     EXPECT_EQ(captured.all.find("prior found no solution"), std::string::npos) << captured.all;
     EXPECT_GT(dynamic_cast<LatticePlanner &>(*planning.planner).priorExpansions(), 0u);
 }
+
+TEST(YawPlanning, AReusedSolutionIsFoundAcrossTheHalfTurn)
+{
+    // slot-yaw.yaml from yaw 3 to the goal's yaw -3 (0.28 rad on through +-pi): the solution's
+    // yaw passes pi, while an OMPL state holds it wrapped into [-pi, pi]. A new start at a node
+    // beyond pi is still a state of the last solution, whose rest is reused.
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    Scene scene = Scene::load(kSlot);
+    scene.start.yaw = 3.0;
+    scene.goalState.yaw = -3.0;
+    const auto planning = flatlattice::makeScenePlanning(scene, "", {{"anytime", "0"}});
+    auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+    lattice.setReuseSolution(true);
+    lattice.setup();
+    ASSERT_EQ(lattice.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    const Trajectory first = *lattice.getTrajectory();
+    std::size_t k = 1;
+    while (k < first.size() && std::abs(first.primitives()[k].start().yaw) <= kHalfTurn)
+        ++k;
+    ASSERT_LT(k, first.size()) << "the plan does not turn through pi";
+    ob::ScopedState<flatlattice::FlatStateSpace> start(planning.space);
+    planning.space->setFlatState(start.get(), first.primitives()[k].start());
+    EXPECT_LE(std::abs(planning.space->getFlatState(start.get()).yaw), kHalfTurn);
+    planning.pdef->clearStartStates();
+    planning.pdef->addStartState(start);
+    ASSERT_EQ(lattice.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(lattice.lastSolutionReused());
+    EXPECT_EQ(lattice.getTrajectory()->size(), first.size() - k);
+}

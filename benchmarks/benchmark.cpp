@@ -7,18 +7,22 @@
 //
 // Two experiments:
 //   kinodynamic  ompl::control::SimpleSetup on the scene's FlatStateSpace (the scene's order, its
-//                p, v, a...) with the lattice's input bounds as a RealVectorControlSpace, the exact
-//                FlatStatePropagator, the scene's validity checker, the same FlatGoalRegion.
+//                p, v, a..., and the yaw when the scene plans it) with the lattice's input bounds
+//                as a RealVectorControlSpace (the yaw rate within yaw_rate_max last, with yaw), the
+//                exact FlatStatePropagator, the scene's validity checker, the same FlatGoalRegion.
 //                Planners: lattice, lattice-hierarchical, sst, kpiece, rrt, est, pdst.
 //   geometric    ompl::geometric::SimpleSetup on position (the body at hover attitude), same bounds,
 //                checker and goal. Planners: lattice (velocity order), rrtstar, rrtconnect, kpiece,
-//                bitstar, prmstar, fmt. No path simplification.
+//                bitstar, prmstar, fmt. No path simplification. Scenes that plan the yaw are
+//                refused here (position only).
 // Every run gets the columns of flatlattice::measureMotion (control effort, trajectory duration,
 // max tilt, max speed, dense collision free, limits respected), and kinodynamic runs the exact
 // flight extrema (min thrust, max thrust, max body rate at jerk and above) and whether they keep
-// the scene's thrust, tilt and body-rate limits (flight limits respected); LatticePlanner also
-// logs its expansions. The scene's thrust and tilt limits reach OMPL's planners through the
-// validity checker, at their states; the body rate, a function of the control, does not.
+// the scene's thrust, tilt and body-rate limits (flight limits respected; with the yaw planned,
+// also max yaw rate and, with the heading constraint, max heading error, every millisecond, which
+// count there); LatticePlanner also logs its expansions. The scene's thrust and tilt limits and its
+// heading constraint reach OMPL's planners through the validity checker, at their states; the
+// body rate, a function of the control, does not; the yaw rate is their controls' bound.
 //
 // Bounds: --runs 1..1000000, --seed 1..4294967295 (whole numbers), --time-limit > 0 and at most
 // 1e6 s (OMPL's deadline, now + the limit in nanoseconds, overflows a little above 9e9 s),
@@ -253,7 +257,23 @@ namespace
             run["max thrust REAL"] = text(flight.maxThrust);
             if (flight.attitudeContinuous)
                 run["max body rate REAL"] = text(flight.maxBodyRate);
-            run["flight limits respected BOOLEAN"] = flightOk ? "1" : "0";
+            bool yawOk = true;
+            if (scene.planYaw)
+            {
+                // the yaw rate exact per primitive (the controls' bound holds it for OMPL's
+                // planners), the heading every millisecond (OMPL's planners are held to it at their
+                // states only)
+                const double yawRate = trajectory->maxYawRate();
+                const double heading =
+                    std::isfinite(scene.fovHalfAngle)
+                        ? flatlattice::sampleFlight(*trajectory, 1e-3, scene.fovMinSpeed).maxHeadingErrorDeg
+                        : 0.0;
+                yawOk = yawRate <= scene.yawRateMax * (1.0 + slack) && heading <= scene.fovHalfAngle * (1.0 + slack);
+                run["max yaw rate REAL"] = text(yawRate);
+                if (std::isfinite(scene.fovHalfAngle))
+                    run["max heading error REAL"] = text(heading);
+            }
+            run["flight limits respected BOOLEAN"] = flightOk && yawOk ? "1" : "0";
         }
     }
 
@@ -705,7 +725,7 @@ namespace
     {
         HeldOmplOutput held;
         // the lattice first: its settings (tau, input bounds) define the control space
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits, scene.planYaw);
         space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
         auto probe = std::make_shared<flatlattice::LatticePlanner>(std::make_shared<ob::SpaceInformation>(space));
         flatlattice::configureLatticePlanner(scene, *probe, latticeOverrides(o));
@@ -722,7 +742,9 @@ namespace
             throw UsageError("scene '" + shown(scene.path) + "': the lattice's tau " + text(tau) +
                              " is too small: the propagation step tau / " + std::to_string(steps) + " = " + text(step) +
                              " s is below OMPL's smallest, 2.2e-16 s");
-        auto csi = flatlattice::makeFlatControlSpaceInformation(space, probe->getUMax(), probe->getUMaxZ(), step);
+        // with the yaw planned, the controls gain the yaw rate within the lattice's yaw_rate_max
+        auto csi = flatlattice::makeFlatControlSpaceInformation(space, probe->getUMax(), probe->getUMaxZ(), step, 1, 10,
+                                                                scene.planYaw ? probe->settings().yawRateMax : 0.0);
         // OMPL's planners hold each control for 1 to 2 tau worth of steps
         csi->setMinMaxControlDuration(1, 2 * steps);
         oc::SimpleSetup ss(csi);
@@ -731,7 +753,8 @@ namespace
         space->setFlatState(start.get(), scene.start);
         ss.setStartState(start);
         ss.setGoal(std::make_shared<flatlattice::FlatGoalRegion>(
-            csi, scene.goalState, scene.goalTolerance, scene.goalVelocityTolerance, scene.goalAccelerationTolerance));
+            csi, scene.goalState, scene.goalTolerance, scene.goalVelocityTolerance, scene.goalAccelerationTolerance,
+            scene.goalYawTolerance));
         setObjective(csi, ss.getProblemDefinition(), o.optimize);
         ss.setup();
 
@@ -967,11 +990,10 @@ int main(int argc, char **argv)
         // flatlattice-plan, one message for the first problem; and what the geometric experiment
         // needs beyond them, before the kinodynamic campaign
         (void)flatlattice::makeScenePlanning(scene, "", o.overrides);
-        if (scene.planYaw)
+        if (scene.planYaw && o.geometric)
             throw std::invalid_argument("scene '" + scene.path +
-                                        "' plans yaw (limits yaw_rate_max): the campaign's OMPL planners plan no yaw "
-                                        "(their controls are the position's input); remove yaw_rate_max and the "
-                                        "start and goal yaw to benchmark it");
+                                        "' plans yaw (limits yaw_rate_max): the geometric experiment plans position "
+                                        "only; run --experiment kinodynamic, whose controls hold the yaw rate");
         if (o.geometric)
             checkGeometric(o, scene);
         held->release();

@@ -55,6 +55,24 @@ for name, solved, approx in c.execute(
     assert not (solved == 1 and approx == 0), f"{name} passed the slot at hover attitude"
 PY
 
+# a scene that plans the yaw, kinodynamic: OMPL's control planners turn it through their controls'
+# yaw rate; the yaw's columns logged, the lattice's plan turned and within every limit
+"$bin" "$src/examples/scenes/slot-yaw.yaml" --experiment kinodynamic --planners lattice,est --runs 1 \
+  --time-limit 0.5 --log "$work/yaw.log" --quiet >"$work/yaw.out" 2>"$work/yaw.err" ||
+  fail "slot-yaw: exit $? ($(tail -3 "$work/yaw.err"))"
+/usr/bin/python3 /usr/bin/ompl_benchmark_statistics "$work/yaw.log" -d "$work/yaw.db" >/dev/null 2>"$work/stats.err" ||
+  fail "slot-yaw: ompl_benchmark_statistics: $(tail -3 "$work/stats.err")"
+/usr/bin/python3 - "$work/yaw.db" <<'PY' || fail "slot-yaw: database check"
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+rows = c.execute("select p.name, r.solved, r.approximate_solution, r.max_yaw_rate, r.dense_collision_free, "
+                 "r.flight_limits_respected from runs r join plannerConfigs p on r.plannerid = p.id").fetchall()
+assert {r[0] for r in rows} == {"control_LatticePlanner", "control_EST"}, rows
+lattice = [r for r in rows if r[0] == "control_LatticePlanner"][0]
+assert lattice[1] == 1 and lattice[2] == 0 and 1.0 < lattice[3] <= 1.5 and lattice[4] == 1 and lattice[5] == 1, lattice
+assert all(r[3] is None or r[3] <= 1.5 + 1e-9 for r in rows), rows
+PY
+
 # flatlattice-report on that database: DB.md and the box plots beside it, linked from it
 "$report" "$work/b.db" >"$work/report.out" 2>"$work/report.err" ||
   fail "flatlattice-report: exit $? ($(cat "$work/report.err"))"
@@ -174,7 +192,7 @@ expect_usage "log directory missing" "$w" --log "$work/bad/no/such/dir/x.log"
 expect_usage "malformed --set" "$w" --set tau --log "$work/bad/x.log"
 expect_usage "unknown --set key" "$w" --set colour=red --log "$work/bad/x.log"
 expect_usage "bad --set value" "$w" --set tau=-1 --log "$work/bad/x.log"
-expect_usage "a scene that plans yaw" "$src/examples/scenes/slot-yaw.yaml" --log "$work/bad/x.log"
+expect_usage "a scene that plans yaw, geometric" "$src/examples/scenes/slot-yaw.yaml" --log "$work/bad/x.log"
 printf 'bounds: {min: [0, 0, 0], max: [1, 1, 1]}\nfoo: 1\n' >"$work/badscene.yaml"
 expect_usage "bad scene" "$work/badscene.yaml" --log "$work/bad/x.log"
 

@@ -64,6 +64,14 @@ namespace flatlattice
         flightLimited_ =
             order_ >= 3 && (settings.thrustMin > 0.0 || settings.thrustMax < kUnset || settings.tiltMaxDeg < kUnset);
         tiltMax_ = settings.tiltMaxDeg * kPi / 180.0;
+        if (!(settings.headingHalfAngleDeg > 0.0 &&
+              (settings.headingHalfAngleDeg <= 180.0 || std::isinf(settings.headingHalfAngleDeg))))
+            detail::fail("EllipsoidCheckSettings::headingHalfAngleDeg", "in (0, 180] (infinity: unset)",
+                         settings.headingHalfAngleDeg);
+        if (!(settings.headingMinSpeed >= 0.0) || !std::isfinite(settings.headingMinSpeed))
+            detail::fail("EllipsoidCheckSettings::headingMinSpeed", "finite and >= 0", settings.headingMinSpeed);
+        headingMax_ = flat != nullptr && flat->hasYaw() && order_ >= 2 ? settings.headingHalfAngleDeg * kPi / 180.0
+                                                                       : std::numeric_limits<double>::infinity();
         margin_ =
             settings.certifiedMargin > 0.0 ? settings.certifiedMargin : kDefaultMarginFraction * shape_.minSemiAxis();
         specs_.clearanceComputationType = obstacles_->hasExactDistance()
@@ -119,6 +127,9 @@ namespace flatlattice
             if (Flatness::tilt(s.a()) > tiltMax_ * (1.0 + kFlightLimitSlack))
                 return false;
         }
+        if (headingMax_ < kUnset && std::hypot(s.v().x(), s.v().y()) > settings_.headingMinSpeed &&
+            headingAngle(s.yaw, s.v()) > headingMax_)
+            return false;
         const BodyPose pose = poseOf(state);
         return shape_.isSingleEllipsoid()
                    ? !obstacles_->collides(body_, pose)

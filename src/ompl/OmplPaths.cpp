@@ -1,6 +1,7 @@
 #include "flatlattice/ompl/OmplPaths.h"
 
 #include "core/Validate.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 
 #include <ompl/control/SpaceInformation.h>
@@ -26,10 +27,12 @@ namespace flatlattice
                 "flatlattice: trajectoryOfControlPath: the path has no control SpaceInformation");
         const auto *space = dynamic_cast<const FlatStateSpace *>(si->getStateSpace().get());
         const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(si->getControlSpace().get());
-        if (space == nullptr || cspace == nullptr || cspace->getDimension() != space->getSpatialDimension())
+        const bool yawRate = controlsYawRate(*si);
+        if (space == nullptr || cspace == nullptr ||
+            (cspace->getDimension() != space->getSpatialDimension() && !yawRate))
             throw std::invalid_argument(
                 "flatlattice: trajectoryOfControlPath: needs a FlatStateSpace with a RealVectorControlSpace "
-                "of its spatial dimension");
+                "of its spatial dimension (and the yaw rate)");
         const unsigned int dim = space->getSpatialDimension(), order = space->getOrder();
         Trajectory trajectory(dim, order, space->getFlatState(path.getState(0)));
         for (std::size_t i = 0; i < path.getControlCount(); ++i)
@@ -38,10 +41,10 @@ namespace flatlattice
             Vec3 u = Vec3::Zero();
             for (unsigned int k = 0; k < dim; ++k)
                 u[k] = values[k];
-            trajectory.append(u, path.getControlDuration(i));
+            trajectory.append(u, path.getControlDuration(i), yawRate ? values[dim] : 0.0);
             const FlatState expected = space->getFlatState(path.getState(i + 1));
             const FlatState reached = trajectory.end();
-            bool where = std::abs(wrapAngle(expected.yaw - reached.yaw)) <= 1e-6;  // (held: its controls have none)
+            bool where = std::abs(wrapAngle(expected.yaw - reached.yaw)) <= 1e-6;
             for (unsigned int m = 0; m < order; ++m)
                 where = where && (expected.d[m] - reached.d[m]).norm() <= 1e-6 * (1.0 + expected.d[m].norm());
             if (!where)
@@ -120,14 +123,15 @@ namespace flatlattice
             throw std::invalid_argument("flatlattice: state space '" + space->getName() + "' does not hold " +
                                         std::to_string(trajectory.dim()) + "-D flat states");
         const auto *cspace = dynamic_cast<const ompl::control::RealVectorControlSpace *>(si->getControlSpace().get());
-        if (cspace == nullptr || cspace->getDimension() != trajectory.dim())
+        const bool yawRate = controlsYawRate(*si);
+        if (cspace == nullptr || (cspace->getDimension() != trajectory.dim() && !yawRate))
             throw std::invalid_argument("flatlattice: control space '" + si->getControlSpace()->getName() +
                                         "' is not a RealVectorControlSpace of dimension " +
                                         std::to_string(trajectory.dim()));
-        if (trajectory.maxYawRate() > 0.0)
+        if (trajectory.maxYawRate() > 0.0 && !yawRate)
             throw std::invalid_argument(
                 "flatlattice: toPathControl: the trajectory turns its yaw, which the "
-                "controls (the position's input) cannot hold");
+                "controls (the position's input, no yaw rate) cannot hold");
         const double step = si->getPropagationStepSize();
         ompl::control::PathControl path(si);
         ompl::base::State *state = si->allocState();
@@ -151,6 +155,8 @@ namespace flatlattice
             double *values = control->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
             for (unsigned int a = 0; a < trajectory.dim(); ++a)
                 values[a] = p.input()[a];
+            if (yawRate)
+                values[trajectory.dim()] = p.yawRate();
             writeFlatState(space, p.end(), state);
             path.append(state, control, p.duration());
         }

@@ -6,6 +6,7 @@
 #include "flatlattice/core/Primitive.h"
 #include "flatlattice/core/PrimitiveValidityChecker.h"
 #include "flatlattice/ompl/FlatGoal.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "ompl/OmplCompat.h"
 #include "planner/HopField.h"
@@ -386,11 +387,14 @@ namespace flatlattice
                 throw ompl::Exception(getName(),
                                       "the state space holds a yaw: set yaw_rate_max (rad/s), the bound of "
                                       "the yaw-rate inputs that plan it");
-            if (dynamic_cast<const oc::SpaceInformation *>(si_.get()) != nullptr)
+            if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get());
+                csi != nullptr && !controlsYawRate(*csi))
                 throw ompl::Exception(getName(),
-                                      "planning yaw on a control::SpaceInformation is not supported (its "
-                                      "controls would need the yaw rate): use a geometric "
-                                      "SpaceInformation");
+                                      "planning yaw on a control::SpaceInformation needs the yaw rate among its "
+                                      "controls (a RealVectorControlSpace of dimension " +
+                                          std::to_string(dim_ + 1) +
+                                          ", the yaw rate last: makeFlatControlSpaceInformation with a yaw-rate "
+                                          "bound), or a geometric SpaceInformation");
             try  // the yaw lattice's own checks (a turn below half a turn per primitive)
             {
                 (void)ControlSet(dim_, 1.0, 1).withYaw(settings_.yawRateMax, settings_.yawSamples, settings_.tau);
@@ -413,13 +417,20 @@ namespace flatlattice
                                                      " s is not a whole multiple of the propagation step size " +
                                                      shortNumber(step) + " s");
             // the returned controls are the inputs: a RealVectorControlSpace of the spatial
-            // dimension whose bounds hold them
+            // dimension (and the yaw rate, when the yaw is planned and the controls hold it) whose
+            // bounds hold them
             const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
-            if (rv == nullptr || rv->getDimension() != dim_)
+            const bool yawControl = plansYaw() && controlsYawRate(*csi);
+            if (rv == nullptr || rv->getDimension() != dim_ + (yawControl ? 1 : 0))
                 throw ompl::Exception(getName(), "the control space '" + csi->getControlSpace()->getName() +
                                                      "' is not a RealVectorControlSpace of dimension " +
                                                      std::to_string(dim_) + " (the lattice's inputs)");
             const auto &b = rv->getBounds();
+            if (yawControl && (b.low[dim_] > -settings_.yawRateMax || b.high[dim_] < settings_.yawRateMax))
+                throw ompl::Exception(getName(), "the control space's yaw-rate bounds [" + shortNumber(b.low[dim_]) +
+                                                     ", " + shortNumber(b.high[dim_]) +
+                                                     "] do not hold the lattice's yaw rates +-" +
+                                                     shortNumber(settings_.yawRateMax) + " (yaw_rate_max)");
             for (unsigned int a = 0; a < dim_; ++a)
             {
                 const double u = a == 2 ? getUMaxZ() : getUMax();
@@ -467,14 +478,24 @@ namespace flatlattice
         oc::Control *control = csi.allocControl();
         writeFlatState(space, start, from);
         std::string problem;
-        for (const Vec3 &u : inputs)
+        // with the yaw rate among the controls, the diagonal input turns at yaw_rate_max
+        const bool yawControl = plansYaw() && controlsYawRate(csi);
+        for (std::size_t i = 0; i < inputs.size(); ++i)
         {
+            const Vec3 &u = inputs[i];
             double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
             for (unsigned int a = 0; a < dim_; ++a)
                 values[a] = u[a];
+            const double yawRate = yawControl && i + 1 == inputs.size() ? settings_.yawRateMax : 0.0;
+            if (yawControl)
+                values[dim_] = yawRate;
             csi.propagate(from, control, static_cast<int>(steps), to);
             const FlatState got = readFlatState(space, to);
-            const FlatState want = Primitive(start, u, settings_.tau, settings_.order, dim_).end();
+            const FlatState want = Primitive(start, u, settings_.tau, settings_.order, dim_, yawRate).end();
+            if (yawControl && !(std::abs(wrapAngle(got.yaw - want.yaw)) <= 1e-9))
+                problem = "the yaw rate " + shortNumber(yawRate) + " held for tau = " + shortNumber(settings_.tau) +
+                          " s turns the yaw to " + shortNumber(got.yaw) + " by the propagator and to " +
+                          shortNumber(wrapAngle(want.yaw)) + " on the lattice";
             for (unsigned int m = 0; m < settings_.order && problem.empty(); ++m)
                 for (unsigned int a = 0; a < dim_ && problem.empty(); ++a)
                     if (!(std::abs(got.d[m][a] - want.d[m][a]) <= 1e-9 * (1.0 + std::abs(want.d[m][a]))))
@@ -562,6 +583,7 @@ namespace flatlattice
         ob::State *state = csi->allocState();
         oc::Control *control = csi->allocControl();
         double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+        const bool yawControl = controlsYawRate(*csi);
         for (auto it = chain.rbegin(); it != chain.rend(); ++it)
         {
             const auto &n = search.nodes()[static_cast<std::size_t>(*it)];
@@ -574,6 +596,8 @@ namespace flatlattice
             const Vec3 &u = search.input(n.control);
             for (unsigned int a = 0; a < dim_; ++a)
                 values[a] = u[a];
+            if (yawControl)
+                values[dim_] = search.yawRate(n.control);
             path.append(state, control, settings_.tau);
         }
         csi->freeState(state);
@@ -623,6 +647,7 @@ namespace flatlattice
         ob::State *state = csi->allocState();
         oc::Control *control = csi->allocControl();
         double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+        const bool yawControl = controlsYawRate(*csi);
         writeFlatState(space, trajectory.start(), state);
         path.append(state);
         for (const Primitive &p : trajectory.primitives())
@@ -630,6 +655,8 @@ namespace flatlattice
             writeFlatState(space, p.end(), state);
             for (unsigned int a = 0; a < dim_; ++a)
                 values[a] = p.input()[a];
+            if (yawControl)
+                values[dim_] = p.yawRate();
             path.append(state, control, p.duration());
         }
         csi->freeState(state);

@@ -440,6 +440,55 @@ TEST(EllipsoidChecker, StateFlightLimitsRefuseWhatLatticePlannerRefuses)
     }
 }
 
+TEST(EllipsoidChecker, StateHeadingRefusesWhatTheFieldOfViewRefuses)
+{
+    // the heading within 30 degrees of the horizontal velocity above 0.5 m/s, at the states of a
+    // space with yaw (brute force: the angle from atan2); a space without yaw has no heading
+    auto cloud = std::make_shared<PointCloudObstacles>(std::vector<Vec3>{Vec3(50, 50, 50)});
+    EllipsoidCheckSettings heading;
+    heading.headingHalfAngleDeg = 30.0;
+    heading.headingMinSpeed = 0.5;
+    auto space = std::make_shared<FlatStateSpace>(3, 2, flatlattice::FlatLimits{5.0, 10.0, 100.0}, true);
+    space->setPositionBounds(Vec3::Constant(-5.0), Vec3::Constant(5.0));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    EllipsoidValidityChecker checker(si, EllipsoidBody(0.3, 0.1), cloud, heading);
+    ob::ScopedState<FlatStateSpace> s(space);
+    flatlattice::test::Random rng(61);
+    int refused = 0;
+    for (int i = 0; i < 2000; ++i)
+    {
+        FlatState fs;
+        fs.p() = rng.vector(1.0, 3);
+        fs.v() = rng.vector(2.0, 3);
+        fs.yaw = rng.uniform(-3.0, 3.0);
+        space->setFlatState(s.get(), fs);
+        const double off = std::abs(std::remainder(std::atan2(fs.v().y(), fs.v().x()) - fs.yaw, 2.0 * M_PI));
+        const bool within = std::hypot(fs.v().x(), fs.v().y()) <= 0.5 || off <= 30.0 * M_PI / 180.0;
+        ASSERT_EQ(checker.isValid(s.get()), within) << "yaw " << fs.yaw << " off by " << off;
+        refused += !within;
+    }
+    EXPECT_GT(refused, 500);
+    FlatState away;
+    away.v() = Vec3(1, 0, 0);
+    away.yaw = 2.0;
+    const ob::SpaceInformationPtr plainSi = makeSi(2);
+    ob::ScopedState<FlatStateSpace> plain(plainSi->getStateSpace());
+    plainSi->getStateSpace()->as<FlatStateSpace>()->setFlatState(plain.get(), away);
+    EXPECT_TRUE(EllipsoidValidityChecker(plainSi, EllipsoidBody(0.3, 0.1), cloud, heading).isValid(plain.get()));
+    for (const double angle : {0.0, -5.0, 181.0, std::nan("")})
+    {
+        EllipsoidCheckSettings bad;
+        bad.headingHalfAngleDeg = angle;
+        EXPECT_THROW(EllipsoidValidityChecker(si, EllipsoidBody(0.3, 0.1), cloud, bad), std::invalid_argument);
+    }
+    for (const double speed : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        EllipsoidCheckSettings bad;
+        bad.headingMinSpeed = speed;
+        EXPECT_THROW(EllipsoidValidityChecker(si, EllipsoidBody(0.3, 0.1), cloud, bad), std::invalid_argument);
+    }
+}
+
 TEST(EllipsoidChecker, BadInput)
 {
     auto si = makeSi(3);

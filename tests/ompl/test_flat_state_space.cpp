@@ -255,6 +255,27 @@ TEST(FlatStateSpace, AYawFollowsTheDerivativesWrappedWithinPi)
     csi->freeControl(u);
     EXPECT_EQ(yawSpace->getFlatState(to.get()).yaw, 0.8);
     EXPECT_DOUBLE_EQ(yawSpace->getFlatState(to.get()).p().x(), 0.4 + 0.5 * 0.5 * 0.16);
+    // with a yaw-rate bound the controls gain the yaw rate, last, and the propagator turns the
+    // yaw at it (wrapped: 0.8 + 7 x 0.4 passes pi)
+    auto turning = flatlattice::makeFlatControlSpaceInformation(yawSpace, 1.0, 1.0, 0.1, 1, 10, 8.0);
+    EXPECT_EQ(turning->getControlSpace()->getDimension(), 4u);
+    EXPECT_TRUE(flatlattice::controlsYawRate(*turning));
+    EXPECT_FALSE(flatlattice::controlsYawRate(*csi));
+    const auto &bounds = turning->getControlSpace()->as<ompl::control::RealVectorControlSpace>()->getBounds();
+    EXPECT_EQ(bounds.low[3], -8.0);
+    EXPECT_EQ(bounds.high[3], 8.0);
+    u = turning->allocControl();
+    values = u->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
+    values[0] = 0.5;
+    values[1] = values[2] = 0.0;
+    values[3] = 7.0;
+    turning->getStatePropagator()->propagate(from.get(), u, 0.4, to.get());
+    turning->freeControl(u);
+    EXPECT_NEAR(yawSpace->getFlatState(to.get()).yaw, flatlattice::wrapAngle(0.8 + 7.0 * 0.4), 1e-12);
+    EXPECT_DOUBLE_EQ(yawSpace->getFlatState(to.get()).p().x(), 0.4 + 0.5 * 0.5 * 0.16);
+    for (const double bad : {-1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+        EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(yawSpace, 1.0, 1.0, 0.1, 1, 10, bad),
+                     std::invalid_argument);
     // without yaw the states hold none and read 0
     auto plain = makeSpace(3, 2);
     EXPECT_FALSE(plain->hasYaw());

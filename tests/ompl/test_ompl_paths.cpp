@@ -86,7 +86,7 @@ TEST(OmplPaths, AYawIsCarriedWhereThePathsCanHoldIt)
     space->setFlatState(s.get(), start);
     spin.append(s.get());
     EXPECT_THROW((void)flatlattice::trajectoryOfGeometricPath(spin, 1.0), std::invalid_argument);
-    // the controls hold the position's input only: a turning trajectory has no control path, and a
+    // controls of the position's input only: a turning trajectory has no control path, and a
     // control path whose states turn the yaw is not one of FlatStatePropagator
     auto csi = flatlattice::makeFlatControlSpaceInformation(space, 2.0, 2.0, 0.1, 1, 10);
     EXPECT_THROW((void)flatlattice::toPathControl(t, csi), std::invalid_argument);
@@ -98,4 +98,22 @@ TEST(OmplPaths, AYawIsCarriedWhereThePathsCanHoldIt)
     turned.yaw += 0.5;
     space->setFlatState(controls.getState(1), turned);
     EXPECT_THROW((void)flatlattice::trajectoryOfControlPath(controls), std::invalid_argument);
+    // with the yaw rate among the controls a turning trajectory has its control path, which
+    // PathControl::check() propagates, and which gives it back bit for bit
+    auto turning = flatlattice::makeFlatControlSpaceInformation(space, 2.0, 2.0, 0.1, 1, 10, 1.0);
+    turning->setStateValidityChecker([](const ompl::base::State *) { return true; });
+    turning->setup();
+    ompl::control::PathControl turningControls = flatlattice::toPathControl(t, turning);
+    EXPECT_TRUE(turningControls.check());
+    const Trajectory again = flatlattice::trajectoryOfControlPath(turningControls);
+    ASSERT_EQ(again.size(), t.size());
+    for (std::size_t i = 0; i < t.size(); ++i)
+    {
+        EXPECT_EQ(again.primitives()[i].yawRate(), t.primitives()[i].yawRate());
+        EXPECT_EQ(again.primitives()[i].input(), t.primitives()[i].input());
+    }
+    EXPECT_NEAR(flatlattice::wrapAngle(again.end().yaw - t.end().yaw), 0.0, 1e-12);
+    // a yaw-rate bound on a space without yaw
+    auto plain = std::make_shared<flatlattice::FlatStateSpace>(3, 1);
+    EXPECT_THROW(flatlattice::makeFlatControlSpaceInformation(plain, 2.0, 2.0, 0.1, 1, 10, 1.0), std::invalid_argument);
 }

@@ -453,14 +453,21 @@ TEST(LatticePlanner, PlanningYawIsRefusedWhereItCannotBe)
                   .find("goal_yaw_tolerance = 0.1 needs a FlatStateSpace with yaw"),
               std::string::npos);
     EXPECT_EQ(setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, plainSi), "");  // a held yaw meets it
-    // the controls of a control::SpaceInformation are the position's input: no yaw there
+    // controls of the position's input only: no yaw there; with the yaw rate among them, bounds
+    // that hold the lattice's yaw rates
     auto controlYaw =
         std::make_shared<oc::SpaceInformation>(yawSpace, std::make_shared<oc::RealVectorControlSpace>(yawSpace, 3));
     controlYaw->setStateValidityChecker([](const ob::State *) { return true; });
     controlYaw->setStatePropagator([](const ob::State *, const oc::Control *, double, ob::State *) {});
     const std::string onControls = setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, controlYaw);
-    EXPECT_NE(onControls.find("planning yaw on a control::SpaceInformation is not supported"), std::string::npos)
+    EXPECT_NE(onControls.find("planning yaw on a control::SpaceInformation needs the yaw rate among its controls"),
+              std::string::npos)
         << onControls;
+    auto slowYaw = flatlattice::makeFlatControlSpaceInformation(yawSpace, 10.0, 10.0, 0.1, 1, 10, 0.5);
+    slowYaw->setStateValidityChecker([](const ob::State *) { return true; });
+    const std::string slow = setupMessage([](LatticePlanner &p) { p.setYawRateMax(1.0); }, slowYaw);
+    EXPECT_NE(slow.find("yaw-rate bounds [-0.5, 0.5] do not hold the lattice's yaw rates +-1"), std::string::npos)
+        << slow;
 }
 
 namespace

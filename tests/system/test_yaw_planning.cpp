@@ -7,6 +7,9 @@
 #include "flatlattice/collision/FclObstacles.h"
 #include "flatlattice/core/FlightLimits.h"
 #include "flatlattice/io/Scene.h"
+#include "flatlattice/ompl/FlatGoal.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
+#include "flatlattice/ompl/OmplPaths.h"
 #include "flatlattice/planner/LatticePlanner.h"
 
 #include "TestUtil.h"
@@ -15,6 +18,7 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
+#include <ompl/control/PathControl.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
 
@@ -34,6 +38,7 @@ namespace
 {
     const std::string kSlot = std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/slot-yaw.yaml";
     constexpr double kHalfTurn = 3.14159265358979323846;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
 
     /// Plans the scene to its own expansion budget; the planner's status and plan.
     std::pair<ob::PlannerStatus, std::optional<Trajectory>> plan(const Scene &scene)
@@ -363,4 +368,39 @@ TEST(YawPlanning, AReusedSolutionIsFoundAcrossTheHalfTurn)
     ASSERT_EQ(lattice.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
     EXPECT_TRUE(lattice.lastSolutionReused());
     EXPECT_EQ(lattice.getTrajectory()->size(), first.size() - k);
+}
+
+TEST(YawPlanning, OnControlsThatHoldTheYawRateThePlanTurnsThroughThem)
+{
+    // slot-yaw.yaml on a control::SpaceInformation whose controls hold the yaw rate (as the
+    // benchmark sets OMPL's control planners up): the lattice's PathControl carries each
+    // primitive's yaw rate, PathControl::check() propagates it through the slot, and the control
+    // path gives the plan back
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const Scene scene = Scene::load(kSlot);
+    auto space = std::make_shared<flatlattice::FlatStateSpace>(3, scene.order, scene.limits, true);
+    space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+    auto csi = flatlattice::makeFlatControlSpaceInformation(space, 20.0, 20.0, 0.05, 1, 8, scene.yawRateMax);
+    csi->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, csi));
+    csi->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(csi);
+    ob::ScopedState<flatlattice::FlatStateSpace> start(space);
+    space->setFlatState(start.get(), scene.start);
+    pdef->addStartState(start);
+    pdef->setGoal(std::make_shared<flatlattice::FlatGoalRegion>(csi, scene.goalState, scene.goalTolerance, kInf, kInf,
+                                                                scene.goalYawTolerance));
+    LatticePlanner planner(csi);
+    flatlattice::configureLatticePlanner(scene, planner, {{"anytime", "0"}});
+    planner.setProblemDefinition(pdef);
+    planner.setup();
+    ASSERT_EQ(planner.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    const Trajectory &t = *planner.getTrajectory();
+    EXPECT_GT(t.maxYawRate(), 1.0);
+    auto *path = pdef->getSolutionPath()->as<ompl::control::PathControl>();
+    EXPECT_TRUE(path->check());
+    const Trajectory back = flatlattice::trajectoryOfControlPath(*path);
+    ASSERT_EQ(back.size(), t.size());
+    for (std::size_t i = 0; i < t.size(); ++i)
+        EXPECT_EQ(back.primitives()[i].yawRate(), t.primitives()[i].yawRate()) << i;
+    EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3).collisionFree(back));
 }

@@ -51,6 +51,13 @@ namespace flatlattice
         double thrustMin = 0.0;
         double thrustMax = std::numeric_limits<double>::infinity();
         double tiltMaxDeg = std::numeric_limits<double>::infinity();
+        /// The heading constraint on states: isValid(state) refuses a state (of a FlatStateSpace
+        /// with yaw, order >= 2) whose horizontal speed exceeds headingMinSpeed (m/s) while its
+        /// heading (cos yaw, sin yaw) is more than headingHalfAngleDeg (degrees) off the horizontal
+        /// velocity: LatticePlanner's fov_half_angle and fov_min_speed at OMPL's planners' states.
+        /// Default infinity: unset.
+        double headingHalfAngleDeg = std::numeric_limits<double>::infinity();
+        double headingMinSpeed = 0.5;
     };
 
     namespace detail
@@ -155,5 +162,6 @@ namespace flatlattice
         unsigned int order_;
         bool flightLimited_ = false;  // a state flight limit is set (and order_ >= 3)
         double tiltMax_;              // tiltMaxDeg in radians
+        double headingMax_;           // headingHalfAngleDeg in radians (infinity: unset)
     };
 }  // namespace flatlattice

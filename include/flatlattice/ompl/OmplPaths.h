@@ -16,7 +16,8 @@ namespace flatlattice
 {
     /// @brief The exact trajectory of a control path on a FlatStateSpace whose controls are
     /// RealVectorControlSpace inputs of the order's derivative (FlatStatePropagator's setup):
-    /// from the first state, each control held for its duration (on a space with yaw, the yaw held).
+    /// from the first state, each control held for its duration (on a space with yaw, the yaw
+    /// turned at the control's yaw rate where controlsYawRate, else held).
     /// @throws std::invalid_argument if the path is empty, the spaces do not fit, or a state of
     /// the path is not where the previous input leads (to 1e-6 relative; its yaw to 1e-6 rad): then
     /// the path was not made by FlatStatePropagator and has no such trajectory
@@ -36,10 +37,11 @@ namespace flatlattice
     /// @throws std::invalid_argument if dt <= 0 or the space does not hold the trajectory's dimension
     ompl::geometric::PathGeometric toPathGeometric(const Trajectory &trajectory,
                                                    const ompl::base::SpaceInformationPtr &si, double dt);
-    /// Control path of `trajectory`: the states at the junctions, the inputs as
-    /// RealVectorControlSpace controls, the durations. @throws std::invalid_argument if a duration
-    /// is not a whole multiple of the propagation step size, the spaces do not fit, or the
-    /// trajectory turns its yaw (the controls are the position's input)
+    /// Control path of `trajectory`: the states at the junctions, the inputs (and, where
+    /// controlsYawRate, the yaw rates) as RealVectorControlSpace controls, the durations.
+    /// @throws std::invalid_argument if a duration is not a whole multiple of the propagation step
+    /// size, the spaces do not fit, or the trajectory turns its yaw and the controls have no yaw
+    /// rate
     ompl::control::PathControl toPathControl(const Trajectory &trajectory,
                                              const ompl::control::SpaceInformationPtr &si);
 }  // namespace flatlattice

@@ -350,11 +350,9 @@ namespace flatlattice::detail
 
     int LatticeSearch::shapeOf(const LatticeKey &key, const FlatState &s)
     {
-        if (!anchored_)
-            return -1;
         LatticeKey shapeKey = key;
         for (unsigned int a = 0; a < 3; ++a)
-            shapeKey[a] = 0;     // the position's coordinates (the step count is 0 when anchored)
+            shapeKey[a] = 0;     // the position's coordinates (the step count, off the lattice, stays)
         shapeKey[kYawSlot] = 0;  // nor do a child's limits and box depend on the yaw
         const auto it = shapes_.find(shapeKey);
         if (it != shapes_.end())
@@ -573,7 +571,7 @@ namespace flatlattice::detail
         // with the heuristic computed at once (up to ties), but the states never reached (on the
         // corridor more than half) cost only the quick bound.
         lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
-        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
+        // Lazy edges: without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those

@@ -269,9 +269,11 @@ namespace flatlattice::detail
 
     private:
         /// What a child primitive's validity owes to the parent's derivatives and the input alone.
-        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
-        /// children of every state with the same coordinates share these (the limits and the shape
-        /// of the bounding box) whatever its position: computed once, looked up per expansion.
+        /// The derivatives' coordinates fix them (up to rounding): on an anchored lattice alone,
+        /// and from a start off the lattice with the step count (the start's derivatives, carried
+        /// n steps without input, plus the lattice's part, linear in the coordinates). So the
+        /// children of every state with the same key but for the position and yaw share these (the
+        /// limits and the shape of the bounding box): computed once, looked up per expansion.
         struct ShapeChild
         {
             bool withinLimits;
@@ -339,7 +341,7 @@ namespace flatlattice::detail
         double yawGap(const FlatState &s) const;
         /// The heuristic at s reached at time t (the prior's, while there is one).
         double heuristic(const FlatState &s, double t) const;
-        /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
+        /// The children's shape of a state (-1 when the cache is full).
         int shapeOf(const LatticeKey &key, const FlatState &s);
         /// A candidate's check: translated through its shape's token when the checker has one.
         Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);

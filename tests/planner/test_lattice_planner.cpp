@@ -1142,12 +1142,13 @@ namespace
 
 // The planner's search (with what it caches per lattice velocity and input: the limits and the
 // primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
-// the limits, the bounds and obstacles all prune children: moving starts, tight boxes.
+// the limits, the bounds and obstacles all prune children: moving starts, tight boxes, and (the
+// last 12 trials) starts off the lattice, whose cache is keyed by the step count too.
 TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
 {
     flatlattice::test::Random rng;
-    int compared = 0, unsolvable = 0;
-    for (int trial = 0; trial < 24; ++trial)
+    int compared = 0, unsolvable = 0, comparedOff = 0;
+    for (int trial = 0; trial < 36; ++trial)
     {
         const unsigned int order = trial % 3 == 2 ? 3 : 2;
         const double box = order == 2 ? 2.0 : 0.8;
@@ -1155,7 +1156,21 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
         const Obstacles obstacles = randomDiscsIn(rng, box, 2.5);
         // a moving start on the lattice, inside the limits, near a side of the box and often heading
         // out of it; the goal near the opposite side, so that paths outside the box would be shorter
-        const FlatState start = bruteForceStart(rng, order, box, 2, true);
+        FlatState start = bruteForceStart(rng, order, box, 2, true);
+        const bool offLattice = trial >= 24;
+        if (offLattice)
+        {
+            // shifted off the lattice by a fraction of a step (no whole number of steps brings the
+            // shift back onto it within the box), still inside the limits
+            const double vStep = order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0;
+            for (int a = 0; a < 2; ++a)
+            {
+                start.v()[a] += (start.v()[a] > 0.0 ? -1.0 : 1.0) * vStep * rng.uniform(0.1, 0.9) / std::sqrt(2.0);
+                if (order == 3)
+                    start.a()[a] += (start.a()[a] > 0.0 ? -1.0 : 1.0) * kBruteUMax * kBruteTau * rng.uniform(0.1, 0.9) /
+                                    std::sqrt(3.0);
+            }
+        }
         const Vec3 goal(rng.uniform(0.5, 0.8) * box, rng.uniform(-0.9, 0.9) * box, 0.0);
         if (!obstacles.free(goal) || !obstacles.free(start.p()))
             continue;
@@ -1202,8 +1217,10 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
                 << "trial " << trial << " order " << order << " epsilon " << epsilon;
         }
         ++(std::isinf(expected) ? unsolvable : compared);
+        comparedOff += offLattice && !std::isinf(expected);
     }
-    EXPECT_GE(compared, 14);
+    EXPECT_GE(compared, 20);
+    EXPECT_GE(comparedOff, 5);
     std::printf("compared %d problems with the brute-force search, %d unsolvable on the lattice\n", compared,
                 unsolvable);
 }

@@ -748,9 +748,17 @@ namespace
         // OMPL's planners hold each control for 1 to 2 tau worth of steps
         csi->setMinMaxControlDuration(1, 2 * steps);
         oc::SimpleSetup ss(csi);
-        ss.setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, csi));
-        ob::ScopedState<> start(space);
+        // the heading constraint on states too: OMPL's planners meet it there (the lattice along
+        // its primitives), so the start and the goal must (their placeholder yaws included)
+        ss.setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, csi, true));
+        ob::ScopedState<> start(space), goalState(space);
         space->setFlatState(start.get(), scene.start);
+        space->setFlatState(goalState.get(), scene.goalState);
+        for (const auto &[what, state] : {std::pair{"start", start.get()}, std::pair{"goal", goalState.get()}})
+            if (!ss.getStateValidityChecker()->isValid(state))
+                throw UsageError("scene '" + shown(scene.path) + "': the " + what +
+                                 " state's heading is more than fov_half_angle off its velocity; give it a yaw "
+                                 "along its velocity");
         ss.setStartState(start);
         ss.setGoal(std::make_shared<flatlattice::FlatGoalRegion>(
             csi, scene.goalState, scene.goalTolerance, scene.goalVelocityTolerance, scene.goalAccelerationTolerance,

@@ -247,7 +247,6 @@ namespace flatlattice::command
         return a;
     }
 
-    /// The boxes, cylinders and spheres among the scene's obstacle entries of these indices.
     /// The yaw's figures of a trajectory in summary.json: `max_yaw_rate` (0: the yaw is held);
     /// where the scene plans the yaw `start_yaw`, `end_yaw` and `yaw_effort`; with the heading
     /// constraint `max_heading_error_deg`, the largest angle between the heading and the
@@ -277,6 +276,7 @@ namespace flatlattice::command
         }
     }
 
+    /// The boxes, cylinders and spheres among the scene's obstacle entries of these indices.
     inline nlohmann::json shapesForPlots(const flatlattice::Scene &scene, const std::vector<std::size_t> &indices)
     {
         nlohmann::json shapes = nlohmann::json::array();

@@ -131,12 +131,18 @@ namespace flatlattice
         SampledFlight out;
         out.minThrust = std::numeric_limits<double>::infinity();
         const std::vector<TrajectorySample> samples = trajectory.sample(dt);
+        std::size_t last = 0;  // the sample the yaw's next difference starts from
         for (std::size_t i = 0; i < samples.size(); ++i)
         {
             const TrajectorySample &s = samples[i];
-            if (i > 0 && s.t > samples[i - 1].t)
-                out.maxYawRate = std::max(out.maxYawRate, std::abs(wrapAngle(s.state.yaw - samples[i - 1].state.yaw)) /
-                                                              (s.t - samples[i - 1].t));
+            // differences over at least half a step: the end's sample may follow the last step's by
+            // a rounding of the duration, over which one ulp of yaw would be a large rate
+            if (i > 0 && s.t - samples[last].t >= 0.5 * dt)
+            {
+                out.maxYawRate = std::max(out.maxYawRate, std::abs(wrapAngle(s.state.yaw - samples[last].state.yaw)) /
+                                                              (s.t - samples[last].t));
+                last = i;
+            }
             const Vec3 v = s.state.v();
             if (std::hypot(v.x(), v.y()) > headingMinSpeed)
             {

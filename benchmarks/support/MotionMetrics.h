@@ -87,7 +87,9 @@ namespace flatlattice
     /// is not defined).
     ///
     /// The yaw's rate is the difference of consecutive sampled yaws (wrapped into [-pi, pi]) over
-    /// their time step, independent of the trajectory's own yaw rates. The heading error is the
+    /// their time step, skipping a sample less than dt / 2 after the one the difference starts
+    /// from (the end's, after a rounding of the duration), independent of the trajectory's own yaw
+    /// rates. The heading error is the
     /// angle between the heading (cos yaw, sin yaw) and the horizontal velocity at the samples
     /// whose horizontal speed exceeds `headingMinSpeed` (0 when none does).
     struct SampledFlight

@@ -117,6 +117,8 @@ namespace flatlattice
         for (const Vec3 &d : s.d)
             if (!d.allFinite())
                 return false;
+        if (!std::isfinite(s.yaw))
+            return false;
         if (flightLimited_)
         {
             // as LatticePlanner's checks (FlightLimits.h), with their rounding slack
@@ -128,7 +130,7 @@ namespace flatlattice
                 return false;
         }
         if (headingMax_ < kUnset && std::hypot(s.v().x(), s.v().y()) > settings_.headingMinSpeed &&
-            headingAngle(s.yaw, s.v()) > headingMax_)
+            headingAngle(s.yaw, s.v()) > headingMax_ * (1.0 + kFlightLimitSlack))
             return false;
         const BodyPose pose = poseOf(state);
         return shape_.isSingleEllipsoid()

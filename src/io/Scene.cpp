@@ -947,18 +947,22 @@ namespace flatlattice
     }
 
     ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
-                                                                 const ompl::base::SpaceInformationPtr &si)
+                                                                 const ompl::base::SpaceInformationPtr &si,
+                                                                 bool headingOnStates)
     {
         if (scene.grid)
             return std::make_shared<GridValidityChecker>(si, scene.grid);
-        // OMPL's planners meet the scene's thrust and tilt limits and its heading constraint at
-        // their states, as LatticePlanner does along its primitives
+        // OMPL's planners meet the scene's thrust and tilt limits (and, asked, its heading
+        // constraint) at their states, as LatticePlanner does along its primitives
         EllipsoidCheckSettings settings;
         settings.thrustMin = scene.thrustMin;
         settings.thrustMax = scene.thrustMax;
         settings.tiltMaxDeg = scene.tiltMax;
-        settings.headingHalfAngleDeg = scene.fovHalfAngle;
-        settings.headingMinSpeed = scene.fovMinSpeed;
+        if (headingOnStates)
+        {
+            settings.headingHalfAngleDeg = scene.fovHalfAngle;
+            settings.headingMinSpeed = scene.fovMinSpeed;
+        }
         return std::make_shared<EllipsoidValidityChecker>(si, scene.compoundBody(), scene.obstacles, settings);
     }
 

@@ -1,6 +1,7 @@
 #include "flatlattice/ompl/ControlEffortObjective.h"
 
 #include "core/Validate.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
 
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
@@ -43,7 +44,9 @@ namespace flatlattice
         if (const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si.get()))
         {
             const auto *cspace = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
-            if (cspace == nullptr || cspace->getDimension() != space_->getSpatialDimension())
+            // (with the yaw rate after the input, its square adds to the effort: Primitive::cost)
+            if (cspace == nullptr ||
+                (cspace->getDimension() != space_->getSpatialDimension() && !controlsYawRate(*csi)))
                 throw std::invalid_argument(
                     "flatlattice: ControlEffortObjective needs a RealVectorControlSpace of "
                     "dimension " +

@@ -3,6 +3,7 @@
 #include "flatlattice/core/Flatness.h"
 #include "flatlattice/core/FlightLimits.h"
 #include "flatlattice/core/PrimitiveValidityChecker.h"
+#include "flatlattice/ompl/FlatStatePropagator.h"
 #include "flatlattice/ompl/FlatStateSpace.h"
 #include "planner/HopField.h"
 
@@ -87,7 +88,10 @@ namespace flatlattice::detail
         const auto *csi = dynamic_cast<const oc::SpaceInformation *>(si_.get());
         const auto *cspace =
             csi != nullptr ? dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get()) : nullptr;
-        if (whole_ == nullptr && cspace != nullptr && cspace->getDimension() == dim_ && settings_.collisionSamples == 0)
+        // (the controls may hold the yaw rate too, after the input: controlsYawRate)
+        yawControl_ = csi != nullptr && controlsYawRate(*csi);
+        if (whole_ == nullptr && cspace != nullptr && cspace->getDimension() == dim_ + (yawControl_ ? 1 : 0) &&
+            settings_.collisionSamples == 0)
         {
             control_ = csi;
             input_ = csi->allocControl();
@@ -200,6 +204,8 @@ namespace flatlattice::detail
             double *u = input_->as<oc::RealVectorControlSpace::ControlType>()->values;
             for (unsigned int a = 0; a < dim_; ++a)
                 u[a] = p.input()[a];
+            if (yawControl_)
+                u[dim_] = p.yawRate();
             if (control_->propagateWhileValid(scratchFor(p.start()), input_, steps_, propagated_) != steps_)
                 return Verdict::Collides;
             // the state the search keeps for the end (it may differ from the propagated one by

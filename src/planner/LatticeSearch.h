@@ -103,6 +103,7 @@ namespace flatlattice::detail
         /// by the SI's own propagateWhileValid over tau (as PathControl::check() will), so the
         /// returned controls pass check() even where the propagator rounds differently.
         const ompl::control::SpaceInformation *control_ = nullptr;
+        bool yawControl_ = false;  // the controls hold the yaw rate after the input
         ompl::control::Control *input_ = nullptr;
         ompl::base::State *propagated_ = nullptr;
         unsigned int steps_ = 0;

@@ -468,6 +468,11 @@ TEST(EllipsoidChecker, StateHeadingRefusesWhatTheFieldOfViewRefuses)
         refused += !within;
     }
     EXPECT_GT(refused, 500);
+    FlatState lost;
+    lost.yaw = std::nan("");
+    space->setFlatState(s.get(), lost);
+    s.get()->as<FlatStateSpace::StateType>()->values[space->getDimension() - 1] = std::nan("");  // the yaw, last
+    EXPECT_FALSE(EllipsoidValidityChecker(si, EllipsoidBody(0.3, 0.1), cloud).isValid(s.get()));
     FlatState away;
     away.v() = Vec3(1, 0, 0);
     away.yaw = 2.0;

@@ -818,7 +818,7 @@ TEST(FlightLoop, AGapPassableOnlyAtAYawIsFlownTurnedAsItIsRevealed)
     EXPECT_LE(r.executed.maxYawRate(), scene.yawRateMax);
     // the plans start at the vehicle's yaw where it is when they are ready
     for (const auto &[start, plan] : r.plans)
-        EXPECT_LT(std::abs(fl::wrapAngle(plan.start().yaw - r.executed.evaluate(start).yaw)), 1e-9);
+        EXPECT_LT(std::abs(plan.start().yaw - r.executed.evaluate(start).yaw), 1e-9);
     // the goal's position reached at rest is not the goal while the yaw is off: the vehicle
     // starting there turned half round turns to the goal's yaw first, and arrives when it has
     fl::Scene turned = scene;
@@ -848,7 +848,11 @@ TEST(FlightLoop, TheHeadingFollowsTheVelocityInFlight)
     ASSERT_EQ(r.status, fl::FlightStatus::Reached) << r.reason;
     expectSafeFlight(scene, settings, r);
     EXPECT_GT(r.executed.maxYawRate(), 0.0);
-    const auto f = fl::sampleFlight(r.executed, 1e-3, 0.5);
-    EXPECT_GT(f.maxHeadingErrorDeg, 1.0);  // (the constraint is exercised)
-    EXPECT_LE(f.maxHeadingErrorDeg, 30.0 + 1e-9);
+    EXPECT_LE(fl::sampleFlight(r.executed, 1e-3, 0.5).maxHeadingErrorDeg, 30.0 + 1e-9);
+    // the constraint binds: without it the flight faces away for a while
+    fl::Scene free = scene;
+    free.fovHalfAngle = kInf;
+    const fl::FlightResult unconstrained = fl::flyScene(free, settings);
+    ASSERT_EQ(unconstrained.status, fl::FlightStatus::Reached) << unconstrained.reason;
+    EXPECT_GT(fl::sampleFlight(unconstrained.executed, 1e-3, 0.5).maxHeadingErrorDeg, 30.0);
 }

@@ -68,6 +68,20 @@ TEST(ControlEffortObjective, AControlPathCostsTheTrajectorysCost)
                   objective.controlCost(path.getControl(2), 4).value());
 #endif
     }
+    // with the yaw rate among the controls, a turning trajectory's control path costs its cost,
+    // the yaw's effort w^2 tau included
+    auto yawSpace = std::make_shared<flatlattice::FlatStateSpace>(3, 3, flatlattice::FlatLimits{1e6, 1e6, 1e6}, true);
+    yawSpace->setPositionBounds(Vec3::Constant(-1e6), Vec3::Constant(1e6));
+    const auto csi = flatlattice::makeFlatControlSpaceInformation(yawSpace, 5.0, 5.0, 0.1, 1, 10, 2.0);
+    csi->setStateValidityChecker([](const ob::State *) { return true; });
+    csi->setup();
+    Trajectory turning(3, 3, flatlattice::FlatState{});
+    turning.append(Vec3(1, 2, 0), 0.4, 1.5);
+    turning.append(Vec3(0, -1, 3), 0.3, -0.5);
+    const ControlEffortObjective objective(csi, 2.0);
+    const double expected = (5.0 + 2.25 + 2.0) * 0.4 + (10.0 + 0.25 + 2.0) * 0.3;
+    EXPECT_NEAR(turning.cost(2.0), expected, 1e-12 * expected);
+    EXPECT_NEAR(objective.pathCost(flatlattice::toPathControl(turning, csi)).value(), expected, 1e-12 * expected);
 }
 
 // The motion cost between two states bounds the cost of every motion between them within the speed

@@ -197,6 +197,9 @@ TEST(Reliability, FlightsWithTheYawKeepEveryPromise)
         reached += r.status == flatlattice::FlightStatus::Reached ? 1 : 0;
         const auto audit = flatlattice::bench::auditFlight(scene, settings, r);
         EXPECT_TRUE(audit.ok()) << scene.path << ": " << audit.problem;
+        // each plan starts at the flown yaw itself, not only modulo a turn
+        for (const auto &[start, plan] : r.plans)
+            EXPECT_NEAR(plan.start().yaw, r.executed.evaluate(start).yaw, 1e-9) << scene.path;
         bool through = false;
         for (const auto &sample : r.executed.sample(1e-2))
             through = through || std::abs(sample.state.yaw) > M_PI;
@@ -259,6 +262,15 @@ TEST(Reliability, TheFlightOracleMeasuresWhatItShould)
     EXPECT_NEAR(flatlattice::sampleFlight(spin).maxYawRate, 1.2, 1e-9);
     spin.append(flatlattice::Vec3::Zero(), 0.5, -2.0);
     EXPECT_NEAR(flatlattice::sampleFlight(spin).maxYawRate, 2.0, 1e-9);
+    // three primitives of 0.2 s end at 0.6000000000000001 s, one rounding after the last step:
+    // no rate from that sliver (over it, one ulp of this yaw would read 2 rad/s)
+    flatlattice::FlatState sliver;
+    sliver.yaw = 1.375015589973172;
+    flatlattice::Trajectory thirds(3, 2, sliver);
+    for (const double rate : {-1.5, 1.5, 1.5})
+        thirds.append(flatlattice::Vec3::Zero(), 0.2, rate);
+    ASSERT_EQ(thirds.duration(), 0.6000000000000001);
+    EXPECT_NEAR(flatlattice::sampleFlight(thirds).maxYawRate, 1.5, 1e-9);
     EXPECT_EQ(flatlattice::sampleFlight(spin).maxHeadingErrorDeg, 0.0);  // no speed asked
     flatlattice::FlatState moving;
     moving.v() = flatlattice::Vec3(1, 0, 0);

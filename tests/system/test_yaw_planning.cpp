@@ -19,6 +19,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/control/PathControl.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
 
@@ -300,6 +301,17 @@ TEST(YawPlanning, TheHeadingFollowsTheVelocityWhereTheFieldOfViewAsks)
     const auto [corridorStatus, corridorPlan] = plan(corridor);
     ASSERT_EQ(corridorStatus, ob::PlannerStatus::EXACT_SOLUTION);
     EXPECT_LE(worstAngle(*corridorPlan, 0.3), 10.0 + 1e-9);
+    // the planner's checker leaves the heading to the primitives: a goal moving sideways with its
+    // yaw free (a placeholder 0) is a valid goal; the benchmark's checker, which holds OMPL's
+    // planners to the heading at their states, refuses it
+    Scene sideways = scene;
+    sideways.goalState.v() = Vec3(0.0, 2.0, 0.0);
+    sideways.goalVelocityTolerance = 0.5;
+    const auto planning = flatlattice::makeScenePlanning(sideways, "", {{"anytime", "0"}});
+    ob::ScopedState<flatlattice::FlatStateSpace> goal(planning.space);
+    planning.space->setFlatState(goal.get(), sideways.goalState);
+    EXPECT_TRUE(planning.si->isValid(goal.get()));
+    EXPECT_FALSE(flatlattice::makeSceneValidityChecker(sideways, planning.si, true)->isValid(goal.get()));
     // the constraint needs the yaw planned
     Scene held = scene;
     held.planYaw = false;
@@ -403,4 +415,26 @@ TEST(YawPlanning, OnControlsThatHoldTheYawRateThePlanTurnsThroughThem)
     for (std::size_t i = 0; i < t.size(); ++i)
         EXPECT_EQ(back.primitives()[i].yawRate(), t.primitives()[i].yawRate()) << i;
     EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3).collisionFree(back));
+
+    // with a plain state checker (no whole-primitive checks) each primitive is checked by the
+    // control SpaceInformation's own propagation, yaw rate included: check() tests exactly the
+    // states the search tested
+    const auto whole = csi->getStateValidityChecker();
+    csi->setStateValidityChecker([whole](const ob::State *st) { return whole->isValid(st); });
+    csi->setup();
+    auto plain = std::make_shared<ob::ProblemDefinition>(csi);
+    plain->addStartState(start);
+    plain->setGoal(pdef->getGoal());
+    LatticePlanner statewise(csi);
+    flatlattice::configureLatticePlanner(scene, statewise, {{"anytime", "0"}});
+    statewise.setProblemDefinition(plain);
+    statewise.setup();
+    ASSERT_EQ(statewise.solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(statewise.getTrajectory()->maxYawRate(), 1.0);
+    auto *controls = plain->getSolutionPath()->as<ompl::control::PathControl>();
+    EXPECT_TRUE(controls->check());
+    for (std::size_t i = 0; i < controls->getControlCount(); ++i)
+        EXPECT_EQ(controls->getControl(i)->as<ompl::control::RealVectorControlSpace::ControlType>()->values[3],
+                  statewise.getTrajectory()->primitives()[i].yawRate())
+            << i;
 }

@@ -128,9 +128,13 @@ namespace flatlattice
 
     /// The scene's validity checker on `si`: EllipsoidValidityChecker with the scene's body and
     /// obstacles and its thrust and tilt limits on states (EllipsoidCheckSettings), or
-    /// GridValidityChecker for a 2-D occupancy map.
+    /// GridValidityChecker for a 2-D occupancy map. With `headingOnStates`, also the scene's
+    /// heading constraint (fov_half_angle, fov_min_speed) on states, for planners that meet it
+    /// only at their states (OMPL's, in the benchmark); off by default, since a goal or start
+    /// state whose yaw is free would be refused for its placeholder yaw.
     ompl::base::StateValidityCheckerPtr makeSceneValidityChecker(const Scene &scene,
-                                                                 const ompl::base::SpaceInformationPtr &si);
+                                                                 const ompl::base::SpaceInformationPtr &si,
+                                                                 bool headingOnStates = false);
 
     /// @brief Sets a LatticePlanner as the scene asks: its limit norm, flight limits (those the scene
     /// sets) and goal tolerances, every key

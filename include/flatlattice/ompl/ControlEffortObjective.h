@@ -19,7 +19,8 @@ namespace flatlattice
     ///
     /// On a control::SpaceInformation with a RealVectorControlSpace of the spatial dimension
     /// (FlatStatePropagator's setup), a control u held for `steps` propagation steps costs
-    /// (|u|^2 + rho) steps dt exactly: controlCostFor(), pathCost(), and on OMPL 2.0, where control
+    /// (|u|^2 + rho) steps dt exactly (with the yaw rate w among the controls, controlsYawRate,
+    /// (|u|^2 + w^2 + rho) steps dt, the lattice's cost): controlCostFor(), pathCost(), and on OMPL 2.0, where control
     /// planners and PathControl::cost() ask for it, controlCost() and controlMotionCost(). Between
     /// two states, motionCost() is the least cost of any motion within the space's speed limit
     /// (the LQMT cost with the whole target state fixed, Lqmt::solve): a lower bound of every

@@ -53,7 +53,8 @@ namespace flatlattice
     /// State space: a FlatStateSpace of any order (the lattice has the space's order), or a 2-D/3-D
     /// RealVectorStateSpace (a velocity-control lattice, order 1). With a control::SpaceInformation
     /// the solution is a control::PathControl whose controls are the lattice inputs (a
-    /// RealVectorControlSpace of the spatial dimension) and whose durations are tau, which must be a
+    /// RealVectorControlSpace of the spatial dimension; where the yaw is planned, one more value,
+    /// the yaw rate: controlsYawRate) and whose durations are tau, which must be a
     /// whole multiple of the propagation step; otherwise a dense geometric::PathGeometric. The exact
     /// trajectory is getTrajectory(). With a control SpaceInformation, setup() propagates a few
     /// inputs with its StatePropagator and refuses one that does not end where the primitives end

@@ -37,9 +37,12 @@ namespace flatlattice
         /// so that effort and time weigh alike in a primitive at the input's bound whatever the
         /// order and units (the authors' demos weigh time by 10)
         std::optional<double> rho;
-        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra: the plan costs at most epsilon
-        /// times the lattice optimum; with `anytime`, the inflation of the first round (default 5:
-        /// a first solution fast, improved to the proven optimum with the time that remains)
+        /// [epsilon] heuristic inflation, >= 1, or 0 for Dijkstra: larger finds a plan sooner. At 1
+        /// (and 0) the plan is the lattice optimum; above 1 it is weighted A*, which does not re-open
+        /// states, so the bound of epsilon times the optimum holds where the heuristic is
+        /// consistent (the LQMT bounds are admissible, not always consistent: doc/design.md); with
+        /// `anytime`, the inflation of the first round (default 5: a first solution fast, improved
+        /// to the proven optimum with the time that remains)
         double epsilon{5.0};
         /// [v_max], [a_max], [j_max] dynamic limits, index m for derivative m (index 0 unused); the
         /// planner's constructor takes them from the FlatStateSpace's FlatLimits

@@ -855,9 +855,11 @@ namespace flatlattice
     bool LatticePlanner::sameProblem() const
     {
         // the problem of the last search: the same definition, start state and goal (its state and
-        // threshold unchanged), and no start state added since
+        // threshold unchanged), no start state added since, and the same validity checker (one
+        // replaced, as a replanning loop does for a map that changed, is a new problem)
         if (!last_ || lastProblem_.pdef != pdef_.get() || lastProblem_.goal != pdef_->getGoal().get() ||
-            pdef_->getStartStateCount() != lastProblem_.starts)
+            pdef_->getStartStateCount() != lastProblem_.starts ||
+            last_->checks().checker() != si_->getStateValidityChecker())
             return false;
         const FlatState start =
             readFlatState(si_->getStateSpace().get(), pdef_->getStartState(lastProblem_.startIndex));

@@ -72,7 +72,8 @@ namespace flatlattice::detail
       , si_(std::move(si))
       , dim_(dim)
       , flatSpace_(dynamic_cast<const FlatStateSpace *>(si_->getStateSpace().get()))
-      , whole_(dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get()))
+      , checker_(si_->getStateValidityChecker())
+      , whole_(dynamic_cast<const PrimitiveValidityChecker *>(checker_.get()))
       , scratch_(si_->allocState())
     {
         // Both supported spaces are RealVectorStateSpaces whose first dim values are position.
@@ -356,9 +357,13 @@ namespace flatlattice::detail
 
     int LatticeSearch::shapeOf(const LatticeKey &key, const FlatState &s)
     {
+        // (off the lattice the key's coordinates and step count would fix the derivatives too, but
+        // few states share them: CHANGELOG, "Search speed")
+        if (!anchored_)
+            return -1;
         LatticeKey shapeKey = key;
         for (unsigned int a = 0; a < 3; ++a)
-            shapeKey[a] = 0;     // the position's coordinates (the step count, off the lattice, stays)
+            shapeKey[a] = 0;     // the position's coordinates (the step count is 0 when anchored)
         shapeKey[kYawSlot] = 0;  // nor do a child's limits and box depend on the yaw
         const auto it = shapes_.find(shapeKey);
         if (it != shapes_.end())
@@ -577,7 +582,7 @@ namespace flatlattice::detail
         // with the heuristic computed at once (up to ties), but the states never reached (on the
         // corridor more than half) cost only the quick bound.
         lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
-        // Lazy edges: without a prior, a child whose limits and box the
+        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those

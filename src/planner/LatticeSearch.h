@@ -84,6 +84,9 @@ namespace flatlattice::detail
         unsigned int samplesFor(const Primitive &p) const;
 
         const PrimitiveValidityChecker *wholeChecker() const { return whole_; }
+        /// The validity checker the checks were made with (held: a search outlives its SI's checker
+        /// being replaced, and a resumed search must use the same one).
+        const ompl::base::StateValidityCheckerPtr &checker() const { return checker_; }
         const FlatStateSpace *flatSpace() const { return flatSpace_; }
         const Vec3 &positionLow() const { return low_; }
         const Vec3 &positionHigh() const { return high_; }
@@ -95,8 +98,9 @@ namespace flatlattice::detail
         ompl::base::SpaceInformationPtr si_;
         unsigned int dim_;
         const FlatStateSpace *flatSpace_;
-        const PrimitiveValidityChecker *whole_;
-        double sampleSpacing_;  ///< metres between collision samples
+        ompl::base::StateValidityCheckerPtr checker_;
+        const PrimitiveValidityChecker *whole_;  ///< checker_ when it checks whole primitives
+        double sampleSpacing_;                   ///< metres between collision samples
         Vec3 low_{Vec3::Zero()}, high_{Vec3::Zero()};
         ompl::base::State *scratch_;
         /// With a control::SpaceInformation and a plain state checker: the primitive is checked
@@ -270,11 +274,9 @@ namespace flatlattice::detail
 
     private:
         /// What a child primitive's validity owes to the parent's derivatives and the input alone.
-        /// The derivatives' coordinates fix them (up to rounding): on an anchored lattice alone,
-        /// and from a start off the lattice with the step count (the start's derivatives, carried
-        /// n steps without input, plus the lattice's part, linear in the coordinates). So the
-        /// children of every state with the same key but for the position and yaw share these (the
-        /// limits and the shape of the bounding box): computed once, looked up per expansion.
+        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
+        /// children of every state with the same coordinates share these (the limits and the shape
+        /// of the bounding box) whatever its position: computed once, looked up per expansion.
         struct ShapeChild
         {
             bool withinLimits;
@@ -342,7 +344,7 @@ namespace flatlattice::detail
         double yawGap(const FlatState &s) const;
         /// The heuristic at s reached at time t (the prior's, while there is one).
         double heuristic(const FlatState &s, double t) const;
-        /// The children's shape of a state (-1 when the cache is full).
+        /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
         int shapeOf(const LatticeKey &key, const FlatState &s);
         /// A candidate's check: translated through its shape's token when the checker has one.
         Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);

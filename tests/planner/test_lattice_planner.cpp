@@ -1143,7 +1143,7 @@ namespace
 // The planner's search (with what it caches per lattice velocity and input: the limits and the
 // primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
 // the limits, the bounds and obstacles all prune children: moving starts, tight boxes, and (the
-// last 12 trials) starts off the lattice, whose cache is keyed by the step count too.
+// last 12 trials) starts off the lattice, whose keys count the steps (and which go uncached).
 TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
 {
     flatlattice::test::Random rng;
@@ -1223,6 +1223,46 @@ TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
     EXPECT_GE(comparedOff, 5);
     std::printf("compared %d problems with the brute-force search, %d unsolvable on the lattice\n", compared,
                 unsolvable);
+}
+
+// A search stopped by its termination condition goes on at the next solve() on the same problem,
+// but not after the SpaceInformation's checker was replaced (a replanning loop's map that grew):
+// that is a new problem, searched with the new checker, and the old one may be gone by then (the
+// search holds the checker it was made with; a resumed search read the freed one, which
+// AddressSanitizer reported in a flight).
+TEST(LatticePlanner, AReplacedValidityCheckerMakesANewProblem)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    auto space = std::make_shared<FlatStateSpace>(2, 2, FlatLimits{1.5, 2.0, 1.0});
+    space->setPositionBounds(Vec3(-4, -4, 0), Vec3(4, 4, 0));
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(std::make_shared<DiscPrimitiveChecker>(si, Obstacles{}));
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    setStartGoal(si, pdef, Vec3(-3, 0, 0), Vec3(3, 0, 0), 0.3);
+    LatticePlanner planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setTau(0.5);
+    planner.setUMax(1.0);
+    planner.setEpsilon(1.0);
+    planner.setAnytime(false);
+    planner.setup();
+    int polls = 0;
+    const ob::PlannerTerminationCondition soon([&] { return ++polls > 30; });
+    ASSERT_NE(planner.solve(soon), ob::PlannerStatus::EXACT_SOLUTION);
+    // a wall across the straight line, y in [-2.5, 2.5]; the first checker's last owner let go
+    Obstacles wall;
+    for (double y = -2.5; y <= 2.5 + 1e-9; y += 0.25)
+        wall.balls.push_back({Vec3(0, y, 0), 0.2});
+    si->setStateValidityChecker(std::make_shared<DiscPrimitiveChecker>(si, wall));
+    si->setup();
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    const flatlattice::Trajectory &t = *planner.getTrajectory();
+    for (const auto &sample : t.sample(1e-3))
+        ASSERT_TRUE(wall.free(sample.state.p())) << "through the new wall at " << sample.t << " s";
+    // the same checker again: the search goes on (here: its solution stands)
+    ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.getTrajectory()->size(), t.size());
 }
 
 namespace

@@ -272,7 +272,7 @@ namespace flatlattice::command
                     continue;
                 worst = std::max(worst, flatlattice::headingAngle(s.state.yaw, v));
             }
-            summary["max_heading_error_deg"] = worst * 180.0 / 3.14159265358979323846;
+            summary["max_heading_error_deg"] = worst * 180.0 / M_PI;
         }
     }
 

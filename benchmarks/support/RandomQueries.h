@@ -316,8 +316,8 @@ namespace flatlattice::bench
         s.bodyRadius = s.bodyHalfHeight = frame.reach();
         s.planYaw = true;
         s.yawRateMax = 1.5;
-        s.start.yaw = uniform(-3.14159265358979323846, 3.14159265358979323846);
-        const double goalYaw = uniform(-3.14159265358979323846, 3.14159265358979323846);
+        s.start.yaw = uniform(-M_PI, M_PI);
+        const double goalYaw = uniform(-M_PI, M_PI);
         if ((i / 2) % 2 == 1)
         {
             s.goalState.yaw = goalYaw;

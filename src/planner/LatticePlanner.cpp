@@ -420,7 +420,7 @@ namespace flatlattice
             // dimension (and the yaw rate, when the yaw is planned and the controls hold it) whose
             // bounds hold them
             const auto *rv = dynamic_cast<const oc::RealVectorControlSpace *>(csi->getControlSpace().get());
-            const bool yawControl = plansYaw() && controlsYawRate(*csi);
+            const bool yawControl = controlsYawRate(*csi);  // (a space with yaw: plansYaw())
             if (rv == nullptr || rv->getDimension() != dim_ + (yawControl ? 1 : 0))
                 throw ompl::Exception(getName(), "the control space '" + csi->getControlSpace()->getName() +
                                                      "' is not a RealVectorControlSpace of dimension " +
@@ -479,7 +479,7 @@ namespace flatlattice
         writeFlatState(space, start, from);
         std::string problem;
         // with the yaw rate among the controls, the diagonal input turns at yaw_rate_max
-        const bool yawControl = plansYaw() && controlsYawRate(csi);
+        const bool yawControl = controlsYawRate(csi);
         for (std::size_t i = 0; i < inputs.size(); ++i)
         {
             const Vec3 &u = inputs[i];

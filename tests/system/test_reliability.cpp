@@ -192,13 +192,12 @@ TEST(Reliability, FlightsWithTheYawKeepEveryPromise)
     unsigned int reached = 0, throughHalfTurn = 0;
 #ifdef FLATLATTICE_ASAN
     // under AddressSanitizer (a clang build, whose rounding differs) one flight, audited for its
-    // promises and memory; the counts are the gcc build's to check (the eight take more than 900 s
-    // here, and this one, through +-pi in the gcc build, does not reach the goal in the clang one)
+    // promises and memory; the counts below are the gcc build's to check (the eight take more than
+    // 900 s here, and this one, through +-pi in the gcc build, does not reach the goal in the
+    // clang one)
     const std::vector<unsigned int> flights{2};
-    const unsigned int minReached = 0, minThroughHalfTurn = 0;
 #else
     const std::vector<unsigned int> flights{0, 1, 2, 3, 4, 5, 6, 7};  // 2 and 7 turn through +-pi
-    const unsigned int minReached = 7, minThroughHalfTurn = 1;
 #endif
     for (const unsigned int i : flights)
     {
@@ -216,8 +215,13 @@ TEST(Reliability, FlightsWithTheYawKeepEveryPromise)
             through = through || std::abs(sample.state.yaw) > M_PI;
         throughHalfTurn += through ? 1 : 0;
     }
-    EXPECT_GE(reached, minReached);
-    EXPECT_GE(throughHalfTurn, minThroughHalfTurn);
+#ifndef FLATLATTICE_ASAN
+    EXPECT_GE(reached, 7u);
+    EXPECT_GE(throughHalfTurn, 1u);
+#else
+    (void)reached;
+    (void)throughHalfTurn;
+#endif
 }
 
 // The same queries with their clouds as OctoMaps of 0.1 m cells, revealed cube by cube (queries 2

@@ -1,6 +1,6 @@
 /// @file LargeAllocator.h
 /// @brief Internal: the allocator of the search's large arrays (its states, their index, the open
-/// list). From 4 MiB on, an array is aligned to 2 MiB and Linux is advised to back it with
+/// list, the shape cache). From 4 MiB on, an array is aligned to 2 MiB and Linux is advised to back it with
 /// transparent huge pages (madvise MADV_HUGEPAGE, honoured where the system's setting is
 /// "madvise" or "always"): a page fault then brings 2 MiB instead of 4 KiB as an array grows (the
 /// window at jerk: 13,054 minor faults in the process instead of 163,276), and the random look-ups

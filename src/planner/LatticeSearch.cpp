@@ -37,6 +37,8 @@ namespace flatlattice::detail
         constexpr double kMinGuidedExpansions = 1000.0;
         /// Largest memory of the shape cache; beyond it, children are checked as if uncached.
         constexpr std::size_t kMaxShapeCacheBytes = std::size_t{64} << 20;
+        /// The shape cache's size from which it takes all of kMaxShapeCacheBytes (see shapeOf()).
+        constexpr std::size_t kShapeCacheRoomAfter = std::size_t{4} << 20;
         /// States the search reserves room for up front (grown as needed): enough for a small query
         /// such as the corridor's A*, which growing from empty would reallocate repeatedly.
         constexpr std::size_t kReservedStates = 2048;
@@ -357,19 +359,20 @@ namespace flatlattice::detail
 
     int LatticeSearch::shapeOf(const LatticeKey &key, const FlatState &s)
     {
-        // (off the lattice the key's coordinates and step count would fix the derivatives too, but
-        // few states share them: CHANGELOG, "Search speed")
-        if (!anchored_)
-            return -1;
         LatticeKey shapeKey = key;
         for (unsigned int a = 0; a < 3; ++a)
-            shapeKey[a] = 0;     // the position's coordinates (the step count is 0 when anchored)
+            shapeKey[a] = 0;     // the position's coordinates (the step count, off the lattice, stays)
         shapeKey[kYawSlot] = 0;  // nor do a child's limits and box depend on the yaw
         const auto it = shapes_.find(shapeKey);
         if (it != shapes_.end())
             return static_cast<int>(it->second);
         if ((shapeChildren_.size() + U_.size()) * sizeof(ShapeChild) > kMaxShapeCacheBytes)
             return -1;
+        // a large cache takes its whole room at once, in place of doubling: growing copies it (a
+        // search's pause of milliseconds at tens of megabytes) and its new pages fault again
+        if (shapeChildren_.size() + U_.size() > shapeChildren_.capacity() &&
+            shapeChildren_.capacity() * sizeof(ShapeChild) >= kShapeCacheRoomAfter)
+            shapeChildren_.reserve(kMaxShapeCacheBytes / sizeof(ShapeChild));
         FlatState origin = s;
         origin.p().setZero();
         origin.yaw = 0.0;
@@ -582,7 +585,7 @@ namespace flatlattice::detail
         // with the heuristic computed at once (up to ties), but the states never reached (on the
         // corridor more than half) cost only the quick bound.
         lazy_ = goal_.hasGoalState && epsilon_ > 0.0;
-        // Lazy edges: on an anchored lattice without a prior, a child whose limits and box the
+        // Lazy edges: without a prior, a child whose limits and box the
         // shape cache vouches for is queued unchecked, as a candidate (parent, input, g), its end
         // state from the cache; its collision check runs when the candidate reaches the top. A
         // state is expanded through its cheapest candidate that passes, so the expansions are those

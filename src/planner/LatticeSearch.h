@@ -274,9 +274,11 @@ namespace flatlattice::detail
 
     private:
         /// What a child primitive's validity owes to the parent's derivatives and the input alone.
-        /// On an anchored lattice the derivatives' coordinates fix them (up to rounding), so the
-        /// children of every state with the same coordinates share these (the limits and the shape
-        /// of the bounding box) whatever its position: computed once, looked up per expansion.
+        /// The derivatives' coordinates fix them (up to rounding): on an anchored lattice alone,
+        /// and from a start off the lattice with the step count (the start's derivatives, carried
+        /// n steps without input, plus the lattice's part, linear in the coordinates). So the
+        /// children of every state with the same key but for the position and yaw share these (the
+        /// limits and the shape of the bounding box): computed once, looked up per expansion.
         struct ShapeChild
         {
             bool withinLimits;
@@ -344,7 +346,7 @@ namespace flatlattice::detail
         double yawGap(const FlatState &s) const;
         /// The heuristic at s reached at time t (the prior's, while there is one).
         double heuristic(const FlatState &s, double t) const;
-        /// The children's shape of a state (-1 when the search is not anchored or the cache is full).
+        /// The children's shape of a state (-1 when the cache is full).
         int shapeOf(const LatticeKey &key, const FlatState &s);
         /// A candidate's check: translated through its shape's token when the checker has one.
         Verdict candidateValid(const Node &parent, int control, bool inside, const FlatState &end);
@@ -417,8 +419,8 @@ namespace flatlattice::detail
         bool tokensAllowed_ = false;            // a checker's shape tokens may answer for candidates
         long long yawTurn_ = 0;                 // the yaw's coordinates in a whole turn (0 without yaw)
         std::vector<long long> childYawWraps_;  // per input, the multiple of yawTurn_ its child's yaw needs
-        std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child
-        std::vector<ShapeChild> shapeChildren_;                        ///< |U| per shape, in the order of U
+        std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;        ///< derivative coordinates -> first child
+        std::vector<ShapeChild, LargeAllocator<ShapeChild>> shapeChildren_;  ///< |U| per shape, in the order of U
         OpenList<Entry, EntryLess> open_;
         // per input, fixed at start()
         std::vector<double> inputCosts_;

@@ -1143,7 +1143,7 @@ namespace
 // The planner's search (with what it caches per lattice velocity and input: the limits and the
 // primitive's bounding box) keeps the optimum of an uncached brute-force Dijkstra, on problems where
 // the limits, the bounds and obstacles all prune children: moving starts, tight boxes, and (the
-// last 12 trials) starts off the lattice, whose keys count the steps (and which go uncached).
+// last 12 trials) starts off the lattice, whose cache is keyed by the step count too.
 TEST(LatticePlanner, MatchesAnUncachedBruteForceLatticeSearch)
 {
     flatlattice::test::Random rng;

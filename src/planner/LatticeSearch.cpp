@@ -261,6 +261,15 @@ namespace flatlattice::detail
     {
         for (ob::State *s : omplStates_)
             si_->freeState(s);
+        shapeChildren_.clear();  // (its room stays)
+        if (ShapeChildren &spare = spareShapeChildren(); shapeChildren_.capacity() > spare.capacity())
+            spare.swap(shapeChildren_);
+    }
+
+    LatticeSearch::ShapeChildren &LatticeSearch::spareShapeChildren()
+    {
+        thread_local ShapeChildren spare;
+        return spare;
     }
 
     inline int LatticeSearch::find(const LatticeKey &key, std::uint64_t hash) const
@@ -630,6 +639,7 @@ namespace flatlattice::detail
             shots_ = std::make_unique<GoalShots>(shotGoal);
         }
         nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
+        shapeChildren_.swap(spareShapeChildren());  // (empty, with the room an earlier search left)
         index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         queue(addNode(start, startKey, hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
         closestDistance_ = goalDistance(start);

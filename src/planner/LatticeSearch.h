@@ -419,8 +419,12 @@ namespace flatlattice::detail
         bool tokensAllowed_ = false;            // a checker's shape tokens may answer for candidates
         long long yawTurn_ = 0;                 // the yaw's coordinates in a whole turn (0 without yaw)
         std::vector<long long> childYawWraps_;  // per input, the multiple of yawTurn_ its child's yaw needs
-        std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;        ///< derivative coordinates -> first child
-        std::vector<ShapeChild, LargeAllocator<ShapeChild>> shapeChildren_;  ///< |U| per shape, in the order of U
+        std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child
+        using ShapeChildren = std::vector<ShapeChild, LargeAllocator<ShapeChild>>;
+        /// The thread's spare shape cache: the largest room a search of this thread left, which the
+        /// next one takes (a cache's pages then fault once per thread, not once per search).
+        static ShapeChildren &spareShapeChildren();
+        ShapeChildren shapeChildren_;  ///< |U| per shape, in the order of U
         OpenList<Entry, EntryLess> open_;
         // per input, fixed at start()
         std::vector<double> inputCosts_;

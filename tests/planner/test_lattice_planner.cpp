@@ -498,6 +498,66 @@ namespace
     }
 }  // namespace
 
+// With yaw-rate controls and a plain state checker, the primitives are checked by the control
+// SpaceInformation's own propagation, the yaw rate in the control: every state PathControl::check()
+// asks about was validated while planning, bit for bit (sampled lattice states would leave some
+// unasked), and the plan turns to the goal's yaw.
+TEST(LatticePlanner, YawRateControlsAreCheckedByTheirOwnPropagation)
+{
+    // the states check() asks about that planning did not, with the planner's collision_samples
+    auto missedByCheck = [](const std::string &samples)
+    {
+        auto space = std::make_shared<FlatStateSpace>(2, 1, FlatLimits{1.5, 1.5, 3.0}, true);
+        space->setPositionBounds(Vec3(-2, -2, 0), Vec3(2, 2, 1));
+        auto csi = flatlattice::makeFlatControlSpaceInformation(space, 1.0, 1.0, 0.1, 1, 10, 1.0);
+        EXPECT_EQ(csi->getControlSpace()->getDimension(), 3u);  // x, y and the yaw rate
+        auto seen = std::make_shared<std::set<std::array<double, 3>>>();
+        // a wall at x in [0.45, 0.55] with an opening at y in [0.25, 0.75], passable at any yaw
+        csi->setStateValidityChecker(
+            [space, seen](const ob::State *st)
+            {
+                const FlatState s = space->getFlatState(st);
+                seen->insert({s.p().x(), s.p().y(), s.yaw});
+                return !(s.p().x() >= 0.45 && s.p().x() <= 0.55 && (s.p().y() < 0.25 || s.p().y() > 0.75));
+            });
+        csi->setup();
+        FlatState start, goal;
+        goal.p() = Vec3(1, 0, 0);
+        goal.yaw = 1.0;
+        LatticePlanner planner(csi);
+        planner.setTau(0.5);
+        planner.setUMax(1.0);
+        planner.setYawRateMax(1.0);
+        planner.setGoalYawTolerance(0.3);
+        if (!samples.empty())
+            planner.params().setParam("collision_samples", samples);
+        planner.setProblemDefinition(flatlattice::makeProblemDefinition(csi, start, goal, 0.3));
+        planner.setup();
+        EXPECT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        const auto *path = planner.getProblemDefinition()->getSolutionPath()->as<oc::PathControl>();
+        if (path == nullptr || csi->getControlSpace()->getDimension() != 3u)
+        {
+            ADD_FAILURE() << "no control path with yaw-rate controls";
+            return std::size_t{0};
+        }
+        EXPECT_LE(std::abs(flatlattice::wrapAngle(planner.getTrajectory()->end().yaw - goal.yaw)), 0.3 + 1e-12);
+        double turned = 0.0;
+        for (std::size_t i = 0; i < path->getControlCount(); ++i)
+            turned += std::abs(path->getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values[2]);
+        EXPECT_GT(turned, 0.0);
+        const auto planned = *seen;
+        seen->clear();
+        EXPECT_TRUE(path->check());
+        EXPECT_GT(seen->size(), 10u);
+        std::size_t missed = 0;
+        for (const auto &s : *seen)
+            missed += planned.count(s) == 0 ? 1 : 0;
+        return missed;
+    };
+    EXPECT_EQ(missedByCheck(""), 0u);
+    EXPECT_GT(missedByCheck("5"), 0u);  // sampled lattice states: some that check() sees were never asked about
+}
+
 TEST(LatticePlanner, AYawPathThroughAHalfTurnIsAShortMotion)
 {
     // Valid only near yaw +-pi: from 2.9 to -2.9 the plan turns through pi, and its dense OMPL

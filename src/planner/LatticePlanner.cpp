@@ -540,10 +540,10 @@ namespace flatlattice
         ob::PathPtr path;
         if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
         {
-            path = std::make_shared<oc::PathControl>(controlPath(search, node, csi));
+            path = controlPath(search, node, csi);
         }
         else
-            path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search.checks()));
+            path = denseGeometricPath(search.checks());
         replaceSolution(path, exact, exact ? 0.0 : search.closestDistance());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
@@ -570,8 +570,8 @@ namespace flatlattice
         added_ = path;
     }
 
-    oc::PathControl LatticePlanner::controlPath(const detail::LatticeSearch &search, int node,
-                                                const oc::SpaceInformationPtr &csi) const
+    std::shared_ptr<oc::PathControl> LatticePlanner::controlPath(const detail::LatticeSearch &search, int node,
+                                                                 const oc::SpaceInformationPtr &csi) const
     {
         // The search's own states, from which each primitive was checked (by the propagator, for
         // a plain checker): PathControl::check() then propagates from exactly those states.
@@ -579,7 +579,7 @@ namespace flatlattice
         for (int i = node; i >= 0; i = search.nodes()[static_cast<std::size_t>(i)].parent)
             chain.push_back(i);
         const ob::StateSpace *space = si_->getStateSpace().get();
-        oc::PathControl path(csi);
+        auto path = std::make_shared<oc::PathControl>(csi);  // (made in place: a copy would clone every state)
         ob::State *state = csi->allocState();
         oc::Control *control = csi->allocControl();
         double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
@@ -590,7 +590,7 @@ namespace flatlattice
             writeFlatState(space, n.s, state);
             if (n.parent < 0)
             {
-                path.append(state);
+                path->append(state);
                 continue;
             }
             const Vec3 &u = search.input(n.control);
@@ -598,7 +598,7 @@ namespace flatlattice
                 values[a] = u[a];
             if (yawControl)
                 values[dim_] = search.yawRate(n.control);
-            path.append(state, control, settings_.tau);
+            path->append(state, control, settings_.tau);
         }
         csi->freeState(state);
         csi->freeControl(control);
@@ -640,16 +640,17 @@ namespace flatlattice
         return false;
     }
 
-    oc::PathControl LatticePlanner::controlPath(const Trajectory &trajectory, const oc::SpaceInformationPtr &csi) const
+    std::shared_ptr<oc::PathControl> LatticePlanner::controlPath(const Trajectory &trajectory,
+                                                                 const oc::SpaceInformationPtr &csi) const
     {
         const ob::StateSpace *space = si_->getStateSpace().get();
-        oc::PathControl path(csi);
+        auto path = std::make_shared<oc::PathControl>(csi);
         ob::State *state = csi->allocState();
         oc::Control *control = csi->allocControl();
         double *values = control->as<oc::RealVectorControlSpace::ControlType>()->values;
         const bool yawControl = controlsYawRate(*csi);
         writeFlatState(space, trajectory.start(), state);
-        path.append(state);
+        path->append(state);
         for (const Primitive &p : trajectory.primitives())
         {
             writeFlatState(space, p.end(), state);
@@ -657,7 +658,7 @@ namespace flatlattice
                 values[a] = p.input()[a];
             if (yawControl)
                 values[dim_] = p.yawRate();
-            path.append(state, control, p.duration());
+            path->append(state, control, p.duration());
         }
         csi->freeState(state);
         csi->freeControl(control);
@@ -695,22 +696,29 @@ namespace flatlattice
         return rest;
     }
 
-    ompl::geometric::PathGeometric LatticePlanner::denseGeometricPath(const detail::PrimitiveChecks &checks) const
+    std::shared_ptr<ompl::geometric::PathGeometric> LatticePlanner::denseGeometricPath(
+        const detail::PrimitiveChecks &checks) const
     {
         // states every path_resolution seconds, or the collision samples of each primitive, so that
-        // PathGeometric::check() sees the checked states
-        ompl::geometric::PathGeometric geometric(si_);
+        // PathGeometric::check() sees the checked states; at order 1 with a checker that certifies
+        // every instant of a primitive (PrimitiveValidityChecker), the primitives' ends alone: a
+        // primitive is then a straight segment at constant speed (and yaw rate), which the space
+        // interpolates exactly, so the motions check() tests are the certified primitives
+        const bool endsOnly =
+            settings_.pathResolution <= 0.0 && settings_.order == 1 && checks.wholeChecker() != nullptr;
+        auto geometric = std::make_shared<ompl::geometric::PathGeometric>(si_);  // (in place, as controlPath)
         const ob::StateSpace *space = si_->getStateSpace().get();
         const FlatStateSpace *flat = checks.flatSpace();
         // the path owns (and frees) the states handed to it: written in place, not cloned, and on a
         // FlatStateSpace made in one allocation
-        std::vector<ob::State *> &states = geometric.getStates();
+        std::vector<ob::State *> &states = geometric->getStates();
         std::vector<unsigned int> counts;
         counts.reserve(trajectory_->primitives().size());
         std::size_t total = 1;
         for (const Primitive &p : trajectory_->primitives())
         {
-            counts.push_back(settings_.pathResolution > 0.0
+            counts.push_back(endsOnly ? 1u
+                             : settings_.pathResolution > 0.0
                                  ? static_cast<unsigned int>(std::ceil(p.duration() / settings_.pathResolution))
                                  : checks.samplesFor(p));
             total += counts.back();
@@ -979,9 +987,9 @@ namespace flatlattice
                 bestCost_ = trajectory_->cost(getRho());
                 ob::PathPtr path;
                 if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
-                    path = std::make_shared<oc::PathControl>(controlPath(*trajectory_, csi));
+                    path = controlPath(*trajectory_, csi);
                 else
-                    path = std::make_shared<ompl::geometric::PathGeometric>(denseGeometricPath(search->checks()));
+                    path = denseGeometricPath(search->checks());
                 replaceSolution(path, true, 0.0);
                 lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
                 solved_ = true;

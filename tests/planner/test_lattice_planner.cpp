@@ -1051,6 +1051,48 @@ TEST(LatticePlanner, UsesAWholePrimitiveCheckerWhenOffered)
     EXPECT_LE(checker->stateCalls, 4);
 }
 
+// At order 1 with a whole-primitive checker the geometric path is the lattice's states alone: the
+// primitives are straight segments the space interpolates exactly, so check() tests the checked
+// motions; the path has the dense path's length. With a plain state checker, or a path_resolution,
+// it stays dense (check() must see the sampled states).
+TEST(LatticePlanner, AnOrderOneGeometricPathHoldsTheLatticeStatesWithAWholePrimitiveChecker)
+{
+    auto plan = [](bool whole, double resolution)
+    {
+        auto space = makeSpace(3, 1);
+        auto ss = std::make_shared<og::SimpleSetup>(space);
+        if (whole)
+            ss->setStateValidityChecker(
+                std::make_shared<WholePrimitiveChecker>(ss->getSpaceInformation(), space.get()));
+        else
+            ss->setStateValidityChecker([space](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+        auto planner = std::make_shared<LatticePlanner>(ss->getSpaceInformation());
+        planner->setTau(0.5);
+        planner->setPathResolution(resolution);
+        ss->setPlanner(planner);
+        setStartGoal(ss->getSpaceInformation(), ss->getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
+        ss->setup();
+        EXPECT_EQ(ss->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+        return std::make_pair(ss, planner);
+    };
+    const auto [ss, planner] = plan(true, 0.0);
+    const og::PathGeometric &path = ss->getSolutionPath();
+    const flatlattice::Trajectory &traj = *planner->getTrajectory();
+    ASSERT_GE(traj.size(), 3u);
+    ASSERT_EQ(path.getStateCount(), traj.size() + 1);
+    const auto *space = ss->getStateSpace()->as<FlatStateSpace>();
+    EXPECT_EQ(space->getPosition(path.getState(0)), traj.start().p());
+    for (std::size_t i = 0; i < traj.size(); ++i)
+        EXPECT_EQ(space->getPosition(path.getState(i + 1)), traj.primitives()[i].end().p()) << i;
+    EXPECT_TRUE(path.check());
+    const auto dense = plan(true, 0.01);
+    EXPECT_GT(dense.first->getSolutionPath().getStateCount(), 10 * path.getStateCount());
+    EXPECT_NEAR(dense.first->getSolutionPath().length(), path.length(), 1e-9 * path.length());
+    const auto sampled = plan(false, 0.0);
+    EXPECT_GT(sampled.first->getSolutionPath().getStateCount(), sampled.second->getTrajectory()->size() + 1);
+    EXPECT_TRUE(sampled.first->getSolutionPath().check());
+}
+
 namespace
 {
     /// Whole primitives against discs at 21 instants: the same answer for the planner and the oracle.

@@ -345,7 +345,9 @@ namespace flatlattice
         void setCollisionSamples(unsigned int n) { setParameter("collision_samples", static_cast<double>(n)); }
         unsigned int getCollisionSamples() const { return settings_.collisionSamples; }
         /// [path_resolution] seconds between the states of the returned geometric path; 0 uses the
-        /// collision samples of each primitive, so PathGeometric::check() sees the checked states
+        /// collision samples of each primitive, so PathGeometric::check() sees the checked states,
+        /// or at order 1 with a PrimitiveValidityChecker the primitives' ends alone (a primitive is
+        /// then a straight segment the space interpolates exactly, certified at every instant)
         /// (default 0; otherwise at least kMinPathResolution)
         void setPathResolution(double dt) { setParameter("path_resolution", dt); }
         double getPathResolution() const { return settings_.pathResolution; }
@@ -415,15 +417,15 @@ namespace flatlattice
         /// Adds `path` to pdef_ in place of the last path this planner added, if pdef_ still holds it.
         void replaceSolution(const ompl::base::PathPtr &path, bool exact, double difference);
         /// The control path of the search's states and inputs up to `node`.
-        ompl::control::PathControl controlPath(const detail::LatticeSearch &search, int node,
-                                               const ompl::control::SpaceInformationPtr &csi) const;
+        std::shared_ptr<ompl::control::PathControl> controlPath(const detail::LatticeSearch &search, int node,
+                                                                const ompl::control::SpaceInformationPtr &csi) const;
         /// A control path of a trajectory: its states at the primitives' ends, their inputs and durations.
-        ompl::control::PathControl controlPath(const Trajectory &trajectory,
-                                               const ompl::control::SpaceInformationPtr &csi) const;
+        std::shared_ptr<ompl::control::PathControl> controlPath(const Trajectory &trajectory,
+                                                                const ompl::control::SpaceInformationPtr &csi) const;
         /// An anytime solution published (see setAnytime); true when the objective is satisfied.
         bool publish(int node, double epsilon);
         /// trajectory_ as a geometric path, dense enough for PathGeometric::check().
-        ompl::geometric::PathGeometric denseGeometricPath(const detail::PrimitiveChecks &checks) const;
+        std::shared_ptr<ompl::geometric::PathGeometric> denseGeometricPath(const detail::PrimitiveChecks &checks) const;
 
         LatticePlannerSettings settings_;
         unsigned int dim_{0};

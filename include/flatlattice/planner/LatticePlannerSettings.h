@@ -113,7 +113,7 @@ namespace flatlattice
         /// [collision_samples] states checked per primitive; 0 derives them from the speed
         unsigned int collisionSamples{0};
         /// [path_resolution] seconds between the returned geometric path's states; 0: the
-        /// collision samples
+        /// collision samples (at order 1 with a whole-primitive checker: the primitives' ends)
         double pathResolution{0.0};
         /// [threads] threads a search uses, 1..kMaxThreads: with more than one, the candidates'
         /// collision checks also run ahead on the others (results identical to one thread's);

@@ -543,7 +543,7 @@ namespace flatlattice
             path = controlPath(search, node, csi);
         }
         else
-            path = denseGeometricPath(search.checks());
+            path = geometricPath(search.checks());
         replaceSolution(path, exact, exact ? 0.0 : search.closestDistance());
         return exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
@@ -696,7 +696,7 @@ namespace flatlattice
         return rest;
     }
 
-    std::shared_ptr<ompl::geometric::PathGeometric> LatticePlanner::denseGeometricPath(
+    std::shared_ptr<ompl::geometric::PathGeometric> LatticePlanner::geometricPath(
         const detail::PrimitiveChecks &checks) const
     {
         // states every path_resolution seconds, or the collision samples of each primitive, so that
@@ -989,7 +989,7 @@ namespace flatlattice
                 if (auto csi = std::dynamic_pointer_cast<oc::SpaceInformation>(si_))
                     path = controlPath(*trajectory_, csi);
                 else
-                    path = denseGeometricPath(search->checks());
+                    path = geometricPath(search->checks());
                 replaceSolution(path, true, 0.0);
                 lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
                 solved_ = true;

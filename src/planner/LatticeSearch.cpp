@@ -262,14 +262,26 @@ namespace flatlattice::detail
         for (ob::State *s : omplStates_)
             si_->freeState(s);
         shapeChildren_.clear();  // (its room stays)
-        if (ShapeChildren &spare = spareShapeChildren(); shapeChildren_.capacity() > spare.capacity())
-            spare.swap(shapeChildren_);
+        if (ShapeChildren *spare = spareShapeChildren();
+            spare != nullptr && shapeChildren_.capacity() > spare->capacity())
+            spare->swap(shapeChildren_);
     }
 
-    LatticeSearch::ShapeChildren &LatticeSearch::spareShapeChildren()
+    LatticeSearch::ShapeChildren *LatticeSearch::spareShapeChildren()
     {
-        thread_local ShapeChildren spare;
-        return spare;
+        // A search may outlive its thread's spare (a planner in a static, or in a thread_local made
+        // before it): once the spare is destroyed, `gone` (trivially destructible, so valid until
+        // the thread's storage is) says so and no search touches it again.
+        static thread_local bool gone = false;
+        struct Spare
+        {
+            ShapeChildren children;
+            ~Spare() { gone = true; }
+        };
+        if (gone)
+            return nullptr;
+        thread_local Spare spare;
+        return &spare.children;
     }
 
     inline int LatticeSearch::find(const LatticeKey &key, std::uint64_t hash) const
@@ -639,7 +651,8 @@ namespace flatlattice::detail
             shots_ = std::make_unique<GoalShots>(shotGoal);
         }
         nodes_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
-        shapeChildren_.swap(spareShapeChildren());  // (empty, with the room an earlier search left)
+        if (ShapeChildren *spare = spareShapeChildren())
+            shapeChildren_.swap(*spare);  // (empty, with the room an earlier search left)
         index_.reserve(std::min<std::size_t>(settings_.maxStates, kReservedStates));
         queue(addNode(start, startKey, hashWords(startKey.data(), startKey.size()), 0.0, -1, -1, 0.0));
         closestDistance_ = goalDistance(start);

@@ -422,8 +422,9 @@ namespace flatlattice::detail
         std::unordered_map<LatticeKey, std::size_t, KeyHash> shapes_;  ///< derivative coordinates -> first child
         using ShapeChildren = std::vector<ShapeChild, LargeAllocator<ShapeChild>>;
         /// The thread's spare shape cache: the largest room a search of this thread left, which the
-        /// next one takes (a cache's pages then fault once per thread, not once per search).
-        static ShapeChildren &spareShapeChildren();
+        /// next one takes (a cache's pages then fault once per thread, not once per search); null
+        /// once the thread's spare is destroyed (at the thread's or the program's exit).
+        static ShapeChildren *spareShapeChildren();
         ShapeChildren shapeChildren_;  ///< |U| per shape, in the order of U
         OpenList<Entry, EntryLess> open_;
         // per input, fixed at start()

@@ -1051,15 +1051,49 @@ TEST(LatticePlanner, UsesAWholePrimitiveCheckerWhenOffered)
     EXPECT_LE(checker->stateCalls, 4);
 }
 
+// A planner that outlives its thread's spare shape cache (here a function-local static, destroyed
+// after the main thread's thread_local objects): at exit its search must not hand its cache's room
+// to the destroyed spare, which holds the freed room of a smaller search (a double free at exit,
+// which makes this test's process fail, without the guard).
+TEST(LatticePlanner, APlannerDestroyedAfterItsThreadsSpareShapeCacheLeavesItAlone)
+{
+    auto plan = [](const std::shared_ptr<LatticePlanner> &planner, const ob::SpaceInformationPtr &si, const Vec3 &goal)
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        setStartGoal(si, pdef, Vec3(0, 0, 1), goal, 0.5);
+        planner->setProblemDefinition(pdef);
+        planner->setup();
+        EXPECT_EQ(planner->solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION);
+    };
+    auto space = makeSpace(3, 2);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([space](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
+    si->setup();
+    // the long-lived planner: a search around the pillar, with many shapes
+    static const std::shared_ptr<LatticePlanner> longLived = std::make_shared<LatticePlanner>(si);
+    longLived->setTau(0.5);
+    longLived->setEpsilon(1.0);
+    longLived->setThreads(1);
+    plan(longLived, si, Vec3(6, 0, 1));
+    // a smaller search after it, whose room the spare keeps
+    {
+        auto small = std::make_shared<LatticePlanner>(si);
+        small->setTau(0.5);
+        small->setThreads(1);
+        plan(small, si, Vec3(1, 0, 1));
+    }
+    EXPECT_GT(longLived->expansions(), 10u);
+}
+
 // At order 1 with a whole-primitive checker the geometric path is the lattice's states alone: the
 // primitives are straight segments the space interpolates exactly, so check() tests the checked
 // motions; the path has the dense path's length. With a plain state checker, or a path_resolution,
 // it stays dense (check() must see the sampled states).
 TEST(LatticePlanner, AnOrderOneGeometricPathHoldsTheLatticeStatesWithAWholePrimitiveChecker)
 {
-    auto plan = [](bool whole, double resolution)
+    auto plan = [](bool whole, double resolution, unsigned int order = 1)
     {
-        auto space = makeSpace(3, 1);
+        auto space = makeSpace(3, order);
         auto ss = std::make_shared<og::SimpleSetup>(space);
         if (whole)
             ss->setStateValidityChecker(
@@ -1068,6 +1102,7 @@ TEST(LatticePlanner, AnOrderOneGeometricPathHoldsTheLatticeStatesWithAWholePrimi
             ss->setStateValidityChecker([space](const ob::State *st) { return kPillar.free(space->getPosition(st)); });
         auto planner = std::make_shared<LatticePlanner>(ss->getSpaceInformation());
         planner->setTau(0.5);
+        planner->setThreads(1);  // (WholePrimitiveChecker's counters are not atomic)
         planner->setPathResolution(resolution);
         ss->setPlanner(planner);
         setStartGoal(ss->getSpaceInformation(), ss->getProblemDefinition(), Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5);
@@ -1091,6 +1126,9 @@ TEST(LatticePlanner, AnOrderOneGeometricPathHoldsTheLatticeStatesWithAWholePrimi
     const auto sampled = plan(false, 0.0);
     EXPECT_GT(sampled.first->getSolutionPath().getStateCount(), sampled.second->getTrajectory()->size() + 1);
     EXPECT_TRUE(sampled.first->getSolutionPath().check());
+    // at order 2 the interpolation is not the primitive: dense with the same checker
+    const auto second = plan(true, 0.0, 2);
+    EXPECT_GT(second.first->getSolutionPath().getStateCount(), 2 * second.second->getTrajectory()->size() + 1);
 }
 
 namespace

@@ -55,7 +55,8 @@ namespace flatlattice
     /// the solution is a control::PathControl whose controls are the lattice inputs (a
     /// RealVectorControlSpace of the spatial dimension; where the yaw is planned, one more value,
     /// the yaw rate: controlsYawRate) and whose durations are tau, which must be a
-    /// whole multiple of the propagation step; otherwise a dense geometric::PathGeometric. The exact
+    /// whole multiple of the propagation step; otherwise a geometric::PathGeometric (dense, or the
+    /// lattice's states where its motions are the primitives: see path_resolution). The exact
     /// trajectory is getTrajectory(). With a control SpaceInformation, setup() propagates a few
     /// inputs with its StatePropagator and refuses one that does not end where the primitives end
     /// (the lattice is a chain of integrators); with a plain state checker (and collision_samples
@@ -424,8 +425,9 @@ namespace flatlattice
                                                                 const ompl::control::SpaceInformationPtr &csi) const;
         /// An anytime solution published (see setAnytime); true when the objective is satisfied.
         bool publish(int node, double epsilon);
-        /// trajectory_ as a geometric path, dense enough for PathGeometric::check().
-        std::shared_ptr<ompl::geometric::PathGeometric> denseGeometricPath(const detail::PrimitiveChecks &checks) const;
+        /// trajectory_ as a geometric path whose motions PathGeometric::check() tests are the checked
+        /// ones (see path_resolution).
+        std::shared_ptr<ompl::geometric::PathGeometric> geometricPath(const detail::PrimitiveChecks &checks) const;
 
         LatticePlannerSettings settings_;
         unsigned int dim_{0};

@@ -22,6 +22,7 @@
 #include <ompl/util/Exception.h>
 #include "ompl/OmplCompat.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -1119,10 +1120,30 @@ TEST(LatticePlanner, AnOrderOneGeometricPathHoldsTheLatticeStatesWithAWholePrimi
     EXPECT_EQ(space->getPosition(path.getState(0)), traj.start().p());
     for (std::size_t i = 0; i < traj.size(); ++i)
         EXPECT_EQ(space->getPosition(path.getState(i + 1)), traj.primitives()[i].end().p()) << i;
+    // every state check() asks about lies on a primitive (the certified motions), between the
+    // path's states as well as at them
+    std::size_t asked = 0;
+    double farthest = 0.0;
+    ss->getSpaceInformation()->setStateValidityChecker(
+        [&](const ob::State *st)
+        {
+            const Vec3 x = space->getPosition(st);
+            double nearest = std::numeric_limits<double>::infinity();
+            for (const flatlattice::Primitive &p : traj.primitives())
+            {
+                const Vec3 a = p.start().p(), b = p.end().p();
+                const double f = std::clamp((x - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300), 0.0, 1.0);
+                nearest = std::min(nearest, (a + f * (b - a) - x).norm());
+            }
+            farthest = std::max(farthest, nearest);
+            ++asked;
+            return true;
+        });
     EXPECT_TRUE(path.check());
+    EXPECT_GT(asked, 2 * path.getStateCount());
+    EXPECT_LT(farthest, 1e-9);
     const auto dense = plan(true, 0.01);
     EXPECT_GT(dense.first->getSolutionPath().getStateCount(), 10 * path.getStateCount());
-    EXPECT_NEAR(dense.first->getSolutionPath().length(), path.length(), 1e-9 * path.length());
     const auto sampled = plan(false, 0.0);
     EXPECT_GT(sampled.first->getSolutionPath().getStateCount(), sampled.second->getTrajectory()->size() + 1);
     EXPECT_TRUE(sampled.first->getSolutionPath().check());

@@ -31,8 +31,12 @@ namespace flatlattice::detail
     /// not taken up before kMaxQueued newer ones are dropped: their candidates are checked by the
     /// search when it reaches them.
     ///
-    /// The search's thread calls everything but the check; workers run from the first submit()
-    /// until stop() (and again from the next submit()).
+    /// Besides the checks, the search may post() one task at a time (its analytic expansion), which
+    /// a worker runs before any further check, and finish() it: run it on the search's thread when
+    /// no worker has started it, else wait for the worker's end of it.
+    ///
+    /// The search's thread calls everything but the check and the task; workers run from the first
+    /// submit() or post() until stop() (and again from the next).
     class CheckAhead
     {
     public:
@@ -112,6 +116,31 @@ namespace flatlattice::detail
             return static_cast<std::uint8_t>(v - kDone);
         }
 
+        /// Posts a task for the workers (the previous one finished()).
+        void post(std::function<void()> task)
+        {
+            start();
+            task_ = std::move(task);
+            {
+                const std::lock_guard<std::mutex> lock(mutex_);  // (a worker about to sleep sees it)
+                taskState_.store(kTaskPosted, std::memory_order_release);
+            }
+            if (sleeping_.load(std::memory_order_acquire) > 0)
+                wake_.notify_one();
+        }
+
+        /// Ends the posted task: runs it here when no worker has started it, else waits for it.
+        void finish()
+        {
+            int state = kTaskPosted;
+            if (taskState_.compare_exchange_strong(state, kTaskRunning, std::memory_order_acq_rel))
+                task_();
+            else
+                while (taskState_.load(std::memory_order_acquire) != kTaskDone)
+                    __builtin_ia32_pause();  // (a task lasts microseconds: no system call)
+            taskState_.store(kTaskNone, std::memory_order_relaxed);
+        }
+
         /// Starts the workers (if not running).
         void start()
         {
@@ -141,6 +170,19 @@ namespace flatlattice::detail
 
     private:
         static constexpr std::uint8_t kPending = 0, kClaimed = 1, kDone = 2;
+        static constexpr int kTaskNone = 0, kTaskPosted = 1, kTaskRunning = 2, kTaskDone = 3;
+
+        /// Runs the posted task if no one has started it (a worker).
+        void runTask()
+        {
+            int state = kTaskPosted;
+            if (taskState_.load(std::memory_order_relaxed) != kTaskPosted ||
+                !taskState_.compare_exchange_strong(state, kTaskRunning, std::memory_order_acq_rel))
+                return;
+            task_();
+            taskState_.store(kTaskDone, std::memory_order_release);
+        }
+        bool taskPosted() const { return taskState_.load(std::memory_order_relaxed) == kTaskPosted; }
         static constexpr std::size_t kMaxQueued = 64;
         /// Looks at an empty queue before a worker sleeps.
         static constexpr int kSpins = 200;
@@ -176,23 +218,29 @@ namespace flatlattice::detail
                     // A worker that finds nothing queued looks again for a while before it sleeps
                     // (the search submits an expansion every few microseconds on hard queries, and
                     // waking a sleeping thread costs more than that).
-                    if (queue_.empty() && !stopping_)
+                    if (queue_.empty() && !stopping_ && !taskPosted())
                     {
                         lock.unlock();
                         for (int spin = 0; spin < kSpins && queued_.load(std::memory_order_relaxed) == 0 &&
-                                           !stopping_.load(std::memory_order_relaxed);
+                                           !stopping_.load(std::memory_order_relaxed) && !taskPosted();
                              ++spin)
                             std::this_thread::yield();
                         lock.lock();
                     }
-                    if (queue_.empty() && !stopping_)
+                    if (queue_.empty() && !stopping_ && !taskPosted())
                     {
                         sleeping_.fetch_add(1, std::memory_order_acq_rel);
-                        wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+                        wake_.wait(lock, [this] { return stopping_ || !queue_.empty() || taskPosted(); });
                         sleeping_.fetch_sub(1, std::memory_order_acq_rel);
                     }
                     if (stopping_)
                         return;
+                    if (queue_.empty())
+                    {
+                        lock.unlock();
+                        runTask();
+                        continue;
+                    }
                     batch = std::move(queue_.back());
                     queue_.pop_back();
                     queued_.store(queue_.size(), std::memory_order_relaxed);
@@ -202,6 +250,7 @@ namespace flatlattice::detail
                     const Item &item = *it;
                     if (stopping_.load(std::memory_order_relaxed))
                         return;
+                    runTask();  // (the search waits for it)
                     std::atomic<std::uint8_t> &slot = at(item.slot);
                     std::uint8_t v = kPending;
                     if (!slot.compare_exchange_strong(v, kClaimed, std::memory_order_acq_rel))
@@ -225,6 +274,8 @@ namespace flatlattice::detail
         std::atomic<int> sleeping_{0};          ///< workers waiting on wake_
         std::atomic<std::size_t> queued_{0};    ///< queue_.size(), for workers looking without the lock
         std::atomic<bool> stopping_{false};
+        std::function<void()> task_;     ///< the posted task (written before taskState_ says posted)
+        std::atomic<int> taskState_{0};  ///< kTaskNone .. kTaskDone
         std::vector<std::thread> threads_;
     };
 }  // namespace flatlattice::detail

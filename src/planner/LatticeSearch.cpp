@@ -798,6 +798,8 @@ namespace flatlattice::detail
         }
         nodes_[current].shape = shapeIndex;
         const ShapeChild *shape = shapeIndex < 0 ? nullptr : &shapeChildren_[static_cast<std::size_t>(shapeIndex)];
+        if (shape == nullptr || !lazyEdges_)
+            finishShots(current, ptc);  // (children checked now are queued now: the shot first)
         LatticeKey carried;
         long long maxCarried = 0;
         const std::uint64_t carriedHash = carry(key, carried, maxCarried);
@@ -844,7 +846,10 @@ namespace flatlattice::detail
         for (std::size_t c = 0; c < inputs; ++c)
         {
             if (c % kTerminationStride == 0 && c > 0 && ptc())
+            {
+                queueExpanded(current, ptc);
                 return Step::Stopped;
+            }
             if (shape != nullptr && !shape[c].withinLimits)
             {
                 ++pruned_[static_cast<std::size_t>(Verdict::BeyondLimits)];
@@ -898,7 +903,7 @@ namespace flatlattice::detail
                     if (entry.slot != CheckAhead::kNoSlot)
                         aheadItems_.push_back({entry.f, {entry.slot, static_cast<int>(c), inside}});
                 }
-                open_.push(entry);
+                expandEntries_.push_back(entry);  // (queued by queueExpanded())
                 continue;
             }
             const Primitive p(s, U_[c], tau, order, dim_, U_.yawRate(c));
@@ -949,7 +954,18 @@ namespace flatlattice::detail
             aheadItems_.clear();
             ahead_->submit(s, std::move(items));
         }
+        queueExpanded(current, ptc);
         return Step::Continue;
+    }
+
+    void LatticeSearch::queueExpanded(int current, const ob::PlannerTerminationCondition &ptc)
+    {
+        // the shot first, then the candidates in the order made: as though tried before the
+        // expansion, and the open list's ties as they would be
+        finishShots(current, ptc);
+        for (const Entry &e : expandEntries_)
+            open_.push(e);
+        expandEntries_.clear();
     }
 
     inline void LatticeSearch::publishProgress()
@@ -1042,7 +1058,12 @@ namespace flatlattice::detail
             ++expansions_;
             const double dist = goalDistance(nodes_[current].s);
             if (shotsOn_ && epsilon_ > 1.0)
-                tryShot(current, ptc);
+            {
+                if (ahead_ && expansions_ >= kAheadAfter)
+                    postShots(current);  // (adopted within expand())
+                else
+                    tryShot(current, ptc);
+            }
             if (dist < closestDistance_)
             {
                 closestDistance_ = dist;
@@ -1071,39 +1092,79 @@ namespace flatlattice::detail
 
     void LatticeSearch::tryShot(int current, const ob::PlannerTerminationCondition &ptc)
     {
-        const FlatState s = nodes_[static_cast<std::size_t>(current)].s;
+        prepareTrial(current, shotTrial_);
+        runTrial(shotTrial_);
+        adoptTrial(current, shotTrial_, ptc);
+    }
+
+    void LatticeSearch::prepareTrial(int current, ShotTrial &trial) const
+    {
+        const Node &node = nodes_[static_cast<std::size_t>(current)];
+        trial.from = node.s;
+        // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
+        trial.turn = yawGoal_ ? wrapAngle(goal_.state.yaw - node.s.yaw) : 0.0;
+        // only shots cheaper than the anytime search's best and than any shot queued
+        trial.below = std::min(incumbent_, bestShot_) - node.g;
+    }
+
+    void LatticeSearch::runTrial(ShotTrial &trial) const
+    {
+        trial.shots = shots_->from(trial.from, kShotsChecked, trial.turn, U_.yawRateMax(), trial.below);
+        trial.valid.assign(trial.shots.size(), 0);
+        trial.ends.resize(trial.shots.size());
+        trial.checked = 0;
+        for (std::size_t i = 0; i < trial.shots.size(); ++i)
+        {
+            trial.valid[i] = shotValid(trial.from, trial.shots[i], trial.scratch, trial.ends[i]);
+            trial.checked = i + 1;
+            if (trial.valid[i])
+                break;  // (the next ones are checked only if this one ends outside the goal)
+        }
+    }
+
+    bool LatticeSearch::shotValid(const FlatState &from, const Shot &shot, std::vector<Primitive> &pieces,
+                                  FlatState &end) const
+    {
+        // piece by piece, each checked in full before the next is made: a shot that fails mostly
+        // fails at its first pieces, so checking every piece's limits first costs more (CHANGELOG)
+        pieces.clear();
+        end = from;
+        for (const Vec3 &u : shot.inputs)
+        {
+            pieces.emplace_back(end, u, settings_.tau, settings_.order, dim_, shot.yawRate);
+            const Primitive &p = pieces.back();
+            end = p.end();
+            if (!checks_.withinLimits(p) ||
+                checks_.check(p, false, checks_.checksEnds() ? &end : nullptr) != Verdict::Valid)
+                return false;
+        }
+        return true;
+    }
+
+    void LatticeSearch::adoptTrial(int current, ShotTrial &trial, const ob::PlannerTerminationCondition &ptc)
+    {
         const double g = nodes_[static_cast<std::size_t>(current)].g;
         const double t = nodes_[static_cast<std::size_t>(current)].t;
         const double tau = settings_.tau;
-        // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
-        const double turn = yawGoal_ ? wrapAngle(goal_.state.yaw - s.yaw) : 0.0;
-        // only shots cheaper than the anytime search's best and than any shot queued
-        for (const Shot &shot :
-             shots_->from(s, kShotsChecked, turn, U_.yawRateMax(), std::min(incumbent_, bestShot_) - g))
+        for (std::size_t k = 0; k < trial.shots.size(); ++k)
         {
+            const Shot &shot = trial.shots[k];
             const std::size_t pieces = shot.inputs.size();
             if (nodes_.size() + pieces > settings_.maxStates || ptc())
                 return;
-            const double w = shot.yawRate;
-            // piece by piece, each checked in full before the next is made: a shot that fails mostly
-            // fails at its first pieces, so checking every piece's limits first costs more (CHANGELOG)
-            shotPieces_.clear();
-            FlatState x = s;
-            bool valid = true;
-            for (std::size_t i = 0; valid && i < pieces; ++i)
+            if (k >= trial.checked)
             {
-                shotPieces_.emplace_back(x, shot.inputs[i], tau, settings_.order, dim_, w);
-                const Primitive &p = shotPieces_.back();
-                x = p.end();
-                valid = checks_.withinLimits(p) &&
-                        checks_.check(p, false, checks_.checksEnds() ? &x : nullptr) == Verdict::Valid;
+                trial.valid[k] = shotValid(trial.from, shot, trial.scratch, trial.ends[k]);
+                trial.checked = k + 1;
             }
-            if (!valid || !isGoal(x))
+            if (!trial.valid[k] || !isGoal(trial.ends[k]))
                 continue;
             // the chain of its states: closed, in no index (off the lattice), the last one queued as
-            // a goal state under its cost
+            // a goal state under its cost (its pieces made again: the trial keeps the last shot's)
+            const double w = shot.yawRate;
             int parent = current;
             double cost = g;
+            FlatState x = trial.from;
             for (std::size_t i = 0; i < pieces; ++i)
             {
                 const Vec3 &u = shot.inputs[i];
@@ -1112,9 +1173,10 @@ namespace flatlattice::detail
                 shotYawRates_.push_back(w);
                 shotCosts_.push_back((u.squaredNorm() + w * w + lqmt_.rho()) * tau);
                 cost += shotCosts_.back();
+                x = Primitive(x, u, tau, settings_.order, dim_, w).end();
                 const int id = static_cast<int>(nodes_.size());
-                nodes_.emplace_back(shotPieces_[i].end(), LatticeKey{}, cost, 0.0, parent, control,
-                                    t + static_cast<double>(i + 1) * tau, true, 0.0);
+                nodes_.emplace_back(x, LatticeKey{}, cost, 0.0, parent, control, t + static_cast<double>(i + 1) * tau,
+                                    true, 0.0);
                 nodes_.back().closed = i + 1 < pieces;
                 parent = id;
             }
@@ -1123,6 +1185,22 @@ namespace flatlattice::detail
             queue(parent);
             return;
         }
+    }
+
+    void LatticeSearch::postShots(int current)
+    {
+        prepareTrial(current, shotTrial_);
+        shotPosted_ = true;
+        ahead_->post([this] { runTrial(shotTrial_); });
+    }
+
+    void LatticeSearch::finishShots(int current, const ob::PlannerTerminationCondition &ptc)
+    {
+        if (!shotPosted_)
+            return;
+        ahead_->finish();
+        shotPosted_ = false;
+        adoptTrial(current, shotTrial_, ptc);
     }
 
     void LatticeSearch::adoptShot()

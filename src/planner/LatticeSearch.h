@@ -384,12 +384,42 @@ namespace flatlattice::detail
         FlatState childState(const Node &parent, std::size_t c) const;
         /// Generates and queues the successors of an expanded state.
         Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        /// The end of a lazy expansion (also one stopped early): its shot trial adopted (when
+        /// posted), then its candidates queued.
+        void queueExpanded(int current, const ompl::base::PlannerTerminationCondition &ptc);
         void publishProgress();
         /// Analytic expansion from an expanded state: of the two cheapest shots (GoalShots::from)
         /// cheaper than the best solution or shot so far, the first whose pieces pass every check
         /// of a primitive and end in the goal is queued as a goal state under its cost, behind a
         /// chain of off-lattice states (in no index, never expanded).
         void tryShot(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        /// What a shot trial found: the shots from a state, in order, the first `checked` of them
+        /// checked (the last of those the first valid one).
+        struct ShotTrial
+        {
+            FlatState from;
+            double below = 0.0;  ///< only shots cheaper than this
+            double turn = 0.0;   ///< the yaw's turn to the goal's
+            std::vector<Shot> shots;
+            std::size_t checked = 0;
+            std::vector<char> valid;
+            std::vector<FlatState> ends;     ///< per checked shot, its last piece's end
+            std::vector<Primitive> scratch;  ///< the pieces being checked
+        };
+        /// The trial of tryShot() from `current` (the shots and their first `checked`).
+        void prepareTrial(int current, ShotTrial &trial) const;
+        /// The shots and their checks (thread-safe: a worker of ahead_ may run it).
+        void runTrial(ShotTrial &trial) const;
+        /// Whether `shot` from `from` passes every check of a primitive, its end in `end`.
+        bool shotValid(const FlatState &from, const Shot &shot, std::vector<Primitive> &pieces, FlatState &end) const;
+        /// The rest of tryShot() on a trial: its first shot that is valid and ends in the goal (the
+        /// shots past `checked` checked now) is queued.
+        void adoptTrial(int current, ShotTrial &trial, const ompl::base::PlannerTerminationCondition &ptc);
+        /// With ahead_: the trial of the state being expanded, posted to its workers (the search
+        /// goes on with the expansion), and its adoption once expand() has made the children and
+        /// before it queues any, as though tryShot() had run before the expansion.
+        void postShots(int current);
+        void finishShots(int current, const ompl::base::PlannerTerminationCondition &ptc);
         /// Before the search returns stopped or full without a solution: the cheapest shot queued,
         /// a path that passes every check and ends in the goal, becomes the solution (as the best
         /// solution so far of a stopped anytime search, without the epsilon bound).
@@ -437,6 +467,7 @@ namespace flatlattice::detail
         std::unique_ptr<CheckAhead> ahead_;
         bool tokensSeen_ = false;  ///< the checker returned a shape token: nothing more runs ahead
         std::vector<std::pair<double, CheckAhead::Item>> aheadItems_;  ///< expand()'s scratch, by f
+        std::vector<Entry> expandEntries_;  ///< expand()'s scratch: its lazy candidates, to queue
         long long maxOffset_ = 0;
         bool reopen_ = false;
         bool lazy_ = false;
@@ -446,7 +477,8 @@ namespace flatlattice::detail
         std::vector<Vec3> shotInputs_;  ///< the accepted shots' pieces, controls from U_.size() on
         std::vector<double> shotYawRates_;
         std::vector<double> shotCosts_;
-        std::vector<Primitive> shotPieces_;                          ///< tryShot()'s scratch
+        ShotTrial shotTrial_;      ///< tryShot()'s, or the one posted
+        bool shotPosted_ = false;  ///< shotTrial_ is posted to ahead_ and not yet adopted
         double bestShot_ = std::numeric_limits<double>::infinity();  ///< the cheapest shot queued
         int bestShotNode_ = -1;                                      ///< its goal state
 

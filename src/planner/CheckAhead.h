@@ -116,11 +116,11 @@ namespace flatlattice::detail
             return static_cast<std::uint8_t>(v - kDone);
         }
 
-        /// Posts a task for the workers (the previous one finished()).
+        /// Posts a task for the workers (the previous one finished() or discarded()).
         void post(std::function<void()> task)
         {
+            task_ = std::move(task);  // (before any worker can see a posted state)
             start();
-            task_ = std::move(task);
             {
                 const std::lock_guard<std::mutex> lock(mutex_);  // (a worker about to sleep sees it)
                 taskState_.store(kTaskPosted, std::memory_order_release);
@@ -136,8 +136,17 @@ namespace flatlattice::detail
             if (taskState_.compare_exchange_strong(state, kTaskRunning, std::memory_order_acq_rel))
                 task_();
             else
-                while (taskState_.load(std::memory_order_acquire) != kTaskDone)
-                    __builtin_ia32_pause();  // (a task lasts microseconds: no system call)
+                waitWhileRunning();
+            taskState_.store(kTaskNone, std::memory_order_relaxed);
+        }
+
+        /// Drops the posted task unrun, or waits for a worker's end of it (for a search unwinding
+        /// from an exception; nothing here throws).
+        void discard() noexcept
+        {
+            int state = kTaskPosted;
+            if (!taskState_.compare_exchange_strong(state, kTaskNone, std::memory_order_acq_rel))
+                waitWhileRunning();
             taskState_.store(kTaskNone, std::memory_order_relaxed);
         }
 
@@ -183,9 +192,27 @@ namespace flatlattice::detail
             taskState_.store(kTaskDone, std::memory_order_release);
         }
         bool taskPosted() const { return taskState_.load(std::memory_order_relaxed) == kTaskPosted; }
+        /// Waits while a worker runs the task: spinning first (a trial takes microseconds), then
+        /// yielding the core (a worker that lost its core takes longer).
+        void waitWhileRunning() const noexcept
+        {
+            for (unsigned int spins = 0; taskState_.load(std::memory_order_acquire) == kTaskRunning; ++spins)
+            {
+                if (spins < kTaskSpins)
+                {
+#if defined(__x86_64__) || defined(__i386__)
+                    __builtin_ia32_pause();
+#endif
+                }
+                else
+                    std::this_thread::yield();
+            }
+        }
         static constexpr std::size_t kMaxQueued = 64;
         /// Looks at an empty queue before a worker sleeps.
         static constexpr int kSpins = 200;
+        /// Looks at a running task before the search yields its core while it waits.
+        static constexpr unsigned int kTaskSpins = 4096;
         /// Slot blocks double in size: block b holds 2^(16 + b) slots.
         static constexpr unsigned int kFirstShift = 16;
         struct Batch
@@ -199,7 +226,10 @@ namespace flatlattice::detail
             const std::uint64_t j = std::uint64_t{s} + (std::uint64_t{1} << kFirstShift);
             return static_cast<unsigned int>(63 - __builtin_clzll(j)) - kFirstShift;
         }
-        static std::size_t blockSize(unsigned int b) { return std::size_t{1} << (kFirstShift + b); }
+        static std::size_t blockSize(unsigned int b)
+        {
+            return std::size_t{1} << (kFirstShift + b);
+        }
         std::atomic<std::uint8_t> &at(std::uint32_t s)
         {
             const unsigned int b = blockOf(s);

@@ -799,7 +799,7 @@ namespace flatlattice::detail
         nodes_[current].shape = shapeIndex;
         const ShapeChild *shape = shapeIndex < 0 ? nullptr : &shapeChildren_[static_cast<std::size_t>(shapeIndex)];
         if (shape == nullptr || !lazyEdges_)
-            finishShots(current, ptc);  // (children checked now are queued now: the shot first)
+            finishShots(current);  // (children checked now are queued now: the shot first)
         LatticeKey carried;
         long long maxCarried = 0;
         const std::uint64_t carriedHash = carry(key, carried, maxCarried);
@@ -847,7 +847,7 @@ namespace flatlattice::detail
         {
             if (c % kTerminationStride == 0 && c > 0 && ptc())
             {
-                queueExpanded(current, ptc);
+                queueExpanded(current);
                 return Step::Stopped;
             }
             if (shape != nullptr && !shape[c].withinLimits)
@@ -954,15 +954,15 @@ namespace flatlattice::detail
             aheadItems_.clear();
             ahead_->submit(s, std::move(items));
         }
-        queueExpanded(current, ptc);
+        queueExpanded(current);
         return Step::Continue;
     }
 
-    void LatticeSearch::queueExpanded(int current, const ob::PlannerTerminationCondition &ptc)
+    void LatticeSearch::queueExpanded(int current)
     {
         // the shot first, then the candidates in the order made: as though tried before the
         // expansion, and the open list's ties as they would be
-        finishShots(current, ptc);
+        finishShots(current);
         for (const Entry &e : expandEntries_)
             open_.push(e);
         expandEntries_.clear();
@@ -980,15 +980,21 @@ namespace flatlattice::detail
     LatticeSearch::Outcome LatticeSearch::run(const ob::PlannerTerminationCondition &ptc)
     {
         // the workers run while the search does (a stopped search holds no threads)
+        // (and a trial left posted by an exception is dropped: a search run again posts its own)
         struct StopAhead
         {
             CheckAhead *ahead;
+            bool *posted;
             ~StopAhead()
             {
-                if (ahead != nullptr)
-                    ahead->stop();
+                if (ahead == nullptr)
+                    return;
+                if (*posted)
+                    ahead->discard();
+                *posted = false;
+                ahead->stop();
             }
-        } stopAhead{ahead_.get()};
+        } stopAhead{ahead_.get(), &shotPosted_};
         // the progress counters hold the search as it ends, whichever way it does
         struct PublishAtEnd
         {
@@ -1059,8 +1065,8 @@ namespace flatlattice::detail
             const double dist = goalDistance(nodes_[current].s);
             if (shotsOn_ && epsilon_ > 1.0)
             {
-                if (ahead_ && expansions_ >= kAheadAfter)
-                    postShots(current);  // (adopted within expand())
+                if (ahead_ && expansions_ >= kAheadAfter && !tokensSeen_)
+                    postShots(current, ptc);  // (adopted within expand())
                 else
                     tryShot(current, ptc);
             }
@@ -1092,13 +1098,15 @@ namespace flatlattice::detail
 
     void LatticeSearch::tryShot(int current, const ob::PlannerTerminationCondition &ptc)
     {
-        prepareTrial(current, shotTrial_);
+        prepareTrial(current, shotTrial_, ptc);
         runTrial(shotTrial_);
-        adoptTrial(current, shotTrial_, ptc);
+        adoptTrial(current, shotTrial_);
     }
 
-    void LatticeSearch::prepareTrial(int current, ShotTrial &trial) const
+    void LatticeSearch::prepareTrial(int current, ShotTrial &trial, const ob::PlannerTerminationCondition &ptc) const
     {
+        // the termination condition asked once, before the trial, however it runs
+        trial.stopped = ptc();
         const Node &node = nodes_[static_cast<std::size_t>(current)];
         trial.from = node.s;
         // the yaw turns evenly to the goal's yaw (held where the goal asks for none)
@@ -1109,6 +1117,10 @@ namespace flatlattice::detail
 
     void LatticeSearch::runTrial(ShotTrial &trial) const
     {
+        trial.shots.clear();
+        trial.checked = 0;
+        if (trial.stopped)
+            return;
         trial.shots = shots_->from(trial.from, kShotsChecked, trial.turn, U_.yawRateMax(), trial.below);
         trial.valid.assign(trial.shots.size(), 0);
         trial.ends.resize(trial.shots.size());
@@ -1118,7 +1130,7 @@ namespace flatlattice::detail
             trial.valid[i] = shotValid(trial.from, trial.shots[i], trial.scratch, trial.ends[i]);
             trial.checked = i + 1;
             if (trial.valid[i])
-                break;  // (the next ones are checked only if this one ends outside the goal)
+                break;  // (adoptTrial() checks the next ones if this one ends outside the goal)
         }
     }
 
@@ -1141,7 +1153,7 @@ namespace flatlattice::detail
         return true;
     }
 
-    void LatticeSearch::adoptTrial(int current, ShotTrial &trial, const ob::PlannerTerminationCondition &ptc)
+    void LatticeSearch::adoptTrial(int current, ShotTrial &trial)
     {
         const double g = nodes_[static_cast<std::size_t>(current)].g;
         const double t = nodes_[static_cast<std::size_t>(current)].t;
@@ -1150,7 +1162,7 @@ namespace flatlattice::detail
         {
             const Shot &shot = trial.shots[k];
             const std::size_t pieces = shot.inputs.size();
-            if (nodes_.size() + pieces > settings_.maxStates || ptc())
+            if (nodes_.size() + pieces > settings_.maxStates)
                 return;
             if (k >= trial.checked)
             {
@@ -1187,20 +1199,20 @@ namespace flatlattice::detail
         }
     }
 
-    void LatticeSearch::postShots(int current)
+    void LatticeSearch::postShots(int current, const ob::PlannerTerminationCondition &ptc)
     {
-        prepareTrial(current, shotTrial_);
-        shotPosted_ = true;
+        prepareTrial(current, shotTrial_, ptc);
         ahead_->post([this] { runTrial(shotTrial_); });
+        shotPosted_ = true;
     }
 
-    void LatticeSearch::finishShots(int current, const ob::PlannerTerminationCondition &ptc)
+    void LatticeSearch::finishShots(int current)
     {
         if (!shotPosted_)
             return;
         ahead_->finish();
         shotPosted_ = false;
-        adoptTrial(current, shotTrial_, ptc);
+        adoptTrial(current, shotTrial_);
     }
 
     void LatticeSearch::adoptShot()

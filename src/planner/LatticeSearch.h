@@ -386,7 +386,7 @@ namespace flatlattice::detail
         Step expand(int current, const ompl::base::PlannerTerminationCondition &ptc);
         /// The end of a lazy expansion (also one stopped early): its shot trial adopted (when
         /// posted), then its candidates queued.
-        void queueExpanded(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        void queueExpanded(int current);
         void publishProgress();
         /// Analytic expansion from an expanded state: of the two cheapest shots (GoalShots::from)
         /// cheaper than the best solution or shot so far, the first whose pieces pass every check
@@ -398,28 +398,29 @@ namespace flatlattice::detail
         struct ShotTrial
         {
             FlatState from;
-            double below = 0.0;  ///< only shots cheaper than this
-            double turn = 0.0;   ///< the yaw's turn to the goal's
+            bool stopped = false;  ///< the termination condition held before the trial: none tried
+            double below = 0.0;    ///< only shots cheaper than this
+            double turn = 0.0;     ///< the yaw's turn to the goal's
             std::vector<Shot> shots;
             std::size_t checked = 0;
             std::vector<char> valid;
             std::vector<FlatState> ends;     ///< per checked shot, its last piece's end
             std::vector<Primitive> scratch;  ///< the pieces being checked
         };
-        /// The trial of tryShot() from `current` (the shots and their first `checked`).
-        void prepareTrial(int current, ShotTrial &trial) const;
+        /// The trial of tryShot() from `current`, to run (the termination condition asked now).
+        void prepareTrial(int current, ShotTrial &trial, const ompl::base::PlannerTerminationCondition &ptc) const;
         /// The shots and their checks (thread-safe: a worker of ahead_ may run it).
         void runTrial(ShotTrial &trial) const;
         /// Whether `shot` from `from` passes every check of a primitive, its end in `end`.
         bool shotValid(const FlatState &from, const Shot &shot, std::vector<Primitive> &pieces, FlatState &end) const;
         /// The rest of tryShot() on a trial: its first shot that is valid and ends in the goal (the
         /// shots past `checked` checked now) is queued.
-        void adoptTrial(int current, ShotTrial &trial, const ompl::base::PlannerTerminationCondition &ptc);
+        void adoptTrial(int current, ShotTrial &trial);
         /// With ahead_: the trial of the state being expanded, posted to its workers (the search
         /// goes on with the expansion), and its adoption once expand() has made the children and
         /// before it queues any, as though tryShot() had run before the expansion.
-        void postShots(int current);
-        void finishShots(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        void postShots(int current, const ompl::base::PlannerTerminationCondition &ptc);
+        void finishShots(int current);
         /// Before the search returns stopped or full without a solution: the cheapest shot queued,
         /// a path that passes every check and ends in the goal, becomes the solution (as the best
         /// solution so far of a stopped anytime search, without the epsilon bound).

@@ -496,3 +496,59 @@ TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
         }
     EXPECT_EQ(compared, 24);
 }
+
+TEST(Reliability, ASearchThatAnExceptionInterruptedWhileShotsRanAheadSolvesAgain)
+{
+    // The termination condition throws in the middle of expansions whose analytic expansion a
+    // worker runs (threads 2, from the 2,000th expansion on; the search drops the trial left
+    // posted on its way out); the same planner, solving again, must not hang and must return a
+    // plan that ends in the goal and touches no wall under the dense oracle.
+    Quiet quiet;
+    const flatlattice::Scene scene =
+        flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/benchmarks/scenes/hard-slalom-jerk.yaml");
+    const std::vector<std::pair<std::string, std::string>> overrides{
+        {"epsilon", "5"}, {"rho", "2500"}, {"anytime", "0"}, {"max_expansions", "40000"}};
+    int interrupted = 0;
+    for (const unsigned long long throwAt : {250001ull, 250002ull, 250003ull})
+    {
+        auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
+        space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
+        si->setup();
+        LatticePlanner planner(si);
+        flatlattice::configureLatticePlanner(scene, planner, overrides);
+        planner.setThreads(2);
+        planner.setProblemDefinition(
+            flatlattice::makeProblemDefinition(si, scene.start, scene.goalState, scene.goalTolerance));
+        planner.setup();
+        unsigned long long polls = 0;
+        const ob::PlannerTerminationCondition throwing(
+            [&]
+            {
+                if (++polls == throwAt)
+                    throw std::runtime_error("interrupted");
+                return false;
+            });
+        try
+        {
+            (void)planner.solve(throwing);
+        }
+        catch (const std::runtime_error &)
+        {
+            ++interrupted;
+        }
+        ASSERT_GE(planner.expansions(), 2000u) << "interrupted before shots run ahead";
+        const ob::PlannerStatus status = planner.solve(ob::plannerNonTerminatingCondition());
+        ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << "throw at poll " << throwAt;
+        const auto trajectory = planner.getTrajectory();
+        ASSERT_TRUE(trajectory);
+        EXPECT_LE((trajectory->end().p() - scene.goal).norm(), scene.goalTolerance * (1 + 1e-9)) << throwAt;
+        const DenseMotionOracle oracle(scene.compoundBody(), scene.obstacles, nullptr);
+        EXPECT_TRUE(flatlattice::measureMotion(*trajectory, oracle, scene.limits, scene.limitNorm, scene.boundsLow,
+                                               scene.boundsHigh)
+                        .collisionFree)
+            << throwAt;
+    }
+    EXPECT_EQ(interrupted, 3);
+}

@@ -22,6 +22,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -450,22 +451,31 @@ namespace
                costs;
     }
 
-    /// A scene planned with its own settings plus `overrides`, on `threads` threads.
-    std::string sceneOutcome(const flatlattice::Scene &scene,
-                             const std::vector<std::pair<std::string, std::string>> &overrides, unsigned int threads)
+    /// A planner set up for a scene with its own settings plus `overrides`, on `threads` threads.
+    std::unique_ptr<LatticePlanner> scenePlanner(const flatlattice::Scene &scene,
+                                                 const std::vector<std::pair<std::string, std::string>> &overrides,
+                                                 unsigned int threads)
     {
         auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
         space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
         auto si = std::make_shared<ob::SpaceInformation>(space);
         si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
         si->setup();
-        LatticePlanner planner(si);
-        flatlattice::configureLatticePlanner(scene, planner, overrides);
-        planner.setThreads(threads);
-        auto pdef = flatlattice::makeProblemDefinition(si, scene.start, scene.goalState, scene.goalTolerance);
-        planner.setProblemDefinition(pdef);
-        planner.setup();
-        return outcomeOf(planner, pdef);
+        auto planner = std::make_unique<LatticePlanner>(si);
+        flatlattice::configureLatticePlanner(scene, *planner, overrides);
+        planner->setThreads(threads);
+        planner->setProblemDefinition(
+            flatlattice::makeProblemDefinition(si, scene.start, scene.goalState, scene.goalTolerance));
+        planner->setup();
+        return planner;
+    }
+
+    /// A scene planned with its own settings plus `overrides`, on `threads` threads.
+    std::string sceneOutcome(const flatlattice::Scene &scene,
+                             const std::vector<std::pair<std::string, std::string>> &overrides, unsigned int threads)
+    {
+        const auto planner = scenePlanner(scene, overrides, threads);
+        return outcomeOf(*planner, planner->getProblemDefinition());
     }
 }  // namespace
 
@@ -511,17 +521,8 @@ TEST(Reliability, ASearchThatAnExceptionInterruptedWhileShotsRanAheadSolvesAgain
     int interrupted = 0;
     for (const unsigned long long throwAt : {250001ull, 250002ull, 250003ull})
     {
-        auto space = std::make_shared<flatlattice::FlatStateSpace>(scene.dim, scene.order, scene.limits);
-        space->setPositionBounds(scene.boundsLow, scene.boundsHigh);
-        auto si = std::make_shared<ob::SpaceInformation>(space);
-        si->setStateValidityChecker(flatlattice::makeSceneValidityChecker(scene, si));
-        si->setup();
-        LatticePlanner planner(si);
-        flatlattice::configureLatticePlanner(scene, planner, overrides);
-        planner.setThreads(2);
-        planner.setProblemDefinition(
-            flatlattice::makeProblemDefinition(si, scene.start, scene.goalState, scene.goalTolerance));
-        planner.setup();
+        const auto plannerPtr = scenePlanner(scene, overrides, 2);
+        LatticePlanner &planner = *plannerPtr;
         unsigned long long polls = 0;
         const ob::PlannerTerminationCondition throwing(
             [&]

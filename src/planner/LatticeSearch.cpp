@@ -599,7 +599,13 @@ namespace flatlattice::detail
         // expanded state re-opens it: the plan is then the lattice optimum. (Inflated or
         // prior-guided searches claim no optimality: no re-opening. The anytime search re-opens at
         // every inflation, so that its last round, at epsilon 1, is the optimal search.)
-        reopen_ = (epsilon_ <= 1.0 || settings_.anytime) && !prior_;
+        reopen_ = epsilon_ <= 1.0 && !prior_;
+        // (ARA*, Likhachev et al. 2003) the anytime search's inflated rounds expand a state once: a
+        // cheaper path to an expanded state updates it and puts it on the inconsistent list, whose
+        // states the next round queues again; the round at epsilon 1 re-opens, as a plain epsilon-1
+        // search does. A round's states and expansions are then those of the search without
+        // anytime at that inflation (up to the states the list updates).
+        deferImproved_ = settings_.anytime && !prior_ && epsilon_ > 1.0;
         // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
         // queued again, unless the two are equal). States leave in the order of f as they would
@@ -720,7 +726,7 @@ namespace flatlattice::detail
             if (current >= 0)
             {
                 const Node &known = nodes_[static_cast<std::size_t>(current)];
-                if (top.g >= known.g || (known.closed && !reopen_))
+                if (top.g >= known.g || (known.closed && !reopen_ && !deferImproved_))
                     return -1;  // a path as cheap is checked, or the state is expanded
             }
             // checked first: a candidate that fails costs no heuristic
@@ -748,6 +754,11 @@ namespace flatlattice::detail
                 node.parent = parentId;
                 node.control = top.control;
                 node.t = t;
+                if (node.closed && !reopen_)
+                {
+                    markInconsistent(current);  // (deferImproved_: queued again by the next round)
+                    return -1;
+                }
                 node.closed = false;  // (re-opened, when it was expanded: see reopen_)
                 ++node.version;       // its older checked entries are stale
             }
@@ -866,7 +877,7 @@ namespace flatlattice::detail
             const std::uint64_t nextHash = childHashes_[c];
             const int known = find(next, nextHash);
             const double cost = inputCosts_[c];
-            if (known >= 0 && ((nodes_[known].closed && !reopen_) || nodes_[known].g <= g + cost))
+            if (known >= 0 && ((nodes_[known].closed && !reopen_ && !deferImproved_) || nodes_[known].g <= g + cost))
                 continue;
             bool inside = shape != nullptr;  // the cached box lies within the bounds
             for (unsigned int a = 0; inside && a < dim_; ++a)
@@ -927,6 +938,11 @@ namespace flatlattice::detail
                 n.parent = current;
                 n.control = static_cast<int>(c);
                 n.t = nodes_[current].t + tau;
+                if (n.closed && !reopen_)
+                {
+                    markInconsistent(known);  // (deferImproved_: queued again by the next round)
+                    continue;
+                }
                 n.closed = false;  // (re-opened, when it was expanded: see reopen_)
                 if (prior_)
                 {
@@ -1001,8 +1017,18 @@ namespace flatlattice::detail
             LatticeSearch *search;
             ~PublishAtEnd() { search->publishProgress(); }
         } publishAtEnd{this};
-        while (!open_.empty())
+        for (;;)
         {
+            if (open_.empty())
+            {
+                // (anytime) the round ran out of open states: the inconsistent ones go on
+                if (found_ >= 0 && !inconsistent_.empty())
+                {
+                    lowerEpsilon();
+                    continue;
+                }
+                break;
+            }
             if (ptc() || expansions_ >= settings_.maxExpansions)
             {
                 adoptShot();
@@ -1028,7 +1054,7 @@ namespace flatlattice::detail
             if (std::isinf(top.f))
             {
                 open_.clear();  // every open state has an infinite bound: none leads to the goal
-                break;
+                continue;
             }
             open_.pop();
             if (found_ >= 0 && !prior_ && top.g + top.h >= incumbent_)
@@ -1044,6 +1070,8 @@ namespace flatlattice::detail
                 continue;
             if (isGoal(nodes_[current].s))
             {
+                if (deferImproved_)
+                    nodes_[current].closed = false;  // (never expanded: a cheaper path to it counts now)
                 const double g = nodes_[current].g;
                 if (!settings_.anytime)
                 {
@@ -1247,6 +1275,28 @@ namespace flatlattice::detail
             e.f = e.g + epsilon_ * e.h;
             open_.push(e);
         }
+        for (const int id : inconsistent_)
+        {
+            auto &n = nodes_[static_cast<std::size_t>(id)];
+            n.inconsistent = false;
+            n.closed = false;
+            queue(id);
+        }
+        inconsistent_.clear();
+        if (epsilon_ <= 1.0 && deferImproved_)
+        {
+            deferImproved_ = false;  // the last round re-opens
+            reopen_ = true;
+        }
+    }
+
+    inline void LatticeSearch::markInconsistent(int id)
+    {
+        auto &n = nodes_[static_cast<std::size_t>(id)];
+        if (n.inconsistent)
+            return;
+        n.inconsistent = true;
+        inconsistent_.push_back(id);
     }
 
     Trajectory LatticeSearch::trajectoryTo(int node) const

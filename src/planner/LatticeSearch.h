@@ -170,6 +170,7 @@ namespace flatlattice::detail
               , parent(from)
               , control(input)
               , closed(false)
+              , inconsistent(false)
               , shape(-1)
               , t(time)
               , exact(exactHeuristic)
@@ -184,6 +185,7 @@ namespace flatlattice::detail
             int parent;
             int control;
             bool closed;
+            bool inconsistent;     // on the anytime round's inconsistent list (see deferImproved_)
             int shape;             // its first child in shapeChildren_ once expanded (-1: none)
             double t;              // time along the best path found so far (the hierarchical heuristic uses it)
             bool exact;            // h is the heuristic, not yet only its quick lower bound (see lazy_)
@@ -425,8 +427,11 @@ namespace flatlattice::detail
         /// a path that passes every check and ends in the goal, becomes the solution (as the best
         /// solution so far of a stopped anytime search, without the epsilon bound).
         void adoptShot();
-        /// The anytime search's next round: epsilon lowered, every open entry re-keyed.
+        /// The anytime search's next round: epsilon lowered, every open entry re-keyed, the
+        /// inconsistent states queued.
         void lowerEpsilon();
+        /// Lists an expanded state whose cost to come fell (once per round).
+        void markInconsistent(int id);
 
         const LatticePlannerSettings &settings_;
         ompl::base::SpaceInformationPtr si_;
@@ -471,6 +476,10 @@ namespace flatlattice::detail
         std::vector<Entry> expandEntries_;  ///< expand()'s scratch: its lazy candidates, to queue
         long long maxOffset_ = 0;
         bool reopen_ = false;
+        /// (anytime, inflated rounds) an expanded state reached more cheaply is updated and listed
+        /// in inconsistent_, queued again by the next round, instead of re-opened now
+        bool deferImproved_ = false;
+        std::vector<int> inconsistent_;
         bool lazy_ = false;
         bool lazyEdges_ = false;
         bool shotsOn_ = false;  ///< analytic expansion (settings, a GoalState, epsilon > 1 at start())

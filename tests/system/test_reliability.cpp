@@ -553,3 +553,40 @@ TEST(Reliability, ASearchThatAnExceptionInterruptedWhileShotsRanAheadSolvesAgain
     }
     EXPECT_EQ(interrupted, 3);
 }
+
+TEST(Reliability, TheAnytimeSearchsFirstRoundTakesAboutTheExpansionsOfOneWithoutAnytime)
+{
+    // ARA*'s inflated rounds expand a state once (a cheaper path to an expanded state updates it
+    // and waits on the inconsistent list for the next round), so the first solution of the anytime
+    // search comes after about the expansions, and at the cost, of the search without anytime at
+    // the same epsilon: 50 and 50 on the forest, 9,812 against 9,798 on the quadrotor slot (the
+    // states the list updates make the two differ slightly). Re-opening states within the round took 54 and
+    // 10,456.
+    Quiet quiet;
+    for (const char *file : {"examples/scenes/forest.yaml", "benchmarks/scenes/hard-quadrotor-slot-jerk.yaml"})
+    {
+        const flatlattice::Scene scene = flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/" + file);
+        const std::vector<std::pair<std::string, std::string>> plain{{"epsilon", "5"}, {"anytime", "0"}};
+        const auto once = scenePlanner(scene, plain, 1);
+        ASSERT_EQ(once->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION) << file;
+        const double cost = std::stod(once->getPlannerProgressProperties().at("best cost REAL")());
+
+        const auto anytime = scenePlanner(scene, {{"epsilon", "5"}, {"anytime", "1"}}, 1);
+        long long firstExpansions = -1;
+        double firstCost = 0.0;
+        bool stop = false;
+        anytime->getProblemDefinition()->setIntermediateSolutionCallback(
+            [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost c)
+            {
+                if (firstExpansions >= 0)
+                    return;
+                firstExpansions = static_cast<long long>(anytime->expansions());
+                firstCost = c.value();
+                stop = true;
+            });
+        (void)anytime->solve(ob::PlannerTerminationCondition([&] { return stop; }));
+        ASSERT_GE(firstExpansions, 0) << file;
+        EXPECT_LE(static_cast<double>(firstExpansions), 1.01 * static_cast<double>(once->expansions())) << file;
+        EXPECT_NEAR(firstCost, cost, 1e-9 * cost) << file;
+    }
+}

@@ -597,14 +597,15 @@ namespace flatlattice::detail
         // per-axis goal of EpsilonOneMatchesDijkstraWithGoalRegions A* that never re-opens returns
         // 34 against Dijkstra's 33), so at epsilon <= 1 without a prior a cheaper path to an
         // expanded state re-opens it: the plan is then the lattice optimum. (Inflated or
-        // prior-guided searches claim no optimality: no re-opening. The anytime search re-opens at
-        // every inflation, so that its last round, at epsilon 1, is the optimal search.)
+        // prior-guided searches claim no optimality: no re-opening; the anytime search's last
+        // round, at epsilon 1, re-opens: see lowerEpsilon().)
         reopen_ = epsilon_ <= 1.0 && !prior_;
+        guided_ = prior_.has_value();
         // (ARA*, Likhachev et al. 2003) the anytime search's inflated rounds expand a state once: a
         // cheaper path to an expanded state updates it and puts it on the inconsistent list, whose
         // states the next round queues again; the round at epsilon 1 re-opens, as a plain epsilon-1
-        // search does. A round's states and expansions are then those of the search without
-        // anytime at that inflation (up to the states the list updates).
+        // search does. A round's expansions are then about those of the search without anytime at
+        // that inflation.
         deferImproved_ = settings_.anytime && !prior_ && epsilon_ > 1.0;
         // Lazy heuristic: with the plain heuristic a new state is queued under g + epsilon times the
         // quick bound, and its heuristic is computed when it first reaches the top (then it is
@@ -1045,7 +1046,7 @@ namespace flatlattice::detail
                 // (anytime) no open entry is below the incumbent at this inflation: the round ends
                 if (epsilon_ <= 1.0)
                 {
-                    proven_ = true;  // nor below it at epsilon 1: the incumbent is the optimum
+                    proven_ = !guided_;  // nor below it at epsilon 1: the incumbent is the optimum
                     return Outcome::Found;
                 }
                 lowerEpsilon();
@@ -1070,6 +1071,9 @@ namespace flatlattice::detail
                 continue;
             if (isGoal(nodes_[current].s))
             {
+                // its cost along its path as the parents now hold it: an expanded state on the way
+                // may have been reached more cheaply since the goal's own cost was summed
+                nodes_[current].g = pathCost(current);
                 if (deferImproved_)
                     nodes_[current].closed = false;  // (never expanded: a cheaper path to it counts now)
                 const double g = nodes_[current].g;
@@ -1118,7 +1122,7 @@ namespace flatlattice::detail
         publishProgress();
         if (found_ >= 0)
         {
-            proven_ = !prior_;  // (anytime) every cheaper candidate was ruled out
+            proven_ = !guided_;  // (anytime) every cheaper candidate was ruled out
             return Outcome::Found;
         }
         return Outcome::Exhausted;
@@ -1255,6 +1259,18 @@ namespace flatlattice::detail
             if (onSolution_)
                 (void)onSolution_(found_, epsilon_);  // (the search stops here either way)
         }
+    }
+
+    double LatticeSearch::pathCost(int node) const
+    {
+        pathScratch_.clear();
+        for (int i = node; nodes_[static_cast<std::size_t>(i)].parent >= 0;
+             i = nodes_[static_cast<std::size_t>(i)].parent)
+            pathScratch_.push_back(i);
+        double g = nodes_[0].g;  // (the start's, 0)
+        for (auto it = pathScratch_.rbegin(); it != pathScratch_.rend(); ++it)
+            g += inputCost(nodes_[static_cast<std::size_t>(*it)].control);  // (summed as the search sums)
+        return g;
     }
 
     void LatticeSearch::lowerEpsilon()

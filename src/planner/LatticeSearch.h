@@ -432,6 +432,8 @@ namespace flatlattice::detail
         void lowerEpsilon();
         /// Lists an expanded state whose cost to come fell (once per round).
         void markInconsistent(int id);
+        /// The cost of the path from the start to `node` through the parents as they are now.
+        double pathCost(int node) const;
 
         const LatticePlannerSettings &settings_;
         ompl::base::SpaceInformationPtr si_;
@@ -480,6 +482,8 @@ namespace flatlattice::detail
         /// in inconsistent_, queued again by the next round, instead of re-opened now
         bool deferImproved_ = false;
         std::vector<int> inconsistent_;
+        bool guided_ = false;                   ///< a prior guided the search (no optimality claimed)
+        mutable std::vector<int> pathScratch_;  ///< pathCost()'s
         bool lazy_ = false;
         bool lazyEdges_ = false;
         bool shotsOn_ = false;  ///< analytic expansion (settings, a GoalState, epsilon > 1 at start())

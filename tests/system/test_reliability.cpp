@@ -590,3 +590,33 @@ TEST(Reliability, TheAnytimeSearchsFirstRoundTakesAboutTheExpansionsOfOneWithout
         EXPECT_NEAR(firstCost, cost, 1e-9 * cost) << file;
     }
 }
+
+TEST(Reliability, EveryAnytimeSolutionsCostIsItsTrajectorysCost)
+{
+    // The anytime search updates the cost and parent of a state it reaches more cheaply after
+    // expanding it (ARA*'s inconsistent list), while the states below it keep the costs summed
+    // before: a goal state's cost is summed again along its path when it is reached, so that each
+    // reported cost (the intermediate-solution callback, "best cost") is the cost of the
+    // trajectory returned with it. (On these scenes no goal is reached below such a state before
+    // it is expanded again: the test holds the property, it does not provoke the case.)
+    Quiet quiet;
+    int compared = 0;
+    for (const char *file : {"benchmarks/scenes/hard-quadrotor-slot-jerk.yaml", "benchmarks/scenes/corridor-jerk.yaml",
+                             "examples/scenes/forest.yaml"})
+    {
+        const flatlattice::Scene scene = flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/" + file);
+        const auto planner = scenePlanner(scene, {{"epsilon", "5"}, {"anytime", "1"}, {"max_expansions", "60000"}}, 1);
+        std::vector<std::pair<double, double>> reported;  // (reported cost, its trajectory's)
+        planner->getProblemDefinition()->setIntermediateSolutionCallback(
+            [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost c)
+            { reported.emplace_back(c.value(), planner->getTrajectory()->cost(planner->getRho())); });
+        (void)planner->solve(ob::plannerNonTerminatingCondition());
+        ASSERT_FALSE(reported.empty()) << file;
+        for (const auto &[cost, trajectory] : reported)
+        {
+            EXPECT_NEAR(cost, trajectory, 1e-9 * trajectory) << file;
+            ++compared;
+        }
+    }
+    RecordProperty("compared", compared);
+}

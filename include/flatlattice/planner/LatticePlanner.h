@@ -228,7 +228,9 @@ namespace flatlattice
         int getGoalPositionNorm() const { return settings_.goalPerAxis ? 0 : 2; }
         /// [anytime] anytime search (ARA*-style): the first solution at `epsilon`, then rounds of
         /// decreasing inflation (epsilon - 1 scaled by anytime_factor each round, 1 below 1.01)
-        /// that reuse the search graph and re-open states a round reaches more cheaply; a round ends
+        /// that reuse the search graph (ARA*: a round above epsilon 1 expands a state once, a state
+        /// it reaches again more cheaply is expanded in the next round; the round at epsilon 1
+        /// re-opens such states at once); a round ends
         /// when no open entry is below the best cost at its inflation, and entries whose g + h is no
         /// cheaper than the best cost are dropped. Each better solution is added to the problem
         /// definition, reported through its intermediate-solution callback and the "best cost"

@@ -1156,7 +1156,6 @@ namespace flatlattice::detail
         trial.shots = shots_->from(trial.from, kShotsChecked, trial.turn, U_.yawRateMax(), trial.below);
         trial.valid.assign(trial.shots.size(), 0);
         trial.ends.resize(trial.shots.size());
-        trial.checked = 0;
         for (std::size_t i = 0; i < trial.shots.size(); ++i)
         {
             trial.valid[i] = shotValid(trial.from, trial.shots[i], trial.scratch, trial.ends[i]);
@@ -1204,11 +1203,11 @@ namespace flatlattice::detail
             if (!trial.valid[k] || !isGoal(trial.ends[k]))
                 continue;
             // the chain of its states: closed, in no index (off the lattice), the last one queued as
-            // a goal state under its cost (its pieces made again: the trial keeps the last shot's)
+            // a goal state under its cost (the last shot checked is this one: its pieces are the
+            // trial's scratch)
             const double w = shot.yawRate;
             int parent = current;
             double cost = g;
-            FlatState x = trial.from;
             for (std::size_t i = 0; i < pieces; ++i)
             {
                 const Vec3 &u = shot.inputs[i];
@@ -1217,10 +1216,9 @@ namespace flatlattice::detail
                 shotYawRates_.push_back(w);
                 shotCosts_.push_back((u.squaredNorm() + w * w + lqmt_.rho()) * tau);
                 cost += shotCosts_.back();
-                x = Primitive(x, u, tau, settings_.order, dim_, w).end();
                 const int id = static_cast<int>(nodes_.size());
-                nodes_.emplace_back(x, LatticeKey{}, cost, 0.0, parent, control, t + static_cast<double>(i + 1) * tau,
-                                    true, 0.0);
+                nodes_.emplace_back(trial.scratch[i].end(), LatticeKey{}, cost, 0.0, parent, control,
+                                    t + static_cast<double>(i + 1) * tau, true, 0.0);
                 nodes_.back().closed = i + 1 < pieces;
                 parent = id;
             }
@@ -1261,12 +1259,17 @@ namespace flatlattice::detail
         }
     }
 
-    double LatticeSearch::pathCost(int node) const
+    void LatticeSearch::chainTo(int node, std::vector<int> &chain) const
     {
-        pathScratch_.clear();
+        chain.clear();
         for (int i = node; nodes_[static_cast<std::size_t>(i)].parent >= 0;
              i = nodes_[static_cast<std::size_t>(i)].parent)
-            pathScratch_.push_back(i);
+            chain.push_back(i);
+    }
+
+    double LatticeSearch::pathCost(int node)
+    {
+        chainTo(node, pathScratch_);
         double g = nodes_[0].g;  // (the start's, 0)
         for (auto it = pathScratch_.rbegin(); it != pathScratch_.rend(); ++it)
             g += inputCost(nodes_[static_cast<std::size_t>(*it)].control);  // (summed as the search sums)
@@ -1318,8 +1321,7 @@ namespace flatlattice::detail
     Trajectory LatticeSearch::trajectoryTo(int node) const
     {
         std::vector<int> chain;
-        for (int i = node; nodes_[i].parent >= 0; i = nodes_[i].parent)
-            chain.push_back(i);
+        chainTo(node, chain);
         Trajectory traj(dim_, settings_.order, nodes_[0].s);
         for (auto it = chain.rbegin(); it != chain.rend(); ++it)
         {

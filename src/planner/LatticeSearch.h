@@ -407,7 +407,7 @@ namespace flatlattice::detail
             std::size_t checked = 0;
             std::vector<char> valid;
             std::vector<FlatState> ends;     ///< per checked shot, its last piece's end
-            std::vector<Primitive> scratch;  ///< the pieces being checked
+            std::vector<Primitive> scratch;  ///< the pieces of the last shot checked
         };
         /// The trial of tryShot() from `current`, to run (the termination condition asked now).
         void prepareTrial(int current, ShotTrial &trial, const ompl::base::PlannerTerminationCondition &ptc) const;
@@ -432,8 +432,10 @@ namespace flatlattice::detail
         void lowerEpsilon();
         /// Lists an expanded state whose cost to come fell (once per round).
         void markInconsistent(int id);
+        /// The nodes from `node` back to the start's child, through the parents as they are now.
+        void chainTo(int node, std::vector<int> &chain) const;
         /// The cost of the path from the start to `node` through the parents as they are now.
-        double pathCost(int node) const;
+        double pathCost(int node);
 
         const LatticePlannerSettings &settings_;
         ompl::base::SpaceInformationPtr si_;
@@ -482,8 +484,8 @@ namespace flatlattice::detail
         /// in inconsistent_, queued again by the next round, instead of re-opened now
         bool deferImproved_ = false;
         std::vector<int> inconsistent_;
-        bool guided_ = false;                   ///< a prior guided the search (no optimality claimed)
-        mutable std::vector<int> pathScratch_;  ///< pathCost()'s
+        bool guided_ = false;           ///< a prior guided the search (no optimality claimed)
+        std::vector<int> pathScratch_;  ///< pathCost()'s
         bool lazy_ = false;
         bool lazyEdges_ = false;
         bool shotsOn_ = false;  ///< analytic expansion (settings, a GoalState, epsilon > 1 at start())

@@ -183,6 +183,7 @@ namespace flatlattice
     LatticePlanner::LatticePlanner(const ob::SpaceInformationPtr &si)
       : ob::Planner(si, "LatticePlanner")
       , progress_(std::make_unique<detail::SearchProgress>())
+      , heldProgress_(std::make_unique<detail::SearchProgress>())
       , bestCost_(std::numeric_limits<double>::infinity())
     {
         specs_.approximateSolutions = true;
@@ -524,6 +525,7 @@ namespace flatlattice
         trajectory_.reset();
         analyticPieces_ = 0;
         last_.reset();
+        heldPlan_.reset();
         lastProblem_ = {};
         solved_ = false;
         published_ = -1;
@@ -615,6 +617,11 @@ namespace flatlattice
         const double cost = search.nodes()[static_cast<std::size_t>(node)].g;
         OMPL_INFORM("%s: anytime solution of cost %g at epsilon %g after %llu expansions", getName().c_str(), cost,
                     epsilon, expansions());
+        return announce(cost);
+    }
+
+    bool LatticePlanner::announce(double cost)
+    {
         const ob::PathPtr path = pdef_->getSolutionPath();
         if (const auto &report = pdef_->getIntermediateSolutionCallback())
         {
@@ -893,7 +900,8 @@ namespace flatlattice
         return true;
     }
 
-    std::unique_ptr<detail::LatticeSearch> LatticePlanner::makeSearch(const detail::SearchGoal &goal) const
+    std::unique_ptr<detail::LatticeSearch> LatticePlanner::makeSearch(const detail::SearchGoal &goal, bool holdYaw,
+                                                                      detail::SearchProgress &progress) const
     {
         // the heuristic's duration bound: per-axis speed and acceleration limits that hold along
         // every primitive (the limits, and the input's bound for the derivative it sets)
@@ -910,11 +918,12 @@ namespace flatlattice
         const auto *whole = dynamic_cast<const PrimitiveValidityChecker *>(si_->getStateValidityChecker().get());
         const bool goalIgnoresYaw = goal.hasGoalState && std::isinf(goal.yawTolerance) &&
                                     (!goal.subclass || dynamic_cast<const FlatGoalRegion *>(goal.region) != nullptr);
-        if (plansYaw() && (!goalIgnoresYaw || settings_.headingLimited() || whole == nullptr || whole->dependsOnYaw()))
+        if (!holdYaw && plansYaw() &&
+            (!goalIgnoresYaw || settings_.headingLimited() || whole == nullptr || whole->dependsOnYaw()))
             inputs = inputs.withYaw(settings_.yawRateMax, settings_.yawSamples, settings_.tau);
         return std::make_unique<detail::LatticeSearch>(settings_, si_, dim_, std::move(inputs),
                                                        Lqmt(order, getRho(), speedBound, accelerationBound), goal,
-                                                       *progress_);
+                                                       progress);
     }
 
     ob::PlannerStatus LatticePlanner::solve(const ob::PlannerTerminationCondition &ptc)
@@ -922,11 +931,21 @@ namespace flatlattice
         checkValidity();
         if (sameProblem())
         {
+            if (solved_ && heldPlan_ && last_->found() < 0)
+            {
+                // the held-yaw plan, when the yaw search found none cheaper
+                trajectory_ = heldPlan_->trajectory;
+                analyticPieces_ = heldPlan_->pieces;
+                bestCost_ = heldPlan_->cost;
+                replaceSolution(heldPlan_->path, true, 0.0);
+                return ob::PlannerStatus::EXACT_SOLUTION;
+            }
             if (solved_)
                 return finish(*last_, last_->found(), true);  // the solution already found
-            return report(last_->run(ptc));                   // the search goes on where it stopped
+            return runLast(ptc);                              // the search goes on where it stopped
         }
         reused_ = false;
+        heldPlan_.reset();
         // what reuse_solution may answer the new problem with: the last exact solution, for the
         // same goal object
         std::optional<Trajectory> previous;
@@ -948,7 +967,7 @@ namespace flatlattice
         const std::optional<detail::SearchGoal> goal = readGoal(goalValid);
         if (!goal)
             return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
-        auto search = makeSearch(*goal);
+        auto search = makeSearch(*goal, false, *progress_);
         unsigned int startIndex = 0;
         const std::optional<FlatState> start = firstValidStart(search->checks(), firstStart, startIndex);
         if (!start)
@@ -1001,14 +1020,120 @@ namespace flatlattice
         if (settings_.hierarchical && goal->hasGoalState)
             search->setPrior(priorFor(search->checks(), *start, goal->state, goal->radius, ptc),
                              priorExpansions_.load());
-        if (settings_.geodesicBound && settings_.epsilon > 0.0 && goal->hasGoalState)
-            search->setHopField(hopFieldFor(search->checks(), goal->state, goal->radius));
+        const detail::HopField *hops = settings_.geodesicBound && settings_.epsilon > 0.0 && goal->hasGoalState
+                                           ? hopFieldFor(search->checks(), goal->state, goal->radius)
+                                           : nullptr;
+        search->setHopField(hops);
         if (settings_.anytime)
             search->setSolutionCallback([this](int node, double epsilon) { return publish(node, epsilon); });
         search->start(*start);
+        // held_yaw: a search with the yaw held takes turns with it, where the start's yaw meets a
+        // GoalState's (whose heuristic at the start bounds the yaw lattice's optimum)
+        std::unique_ptr<detail::LatticeSearch> held;
+        if (settings_.heldYaw && search->inputs().hasYaw() && settings_.epsilon > 1.0 && !settings_.hierarchical &&
+            goal->hasGoalState &&
+            (std::isinf(goal->yawTolerance) || std::abs(wrapAngle(start->yaw - goal->state.yaw)) <= goal->yawTolerance))
+        {
+            heldProgress_->reset();
+            held = makeSearch(*goal, true, *heldProgress_);
+            held->setHopField(hops);
+            held->setSolutionCallback([](int, double) { return true; });  // (its first plan ends it)
+            held->start(*start);
+        }
         last_ = std::move(search);
         lastProblem_ = {pdef_.get(), pdef_->getGoal().get(), pdef_->getStartStateCount(), startIndex};
-        return report(last_->run(ptc));
+        if (held)
+            if (const std::optional<ob::PlannerStatus> status = takeTurns(held, ptc))
+                return *status;
+        return runLast(ptc);
+    }
+
+    ob::PlannerStatus LatticePlanner::runLast(const ob::PlannerTerminationCondition &ptc)
+    {
+        last_->setPauseAt(std::numeric_limits<unsigned long long>::max());  // (a turn an exception ended)
+        const detail::SearchOutcome outcome = last_->run(ptc);
+        if (heldPlan_ && last_->found() < 0)
+        {
+            // (anytime) nothing cheaper than the held plan, which is the solution
+            solved_ = outcome == detail::SearchOutcome::Exhausted;
+            OMPL_INFORM("%s: the held-yaw plan (cost %g) stands%s", getName().c_str(), bestCost_.load(),
+                        solved_ && last_->proven() ? ": no plan of the yaw lattice is cheaper" : "");
+            return ob::PlannerStatus::EXACT_SOLUTION;
+        }
+        return report(outcome);
+    }
+
+    std::optional<ob::PlannerStatus> LatticePlanner::takeTurns(std::unique_ptr<detail::LatticeSearch> &heldSearch,
+                                                               const ob::PlannerTerminationCondition &ptc)
+    {
+        detail::LatticeSearch &held = *heldSearch;
+        using Outcome = detail::SearchOutcome;
+        // the planner's search runs on unpaused after the turns, however they end
+        struct Unpause
+        {
+            std::unique_ptr<detail::LatticeSearch> &search;
+            ~Unpause()
+            {
+                if (search)
+                    search->setPauseAt(std::numeric_limits<unsigned long long>::max());
+            }
+        } unpause{last_};
+        // turns of as many successors each: 64 expansions of the yaw search, as many of the held
+        // search as make as many successors (its inputs are the yaw search's without the yaw rates)
+        constexpr unsigned long long kTurn = 64;
+        const unsigned long long heldTurn =
+            kTurn * std::max<std::size_t>(1, last_->inputs().size() / std::max<std::size_t>(1, held.inputs().size()));
+        const double bound = settings_.epsilon * last_->startBound();
+        for (;;)
+        {
+            held.setPauseAt(held.expansions() + heldTurn);
+            const Outcome h = held.run(ptc);
+            priorExpansions_ = held.expansions();
+            // (a held search that stopped may hold a plan: the shot it adopts on stopping)
+            if (h == Outcome::Found || ((h == Outcome::Stopped || h == Outcome::Full) && held.found() >= 0))
+            {
+                const double cost = held.nodes()[static_cast<std::size_t>(held.found())].g;
+                if (cost > bound)
+                {
+                    OMPL_INFORM(
+                        "%s: the held-yaw plan (cost %g) is above epsilon times the start's bound (%g): "
+                        "the yaw search goes on alone",
+                        getName().c_str(), cost, bound);
+                    break;
+                }
+                OMPL_INFORM("%s: the held-yaw plan (cost %g, %llu expansions) is within epsilon of the bound %g",
+                            getName().c_str(), cost, held.expansions(), bound);
+                if (!settings_.anytime)
+                {
+                    // the solution: the held search is the planner's search now (a solve() of the
+                    // same problem again answers from it)
+                    solved_ = h == Outcome::Found;  // (a stopped search's plan: resumed on the next solve)
+                    last_ = std::move(heldSearch);
+                    return finish(*last_, last_->found(), true);
+                }
+                // the first anytime solution (kept: the held search ends with this solve); the yaw
+                // search goes on for cheaper ones, unless the objective is satisfied
+                finish(held, held.found(), true);
+                published_ = -1;  // (a node of the held search: none of last_'s)
+                heldPlan_ = HeldPlan{*trajectory_, analyticPieces_, cost, added_};
+                last_->setBound(cost);
+                if (announce(cost) || h != Outcome::Found)
+                {
+                    solved_ = h == Outcome::Found;
+                    return ob::PlannerStatus::EXACT_SOLUTION;
+                }
+                break;
+            }
+            if (h != Outcome::Paused)
+                break;  // no held plan: the yaw search alone
+            last_->setPauseAt(last_->expansions() + kTurn);
+            const Outcome y = last_->run(ptc);
+            if (y != Outcome::Paused)
+                return report(y);
+            if (last_->found() >= 0)
+                break;  // (anytime) the yaw search has a plan, and goes on alone for cheaper ones
+        }
+        return std::nullopt;
     }
 
     ob::PlannerStatus LatticePlanner::report(detail::SearchOutcome outcome)
@@ -1039,6 +1164,7 @@ namespace flatlattice
                 OMPL_WARN("%s: max_states (%u) reached: the search stops", getName().c_str(), settings_.maxStates);
                 break;
             case Outcome::Stopped:
+            case Outcome::Paused:  // (takeTurns() runs paused searches on)
                 break;
         }
         if (search.found() >= 0)

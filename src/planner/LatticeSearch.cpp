@@ -1023,13 +1023,15 @@ namespace flatlattice::detail
             if (open_.empty())
             {
                 // (anytime) the round ran out of open states: the inconsistent ones go on
-                if (found_ >= 0 && !inconsistent_.empty())
+                if ((found_ >= 0 || bounded_) && !inconsistent_.empty())
                 {
                     lowerEpsilon();
                     continue;
                 }
                 break;
             }
+            if (expansions_ >= pauseAt_)
+                return Outcome::Paused;
             if (ptc() || expansions_ >= settings_.maxExpansions)
             {
                 adoptShot();
@@ -1041,13 +1043,13 @@ namespace flatlattice::detail
                 continue;
             }
             const Entry top = open_.top();
-            if (found_ >= 0 && top.f >= incumbent_)
+            if ((found_ >= 0 || bounded_) && top.f >= incumbent_)
             {
                 // (anytime) no open entry is below the incumbent at this inflation: the round ends
                 if (epsilon_ <= 1.0)
                 {
                     proven_ = !guided_;  // nor below it at epsilon 1: the incumbent is the optimum
-                    return Outcome::Found;
+                    return found_ >= 0 ? Outcome::Found : Outcome::Exhausted;
                 }
                 lowerEpsilon();
                 continue;
@@ -1058,7 +1060,7 @@ namespace flatlattice::detail
                 continue;
             }
             open_.pop();
-            if (found_ >= 0 && !prior_ && top.g + top.h >= incumbent_)
+            if ((found_ >= 0 || bounded_) && !prior_ && top.g + top.h >= incumbent_)
                 continue;  // (anytime) a lower bound no cheaper than the incumbent
             const int current = settle(top);
             if (current == kFullSettle)
@@ -1120,12 +1122,17 @@ namespace flatlattice::detail
             }
         }
         publishProgress();
-        if (found_ >= 0)
-        {
+        if (found_ >= 0 || bounded_)
             proven_ = !guided_;  // (anytime) every cheaper candidate was ruled out
-            return Outcome::Found;
-        }
-        return Outcome::Exhausted;
+        return found_ >= 0 ? Outcome::Found : Outcome::Exhausted;
+    }
+
+    double LatticeSearch::startBound() const
+    {
+        if (!goal_.hasGoalState || nodes_.empty())
+            return 0.0;
+        const FlatState &s = nodes_.front().s;
+        return plainHeuristic(s, leastTime(s));
     }
 
     void LatticeSearch::tryShot(int current, const ob::PlannerTerminationCondition &ptc)
@@ -1247,8 +1254,8 @@ namespace flatlattice::detail
 
     void LatticeSearch::adoptShot()
     {
-        if (found_ >= 0 || bestShotNode_ < 0)
-            return;
+        if (found_ >= 0 || bestShotNode_ < 0 || (bounded_ && bestShot_ >= incumbent_))
+            return;  // (a shot queued before setBound() may be dearer than the bound)
         found_ = closest_ = bestShotNode_;
         closestDistance_ = 0.0;
         if (settings_.anytime)

@@ -138,7 +138,8 @@ namespace flatlattice::detail
         Found,      ///< a goal state was reached: found()
         Exhausted,  ///< no open state leads to the goal: no solution on this lattice
         Stopped,    ///< the termination condition or max_expansions
-        Full        ///< max_states
+        Full,       ///< max_states
+        Paused      ///< the expansions setPauseAt() set: run() goes on from here (nothing adopted)
     };
 
     /// Counters the planner's progress properties read while a search runs.
@@ -218,6 +219,20 @@ namespace flatlattice::detail
         void setSolutionCallback(std::function<bool(int, double)> onSolution) { onSolution_ = std::move(onSolution); }
         /// Places the start state (once).
         void start(const FlatState &s);
+        /// run() returns Paused once `expansions` are made (before the next expansion), as a
+        /// search taking turns with another does; a paused search runs on as though never paused.
+        void setPauseAt(unsigned long long expansions) { pauseAt_ = expansions; }
+        /// (anytime) The cost a solution must undercut, a solution of that cost being known
+        /// elsewhere: the search runs as though it held one (its rounds end, and entries are
+        /// pruned, at the bound); a search that finds none cheaper ends Exhausted. Before run().
+        void setBound(double cost)
+        {
+            incumbent_ = cost;
+            bounded_ = true;
+        }
+        /// A lower bound on the cost of every path from the start to the goal: the plain
+        /// heuristic at the start (0 for a goal that is no GoalState); after start().
+        double startBound() const;
         /// Searches on (see the class); expansions count across calls.
         Outcome run(const ompl::base::PlannerTerminationCondition &ptc);
 
@@ -506,7 +521,9 @@ namespace flatlattice::detail
         int closest_ = 0;
         double closestDistance_;
         unsigned long long expansions_ = 0;
-        unsigned long long closestAt_ = 0;            // the expansion that found the state closest to the goal
+        unsigned long long pauseAt_ = std::numeric_limits<unsigned long long>::max();
+        bool bounded_ = false;              ///< setBound(): incumbent_ holds a solution's cost found elsewhere
+        unsigned long long closestAt_ = 0;  // the expansion that found the state closest to the goal
         std::array<unsigned long long, 4> pruned_{};  ///< successors pruned, by Verdict
         mutable std::vector<ompl::base::State *> omplStates_;
     };

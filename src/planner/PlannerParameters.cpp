@@ -213,6 +213,7 @@ namespace flatlattice::detail
                                                    fail(name, "in (0, 1]", v);
                                            }),
                 row<&S::geodesicBound>("geodesic_bound", Text::Flag, "0,1", flag),
+                row<&S::heldYaw>("held_yaw", Text::Flag, "0,1", flag),
                 row<&S::analyticExpansion>("analytic_expansion", Text::Flag, "0,1", flag),
                 row<&S::maxExpansions>("max_expansions", Text::Count, "1:1000:100000000", atLeastOne, kKeeps),
                 row<&S::maxStates>("max_states", Text::Count, "1:1000:1000000000", atLeastOne, kKeeps),

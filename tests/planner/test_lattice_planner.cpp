@@ -2053,6 +2053,7 @@ TEST(LatticePlanner, EverySettingReachesThePriorSearches)
                                                     {"anytime_factor", "0.25"},
                                                     {"reuse_solution", "1"},
                                                     {"geodesic_bound", "1"},
+                                                    {"held_yaw", "0"},
                                                     {"analytic_expansion", "0"},
                                                     {"max_expansions", "12345"},
                                                     {"max_states", "54321"},

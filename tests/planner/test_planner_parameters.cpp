@@ -177,6 +177,7 @@ TEST(PlannerParameters, EachTypedSetterSetsItsOwnParameter)
         {"hierarchical_patience", [](LatticePlanner &p) { p.setHierarchicalPatience(4.0); }},
         {"hierarchical_share", [](LatticePlanner &p) { p.setHierarchicalShare(0.35); }},
         {"geodesic_bound", [](LatticePlanner &p) { p.setGeodesicBound(true); }},
+        {"held_yaw", [](LatticePlanner &p) { p.setHeldYaw(false); }},
         {"analytic_expansion", [](LatticePlanner &p) { p.setAnalyticExpansion(false); }},
         {"max_expansions", [](LatticePlanner &p) { p.setMaxExpansions(4321); }},
         {"max_states", [](LatticePlanner &p) { p.setMaxStates(8765); }},

@@ -25,7 +25,9 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ob = ompl::base;
 using flatlattice::DenseMotionOracle;
@@ -437,4 +439,119 @@ TEST(YawPlanning, OnControlsThatHoldTheYawRateThePlanTurnsThroughThem)
         EXPECT_EQ(controls->getControl(i)->as<ompl::control::RealVectorControlSpace::ControlType>()->values[3],
                   statewise.getTrajectory()->primitives()[i].yawRate())
             << i;
+}
+
+namespace
+{
+    /// The bundled quadrotor frame's window with the yaw planned (free at the goal): the frame can
+    /// fly it with the yaw held.
+    Scene frameWithYaw()
+    {
+        Scene scene = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/window-quadrotor.yaml");
+        scene.planYaw = true;
+        scene.yawRateMax = 1.5;
+        return scene;
+    }
+}  // namespace
+
+TEST(YawPlanning, AFrameTheHeldYawCanFlyIsAnsweredByTheHeldSearch)
+{
+    // held_yaw: the held search (the query without yaw) takes turns with the yaw search; its plan
+    // is within epsilon of the start's bound and answers, after at most twice the held search's
+    // expansions in all. Without the yaw, the same plan.
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    Scene noYaw = Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/examples/scenes/window-quadrotor.yaml");
+    const auto plain = flatlattice::makeScenePlanning(noYaw, "", {{"anytime", "0"}});
+    plain.planner->setup();
+    ASSERT_EQ(plain.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    const auto &without = dynamic_cast<LatticePlanner &>(*plain.planner);
+    const Scene scene = frameWithYaw();
+    const auto planning = flatlattice::makeScenePlanning(scene, "", {{"anytime", "0"}});
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+    ASSERT_TRUE(lattice.isHeldYaw());
+    EXPECT_EQ(lattice.priorExpansions(), without.expansions());
+    EXPECT_GT(lattice.expansions(), 0u);  // the yaw search's turns
+    EXPECT_LE(lattice.expansions() + lattice.priorExpansions(), 2 * without.expansions());
+    const Trajectory t = *lattice.getTrajectory();
+    EXPECT_EQ(t.cost(lattice.getRho()), without.getTrajectory()->cost(without.getRho()));
+    EXPECT_EQ(t.maxYawRate(), 0.0);
+    EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3).collisionFree(t));
+    EXPECT_TRUE(planning.pdef->getSolutionPath()->check());
+    // the same problem again: the same solution, from the held search
+    ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(lattice.getTrajectory()->cost(lattice.getRho()), t.cost(lattice.getRho()));
+
+    // anytime: the held plan is the first solution; the yaw search, stopped by its budget before it
+    // finds a cheaper one, leaves it standing, also for a solve() of the same problem again
+    const auto any = flatlattice::makeScenePlanning(scene, "", {{"anytime", "1"}, {"max_expansions", "2000"}});
+    std::vector<double> published;
+    any.pdef->setIntermediateSolutionCallback([&](const ob::Planner *, const std::vector<const ob::State *> &,
+                                                  const ob::Cost cost) { published.push_back(cost.value()); });
+    any.planner->setup();
+    ASSERT_EQ(any.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    auto &anytime = dynamic_cast<LatticePlanner &>(*any.planner);
+    ASSERT_EQ(published.size(), 1u);
+    EXPECT_EQ(published[0], t.cost(lattice.getRho()));
+    EXPECT_EQ(anytime.getTrajectory()->cost(anytime.getRho()), published[0]);
+    EXPECT_EQ(anytime.expansions(), 2000u);
+    ASSERT_EQ(any.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(anytime.getTrajectory()->cost(anytime.getRho()), published[0]);
+}
+
+TEST(YawPlanning, WhereTheHeldPlanDoesNotAnswerTheYawSearchsIsTheOneItMakesAlone)
+{
+    // the slot passable only turned (the held search finds nothing), and the frame's window at
+    // epsilon 2 (the held plan, 5,875, lies above twice the start's bound): the yaw search's plan
+    // and expansions are those it makes without the held search beside it
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const std::vector<std::pair<Scene, std::string>> cases{{Scene::load(kSlot), "5"}, {frameWithYaw(), "2"}};
+    for (const auto &[scene, epsilon] : cases)
+    {
+        double costs[2];
+        unsigned long long expansions[2], prior[2];
+        for (int held = 0; held < 2; ++held)
+        {
+            const auto planning = flatlattice::makeScenePlanning(
+                scene, "", {{"anytime", "0"}, {"epsilon", epsilon}, {"held_yaw", held == 1 ? "1" : "0"}});
+            planning.planner->setup();
+            ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+            auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+            costs[held] = lattice.getTrajectory()->cost(lattice.getRho());
+            expansions[held] = lattice.expansions();
+            prior[held] = lattice.priorExpansions();
+            EXPECT_GT(lattice.getTrajectory()->maxYawRate(), 0.0);
+        }
+        EXPECT_EQ(costs[1], costs[0]) << epsilon;
+        EXPECT_EQ(expansions[1], expansions[0]) << epsilon;
+        EXPECT_EQ(prior[0], 0u);
+        EXPECT_GT(prior[1], 0u);
+    }
+}
+
+TEST(YawPlanning, ASolveThatAnExceptionEndsBetweenTurnsGoesOnUnpausedNextTime)
+{
+    // the intermediate-solution callback throws at the held plan: the next solve() of the problem
+    // runs the yaw search on to its budget (not paused where the turns left it), the held plan
+    // standing
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const auto any = flatlattice::makeScenePlanning(frameWithYaw(), "", {{"anytime", "1"}, {"max_expansions", "1000"}});
+    bool thrown = false;
+    any.pdef->setIntermediateSolutionCallback(
+        [&](const ob::Planner *, const std::vector<const ob::State *> &, const ob::Cost)
+        {
+            if (!thrown)
+            {
+                thrown = true;
+                throw std::runtime_error("a callback that throws");
+            }
+        });
+    any.planner->setup();
+    EXPECT_THROW(any.planner->solve(ob::plannerNonTerminatingCondition()), std::runtime_error);
+    auto &lattice = dynamic_cast<LatticePlanner &>(*any.planner);
+    EXPECT_LT(lattice.expansions(), 1000u);
+    ASSERT_EQ(any.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(lattice.expansions(), 1000u);
+    EXPECT_EQ(lattice.getTrajectory()->maxYawRate(), 0.0);  // the held plan
 }

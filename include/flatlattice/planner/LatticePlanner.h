@@ -293,7 +293,8 @@ namespace flatlattice
         /// to plan it again). Any order of the space's dimension; used when `hierarchical` is on and the
         /// order is >= 2 (velocity control has nothing to fix at the prior's states).
         void setPriorTrajectory(std::optional<Trajectory> prior);
-        /// Expansions of the prior searches of the last solve() (0 without hierarchical mode).
+        /// Expansions of the prior searches of the last solve(): the lower-order ones of hierarchical
+        /// mode, or the held-yaw search of held_yaw (0 without either).
         unsigned long long priorExpansions() const { return priorExpansions_; }
         /// [geodesic_bound] an obstacle-aware lower bound on the time to the goal: when the
         /// validity checker certifies free space (PrimitiveValidityChecker::freeSpaceScale(), e.g.
@@ -309,6 +310,23 @@ namespace flatlattice
         /// bound does not see; doc/design.md). (default false)
         void setGeodesicBound(bool on) { setParameter("geodesic_bound", on ? 1.0 : 0.0); }
         bool isGeodesicBound() const { return settings_.geodesicBound; }
+        /// [held_yaw] where the yaw is planned (a FlatStateSpace with yaw, a body or goal that
+        /// depends on it) and the start's yaw lies within the goal's yaw tolerance, a search of
+        /// the same problem with the yaw held (no yaw-rate inputs) takes turns with the yaw search
+        /// for a GoalState, while epsilon > 1 and no prior guides the search: 64 expansions of the
+        /// yaw search, then 64 x (2 yaw_samples + 1) of the held one (as many successors). A plan of the held
+        /// search is a plan of the yaw lattice too; when its cost is at most epsilon times the
+        /// start's lower bound (the heuristic there, at most the yaw lattice's optimum) it carries
+        /// the yaw search's guarantee and answers: without `anytime` it is the solution, with
+        /// `anytime` the first one, and the yaw search goes on for cheaper ones only. A held plan
+        /// above that bound is dropped and the yaw search runs alone; a held search that ends
+        /// without a plan leaves the yaw search alone too. So a query the held yaw can fly costs
+        /// about twice the held search's expansions (the yaw search's turns beside it), one that
+        /// needs the yaw about twice the yaw search's. The held search's expansions count as
+        /// prior expansions (the "prior expansions" property); it has its own max_expansions.
+        /// (default true)
+        void setHeldYaw(bool on) { setParameter("held_yaw", on ? 1.0 : 0.0); }
+        bool isHeldYaw() const { return settings_.heldYaw; }
         /// [analytic_expansion] while the search is inflated (epsilon > 1), each expanded state
         /// tries a shot into a GoalState's (or FlatGoalRegion's) ball or box (Fast-Planner's shot
         /// trajectory), meeting the velocity and acceleration tolerances it sets: for every
@@ -407,7 +425,18 @@ namespace flatlattice
         /// recomputed from `start`, if every primitive passes `search`'s checks and its end the goal.
         std::optional<Trajectory> reusableRest(const Trajectory &previous, const detail::LatticeSearch &search,
                                                const FlatState &start) const;
-        std::unique_ptr<detail::LatticeSearch> makeSearch(const detail::SearchGoal &goal) const;
+        /// The search of `goal` (with `holdYaw`, without yaw-rate inputs), its counters into `progress`.
+        std::unique_ptr<detail::LatticeSearch> makeSearch(const detail::SearchGoal &goal, bool holdYaw,
+                                                          detail::SearchProgress &progress) const;
+        /// With held_yaw: the held search's turns beside the yaw search last_ (both started); returns
+        /// the status when the held plan answers without anytime (the held search becomes last_),
+        /// satisfies the objective or the termination condition came, or when the yaw search ended
+        /// the solve; else nullopt (last_ runs on alone, bounded by a held plan that answered with
+        /// anytime, then kept in heldPlan_)
+        std::optional<ompl::base::PlannerStatus> takeTurns(std::unique_ptr<detail::LatticeSearch> &held,
+                                                           const ompl::base::PlannerTerminationCondition &ptc);
+        /// Runs last_ on and reports it (the held-yaw plan standing where last_ found none cheaper).
+        ompl::base::PlannerStatus runLast(const ompl::base::PlannerTerminationCondition &ptc);
         /// The geodesic bound's grid for this goal (built, or the cached one), or null without one.
         const detail::HopField *hopFieldFor(const detail::PrimitiveChecks &checks, const FlatState &goal,
                                             double radius);
@@ -427,6 +456,9 @@ namespace flatlattice
                                                                 const ompl::control::SpaceInformationPtr &csi) const;
         /// An anytime solution published (see setAnytime); true when the objective is satisfied.
         bool publish(int node, double epsilon);
+        /// The solution path in pdef_, of `cost`, to the intermediate-solution callback; true when
+        /// it satisfies the optimization objective.
+        bool announce(double cost);
         /// trajectory_ as a geometric path whose motions PathGeometric::check() tests are the checked
         /// ones (see path_resolution).
         std::shared_ptr<ompl::geometric::PathGeometric> geometricPath(const detail::PrimitiveChecks &checks) const;
@@ -439,6 +471,15 @@ namespace flatlattice
 
         std::optional<Trajectory> trajectory_;
         std::unique_ptr<detail::LatticeSearch> last_;
+        /// (held_yaw with anytime) the held-yaw plan, the solution until last_ finds a cheaper one
+        struct HeldPlan
+        {
+            Trajectory trajectory;
+            unsigned int pieces;  ///< analyticPieces()
+            double cost;
+            ompl::base::PathPtr path;
+        };
+        std::optional<HeldPlan> heldPlan_;
         /// what the last search was for (see sameProblem())
         struct Problem
         {
@@ -453,6 +494,7 @@ namespace flatlattice
         int published_{-1};               ///< the node of the last anytime solution added to pdef_
         ompl::base::PathPtr added_;       ///< the last path added to a problem definition
         std::unique_ptr<detail::SearchProgress> progress_;
+        std::unique_ptr<detail::SearchProgress> heldProgress_;  ///< the held-yaw search's counters
         std::atomic<unsigned long long> priorExpansions_{0};
         std::atomic<bool> exhausted_{false};
         std::atomic<double> bestCost_;

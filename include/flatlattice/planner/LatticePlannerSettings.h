@@ -102,6 +102,10 @@ namespace flatlattice
         double hierarchicalShare{0.1};
         /// [geodesic_bound] the obstacle-aware lower bound on the time to the goal
         bool geodesicBound{false};
+        /// [held_yaw] where the yaw is planned and the goal takes the start's, a search with the
+        /// yaw held takes turns with the yaw search; its plan answers when it is within epsilon
+        /// of the start's lower bound
+        bool heldYaw{true};
         /// [analytic_expansion] while epsilon > 1, each expanded state tries a least-effort shot
         /// of up to 16 primitives into the goal, queued as a goal state at its cost
         /// (LatticePlanner::setAnalyticExpansion)

@@ -526,6 +526,7 @@ namespace flatlattice
         analyticPieces_ = 0;
         last_.reset();
         heldPlan_.reset();
+        heldFallback_.reset();
         lastProblem_ = {};
         solved_ = false;
         published_ = -1;
@@ -946,6 +947,7 @@ namespace flatlattice
         }
         reused_ = false;
         heldPlan_.reset();
+        heldFallback_.reset();
         // what reuse_solution may answer the new problem with: the last exact solution, for the
         // same goal object
         std::optional<Trajectory> previous;
@@ -1060,6 +1062,17 @@ namespace flatlattice
                         solved_ && last_->proven() ? ": no plan of the yaw lattice is cheaper" : "");
             return ob::PlannerStatus::EXACT_SOLUTION;
         }
+        if (heldFallback_ && last_->found() < 0 &&
+            (outcome == detail::SearchOutcome::Stopped || outcome == detail::SearchOutcome::Full))
+        {
+            // stopped without a plan: the held plan above the bound, exact but without the epsilon
+            // bound (as a stopped search's shot is)
+            OMPL_INFORM(
+                "%s: stopped without a plan of the yaw search: the held-yaw plan (cost %g) without the "
+                "epsilon bound",
+                getName().c_str(), heldFallback_->nodes()[static_cast<std::size_t>(heldFallback_->found())].g);
+            return finish(*heldFallback_, heldFallback_->found(), true);
+        }
         return report(outcome);
     }
 
@@ -1099,6 +1112,7 @@ namespace flatlattice
                         "%s: the held-yaw plan (cost %g) is above epsilon times the start's bound (%g): "
                         "the yaw search goes on alone",
                         getName().c_str(), cost, bound);
+                    heldFallback_ = std::move(heldSearch);  // (the plan of a yaw search stopped without one)
                     break;
                 }
                 OMPL_INFORM("%s: the held-yaw plan (cost %g, %llu expansions) is within epsilon of the bound %g",

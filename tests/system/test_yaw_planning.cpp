@@ -555,3 +555,23 @@ TEST(YawPlanning, ASolveThatAnExceptionEndsBetweenTurnsGoesOnUnpausedNextTime)
     EXPECT_EQ(lattice.expansions(), 1000u);
     EXPECT_EQ(lattice.getTrajectory()->maxYawRate(), 0.0);  // the held plan
 }
+
+TEST(YawPlanning, AYawSearchStoppedWithoutAPlanAnswersWithTheHeldPlanAboveTheBound)
+{
+    // the frame's window at epsilon 2 without shots: the held plan (after 3,411 expansions) lies
+    // above twice the start's bound; the yaw search, which needs 8,066, stops at 3,500 without one:
+    // the held plan is the solution, exact, without the epsilon bound
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const auto planning = flatlattice::makeScenePlanning(
+        frameWithYaw(), "",
+        {{"anytime", "0"}, {"epsilon", "2"}, {"analytic_expansion", "0"}, {"max_expansions", "3500"}});
+    planning.planner->setup();
+    ASSERT_EQ(planning.planner->solve(ob::plannerNonTerminatingCondition()), ob::PlannerStatus::EXACT_SOLUTION);
+    auto &lattice = dynamic_cast<LatticePlanner &>(*planning.planner);
+    EXPECT_EQ(lattice.expansions(), 3500u);
+    EXPECT_EQ(lattice.priorExpansions(), 3411u);
+    EXPECT_EQ(lattice.getTrajectory()->maxYawRate(), 0.0);
+    const Scene scene = frameWithYaw();
+    EXPECT_TRUE(DenseMotionOracle(scene.compoundBody(), scene.obstacles, nullptr, 1e-3)
+                    .collisionFree(*lattice.getTrajectory()));
+}

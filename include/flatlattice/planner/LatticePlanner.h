@@ -319,8 +319,10 @@ namespace flatlattice
         /// start's lower bound (the heuristic there, at most the yaw lattice's optimum) it carries
         /// the yaw search's guarantee and answers: without `anytime` it is the solution, with
         /// `anytime` the first one, and the yaw search goes on for cheaper ones only. A held plan
-        /// above that bound is dropped and the yaw search runs alone; a held search that ends
-        /// without a plan leaves the yaw search alone too. So a query the held yaw can fly costs
+        /// above that bound leaves the yaw search alone (it is the solution only if the yaw search
+        /// stops, by the termination condition, max_expansions or max_states, without a plan: exact, without the
+        /// epsilon bound, as a stopped search's shot); a held search that ends without a plan
+        /// leaves the yaw search alone too. So a query the held yaw can fly costs
         /// about twice the held search's expansions (the yaw search's turns beside it), one that
         /// needs the yaw about twice the yaw search's. The held search's expansions count as
         /// prior expansions (the "prior expansions" property); it has its own max_expansions.
@@ -480,6 +482,9 @@ namespace flatlattice
             ompl::base::PathPtr path;
         };
         std::optional<HeldPlan> heldPlan_;
+        /// (held_yaw) the held search whose plan lies above the bound: the solution of a yaw search
+        /// that the termination condition or max_states stops without one
+        std::unique_ptr<detail::LatticeSearch> heldFallback_;
         /// what the last search was for (see sameProblem())
         struct Problem
         {

@@ -224,7 +224,8 @@ namespace flatlattice::detail
         void setPauseAt(unsigned long long expansions) { pauseAt_ = expansions; }
         /// (anytime) The cost a solution must undercut, a solution of that cost being known
         /// elsewhere: the search runs as though it held one (its rounds end, and entries are
-        /// pruned, at the bound); a search that finds none cheaper ends Exhausted. Before run().
+        /// pruned, at the bound); a search that finds none cheaper ends Exhausted. Before run() or
+        /// between its calls (a paused search's entries are then judged against it from there).
         void setBound(double cost)
         {
             incumbent_ = cost;

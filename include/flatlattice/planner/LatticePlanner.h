@@ -311,22 +311,23 @@ namespace flatlattice
         void setGeodesicBound(bool on) { setParameter("geodesic_bound", on ? 1.0 : 0.0); }
         bool isGeodesicBound() const { return settings_.geodesicBound; }
         /// [held_yaw] where the yaw is planned (a FlatStateSpace with yaw, a body or goal that
-        /// depends on it) and the start's yaw lies within the goal's yaw tolerance, a search of
-        /// the same problem with the yaw held (no yaw-rate inputs) takes turns with the yaw search
-        /// for a GoalState, while epsilon > 1 and no prior guides the search: 64 expansions of the
-        /// yaw search, then 64 x (2 yaw_samples + 1) of the held one (as many successors). A plan of the held
-        /// search is a plan of the yaw lattice too; when its cost is at most epsilon times the
-        /// start's lower bound (the heuristic there, at most the yaw lattice's optimum) it carries
-        /// the yaw search's guarantee and answers: without `anytime` it is the solution, with
-        /// `anytime` the first one, and the yaw search goes on for cheaper ones only. A held plan
-        /// above that bound leaves the yaw search alone (it is the solution only if the yaw search
-        /// stops, by the termination condition, max_expansions or max_states, without a plan: exact, without the
-        /// epsilon bound, as a stopped search's shot); a held search that ends without a plan
-        /// leaves the yaw search alone too. So a query the held yaw can fly costs
-        /// about twice the held search's expansions (the yaw search's turns beside it), one that
-        /// needs the yaw about twice the yaw search's. The held search's expansions count as
-        /// prior expansions (the "prior expansions" property); it has its own max_expansions.
-        /// (default true)
+        /// depends on it) and the start's yaw lies within the goal's yaw tolerance, a search of the
+        /// same problem with the yaw held (no yaw-rate inputs) takes turns with the yaw search for
+        /// a GoalState, while epsilon > 1 and no prior guides the search: 64 expansions of the yaw
+        /// search, then 64 x (2 yaw_samples + 1) of the held one (as many successors). A plan of
+        /// the held search is a plan of the yaw lattice too; when its cost is at most epsilon times
+        /// the start's lower bound (the heuristic there, at most the yaw lattice's optimum) it
+        /// carries the yaw search's guarantee and answers: without `anytime` it is the solution,
+        /// with `anytime` the first one, and the yaw search goes on for cheaper ones only. A held
+        /// plan above that bound leaves the yaw search alone (it is the solution only if the yaw
+        /// search stops, by the termination condition, max_expansions or max_states, without a
+        /// plan: exact, without the epsilon bound, as a stopped search's shot); a held search that
+        /// ends without a plan leaves the yaw search alone too. So a query the held yaw can fly
+        /// costs the held search's expansions and a third as many of the yaw search's (with
+        /// yaw_samples 1), and one that needs the yaw the yaw search's and three times as many of
+        /// the held search's (up to three times the time: doc/design.md). The held search's
+        /// expansions count as prior expansions (the "prior expansions" property); it has its own
+        /// max_expansions and max_states. (default true)
         void setHeldYaw(bool on) { setParameter("held_yaw", on ? 1.0 : 0.0); }
         bool isHeldYaw() const { return settings_.heldYaw; }
         /// [analytic_expansion] while the search is inflated (epsilon > 1), each expanded state
@@ -483,7 +484,7 @@ namespace flatlattice
         };
         std::optional<HeldPlan> heldPlan_;
         /// (held_yaw) the held search whose plan lies above the bound: the solution of a yaw search
-        /// that the termination condition or max_states stops without one
+        /// that the termination condition, max_expansions or max_states stops without one
         std::unique_ptr<detail::LatticeSearch> heldFallback_;
         /// what the last search was for (see sameProblem())
         struct Problem

@@ -1094,8 +1094,7 @@ namespace flatlattice
         // turns of as many successors each: 64 expansions of the yaw search, as many of the held
         // search as make as many successors (its inputs are the yaw search's without the yaw rates)
         constexpr unsigned long long kTurn = 64;
-        const unsigned long long heldTurn =
-            kTurn * std::max<std::size_t>(1, last_->inputs().size() / std::max<std::size_t>(1, held.inputs().size()));
+        const unsigned long long heldTurn = kTurn * (last_->inputs().size() / held.inputs().size());
         const double bound = settings_.epsilon * last_->startBound();
         for (;;)
         {

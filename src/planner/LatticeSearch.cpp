@@ -1023,7 +1023,7 @@ namespace flatlattice::detail
             if (open_.empty())
             {
                 // (anytime) the round ran out of open states: the inconsistent ones go on
-                if ((found_ >= 0 || bounded_) && !inconsistent_.empty())
+                if (hasIncumbent() && !inconsistent_.empty())
                 {
                     lowerEpsilon();
                     continue;
@@ -1043,7 +1043,7 @@ namespace flatlattice::detail
                 continue;
             }
             const Entry top = open_.top();
-            if ((found_ >= 0 || bounded_) && top.f >= incumbent_)
+            if (hasIncumbent() && top.f >= incumbent_)
             {
                 // (anytime) no open entry is below the incumbent at this inflation: the round ends
                 if (epsilon_ <= 1.0)
@@ -1060,7 +1060,7 @@ namespace flatlattice::detail
                 continue;
             }
             open_.pop();
-            if ((found_ >= 0 || bounded_) && !prior_ && top.g + top.h >= incumbent_)
+            if (hasIncumbent() && !prior_ && top.g + top.h >= incumbent_)
                 continue;  // (anytime) a lower bound no cheaper than the incumbent
             const int current = settle(top);
             if (current == kFullSettle)
@@ -1122,7 +1122,7 @@ namespace flatlattice::detail
             }
         }
         publishProgress();
-        if (found_ >= 0 || bounded_)
+        if (hasIncumbent())
             proven_ = !guided_;  // (anytime) every cheaper candidate was ruled out
         return found_ >= 0 ? Outcome::Found : Outcome::Exhausted;
     }

@@ -523,8 +523,10 @@ namespace flatlattice::detail
         double closestDistance_;
         unsigned long long expansions_ = 0;
         unsigned long long pauseAt_ = std::numeric_limits<unsigned long long>::max();
-        bool bounded_ = false;              ///< setBound(): incumbent_ holds a solution's cost found elsewhere
-        unsigned long long closestAt_ = 0;  // the expansion that found the state closest to the goal
+        bool bounded_ = false;  ///< setBound(): incumbent_ holds a solution's cost found elsewhere
+        /// (anytime) incumbent_ is a solution's cost, this search's or setBound()'s
+        bool hasIncumbent() const { return found_ >= 0 || bounded_; }
+        unsigned long long closestAt_ = 0;            // the expansion that found the state closest to the goal
         std::array<unsigned long long, 4> pruned_{};  ///< successors pruned, by Verdict
         mutable std::vector<ompl::base::State *> omplStates_;
     };

@@ -325,7 +325,7 @@ namespace flatlattice
         /// ends without a plan leaves the yaw search alone too. So a query the held yaw can fly
         /// costs the held search's expansions and a third as many of the yaw search's (with
         /// yaw_samples 1), and one that needs the yaw the yaw search's and three times as many of
-        /// the held search's (up to three times the time: doc/design.md). The held search's
+        /// the held search's (1.75 to 3.1 times the time measured: doc/design.md). The held search's
         /// expansions count as prior expansions (the "prior expansions" property); it has its own
         /// max_expansions and max_states. (default true)
         void setHeldYaw(bool on) { setParameter("held_yaw", on ? 1.0 : 0.0); }

@@ -52,10 +52,14 @@ namespace flatlattice::detail
         /// costly to make before every successor, and eight successors take a small fraction of a
         /// millisecond even with 125 inputs (doc/reliability.md measures the latency).
         constexpr std::size_t kTerminationStride = 8;
-        /// Checks run ahead from this expansion on: a shorter search gains less than handing its
-        /// candidates to other threads costs (the window at acceleration, 1,125 expansions at
-        /// epsilon 1: 20.4 ms on one thread, 22.1 ms with checks ahead from the start).
+        /// Checks run ahead from this expansion on, or from the expansion after the search has found
+        /// kAheadAfterCollisions candidates in collision: a short search with few failing checks
+        /// gains less than handing its candidates to other threads costs (the window at
+        /// acceleration, 1,125 expansions and 3,432 candidates in collision at epsilon 1: 20.4 ms
+        /// on one thread, 22.1 ms with checks ahead from the start), while one next to a gap
+        /// fails some 50 checks per expansion from its first hundred expansions on.
         constexpr unsigned long long kAheadAfter = 2000;
+        constexpr unsigned long long kAheadAfterCollisions = 5000;
         /// ShapeChild::next before it is looked up.
         constexpr int kShapeUnknown = -2;
         /// Slack of the cached bounding box against the position bounds (relative to the position and
@@ -909,7 +913,7 @@ namespace flatlattice::detail
                             true,
                             exact,
                             inside};
-                if (ahead_ && expansions_ >= kAheadAfter && aheadAllowed(shapeIndex, s, static_cast<int>(c), inside))
+                if (aheadOn_ && aheadAllowed(shapeIndex, s, static_cast<int>(c), inside))
                 {
                     entry.slot = ahead_->newSlot();
                     if (entry.slot != CheckAhead::kNoSlot)
@@ -1096,10 +1100,12 @@ namespace flatlattice::detail
                 continue;  // a goal state is not expanded
             }
             ++expansions_;
+            aheadOn_ = ahead_ && (expansions_ >= kAheadAfter ||
+                                  pruned_[static_cast<std::size_t>(Verdict::Collides)] >= kAheadAfterCollisions);
             const double dist = goalDistance(nodes_[current].s);
             if (shotsOn_ && epsilon_ > 1.0)
             {
-                if (ahead_ && expansions_ >= kAheadAfter && !tokensSeen_)
+                if (aheadOn_ && !tokensSeen_)
                     postShots(current, ptc);  // (adopted within expand())
                 else
                     tryShot(current, ptc);

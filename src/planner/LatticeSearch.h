@@ -492,6 +492,7 @@ namespace flatlattice::detail
         /// checks, run ahead on the other threads while run() runs (null: none)
         std::unique_ptr<CheckAhead> ahead_;
         bool tokensSeen_ = false;  ///< the checker returned a shape token: nothing more runs ahead
+        bool aheadOn_ = false;     ///< checks run ahead from this expansion on (kAheadAfter, kAheadAfterCollisions)
         std::vector<std::pair<double, CheckAhead::Item>> aheadItems_;  ///< expand()'s scratch, by f
         std::vector<Entry> expandEntries_;  ///< expand()'s scratch: its lazy candidates, to queue
         long long maxOffset_ = 0;

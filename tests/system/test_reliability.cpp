@@ -482,8 +482,9 @@ namespace
 TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
 {
     // `threads` 2 and 3 against 1, bit for bit: the hard scenes (boxes), plain, anytime from
-    // epsilon 5 and hierarchical, within 4,000 expansions (checks run ahead from the 2,000th on;
-    // a worker checking the wrong input fails 16 of the 24 comparisons)
+    // epsilon 5 and hierarchical, within 4,000 expansions (checks run ahead from the 2,000th on, or
+    // from the 5,000th candidate in collision, within the first hundred expansions at the slots;
+    // a worker checking the wrong input fails 18 of the 24 comparisons)
     Quiet quiet;
     int compared = 0;
     for (const char *file : {"benchmarks/scenes/hard-slalom-jerk.yaml", "benchmarks/scenes/window-jerk.yaml",
@@ -510,9 +511,9 @@ TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
 TEST(Reliability, ASearchThatAnExceptionInterruptedWhileShotsRanAheadSolvesAgain)
 {
     // The termination condition throws in the middle of expansions whose analytic expansion a
-    // worker runs (threads 2, from the 2,000th expansion on; the search drops the trial left
-    // posted on its way out); the same planner, solving again, must not hang and must return a
-    // plan that ends in the goal and touches no wall under the dense oracle.
+    // worker runs (threads 2, from the 2,000th expansion on at the latest; the search drops the
+    // trial left posted on its way out); the same planner, solving again, must not hang and must
+    // return a plan that ends in the goal and touches no wall under the dense oracle.
     Quiet quiet;
     const flatlattice::Scene scene =
         flatlattice::Scene::load(std::string(FLATLATTICE_SOURCE_DIR) + "/benchmarks/scenes/hard-slalom-jerk.yaml");

@@ -40,33 +40,48 @@ namespace flatlattice::detail
         Unsure
     };
 
-    /// Bisection steps of the ellipse root (EllipsoidBody::distance uses the same root): the bracket
-    /// is at most |q| / min(e) wide, so 100 halvings leave an error below 1e-30 of it, far below
-    /// rounding (left to run to adjacent doubles, it takes ~1000 steps for points on the surface).
-    constexpr int kShapeBisections = 100;
+    /// Most steps of the ellipse root (EllipsoidBody::distance uses the same root): Newton's steps
+    /// take 5-6 on average, from points on the surface to points 1e8 semi-axes away and for
+    /// aspect ratios up to 1e8 (the bisection they replace took about 60); a step that leaves the
+    /// bracket (rounding) halves it instead, and 100 halvings leave an error below 1e-30 of it.
+    constexpr int kShapeRootSteps = 100;
 
-    /// Root s of (n0 / (s + r0))^2 + (z1 / (s + 1))^2 = 1, r0 >= 1 (Eberly, "Distance from a point
-    /// to an ellipse, an ellipsoid, or a hyperellipsoid").
+    /// Root s of F(s) = (n0 / (s + r0))^2 + (z1 / (s + 1))^2 - 1 = 0, n0 = r0 z0, r0 >= 1, z0, z1 >
+    /// 0 and g = z0^2 + z1^2 - 1 > 0 (Eberly, "Distance from a point to an ellipse, an ellipsoid,
+    /// or a hyperellipsoid"): the root lies in [z1 - 1, |(n0, z1)| - 1], where F goes from >= 0 to
+    /// <= 0, decreasing. Newton's method runs on H(s) = (F(s) + 1)^(-1/2) - 1, which rises through
+    /// the same root and is nearly linear far from it (Newton on F itself crawls there, a factor
+    /// 1.5 per step); the bracket keeps every step inside, and the root is found to within a few
+    /// units in the last place, as the bisection's adjacent doubles.
     inline double shapeEllipseRoot(double r0, double z0, double z1, double g)
     {
         const double n0 = r0 * z0;
-        double s0 = z1 - 1.0;
-        double s1 = g < 0.0 ? 0.0 : std::sqrt(n0 * n0 + z1 * z1) - 1.0;
-        double s = 0.0;
-        for (int i = 0; i < kShapeBisections; ++i)
+        double lo = z1 - 1.0;
+        double hi = g < 0.0 ? 0.0 : std::sqrt(n0 * n0 + z1 * z1) - 1.0;
+        double s = lo;
+        for (int i = 0; i < kShapeRootSteps; ++i)
         {
-            s = 0.5 * (s0 + s1);
-            if (s == s0 || s == s1)
-                break;
-            const double ratio0 = n0 / (s + r0);
-            const double ratio1 = z1 / (s + 1.0);
-            const double value = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
-            if (value > 0.0)
-                s0 = s;
-            else if (value < 0.0)
-                s1 = s;
+            const double ip = 1.0 / (s + r0), iq = 1.0 / (s + 1.0);
+            const double a = n0 * ip, b = z1 * iq;
+            const double a2 = a * a, b2 = b * b;
+            const double m = a2 + b2;  // F(s) + 1
+            if (m > 1.0)
+                lo = s;
+            else if (m < 1.0)
+                hi = s;
             else
                 break;
+            // s - H / H', with H' = -F' / (2 m^(3/2)) and -F' = 2 (a^2 ip + b^2 iq)
+            double next = s + m * (std::sqrt(m) - 1.0) / (a2 * ip + b2 * iq);
+            if (next == s)
+                break;
+            if (!(next > lo && next < hi))
+            {
+                next = 0.5 * (lo + hi);
+                if (next == lo || next == hi)
+                    break;  // the bracket holds two adjacent doubles
+            }
+            s = next;
         }
         return s;
     }

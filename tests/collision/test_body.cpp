@@ -72,6 +72,56 @@ TEST(Body, EllipseDistanceMatchesNumericOracle)
     }
 }
 
+TEST(Body, EllipseDistanceIsExactToRoundingAcrossScalesAndAspectRatios)
+{
+    // Semi-axes 1e-4..1e4 (circles included), points from the surface to 1e8 semi-axes out and
+    // within 1e-260 rad of an axis: the distance from Eberly's root found in long double by
+    // bisection to adjacent values, against distanceToEllipse's, to 1e-13 of the point's size
+    // (a root stopped early, e.g. Newton's method on F itself, misses by up to 2 %).
+    flatlattice::test::Random rng;
+    int compared = 0;
+    for (int i = 0; i < 200000; ++i)
+    {
+        double e0 = std::exp(rng.uniform(std::log(1e-4), std::log(1e4)));
+        double e1 = i % 7 == 0 ? e0 : std::exp(rng.uniform(std::log(1e-4), std::log(1e4)));
+        const double scale = i % 3 == 0   ? 1.0 + 1e-9 * rng.uniform(0.0, 1.0)
+                             : i % 3 == 1 ? rng.uniform(1.0, 2.0)
+                                          : std::exp(rng.uniform(0.0, std::log(1e8)));
+        double angle = rng.uniform(0.0, kPi / 2);
+        if (i % 5 == 0)
+            angle = std::exp(-rng.uniform(0.0, 600.0));
+        if (i % 5 == 1)
+            angle = kPi / 2 - std::exp(-rng.uniform(0.0, 30.0));
+        const double x = e0 * std::cos(angle) * scale, y = e1 * std::sin(angle) * scale;
+        if (!(x > 0.0 && y > 0.0) || (x / e0) * (x / e0) + (y / e1) * (y / e1) <= 1.0)
+            continue;
+        // the oracle, in the larger semi-axis' frame as Eberly's equation is written
+        long double a0 = e0, a1 = e1, y0 = x, y1 = y;
+        if (a0 < a1)
+        {
+            std::swap(a0, a1);
+            std::swap(y0, y1);
+        }
+        const long double r0 = (a0 / a1) * (a0 / a1), z0 = y0 / a0, z1 = y1 / a1, n0 = r0 * z0;
+        long double lo = z1 - 1, hi = std::sqrt(n0 * n0 + z1 * z1) - 1, s = lo;
+        for (int k = 0; k < 20000; ++k)
+        {
+            s = (lo + hi) / 2;
+            if (s == lo || s == hi)
+                break;
+            const long double u = n0 / (s + r0), w = z1 / (s + 1);
+            (u * u + w * w > 1 ? lo : hi) = s;
+        }
+        const long double px = r0 * y0 / (s + r0), py = y1 / (s + 1);
+        const long double exact = std::sqrt((px - y0) * (px - y0) + (py - y1) * (py - y1));
+        const double d = flatlattice::distanceToEllipse(e0, e1, x, y);
+        ASSERT_LE(std::abs(static_cast<long double>(d) - exact), 1e-13 * std::max(x, y))
+            << e0 << " " << e1 << " " << x << " " << y;
+        ++compared;
+    }
+    EXPECT_GT(compared, 150000);
+}
+
 TEST(Body, ContainsAndDistanceAgreeWithTheDefinition)
 {
     // E = { p + R diag(r, r, h) x : |x| <= 1 } with R from the flatness map, any yaw.

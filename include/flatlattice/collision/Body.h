@@ -132,6 +132,7 @@ namespace flatlattice
     };
 
     /// Distance from the point (x, y), x, y >= 0, to the ellipse x^2/e0^2 + y^2/e1^2 = 1 (any order
-    /// of e0, e1 > 0); 0 inside. Robust bisection (Eberly, "Distance from a point to an ellipse").
+    /// of e0, e1 > 0); 0 inside. The root of Eberly's equation ("Distance from a point to an
+    /// ellipse"), by safeguarded Newton steps, to within a few units in the last place.
     double distanceToEllipse(double e0, double e1, double x, double y);
 }  // namespace flatlattice

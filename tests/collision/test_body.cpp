@@ -96,7 +96,8 @@ TEST(Body, EllipseDistanceIsExactToRoundingAcrossScalesAndAspectRatios)
         if (!(x > 0.0 && y > 0.0) || (x / e0) * (x / e0) + (y / e1) * (y / e1) <= 1.0)
             continue;
         // the oracle, in the larger semi-axis' frame as Eberly's equation is written
-        long double a0 = e0, a1 = e1, y0 = x, y1 = y;
+        long double a0 = static_cast<long double>(e0), a1 = static_cast<long double>(e1);
+        long double y0 = static_cast<long double>(x), y1 = static_cast<long double>(y);
         if (a0 < a1)
         {
             std::swap(a0, a1);
@@ -115,7 +116,7 @@ TEST(Body, EllipseDistanceIsExactToRoundingAcrossScalesAndAspectRatios)
         const long double px = r0 * y0 / (s + r0), py = y1 / (s + 1);
         const long double exact = std::sqrt((px - y0) * (px - y0) + (py - y1) * (py - y1));
         const double d = flatlattice::distanceToEllipse(e0, e1, x, y);
-        ASSERT_LE(std::abs(static_cast<long double>(d) - exact), 1e-13 * std::max(x, y))
+        ASSERT_LE(std::abs(static_cast<long double>(d) - exact), static_cast<long double>(1e-13 * std::max(x, y)))
             << e0 << " " << e1 << " " << x << " " << y;
         ++compared;
     }

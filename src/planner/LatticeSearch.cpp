@@ -133,6 +133,24 @@ namespace flatlattice::detail
         for (unsigned int m = 1; m <= std::min(settings_.order, 3u); ++m)
             if (p.maxMagnitude(m, settings_.limitNorm) > limits[m] * (1.0 + kLimitSlack))
                 return false;
+        return withinFlightLimits(p);
+    }
+
+    std::array<bool, 3> PrimitiveChecks::axesWithinLimits(const Primitive &p) const
+    {
+        // maxMagnitude(m, Infinity) is the largest of maxAbs(m)'s axes, each compared alike
+        std::array<bool, 3> within{true, true, true};
+        for (unsigned int m = 1; m <= std::min(settings_.order, 3u); ++m)
+        {
+            const Vec3 largest = p.maxAbs(m);
+            for (unsigned int a = 0; a < 3; ++a)
+                within[a] = within[a] && !(largest[static_cast<int>(a)] > settings_.limits[m] * (1.0 + kLimitSlack));
+        }
+        return within;
+    }
+
+    bool PrimitiveChecks::withinFlightLimits(const Primitive &p) const
+    {
         if (!settings_.flightLimited())
             return true;
         // derivatives only, like the limits above: the shape cache holds the verdict
@@ -402,17 +420,74 @@ namespace flatlattice::detail
         origin.p().setZero();
         origin.yaw = 0.0;
         const std::size_t first = shapeChildren_.size();
+        if (axisShapes_)
+        {
+            // one primitive per value of each axis (axis a at its value i, or its last): its
+            // axes' verdicts, boxes and ends are those of every input with these values, as each
+            // axis's polynomial depends on that axis's start and input alone
+            std::size_t values = 0;
+            for (unsigned int a = 0; a < dim_; ++a)
+            {
+                values = std::max(values, axisInputs_[a].size());
+                axisChildren_[a].resize(axisInputs_[a].size());
+            }
+            for (std::size_t i = 0; i < values; ++i)
+            {
+                Vec3 u = Vec3::Zero();
+                for (unsigned int a = 0; a < dim_; ++a)
+                    u[static_cast<int>(a)] = axisInputs_[a][std::min(i, axisInputs_[a].size() - 1)];
+                const Primitive q(origin, u, settings_.tau, settings_.order, dim_);
+                const std::array<bool, 3> within = checks_.axesWithinLimits(q);
+                Vec3 lo, hi;
+                q.range(0, lo, hi);
+                const FlatState end = q.end();
+                for (unsigned int a = 0; a < dim_; ++a)
+                {
+                    if (i >= axisInputs_[a].size())
+                        continue;
+                    AxisChild &child = axisChildren_[a][i];
+                    child.withinLimits = within[a];
+                    child.lo = lo[static_cast<int>(a)];
+                    child.hi = hi[static_cast<int>(a)];
+                    for (unsigned int m = 0; m < settings_.order; ++m)
+                        child.end[m] = end.d[m][static_cast<int>(a)];
+                }
+            }
+        }
         for (std::size_t c = 0; c < U_.size(); ++c)
         {
-            const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c));
-            ShapeChild child{checks_.withinLimits(q), {}, {}, q.end(), nullptr, false, kShapeUnknown};
+            ShapeChild child{false, {}, {}, FlatState{}, nullptr, false, kShapeUnknown};
+            Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+            if (axisShapes_)
+            {
+                child.withinLimits = true;
+                for (unsigned int a = 0; a < dim_; ++a)
+                {
+                    const AxisChild &axis = axisChildren_[a][inputAxes_[c][a]];
+                    child.withinLimits = child.withinLimits && axis.withinLimits;
+                    lo[static_cast<int>(a)] = axis.lo;
+                    hi[static_cast<int>(a)] = axis.hi;
+                    for (unsigned int m = 0; m < settings_.order; ++m)
+                        child.end.d[m][static_cast<int>(a)] = axis.end[m];
+                }
+                child.end.yaw = origin.yaw + U_.yawRate(c) * settings_.tau;  // (Primitive::yaw(tau))
+                if (child.withinLimits && settings_.flightLimited())
+                    child.withinLimits = checks_.withinFlightLimits(
+                        Primitive(origin, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c)));
+            }
+            else
+            {
+                const Primitive q(origin, U_[c], settings_.tau, settings_.order, dim_, U_.yawRate(c));
+                child.withinLimits = checks_.withinLimits(q);
+                child.end = q.end();
+                if (child.withinLimits)
+                    q.range(0, lo, hi);
+            }
             if (!child.withinLimits)
             {
                 shapeChildren_.push_back(child);  // (its box is never read: the child is pruned first)
                 continue;
             }
-            Vec3 lo, hi;
-            q.range(0, lo, hi);
             for (unsigned int a = 0; a < 3; ++a)
             {
                 child.lo[a] = static_cast<float>(lo[a]);
@@ -580,6 +655,21 @@ namespace flatlattice::detail
         for (std::size_t c = 0; c < inputs; ++c)
             inputCosts_[c] = (U_[c].squaredNorm() + U_.yawRate(c) * U_.yawRate(c) + lqmt_.rho()) *
                              tau;  // Primitive::cost, before it is built
+        axisShapes_ = settings_.limitNorm == LimitNorm::Infinity;
+        inputAxes_.assign(inputs, {0u, 0u, 0u});
+        for (unsigned int a = 0; a < 3; ++a)
+        {
+            std::vector<double> &values = axisInputs_[a];
+            values.clear();
+            for (std::size_t c = 0; c < inputs; ++c)
+            {
+                const double v = U_[c][static_cast<int>(a)];
+                const auto at = std::find(values.begin(), values.end(), v);
+                inputAxes_[c][a] = static_cast<unsigned int>(at - values.begin());
+                if (at == values.end())
+                    values.push_back(v);
+            }
+        }
         childOffsets_.assign(inputs, LatticeKey{});
         childOffsetHashes_.resize(inputs);
         for (std::size_t c = 0; c < inputs; ++c)

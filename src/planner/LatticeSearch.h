@@ -69,6 +69,12 @@ namespace flatlattice::detail
 
         /// The limits along the primitive (exact extrema; the flight limits when set).
         bool withinLimits(const Primitive &p) const;
+        /// Per axis, the limits of withinLimits() but the flight limits, under the per-axis
+        /// (infinity) norm: there withinLimits() holds exactly when they hold on every axis and
+        /// withinFlightLimits() holds.
+        std::array<bool, 3> axesWithinLimits(const Primitive &p) const;
+        /// The flight limits of withinLimits() (true when none are set).
+        bool withinFlightLimits(const Primitive &p) const;
         /// The limits at a start state (and its thrust and tilt where it holds an acceleration, its
         /// heading where it holds a velocity).
         bool startWithinLimits(const FlatState &s) const;
@@ -485,6 +491,21 @@ namespace flatlattice::detail
         OpenList<Entry, EntryLess> open_;
         // per input, fixed at start()
         std::vector<double> inputCosts_;
+        /// Per axis, the inputs' distinct values; per input, the index of its value on each axis.
+        /// With the per-axis (infinity) norm, a child's limits, box and end factor by axis, so
+        /// shapeOf() builds one primitive per value rather than one per input (5 against 125 for
+        /// 5 values per axis).
+        std::array<std::vector<double>, 3> axisInputs_;
+        std::vector<std::array<unsigned int, 3>> inputAxes_;
+        bool axisShapes_ = false;
+        /// shapeOf()'s scratch: per axis and value, its limits' verdict, box and end derivatives
+        struct AxisChild
+        {
+            bool withinLimits;
+            double lo, hi;
+            std::array<double, kMaxOrder> end;
+        };
+        std::array<std::vector<AxisChild>, 3> axisChildren_;
         std::vector<LatticeKey> childOffsets_;
         std::vector<std::uint64_t> childOffsetHashes_;
         std::vector<std::uint64_t> childHashes_;  ///< expand()'s scratch: the children's hashes

@@ -1188,14 +1188,15 @@ namespace
         return order == 2 ? std::array<double, 4>{0.0, 1.2, 1.0, 0.0} : std::array<double, 4>{0.0, 0.4, 0.8, 1.0};
     }
 
-    /// A 2-D space of the order and limits above (per axis, as the brute force bounds them),
-    /// positions in [-box, box]^2.
-    std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box)
+    /// A 2-D (or 3-D) space of the order and limits above (per axis, as the brute force bounds
+    /// them), positions in [-box, box]^dim.
+    std::shared_ptr<FlatStateSpace> bruteForceSpace(unsigned int order, double box, unsigned int dim = 2)
     {
         const auto limits = bruteForceLimits(order);
         auto space = std::make_shared<FlatStateSpace>(
-            2, order, FlatLimits{limits[1], limits[2], 1.0, flatlattice::LimitNorm::Infinity});
-        space->setPositionBounds(Vec3(-box, -box, 0), Vec3(box, box, 0));
+            dim, order, FlatLimits{limits[1], limits[2], 1.0, flatlattice::LimitNorm::Infinity});
+        const double z = dim == 3 ? box : 0.0;
+        space->setPositionBounds(Vec3(-box, -box, -z), Vec3(box, box, z));
         return space;
     }
 
@@ -1233,23 +1234,25 @@ namespace
     /// its parent's state and checked for the limits (per axis, over the whole primitive), the
     /// position bounds (its exact bounding box) and the checker. The optimal cost to the goal ball,
     /// or infinity; `expanded` counts the states expanded (when the goal is out of reach: every
-    /// state the lattice reaches, each once, keyed by its rounded derivatives).
+    /// state the lattice reaches, each once, keyed by its rounded derivatives). In 2-D, or in 3-D
+    /// with inputs {-1, 0, 1} on z too.
     double bruteForceLatticeCost(const FlatState &start, unsigned int order, const Vec3 &low, const Vec3 &high,
                                  const DiscPrimitiveChecker &checker, const Vec3 &goal, double radius,
-                                 std::size_t &expanded)
+                                 std::size_t &expanded, unsigned int dim = 2)
     {
         const double tau = kBruteTau, uMax = kBruteUMax, rho = kBruteRho;
         const auto limits = bruteForceLimits(order);
         expanded = 0;
-        using Key = std::array<long long, 6>;
+        using Key = std::array<long long, 9>;
         auto keyOf = [order](const FlatState &s)
         {
             Key k{};
             for (unsigned int m = 0; m < order; ++m)
-                for (int a = 0; a < 2; ++a)
-                    k[2 * m + a] = std::llround(s.d[m][a] * 1e6);
+                for (int a = 0; a < 3; ++a)
+                    k[3 * m + a] = std::llround(s.d[m][a] * 1e6);
             return k;
         };
+        const int zInputs = dim == 3 ? 1 : 0;
         std::vector<FlatState> states{start};
         std::vector<double> g{0.0};
         std::vector<bool> closed{false};
@@ -1270,32 +1273,32 @@ namespace
             ++expanded;
             for (int ux = -1; ux <= 1; ++ux)
                 for (int uy = -1; uy <= 1; ++uy)
-                {
-                    const Vec3 u(ux * uMax, uy * uMax, 0.0);
-                    const flatlattice::Primitive q(s, u, tau, order, 2);
-                    bool ok = true;
-                    for (unsigned int m = 1; m <= std::min(order, 3u); ++m)
-                        ok = ok && q.maxMagnitude(m, flatlattice::LimitNorm::Infinity) <= limits[m] * (1 + 1e-12);
-                    Vec3 lo, hi;
-                    q.range(0, lo, hi);
-                    ok = ok && (lo.head<2>().array() >= low.head<2>().array()).all() &&
-                         (hi.head<2>().array() <= high.head<2>().array()).all();
-                    if (!ok || !checker.isPrimitiveValid(q))
-                        continue;
-                    const FlatState e = q.end();
-                    const double cost = g[i] + (u.squaredNorm() + rho) * tau;
-                    const auto [it, added] = index.emplace(keyOf(e), static_cast<int>(states.size()));
-                    if (added)
+                    for (int uz = -zInputs; uz <= zInputs; ++uz)
                     {
-                        states.push_back(e);
-                        g.push_back(cost);
-                        closed.push_back(false);
+                        const Vec3 u(ux * uMax, uy * uMax, uz * uMax);
+                        const flatlattice::Primitive q(s, u, tau, order, dim);
+                        bool ok = true;
+                        for (unsigned int m = 1; m <= std::min(order, 3u); ++m)
+                            ok = ok && q.maxMagnitude(m, flatlattice::LimitNorm::Infinity) <= limits[m] * (1 + 1e-12);
+                        Vec3 lo, hi;
+                        q.range(0, lo, hi);
+                        ok = ok && (lo.array() >= low.array()).all() && (hi.array() <= high.array()).all();
+                        if (!ok || !checker.isPrimitiveValid(q))
+                            continue;
+                        const FlatState e = q.end();
+                        const double cost = g[i] + (u.squaredNorm() + rho) * tau;
+                        const auto [it, added] = index.emplace(keyOf(e), static_cast<int>(states.size()));
+                        if (added)
+                        {
+                            states.push_back(e);
+                            g.push_back(cost);
+                            closed.push_back(false);
+                        }
+                        else if (closed[it->second] || g[it->second] <= cost)
+                            continue;
+                        g[it->second] = cost;
+                        open.push({cost, it->second});
                     }
-                    else if (closed[it->second] || g[it->second] <= cost)
-                        continue;
-                    g[it->second] = cost;
-                    open.push({cost, it->second});
-                }
         }
         return std::numeric_limits<double>::infinity();
     }
@@ -1474,6 +1477,52 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         EXPECT_GT(reachable, order == 2 ? 1000u : 100u) << "trial " << trial;
         std::printf("trial %d, order %u: %zu lattice points reached\n", trial, order, reachable);
     }
+}
+
+// The same in 3-D, where the limits on z prune children too (the shape cache factors a child's
+// limits, box and end by axis under the per-axis norm: a z verdict taken from the wrong input
+// or ignored changes the points reached), on moving starts among random discs.
+TEST(LatticePlanner, ExpandsEachReachableLatticePointOnceIn3D)
+{
+    flatlattice::test::Random rng;
+    int compared = 0;
+    for (int trial = 0; trial < 5; ++trial)
+    {
+        const unsigned int order = trial % 2 == 0 ? 2 : 3;
+        const double box = order == 2 ? 0.5 : 0.3;
+        auto space = bruteForceSpace(order, box, 3);
+        const Obstacles obstacles = randomDiscsIn(rng, box, 5.0);
+        FlatState start = bruteForceStart(rng, order, box, 1, false);
+        start.p().z() = rng.uniform(-0.5, 0.5) * box;
+        start.v().z() =
+            (order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0) * rng.integer(-1, 1);
+        if (!obstacles.free(start.p()))
+            continue;
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        auto checker = std::make_shared<DiscPrimitiveChecker>(si, obstacles);
+        si->setStateValidityChecker(checker);
+        si->setup();
+        std::size_t reachable = 0;
+        const double cost = bruteForceLatticeCost(start, order, Vec3(-box, -box, -box), Vec3(box, box, box), *checker,
+                                                  Vec3(100, 100, 0), 0.0, reachable, 3);
+        ASSERT_TRUE(std::isinf(cost));
+        if (reachable < 100)
+            continue;  // a start whose every child leaves the box or meets a disc
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> s(space);
+        flatlattice::writeFlatState(space.get(), start, s.get());
+        pdef->addStartState(s);
+        pdef->setGoal(std::make_shared<NowhereGoal>(si));
+        LatticePlanner planner(si);
+        setLikeBruteForce(planner, order, 0.0);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
+        EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
+        std::printf("trial %d, order %u: %zu lattice points reached in 3-D\n", trial, order, reachable);
+        ++compared;
+    }
+    EXPECT_GE(compared, 3);
 }
 
 namespace

@@ -349,14 +349,16 @@ namespace flatlattice
         void setAnalyticExpansion(bool on) { setParameter("analytic_expansion", on ? 1.0 : 0.0); }
         bool isAnalyticExpansion() const { return settings_.analyticExpansion; }
         /// [max_expansions] expansions before the search stops with an approximate solution
-        /// (default 1,000,000)
+        /// (default 1,000,000). The prior searches of hierarchical mode and the held-yaw search of
+        /// held_yaw have the same bound, each.
         void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
         unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
         /// [max_states] states the search may hold (reached through a checked primitive, open or
         /// closed) before it stops with an approximate solution: the bound on its memory with the
         /// queue's unchecked candidates (up to one per input of each expanded state, 48 bytes each),
-        /// about 0.6 kB per state on a jerk search of 125 inputs (default 10,000,000, about 6 GB). The prior searches
-        /// of hierarchical mode have the same bound, each.
+        /// about 0.6 kB per state on a jerk search of 125 inputs (default 10,000,000, about 6 GB).
+        /// The prior searches of hierarchical mode and the held-yaw search of held_yaw have the
+        /// same bound, each (with held_yaw, up to twice the memory).
         void setMaxStates(unsigned int n) { setParameter("max_states", static_cast<double>(n)); }
         unsigned int getMaxStates() const { return settings_.maxStates; }
         /// Most collision_samples per primitive (a larger value is refused).

@@ -1,11 +1,13 @@
 /// @file LargeAllocator.h
 /// @brief Internal: the allocator of the search's large arrays (its states, their index, the open
-/// list, the shape cache). From 4 MiB on, an array is aligned to 2 MiB and Linux is advised to back it with
-/// transparent huge pages (madvise MADV_HUGEPAGE, honoured where the system's setting is
+/// list, the shape cache). From 1 MiB on, an array is aligned to 2 MiB and Linux is advised to back
+/// it with transparent huge pages (madvise MADV_HUGEPAGE, honoured where the system's setting is
 /// "madvise" or "always"): a page fault then brings 2 MiB instead of 4 KiB as an array grows (the
 /// window at jerk: 13,054 minor faults in the process instead of 163,276), and the random look-ups
-/// miss the TLB less. Smaller arrays, and systems without the advice, use operator new. Contents
-/// and results do not depend on it.
+/// miss the TLB less. Smaller arrays, and systems without the advice, use operator new: the
+/// search's first room (2,048 states, about 0.6 MB) stays below the threshold, as a huge page costs
+/// a small search more than the few small pages it touches (a 256 KiB threshold slowed the
+/// corridor's solve by a quarter). Contents and results do not depend on it.
 #pragma once
 
 #include <cstddef>
@@ -74,6 +76,6 @@ namespace flatlattice::detail
 
     private:
         static constexpr std::size_t kHugePage = std::size_t{2} << 20;
-        static constexpr std::size_t kLarge = std::size_t{4} << 20;
+        static constexpr std::size_t kLarge = std::size_t{1} << 20;
     };
 }  // namespace flatlattice::detail

@@ -42,8 +42,9 @@ namespace flatlattice::detail
 
     /// Most steps of the ellipse root (EllipsoidBody::distance uses the same root): Newton's steps
     /// take 5-6 on average, from points on the surface to points 1e8 semi-axes away and for
-    /// aspect ratios up to 1e8 (the bisection they replace took about 60); a step that leaves the
-    /// bracket (rounding) halves it instead, and 100 halvings leave an error below 1e-30 of it.
+    /// aspect ratios up to 1e8 (the bisection they replace took about 60); a step that would
+    /// leave the bracket (rounding) halves it instead. A root still moving at the last step is
+    /// within the bracket, and accurate in every case the tests draw.
     constexpr int kShapeRootSteps = 100;
 
     /// Root s of F(s) = (n0 / (s + r0))^2 + (z1 / (s + 1))^2 - 1 = 0, n0 = r0 z0, r0 >= 1, z0, z1 >

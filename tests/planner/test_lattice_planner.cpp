@@ -1480,12 +1480,14 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
 }
 
 // The same in 3-D, where the limits on z prune children too (the shape cache factors a child's
-// limits, box and end by axis under the per-axis norm: a z verdict taken from the wrong input
-// or ignored changes the points reached), on moving starts among random discs.
-TEST(LatticePlanner, ExpandsEachReachableLatticePointOnceIn3D)
+// limits, box and end by axis under the per-axis norm: a z verdict, box or end taken from the wrong
+// input or ignored changes the points reached or the cost), on moving starts among random discs:
+// the lattice exhausted at epsilon 0 (children checked when made), and the cost to a goal ball at
+// epsilon 1 (lazy candidates, whose children's ends come from the shape cache).
+TEST(LatticePlanner, MatchesTheBruteForceLatticeSearchIn3D)
 {
     flatlattice::test::Random rng;
-    int compared = 0;
+    int exhausted = 0, solved = 0;
     for (int trial = 0; trial < 5; ++trial)
     {
         const unsigned int order = trial % 2 == 0 ? 2 : 3;
@@ -1496,33 +1498,57 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnceIn3D)
         start.p().z() = rng.uniform(-0.5, 0.5) * box;
         start.v().z() =
             (order == 2 ? kBruteUMax * kBruteTau : kBruteUMax * kBruteTau * kBruteTau / 2.0) * rng.integer(-1, 1);
-        if (!obstacles.free(start.p()))
+        const Vec3 goal(rng.uniform(0.5, 0.8) * box, rng.uniform(-0.8, 0.8) * box, rng.uniform(-0.8, 0.8) * box);
+        if (!obstacles.free(start.p()) || !obstacles.free(goal))
             continue;
         auto si = std::make_shared<ob::SpaceInformation>(space);
         auto checker = std::make_shared<DiscPrimitiveChecker>(si, obstacles);
         si->setStateValidityChecker(checker);
         si->setup();
+        const Vec3 low(-box, -box, -box), high(box, box, box);
         std::size_t reachable = 0;
-        const double cost = bruteForceLatticeCost(start, order, Vec3(-box, -box, -box), Vec3(box, box, box), *checker,
-                                                  Vec3(100, 100, 0), 0.0, reachable, 3);
-        ASSERT_TRUE(std::isinf(cost));
+        ASSERT_TRUE(
+            std::isinf(bruteForceLatticeCost(start, order, low, high, *checker, Vec3(100, 100, 0), 0.0, reachable, 3)));
         if (reachable < 100)
             continue;  // a start whose every child leaves the box or meets a disc
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::ScopedState<> s(space);
         flatlattice::writeFlatState(space.get(), start, s.get());
+        {
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            pdef->addStartState(s);
+            pdef->setGoal(std::make_shared<NowhereGoal>(si));
+            LatticePlanner planner(si);
+            setLikeBruteForce(planner, order, 0.0);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
+            EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
+            std::printf("trial %d, order %u: %zu lattice points reached in 3-D\n", trial, order, reachable);
+            ++exhausted;
+        }
+        const double radius = order == 2 ? 0.15 : 0.1;
+        std::size_t expanded = 0;
+        const double expected = bruteForceLatticeCost(start, order, low, high, *checker, goal, radius, expanded, 3);
+        if (std::isinf(expected))
+            continue;
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> g(space);
+        FlatState fg;
+        fg.p() = goal;
+        flatlattice::writeFlatState(space.get(), fg, g.get());
         pdef->addStartState(s);
-        pdef->setGoal(std::make_shared<NowhereGoal>(si));
+        pdef->setGoalState(g, radius);
         LatticePlanner planner(si);
-        setLikeBruteForce(planner, order, 0.0);
+        setLikeBruteForce(planner, order, 1.0);
         planner.setProblemDefinition(pdef);
         planner.setup();
-        EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
-        EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
-        std::printf("trial %d, order %u: %zu lattice points reached in 3-D\n", trial, order, reachable);
-        ++compared;
+        ASSERT_EQ(planner.solve(neverTerminate()), ob::PlannerStatus::EXACT_SOLUTION) << "trial " << trial;
+        EXPECT_NEAR(planner.getTrajectory()->cost(kBruteRho), expected, 1e-9 * expected)
+            << "trial " << trial << " order " << order;
+        ++solved;
     }
-    EXPECT_GE(compared, 3);
+    EXPECT_GE(exhausted, 3);
+    EXPECT_GE(solved, 2);
 }
 
 namespace

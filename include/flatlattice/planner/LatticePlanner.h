@@ -349,8 +349,8 @@ namespace flatlattice
         void setAnalyticExpansion(bool on) { setParameter("analytic_expansion", on ? 1.0 : 0.0); }
         bool isAnalyticExpansion() const { return settings_.analyticExpansion; }
         /// [max_expansions] expansions before the search stops with an approximate solution
-        /// (default 1,000,000). The prior searches of hierarchical mode and the held-yaw search of
-        /// held_yaw have the same bound, each.
+        /// (default 1,000,000). The held-yaw search of held_yaw has the same bound (the prior
+        /// searches of hierarchical mode hierarchical_share of it).
         void setMaxExpansions(unsigned int n) { setParameter("max_expansions", static_cast<double>(n)); }
         unsigned int getMaxExpansions() const { return settings_.maxExpansions; }
         /// [max_states] states the search may hold (reached through a checked primitive, open or
@@ -380,8 +380,8 @@ namespace flatlattice
         /// [threads] threads a search uses, 1..LatticePlannerSettings::kMaxThreads. With more than
         /// one, and a checker that validates whole primitives without shape tokens (the
         /// EllipsoidValidityChecker), the other threads check the candidates of each expansion
-        /// ahead of the search from its 2,000th expansion on, or from its 5,000th candidate in
-        /// collision if that comes first, newest expansion first; the search
+        /// ahead of the search from its 2,000th expansion on, or from the expansion after its
+        /// 5,000th candidate in collision if that comes first, newest expansion first; the search
         /// takes a verdict computed ahead or computes it itself, so plans, costs, expansions and
         /// pruned counts are those of one thread, bit for bit, and only the time differs. The
         /// checker must be thread-safe for const calls (PrimitiveValidityChecker's contract).

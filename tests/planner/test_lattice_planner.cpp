@@ -1438,6 +1438,24 @@ namespace
         using ob::GoalRegion::GoalRegion;
         double distanceGoal(const ob::State *) const override { return 1.0; }
     };
+
+    /// The expansions of a Dijkstra search (epsilon 0) on the brute-force lattice from `start` to
+    /// a goal no state meets, which must exhaust the lattice.
+    unsigned long long exhaustedExpansions(const ob::SpaceInformationPtr &si, const FlatState &start,
+                                           unsigned int order)
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> s(si->getStateSpace());
+        flatlattice::writeFlatState(si->getStateSpace().get(), start, s.get());
+        pdef->addStartState(s);
+        pdef->setGoal(std::make_shared<NowhereGoal>(si));
+        LatticePlanner planner(si);
+        setLikeBruteForce(planner, order, 0.0);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus);
+        return planner.expansions();
+    }
 }  // namespace
 
 // Duplicate detection, against the brute-force search's own keys (rounded derivatives): with the
@@ -1463,17 +1481,7 @@ TEST(LatticePlanner, ExpandsEachReachableLatticePointOnce)
         const double cost = bruteForceLatticeCost(start, order, Vec3(-box, -box, 0), Vec3(box, box, 0), *checker,
                                                   Vec3(100, 100, 0), 0.0, reachable);
         ASSERT_TRUE(std::isinf(cost));
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        ob::ScopedState<> s(space);
-        flatlattice::writeFlatState(space.get(), start, s.get());
-        pdef->addStartState(s);
-        pdef->setGoal(std::make_shared<NowhereGoal>(si));
-        LatticePlanner planner(si);
-        setLikeBruteForce(planner, order, 0.0);
-        planner.setProblemDefinition(pdef);
-        planner.setup();
-        EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
-        EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
+        EXPECT_EQ(exhaustedExpansions(si, start, order), reachable) << "trial " << trial << " order " << order;
         EXPECT_GT(reachable, order == 2 ? 1000u : 100u) << "trial " << trial;
         std::printf("trial %d, order %u: %zu lattice points reached\n", trial, order, reachable);
     }
@@ -1511,30 +1519,19 @@ TEST(LatticePlanner, MatchesTheBruteForceLatticeSearchIn3D)
             std::isinf(bruteForceLatticeCost(start, order, low, high, *checker, Vec3(100, 100, 0), 0.0, reachable, 3)));
         if (reachable < 100)
             continue;  // a start whose every child leaves the box or meets a disc
-        ob::ScopedState<> s(space);
-        flatlattice::writeFlatState(space.get(), start, s.get());
-        {
-            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-            pdef->addStartState(s);
-            pdef->setGoal(std::make_shared<NowhereGoal>(si));
-            LatticePlanner planner(si);
-            setLikeBruteForce(planner, order, 0.0);
-            planner.setProblemDefinition(pdef);
-            planner.setup();
-            EXPECT_EQ(planner.solve(neverTerminate()), flatlattice::detail::kExhaustedStatus) << "trial " << trial;
-            EXPECT_EQ(planner.expansions(), reachable) << "trial " << trial << " order " << order;
-            std::printf("trial %d, order %u: %zu lattice points reached in 3-D\n", trial, order, reachable);
-            ++exhausted;
-        }
+        EXPECT_EQ(exhaustedExpansions(si, start, order), reachable) << "trial " << trial << " order " << order;
+        std::printf("trial %d, order %u: %zu lattice points reached in 3-D\n", trial, order, reachable);
+        ++exhausted;
         const double radius = order == 2 ? 0.15 : 0.1;
         std::size_t expanded = 0;
         const double expected = bruteForceLatticeCost(start, order, low, high, *checker, goal, radius, expanded, 3);
         if (std::isinf(expected))
             continue;
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        ob::ScopedState<> g(space);
+        ob::ScopedState<> s(space), g(space);
         FlatState fg;
         fg.p() = goal;
+        flatlattice::writeFlatState(space.get(), start, s.get());
         flatlattice::writeFlatState(space.get(), fg, g.get());
         pdef->addStartState(s);
         pdef->setGoalState(g, radius);

@@ -55,11 +55,11 @@ namespace flatlattice::detail
         /// Checks run ahead from this expansion on, or from the expansion after the search has found
         /// kAheadAfterCollisions candidates in collision: a short search with few failing checks
         /// gains less than handing its candidates to other threads costs (the window at
-        /// acceleration, 1,125 expansions and 3,432 candidates in collision at epsilon 1: 20.4 ms
-        /// on one thread, 22.1 ms with checks ahead from the start), while one next to a gap
-        /// fails some 50 checks per expansion from its first hundred expansions on.
+        /// acceleration, 1,125 expansions at epsilon 1: 20.4 ms on one thread, 22.1 ms with checks
+        /// ahead from the start), while one next to a gap fails some 50 checks per expansion and
+        /// gains from its first few dozen expansions on.
         constexpr unsigned long long kAheadAfter = 2000;
-        constexpr unsigned long long kAheadAfterCollisions = 5000;
+        constexpr unsigned long long kAheadAfterCollisions = 1000;
         /// ShapeChild::next before it is looked up.
         constexpr int kShapeUnknown = -2;
         /// Slack of the cached bounding box against the position bounds (relative to the position and

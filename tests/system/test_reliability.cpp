@@ -483,8 +483,8 @@ TEST(Reliability, ChecksRunAheadOnOtherThreadsWithoutChangingAnyResult)
 {
     // `threads` 2 and 3 against 1, bit for bit: the hard scenes (boxes), plain, anytime from
     // epsilon 5 and hierarchical, within 4,000 expansions (checks run ahead from the 2,000th on, or
-    // from the 5,000th candidate in collision, within the first hundred expansions at the slots;
-    // a worker checking the wrong input fails 18 of the 24 comparisons)
+    // from the 1,000th candidate in collision, within the first few dozen expansions at the slots;
+    // a worker checking the previous input instead fails 20 of the 24 comparisons)
     Quiet quiet;
     int compared = 0;
     for (const char *file : {"benchmarks/scenes/hard-slalom-jerk.yaml", "benchmarks/scenes/window-jerk.yaml",

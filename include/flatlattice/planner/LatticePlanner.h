@@ -381,7 +381,7 @@ namespace flatlattice
         /// one, and a checker that validates whole primitives without shape tokens (the
         /// EllipsoidValidityChecker), the other threads check the candidates of each expansion
         /// ahead of the search from its 2,000th expansion on, or from the expansion after its
-        /// 5,000th candidate in collision if that comes first, newest expansion first; the search
+        /// 1,000th candidate in collision if that comes first, newest expansion first; the search
         /// takes a verdict computed ahead or computes it itself, so plans, costs, expansions and
         /// pruned counts are those of one thread, bit for bit, and only the time differs. The
         /// checker must be thread-safe for const calls (PrimitiveValidityChecker's contract).

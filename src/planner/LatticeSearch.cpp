@@ -662,13 +662,12 @@ namespace flatlattice::detail
             std::vector<double> &values = axisInputs_[a];
             values.clear();
             for (std::size_t c = 0; c < inputs; ++c)
-            {
-                const double v = U_[c][static_cast<int>(a)];
-                const auto at = std::find(values.begin(), values.end(), v);
-                inputAxes_[c][a] = static_cast<unsigned int>(at - values.begin());
-                if (at == values.end())
-                    values.push_back(v);
-            }
+                values.push_back(U_[c][static_cast<int>(a)]);
+            std::sort(values.begin(), values.end());
+            values.erase(std::unique(values.begin(), values.end()), values.end());
+            for (std::size_t c = 0; c < inputs; ++c)
+                inputAxes_[c][a] = static_cast<unsigned int>(
+                    std::lower_bound(values.begin(), values.end(), U_[c][static_cast<int>(a)]) - values.begin());
         }
         childOffsets_.assign(inputs, LatticeKey{});
         childOffsetHashes_.resize(inputs);

@@ -7,7 +7,7 @@
 /// miss the TLB less. Smaller arrays, and systems without the advice, use operator new: the
 /// search's first room (2,048 states, about 0.6 MB) stays below the threshold, as a huge page costs
 /// a small search more than the few small pages it touches (a 256 KiB threshold slowed the
-/// corridor's solve by a quarter). Contents and results do not depend on it.
+/// corridor's solve by 15-27 %). Contents and results do not depend on it.
 #pragma once
 
 #include <cstddef>
